@@ -1,0 +1,140 @@
+# glint - build, run, test, bench, install.
+#
+#   make                                      native build (SIMD from the target)
+#   make CROSS_COMPILE=aarch64-linux-gnu-     aarch64, NEON
+#   make CROSS_COMPILE=arm-linux-gnueabihf-   armv7-a, NEON, hard float
+#   make SIMD=scalar                          the portable path on any target
+#   make SAN=address,undefined                sanitizer build
+#   make PNG=1                                PNG through libpng (pkg-config)
+#   make run | test | check | bench | install PREFIX=/usr/local DESTDIR=
+#
+# Each configuration builds into its own folder, build/<triplet>-<simd>[-san].
+
+CROSS_COMPILE ?=
+ifeq ($(origin CC),default)
+CC := $(CROSS_COMPILE)gcc
+endif
+MACHINE := $(shell $(CC) -dumpmachine 2>/dev/null)
+ifeq ($(MACHINE),)
+$(error cannot run '$(CC)': install it or set CC / CROSS_COMPILE)
+endif
+
+ifneq ($(filter x86_64% i686% i386%,$(MACHINE)),)
+SIMD_DEFAULT := sse
+else ifneq ($(filter aarch64% arm%,$(MACHINE)),)
+SIMD_DEFAULT := neon
+else
+SIMD_DEFAULT := scalar
+endif
+SIMD ?= $(SIMD_DEFAULT)
+ifeq ($(filter $(SIMD),sse neon scalar),)
+$(error SIMD must be sse, neon or scalar, not '$(SIMD)')
+endif
+
+ARCH_FLAGS :=
+ifneq ($(filter arm%,$(MACHINE)),)
+ARCH_FLAGS += -march=armv7-a -mfpu=neon -mfloat-abi=hard
+endif
+ifeq ($(SIMD),sse)
+ifneq ($(filter x86_64% i686% i386%,$(MACHINE)),)
+SSE_FLAGS ?= -msse4.1
+ARCH_FLAGS += $(SSE_FLAGS)
+endif
+endif
+
+OPT ?= -O2
+CFLAGS_BASE := -std=c11 $(OPT) -g -Wall -Wextra -Wpedantic -ffp-contract=off -fno-math-errno
+SIMD_DEF := -DGLINT_SIMD_$(shell echo $(SIMD) | tr a-z A-Z)=1
+CFLAGS ?=
+CPPFLAGS ?=
+LDFLAGS ?=
+ifeq ($(WERROR),1)
+CFLAGS_BASE += -Werror
+endif
+
+SUFFIX :=
+ifneq ($(SAN),)
+CFLAGS_BASE += -fsanitize=$(SAN) -fno-omit-frame-pointer -fno-sanitize-recover=all
+LDFLAGS += -fsanitize=$(SAN)
+SUFFIX := -san
+endif
+
+LDLIBS := -lm -lpthread
+ifeq ($(PNG),1)
+CPPFLAGS += -DGLINT_LIBPNG=1 $(shell pkg-config --cflags libpng)
+LDLIBS += $(shell pkg-config --libs libpng)
+SUFFIX := $(SUFFIX)-png
+endif
+
+BUILD ?= build/$(MACHINE)-$(SIMD)$(SUFFIX)
+ALL_CFLAGS := $(CFLAGS_BASE) $(ARCH_FLAGS) $(SIMD_DEF) $(CPPFLAGS) $(CFLAGS)
+
+LIB_SRC := $(sort $(filter-out src/main.c,$(wildcard src/*.c)) $(wildcard platform/*.c) $(wildcard simd/*.c))
+LIB_OBJ := $(LIB_SRC:%.c=$(BUILD)/obj/%.o)
+LIB := $(BUILD)/libglint.a
+MAIN_OBJ := $(BUILD)/obj/src/main.o
+TEST_SRC := $(sort $(wildcard tests/test_*.c))
+TEST_BIN := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
+DEPS := $(LIB_OBJ:.o=.d) $(MAIN_OBJ:.o=.d) $(TEST_BIN:=.d)
+
+PREFIX ?= /usr/local
+DESTDIR ?=
+SHARED ?= $(abspath ../shared)
+SCENE ?= scenes/default.scn
+OUT ?= glint.ppm
+
+.PHONY: all run test check tests bench install clean print-build
+all: $(BUILD)/glint
+ifeq ($(CROSS_COMPILE)$(SAN)$(PNG),)
+ifeq ($(SIMD),$(SIMD_DEFAULT))
+all: glint
+glint: $(BUILD)/glint
+	ln -sf $(BUILD)/glint glint
+endif
+endif
+
+$(BUILD)/glint: $(MAIN_OBJ) $(LIB)
+	$(CC) $(ALL_CFLAGS) $(LDFLAGS) -o $@ $^ $(LDLIBS)
+
+$(LIB): $(LIB_OBJ)
+	@rm -f $@
+	$(CROSS_COMPILE)ar rcs $@ $^
+
+$(BUILD)/obj/%.o: %.c
+	@mkdir -p $(dir $@)
+	$(CC) $(ALL_CFLAGS) -MMD -MP -c -o $@ $<
+
+$(BUILD)/tests/%: tests/%.c $(LIB) tests/t.h
+	@mkdir -p $(dir $@)
+	$(CC) $(ALL_CFLAGS) -MMD -MP -o $@ $< $(LIB) $(LDFLAGS) $(LDLIBS)
+
+tests: $(BUILD)/glint $(TEST_BIN)
+
+print-build:
+	@echo $(BUILD)
+
+run: all
+	./$(BUILD)/glint $(SCENE) -o $(OUT)
+	@echo "glint: rendered $(SCENE) to $(abspath $(OUT))"
+
+# check: this configuration's tests (EMU runs them under an emulator).
+check: tests
+	GLINT_SHARED=$(SHARED) tests/run.sh $(BUILD) "$(EMU)"
+
+# test: every configuration this machine can build and run (README).
+test:
+	GLINT_SHARED=$(SHARED) tests/all.sh
+
+bench: all
+	GLINT_SHARED=$(SHARED) tests/bench.sh $(BUILD)/glint
+
+install: all
+	install -d $(DESTDIR)$(PREFIX)/bin
+	install -m 755 $(BUILD)/glint $(DESTDIR)$(PREFIX)/bin/glint
+	if [ -f glint.1 ]; then install -d $(DESTDIR)$(PREFIX)/share/man/man1 && \
+		install -m 644 glint.1 $(DESTDIR)$(PREFIX)/share/man/man1/glint.1; fi
+
+clean:
+	rm -rf build glint
+
+-include $(DEPS)

@@ -1,0 +1,134 @@
+/* file.c - line reading, whole-file reads and atomic writes. */
+#define _POSIX_C_SOURCE 200809L
+#include "plat.h"
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+int plat_lines_open(struct plat_lines *l, const char *path, struct rt_err *e)
+{
+	l->fp = fopen(path, "rb");
+	l->lineno = 0;
+	l->path = path;
+	if (!l->fp)
+		return rt_fail(e, "%s: cannot open: %s", path, strerror(errno));
+	return 0;
+}
+
+int plat_lines_next(struct plat_lines *l, const char **line, struct rt_err *e)
+{
+	if (!fgets(l->buf, sizeof l->buf, l->fp)) {
+		if (ferror(l->fp))
+			return rt_fail(e, "%s:%d: read error", l->path, l->lineno + 1);
+		return 0;
+	}
+	l->lineno++;
+	size_t n = strlen(l->buf);
+	if (n == sizeof l->buf - 1 && l->buf[n - 1] != '\n' && !feof(l->fp))
+		return rt_fail(e, "%s:%d: line longer than %d bytes", l->path, l->lineno, PLAT_LINE_MAX - 1);
+	if (memchr(l->buf, '\0', n + 1) != l->buf + n)
+		return rt_fail(e, "%s:%d: NUL byte in text", l->path, l->lineno);
+	while (n > 0 && (l->buf[n - 1] == '\n' || l->buf[n - 1] == '\r'))
+		l->buf[--n] = '\0';
+	*line = l->buf;
+	return 1;
+}
+
+void plat_lines_close(struct plat_lines *l)
+{
+	if (l->fp)
+		fclose(l->fp);
+	l->fp = NULL;
+}
+
+int plat_file_size(const char *path, size_t *size, struct rt_err *e)
+{
+	struct stat st;
+	if (stat(path, &st) != 0)
+		return rt_fail(e, "%s: cannot open: %s", path, strerror(errno));
+	if (!S_ISREG(st.st_mode))
+		return rt_fail(e, "%s: not a regular file", path);
+	*size = (size_t)st.st_size;
+	return 0;
+}
+
+int plat_file_read(const char *path, void *buf, size_t cap, size_t *len, struct rt_err *e)
+{
+	FILE *f = fopen(path, "rb");
+	if (!f)
+		return rt_fail(e, "%s: cannot open: %s", path, strerror(errno));
+	size_t n = fread(buf, 1, cap, f);
+	int bad = ferror(f);
+	int more = (n == cap) && fgetc(f) != EOF;
+	fclose(f);
+	if (bad)
+		return rt_fail_rt(e, "%s: read error", path);
+	if (more)
+		return rt_fail(e, "%s: larger than %zu bytes", path, cap);
+	*len = n;
+	return 0;
+}
+
+struct plat_out {
+	FILE *fp;
+	int failed;
+};
+
+int plat_out_write(struct plat_out *o, const void *data, size_t n)
+{
+	if (o->failed || fwrite(data, 1, n, o->fp) != n)
+		o->failed = 1;
+	return o->failed ? -1 : 0;
+}
+
+int plat_write_atomic(const char *path, plat_writer fn, void *ctx, struct rt_err *e)
+{
+	char tmp[4096];
+	if (snprintf(tmp, sizeof tmp, "%s.tmp.%ld", path, (long)getpid()) >= (int)sizeof tmp)
+		return rt_fail(e, "%s: path too long", path);
+	struct plat_out o = { fopen(tmp, "wb"), 0 };
+	if (!o.fp)
+		return rt_fail(e, "%s: cannot write: %s", path, strerror(errno));
+	int rc = fn(&o, ctx);
+	int err = errno;
+	if (fflush(o.fp) != 0 || ferror(o.fp))
+		o.failed = 1, err = errno;
+	if (fclose(o.fp) != 0)
+		o.failed = 1, err = errno;
+	if (rc != 0 || o.failed) {
+		remove(tmp);
+		return rt_fail_rt(e, "%s: write failed: %s", path, strerror(err));
+	}
+	if (rename(tmp, path) != 0) {
+		err = errno;
+		remove(tmp);
+		return rt_fail(e, "%s: cannot write: %s", path, strerror(err));
+	}
+	return 0;
+}
+
+int plat_check_writable(const char *path, struct rt_err *e)
+{
+	char tmp[4096];
+	if (snprintf(tmp, sizeof tmp, "%s.tmp.%ld", path, (long)getpid()) >= (int)sizeof tmp)
+		return rt_fail(e, "%s: path too long", path);
+	FILE *f = fopen(tmp, "wb");
+	if (!f)
+		return rt_fail(e, "%s: cannot write: %s", path, strerror(errno));
+	fclose(f);
+	remove(tmp);
+	return 0;
+}
+
+void *plat_mem_alloc(size_t size)
+{
+	return malloc(size ? size : 1);
+}
+
+void plat_mem_free(void *p)
+{
+	free(p);
+}

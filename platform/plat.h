@@ -1,0 +1,73 @@
+/* plat.h - everything glint asks of the operating system.
+ *
+ * src/ includes no OS header; it calls these. Files are read line by line
+ * through a fixed buffer (no allocation), written atomically (temporary file,
+ * then rename), images encoded by extension. */
+#ifndef GLINT_PLAT_H
+#define GLINT_PLAT_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include "../src/err.h"
+
+#define PLAT_LINE_MAX 4096
+
+/* Line reader: no allocation, lines up to PLAT_LINE_MAX-1 bytes. */
+struct plat_lines {
+	void *fp;
+	int lineno;               /* 1-based number of the line last returned */
+	const char *path;
+	char buf[PLAT_LINE_MAX];
+};
+int plat_lines_open(struct plat_lines *l, const char *path, struct rt_err *e);
+/* 1: *line points at the next line (no newline); 0: end of file; -1: error in e. */
+int plat_lines_next(struct plat_lines *l, const char **line, struct rt_err *e);
+void plat_lines_close(struct plat_lines *l);
+
+/* Whole-file read into buf (cap bytes). */
+int plat_file_size(const char *path, size_t *size, struct rt_err *e);
+int plat_file_read(const char *path, void *buf, size_t cap, size_t *len, struct rt_err *e);
+
+/* Atomic write: out is written to PATH.tmp.PID then renamed over path; on any
+ * failure nothing is left behind. */
+struct plat_out;
+typedef int (*plat_writer)(struct plat_out *o, void *ctx);
+int plat_out_write(struct plat_out *o, const void *data, size_t n);
+int plat_write_atomic(const char *path, plat_writer fn, void *ctx, struct rt_err *e);
+/* Fails early (before rendering) when path cannot be created. */
+int plat_check_writable(const char *path, struct rt_err *e);
+
+/* Images from linear float RGB radiance, row-major, top row first.
+ * Format from the extension: .ppm (P6, 8-bit sRGB), .pfm (linear float,
+ * bottom row first as the format says), .png (8-bit sRGB). */
+int plat_image_write(const char *path, const float *rgb, int w, int h, struct rt_err *e);
+int plat_image_format_ok(const char *path);
+/* Reads a PFM written by plat_image_write (for tests and merge). */
+int plat_pfm_read(const char *path, float *rgb, int cap_pixels, int *w, int *h, struct rt_err *e);
+
+/* Memory block for the arena (the one allocation), and its release. */
+void *plat_mem_alloc(size_t size);
+void plat_mem_free(void *p);
+
+/* Clock and machine facts. */
+double plat_now(void);        /* seconds, monotonic */
+int plat_ncpu(void);
+
+/* Threads: run fn(ctx, i) for i in [0, n) on n threads and join. */
+typedef void (*plat_thread_fn)(void *ctx, int index);
+int plat_threads_run(int n, plat_thread_fn fn, void *ctx);
+
+/* Console. */
+void plat_eprintf(const char *fmt, ...)
+#if defined(__GNUC__)
+	__attribute__((format(printf, 1, 2)))
+#endif
+	;
+void plat_printf(const char *fmt, ...)
+#if defined(__GNUC__)
+	__attribute__((format(printf, 1, 2)))
+#endif
+	;
+int plat_stderr_is_tty(void);
+
+#endif

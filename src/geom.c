@@ -1,0 +1,86 @@
+/* geom.c - the surface record and the brute-force reference tracer. */
+#include "geom.h"
+
+static v3 tri_normal(const struct scene *s, uint32_t k)
+{
+	const uint32_t *t = s->tri + 3 * k;
+	return v3_cross(v3_sub(s->pos[t[1]], s->pos[t[0]]), v3_sub(s->pos[t[2]], s->pos[t[0]]));
+}
+
+void geom_surface(const struct scene *s, const struct ray *r, const struct hit *h, struct surf *out)
+{
+	out->p = v3_madd(r->o, r->d, h->t);
+	out->prim = h->prim;
+	if (h->prim & PRIM_SHAPE) {
+		const struct shape *sh = &s->shapes[h->prim & ~PRIM_SHAPE];
+		out->mat = sh->mat;
+		if (sh->kind == SHAPE_DISK)
+			out->ng = sh->n;
+		else
+			out->ng = v3_norm(v3_sub(out->p, geom_shape_centre(sh, r->time)));
+		out->ns = out->ng;
+	} else {
+		uint32_t k = h->prim;
+		out->mat = s->tri_mat[k];
+		out->ng = v3_norm(tri_normal(s, k));
+		out->ns = out->ng;
+		if (s->tri_nrm && s->tri_nrm[3 * k] != PRIM_NONE) {
+			const uint32_t *n = s->tri_nrm + 3 * k;
+			float w = 1.0f - h->u - h->v;
+			v3 ns = v3_add(v3_scale(s->nrm[n[0]], w),
+				       v3_add(v3_scale(s->nrm[n[1]], h->u), v3_scale(s->nrm[n[2]], h->v)));
+			float l = v3_len(ns);
+			if (l > 0.0f) {
+				ns = v3_scale(ns, 1.0f / l);
+				out->ns = v3_dot(ns, out->ng) < 0.0f ? v3_neg(ns) : ns;
+			}
+		}
+	}
+	out->front = v3_dot(out->ng, r->d) < 0.0f;
+	if (!out->front) {
+		out->ng = v3_neg(out->ng);
+		out->ns = v3_neg(out->ns);
+	}
+}
+
+int geom_brute_intersect(const struct scene *s, const struct ray *r, struct hit *h)
+{
+	struct ray rr = *r;
+	h->prim = PRIM_NONE;
+	h->t = r->tmax;
+	for (uint32_t k = 0; k < s->ntris; k++) {
+		const uint32_t *t = s->tri + 3 * k;
+		float tt, u, v;
+		if (geom_tri(&rr, s->pos[t[0]], s->pos[t[1]], s->pos[t[2]], &tt, &u, &v)) {
+			/* keep the first of equal t: ties on coincident triangles go to the lower id */
+			if (h->prim == PRIM_NONE || tt < h->t) {
+				h->t = tt; h->u = u; h->v = v; h->prim = k;
+				rr.tmax = tt;
+			}
+		}
+	}
+	for (uint32_t k = 0; k < s->nshapes; k++) {
+		float tt;
+		if (geom_shape(&rr, &s->shapes[k], &tt) && (h->prim == PRIM_NONE || tt < h->t)) {
+			h->t = tt; h->u = h->v = 0.0f; h->prim = PRIM_SHAPE | k;
+			rr.tmax = tt;
+		}
+	}
+	return h->prim != PRIM_NONE;
+}
+
+int geom_brute_occluded(const struct scene *s, const struct ray *r)
+{
+	for (uint32_t k = 0; k < s->ntris; k++) {
+		const uint32_t *t = s->tri + 3 * k;
+		float tt, u, v;
+		if (geom_tri(r, s->pos[t[0]], s->pos[t[1]], s->pos[t[2]], &tt, &u, &v))
+			return 1;
+	}
+	for (uint32_t k = 0; k < s->nshapes; k++) {
+		float tt;
+		if (geom_shape(r, &s->shapes[k], &tt))
+			return 1;
+	}
+	return 0;
+}

@@ -1,0 +1,117 @@
+/* scene.h - what is rendered: camera, image settings, materials, lights and
+ * geometry, all living in the arena.
+ *
+ * Geometry is one indexed triangle mesh for the whole scene (quads and OBJ
+ * meshes are triangulated into it, transforms applied at load) plus a short
+ * list of analytic shapes (spheres, disks) that stay exact for glass and for
+ * area lights. Primitive ids: a triangle is its index k (the k-th triangle of
+ * the scene, which for a lone OBJ is the k-th after fan triangulation); a
+ * shape is PRIM_SHAPE | its index.
+ *
+ * Loading is two passes over the files so that the arena can be sized before
+ * anything is stored:
+ *
+ *   struct scene_counts c; scene_count(path, &c, &err);     // pass 1: counts only
+ *   size_t need = scene_bytes(&c);                         // part of the memory plan
+ *   scene_load(path, &c, &arena, &scene, &err);           // pass 2: stores
+ *
+ * A path ending in .obj is a Wavefront OBJ (+MTL) with an automatic camera
+ * framing its bounding box; anything else is the glint scene format (README). */
+#ifndef GLINT_SCENE_H
+#define GLINT_SCENE_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include "vec.h"
+#include "err.h"
+#include "arena.h"
+
+#define PRIM_SHAPE 0x80000000u
+#define PRIM_NONE  0xFFFFFFFFu
+#define MAT_NAME_MAX 32
+
+enum mat_kind {
+	MAT_DIFFUSE,  /* Lambert, rho/pi */
+	MAT_MIRROR,   /* perfect specular reflection tinted by ks */
+	MAT_GLASS,    /* smooth dielectric, exact Fresnel, ior; ks tints transmission */
+	MAT_GLOSSY    /* diffuse kd under a glossy lobe ks (exponent or roughness) */
+};
+
+struct material {
+	char name[MAT_NAME_MAX];
+	uint8_t kind;          /* enum mat_kind */
+	uint8_t twosided;      /* emits from both faces (default: front face only) */
+	v3 kd;                 /* diffuse albedo */
+	v3 ks;                 /* specular reflectance / tint */
+	v3 ke;                 /* emitted radiance, W/(sr m^2) */
+	float exponent;        /* normalized Phong exponent (GLOSSY), 0 if unused */
+	float roughness;       /* microfacet alpha (GLOSSY), 0 if unused */
+	float ior;             /* index of refraction (GLASS) */
+};
+
+enum shape_kind { SHAPE_SPHERE, SHAPE_DISK };
+
+struct shape {
+	uint8_t kind;          /* enum shape_kind */
+	uint16_t mat;
+	v3 c;                  /* centre at shutter time 0 */
+	float r;               /* radius */
+	v3 n;                  /* disk: unit normal, the emitting side */
+	v3 vel;                /* motion over the shutter: centre(t) = c + vel*t, t in [0,1) */
+};
+
+enum light_kind { LIGHT_POINT, LIGHT_TRI, LIGHT_SHAPE };
+
+struct light {
+	uint8_t kind;          /* enum light_kind */
+	uint32_t index;        /* LIGHT_TRI: triangle; LIGHT_SHAPE: shape */
+	v3 p;                  /* LIGHT_POINT: position */
+	v3 intensity;          /* LIGHT_POINT: I = Phi/(4 pi), W/sr per channel */
+	v3 radiance;           /* area lights: Le */
+	float area;            /* area lights: m^2 (scene units^2) */
+	v3 power;              /* emitted flux, W per channel (for power-proportional selection) */
+};
+
+struct camera {
+	v3 eye, look, up;
+	float vfov;            /* vertical field of view, degrees */
+	float aperture;        /* thin lens radius; 0 = pinhole */
+	float focus;           /* focus distance along the view direction */
+	float shutter;         /* 0 = no motion blur, otherwise the shutter is open over [0,1) */
+};
+
+/* What pass 1 finds; pass 2 stores exactly this much. */
+struct scene_counts {
+	uint32_t nmats, npos, nnrm, nuv, ntris, nshapes, npoints;
+	uint32_t nemit_tris, nemit_shapes;   /* emissive triangles/shapes: the area lights */
+	uint8_t has_normals;                /* some triangle carries vertex normals */
+};
+
+struct scene {
+	struct camera cam;
+	int width, height;     /* image size in pixels */
+	int spp;               /* samples per pixel */
+	int max_depth;         /* recursion / path length limit */
+	v3 env;                /* uniform environment radiance (black by default) */
+
+	struct material *mats; uint32_t nmats;
+	v3 *pos;               uint32_t npos;
+	v3 *nrm;               uint32_t nnrm;
+	uint32_t *tri;         /* 3 position indices per triangle */
+	uint32_t *tri_nrm;     /* 3 normal indices per triangle (PRIM_NONE: none), or NULL */
+	uint16_t *tri_mat;     /* material per triangle */
+	uint32_t ntris;
+	struct shape *shapes;  uint32_t nshapes;
+	struct light *lights;  uint32_t nlights;
+	box3 bounds;           /* of all geometry (at shutter open and close) */
+};
+
+int scene_count(const char *path, struct scene_counts *c, struct rt_err *e);
+size_t scene_bytes(const struct scene_counts *c);
+int scene_load(const char *path, const struct scene_counts *c, struct arena *a,
+	       struct scene *s, struct rt_err *e);
+
+/* Defaults a scene file may override (also used for a bare OBJ). */
+void scene_defaults(struct scene *s);
+
+#endif

@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# all.sh - `make test`: builds and tests every configuration this machine can.
+#
+#   native (SIMD from the target), native scalar, native ASan+UBSan, a clang
+#   build, aarch64 NEON under qemu-aarch64 (cortex-a53), armv7 NEON under
+#   qemu-arm (cortex-a7). A configuration whose compiler or emulator is missing
+#   is skipped with the reason. Ends with "N passed, N failed, N skipped".
+set -u
+cd "$(dirname "$0")/.."
+jobs=${JOBS:-$(nproc 2>/dev/null || echo 2)}
+export GLINT_SHARED=${GLINT_SHARED:-$(cd .. && pwd)/shared}
+if [ ! -d "$GLINT_SHARED/meshes" ]; then
+	echo "note: $GLINT_SHARED/meshes not found: tests that need the shared meshes will skip"
+fi
+mk() { make -s -j"$jobs" "$@"; }
+total_p=0 total_f=0 total_s=0 status=0
+
+config() { # label, make args..., then -- EMU words
+	local label=$1; shift
+	local margs=() emu=""
+	while [ $# -gt 0 ] && [ "$1" != "--" ]; do margs+=("$1"); shift; done
+	[ $# -gt 0 ] && shift && emu="$*"
+	local build
+	build=$(make -s "${margs[@]}" print-build) || { echo "FAIL $label: make print-build"; total_f=$((total_f + 1)); status=1; return; }
+	echo "### $label ($build)"
+	rm -f "$build/results.txt"
+	if ! mk "${margs[@]}" tests; then
+		echo "FAIL $label: build failed"; total_f=$((total_f + 1)); status=1; return
+	fi
+	tests/run.sh "$build" "$emu" || status=1
+	if [ -f "$build/results.txt" ]; then
+		read -r _ p f s < "$build/results.txt"
+		total_p=$((total_p + p)); total_f=$((total_f + f)); total_s=$((total_s + s))
+	fi
+}
+
+skip_config() { echo "### $1: skipped: $2"; total_s=$((total_s + 1)); }
+
+have() { command -v "$1" >/dev/null 2>&1; }
+
+W=${WERROR:-0}
+config "native" WERROR=$W
+config "native-scalar" WERROR=$W SIMD=scalar
+if echo 'int main(void){return 0;}' | ${CC:-gcc} -fsanitize=address,undefined -x c -o /tmp/glint-san-probe - 2>/dev/null; then
+	config "native-asan-ubsan" WERROR=$W SAN=address,undefined
+else
+	skip_config "native-asan-ubsan" "compiler cannot link -fsanitize=address,undefined"
+fi
+if have clang; then
+	echo "### clang build"
+	if mk CC=clang WERROR=$W BUILD=build/clang tests; then total_p=$((total_p + 1)); echo "clang: builds clean"
+	else echo "FAIL clang build"; total_f=$((total_f + 1)); status=1; fi
+else
+	skip_config "clang" "clang not installed"
+fi
+for t in "aarch64-linux-gnu qemu-aarch64 /usr/aarch64-linux-gnu cortex-a53" \
+         "arm-linux-gnueabihf qemu-arm /usr/arm-linux-gnueabihf cortex-a7"; do
+	set -- $t
+	if ! have "$1-gcc"; then skip_config "$1" "$1-gcc not installed (apt-get install gcc-$1)"; continue; fi
+	if ! have "$2"; then skip_config "$1" "$2 not installed (apt-get install qemu-user)"; continue; fi
+	config "$1-neon" WERROR=$W CROSS_COMPILE="$1-" -- "$2" -L "$3" -cpu "$4"
+	if [ "$1" = aarch64-linux-gnu ]; then
+		config "$1-scalar" WERROR=$W CROSS_COMPILE="$1-" SIMD=scalar -- "$2" -L "$3" -cpu "$4"
+	fi
+done
+echo
+echo "$total_p passed, $total_f failed, $total_s skipped"
+[ "$status" = 0 ] && [ "$total_f" = 0 ]
