@@ -1,0 +1,32 @@
+/* cam.h - cameras: pinhole and thin lens, with a shutter for motion blur.
+ *
+ *   struct cam c; cam_init(&c, &scene->cam, width, height);
+ *   struct ray r = cam_ray(&c, px, py, lu, lv, time);
+ *
+ * px, py are continuous raster coordinates (0,0 = top-left corner of the
+ * image, pixel (x,y) covers [x,x+1) x [y,y+1)); lu, lv in [0,1)^2 pick a point
+ * on the lens (ignored for a pinhole); time in [0,1) is the shutter time. */
+#ifndef GLINT_CAM_H
+#define GLINT_CAM_H
+
+#include "vec.h"
+#include "scene.h"
+
+struct cam {
+	v3 eye;
+	v3 fwd, right, up;     /* orthonormal; right is the image's +x */
+	float tan_half;        /* tan(vfov/2) */
+	float aspect;          /* width / height */
+	int width, height;
+	float lens_radius;     /* 0 = pinhole */
+	float focus;           /* focus distance along fwd */
+	float image_area;      /* area of the image rectangle at distance 1 (for importance) */
+};
+
+void cam_init(struct cam *c, const struct camera *in, int width, int height);
+struct ray cam_ray(const struct cam *c, float px, float py, float lu, float lv, float time);
+
+/* Concentric map of [0,1)^2 to the unit disk (Shirley & Chiu 1997). */
+void cam_disk(float u, float v, float *x, float *y);
+
+#endif

@@ -1,0 +1,63 @@
+/* itg.h - integrators: how radiance arriving along a camera ray is estimated.
+ *
+ * Every camera-ray integrator has the same shape:
+ *
+ *   v3 L = itg_whitted(&ctx, &ray);
+ *
+ * ctx carries the scene, the accelerator, the sampler and the coordinates of
+ * this sample (pixel, index) and the next free sample dimension, which the
+ * integrator advances as it draws numbers (ctx->dim++). Light tracing runs
+ * the other way (particles from the lights splat onto the film) and has its
+ * own entry point. The render loop (render.c) picks one by method. */
+#ifndef GLINT_ITG_H
+#define GLINT_ITG_H
+
+#include "vec.h"
+#include "scene.h"
+#include "accel.h"
+#include "smp.h"
+#include "cam.h"
+#include "film.h"
+
+enum itg_method {
+	ITG_WHITTED,       /* point lights, hard shadows, mirrors, refraction (Whitted 1980) */
+	ITG_DISTRIB,       /* distribution ray tracing (Cook, Porter, Carpenter 1984) */
+	ITG_PATH,          /* path tracing, NEE + BSDF sampling with MIS (Kajiya 1986; Veach 1997) */
+	ITG_PATH_BSDF,     /* plain BSDF-sampling path tracer: the reference */
+	ITG_LIGHT,         /* light (particle) tracing to the sensor */
+	ITG_COUNT
+};
+
+enum itg_light_select { LSEL_ALL, LSEL_UNIFORM, LSEL_POWER, LSEL_COUNT };
+
+struct light_table;        /* light selection (light.h) */
+
+struct itg_ctx {
+	const struct scene *scene;
+	const struct accel *accel;
+	const struct smp *smp;
+	const struct cam *cam;
+	const struct light_table *lights;
+	int light_select;          /* enum itg_light_select */
+	int max_depth;
+	uint32_t pixel, index;     /* this sample's coordinates */
+	uint32_t dim;              /* next free sample dimension */
+};
+
+static inline float itg_next(struct itg_ctx *c)
+{
+	return smp_get(c->smp, c->pixel, c->index, c->dim++);
+}
+
+v3 itg_whitted(struct itg_ctx *c, const struct ray *r);
+v3 itg_distrib(struct itg_ctx *c, const struct ray *r);
+v3 itg_path(struct itg_ctx *c, const struct ray *r);
+v3 itg_path_bsdf(struct itg_ctx *c, const struct ray *r);
+/* One light particle (index c->index of c->pixel = path number): splats its
+ * contributions onto f (atomically; see film.h). */
+void itg_light_particle(struct itg_ctx *c, struct film *f);
+
+int itg_method_from_name(const char *name);
+const char *itg_method_name(int method);
+
+#endif
