@@ -70,6 +70,12 @@ BUILD ?= build/$(MACHINE)-$(SIMD)$(SUFFIX)
 ALL_CFLAGS := $(CFLAGS_BASE) $(ARCH_FLAGS) $(SIMD_DEF) $(CPPFLAGS) $(CFLAGS)
 
 LIB_SRC := $(sort $(filter-out src/main.c,$(wildcard src/*.c)) $(wildcard platform/*.c) $(wildcard simd/*.c))
+# One PNG writer per build: libpng with PNG=1, the built-in one otherwise.
+ifeq ($(PNG),1)
+LIB_SRC := $(filter-out platform/png_builtin.c,$(LIB_SRC))
+else
+LIB_SRC := $(filter-out platform/png_libpng.c,$(LIB_SRC))
+endif
 LIB_OBJ := $(LIB_SRC:%.c=$(BUILD)/obj/%.o)
 LIB := $(BUILD)/libglint.a
 MAIN_OBJ := $(BUILD)/obj/src/main.o

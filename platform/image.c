@@ -26,11 +26,12 @@ static int ext_is(const char *path, const char *ext)
 
 int plat_image_format_ok(const char *path)
 {
-	return ext_is(path, "ppm") || ext_is(path, "pfm");
+	return ext_is(path, "ppm") || ext_is(path, "pfm") || ext_is(path, "png");
 }
 
-/* IEC 61966-2-1 sRGB transfer, clamped to [0,1], rounded to nearest. */
-static unsigned char srgb8(float v)
+/* IEC 61966-2-1 sRGB transfer, clamped to [0,1], rounded to nearest. Shared
+ * by every 8-bit sink (PPM, PNG, framebuffer) so they agree byte for byte. */
+unsigned char plat_srgb8(float v)
 {
 	if (!(v > 0.0f))
 		return 0;
@@ -58,7 +59,7 @@ static int write_ppm(struct plat_out *o, void *ctx)
 		for (int x0 = 0; x0 < im->w; x0 += 1024) {
 			int cnt = im->w - x0 < 1024 ? im->w - x0 : 1024;
 			for (int i = 0; i < 3 * cnt; i++)
-				row[i] = srgb8(src[3 * x0 + i]);
+				row[i] = plat_srgb8(src[3 * x0 + i]);
 			if (plat_out_write(o, row, (size_t)(3 * cnt)))
 				return -1;
 		}
@@ -87,6 +88,12 @@ static int write_pfm(struct plat_out *o, void *ctx)
 	return 0;
 }
 
+static int write_png(struct plat_out *o, void *ctx)
+{
+	const struct img *im = ctx;
+	return plat_png_encode(o, im->rgb, im->w, im->h);
+}
+
 int plat_image_write(const char *path, const float *rgb, int w, int h, struct rt_err *e)
 {
 	struct img im = { rgb, w, h };
@@ -94,7 +101,9 @@ int plat_image_write(const char *path, const float *rgb, int w, int h, struct rt
 		return plat_write_atomic(path, write_ppm, &im, e);
 	if (ext_is(path, "pfm"))
 		return plat_write_atomic(path, write_pfm, &im, e);
-	return rt_fail(e, "%s: unknown image format '.%s' (use .ppm or .pfm)", path, ext_of(path));
+	if (ext_is(path, "png"))
+		return plat_write_atomic(path, write_png, &im, e);
+	return rt_fail(e, "%s: unknown image format '.%s' (use .ppm, .pfm or .png)", path, ext_of(path));
 }
 
 int plat_pfm_read(const char *path, float *rgb, int cap_pixels, int *w, int *h, struct rt_err *e)

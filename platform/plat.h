@@ -70,4 +70,50 @@ void plat_printf(const char *fmt, ...)
 	;
 int plat_stderr_is_tty(void);
 
+/* --- Added for issue 5 (platform helper): PNG, binary reads, signals,
+ * progress. The framebuffer sink is in platform/fb.h. --- */
+
+/* Linear radiance to 8-bit sRGB (IEC 61966-2-1), clamped; shared by PPM, PNG
+ * and the framebuffer so every 8-bit sink agrees byte for byte. */
+unsigned char plat_srgb8(float v);
+
+/* PNG (8-bit sRGB RGB, sRGB chunk) of a linear float image, top row first,
+ * into an atomic-write stream. png_builtin.c (stored deflate blocks, no
+ * dependency) or png_libpng.c when built with PNG=1; 0 ok. */
+int plat_png_encode(struct plat_out *o, const float *rgb, int w, int h);
+/* Checksums the PNG container uses (exposed for tests): CRC-32 (ISO 3309,
+ * reflected 0xEDB88320) and Adler-32 (RFC 1950), continuing from `prev`
+ * (start with 0 for CRC-32, 1 for Adler-32). */
+uint32_t plat_crc32(uint32_t prev, const void *data, size_t n);
+uint32_t plat_adler32(uint32_t prev, const void *data, size_t n);
+
+/* Binary file reading at offsets (merge reads part files row by row into one
+ * image block, so nothing else is allocated). */
+struct plat_rfile {
+	void *fp;
+	const char *path;
+	uint64_t size;
+};
+int plat_rfile_open(struct plat_rfile *f, const char *path, struct rt_err *e);
+/* Exactly n bytes at off, or an error ("PATH: truncated"). */
+int plat_rfile_read(struct plat_rfile *f, uint64_t off, void *buf, size_t n, struct rt_err *e);
+void plat_rfile_close(struct plat_rfile *f);
+
+/* Interrupts: SIGINT/SIGTERM set a flag (async-signal-safe, lock-free atomic)
+ * that render workers poll; a second signal of the same kind is fatal as
+ * usual (the handler resets itself), so a stuck program still stops.
+ * plat_interrupted() returns the signal number caught, or 0. */
+void plat_interrupt_install(void);
+int plat_interrupted(void);
+void plat_interrupt_clear(void);
+
+/* Progress bar on stderr, drawn only when stderr is a terminal (the caller
+ * handles --quiet); redraws at most ~10 times a second except at 100%.
+ * seconds_left < 0 means unknown. plat_progress_done() clears the bar line. */
+void plat_progress(double fraction, double mrays_per_s, double seconds_left);
+void plat_progress_done(void);
+/* The bar's text (no control characters) into buf; its length. For tests. */
+int plat_progress_format(char *buf, size_t cap, double fraction, double mrays_per_s,
+			 double seconds_left);
+
 #endif
