@@ -57,6 +57,13 @@ v3 itg_path_bsdf(struct itg_ctx *c, const struct ray *r);
  * contributions onto f (atomically; see film.h). */
 void itg_light_particle(struct itg_ctx *c, struct film *f);
 
+/* The camera-ray integrator of each method (NULL for ITG_LIGHT, which
+ * traces particles instead), indexed by enum itg_method. */
+typedef v3 (*itg_radiance_fn)(struct itg_ctx *c, const struct ray *r);
+extern const itg_radiance_fn itg_radiance[ITG_COUNT];
+typedef void (*itg_particle_fn)(struct itg_ctx *c, struct film *f);
+extern const itg_particle_fn itg_particle;   /* ITG_LIGHT's entry point */
+
 int itg_method_from_name(const char *name);
 const char *itg_method_name(int method);
 

@@ -85,6 +85,7 @@ struct scene_counts {
 	uint32_t nmats, npos, nnrm, nuv, ntris, nshapes, npoints;
 	uint32_t nemit_tris, nemit_shapes;   /* emissive triangles/shapes: the area lights */
 	uint8_t has_normals;                /* some triangle carries vertex normals */
+	uint32_t width, height;             /* the last `image` line (0: none), so the film can be planned */
 };
 
 struct scene {

@@ -1,0 +1,24 @@
+/* itg_names.c - the method table: names for --method and entry points. */
+#include "itg.h"
+#include <string.h>
+
+static const char *const method_names[ITG_COUNT] = { "whitted", "distrib", "path", "path-bsdf", "light" };
+
+int itg_method_from_name(const char *name)
+{
+	for (int m = 0; m < ITG_COUNT; m++)
+		if (strcmp(name, method_names[m]) == 0)
+			return m;
+	return -1;
+}
+
+const char *itg_method_name(int method)
+{
+	return method >= 0 && method < ITG_COUNT ? method_names[method] : "?";
+}
+
+const itg_radiance_fn itg_radiance[ITG_COUNT] = {
+	[ITG_WHITTED] = itg_whitted,
+};
+
+const itg_particle_fn itg_particle = NULL;

@@ -1,0 +1,313 @@
+/* main.c - the glint command line.
+ *
+ *   glint [options] SCENE            render SCENE (.scn or .obj)
+ *   glint bench MESH.obj [...]       ray-tracing benchmark (bench.c)
+ *   glint merge PARTS... -o OUT      assemble farm-rendered parts (merge.c)
+ *
+ * Start-up: parse the flags, count the scene (pass 1), plan the memory, take
+ * the one block, load (pass 2), build the BVH, render, write. Exit 0 ok,
+ * 1 runtime failure, 2 usage or input error; nothing is written on failure. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "../platform/plat.h"
+#include "arena.h"
+#include "scene.h"
+#include "accel.h"
+#include "cam.h"
+#include "smp.h"
+#include "film.h"
+#include "itg.h"
+#include "render.h"
+
+#define GLINT_VERSION "0.1.0"
+
+static const char usage_text[] =
+	"usage: glint [options] SCENE          render a .scn scene or an .obj model\n"
+	"       glint bench MESH.obj [options]  benchmark ray tracing (glint bench --help)\n"
+	"       glint merge PARTS... -o OUT     assemble parts rendered with --tile/--region\n"
+	"options:\n"
+	"  -o FILE             output image: .ppm (8-bit sRGB), .pfm (linear radiance), .png\n"
+	"                      (default glint.ppm)\n"
+	"  --size WxH          image size (overrides the scene)\n"
+	"  --spp N             samples per pixel (overrides the scene)\n"
+	"  --method M          whitted | distrib | path | path-bsdf | light (default whitted)\n"
+	"  --sampler S         regular | random | jitter | halton | sobol | blue (default:\n"
+	"                      regular for whitted, sobol otherwise)\n"
+	"  --light-select S    all | uniform | power (default power)\n"
+	"  --depth N           recursion / path length limit (overrides the scene)\n"
+	"  --adaptive T        stop sampling a pixel when its relative std. error < T\n"
+	"  --seed N            sampler seed (default 1)\n"
+	"  -j N                worker threads (default: online CPUs)\n"
+	"  --time SECONDS      stop at a wall-clock budget (whole passes)\n"
+	"  --mem SIZE          memory budget, e.g. 64M (default: what the scene needs)\n"
+	"  --stats             print the memory plan and use, and render statistics\n"
+	"  --quiet             no progress output\n"
+	"  --help, --version\n";
+
+struct options {
+	const char *scene, *out;
+	int width, height, spp, depth, method, sampler, light_select, threads;
+	uint32_t seed;
+	double time_budget;
+	float adaptive;
+	size_t mem;
+	int stats, quiet;
+};
+
+static int parse_int(const char *s, int lo, int hi, int *out)
+{
+	char *end;
+	long v = strtol(s, &end, 10);
+	if (end == s || *end || v < lo || v > hi)
+		return -1;
+	*out = (int)v;
+	return 0;
+}
+
+static int parse_size(const char *s, size_t *out)
+{
+	char *end;
+	double v = strtod(s, &end);
+	double m = 1.0;
+	if (end == s || v < 0.0)
+		return -1;
+	switch (*end) {
+	case 'k': case 'K': m = 1024.0; end++; break;
+	case 'm': case 'M': m = 1024.0 * 1024.0; end++; break;
+	case 'g': case 'G': m = 1024.0 * 1024.0 * 1024.0; end++; break;
+	default: break;
+	}
+	if (*end == 'i' && m > 1.0)
+		end++;
+	if (*end == 'B' || *end == 'b')
+		end++;
+	if (*end || v * m > 1e15)
+		return -1;
+	*out = (size_t)(v * m);
+	return 0;
+}
+
+static int usage_err(struct rt_err *e, const char *msg, const char *arg)
+{
+	return rt_fail(e, "glint: %s%s%s (see glint --help)", msg, arg ? ": " : "", arg ? arg : "");
+}
+
+/* Returns 0 to go on, 1 when --help/--version answered, -1 on a usage error. */
+static int parse_args(int argc, char **argv, struct options *o, struct rt_err *e)
+{
+	*o = (struct options){ 0 };
+	o->out = "glint.ppm";
+	o->method = ITG_WHITTED;
+	o->sampler = -1;
+	o->light_select = LSEL_POWER;
+	o->threads = plat_ncpu();
+	o->seed = 1;
+	for (int i = 1; i < argc; i++) {
+		const char *a = argv[i];
+		const char *v = i + 1 < argc ? argv[i + 1] : NULL;
+		int takes = 1;
+		if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+			plat_printf("%s", usage_text);
+			return 1;
+		} else if (!strcmp(a, "--version")) {
+			plat_printf("glint %s\n", GLINT_VERSION);
+			return 1;
+		} else if (!strcmp(a, "--stats")) {
+			o->stats = 1, takes = 0;
+		} else if (!strcmp(a, "--quiet") || !strcmp(a, "-q")) {
+			o->quiet = 1, takes = 0;
+		} else if (a[0] == '-' && a[1] != '\0') {
+			if (!v)
+				return usage_err(e, "missing value for", a);
+			if (!strcmp(a, "-o")) {
+				o->out = v;
+			} else if (!strcmp(a, "--size")) {
+				char *x;
+				long w = strtol(v, &x, 10), h = 0;
+				if (*x == 'x' || *x == 'X')
+					h = strtol(x + 1, &x, 10);
+				if (*x || w < 1 || h < 1 || w > 16384 || h > 16384)
+					return usage_err(e, "--size wants WxH with 1..16384 each, got", v);
+				o->width = (int)w, o->height = (int)h;
+			} else if (!strcmp(a, "--spp")) {
+				if (parse_int(v, 1, 1 << 24, &o->spp))
+					return usage_err(e, "--spp wants a count >= 1, got", v);
+			} else if (!strcmp(a, "--depth")) {
+				if (parse_int(v, 1, 1024, &o->depth))
+					return usage_err(e, "--depth wants 1..1024, got", v);
+			} else if (!strcmp(a, "-j") || !strcmp(a, "--threads")) {
+				if (parse_int(v, 1, 256, &o->threads))
+					return usage_err(e, "-j wants 1..256 threads, got", v);
+			} else if (!strcmp(a, "--seed")) {
+				int s;
+				if (parse_int(v, 0, 0x7fffffff, &s))
+					return usage_err(e, "--seed wants a non-negative integer, got", v);
+				o->seed = (uint32_t)s;
+			} else if (!strcmp(a, "--method")) {
+				if ((o->method = itg_method_from_name(v)) < 0)
+					return usage_err(e, "unknown --method", v);
+			} else if (!strcmp(a, "--sampler")) {
+				if ((o->sampler = smp_kind_from_name(v)) < 0)
+					return usage_err(e, "unknown --sampler", v);
+			} else if (!strcmp(a, "--light-select")) {
+				if (!strcmp(v, "all")) o->light_select = LSEL_ALL;
+				else if (!strcmp(v, "uniform")) o->light_select = LSEL_UNIFORM;
+				else if (!strcmp(v, "power")) o->light_select = LSEL_POWER;
+				else return usage_err(e, "--light-select wants all, uniform or power, got", v);
+			} else if (!strcmp(a, "--time")) {
+				char *x;
+				o->time_budget = strtod(v, &x);
+				if (*x || !(o->time_budget > 0.0))
+					return usage_err(e, "--time wants seconds > 0, got", v);
+			} else if (!strcmp(a, "--adaptive")) {
+				char *x;
+				o->adaptive = strtof(v, &x);
+				if (*x || !(o->adaptive > 0.0f))
+					return usage_err(e, "--adaptive wants a threshold > 0, got", v);
+			} else if (!strcmp(a, "--mem")) {
+				if (parse_size(v, &o->mem) || o->mem == 0)
+					return usage_err(e, "--mem wants a size such as 64M, got", v);
+			} else {
+				return usage_err(e, "unknown option", a);
+			}
+		} else {
+			if (o->scene)
+				return usage_err(e, "more than one scene given", a);
+			o->scene = a, takes = 0;
+		}
+		i += takes;
+	}
+	if (!o->scene)
+		return usage_err(e, "no scene given", NULL);
+	if (!plat_image_format_ok(o->out))
+		return usage_err(e, "unsupported output format (use .ppm, .pfm or .png)", o->out);
+	return 0;
+}
+
+static double mib(size_t b) { return (double)b / (1024.0 * 1024.0); }
+
+/* The memory plan: every byte the render will take, decided before loading. */
+struct plan {
+	size_t scene, accel, scratch, film, image, total;
+};
+
+static void make_plan(struct plan *p, const struct scene_counts *c, int w, int h, int method)
+{
+	p->scene = scene_bytes(c);
+	p->accel = accel_bytes(c);
+	p->scratch = accel_scratch_bytes(c);
+	p->film = film_bytes(w, h, method == ITG_LIGHT);
+	p->image = arena_need((size_t)w * (size_t)h * 3 * sizeof(float), 16);
+	p->total = p->scene + p->accel + p->scratch + p->film + p->image + 256;
+}
+
+static int render_main(int argc, char **argv, struct rt_err *e)
+{
+	struct options o;
+	int rc = parse_args(argc, argv, &o, e);
+	if (rc)
+		return rc > 0 ? 0 : -1;
+	if (plat_check_writable(o.out, e))
+		return -1;
+
+	struct scene_counts counts;
+	if (scene_count(o.scene, &counts, e))
+		return -1;
+	/* the film is planned from the flag, else the scene's `image` line */
+	struct scene defaults;
+	scene_defaults(&defaults);
+	struct plan plan;
+	int w = o.width ? o.width : counts.width ? (int)counts.width : defaults.width;
+	int h = o.height ? o.height : counts.height ? (int)counts.height : defaults.height;
+	make_plan(&plan, &counts, w, h, o.method);
+	size_t budget = o.mem ? o.mem : plan.total;
+	if (o.stats)
+		plat_eprintf("memory plan: scene %.2f MiB, bvh %.2f MiB (+%.2f MiB build scratch), "
+			     "film %.2f MiB, image %.2f MiB: %.2f MiB; budget %.2f MiB\n",
+			     mib(plan.scene), mib(plan.accel), mib(plan.scratch), mib(plan.film),
+			     mib(plan.image), mib(plan.total), mib(budget));
+	if (plan.total > budget)
+		return rt_fail(e, "%s: scene needs %.1f MiB, budget is %.1f MiB", o.scene, mib(plan.total),
+			       mib(budget));
+	void *block = plat_mem_alloc(budget);
+	if (!block)
+		return rt_fail_rt(e, "glint: cannot allocate %.1f MiB", mib(budget));
+	struct arena arena;
+	arena_init(&arena, block, budget);
+
+	struct scene s;
+	struct accel acc;
+	struct film film;
+	float *image = NULL;
+	rc = -1;
+	if (scene_load(o.scene, &counts, &arena, &s, e))
+		goto out;
+	if (o.width) s.width = o.width, s.height = o.height;
+	if (o.spp) s.spp = o.spp;
+	if (o.depth) s.max_depth = o.depth;
+	if (s.width != w || s.height != h) {
+		rt_fail_rt(e, "%s: internal: planned %dx%d, scene is %dx%d", o.scene, w, h, s.width, s.height);
+		goto out;
+	}
+	double t_build = plat_now();
+	if (accel_build(&acc, &s, &arena, e))
+		goto out;
+	t_build = plat_now() - t_build;
+	if (film_init(&film, s.width, s.height, o.method == ITG_LIGHT, &arena, e))
+		goto out;
+	image = arena_alloc(&arena, (size_t)s.width * (size_t)s.height * 3 * sizeof(float), 16);
+	if (!image) {
+		rt_fail_rt(e, "glint: image does not fit the memory budget");
+		goto out;
+	}
+
+	struct cam cam;
+	cam_init(&cam, &s.cam, s.width, s.height);
+	struct smp smp;
+	int sampler = o.sampler >= 0 ? o.sampler : (o.method == ITG_WHITTED ? SMP_REGULAR : SMP_SOBOL);
+	smp_init(&smp, sampler, o.seed, (uint32_t)s.spp);
+	struct itg_ctx ctx = { 0 };
+	ctx.scene = &s;
+	ctx.accel = &acc;
+	ctx.smp = &smp;
+	ctx.cam = &cam;
+	ctx.light_select = o.light_select;
+	ctx.max_depth = s.max_depth;
+
+	struct render_opts ro;
+	render_opts_default(&ro, s.width, s.height);
+	ro.method = o.method;
+	ro.spp = s.spp;
+	ro.threads = o.threads;
+	ro.time_budget = o.time_budget;
+	ro.adaptive = o.adaptive;
+	struct render_stats st;
+	if (render_run(&ctx, &ro, &film, image, &st, e))
+		goto out;
+	if (plat_image_write(o.out, image, s.width, s.height, e))
+		goto out;
+	if (o.stats) {
+		plat_eprintf("memory used: peak %.2f MiB of %.2f MiB budget (scene+bvh %.2f MiB)\n",
+			     mib(arena.peak), mib(budget), mib(arena.used));
+		plat_eprintf("render: %s, %dx%d, %d spp in %d passes, %.3f s (bvh build %.3f s), "
+			     "%.2f M samples/s, %d threads\n",
+			     itg_method_name(o.method), s.width, s.height, st.spp_done, st.passes, st.seconds,
+			     t_build, st.seconds > 0 ? (double)st.samples / st.seconds * 1e-6 : 0.0, o.threads);
+	}
+	rc = 0;
+out:
+	plat_mem_free(block);
+	return rc;
+}
+
+int main(int argc, char **argv)
+{
+	struct rt_err e = { "", 2 };
+	int rc = render_main(argc, argv, &e);
+	if (rc) {
+		plat_eprintf("%s\n", e.msg);
+		return e.code ? e.code : 1;
+	}
+	return 0;
+}

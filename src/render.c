@@ -1,0 +1,202 @@
+/* render.c - tiles, passes, threads, time budget and interrupt. */
+#include "render.h"
+#include "../platform/plat.h"
+#include <stdatomic.h>
+
+#define TILE 16
+
+void render_opts_default(struct render_opts *o, int width, int height)
+{
+	*o = (struct render_opts){ 0 };
+	o->method = ITG_WHITTED;
+	o->spp = 1;
+	o->threads = 1;
+	o->x1 = width;
+	o->y1 = height;
+	o->adaptive_min = 16;
+}
+
+uint32_t render_camera_dims(const struct scene *s)
+{
+	uint32_t d = 2;
+	if (s->cam.aperture > 0.0f)
+		d += 2;
+	if (s->cam.shutter > 0.0f)
+		d += 1;
+	return d;
+}
+
+struct job {
+	const struct itg_ctx *ctx;
+	const struct render_opts *o;
+	struct film *f;
+	int tiles_x, ntiles;
+	int s0, s1;              /* this pass's sample range [s0, s1) */
+	itg_radiance_fn li;      /* the camera-ray integrator */
+	atomic_int next;         /* next tile to take */
+	atomic_int stop;
+	atomic_int tiles_done;
+	atomic_flag cb_lock;
+	atomic_ullong samples;
+};
+
+static int pixel_done(const struct render_opts *o, const struct film *f, size_t i)
+{
+	if (o->adaptive <= 0.0f || f->count[i] < (uint32_t)o->adaptive_min)
+		return 0;
+	float mean = v3_lum(v3_make(f->sum[3 * i], f->sum[3 * i + 1], f->sum[3 * i + 2])) / (float)f->count[i];
+	return film_stderr(f, i) <= o->adaptive * fmaxf(mean, 1e-3f);
+}
+
+static uint64_t render_tile(struct job *j, int x0, int y0, int x1, int y1)
+{
+	const struct itg_ctx *tc = j->ctx;
+	const struct cam *cam = tc->cam;
+	struct film *f = j->f;
+	int lens = tc->scene->cam.aperture > 0.0f, motion = tc->scene->cam.shutter > 0.0f;
+	uint64_t n = 0;
+	for (int y = y0; y < y1; y++)
+		for (int x = x0; x < x1; x++) {
+			size_t i = (size_t)y * (size_t)f->width + (size_t)x;
+			if (pixel_done(j->o, f, i))
+				continue;
+			struct itg_ctx c = *tc;
+			c.pixel = (uint32_t)i;
+			for (int s = j->s0; s < j->s1; s++) {
+				c.index = (uint32_t)s;
+				float px = (float)x + smp_get(c.smp, c.pixel, c.index, 0);
+				float py = (float)y + smp_get(c.smp, c.pixel, c.index, 1);
+				float lu = 0.5f, lv = 0.5f, t = 0.0f;
+				c.dim = 2;
+				if (lens) {
+					lu = itg_next(&c);
+					lv = itg_next(&c);
+				}
+				if (motion)
+					t = itg_next(&c);
+				struct ray r = cam_ray(cam, px, py, lu, lv, t);
+				v3 L = j->li(&c, &r);
+				/* a NaN or infinite sample would poison the pixel for good */
+				if (!(isfinite(L.x) && isfinite(L.y) && isfinite(L.z)))
+					L = v3_splat(0.0f);
+				film_add(f, x, y, L);
+				n++;
+			}
+		}
+	return n;
+}
+
+/* Light tracing: the tile's pixels number the particles, so the particle set
+ * (and the splat sum, which is integer) is the same for any schedule. */
+static uint64_t light_tile(struct job *j, int x0, int y0, int x1, int y1)
+{
+	struct itg_ctx c = *j->ctx;
+	uint64_t n = 0;
+	for (int y = y0; y < y1; y++)
+		for (int x = x0; x < x1; x++) {
+			c.pixel = (uint32_t)((size_t)y * (size_t)j->f->width + (size_t)x);
+			for (int s = j->s0; s < j->s1; s++) {
+				c.index = (uint32_t)s;
+				c.dim = 0;
+				itg_particle(&c, j->f);
+				n++;
+			}
+		}
+	return n;
+}
+
+static void worker(void *p, int index)
+{
+	struct job *j = p;
+	const struct render_opts *o = j->o;
+	(void)index;
+	for (;;) {
+		if (atomic_load(&j->stop))
+			return;
+		int t = atomic_fetch_add(&j->next, 1);
+		if (t >= j->ntiles)
+			return;
+		int x0 = o->x0 + (t % j->tiles_x) * TILE, y0 = o->y0 + (t / j->tiles_x) * TILE;
+		int x1 = x0 + TILE < o->x1 ? x0 + TILE : o->x1;
+		int y1 = y0 + TILE < o->y1 ? y0 + TILE : o->y1;
+		uint64_t n = o->method == ITG_LIGHT ? light_tile(j, x0, y0, x1, y1) : render_tile(j, x0, y0, x1, y1);
+		atomic_fetch_add(&j->samples, n);
+		atomic_fetch_add(&j->tiles_done, 1);
+		if (o->tile_done) {
+			while (atomic_flag_test_and_set(&j->cb_lock))
+				;
+			o->tile_done(o->cb_ctx, j->f, x0, y0, x1, y1);
+			atomic_flag_clear(&j->cb_lock);
+		}
+		if ((o->should_stop && o->should_stop(o->cb_ctx)) ||
+		    (o->time_budget > 0.0 && plat_now() > o->time_budget))
+			atomic_store(&j->stop, 1);
+	}
+}
+
+int render_run(const struct itg_ctx *ctx, const struct render_opts *o, struct film *f,
+	       float *image, struct render_stats *st, struct rt_err *e)
+{
+	struct render_opts oo = *o;
+	double start = plat_now();
+	if (o->x0 < 0 || o->y0 < 0 || o->x1 > f->width || o->y1 > f->height || o->x0 >= o->x1 || o->y0 >= o->y1)
+		return rt_fail(e, "render region %d,%d,%d,%d is outside the %dx%d image", o->x0, o->y0, o->x1,
+			       o->y1, f->width, f->height);
+	if (o->time_budget > 0.0)
+		oo.time_budget = start + o->time_budget;   /* absolute deadline for the workers */
+	*st = (struct render_stats){ 0 };
+	struct job j;
+	j.li = o->method >= 0 && o->method < ITG_COUNT ? itg_radiance[o->method] : NULL;
+	if (o->method == ITG_LIGHT ? !itg_particle : !j.li)
+		return rt_fail(e, "method '%s' is not built into this glint", itg_method_name(o->method));
+	j.ctx = ctx;
+	j.o = &oo;
+	j.f = f;
+	j.tiles_x = (o->x1 - o->x0 + TILE - 1) / TILE;
+	j.ntiles = j.tiles_x * ((o->y1 - o->y0 + TILE - 1) / TILE);
+	atomic_init(&j.stop, 0);
+	atomic_init(&j.next, 0);
+	atomic_init(&j.tiles_done, 0);
+	atomic_init(&j.samples, 0);
+	atomic_flag_clear(&j.cb_lock);
+	int done = 0, step = 1;
+	while (done < o->spp) {
+		j.s0 = done;
+		j.s1 = done + step < o->spp ? done + step : o->spp;
+		atomic_store(&j.next, 0);
+		atomic_store(&j.tiles_done, 0);
+		uint64_t before = atomic_load(&j.samples);
+		double t0 = plat_now();
+		plat_threads_run(o->threads, worker, &j);
+		double dt = plat_now() - t0;
+		int stopped = atomic_load(&j.stop);
+		int whole = atomic_load(&j.tiles_done) == j.ntiles;
+		if (whole) {
+			if (o->method == ITG_LIGHT)
+				f->splat_paths += atomic_load(&j.samples) - before;
+			done = j.s1;
+			st->passes++;
+			film_resolve(f, image);
+			if (o->pass_done)
+				o->pass_done(o->cb_ctx, image, done, plat_now() - start, atomic_load(&j.samples));
+		} else if (done == 0) {
+			/* not even one whole pass: show what there is */
+			if (o->method == ITG_LIGHT)
+				f->splat_paths += atomic_load(&j.samples) - before;
+			film_resolve(f, image);
+		}
+		if (stopped) {
+			st->stopped = (o->should_stop && o->should_stop(o->cb_ctx)) ? 1 : 2;
+			if (!whole)
+				atomic_store(&j.samples, before);
+			break;
+		}
+		/* passes double, but stay near a second so a stop loses little */
+		int per_second = dt > 0.0 ? (int)fmin(1e6, (double)(j.s1 - j.s0) / dt) : 1 << 20;
+		step = 2 * step < per_second ? 2 * step : (per_second > 1 ? per_second : 1);
+	}
+	st->spp_done = done;
+	st->seconds = plat_now() - start;
+	st->samples = atomic_load(&j.samples);
+	return 0;
+}
