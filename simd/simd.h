@@ -1,0 +1,153 @@
+/* simd.h - glint's SIMD layer: one 4-wide API over SSE, NEON and plain C.
+ *
+ * Types (the same names on every ISA):
+ *   vf4  4 x float        vi4  4 x int32        vm4  4 x lane mask (all ones / all zeros)
+ * Lane 0 is the lowest address of a load and the first argument of setr.
+ *
+ * Choosing the ISA. This header is the only place in glint that looks at the
+ * target. The Makefile defines exactly one of GLINT_SIMD_SSE, GLINT_SIMD_NEON,
+ * GLINT_SIMD_SCALAR (=1); the request is checked against the compiler's own
+ * macros (__SSE2__, __SSE4_1__, __ARM_NEON, __aarch64__) and a request the
+ * target cannot honour is a compile error. With no request (a program built
+ * outside the Makefile) the best available ISA is picked. GLINT_SIMD_NAME is a
+ * string naming what was chosen ("sse4.1", "sse2", "neon-a64", "neon-a32",
+ * "scalar"); GLINT_SIMD_SSE41 is 1 when the SSE4.1 paths are in use.
+ *
+ * The contract (what the tests in tests/test_simd.c check on every target,
+ * bit for bit against a scalar loop unless said otherwise):
+ *
+ *   loads/stores   vf4_load/vf4_store need 16-byte alignment, vf4_loadu/storeu
+ *                  do not; vi4_* the same. vi4_load_u8(p) zero-extends 4 bytes.
+ *   construction   vf4_set1(x), vf4_setr(a,b,c,d) (lane 0 = a), vf4_zero();
+ *                  vi4_set1, vi4_setr, vi4_zero; vm4_true(), vm4_false(),
+ *                  vm4_from_bits(b) (lane i set when bit i of b is set).
+ *   arithmetic     add sub mul div: IEEE single, round to nearest.
+ *                  vf4_madd(a,b,c) = a*b + c computed as a multiply THEN an add
+ *                  (two roundings) on every ISA, never fused, so that it gives
+ *                  the same bits as the scalar C the tree compiles with
+ *                  -ffp-contract=off. There is no fused op in this API.
+ *                  vf4_msub(a,b,c) = a*b - c, vf4_nmadd(a,b,c) = c - a*b, likewise.
+ *   min / max      vf4_min(a,b) = a < b ? a : b, vf4_max(a,b) = a > b ? a : b,
+ *                  exactly SSE's minps/maxps: when either input is NaN, or both
+ *                  are zeros of any sign, the result is b. NEON's vminq/vmaxq
+ *                  differ (NaN propagation, -0 < +0), so NEON uses compare +
+ *                  select. The operand order is therefore significant: slab
+ *                  tests put the value that should win on NaN second.
+ *   reciprocal     vf4_rcp(x) = 1/x exactly (a division). vf4_rcp_fast(x) is
+ *                  the hardware estimate refined by Newton-Raphson (one step on
+ *                  SSE, two on NEON): relative error below 2^-20, NOT bit-exact
+ *                  across ISAs, defined for normal x with 2^-125 < |x| < 2^125.
+ *                  vf4_rsqrt_fast(x) ~ 1/sqrt(x) the same way (x normal, > 0).
+ *   sqrt abs neg   vf4_sqrt correctly rounded; vf4_abs clears the sign bit,
+ *                  vf4_neg flips it (NaN, zeros and infinities included).
+ *   compares       vf4_lt le gt ge eq ne -> vm4; IEEE: false with a NaN except
+ *                  ne, which is true. -0 == +0.
+ *   masks          vm4_and or xor not, vm4_andnot(a,b) = a AND NOT b (note: the
+ *                  reverse of SSE's andnot operand order), vm4_movemask (bit i =
+ *                  lane i), vm4_any / vm4_all / vm4_none.
+ *   select         vf4_select(m,a,b) = m ? a : b per lane (m must be a proper
+ *                  mask: SSE4.1 looks at the sign bit only, the others at all
+ *                  bits); vi4_select likewise.
+ *   integers       vi4_add sub mul (low 32 bits, wrapping), and or xor,
+ *                  vi4_andnot(a,b) = a & ~b, vi4_sll/srl/sra(a,n) with 0 <= n <= 31
+ *                  (srl logical, sra arithmetic), vi4_eq lt gt -> vm4,
+ *                  vi4_min/max (signed).
+ *   conversion     vf4_from_vi4 (rounds to nearest even, exact below 2^24),
+ *                  vi4_from_vf4_trunc (toward zero; defined for |x| < 2^31 only:
+ *                  SSE gives 0x80000000 outside, NEON saturates), vi4_from_vf4_round
+ *                  (nearest, ties to even; defined for |x| < 2^22 only).
+ *                  Reinterpretation (no conversion): vf4_as_vi4, vi4_as_vf4,
+ *                  vm4_as_vi4, vi4_as_vm4.
+ *   lanes          vf4_get(a, I) / vi4_get(a, I) with a constant I; vf4_x(a) =
+ *                  lane 0; vf4_bcast(a, I) = lane I in every lane;
+ *                  vf4_shuffle(a, I0, I1, I2, I3) = (a[I0], a[I1], a[I2], a[I3])
+ *                  with constant indices (same for vi4_shuffle). These are
+ *                  macros: pass a plain variable or expression without side
+ *                  effects.
+ *   horizontal     vf4_hmin(a) = min(min(a0,a2), min(a1,a3)) and vf4_hmax the
+ *                  same with max, with vf4_min's NaN/zero rules; vf4_hmin4 /
+ *                  vf4_hmax4 give it broadcast in every lane.
+ *   transpose      vf4_transpose(&r0, &r1, &r2, &r3): rows become columns.
+ *
+ * Special values. NaN results are NaN on every ISA but the payload and sign
+ * of a NaN are not specified (armv7 NEON returns the default NaN). Denormals
+ * are kept (IEEE) on SSE, aarch64 NEON and scalar; ARMv7 NEON arithmetic and
+ * compares always flush denormal inputs and outputs to zero (the Advanced SIMD
+ * "standard FPSCR" behaviour, whatever the FPSCR says). On armv7 the results
+ * with denormal inputs or outputs may therefore be those of the flushed
+ * operands; everything else is bit-exact there too. armv7 NEON has no vector
+ * divide or square root: vf4_div and vf4_sqrt run the VFP's correctly rounded
+ * scalar instructions lane by lane (bit-exact, slower; traversal divides once
+ * per ray).
+ *
+ * Everything is static inline; nothing allocates or calls the OS. */
+#ifndef GLINT_SIMD_H
+#define GLINT_SIMD_H
+
+#include <stdint.h>
+#include <string.h>
+
+#if (defined(GLINT_SIMD_SSE) + defined(GLINT_SIMD_NEON) + defined(GLINT_SIMD_SCALAR)) > 1
+#error "simd.h: define only one of GLINT_SIMD_SSE, GLINT_SIMD_NEON, GLINT_SIMD_SCALAR"
+#endif
+
+#if !defined(GLINT_SIMD_SSE) && !defined(GLINT_SIMD_NEON) && !defined(GLINT_SIMD_SCALAR)
+#if defined(__SSE2__)
+#define GLINT_SIMD_SSE 1
+#elif defined(__ARM_NEON)
+#define GLINT_SIMD_NEON 1
+#else
+#define GLINT_SIMD_SCALAR 1
+#endif
+#endif
+
+#if defined(GLINT_SIMD_SSE)
+#if !defined(__SSE2__)
+#error "simd.h: SIMD=sse requested but the compiler does not target SSE2 (no __SSE2__); use SIMD=scalar or an x86 compiler"
+#endif
+#if defined(__SSE4_1__)
+#define GLINT_SIMD_SSE41 1
+#define GLINT_SIMD_NAME "sse4.1"
+#else
+#define GLINT_SIMD_SSE41 0
+#define GLINT_SIMD_NAME "sse2"
+#endif
+#include "simd_sse.h"
+#elif defined(GLINT_SIMD_NEON)
+#if !defined(__ARM_NEON)
+#error "simd.h: SIMD=neon requested but the compiler does not target NEON (no __ARM_NEON); on armv7 pass -mfpu=neon -mfloat-abi=hard, or use SIMD=scalar"
+#endif
+#if defined(__aarch64__)
+#define GLINT_SIMD_NAME "neon-a64"
+#else
+#define GLINT_SIMD_NAME "neon-a32"
+#endif
+#include "simd_neon.h"
+#elif defined(GLINT_SIMD_SCALAR)
+#define GLINT_SIMD_NAME "scalar"
+#include "simd_scalar.h"
+#endif
+
+/* Derived operations, the same on every ISA. */
+static inline vf4 vf4_msub(vf4 a, vf4 b, vf4 c) { return vf4_sub(vf4_mul(a, b), c); }
+static inline vf4 vf4_nmadd(vf4 a, vf4 b, vf4 c) { return vf4_sub(c, vf4_mul(a, b)); }
+static inline vf4 vf4_rcp(vf4 a) { return vf4_div(vf4_set1(1.0f), a); }
+static inline vm4 vm4_not(vm4 a) { return vm4_xor(a, vm4_true()); }
+static inline int vm4_none(vm4 a) { return !vm4_any(a); }
+static inline vf4 vf4_clamp(vf4 x, vf4 lo, vf4 hi) { return vf4_min(vf4_max(x, lo), hi); }
+
+/* Horizontal min / max: the pairwise tree written in the header comment. */
+static inline vf4 vf4_hmin4(vf4 a)
+{
+	vf4 m = vf4_min(a, vf4_shuffle(a, 2, 3, 0, 1));
+	return vf4_min(vf4_bcast(m, 0), vf4_bcast(m, 1));
+}
+static inline vf4 vf4_hmax4(vf4 a)
+{
+	vf4 m = vf4_max(a, vf4_shuffle(a, 2, 3, 0, 1));
+	return vf4_max(vf4_bcast(m, 0), vf4_bcast(m, 1));
+}
+static inline float vf4_hmin(vf4 a) { return vf4_x(vf4_hmin4(a)); }
+static inline float vf4_hmax(vf4 a) { return vf4_x(vf4_hmax4(a)); }
+
+#endif
