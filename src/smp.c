@@ -1,4 +1,41 @@
-/* smp.c - sampler kinds. */
+/* smp.c - sampler kinds: regular, random, jittered, Halton, Sobol, blue noise.
+ *
+ * Every value is a pure function of (seed, pixel, index, dim): no tables are
+ * filled at run time and nothing is shared between threads, so any schedule
+ * gives the same image.
+ *
+ * regular  dims 0,1: the centres of an nx x ny grid (nx*ny = spp, as square as
+ *          possible). Higher dims, in pairs (2g, 2g+1): the same grid's cell
+ *          centres, with the cells shuffled per pixel and pair by a hashed
+ *          permutation (otherwise every pair would repeat the pixel pattern).
+ * jitter   the same strata with a uniform offset inside each cell: exactly one
+ *          sample per stratum in every pair of dimensions (the 2D form of
+ *          pbrt's stratified sampler, with Kensler's 2013 hashed permutation
+ *          instead of a shuffled table).
+ * random   a hash of (seed, pixel, index, dim).
+ * halton   radical inverse in the dim-th prime base (Halton 1960), with Owen
+ *          scrambling restricted to random affine digit permutations: the
+ *          permutation of digit j is drawn from a hash of the seed, pixel,
+ *          dimension and the j-1 digits above it (nested, as in Owen 1995),
+ *          so every base-b elementary interval keeps its one point. Each
+ *          pixel gets its own scramble. Dims beyond the prime table reuse the
+ *          bases with independent scrambles (padding).
+ * sobol    Owen-scrambled Sobol in 2D pairs (Burley 2020, "Practical
+ *          Hash-based Owen Scrambling", JCGT 9(4)): dims (2g, 2g+1) are the
+ *          first two Sobol dimensions (van der Corput and the Pascal matrix,
+ *          a (0,2)-sequence), the sample index is shuffled by a nested
+ *          uniform scramble seeded by (pixel, g) and each coordinate is
+ *          Owen-scrambled with a seed of (pixel, dim). The first 2^k samples
+ *          of a pixel form a (0,k,2)-net in every pair.
+ * blue     the Sobol pairs with one scramble for the whole image, each pixel
+ *          toroidally shifted (Cranley-Patterson rotation) by a per-dimension
+ *          dither that is blue noise over the image: the R2 rank-1 lattice in
+ *          pixel space (Roberts 2018, "The Unreasonable Effectiveness of
+ *          Quasirandom Sequences"), shifted per dimension. Neighbouring pixels
+ *          get anti-correlated sample sets, so the error is pushed to high
+ *          frequencies (Georgiev & Fajardo 2016, "Blue-noise Dithered
+ *          Sampling"). The dither needs the image width (smp_set_width);
+ *          without it the pixel index runs along the golden-ratio R1 lattice. */
 #include "smp.h"
 #include <math.h>
 #include <string.h>
@@ -10,6 +47,12 @@ void smp_init(struct smp *s, int kind, uint32_t seed, uint32_t spp)
 	s->kind = kind;
 	s->seed = seed;
 	s->spp = spp ? spp : 1;
+	s->width = 0;
+}
+
+void smp_set_width(struct smp *s, uint32_t width)
+{
+	s->width = width;
 }
 
 int smp_kind_from_name(const char *name)
@@ -25,13 +68,25 @@ const char *smp_kind_name(int kind)
 	return kind >= 0 && kind < SMP_COUNT ? names[kind] : "?";
 }
 
-static uint32_t rnd(const struct smp *s, uint32_t pixel, uint32_t index, uint32_t dim)
+static uint32_t mix3(uint32_t a, uint32_t b, uint32_t c)
 {
-	return smp_hash(smp_hash(smp_hash(s->seed ^ 0x9e3779b9U) ^ pixel) ^ (index * 0x85ebca6bU) ^
-			smp_hash(dim + 0x68e31da4U));
+	return smp_hash(smp_hash(smp_hash(a ^ 0x9e3779b9U) ^ b) ^ (c * 0x85ebca6bU + 0x68e31da4U));
 }
 
-/* Regular grid: an n x m grid with n*m = spp as square as possible. */
+static uint32_t rnd(const struct smp *s, uint32_t pixel, uint32_t index, uint32_t dim)
+{
+	return smp_hash(mix3(s->seed, pixel, index) ^ smp_hash(dim + 0x68e31da4U));
+}
+
+/* The largest float below 1, where rounding would otherwise give 1. */
+static float below_one(float u)
+{
+	return u < 1.0f ? u : 0x1.fffffep-1f;
+}
+
+/* ---- grids ---- */
+
+/* An nx x ny grid with nx*ny = spp, as square as possible. */
 static void grid_dims(uint32_t spp, uint32_t *nx, uint32_t *ny)
 {
 	uint32_t n = (uint32_t)sqrtf((float)spp);
@@ -41,22 +96,187 @@ static void grid_dims(uint32_t spp, uint32_t *nx, uint32_t *ny)
 	*nx = spp / n;
 }
 
-float smp_get(const struct smp *s, uint32_t pixel, uint32_t index, uint32_t dim)
+/* A bijection of [0, mask] (mask = 2^k - 1): multiplications by odd numbers,
+ * additions and xor-shifts to the right are each invertible modulo 2^k. */
+static uint32_t perm_round(uint32_t i, uint32_t mask, uint32_t seed)
+{
+	i ^= seed;
+	i *= 0xe170893dU;
+	i ^= seed >> 16;
+	i ^= (i & mask) >> 4;
+	i ^= seed >> 8;
+	i *= 0x0929eb3fU;
+	i ^= seed >> 23;
+	i ^= (i & mask) >> 1;
+	i *= 1U | seed >> 27;
+	i *= 0x6935fa69U;
+	i ^= (i & mask) >> 11;
+	i *= 0x74dcb303U;
+	i ^= (i & mask) >> 2;
+	i *= 0x9e501cc3U;
+	i ^= (i & mask) >> 2;
+	i *= 0xc860a3dfU;
+	i &= mask;
+	i ^= i >> 5;
+	return i & mask;
+}
+
+/* Hashed permutation of [0, n): cycle-walking over the next power of two
+ * (Kensler 2013, "Correlated Multi-Jittered Sampling"). */
+static uint32_t permute(uint32_t i, uint32_t n, uint32_t seed)
+{
+	if (n <= 1)
+		return 0;
+	uint32_t mask = n - 1;
+	mask |= mask >> 1; mask |= mask >> 2; mask |= mask >> 4; mask |= mask >> 8; mask |= mask >> 16;
+	do
+		i = perm_round(i, mask, seed);
+	while (i >= n);
+	return i;
+}
+
+static float grid_get(const struct smp *s, uint32_t pixel, uint32_t index, uint32_t dim)
 {
 	uint32_t nx, ny;
+	grid_dims(s->spp, &nx, &ny);
+	uint32_t round = index / s->spp, i = index % s->spp;
+	uint32_t pair = dim >> 1;
+	uint32_t cell = i;
+	if (pair > 0 || round > 0)
+		cell = permute(i, s->spp, mix3(s->seed + pair, pixel, round));
+	uint32_t c = (dim & 1) == 0 ? cell % nx : cell / nx;
+	uint32_t n = (dim & 1) == 0 ? nx : ny;
+	float off = s->kind == SMP_REGULAR ? 0.5f : smp_to_float(rnd(s, pixel, index, dim));
+	return below_one(((float)c + off) / (float)n);
+}
+
+/* ---- Halton ---- */
+
+static const uint16_t primes[64] = {
+	2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53,
+	59, 61, 67, 71, 73, 79, 83, 89, 97, 101, 103, 107, 109, 113, 127, 131,
+	137, 139, 149, 151, 157, 163, 167, 173, 179, 181, 191, 193, 197, 199, 211, 223,
+	227, 229, 233, 239, 241, 251, 257, 263, 269, 271, 277, 281, 283, 293, 307, 311
+};
+
+/* Owen-scrambled radical inverse of i in base b. Digit j of the result is
+ * (a_j * d_j + c_j) mod b with a_j != 0, which is a permutation of the digits
+ * since b is prime; a_j and c_j hash the seed and the digits d_1..d_{j-1}
+ * (the prefix), so each subinterval is permuted independently. Digits go on
+ * past the last non-zero digit of i (those zeros are scrambled too) until
+ * b^-j is below float resolution. */
+static float halton_owen(uint32_t i, uint32_t b, uint32_t seed)
+{
+	double inv = 1.0 / (double)b, scale = inv, x = 0.0;
+	uint32_t h = smp_hash(seed);
+	while (scale > 1e-9) {
+		uint32_t d = i % b;
+		i /= b;
+		uint32_t hh = smp_hash(h);
+		uint32_t a = 1 + (hh >> 8) % (b - 1);
+		uint32_t c = smp_hash(hh ^ 0x5bd1e995U) % b;
+		uint32_t dd = (a * d + c) % b;
+		x += (double)dd * scale;
+		scale *= inv;
+		h = smp_hash(h ^ (d + 1) * 0x27d4eb2dU);
+	}
+	float u = (float)x;
+	return below_one(u);
+}
+
+static float halton_get(const struct smp *s, uint32_t pixel, uint32_t index, uint32_t dim)
+{
+	uint32_t b = primes[dim % 64];
+	return halton_owen(index, b, mix3(s->seed, pixel, dim));
+}
+
+/* ---- Sobol ---- */
+
+static uint32_t rev32(uint32_t x)
+{
+	x = (x << 16) | (x >> 16);
+	x = ((x & 0x00ff00ffU) << 8) | ((x & 0xff00ff00U) >> 8);
+	x = ((x & 0x0f0f0f0fU) << 4) | ((x & 0xf0f0f0f0U) >> 4);
+	x = ((x & 0x33333333U) << 2) | ((x & 0xccccccccU) >> 2);
+	x = ((x & 0x55555555U) << 1) | ((x & 0xaaaaaaaaU) >> 1);
+	return x;
+}
+
+/* Nested uniform (Owen) scramble of the bits of x, most significant first:
+ * in bit-reversed order, a hash whose every output bit depends only on the
+ * input bits below it (additions and multiplications carry upwards only)
+ * flips bit j by a function of the bits above j in x (Laine & Karras 2011;
+ * the constants of Burley 2020). */
+static uint32_t owen32(uint32_t x, uint32_t seed)
+{
+	x = rev32(x);
+	x ^= x * 0x3d20adeaU;
+	x += seed;
+	x *= (seed >> 16) | 1U;
+	x ^= x * 0x05526c56U;
+	x ^= x * 0x53a22864U;
+	return rev32(x);
+}
+
+/* The first two Sobol dimensions as 32-bit fractions: dimension 0 is the
+ * bit reversal (van der Corput); dimension 1 multiplies by the Pascal
+ * matrix mod 2, whose columns are v_0 = 2^31, v_{j+1} = v_j ^ (v_j >> 1). */
+static uint32_t sobol2(uint32_t i, int d)
+{
+	if (d == 0)
+		return rev32(i);
+	uint32_t x = 0, v = 0x80000000U;
+	for (; i; i >>= 1, v ^= v >> 1)
+		if (i & 1)
+			x ^= v;
+	return x;
+}
+
+static float sobol_get(uint32_t seed, uint32_t pixel, uint32_t index, uint32_t dim)
+{
+	uint32_t pair = dim >> 1;
+	uint32_t si = owen32(index, mix3(seed, pixel, pair * 2 + 0x1000U));
+	uint32_t x = owen32(sobol2(si, (int)(dim & 1)), mix3(seed ^ 0xa511e9b3U, pixel, dim));
+	return smp_to_float(x);
+}
+
+/* ---- blue noise ---- */
+
+/* R2 dither of pixel (x, y), shifted per dimension: 32-bit fixed point of
+ * frac(x/g + y/g^2), g the plastic number 1.3247... (wraps exactly). */
+static uint32_t blue_dither(const struct smp *s, uint32_t pixel, uint32_t dim)
+{
+	uint32_t sh = mix3(s->seed ^ 0x3c6ef372U, dim, 0x51edU);
+	if (s->width == 0)
+		return (pixel + (sh & 0xffffU)) * 0x9e3779b9U + sh;   /* R1: frac(i/phi) */
+	uint32_t x = pixel % s->width + (sh & 0xffU), y = pixel / s->width + ((sh >> 8) & 0xffU);
+	/* the two dims of a pair swap the lattice's generators, so that the
+	 * shift vector, not only each coordinate, is spread over the torus */
+	if (dim & 1)
+		return x * 0x91e10da6U + y * 0xc13fa9a9U + (sh & 0xffff0000U);
+	return x * 0xc13fa9a9U + y * 0x91e10da6U + (sh & 0xffff0000U);
+}
+
+static float blue_get(const struct smp *s, uint32_t pixel, uint32_t index, uint32_t dim)
+{
+	uint32_t pair = dim >> 1;
+	uint32_t si = owen32(index, mix3(s->seed, 0x7fffffffU, pair * 2 + 0x1000U));
+	uint32_t x = owen32(sobol2(si, (int)(dim & 1)), mix3(s->seed ^ 0xa511e9b3U, 0x7fffffffU, dim));
+	return smp_to_float(x + blue_dither(s, pixel, dim));
+}
+
+float smp_get(const struct smp *s, uint32_t pixel, uint32_t index, uint32_t dim)
+{
 	switch (s->kind) {
 	case SMP_REGULAR:
 	case SMP_JITTER:
-		if (dim < 2) {
-			grid_dims(s->spp, &nx, &ny);
-			uint32_t i = index % s->spp;
-			uint32_t cell = dim == 0 ? i % nx : i / nx;
-			uint32_t n = dim == 0 ? nx : ny;
-			float off = s->kind == SMP_REGULAR ? 0.5f : smp_to_float(rnd(s, pixel, index, dim));
-			float u = ((float)cell + off) / (float)n;
-			return u < 1.0f ? u : 0x1.fffffep-1f;
-		}
-		return smp_to_float(rnd(s, pixel, index, dim));
+		return grid_get(s, pixel, index, dim);
+	case SMP_HALTON:
+		return halton_get(s, pixel, index, dim);
+	case SMP_SOBOL:
+		return sobol_get(s->seed, pixel, index, dim);
+	case SMP_BLUE:
+		return blue_get(s, pixel, index, dim);
 	default:
 		return smp_to_float(rnd(s, pixel, index, dim));
 	}

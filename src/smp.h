@@ -25,9 +25,12 @@ struct smp {
 	int kind;        /* enum smp_kind */
 	uint32_t seed;
 	uint32_t spp;    /* samples per pixel (regular and jittered grids need it) */
+	uint32_t width;  /* image width for the blue-noise dither (0: unknown; smp_set_width) */
 };
 
 void smp_init(struct smp *s, int kind, uint32_t seed, uint32_t spp);
+/* Image width, so blue noise can lay its dither out in 2D (call after smp_init). */
+void smp_set_width(struct smp *s, uint32_t width);
 float smp_get(const struct smp *s, uint32_t pixel, uint32_t index, uint32_t dim);
 /* Name <-> kind for --sampler; -1 when unknown. */
 int smp_kind_from_name(const char *name);
