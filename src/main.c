@@ -288,7 +288,7 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	if (plat_image_write(o.out, image, s.width, s.height, e))
 		goto out;
 	if (o.stats) {
-		plat_eprintf("memory used: peak %.2f MiB of %.2f MiB budget (scene+bvh %.2f MiB)\n",
+		plat_eprintf("memory used: peak %.2f MiB of %.2f MiB budget, %.2f MiB held while rendering\n",
 			     mib(arena.peak), mib(budget), mib(arena.used));
 		plat_eprintf("render: %s, %dx%d, %d spp in %d passes, %.3f s (bvh build %.3f s), "
 			     "%.2f M samples/s, %d threads\n",

@@ -392,6 +392,8 @@ static int run(struct ld *L, const char *path)
 	if (!ends_obj(path))
 		return scene_parse(L, path);
 	L->bare_obj = 1;
+	L->n.width = 320;   /* the bare-OBJ image size (see the automatic camera) */
+	L->n.height = 240;
 	L->scope = ++L->nscopes;
 	if (obj_read(L, path, NULL, -1, 0))
 		return -1;

@@ -480,6 +480,8 @@ int scene_parse(struct ld *L, const char *path)
 			    (rc = ld_end(L, &p, "image")))
 				break;
 			if (s) { s->width = (int)a; s->height = (int)b; }
+			L->n.width = (uint32_t)a;   /* planned before loading (main.c) */
+			L->n.height = (uint32_t)b;
 		} else if (ld_is(t, n, "spp")) {
 			if ((rc = ld_int(L, &p, "spp", 1, 1L << 30, &a)) || (rc = ld_end(L, &p, "spp")))
 				break;
