@@ -353,8 +353,8 @@ int plat_fb_open(struct plat_fb *fb, const char *path, const char *geometry, int
 	return 0;
 }
 
-void plat_fb_show(struct plat_fb *fb, const float *rgb, int img_w, int img_h, int x0, int y0, int x1,
-		  int y1)
+void plat_fb_show_tile(struct plat_fb *fb, const float *tile, int tile_stride, int img_w, int img_h,
+		       int x0, int y0, int x1, int y1)
 {
 	if (!fb->row || img_w < 1 || img_h < 1)
 		return;
@@ -363,11 +363,7 @@ void plat_fb_show(struct plat_fb *fb, const float *rgb, int img_w, int img_h, in
 		fb->img_w = img_w;
 		fb->img_h = img_h;
 	}
-	x0 = x0 < 0 ? 0 : x0;
-	y0 = y0 < 0 ? 0 : y0;
-	x1 = x1 > img_w ? img_w : x1;
-	y1 = y1 > img_h ? img_h : y1;
-	if (x0 >= x1 || y0 >= y1)
+	if (x0 < 0 || y0 < 0 || x1 > img_w || y1 > img_h || x0 >= x1 || y0 >= y1)
 		return;
 	int dx0 = first_dst(x0, img_w, fb->dw), dx1 = first_dst(x1, img_w, fb->dw);
 	int dy0 = first_dst(y0, img_h, fb->dh), dy1 = first_dst(y1, img_h, fb->dh);
@@ -375,11 +371,11 @@ void plat_fb_show(struct plat_fb *fb, const float *rgb, int img_w, int img_h, in
 	int buffer = fb->buffers == 2 ? (fb->live ? 1 - fb->back : fb->back) : 0;
 	for (int dy = dy0; dy < dy1; dy++) {
 		int sy = fb->dh == img_h ? dy : src_of(dy, img_h, fb->dh);
-		const float *src = rgb + (size_t)3 * img_w * sy;
+		const float *src = tile + (size_t)3 * (size_t)tile_stride * (size_t)(sy - y0);
 		unsigned char *o = fb->row;
 		for (int dx = dx0; dx < dx1; dx++) {
 			int sx = fb->dw == img_w ? dx : src_of(dx, img_w, fb->dw);
-			const float *p = src + 3 * sx;
+			const float *p = src + 3 * (sx - x0);
 			uint32_t v = plat_fb_pack(&fb->fmt, plat_srgb8(p[0]), plat_srgb8(p[1]), plat_srgb8(p[2]));
 			for (int k = 0; k < bpp; k++)
 				*o++ = (unsigned char)(v >> (8 * k));
@@ -387,6 +383,19 @@ void plat_fb_show(struct plat_fb *fb, const float *rgb, int img_w, int img_h, in
 		put_bytes(fb, byte_at(fb, line_of(fb, buffer, fb->oy + dy), fb->ox + dx0), fb->row,
 			  (size_t)(o - fb->row));
 	}
+}
+
+void plat_fb_show(struct plat_fb *fb, const float *rgb, int img_w, int img_h, int x0, int y0, int x1,
+		  int y1)
+{
+	x0 = x0 < 0 ? 0 : x0;
+	y0 = y0 < 0 ? 0 : y0;
+	x1 = x1 > img_w ? img_w : x1;
+	y1 = y1 > img_h ? img_h : y1;
+	if (x0 >= x1 || y0 >= y1)
+		return;
+	plat_fb_show_tile(fb, rgb + (size_t)3 * ((size_t)img_w * (size_t)y0 + (size_t)x0), img_w, img_w, img_h,
+			  x0, y0, x1, y1);
 }
 
 int plat_fb_present(struct plat_fb *fb)

@@ -89,6 +89,11 @@ int plat_fb_open_mem(struct plat_fb *fb, void *mem, const struct plat_fb_format 
  * float RGB, top row first; only the tile's pixels are read). */
 void plat_fb_show(struct plat_fb *fb, const float *rgb, int img_w, int img_h, int x0, int y0, int x1,
 		  int y1);
+/* Same from a tile buffer: tile points at pixel (x0,y0), rows tile_stride
+ * pixels apart (3 floats each); for renderers that resolve one tile into a
+ * scratch buffer. The tile must lie inside the image. */
+void plat_fb_show_tile(struct plat_fb *fb, const float *tile, int tile_stride, int img_w, int img_h,
+		       int x0, int y0, int x1, int y1);
 /* Makes what was shown visible (pans when double buffered); 0 ok. */
 int plat_fb_present(struct plat_fb *fb);
 void plat_fb_close(struct plat_fb *fb);

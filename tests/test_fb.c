@@ -154,6 +154,25 @@ int main(void)
 				plat_fb_show(&fb, img, IW, IH, xs[tx], ys[ty], xs[tx + 1], ys[ty + 1]);
 		long b = compare(mem_a, &big[i], IW, IH);
 		T_CHECK(b == 0, "%dx%d screen: 40x30 placed: %ld bad", big[i].xres, big[i].yres, b);
+		/* the same through tile scratch buffers (resolved tile, own stride) */
+		{
+			struct plat_fb fc;
+			static unsigned char mem_c[sizeof mem_a];
+			static float tile[3 * 16 * 16];
+			memset(mem_c, 0xAA, sizeof mem_c);
+			plat_fb_open_mem(&fc, mem_c, &big[i], &e);
+			for (int y0 = 0; y0 < IH; y0 += 16)
+				for (int x0 = 0; x0 < IW; x0 += 16) {
+					int x1 = x0 + 16 < IW ? x0 + 16 : IW, y1 = y0 + 16 < IH ? y0 + 16 : IH;
+					for (int y = y0; y < y1; y++)
+						memcpy(tile + 3 * 16 * (y - y0), img + 3 * (IW * y + x0),
+						       sizeof(float) * 3 * (size_t)(x1 - x0));
+					plat_fb_show_tile(&fc, tile, 16, IW, IH, x0, y0, x1, y1);
+				}
+			T_CHECK(memcmp(mem_a, mem_c, sizeof mem_a) == 0, "%dx%d: show_tile from scratch equals show",
+				big[i].xres, big[i].yres);
+			plat_fb_close(&fc);
+		}
 		T_CHECK(memcmp(mem_a, mem_b, sizeof mem_a) == 0, "%dx%d: tiles equal one whole show",
 			big[i].xres, big[i].yres);
 		int dw, dh, ox, oy;
