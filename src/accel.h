@@ -7,7 +7,44 @@
  *
  * The stream entry points take a batch of rays, may trace them in any order
  * (packets for coherent rays, single rays otherwise) and return results in
- * input order. Integrators call these; geom_brute_* is the reference. */
+ * input order. Integrators call these; geom_brute_* is the reference.
+ *
+ * Structure (bvh.h has the build): a binned-SAH binary tree is built in
+ * scratch, collapsed to 4-wide nodes with 8-bit quantized child boxes (64 B),
+ * leaves of up to 4 triangles. Analytic shapes (scene->shapes, a handful) are
+ * not in the tree: every query tests them linearly after the triangles.
+ *
+ * Layouts (accel_build_layout; the CLI's --bvh fast|compact):
+ *   ACCEL_FAST     leaves hold precomputed v0, e1, e2 for their triangles in
+ *                  SoA order (9 floats per triangle), tested 4 at a time.
+ *   ACCEL_COMPACT  leaves are ranges of triangle ids; vertices come from the
+ *                  scene's indexed mesh (smallest memory, slower leaves).
+ * accel_build uses ACCEL_FAST. accel_bytes covers either layout.
+ *
+ * Kernels (what `glint bench` compares; all give the same hits):
+ *   accel_intersect / accel_occluded         one ray, 4 child boxes at once
+ *   accel_intersect_packet4 / occluded_      4 rays on the SIMD lanes (best for
+ *                                            coherent rays: primary, shadow rays
+ *                                            to one point); drops to single-ray
+ *                                            traversal when one lane is left
+ *   accel_*_stream                           ACCEL_MODE_AUTO: reorders a batch by
+ *                                            direction octant and traces groups of
+ *                                            4 coherent rays as packets, the rest
+ *                                            singly; accel_*_stream_mode forces
+ *                                            ACCEL_MODE_SINGLE or ACCEL_MODE_PACKET
+ *   accel_ref_*                              the binary tree, scalar, pbrt style:
+ *                                            the simple reference for tests (needs
+ *                                            accel_build_ref, which keeps the tree)
+ * Closest hit agrees with geom_brute_intersect: among equal t the lowest
+ * triangle id wins, and a triangle wins over a shape at equal t.
+ *
+ * Numbers for reports: acc.nqnodes (4-wide nodes), acc.bytes (nodes + leaf
+ * data + prim_index, the BVH's own memory, excluding the scene's mesh),
+ * acc.nleaves, acc.depth.
+ *
+ * Build option: -DGLINT_WATERTIGHT=1 switches the triangle test of the 4-wide
+ * traversal (not of the reference or brute force) to the watertight test of
+ * Woop, Benthin, Wald 2013 (accel_tri_watertight, always compiled). */
 #ifndef GLINT_ACCEL_H
 #define GLINT_ACCEL_H
 
@@ -15,22 +52,57 @@
 #include "geom.h"
 
 struct bvh_node2;
+struct bvh_qnode;
+
+enum accel_layout { ACCEL_FAST, ACCEL_COMPACT, ACCEL_REF };
+enum accel_mode { ACCEL_MODE_AUTO, ACCEL_MODE_SINGLE, ACCEL_MODE_PACKET };
 
 struct accel {
 	const struct scene *scene;
-	struct bvh_node2 *nodes;   /* binary BVH (the build layout) */
+	struct bvh_node2 *nodes;   /* binary BVH: kept only by accel_build_ref (else NULL) */
 	uint32_t nnodes;
 	uint32_t *prim_index;      /* leaf order -> triangle id */
+	struct bvh_qnode *qnodes;  /* 4-wide quantized nodes, [0] = root (NULL for ACCEL_REF) */
+	uint32_t nqnodes;
+	float *tris;               /* ACCEL_FAST leaf data (bvh.h), else NULL */
+	int layout;                /* enum accel_layout */
+	uint32_t nleaves, depth;   /* leaves and depth of the binary tree */
+	size_t bytes;              /* BVH memory: nodes + leaf data + prim_index */
 };
 
 size_t accel_bytes(const struct scene_counts *c);
 size_t accel_scratch_bytes(const struct scene_counts *c);
 int accel_build(struct accel *acc, const struct scene *s, struct arena *a, struct rt_err *e);
+int accel_build_layout(struct accel *acc, const struct scene *s, enum accel_layout layout,
+		       struct arena *a, struct rt_err *e);
+/* Keeps the binary tree only (layout ACCEL_REF); every query then runs the
+ * reference traversal. */
+int accel_build_ref(struct accel *acc, const struct scene *s, struct arena *a, struct rt_err *e);
+/* "fast", "compact", "ref" -> layout; -1 when unknown. */
+int accel_layout_parse(const char *name);
+const char *accel_layout_name(int layout);
 
 int accel_intersect(const struct accel *acc, const struct ray *r, struct hit *h);
 int accel_occluded(const struct accel *acc, const struct ray *r);
 
+/* Four rays on the SIMD lanes; any order of rays is correct, coherent ones are fast. */
+void accel_intersect_packet4(const struct accel *acc, const struct ray r[4], struct hit h[4]);
+void accel_occluded_packet4(const struct accel *acc, const struct ray r[4], uint8_t occ[4]);
+
 void accel_intersect_stream(const struct accel *acc, const struct ray *rays, struct hit *hits, int n);
 void accel_occluded_stream(const struct accel *acc, const struct ray *rays, uint8_t *occluded, int n);
+void accel_intersect_stream_mode(const struct accel *acc, const struct ray *rays, struct hit *hits,
+				 int n, enum accel_mode mode);
+void accel_occluded_stream_mode(const struct accel *acc, const struct ray *rays, uint8_t *occluded,
+				int n, enum accel_mode mode);
+
+/* Reference: the binary tree, one ray, scalar (needs acc.nodes). */
+int accel_ref_intersect(const struct accel *acc, const struct ray *r, struct hit *h);
+int accel_ref_occluded(const struct accel *acc, const struct ray *r);
+
+/* Woop, Benthin, Wald 2013, "Watertight Ray/Triangle Intersection" (JCGT
+ * 2(1)): shared edges are never missed. Returns 1 and t, u, v (barycentrics
+ * of p1, p2 as in geom_tri) when tmin <= t <= tmax. */
+int accel_tri_watertight(const struct ray *r, v3 p0, v3 p1, v3 p2, float *t, float *u, float *v);
 
 #endif

@@ -1,0 +1,204 @@
+/* accel.c - building the accelerator (memory plan, layouts) and the public
+ * queries. The traversal kernels are in accel_trav.c (4-wide) and
+ * accel_ref.c (binary reference). */
+#include "accel_int.h"
+#include <string.h>
+
+#define ALIGN 64
+
+static size_t up64(size_t n) { return (n + ALIGN - 1) & ~(size_t)(ALIGN - 1); }
+
+/* Fast leaf data: 9 floats per triangle, plus 4 so that the last leaf's
+ * 4-wide loads stay inside the array. */
+static size_t tris_floats(uint32_t n) { return 9 * (size_t)n + 4; }
+
+size_t accel_bytes(const struct scene_counts *c)
+{
+	uint32_t n = c->ntris;
+	size_t m = n ? n : 1;
+	size_t wide = up64(bvh_qnodes_max(n) * sizeof(struct bvh_qnode)) +
+		      up64(tris_floats(n) * sizeof(float)) + up64(m * sizeof(uint32_t));
+	size_t ref = up64(2 * m * sizeof(struct bvh_node2)) + up64(m * sizeof(uint32_t));
+	return (wide > ref ? wide : ref) + 4 * ALIGN;
+}
+
+size_t accel_scratch_bytes(const struct scene_counts *c)
+{
+	uint32_t n = c->ntris;
+	/* the build's own scratch, then the collapse's, then a copy of the
+	 * final arrays (they are moved down over the scratch at the end) */
+	return bvh_build2_bytes(n) + bvh_collapse_scratch_bytes(n) + accel_bytes(c) + ALIGN;
+}
+
+int accel_layout_parse(const char *name)
+{
+	if (!strcmp(name, "fast")) return ACCEL_FAST;
+	if (!strcmp(name, "compact")) return ACCEL_COMPACT;
+	if (!strcmp(name, "ref")) return ACCEL_REF;
+	return -1;
+}
+
+const char *accel_layout_name(int layout)
+{
+	return layout == ACCEL_FAST ? "fast" : layout == ACCEL_COMPACT ? "compact" : "ref";
+}
+
+static int too_small(struct rt_err *e, const struct arena *a, const struct scene *s, size_t mark)
+{
+	struct scene_counts c;
+	memset(&c, 0, sizeof c);
+	c.ntris = s->ntris;
+	return rt_fail_rt(e, "BVH build: out of memory: %u triangles need up to %zu bytes "
+			  "(%zu kept, %zu scratch) but the arena has %zu of %zu bytes free",
+			  s->ntris, accel_bytes(&c) + accel_scratch_bytes(&c), accel_bytes(&c),
+			  accel_scratch_bytes(&c), a->size - mark, a->size);
+}
+
+/* The final arrays are built as the last scratch blocks, then moved down to
+ * the mark in the same order: each destination lies at or below its source
+ * and below the next source, so memmove in ascending order is safe. */
+struct moved { void **p; size_t size; };
+
+static void move_down(struct arena *a, size_t mark, struct moved *m, int n)
+{
+	arena_reset(a, mark);
+	for (int i = 0; i < n; i++) {
+		if (!*m[i].p)
+			continue;
+		void *d = arena_alloc(a, up64(m[i].size), ALIGN);  /* cannot fail: it fitted higher up */
+		memmove(d, *m[i].p, m[i].size);
+		*m[i].p = d;
+	}
+}
+
+int accel_build_layout(struct accel *acc, const struct scene *s, enum accel_layout layout,
+		       struct arena *a, struct rt_err *e)
+{
+	memset(acc, 0, sizeof *acc);
+	acc->scene = s;
+	acc->layout = layout;
+	size_t mark = arena_mark(a);
+	struct bvh2 b;
+	if (bvh_build2(&b, s, a, e)) {
+		arena_reset(a, mark);
+		return too_small(e, a, s, mark);
+	}
+	acc->nleaves = b.nleaves;
+	acc->depth = b.depth;
+	uint32_t n = s->ntris;
+	if (n == 0) {
+		arena_reset(a, mark);
+		return 0;
+	}
+	if (layout == ACCEL_REF) {
+		struct bvh_node2 *nodes = arena_alloc(a, up64(b.nnodes * sizeof *nodes), ALIGN);
+		uint32_t *pi = arena_alloc(a, up64(n * sizeof *pi), ALIGN);
+		if (!nodes || !pi) {
+			arena_reset(a, mark);
+			return too_small(e, a, s, mark);
+		}
+		memcpy(nodes, b.nodes, b.nnodes * sizeof *nodes);
+		memcpy(pi, b.prim_index, n * sizeof *pi);
+		acc->nodes = nodes;
+		acc->nnodes = b.nnodes;
+		acc->prim_index = pi;
+		struct moved m[2] = { { (void **)&acc->nodes, b.nnodes * sizeof *nodes },
+				      { (void **)&acc->prim_index, n * sizeof *pi } };
+		move_down(a, mark, m, 2);
+		acc->bytes = m[0].size + m[1].size;
+		return 0;
+	}
+	uint32_t nq = bvh_collapse_count(&b);
+	size_t qbytes = nq * sizeof(struct bvh_qnode);
+	size_t tbytes = layout == ACCEL_FAST ? tris_floats(n) * sizeof(float) : 0;
+	size_t pbytes = n * sizeof(uint32_t);
+	struct bvh_qnode *q = arena_alloc(a, up64(qbytes), ALIGN);
+	float *tris = tbytes ? arena_alloc(a, up64(tbytes), ALIGN) : NULL;
+	uint32_t *pi = arena_alloc(a, up64(pbytes), ALIGN);
+	if (!q || !pi || (tbytes && !tris)) {
+		arena_reset(a, mark);
+		return too_small(e, a, s, mark);
+	}
+	memcpy(pi, b.prim_index, pbytes);
+	if (tris)
+		memset(tris, 0, tbytes);
+	if (bvh_collapse(&b, s, q, tris, a, e)) {
+		arena_reset(a, mark);
+		return too_small(e, a, s, mark);
+	}
+	acc->qnodes = q;
+	acc->nqnodes = nq;
+	acc->tris = tris;
+	acc->prim_index = pi;
+	struct moved m[3] = { { (void **)&acc->qnodes, qbytes },
+			      { (void **)&acc->tris, tbytes },
+			      { (void **)&acc->prim_index, pbytes } };
+	move_down(a, mark, m, 3);
+	acc->bytes = qbytes + tbytes + pbytes;
+	return 0;
+}
+
+int accel_build(struct accel *acc, const struct scene *s, struct arena *a, struct rt_err *e)
+{
+	return accel_build_layout(acc, s, ACCEL_REF, a, e);  /* phase A: the binary tree */
+}
+
+int accel_build_ref(struct accel *acc, const struct scene *s, struct arena *a, struct rt_err *e)
+{
+	return accel_build_layout(acc, s, ACCEL_REF, a, e);
+}
+
+/* ---- queries ---------------------------------------------------------- */
+
+int accel_intersect(const struct accel *acc, const struct ray *r, struct hit *h)
+{
+	return accel_ref_intersect(acc, r, h);
+}
+
+int accel_occluded(const struct accel *acc, const struct ray *r)
+{
+	return accel_ref_occluded(acc, r);
+}
+
+void accel_intersect_packet4(const struct accel *acc, const struct ray r[4], struct hit h[4])
+{
+	for (int i = 0; i < 4; i++)
+		accel_intersect(acc, &r[i], &h[i]);
+}
+
+void accel_occluded_packet4(const struct accel *acc, const struct ray r[4], uint8_t occ[4])
+{
+	for (int i = 0; i < 4; i++)
+		occ[i] = (uint8_t)accel_occluded(acc, &r[i]);
+}
+
+void accel_intersect_stream_mode(const struct accel *acc, const struct ray *rays, struct hit *hits,
+				 int n, enum accel_mode mode)
+{
+	(void)mode;
+	for (int i = 0; i < n; i++)
+		accel_intersect(acc, &rays[i], &hits[i]);
+}
+
+void accel_occluded_stream_mode(const struct accel *acc, const struct ray *rays, uint8_t *occ,
+				int n, enum accel_mode mode)
+{
+	(void)mode;
+	for (int i = 0; i < n; i++)
+		occ[i] = (uint8_t)accel_occluded(acc, &rays[i]);
+}
+
+void accel_intersect_stream(const struct accel *acc, const struct ray *rays, struct hit *hits, int n)
+{
+	accel_intersect_stream_mode(acc, rays, hits, n, ACCEL_MODE_AUTO);
+}
+
+void accel_occluded_stream(const struct accel *acc, const struct ray *rays, uint8_t *occ, int n)
+{
+	accel_occluded_stream_mode(acc, rays, occ, n, ACCEL_MODE_AUTO);
+}
+
+int accel_tri_watertight(const struct ray *r, v3 p0, v3 p1, v3 p2, float *t, float *u, float *v)
+{
+	return geom_tri(r, p0, p1, p2, t, u, v);
+}

@@ -1,0 +1,112 @@
+/* bvh.h - building the bounding volume hierarchy over the scene's triangles.
+ *
+ * Two stages, both arena-only (no malloc):
+ *
+ *  1. bvh_build2: a binary tree by binned SAH (Wald 2007, "On fast
+ *     Construction of SAH-based Bounding Volume Hierarchies", IEEE RT'07):
+ *     12 bins over the centroid bounds per axis, split at the cheapest plane,
+ *     leaves of at most BVH_LEAF_MAX triangles. Built into caller scratch.
+ *
+ *  2. bvh_collapse: the binary tree folded into 4-wide nodes (each node adopts
+ *     the children of its largest inner children until it has 4), whose child
+ *     boxes are quantized to 8 bits per plane relative to the node (struct
+ *     bvh_qnode, one 64-byte cache line; the idea of quantized wide nodes is
+ *     from Ylitie, Karras, Laine 2017, "Efficient Incoherent Ray Traversal on
+ *     GPUs Through Compressed Wide BVHs"). Lower planes are rounded down and
+ *     upper planes up, and every plane is then checked against bvh_qdecode,
+ *     the very arithmetic the traversal uses, so a decoded box always contains
+ *     the exact one.
+ *
+ * Every triangle box is padded by bvh_pad (a few dozen ulps of the scene's
+ * largest coordinate) so that rounding in the slab test or in Möller-Trumbore
+ * cannot put a reported hit outside the boxes above it, and so that a ray
+ * lying exactly in a box face plane (0 * inf in the slab test) is always at
+ * least the padding away from the geometry in that box.
+ *
+ * Leaf references (struct bvh_qnode.child with BVH_LEAF set) give the first
+ * entry in the leaf-ordered triangle list (accel.prim_index); the triangle
+ * count (1..4) is in meta. Two leaf layouts share that list:
+ *   fast     BVH_FAST: a float array, leaf at 9*first, as 9 runs of `count`
+ *            floats: v0.x v0.y v0.z e1.x e1.y e1.z e2.x e2.y e2.z (SoA so that
+ *            one 4-wide load gives a component of all the leaf's triangles;
+ *            lanes past count read the next leaf and are masked off).
+ *   compact  BVH_COMPACT: nothing more; the triangles are read through
+ *            prim_index from the scene's indexed mesh. */
+#ifndef GLINT_BVH_H
+#define GLINT_BVH_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include "vec.h"
+#include "err.h"
+#include "arena.h"
+#include "scene.h"
+
+#define BVH_LEAF_MAX 4
+#define BVH_BINS 12
+#define BVH_SAH_DEPTH 64   /* below this depth splits halve the range: depth <= 96 */
+#define BVH_DEPTH_MAX 97
+
+/* Binary node, the build layout and the reference traversal's. */
+struct bvh_node2 {
+	box3 box;              /* 24 B: padded bounds */
+	uint32_t first;        /*  4 B: leaf: first prim_index entry; inner: left child (right = first+1) */
+	uint16_t count;        /*  2 B: triangles in a leaf, 0 for an inner node */
+	uint16_t axis;         /*  2 B: split axis (near child first by the ray's sign on it) */
+};
+_Static_assert(sizeof(struct bvh_node2) == 32, "bvh_node2 is 32 bytes");
+
+#define BVH_LEAF  0x80000000u  /* child ref: a leaf; low bits = first prim_index entry */
+#define BVH_EMPTY 0xFFFFFFFFu  /* child ref: no child */
+
+/* 4-wide quantized node: one cache line. Child c's box on axis k decodes as
+ * origin[k] + q * 2^exp[k] for q = lo/hi planes (bvh_qdecode). */
+struct bvh_qnode {
+	float origin[3];       /* 12 B: lower corner of the node box */
+	int8_t exp[3];         /*  3 B: per-axis power-of-two plane scale */
+	uint8_t meta;          /*  1 B: 2 bits per child: leaf triangle count - 1 */
+	uint8_t lo_x[4], hi_x[4], lo_y[4], hi_y[4], lo_z[4], hi_z[4]; /* 24 B: planes */
+	uint32_t child[4];     /* 16 B: node index, BVH_LEAF|first, or BVH_EMPTY */
+	uint8_t order[8];      /*  8 B: per ray octant (bit k = d[k] < 0), 4 child slots
+	                        *       2 bits each, nearest first; empty children last */
+};
+_Static_assert(sizeof(struct bvh_qnode) == 64, "bvh_qnode is one 64-byte cache line");
+
+/* Triangles per leaf child c of a node. */
+static inline uint32_t bvh_qcount(const struct bvh_qnode *n, int c) { return ((n->meta >> (2 * c)) & 3u) + 1u; }
+
+/* The decode the traversal uses: one exact product, one rounding add. */
+static inline float bvh_qplane(float origin, float scale, uint8_t q) { return origin + (float)q * scale; }
+static inline float bvh_qscale(int8_t e) { return ldexpf(1.0f, e); }
+/* Decoded (conservative) box of child c. */
+box3 bvh_qdecode(const struct bvh_qnode *n, int c);
+
+/* Padding added to every triangle box. */
+float bvh_pad(const struct scene *s);
+
+/* The binary tree. nodes[0] is the root (absent when ntris == 0). */
+struct bvh2 {
+	struct bvh_node2 *nodes;
+	uint32_t nnodes;
+	uint32_t *prim_index;  /* leaf order -> triangle id, ntris entries */
+	uint32_t nleaves;
+	uint32_t depth;        /* longest root-to-leaf path, in nodes */
+};
+
+/* Upper bound of the scratch bvh_build2 takes (all of it from a). */
+size_t bvh_build2_bytes(uint32_t ntris);
+/* Builds into a; all of it is the caller's to release (arena_reset). */
+int bvh_build2(struct bvh2 *b, const struct scene *s, struct arena *a, struct rt_err *e);
+
+/* Number of 4-wide nodes bvh_collapse makes from b (1 when b has only a leaf root). */
+uint32_t bvh_collapse_count(const struct bvh2 *b);
+/* Upper bound of qnodes for n triangles. */
+static inline uint32_t bvh_qnodes_max(uint32_t ntris) { return ntris > 1 ? ntris - 1 : 1; }
+/* Upper bound of the scratch bvh_collapse takes beside its output. */
+size_t bvh_collapse_scratch_bytes(uint32_t ntris);
+/* Fills q[0..bvh_collapse_count(b)) (q[0] is the root). tris (or NULL for the
+ * compact layout) receives the fast leaf data, 9 * ntris floats. */
+int bvh_collapse(const struct bvh2 *b, const struct scene *s, struct bvh_qnode *q,
+		 float *tris, struct arena *scratch, struct rt_err *e);
+
+#endif
