@@ -44,4 +44,68 @@ static inline int mat_refract(v3 w, v3 n, float eta, v3 *out)
 	return 1;
 }
 
+/* ---- BSDFs (mat.c) ----
+ *
+ *   struct bsdf_sample bs;
+ *   if (mat_sample(m, wo, n, front, MAT_RADIANCE, u1, u2, u3, &bs))
+ *           beta = v3_mul(beta, bs.weight);          // f |cos| / pdf
+ *   v3 f = mat_eval(m, wo, wi, n);                   // non-delta lobes only
+ *   float p = mat_pdf(m, wo, wi, n);                 // solid angle, same lobes
+ *
+ * n is the shading normal on wo's side (struct surf's ns); front says that
+ * wo is on the primitive's outward side (it picks the dielectric's indices).
+ * Lobes, by material kind:
+ *   MAT_DIFFUSE  Lambert kd/pi, cosine-weighted sampling.
+ *   MAT_MIRROR   perfect mirror tinted by ks (delta).
+ *   MAT_GLASS    smooth dielectric (delta): reflect with the exact Fresnel
+ *                probability F, refract with 1-F (TIR reflects everything);
+ *                the refracted weight is ks, and in MAT_RADIANCE mode it is
+ *                also scaled by (eta_o/eta_i)^2, eta_o the index on wo's side
+ *                and eta_i on wi's: radiance is compressed entering a denser
+ *                medium (Veach 1997, sec. 5.2). MAT_IMPORTANCE (particles from
+ *                the lights) carries flux and is not scaled.
+ *   MAT_GLOSSY   kd/pi plus a glossy lobe weighted by ks: normalized Phong
+ *                ks (e+2)/(2 pi) cos^e(alpha) around the mirror direction
+ *                when exponent > 0 (Lafortune & Willems 1994, sampled by
+ *                cos^e about the mirror direction), else a Beckmann
+ *                microfacet lobe of alpha = roughness, F = 1, Smith masking
+ *                with Walter's rational G1 (Walter et al. 2007, sampled by
+ *                D(m) cos(theta_m)); exponent = roughness = 0 is a mirror.
+ *                The sampled lobe is picked in proportion to lum(kd) and
+ *                lum(ks). Energy is conserved when kd + ks <= 1.
+ * Delta lobes are never returned by eval/pdf; their samples carry
+ * pdf = the discrete probability of picking them and `delta` = 1. The *_lobes
+ * forms restrict everything to a mask of lobes (distribution ray tracing
+ * samples lights for the diffuse part and the glossy lobe by reflection). */
+enum mat_lobe {
+	MAT_LOBE_DIFFUSE = 1,
+	MAT_LOBE_GLOSSY = 2,
+	MAT_LOBE_MIRROR = 4,      /* delta reflection */
+	MAT_LOBE_REFRACT = 8,     /* delta transmission */
+	MAT_LOBE_ALL = 15
+};
+#define MAT_LOBE_DELTA (MAT_LOBE_MIRROR | MAT_LOBE_REFRACT)
+
+enum mat_mode { MAT_RADIANCE, MAT_IMPORTANCE };
+
+struct bsdf_sample {
+	v3 wi;          /* sampled direction (unit, away from the surface) */
+	v3 f;           /* BSDF value summed over the allowed non-delta lobes (0 for delta) */
+	v3 weight;      /* f |cos(wi, n)| / pdf: the throughput factor */
+	float pdf;      /* solid angle pdf of all allowed non-delta lobes; delta: lobe probability */
+	int lobe;       /* enum mat_lobe that was sampled */
+	int delta;      /* 1 when the lobe is a delta lobe */
+};
+
+v3 mat_eval(const struct material *m, v3 wo, v3 wi, v3 n);
+float mat_pdf(const struct material *m, v3 wo, v3 wi, v3 n);
+int mat_sample(const struct material *m, v3 wo, v3 n, int front, int mode, float u1, float u2, float u3,
+	       struct bsdf_sample *out);
+v3 mat_eval_lobes(const struct material *m, int lobes, v3 wo, v3 wi, v3 n);
+float mat_pdf_lobes(const struct material *m, int lobes, v3 wo, v3 wi, v3 n);
+int mat_sample_lobes(const struct material *m, int lobes, v3 wo, v3 n, int front, int mode, float u1,
+		     float u2, float u3, struct bsdf_sample *out);
+/* Lobes material m has (enum mat_lobe mask). */
+int mat_lobes(const struct material *m);
+
 #endif

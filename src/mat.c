@@ -1,0 +1,258 @@
+/* mat.c - BSDF evaluation, sampling and pdfs (the manual is in mat.h).
+ *
+ * All lobes but the dielectric live in the hemisphere of n; eval and pdf are
+ * zero when wo or wi leaves it. Nothing here allocates or branches on
+ * anything but the material and the directions. */
+#include "mat.h"
+
+static const float lum_eps = 1e-8f;
+
+/* ---- the glossy lobes ---- */
+
+/* Beckmann distribution of microfacet normals, alpha = roughness. */
+static float beckmann_d(float alpha, float cos_m)
+{
+	if (cos_m <= 0.0f)
+		return 0.0f;
+	float c2 = cos_m * cos_m, tan2 = (1.0f - c2) / c2, a2 = alpha * alpha;
+	return expf(-tan2 / a2) / (GL_PI * a2 * c2 * c2);
+}
+
+/* Smith masking for Beckmann, Walter et al. 2007 eq. 27 (rational fit). */
+static float beckmann_g1(float alpha, v3 v, v3 m, v3 n)
+{
+	float vn = v3_dot(v, n);
+	if (v3_dot(v, m) * vn <= 0.0f)
+		return 0.0f;
+	float c2 = vn * vn;
+	if (c2 >= 1.0f)
+		return 1.0f;
+	float a = vn / (alpha * sqrtf(1.0f - c2));
+	if (a >= 1.6f)
+		return 1.0f;
+	return (3.535f * a + 2.181f * a * a) / (1.0f + 2.276f * a + 2.577f * a * a);
+}
+
+static float micro_f(float alpha, v3 wo, v3 wi, v3 n)
+{
+	float co = v3_dot(wo, n), ci = v3_dot(wi, n);
+	v3 h = v3_add(wo, wi);
+	float hl = v3_len(h);
+	if (hl == 0.0f)
+		return 0.0f;
+	h = v3_scale(h, 1.0f / hl);
+	float d = beckmann_d(alpha, v3_dot(h, n));
+	return d * beckmann_g1(alpha, wo, h, n) * beckmann_g1(alpha, wi, h, n) / (4.0f * co * ci);
+}
+
+static float micro_pdf(float alpha, v3 wo, v3 wi, v3 n)
+{
+	v3 h = v3_add(wo, wi);
+	float hl = v3_len(h);
+	if (hl == 0.0f)
+		return 0.0f;
+	h = v3_scale(h, 1.0f / hl);
+	float cm = v3_dot(h, n), oh = v3_dot(wo, h);
+	if (oh <= 0.0f)
+		return 0.0f;
+	return beckmann_d(alpha, cm) * cm / (4.0f * oh);
+}
+
+static float phong_cos(v3 wo, v3 wi, v3 n)
+{
+	/* wi . reflect(wo, n): symmetric in wo and wi */
+	return 2.0f * v3_dot(wo, n) * v3_dot(wi, n) - v3_dot(wo, wi);
+}
+
+static float phong_f(float e, v3 wo, v3 wi, v3 n)
+{
+	float c = phong_cos(wo, wi, n);
+	return c > 0.0f ? (e + 2.0f) * (0.5f * GL_INV_PI) * powf(c, e) : 0.0f;
+}
+
+static float phong_pdf(float e, v3 wo, v3 wi, v3 n)
+{
+	float c = phong_cos(wo, wi, n);
+	return c > 0.0f ? (e + 1.0f) * (0.5f * GL_INV_PI) * powf(c, e) : 0.0f;
+}
+
+/* Direction about axis a with cos(theta) = c and azimuth phi. */
+static v3 around(v3 a, float c, float phi)
+{
+	v3 t, b;
+	v3_basis(a, &t, &b);
+	float s = sqrtf(fmaxf(0.0f, 1.0f - c * c));
+	return v3_norm(v3_add(v3_scale(a, c), v3_add(v3_scale(t, s * cosf(phi)), v3_scale(b, s * sinf(phi)))));
+}
+
+/* ---- lobe bookkeeping ---- */
+
+static int glossy_is_mirror(const struct material *m)
+{
+	return m->exponent <= 0.0f && m->roughness <= 0.0f;
+}
+
+int mat_lobes(const struct material *m)
+{
+	switch (m->kind) {
+	case MAT_DIFFUSE:
+		return v3_is_zero(m->kd) ? 0 : MAT_LOBE_DIFFUSE;
+	case MAT_MIRROR:
+		return v3_is_zero(m->ks) ? 0 : MAT_LOBE_MIRROR;
+	case MAT_GLASS:
+		return MAT_LOBE_MIRROR | MAT_LOBE_REFRACT;
+	case MAT_GLOSSY:
+		return (v3_is_zero(m->kd) ? 0 : MAT_LOBE_DIFFUSE) |
+		       (v3_is_zero(m->ks) ? 0 : glossy_is_mirror(m) ? MAT_LOBE_MIRROR : MAT_LOBE_GLOSSY);
+	}
+	return 0;
+}
+
+/* Probabilities of picking the diffuse and the (glossy or mirror) specular
+ * lobe among the allowed ones, for the non-glass kinds. */
+static void pick_probs(const struct material *m, int lobes, float *pd, float *ps)
+{
+	int have = mat_lobes(m) & lobes;
+	float wd = (have & MAT_LOBE_DIFFUSE) ? fmaxf(v3_lum(m->kd), lum_eps) : 0.0f;
+	float ws = (have & (MAT_LOBE_GLOSSY | MAT_LOBE_MIRROR)) ? fmaxf(v3_lum(m->ks), lum_eps) : 0.0f;
+	float sum = wd + ws;
+	*pd = sum > 0.0f ? wd / sum : 0.0f;
+	*ps = sum > 0.0f ? ws / sum : 0.0f;
+}
+
+v3 mat_eval_lobes(const struct material *m, int lobes, v3 wo, v3 wi, v3 n)
+{
+	v3 f = v3_splat(0.0f);
+	int have = mat_lobes(m) & lobes;
+	if (!(have & (MAT_LOBE_DIFFUSE | MAT_LOBE_GLOSSY)))
+		return f;
+	if (v3_dot(wo, n) <= 0.0f || v3_dot(wi, n) <= 0.0f)
+		return f;
+	if (have & MAT_LOBE_DIFFUSE)
+		f = v3_scale(m->kd, GL_INV_PI);
+	if (have & MAT_LOBE_GLOSSY) {
+		float g = m->exponent > 0.0f ? phong_f(m->exponent, wo, wi, n) : micro_f(m->roughness, wo, wi, n);
+		f = v3_madd(f, m->ks, g);
+	}
+	return f;
+}
+
+float mat_pdf_lobes(const struct material *m, int lobes, v3 wo, v3 wi, v3 n)
+{
+	int have = mat_lobes(m) & lobes;
+	if (!(have & (MAT_LOBE_DIFFUSE | MAT_LOBE_GLOSSY)))
+		return 0.0f;
+	float ci = v3_dot(wi, n);
+	if (v3_dot(wo, n) <= 0.0f || ci <= 0.0f)
+		return 0.0f;
+	float pd, ps, p = 0.0f;
+	pick_probs(m, lobes, &pd, &ps);
+	if (have & MAT_LOBE_DIFFUSE)
+		p += pd * ci * GL_INV_PI;
+	if (have & MAT_LOBE_GLOSSY)
+		p += ps * (m->exponent > 0.0f ? phong_pdf(m->exponent, wo, wi, n) : micro_pdf(m->roughness, wo, wi, n));
+	return p;
+}
+
+v3 mat_eval(const struct material *m, v3 wo, v3 wi, v3 n)
+{
+	return mat_eval_lobes(m, MAT_LOBE_ALL, wo, wi, n);
+}
+
+float mat_pdf(const struct material *m, v3 wo, v3 wi, v3 n)
+{
+	return mat_pdf_lobes(m, MAT_LOBE_ALL, wo, wi, n);
+}
+
+static int sample_glass(const struct material *m, int lobes, v3 wo, v3 n, int front, int mode, float u,
+			struct bsdf_sample *out)
+{
+	float eta_o = front ? 1.0f : m->ior, eta_i = front ? m->ior : 1.0f;
+	float cos_o = fminf(1.0f, fmaxf(0.0f, v3_dot(wo, n)));
+	float F = mat_fresnel_dielectric(cos_o, eta_o, eta_i);
+	v3 wt = v3_splat(0.0f);
+	int can_t = F < 1.0f && mat_refract(wo, n, eta_o / eta_i, &wt);
+	if (!can_t)
+		F = 1.0f;
+	int allow_r = (lobes & MAT_LOBE_MIRROR) != 0, allow_t = (lobes & MAT_LOBE_REFRACT) != 0 && can_t;
+	float pr = allow_r && allow_t ? F : allow_r ? 1.0f : 0.0f;
+	if (!allow_r && !allow_t)
+		return 0;
+	out->f = v3_splat(0.0f);
+	out->delta = 1;
+	if (u < pr) {
+		out->wi = mat_reflect(wo, n);
+		out->pdf = pr;
+		out->weight = v3_splat(F / pr);
+		out->lobe = MAT_LOBE_MIRROR;
+	} else {
+		float pt = 1.0f - pr;
+		float scale = (1.0f - F) / pt;
+		if (mode == MAT_RADIANCE)
+			scale *= (eta_o / eta_i) * (eta_o / eta_i);
+		out->wi = v3_norm(wt);
+		out->pdf = pt;
+		out->weight = v3_scale(m->ks, scale);
+		out->lobe = MAT_LOBE_REFRACT;
+	}
+	return 1;
+}
+
+int mat_sample_lobes(const struct material *m, int lobes, v3 wo, v3 n, int front, int mode, float u1,
+		     float u2, float u3, struct bsdf_sample *out)
+{
+	if (m->kind == MAT_GLASS)
+		return sample_glass(m, lobes, wo, n, front, mode, u1, out);
+	int have = mat_lobes(m) & lobes;
+	float co = v3_dot(wo, n);
+	if (!have || co <= 0.0f)
+		return 0;
+	float pd, ps;
+	pick_probs(m, lobes, &pd, &ps);
+	if (u1 >= pd && (have & MAT_LOBE_MIRROR)) {
+		out->wi = mat_reflect(wo, n);
+		out->f = v3_splat(0.0f);
+		out->pdf = ps;
+		out->weight = v3_scale(m->ks, 1.0f / ps);
+		out->lobe = MAT_LOBE_MIRROR;
+		out->delta = 1;
+		return 1;
+	}
+	v3 wi;
+	if (u1 < pd) {
+		/* cosine-weighted hemisphere (Malley): a uniform disk point lifted up */
+		wi = around(n, sqrtf(fmaxf(0.0f, 1.0f - u2)), 2.0f * GL_PI * u3);
+		out->lobe = MAT_LOBE_DIFFUSE;
+	} else if (m->exponent > 0.0f) {
+		float c = powf(u2, 1.0f / (m->exponent + 1.0f));
+		wi = around(mat_reflect(wo, n), c, 2.0f * GL_PI * u3);
+		out->lobe = MAT_LOBE_GLOSSY;
+	} else {
+		/* Beckmann: tan^2(theta_m) = -alpha^2 ln(1-u), uniform azimuth */
+		float a = m->roughness;
+		float tan2 = -a * a * logf(1.0f - u2);
+		float cm = 1.0f / sqrtf(1.0f + tan2);
+		v3 h = around(n, cm, 2.0f * GL_PI * u3);
+		if (v3_dot(wo, h) <= 0.0f)
+			return 0;
+		wi = mat_reflect(wo, h);
+		out->lobe = MAT_LOBE_GLOSSY;
+	}
+	float ci = v3_dot(wi, n);
+	if (ci <= 0.0f)
+		return 0;
+	out->wi = wi;
+	out->delta = 0;
+	out->f = mat_eval_lobes(m, lobes, wo, wi, n);
+	out->pdf = mat_pdf_lobes(m, lobes, wo, wi, n);
+	if (!(out->pdf > 0.0f))
+		return 0;
+	out->weight = v3_scale(out->f, ci / out->pdf);
+	return 1;
+}
+
+int mat_sample(const struct material *m, v3 wo, v3 n, int front, int mode, float u1, float u2, float u3,
+	       struct bsdf_sample *out)
+{
+	return mat_sample_lobes(m, MAT_LOBE_ALL, wo, n, front, mode, u1, u2, u3, out);
+}
