@@ -38,19 +38,38 @@ void film_clear(struct film *f)
 	f->splat_paths = 0;
 }
 
+/* The pixel estimate: the camera samples' mean plus the light paths' splats. */
+static void resolve_pixel(const struct film *f, size_t i, double inv_paths, float *out)
+{
+	float inv = f->count[i] ? 1.0f / (float)f->count[i] : 0.0f;
+	for (int c = 0; c < 3; c++) {
+		float v = f->sum[3 * i + c] * inv;
+		if (f->splat)
+			v += (float)((double)f->splat[3 * i + c] * inv_paths);
+		out[c] = v;
+	}
+}
+
+static double splat_scale(const struct film *f)
+{
+	return f->splat_paths ? 1.0 / ((double)f->splat_paths * FILM_SPLAT_ONE) : 0.0;
+}
+
+void film_resolve_tile(const struct film *f, float *tile, int x0, int y0, int x1, int y1)
+{
+	double inv_paths = splat_scale(f);
+	for (int y = y0; y < y1; y++)
+		for (int x = x0; x < x1; x++)
+			resolve_pixel(f, (size_t)y * (size_t)f->width + (size_t)x, inv_paths,
+				      tile + 3 * ((size_t)(y - y0) * (size_t)(x1 - x0) + (size_t)(x - x0)));
+}
+
 void film_resolve(const struct film *f, float *out)
 {
+	double inv_paths = splat_scale(f);
 	size_t n = (size_t)f->width * (size_t)f->height;
-	double inv_paths = f->splat_paths ? 1.0 / ((double)f->splat_paths * FILM_SPLAT_ONE) : 0.0;
-	for (size_t i = 0; i < n; i++) {
-		float inv = f->count[i] ? 1.0f / (float)f->count[i] : 0.0f;
-		for (int c = 0; c < 3; c++) {
-			float v = f->sum[3 * i + c] * inv;
-			if (f->splat)
-				v += (float)((double)f->splat[3 * i + c] * inv_paths);
-			out[3 * i + c] = v;
-		}
-	}
+	for (size_t i = 0; i < n; i++)
+		resolve_pixel(f, i, inv_paths, out + 3 * i);
 }
 
 float film_stderr(const struct film *f, size_t i)

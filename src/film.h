@@ -40,6 +40,9 @@ static inline void film_add(struct film *f, int x, int y, v3 L)
 }
 /* Radiance image (3 floats per pixel, top row first) into out. */
 void film_resolve(const struct film *f, float *out);
+/* The same for the pixels of [x0,x1) x [y0,y1) only, into a tile buffer of
+ * (x1-x0) x (y1-y0) pixels. */
+void film_resolve_tile(const struct film *f, float *tile, int x0, int y0, int x1, int y1);
 /* Standard error of the mean luminance of pixel i (0 with < 2 samples). */
 float film_stderr(const struct film *f, size_t i);
 

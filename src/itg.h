@@ -42,7 +42,21 @@ struct itg_ctx {
 	int max_depth;
 	uint32_t pixel, index;     /* this sample's coordinates */
 	uint32_t dim;              /* next free sample dimension */
+	uint64_t rays;             /* rays traced so far (itg_intersect/itg_occluded count them) */
 };
+
+/* The integrators' ray queries: the accelerator's, counted for Mrays/s. */
+static inline int itg_intersect(struct itg_ctx *c, const struct ray *r, struct hit *h)
+{
+	c->rays++;
+	return accel_intersect(c->accel, r, h);
+}
+
+static inline int itg_occluded(struct itg_ctx *c, const struct ray *r)
+{
+	c->rays++;
+	return accel_occluded(c->accel, r);
+}
 
 static inline float itg_next(struct itg_ctx *c)
 {

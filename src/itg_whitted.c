@@ -13,7 +13,7 @@
 #include "mat.h"
 #include "ray.h"
 
-static v3 direct_points(const struct itg_ctx *c, const struct surf *sf, v3 kd, float time)
+static v3 direct_points(struct itg_ctx *c, const struct surf *sf, v3 kd, float time)
 {
 	const struct scene *s = c->scene;
 	v3 L = v3_splat(0.0f);
@@ -29,18 +29,18 @@ static v3 direct_points(const struct itg_ctx *c, const struct surf *sf, v3 kd, f
 		if (cos_s <= 0.0f || v3_dot(sf->ng, wi) <= 0.0f)
 			continue;
 		struct ray sh = ray_spawn_to(sf, lt->p, time);
-		if (accel_occluded(c->accel, &sh))
+		if (itg_occluded(c, &sh))
 			continue;
 		L = v3_add(L, v3_scale(v3_mul(kd, lt->intensity), GL_INV_PI * cos_s / d2));
 	}
 	return L;
 }
 
-static v3 trace(const struct itg_ctx *c, const struct ray *r, int depth)
+static v3 trace(struct itg_ctx *c, const struct ray *r, int depth)
 {
 	const struct scene *s = c->scene;
 	struct hit h;
-	if (!accel_intersect(c->accel, r, &h))
+	if (!itg_intersect(c, r, &h))
 		return s->env;
 	struct surf sf;
 	geom_surface(s, r, &h, &sf);

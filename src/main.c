@@ -19,6 +19,7 @@
 #include "film.h"
 #include "itg.h"
 #include "render.h"
+#include "../platform/fb.h"
 
 #define GLINT_VERSION "0.1.0"
 
@@ -43,6 +44,9 @@ static const char usage_text[] =
 	"  --mem SIZE          memory budget, e.g. 64M (default: what the scene needs)\n"
 	"  --stats             print the memory plan and use, and render statistics\n"
 	"  --quiet             no progress output\n"
+	"  --fb DEVICE         show tiles on a Linux framebuffer as they finish (/dev/fb0)\n"
+	"  --fb-geometry G     DEVICE is a plain file laid out as WxHxBPP[:STRIDE]\n"
+	"                      (16 = RGB565, 24 = BGR bytes, 32 = XRGB8888, little-endian)\n"
 	"  --help, --version\n";
 
 struct options {
@@ -53,6 +57,8 @@ struct options {
 	float adaptive;
 	size_t mem;
 	int stats, quiet;
+	const char *fb, *fb_geometry;
+	int out_given;
 };
 
 static int parse_int(const char *s, int lo, int hi, int *out)
@@ -122,6 +128,11 @@ static int parse_args(int argc, char **argv, struct options *o, struct rt_err *e
 				return usage_err(e, "missing value for", a);
 			if (!strcmp(a, "-o")) {
 				o->out = v;
+				o->out_given = 1;
+			} else if (!strcmp(a, "--fb")) {
+				o->fb = v;
+			} else if (!strcmp(a, "--fb-geometry")) {
+				o->fb_geometry = v;
 			} else if (!strcmp(a, "--size")) {
 				char *x;
 				long w = strtol(v, &x, 10), h = 0;
@@ -180,6 +191,8 @@ static int parse_args(int argc, char **argv, struct options *o, struct rt_err *e
 	}
 	if (!o->scene)
 		return usage_err(e, "no scene given", NULL);
+	if (o->fb_geometry && !o->fb)
+		return usage_err(e, "--fb-geometry needs --fb", NULL);
 	if (!plat_image_format_ok(o->out))
 		return usage_err(e, "unsupported output format (use .ppm, .pfm or .png)", o->out);
 	return 0;
@@ -200,6 +213,43 @@ static void make_plan(struct plan *p, const struct scene_counts *c, int w, int h
 	p->film = film_bytes(w, h, method == ITG_LIGHT);
 	p->image = arena_need((size_t)w * (size_t)h * 3 * sizeof(float), 16);
 	p->total = p->scene + p->accel + p->scratch + p->film + p->image + 256;
+}
+
+/* What the user sees while it renders: the framebuffer and the progress bar. */
+struct ui {
+	struct plat_fb *fb;
+	float tile[3 * RENDER_TILE * RENDER_TILE];   /* a resolved tile for the framebuffer */
+	int progress;            /* draw the bar */
+	double start;
+};
+
+static void ui_tile(void *p, const struct film *f, int x0, int y0, int x1, int y1, double fraction,
+		    uint64_t rays)
+{
+	struct ui *u = p;
+	if (u->fb) {
+		film_resolve_tile(f, u->tile, x0, y0, x1, y1);
+		plat_fb_show_tile(u->fb, u->tile, x1 - x0, f->width, f->height, x0, y0, x1, y1);
+	}
+	if (u->progress) {
+		double t = plat_now() - u->start;
+		plat_progress(fraction, t > 0.0 ? (double)rays / t * 1e-6 : 0.0,
+			      fraction > 0.0 ? t * (1.0 - fraction) / fraction : -1.0);
+	}
+}
+
+static void ui_pass(void *p, const float *image, int spp, double seconds, uint64_t rays)
+{
+	struct ui *u = p;
+	(void)image, (void)spp, (void)seconds, (void)rays;
+	if (u->fb)
+		plat_fb_present(u->fb);
+}
+
+static int ui_stop(void *p)
+{
+	(void)p;
+	return plat_interrupted() != 0;
 }
 
 static int render_main(int argc, char **argv, struct rt_err *e)
@@ -239,7 +289,10 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	struct scene s;
 	struct accel acc;
 	struct film film;
+	struct plat_fb fb;
+	static struct ui ui;
 	float *image = NULL;
+	int fb_open = 0;
 	rc = -1;
 	if (scene_load(o.scene, &counts, &arena, &s, e))
 		goto out;
@@ -256,11 +309,21 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	t_build = plat_now() - t_build;
 	if (film_init(&film, s.width, s.height, o.method == ITG_LIGHT, &arena, e))
 		goto out;
-	image = arena_alloc(&arena, (size_t)s.width * (size_t)s.height * 3 * sizeof(float), 16);
+	size_t image_bytes = (size_t)s.width * (size_t)s.height * 3 * sizeof(float);
+	image = arena_alloc(&arena, image_bytes, 16);
 	if (!image) {
 		rt_fail_rt(e, "glint: image does not fit the memory budget");
 		goto out;
 	}
+	if (o.fb) {
+		if (plat_fb_open(&fb, o.fb, o.fb_geometry, 0, e))
+			goto out;
+		fb_open = 1;
+		ui.fb = &fb;
+	}
+	ui.progress = !o.quiet && plat_stderr_is_tty();
+	ui.start = plat_now();
+	plat_interrupt_install();
 
 	struct cam cam;
 	cam_init(&cam, &s.cam, s.width, s.height);
@@ -282,21 +345,39 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	ro.threads = o.threads;
 	ro.time_budget = o.time_budget;
 	ro.adaptive = o.adaptive;
+	ro.tile_done = ui_tile;
+	ro.pass_done = ui_pass;
+	ro.should_stop = ui_stop;
+	ro.cb_ctx = &ui;
 	struct render_stats st;
-	if (render_run(&ctx, &ro, &film, image, &st, e))
+	rc = render_run(&ctx, &ro, &film, image, &st, e);
+	if (ui.progress)
+		plat_progress_done();
+	if (rc)
 		goto out;
-	if (plat_image_write(o.out, image, s.width, s.height, e))
+	rc = -1;
+	/* with a framebuffer and no -o, the screen is the output */
+	if ((!o.fb || o.out_given) && plat_image_write(o.out, image, s.width, s.height, e))
 		goto out;
+	if (st.stopped == 2 || o.time_budget > 0.0)
+		plat_eprintf("glint: %d spp reached in %.2f s, %.2f Mrays/s\n", st.spp_done, st.seconds,
+			     st.seconds > 0 ? (double)st.rays / st.seconds * 1e-6 : 0.0);
 	if (o.stats) {
 		plat_eprintf("memory used: peak %.2f MiB of %.2f MiB budget, %.2f MiB held while rendering\n",
 			     mib(arena.peak), mib(budget), mib(arena.used));
 		plat_eprintf("render: %s, %dx%d, %d spp in %d passes, %.3f s (bvh build %.3f s), "
-			     "%.2f M samples/s, %d threads\n",
+			     "%.2f Mrays/s, %d threads\n",
 			     itg_method_name(o.method), s.width, s.height, st.spp_done, st.passes, st.seconds,
-			     t_build, st.seconds > 0 ? (double)st.samples / st.seconds * 1e-6 : 0.0, o.threads);
+			     t_build, st.seconds > 0 ? (double)st.rays / st.seconds * 1e-6 : 0.0, o.threads);
 	}
 	rc = 0;
+	if (st.stopped == 1) {
+		plat_eprintf("glint: interrupted after %d spp; wrote %s\n", st.spp_done, o.out);
+		rc = 130;
+	}
 out:
+	if (fb_open)
+		plat_fb_close(&fb);
 	plat_mem_free(block);
 	return rc;
 }
@@ -305,6 +386,8 @@ int main(int argc, char **argv)
 {
 	struct rt_err e = { "", 2 };
 	int rc = render_main(argc, argv, &e);
+	if (rc == 130)
+		return 130;
 	if (rc) {
 		plat_eprintf("%s\n", e.msg);
 		return e.code ? e.code : 1;

@@ -3,7 +3,7 @@
 #include "../platform/plat.h"
 #include <stdatomic.h>
 
-#define TILE 16
+#define TILE RENDER_TILE
 
 void render_opts_default(struct render_opts *o, int width, int height)
 {
@@ -38,6 +38,7 @@ struct job {
 	atomic_int tiles_done;
 	atomic_flag cb_lock;
 	atomic_ullong samples;
+	atomic_ullong rays;
 };
 
 static int pixel_done(const struct render_opts *o, const struct film *f, size_t i)
@@ -48,7 +49,7 @@ static int pixel_done(const struct render_opts *o, const struct film *f, size_t 
 	return film_stderr(f, i) <= o->adaptive * fmaxf(mean, 1e-3f);
 }
 
-static uint64_t render_tile(struct job *j, int x0, int y0, int x1, int y1)
+static uint64_t render_tile(struct job *j, int x0, int y0, int x1, int y1, uint64_t *rays)
 {
 	const struct itg_ctx *tc = j->ctx;
 	const struct cam *cam = tc->cam;
@@ -82,13 +83,14 @@ static uint64_t render_tile(struct job *j, int x0, int y0, int x1, int y1)
 				film_add(f, x, y, L);
 				n++;
 			}
+			*rays += c.rays;
 		}
 	return n;
 }
 
 /* Light tracing: the tile's pixels number the particles, so the particle set
  * (and the splat sum, which is integer) is the same for any schedule. */
-static uint64_t light_tile(struct job *j, int x0, int y0, int x1, int y1)
+static uint64_t light_tile(struct job *j, int x0, int y0, int x1, int y1, uint64_t *rays)
 {
 	struct itg_ctx c = *j->ctx;
 	uint64_t n = 0;
@@ -102,6 +104,7 @@ static uint64_t light_tile(struct job *j, int x0, int y0, int x1, int y1)
 				n++;
 			}
 		}
+	*rays += c.rays;
 	return n;
 }
 
@@ -119,13 +122,17 @@ static void worker(void *p, int index)
 		int x0 = o->x0 + (t % j->tiles_x) * TILE, y0 = o->y0 + (t / j->tiles_x) * TILE;
 		int x1 = x0 + TILE < o->x1 ? x0 + TILE : o->x1;
 		int y1 = y0 + TILE < o->y1 ? y0 + TILE : o->y1;
-		uint64_t n = o->method == ITG_LIGHT ? light_tile(j, x0, y0, x1, y1) : render_tile(j, x0, y0, x1, y1);
+		uint64_t rays = 0;
+		uint64_t n = o->method == ITG_LIGHT ? light_tile(j, x0, y0, x1, y1, &rays)
+						    : render_tile(j, x0, y0, x1, y1, &rays);
 		atomic_fetch_add(&j->samples, n);
-		atomic_fetch_add(&j->tiles_done, 1);
+		uint64_t all_rays = atomic_fetch_add(&j->rays, rays) + rays;
+		int tiles = atomic_fetch_add(&j->tiles_done, 1) + 1;
 		if (o->tile_done) {
+			double frac = ((double)j->s0 + (double)(j->s1 - j->s0) * tiles / j->ntiles) / o->spp;
 			while (atomic_flag_test_and_set(&j->cb_lock))
 				;
-			o->tile_done(o->cb_ctx, j->f, x0, y0, x1, y1);
+			o->tile_done(o->cb_ctx, j->f, x0, y0, x1, y1, frac, all_rays);
 			atomic_flag_clear(&j->cb_lock);
 		}
 		if ((o->should_stop && o->should_stop(o->cb_ctx)) ||
@@ -158,6 +165,7 @@ int render_run(const struct itg_ctx *ctx, const struct render_opts *o, struct fi
 	atomic_init(&j.next, 0);
 	atomic_init(&j.tiles_done, 0);
 	atomic_init(&j.samples, 0);
+	atomic_init(&j.rays, 0);
 	atomic_flag_clear(&j.cb_lock);
 	int done = 0, step = 1;
 	while (done < o->spp) {
@@ -178,7 +186,7 @@ int render_run(const struct itg_ctx *ctx, const struct render_opts *o, struct fi
 			st->passes++;
 			film_resolve(f, image);
 			if (o->pass_done)
-				o->pass_done(o->cb_ctx, image, done, plat_now() - start, atomic_load(&j.samples));
+				o->pass_done(o->cb_ctx, image, done, plat_now() - start, atomic_load(&j.rays));
 		} else if (done == 0) {
 			/* not even one whole pass: show what there is */
 			if (o->method == ITG_LIGHT)
@@ -192,11 +200,21 @@ int render_run(const struct itg_ctx *ctx, const struct render_opts *o, struct fi
 			break;
 		}
 		/* passes double, but stay near a second so a stop loses little */
-		int per_second = dt > 0.0 ? (int)fmin(1e6, (double)(j.s1 - j.s0) / dt) : 1 << 20;
-		step = 2 * step < per_second ? 2 * step : (per_second > 1 ? per_second : 1);
+		double per_second = dt > 0.0 ? fmin(1e6, (double)(j.s1 - j.s0) / dt) : 1e6;
+		double cap = per_second;
+		if (o->time_budget > 0.0) {
+			/* a pass that cannot finish inside the budget would be thrown away */
+			cap = fmin(cap, (oo.time_budget - plat_now()) * per_second);
+			if (cap < 1.0) {
+				st->stopped = 2;
+				break;
+			}
+		}
+		step = 2.0 * step < cap ? 2 * step : (cap > 1.0 ? (int)cap : 1);
 	}
 	st->spp_done = done;
 	st->seconds = plat_now() - start;
 	st->samples = atomic_load(&j.samples);
+	st->rays = atomic_load(&j.rays);
 	return 0;
 }

@@ -15,6 +15,8 @@
 
 #include "itg.h"
 
+#define RENDER_TILE 16         /* tiles are RENDER_TILE x RENDER_TILE pixels */
+
 struct render_opts {
 	int method;            /* enum itg_method */
 	int spp;               /* samples per pixel to reach */
@@ -23,8 +25,10 @@ struct render_opts {
 	int x0, y0, x1, y1;    /* region [x0,x1) x [y0,y1) of the image */
 	float adaptive;        /* stop a pixel when its relative standard error < this; 0 = off */
 	int adaptive_min;      /* samples before the adaptive test applies */
-	/* called (from worker threads, serialised) when a tile of a pass is done */
-	void (*tile_done)(void *ctx, const struct film *f, int x0, int y0, int x1, int y1);
+	/* called (from worker threads, serialised) when a tile of a pass is done;
+	 * fraction is the share of all samples done, rays the rays traced so far */
+	void (*tile_done)(void *ctx, const struct film *f, int x0, int y0, int x1, int y1,
+			  double fraction, uint64_t rays);
 	/* called (main thread) after each whole pass, with the resolved image */
 	void (*pass_done)(void *ctx, const float *image, int spp_done, double seconds, uint64_t rays);
 	/* polled between tiles: non-zero stops the render (interrupt) */
@@ -37,6 +41,7 @@ struct render_stats {
 	int passes;
 	double seconds;
 	uint64_t samples;      /* camera samples (or light paths) traced in whole passes */
+	uint64_t rays;         /* rays traced, all passes */
 	int stopped;           /* 1 interrupted, 2 time budget reached */
 };
 
