@@ -140,7 +140,7 @@ int accel_build_layout(struct accel *acc, const struct scene *s, enum accel_layo
 
 int accel_build(struct accel *acc, const struct scene *s, struct arena *a, struct rt_err *e)
 {
-	return accel_build_layout(acc, s, ACCEL_REF, a, e);  /* phase A: the binary tree */
+	return accel_build_layout(acc, s, ACCEL_FAST, a, e);
 }
 
 int accel_build_ref(struct accel *acc, const struct scene *s, struct arena *a, struct rt_err *e)
@@ -149,16 +149,6 @@ int accel_build_ref(struct accel *acc, const struct scene *s, struct arena *a, s
 }
 
 /* ---- queries ---------------------------------------------------------- */
-
-int accel_intersect(const struct accel *acc, const struct ray *r, struct hit *h)
-{
-	return accel_ref_intersect(acc, r, h);
-}
-
-int accel_occluded(const struct accel *acc, const struct ray *r)
-{
-	return accel_ref_occluded(acc, r);
-}
 
 void accel_intersect_packet4(const struct accel *acc, const struct ray r[4], struct hit h[4])
 {

@@ -182,14 +182,194 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, struct arena *a, struct rt
 	return 0;
 }
 
-/* ---- collapse (phase B) ------------------------------------------------ */
+/* ---- collapse to 4-wide ---------------------------------------------- */
 
-uint32_t bvh_collapse_count(const struct bvh2 *b) { (void)b; return 0; }
-size_t bvh_collapse_scratch_bytes(uint32_t ntris) { (void)ntris; return 0; }
+/* The children a 4-wide node adopts for binary inner node b: start with b's
+ * two children and keep opening the inner child of largest surface area
+ * (its children tend to be the ones a ray would visit next) until there are
+ * four or only leaves remain. Returns the count. */
+static int gather(const struct bvh2 *b, uint32_t node, uint32_t out[4])
+{
+	const struct bvh_node2 *nd = &b->nodes[node];
+	if (nd->count) {            /* a leaf root */
+		out[0] = node;
+		return 1;
+	}
+	int n = 2;
+	out[0] = nd->first;
+	out[1] = nd->first + 1;
+	while (n < 4) {
+		int best = -1;
+		float ba = -1.0f;
+		for (int i = 0; i < n; i++) {
+			const struct bvh_node2 *c = &b->nodes[out[i]];
+			float a = box3_area(c->box);
+			if (!c->count && a > ba) {
+				ba = a;
+				best = i;
+			}
+		}
+		if (best < 0)
+			break;
+		uint32_t f = b->nodes[out[best]].first;
+		out[best] = f;
+		out[n++] = f + 1;
+	}
+	return n;
+}
+
+uint32_t bvh_collapse_count(const struct bvh2 *b)
+{
+	if (!b->nnodes)
+		return 0;
+	uint32_t stack[3 * BVH_DEPTH_MAX + 4], nq = 0;
+	int sp = 0;
+	stack[sp++] = 0;
+	while (sp > 0) {
+		uint32_t node = stack[--sp], ch[4];
+		nq++;
+		int n = gather(b, node, ch);
+		for (int i = 0; i < n; i++)
+			if (!b->nodes[ch[i]].count)
+				stack[sp++] = ch[i];
+	}
+	return nq;
+}
+
+size_t bvh_collapse_scratch_bytes(uint32_t ntris)
+{
+	return arena_need(bvh_qnodes_max(ntris) * sizeof(uint32_t), 16);
+}
+
+box3 bvh_qdecode(const struct bvh_qnode *n, int c)
+{
+	float sx = bvh_qscale(n->exp[0]), sy = bvh_qscale(n->exp[1]), sz = bvh_qscale(n->exp[2]);
+	box3 b;
+	b.lo = v3_make(bvh_qplane(n->origin[0], sx, n->lo_x[c]), bvh_qplane(n->origin[1], sy, n->lo_y[c]),
+		       bvh_qplane(n->origin[2], sz, n->lo_z[c]));
+	b.hi = v3_make(bvh_qplane(n->origin[0], sx, n->hi_x[c]), bvh_qplane(n->origin[1], sy, n->hi_y[c]),
+		       bvh_qplane(n->origin[2], sz, n->hi_z[c]));
+	return b;
+}
+
+/* Smallest exponent (kept in the normal range, so that armv7 NEON, which
+ * flushes denormals, decodes the same) whose 255 steps from lo reach hi. */
+static int8_t qexp(float lo, float hi)
+{
+	float ext = hi - lo;
+	int e = -100;
+	if (ext > 0.0f) {
+		e = ilogbf(ext) - 8;
+		if (e < -100)
+			e = -100;
+	}
+	while (e < 127 && bvh_qplane(lo, bvh_qscale((int8_t)e), 255) < hi)
+		e++;
+	return (int8_t)e;
+}
+
+/* Lower plane: the largest q whose decoded plane is <= v (rounded down). */
+static uint8_t qlo(float origin, float scale, float v)
+{
+	float f = floorf((v - origin) / scale);
+	int q = f < 0.0f ? 0 : f > 255.0f ? 255 : (int)f;
+	while (q > 0 && bvh_qplane(origin, scale, (uint8_t)q) > v)
+		q--;
+	return (uint8_t)q;
+}
+
+/* Upper plane: the smallest q whose decoded plane is >= v (rounded up). */
+static uint8_t qhi(float origin, float scale, float v)
+{
+	float f = ceilf((v - origin) / scale);
+	int q = f < 0.0f ? 0 : f > 255.0f ? 255 : (int)f;
+	while (q < 255 && bvh_qplane(origin, scale, (uint8_t)q) < v)
+		q++;
+	return (uint8_t)q;
+}
+
+static void quantize(struct bvh_qnode *q, const box3 *cb, int n)
+{
+	box3 nb = box3_empty();
+	for (int i = 0; i < n; i++)
+		nb = box3_union(nb, cb[i]);
+	q->origin[0] = nb.lo.x; q->origin[1] = nb.lo.y; q->origin[2] = nb.lo.z;
+	q->exp[0] = qexp(nb.lo.x, nb.hi.x);
+	q->exp[1] = qexp(nb.lo.y, nb.hi.y);
+	q->exp[2] = qexp(nb.lo.z, nb.hi.z);
+	float sx = bvh_qscale(q->exp[0]), sy = bvh_qscale(q->exp[1]), sz = bvh_qscale(q->exp[2]);
+	for (int i = 0; i < 4; i++) {
+		if (i >= n) {   /* empty: an inverted box, and never looked at (child ref) */
+			q->lo_x[i] = q->lo_y[i] = q->lo_z[i] = 255;
+			q->hi_x[i] = q->hi_y[i] = q->hi_z[i] = 0;
+			continue;
+		}
+		q->lo_x[i] = qlo(nb.lo.x, sx, cb[i].lo.x); q->hi_x[i] = qhi(nb.lo.x, sx, cb[i].hi.x);
+		q->lo_y[i] = qlo(nb.lo.y, sy, cb[i].lo.y); q->hi_y[i] = qhi(nb.lo.y, sy, cb[i].hi.y);
+		q->lo_z[i] = qlo(nb.lo.z, sz, cb[i].lo.z); q->hi_z[i] = qhi(nb.lo.z, sz, cb[i].hi.z);
+	}
+	/* per octant, children by their centre along the octant's diagonal */
+	for (int o = 0; o < 8; o++) {
+		float key[4];
+		int ord[4] = { 0, 1, 2, 3 };
+		v3 dir = v3_make(o & 1 ? -1.0f : 1.0f, o & 2 ? -1.0f : 1.0f, o & 4 ? -1.0f : 1.0f);
+		for (int i = 0; i < 4; i++)
+			key[i] = i < n ? v3_dot(box3_centre(cb[i]), dir) : GL_INF;
+		for (int i = 1; i < 4; i++)   /* insertion sort; stable */
+			for (int j = i; j > 0 && key[ord[j]] < key[ord[j - 1]]; j--) {
+				int t = ord[j]; ord[j] = ord[j - 1]; ord[j - 1] = t;
+			}
+		q->order[o] = (uint8_t)(ord[0] | ord[1] << 2 | ord[2] << 4 | ord[3] << 6);
+	}
+}
+
 int bvh_collapse(const struct bvh2 *b, const struct scene *s, struct bvh_qnode *q,
 		 float *tris, struct arena *scratch, struct rt_err *e)
 {
-	(void)b; (void)s; (void)q; (void)tris; (void)scratch;
-	return rt_fail_rt(e, "bvh_collapse: not yet");
+	uint32_t nq = bvh_collapse_count(b);
+	if (!nq)
+		return 0;
+	uint32_t *src = arena_alloc(scratch, nq * sizeof *src, 16);
+	if (!src)
+		return rt_fail_rt(e, "BVH collapse: out of memory");
+	/* breadth first: siblings' nodes are adjacent */
+	uint32_t next = 1;
+	src[0] = 0;
+	for (uint32_t i = 0; i < nq; i++) {
+		uint32_t ch[4];
+		int n = gather(b, src[i], ch);
+		box3 cb[4];
+		struct bvh_qnode *qn = &q[i];
+		memset(qn, 0, sizeof *qn);
+		qn->meta = 0;
+		for (int c = 0; c < 4; c++) {
+			if (c >= n) {
+				qn->child[c] = BVH_EMPTY;
+				continue;
+			}
+			const struct bvh_node2 *bn = &b->nodes[ch[c]];
+			cb[c] = bn->box;
+			if (bn->count) {
+				qn->child[c] = BVH_LEAF | bn->first;
+				qn->meta |= (uint8_t)((bn->count - 1u) << (2 * c));
+				if (tris) {
+					float *base = tris + 9 * (size_t)bn->first;
+					for (uint32_t j = 0; j < bn->count; j++) {
+						const uint32_t *t = s->tri + 3 * b->prim_index[bn->first + j];
+						v3 p0 = s->pos[t[0]];
+						/* the very subtractions geom_tri does */
+						v3 e1 = v3_sub(s->pos[t[1]], p0), e2 = v3_sub(s->pos[t[2]], p0);
+						const float f[9] = { p0.x, p0.y, p0.z, e1.x, e1.y, e1.z, e2.x, e2.y, e2.z };
+						for (int k = 0; k < 9; k++)
+							base[k * bn->count + j] = f[k];
+					}
+				}
+			} else {
+				qn->child[c] = next;
+				src[next++] = ch[c];
+			}
+		}
+		quantize(qn, cb, n);
+	}
+	return 0;
 }
-box3 bvh_qdecode(const struct bvh_qnode *n, int c) { (void)n; (void)c; return box3_empty(); }

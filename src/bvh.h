@@ -37,6 +37,7 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h>
 #include "vec.h"
 #include "err.h"
 #include "arena.h"
@@ -77,7 +78,14 @@ static inline uint32_t bvh_qcount(const struct bvh_qnode *n, int c) { return ((n
 
 /* The decode the traversal uses: one exact product, one rounding add. */
 static inline float bvh_qplane(float origin, float scale, uint8_t q) { return origin + (float)q * scale; }
-static inline float bvh_qscale(int8_t e) { return ldexpf(1.0f, e); }
+/* 2^e built from its bits (e is kept in [-100, 127], the normal range). */
+static inline float bvh_qscale(int8_t e)
+{
+	uint32_t b = (uint32_t)(e + 127) << 23;
+	float f;
+	memcpy(&f, &b, sizeof f);
+	return f;
+}
 /* Decoded (conservative) box of child c. */
 box3 bvh_qdecode(const struct bvh_qnode *n, int c);
 

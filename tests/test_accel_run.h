@@ -1,0 +1,255 @@
+/* test_accel_run.h - the 4-wide kernels (single, packet, stream; fast and
+ * compact) against the reference binary traversal ray by ray, and against
+ * brute force on a subset; quantized boxes against exact boxes. Included by
+ * test_accel.c (small meshes) and test_accel_big.c (bunny, sponza). */
+#ifndef TEST_ACCEL_RUN_H
+#define TEST_ACCEL_RUN_H
+
+#include "test_accel_util.h"
+
+/* armv7 NEON flushes denormals: results may differ in the last bits there. */
+#if defined(GLINT_SIMD_NEON) && !defined(__aarch64__)
+#define T_EXACT 0
+#else
+#define T_EXACT 1
+#endif
+
+/* Decoded child boxes contain the exact boxes (union of the padded triangle
+ * boxes below); every triangle in exactly one leaf of 1..4. */
+static void check_qtree(const char *name, const struct accel *acc, const struct scene *s)
+{
+	uint32_t nq = acc->nqnodes;
+	box3 *exact = malloc((nq ? nq : 1) * sizeof *exact);
+	uint8_t *seen = calloc(s->ntris ? s->ntris : 1, 1);
+	v3 pad = v3_splat(bvh_pad(s));
+	long bad_box = 0, bad_leaf = 0, bad_ref = 0, planes = 0;
+	/* children have larger indices (breadth-first): go backwards */
+	for (uint32_t i = nq; i-- > 0;) {
+		const struct bvh_qnode *n = &acc->qnodes[i];
+		box3 nb = box3_empty();
+		for (int c = 0; c < 4; c++) {
+			uint32_t ref = n->child[c];
+			if (ref == BVH_EMPTY)
+				continue;
+			box3 cb = box3_empty();
+			if (ref & BVH_LEAF) {
+				uint32_t f = ref & ~BVH_LEAF, cnt = bvh_qcount(n, c);
+				for (uint32_t j = f; j < f + cnt; j++) {
+					if (j >= s->ntris) { bad_leaf++; continue; }
+					uint32_t k = acc->prim_index[j];
+					if (k >= s->ntris || seen[k]++) { bad_leaf++; continue; }
+					for (int v = 0; v < 3; v++)
+						cb = box3_grow(cb, s->pos[s->tri[3 * k + v]]);
+				}
+				cb.lo = v3_sub(cb.lo, pad);
+				cb.hi = v3_add(cb.hi, pad);
+			} else if (ref <= i || ref >= nq) {
+				bad_ref++;
+				continue;
+			} else {
+				cb = exact[ref];
+			}
+			box3 d = bvh_qdecode(n, c);
+			planes += 6;
+			bad_box += (d.lo.x > cb.lo.x) + (d.lo.y > cb.lo.y) + (d.lo.z > cb.lo.z) +
+				   (d.hi.x < cb.hi.x) + (d.hi.y < cb.hi.y) + (d.hi.z < cb.hi.z);
+			nb = box3_union(nb, cb);
+		}
+		exact[i] = nb;
+	}
+	for (uint32_t k = 0; k < s->ntris; k++)
+		bad_leaf += seen[k] != 1;
+	T_CHECK(bad_box == 0, "%s/%s: %ld of %ld decoded planes cut into the exact box", name,
+		accel_layout_name(acc->layout), bad_box, planes);
+	T_CHECK(bad_leaf == 0 && bad_ref == 0, "%s/%s: leaves cover each triangle once (%ld bad), refs (%ld bad)",
+		name, accel_layout_name(acc->layout), bad_leaf, bad_ref);
+	free(exact);
+	free(seen);
+}
+
+/* Coherent rays: a pinhole camera over the scene box (BENCH.md's default
+ * view), rows of 4 pixel quads; and shadow rays from their hits to a point. */
+static void coherent_rays(const struct accel *ref, box3 bb, struct ray *rays, int w, int h, struct ray *shadow)
+{
+	v3 C = box3_centre(bb);
+	float R = v3_len(v3_sub(bb.hi, bb.lo)) * 0.5f;
+	v3 e = v3_make(0.6123724f, 0.5f, 0.6123724f);
+	v3 eye = v3_add(C, v3_scale(e, R / 0.34202014f)), fwd = v3_neg(e);
+	v3 right = v3_norm(v3_cross(fwd, v3_make(0, 1, 0))), up = v3_cross(right, fwd);
+	float tf = tanf(20.0f * GL_PI / 180.0f);
+	v3 lp = v3_add(C, v3_scale(v3_make(-0.6f, 1.5f, 0.9f), R));
+	int i = 0;
+	for (int y = 0; y < h; y += 2)
+		for (int x = 0; x < w; x += 2)
+			for (int q = 0; q < 4; q++, i++) {
+				float px = (float)(x + (q & 1)), py = (float)(y + (q >> 1));
+				float sx = (2.0f * (px + 0.5f) / (float)w - 1.0f) * tf;
+				float sy = (1.0f - 2.0f * (py + 0.5f) / (float)h) * tf;
+				struct ray *r = &rays[i];
+				memset(r, 0, sizeof *r);
+				r->o = eye;
+				r->d = v3_norm(v3_add(fwd, v3_add(v3_scale(right, sx), v3_scale(up, sy))));
+				r->tmin = 0.0f; r->tmax = 1e30f;
+				struct hit hh;
+				struct ray *sr = &shadow[i];
+				*sr = *r;
+				if (accel_ref_intersect(ref, r, &hh)) {
+					v3 p = v3_madd(r->o, r->d, hh.t);
+					p = v3_madd(p, r->d, -1e-4f * R);
+					sr->o = p;
+					v3 d = v3_sub(lp, p);
+					float l = v3_len(d);
+					sr->d = v3_scale(d, 1.0f / l);
+					sr->tmax = l - 1e-4f * R;
+				}
+			}
+}
+
+struct kcount { long exact, close, occ; };
+
+/* got vs want (the reference) on ray r: counts bit-exact and 1e-6 misses,
+ * ghost hits allowed (t noise of rays in a triangle's plane). */
+static void tally(struct kcount *k, const struct scene *s, const struct ray *r, const struct hit *got,
+		  const struct hit *want, int gocc, int wocc)
+{
+	if (!hit_same(got, want) && !hit_ghost_ok(s, r, got, want) && !hit_ghost_ok(s, r, want, got)) {
+		k->exact++;
+		if (!hit_close(s, r, got, want, 1e-6f))
+			k->close++;
+	}
+	if (gocc != wocc && !hit_ghost(s, r, want) && !hit_ghost(s, r, got))
+		k->occ++;
+}
+
+static void report(const char *what, const char *name, const struct accel *acc, const struct kcount *k, int n)
+{
+	T_CHECK(k->close == 0, "%s/%s %s: %ld of %d nearest hits differ beyond 1e-6", name,
+		accel_layout_name(acc->layout), what, k->close, n);
+	if (T_EXACT)
+		T_CHECK(k->exact == 0, "%s/%s %s: %ld of %d nearest hits not bit-identical", name,
+			accel_layout_name(acc->layout), what, k->exact, n);
+	T_CHECK(k->occ == 0, "%s/%s %s: %ld of %d occlusion answers differ", name,
+		accel_layout_name(acc->layout), what, k->occ, n);
+}
+
+/* All kernels of one layout on rays[0..n) against the reference answers. */
+static void run_kernels(const char *name, const struct accel *acc, const struct scene *s, const struct ray *rays,
+			const struct hit *want, const uint8_t *wocc, int n, const char *set)
+{
+	struct hit *got = malloc((size_t)n * sizeof *got);
+	uint8_t *occ = malloc((size_t)n);
+	char what[64];
+	struct kcount k;
+
+	memset(&k, 0, sizeof k);
+	for (int i = 0; i < n; i++) {
+		accel_intersect(acc, &rays[i], &got[i]);
+		occ[i] = (uint8_t)accel_occluded(acc, &rays[i]);
+		tally(&k, s, &rays[i], &got[i], &want[i], occ[i], wocc[i]);
+	}
+	snprintf(what, sizeof what, "%s single", set);
+	report(what, name, acc, &k, n);
+
+	memset(&k, 0, sizeof k);
+	for (int i = 0; i + 4 <= n; i += 4) {
+		accel_intersect_packet4(acc, &rays[i], &got[i]);
+		accel_occluded_packet4(acc, &rays[i], &occ[i]);
+	}
+	for (int i = 0; i + 4 <= n; i++)
+		tally(&k, s, &rays[i], &got[i], &want[i], occ[i], wocc[i]);
+	snprintf(what, sizeof what, "%s packet4", set);
+	report(what, name, acc, &k, n);
+
+	static const enum accel_mode modes[3] = { ACCEL_MODE_AUTO, ACCEL_MODE_SINGLE, ACCEL_MODE_PACKET };
+	static const char *mname[3] = { "stream-auto", "stream-single", "stream-packet" };
+	for (int m = 0; m < 3; m++) {
+		memset(&k, 0, sizeof k);
+		memset(got, 0xAB, (size_t)n * sizeof *got);
+		accel_intersect_stream_mode(acc, rays, got, n, modes[m]);
+		accel_occluded_stream_mode(acc, rays, occ, n, modes[m]);
+		for (int i = 0; i < n; i++)
+			tally(&k, s, &rays[i], &got[i], &want[i], occ[i], wocc[i]);
+		snprintf(what, sizeof what, "%s %s", set, mname[m]);
+		report(what, name, acc, &k, n);
+	}
+	free(got);
+	free(occ);
+}
+
+/* One scene: ref, fast, compact; nrand random-family rays + a w x w camera
+ * (and its shadow rays); nbrute of them also against brute force. */
+static void run_scene(const char *name, const struct scene *s, int nrand, int w, int nbrute, uint32_t seed)
+{
+	struct tacc tr, tf, tc;
+	struct rt_err e;
+	int ok = ta_build(&tr, s, ACCEL_REF, &e) == 0;
+	T_CHECK(ok, "%s: ref build: %s", name, ok ? "" : e.msg);
+	int okf = ok && ta_build(&tf, s, ACCEL_FAST, &e) == 0;
+	T_CHECK(okf, "%s: fast build: %s", name, okf ? "" : e.msg);
+	int okc = okf && ta_build(&tc, s, ACCEL_COMPACT, &e) == 0;
+	T_CHECK(okc, "%s: compact build: %s", name, okc ? "" : e.msg);
+	if (!okc)
+		return;
+	const struct accel *accs[2] = { &tf.acc, &tc.acc };
+	for (int l = 0; l < 2; l++)
+		if (s->ntris)
+			check_qtree(name, accs[l], s);
+
+	box3 bb = s->bounds;
+	for (uint32_t k = 0; k < s->nshapes; k++) {
+		bb = box3_grow(bb, v3_sub(s->shapes[k].c, v3_splat(s->shapes[k].r)));
+		bb = box3_grow(bb, v3_add(s->shapes[k].c, v3_splat(s->shapes[k].r)));
+	}
+	int ncam = w * w, n = nrand + 2 * ncam;
+	struct ray *rays = malloc((size_t)n * sizeof *rays);
+	struct hit *want = malloc((size_t)n * sizeof *want);
+	uint8_t *wocc = malloc((size_t)n);
+	struct rng g = { seed };
+	for (int i = 0; i < nrand; i++)
+		rays[i] = ray_family(&g, s, bb, (uint32_t)i);
+	coherent_rays(&tr.acc, bb, rays + nrand, w, w, rays + nrand + ncam);
+	for (int i = 0; i < n; i++) {
+		accel_ref_intersect(&tr.acc, &rays[i], &want[i]);
+		wocc[i] = (uint8_t)accel_ref_occluded(&tr.acc, &rays[i]);
+	}
+	/* the reference itself against brute force on a spread subset */
+	long bad = 0;
+	for (int j = 0; j < nbrute; j++) {
+		int i = (int)((long)j * n / nbrute);
+		struct hit hb;
+		geom_brute_intersect(s, &rays[i], &hb);
+		if (!hit_same(&hb, &want[i]) && !hit_ghost_ok(s, &rays[i], &want[i], &hb))
+			bad++;
+		else if (geom_brute_occluded(s, &rays[i]) != wocc[i] && !hit_ghost(s, &rays[i], &hb))
+			bad++;
+	}
+	T_CHECK(bad == 0, "%s: reference vs brute force: %ld of %d differ", name, bad, nbrute);
+	for (int l = 0; l < 2; l++) {
+		run_kernels(name, accs[l], s, rays, want, wocc, nrand, "random");
+		run_kernels(name, accs[l], s, rays + nrand, want + nrand, wocc + nrand, ncam, "primary");
+		run_kernels(name, accs[l], s, rays + nrand + ncam, want + nrand + ncam, wocc + nrand + ncam, ncam, "shadow");
+	}
+	printf("# %s: %u tris, %d rays; fast %u nodes %.1f B/tri, compact %.1f B/tri\n", name, s->ntris, n,
+	       tf.acc.nqnodes, s->ntris ? (double)tf.acc.bytes / s->ntris : 0.0,
+	       s->ntris ? (double)tc.acc.bytes / s->ntris : 0.0);
+	free(rays); free(want); free(wocc);
+	ta_free(&tr); ta_free(&tf); ta_free(&tc);
+}
+
+static void run_mesh(const char *rel, int nrand, int w, int nbrute, uint32_t seed)
+{
+	const char *path = t_shared(rel);
+	if (!path) {
+		T_SKIP("%s not found under GLINT_SHARED", rel);
+		return;
+	}
+	struct tscene ts;
+	if (ts_obj(&ts, path)) {
+		T_CHECK(0, "cannot read %s", path);
+		return;
+	}
+	run_scene(rel, &ts.s, nrand, w, nbrute, seed);
+	ts_free(&ts);
+}
+
+#endif
