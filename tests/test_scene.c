@@ -357,7 +357,7 @@ static void test_errors(void)
 
 static void test_scenes_and_plan(void)
 {
-	static const char *const scenes[] = { "scenes/default.scn", "scenes/whitted.scn", "scenes/cornell.scn",
+	static const char *const scenes[] = { "scenes/default.scn", "scenes/whitted.scn", "scenes/cornell.scn", "scenes/veach-mis.scn",
 					      "tests/data/lights.scn", "tests/data/xform.scn", "tests/data/mats.obj" };
 	for (size_t i = 0; i < sizeof scenes / sizeof scenes[0]; i++) {
 		struct loaded l;
@@ -368,7 +368,7 @@ static void test_scenes_and_plan(void)
 			continue;
 		}
 		T_CHECK(l.a.peak <= l.bytes && l.a.used <= l.a.peak, "%s: peak %zu within scene_bytes %zu", scenes[i], l.a.peak, l.bytes);
-		if (i < 3)
+		if (i < 4)
 			T_CHECK(l.s.nlights > 0, "%s has lights", scenes[i]);
 		/* again into a block one byte short of the peak: a clean failure */
 		size_t peak = l.a.peak;
@@ -396,7 +396,21 @@ static void test_scenes_and_plan(void)
 	}
 
 	struct loaded l;
-	int rc = load("scenes/cornell.scn", &l);
+	int rc = load("scenes/veach-mis.scn", &l);
+	if (rc == 0) {
+		/* four equal-power emitters: power = pi * 4 pi r^2 * L */
+		double p0 = 0;
+		int same = 1;
+		for (uint32_t i = 0; i < 4 && i < l.s.nlights; i++) {
+			double p = l.s.lights[i].power.x;
+			if (i == 0)
+				p0 = p;
+			same &= fabs(p - p0) <= 2e-3 * p0;
+		}
+		T_CHECK(l.s.nlights == 5 && same, "veach: 5 sphere lights, the first four of equal power (%g)", p0);
+	}
+	unload(&l);
+	rc = load("scenes/cornell.scn", &l);
 	if (rc == 0) {
 		const struct scene *s = &l.s;
 		T_CHECK(s->ntris == 38 && s->nshapes == 0 && s->nmats == 4, "cornell: 19 quads, 4 materials");
