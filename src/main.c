@@ -19,6 +19,7 @@
 #include "film.h"
 #include "itg.h"
 #include "render.h"
+#include "bench.h"
 #include "../platform/fb.h"
 
 #define GLINT_VERSION "0.1.0"
@@ -385,7 +386,8 @@ out:
 int main(int argc, char **argv)
 {
 	struct rt_err e = { "", 2 };
-	int rc = render_main(argc, argv, &e);
+	int rc = argc > 1 && !strcmp(argv[1], "bench") ? bench_main(argc - 1, argv + 1, &e)
+						  : render_main(argc, argv, &e);
 	if (rc == 130)
 		return 130;
 	if (rc) {

@@ -1,0 +1,647 @@
+/* bench.c - `glint bench` (the manual is bench.h). */
+#include "bench.h"
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include "../platform/plat.h"
+#include "arena.h"
+#include "scene.h"
+#include "accel.h"
+#include "bench_rays.h"
+
+#define BENCH_CHUNK 1024       /* rays per work item (single/stream, secondary packets) */
+#define BENCH_MODES_MAX 3
+#define BENCH_REPS_MAX 15
+
+enum { MODE_SINGLE, MODE_PACKET, MODE_STREAM };
+static const char *const mode_names[] = { "single", "packet", "stream" };
+enum { SET_PRIMARY, SET_BOUNCE, SET_SHADOW };
+static const char *const set_names[] = { "primary", "bounce", "shadow" };
+
+struct bench_opts {
+	const char *mesh, *view, *rays_path, *hits_path;
+	int threads, layout, size, reps, occluded;
+	int modes[BENCH_MODES_MAX], nmodes;
+	double camera[7], light[3];
+	int has_camera, has_light;
+};
+
+static const char usage_text[] =
+	"usage: glint bench MESH.obj [options]        BENCH.md ray sets: primary, bounce, shadow\n"
+	"       glint bench MESH.obj --rays FILE.rays --hits OUT.hits [--occluded]\n"
+	"options:\n"
+	"  --camera EX EY EZ LX LY LZ VFOV   eye, look-at point, vertical FOV (degrees)\n"
+	"  --light X Y Z       shadow-ray target (default C + R(-0.6, 1.5, 0.9))\n"
+	"  --view NAME         view name in the output (default: default, or custom with --camera)\n"
+	"  --size N            N x N primary rays (default 1024)\n"
+	"  --threads N         threads for the multi-threaded runs (default: online CPUs)\n"
+	"  --bvh L             fast | compact | ref (default fast)\n"
+	"  --modes LIST        comma-separated single,packet,stream (default all; the first\n"
+	"                      gives the CHECK lines and the secondary rays)\n"
+	"  --reps N            timed runs per figure, the median is printed (default 3)\n"
+	"  --rays F --hits O   trace the ray file F and write the hits to O\n"
+	"  --occluded          with --rays: any-hit queries (1.0 / 0.0 records)\n";
+
+/* ---- numbers without the C library's strtod (src/ keeps to a few headers) ---- */
+
+/* Decimal number: [+-]digits[.digits][e[+-]digits]. m / 10^k (or m * 10^k)
+ * of exact integers is one correctly rounded operation while m < 2^53. */
+static int parse_num(const char *s, double *out)
+{
+	double m = 0.0;
+	int neg = 0, digits = 0, frac = 0, ex = 0;
+	if (*s == '+' || *s == '-')
+		neg = *s++ == '-';
+	for (; *s >= '0' && *s <= '9'; s++, digits++)
+		m = m * 10.0 + (*s - '0');
+	if (*s == '.')
+		for (s++; *s >= '0' && *s <= '9'; s++, digits++, frac++)
+			m = m * 10.0 + (*s - '0');
+	if (!digits || digits > 15)
+		return -1;
+	if (*s == 'e' || *s == 'E') {
+		int eneg = 0, ed = 0;
+		s++;
+		if (*s == '+' || *s == '-')
+			eneg = *s++ == '-';
+		for (; *s >= '0' && *s <= '9' && ed < 4; s++, ed++)
+			ex = ex * 10 + (*s - '0');
+		if (!ed)
+			return -1;
+		if (eneg)
+			ex = -ex;
+	}
+	if (*s)
+		return -1;
+	ex -= frac;
+	if (ex < -300 || ex > 300)
+		return -1;
+	double p = 1.0;
+	for (int i = 0; i < (ex < 0 ? -ex : ex); i++)
+		p *= 10.0;
+	*out = neg ? -(ex < 0 ? m / p : m * p) : (ex < 0 ? m / p : m * p);
+	return 0;
+}
+
+static int parse_count(const char *s, int lo, int hi, int *out)
+{
+	long v = 0;
+	if (!*s)
+		return -1;
+	for (; *s; s++) {
+		if (*s < '0' || *s > '9' || v > 100000000)
+			return -1;
+		v = v * 10 + (*s - '0');
+	}
+	if (v < lo || v > hi)
+		return -1;
+	*out = (int)v;
+	return 0;
+}
+
+static int usage_err(struct rt_err *e, const char *msg, const char *arg)
+{
+	return rt_fail(e, "glint bench: %s%s%s (see glint bench --help)", msg, arg ? ": " : "", arg ? arg : "");
+}
+
+static int parse_modes(const char *v, struct bench_opts *o)
+{
+	o->nmodes = 0;
+	while (*v) {
+		const char *c = strchr(v, ',');
+		size_t n = c ? (size_t)(c - v) : strlen(v);
+		int m = -1;
+		for (int k = 0; k < BENCH_MODES_MAX; k++)
+			if (strlen(mode_names[k]) == n && !strncmp(v, mode_names[k], n))
+				m = k;
+		if (m < 0 || o->nmodes == BENCH_MODES_MAX)
+			return -1;
+		for (int k = 0; k < o->nmodes; k++)
+			if (o->modes[k] == m)
+				return -1;
+		o->modes[o->nmodes++] = m;
+		v += n;
+		if (*v == ',' && *++v == '\0')
+			return -1;
+	}
+	return o->nmodes ? 0 : -1;
+}
+
+/* 0 go on, 1 help printed, -1 usage error. */
+static int parse_args(int argc, char **argv, struct bench_opts *o, struct rt_err *e)
+{
+	memset(o, 0, sizeof *o);
+	o->threads = plat_ncpu();
+	if (o->threads < 1)
+		o->threads = 1;
+	o->layout = ACCEL_FAST;
+	o->size = 1024;
+	o->reps = 3;
+	o->nmodes = 3;
+	o->modes[0] = MODE_SINGLE, o->modes[1] = MODE_PACKET, o->modes[2] = MODE_STREAM;
+	for (int i = 1; i < argc; i++) {
+		const char *a = argv[i];
+		int left = argc - i - 1;
+		if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+			plat_printf("%s", usage_text);
+			return 1;
+		} else if (!strcmp(a, "--occluded")) {
+			o->occluded = 1;
+		} else if (!strcmp(a, "--camera") || !strcmp(a, "--light")) {
+			int n = a[2] == 'c' ? 7 : 3;
+			double *dst = n == 7 ? o->camera : o->light;
+			if (left < n)
+				return usage_err(e, n == 7 ? "--camera wants 7 numbers: EX EY EZ LX LY LZ VFOV"
+							   : "--light wants 3 numbers: X Y Z", NULL);
+			for (int k = 0; k < n; k++)
+				if (parse_num(argv[i + 1 + k], &dst[k]))
+					return usage_err(e, "not a number", argv[i + 1 + k]);
+			if (n == 7) {
+				if (!(o->camera[6] > 0.0 && o->camera[6] < 180.0))
+					return usage_err(e, "--camera VFOV must be in (0, 180) degrees", argv[i + 7]);
+				o->has_camera = 1;
+			} else {
+				o->has_light = 1;
+			}
+			i += n;
+		} else if (a[0] == '-' && a[1]) {
+			const char *v = left ? argv[i + 1] : NULL;
+			if (!v)
+				return usage_err(e, "missing value for", a);
+			if (!strcmp(a, "--threads") || !strcmp(a, "-j")) {
+				if (parse_count(v, 1, 256, &o->threads))
+					return usage_err(e, "--threads wants 1..256, got", v);
+			} else if (!strcmp(a, "--size")) {
+				if (parse_count(v, 1, 8192, &o->size))
+					return usage_err(e, "--size wants 1..8192, got", v);
+			} else if (!strcmp(a, "--reps")) {
+				if (parse_count(v, 1, BENCH_REPS_MAX, &o->reps))
+					return usage_err(e, "--reps wants 1..15, got", v);
+			} else if (!strcmp(a, "--bvh")) {
+				if ((o->layout = accel_layout_parse(v)) < 0)
+					return usage_err(e, "--bvh wants fast, compact or ref, got", v);
+			} else if (!strcmp(a, "--modes")) {
+				if (parse_modes(v, o))
+					return usage_err(e, "--modes wants distinct single, packet, stream separated by commas, got", v);
+			} else if (!strcmp(a, "--view")) {
+				o->view = v;
+			} else if (!strcmp(a, "--rays")) {
+				o->rays_path = v;
+			} else if (!strcmp(a, "--hits")) {
+				o->hits_path = v;
+			} else {
+				return usage_err(e, "unknown option", a);
+			}
+			i++;
+		} else {
+			if (o->mesh)
+				return usage_err(e, "more than one mesh given", a);
+			o->mesh = a;
+		}
+	}
+	if (!o->mesh)
+		return usage_err(e, "no mesh given", NULL);
+	if (!o->rays_path != !o->hits_path)
+		return usage_err(e, "--rays and --hits go together", NULL);
+	if (o->occluded && !o->rays_path)
+		return usage_err(e, "--occluded needs --rays", NULL);
+	if (o->has_light && !o->has_camera)
+		return usage_err(e, "--light needs --camera", NULL);
+	if (!o->view)
+		o->view = o->has_camera ? "custom" : "default";
+	return 0;
+}
+
+/* ---- tracing ---- */
+
+struct bench_job {
+	const struct accel *acc;
+	const struct ray *rays;
+	struct hit *hits;
+	uint8_t *occ;
+	uint32_t n;
+	int occluded, mode, tiles, w, h, nthreads;
+};
+
+static void fix_miss(struct hit *h)
+{
+	if (h->prim == PRIM_NONE)
+		h->t = INFINITY;
+}
+
+static void trace_single(const struct bench_job *j, uint32_t i)
+{
+	if (j->occluded) {
+		j->occ[i] = (uint8_t)(accel_occluded(j->acc, &j->rays[i]) != 0);
+	} else if (!accel_intersect(j->acc, &j->rays[i], &j->hits[i])) {
+		j->hits[i].t = INFINITY;
+		j->hits[i].prim = PRIM_NONE;
+	}
+}
+
+/* Four rays by index (duplicates allowed at the edges). */
+static void trace_packet(const struct bench_job *j, const uint32_t idx[4])
+{
+	struct ray r[4];
+	for (int k = 0; k < 4; k++)
+		r[k] = j->rays[idx[k]];
+	if (j->occluded) {
+		uint8_t o[4];
+		accel_occluded_packet4(j->acc, r, o);
+		for (int k = 0; k < 4; k++)
+			j->occ[idx[k]] = (uint8_t)(o[k] != 0);
+	} else {
+		struct hit h[4];
+		accel_intersect_packet4(j->acc, r, h);
+		for (int k = 0; k < 4; k++) {
+			fix_miss(&h[k]);
+			j->hits[idx[k]] = h[k];
+		}
+	}
+}
+
+static uint32_t job_chunks(const struct bench_job *j)
+{
+	if (j->tiles)
+		return (uint32_t)(j->h + 1) / 2;
+	return (j->n + BENCH_CHUNK - 1) / BENCH_CHUNK;
+}
+
+static void run_chunk(const struct bench_job *j, uint32_t c)
+{
+	if (j->tiles) {   /* primary packets: the 2x2 pixel tiles of rows 2c, 2c+1 */
+		uint32_t w = (uint32_t)j->w, y0 = 2 * c, y1 = y0 + 1 < (uint32_t)j->h ? y0 + 1 : y0;
+		for (uint32_t x = 0; x < w; x += 2) {
+			uint32_t x1 = x + 1 < w ? x + 1 : x;
+			uint32_t idx[4] = { y0 * w + x, y0 * w + x1, y1 * w + x, y1 * w + x1 };
+			trace_packet(j, idx);
+		}
+		return;
+	}
+	uint32_t lo = c * BENCH_CHUNK, hi = lo + BENCH_CHUNK < j->n ? lo + BENCH_CHUNK : j->n;
+	if (j->mode == MODE_SINGLE) {
+		for (uint32_t i = lo; i < hi; i++)
+			trace_single(j, i);
+	} else if (j->mode == MODE_PACKET) {
+		for (uint32_t i = lo; i < hi; i += 4) {
+			uint32_t idx[4];
+			for (uint32_t k = 0; k < 4; k++)
+				idx[k] = i + k < hi ? i + k : hi - 1;
+			trace_packet(j, idx);
+		}
+	} else if (j->occluded) {
+		accel_occluded_stream_mode(j->acc, j->rays + lo, j->occ + lo, (int)(hi - lo), ACCEL_MODE_AUTO);
+	} else {
+		accel_intersect_stream_mode(j->acc, j->rays + lo, j->hits + lo, (int)(hi - lo), ACCEL_MODE_AUTO);
+		for (uint32_t i = lo; i < hi; i++)
+			fix_miss(&j->hits[i]);
+	}
+}
+
+static void run_worker(const struct bench_job *j, int index)
+{
+	uint32_t nc = job_chunks(j);
+	for (uint32_t c = (uint32_t)index; c < nc; c += (uint32_t)j->nthreads)
+		run_chunk(j, c);
+}
+
+/* One thread entry per ray set, so that profilers (callgrind) can tell the
+ * sets apart: tests/bench.sh reads their inclusive instruction counts. */
+static void bench_worker_primary(void *ctx, int index) { run_worker(ctx, index); }
+static void bench_worker_bounce(void *ctx, int index) { run_worker(ctx, index); }
+static void bench_worker_shadow(void *ctx, int index) { run_worker(ctx, index); }
+static void bench_worker_file(void *ctx, int index) { run_worker(ctx, index); }
+
+static double run_timed(struct bench_job *j, plat_thread_fn fn)
+{
+	double t0 = plat_now();
+	if (j->nthreads == 1) {
+		fn(j, 0);
+	} else {
+		int got = plat_threads_run(j->nthreads, fn, j);
+		for (int i = got; i < j->nthreads; i++)   /* threads that did not start */
+			fn(j, i);
+	}
+	return plat_now() - t0;
+}
+
+static double median(double *v, int n)
+{
+	for (int i = 1; i < n; i++)
+		for (int k = i; k > 0 && v[k] < v[k - 1]; k--) {
+			double t = v[k]; v[k] = v[k - 1]; v[k - 1] = t;
+		}
+	return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+static const char *base_name(const char *p)
+{
+	const char *b = p;
+	for (; *p; p++)
+		if (*p == '/' || *p == '\\')
+			b = p + 1;
+	return b;
+}
+
+static double mib(size_t b) { return (double)b / (1024.0 * 1024.0); }
+
+static void rec_to_ray(const float rec[8], struct ray *r)
+{
+	r->o = v3_make(rec[0], rec[1], rec[2]);
+	r->d = v3_make(rec[3], rec[4], rec[5]);
+	r->tmin = rec[6];
+	r->tmax = rec[7];
+	r->time = 0.0f;
+}
+
+struct bench_ctx {
+	const struct bench_opts *o;
+	const struct scene *s;
+	const struct accel *acc;
+	const char *mesh;
+	struct ray *rays;
+	struct hit *ref, *hits;
+	uint8_t *occ_ref, *occ;
+	uint32_t n;
+};
+
+/* Traces the set in ctx->rays in every mode and thread count; the first
+ * mode's one-thread result stays in ref / occ_ref. */
+static void bench_set(struct bench_ctx *b, int set, int w, int h)
+{
+	const struct bench_opts *o = b->o;
+	static const plat_thread_fn fns[] = { bench_worker_primary, bench_worker_bounce, bench_worker_shadow };
+	int occluded = set == SET_SHADOW;
+	uint32_t differ[BENCH_MODES_MAX] = { 0 };
+	int threads[2] = { 1, o->threads };
+	int nthr = o->threads > 1 ? 2 : 1;
+	for (int mi = 0; mi < o->nmodes; mi++) {
+		int mode = o->modes[mi];
+		for (int ti = 0; ti < nthr; ti++) {
+			double times[BENCH_REPS_MAX];
+			for (int rep = 0; rep < o->reps; rep++) {
+				int is_ref = mi == 0 && ti == 0 && rep == 0;
+				struct bench_job j = { b->acc, b->rays, is_ref ? b->ref : b->hits,
+						       is_ref ? b->occ_ref : b->occ, b->n, occluded, mode,
+						       set == SET_PRIMARY && mode == MODE_PACKET, w, h, threads[ti] };
+				times[rep] = run_timed(&j, fns[set]);
+				if (is_ref)
+					continue;
+				uint32_t d = 0;
+				for (uint32_t i = 0; i < b->n; i++)
+					d += occluded ? b->occ[i] != b->occ_ref[i] : b->hits[i].prim != b->ref[i].prim;
+				if (d > differ[mi])
+					differ[mi] = d;
+			}
+			double t = median(times, o->reps);
+			plat_printf("RESULT mesh=%s view=%s test=%s_%s threads=%d rays=%u mrays=%.2f\n", b->mesh,
+				    o->view, set_names[set], mode_names[mode], threads[ti], b->n,
+				    t > 0.0 ? (double)b->n / t * 1e-6 : 0.0);
+		}
+		/* the CHECK line of this mode, from its last run */
+		const struct hit *hs = mi == 0 ? b->ref : b->hits;
+		const uint8_t *os = mi == 0 ? b->occ_ref : b->occ;
+		uint32_t hits = 0;
+		double sum_t = 0.0;
+		for (uint32_t i = 0; i < b->n; i++) {
+			if (occluded) {
+				hits += os[i];
+			} else if (hs[i].prim != PRIM_NONE) {
+				hits++;
+				sum_t += hs[i].t;
+			}
+		}
+		char head[256];
+		snprintf(head, sizeof head, "CHECK mesh=%s view=%s set=%s", b->mesh, o->view, set_names[set]);
+		char tail[64] = "";
+		if (mi > 0 || nthr > 1 || o->reps > 1)
+			snprintf(tail, sizeof tail, " differ=%u", differ[mi]);
+		if (mi == 0) {
+			if (occluded)
+				plat_printf("%s rays=%u occluded=%u\n", head, b->n, hits);
+			else
+				plat_printf("%s rays=%u hits=%u sum_t=%.4f\n", head, b->n, hits, sum_t);
+			if (*tail)
+				plat_printf("%s mode=%s threads=all rays=%u%s\n", head, mode_names[mode], b->n, tail);
+		} else if (occluded) {
+			plat_printf("%s mode=%s rays=%u occluded=%u%s\n", head, mode_names[mode], b->n, hits, tail);
+		} else {
+			plat_printf("%s mode=%s rays=%u hits=%u sum_t=%.4f%s\n", head, mode_names[mode], b->n, hits,
+				    sum_t, tail);
+		}
+	}
+}
+
+static void tri_verts(const struct scene *s, uint32_t prim, float v[3][3])
+{
+	for (int k = 0; k < 3; k++) {
+		v3 p = s->pos[s->tri[3 * (size_t)prim + (size_t)k]];
+		v[k][0] = p.x, v[k][1] = p.y, v[k][2] = p.z;
+	}
+}
+
+/* ---- the ray-file form ---- */
+
+struct hits_out {
+	const uint8_t *buf;
+	size_t n;
+};
+
+static int write_hits(struct plat_out *out, void *ctx)
+{
+	const struct hits_out *h = ctx;
+	return plat_out_write(out, h->buf, h->n);
+}
+
+static uint32_t get_u32(const uint8_t *p)
+{
+	return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
+}
+static void put_u32(uint8_t *p, uint32_t u)
+{
+	p[0] = (uint8_t)u, p[1] = (uint8_t)(u >> 8), p[2] = (uint8_t)(u >> 16), p[3] = (uint8_t)(u >> 24);
+}
+static float u32_float(uint32_t u) { float f; memcpy(&f, &u, 4); return f; }
+static uint32_t float_u32(float f) { uint32_t u; memcpy(&u, &f, 4); return u; }
+
+static int bench_file(const struct bench_opts *o, const struct scene *s, const struct accel *acc,
+		      uint8_t *file, size_t bytes, struct ray *rays, struct hit *hits, uint8_t *occ,
+		      struct rt_err *e)
+{
+	size_t len = 0;
+	if (plat_file_read(o->rays_path, file, bytes, &len, e))
+		return -1;
+	if (len != bytes)
+		return rt_fail(e, "%s: changed while reading (%zu bytes, expected %zu)", o->rays_path, len, bytes);
+	uint32_t n = (uint32_t)(bytes / 32);
+	for (uint32_t i = 0; i < n; i++) {
+		float rec[8];
+		for (int k = 0; k < 8; k++)
+			rec[k] = u32_float(get_u32(file + 32 * (size_t)i + 4 * (size_t)k));
+		rec_to_ray(rec, &rays[i]);
+	}
+	struct bench_job j = { acc, rays, hits, occ, n, o->occluded, o->modes[0], 0, 0, 0, o->threads };
+	double t = run_timed(&j, bench_worker_file);
+	/* the output reuses the front of the file buffer: 8 bytes per 32-byte record */
+	uint32_t nhit = 0;
+	for (uint32_t i = 0; i < n; i++) {
+		uint8_t *p = file + 8 * (size_t)i;
+		if (o->occluded) {
+			nhit += occ[i];
+			put_u32(p, float_u32(occ[i] ? 1.0f : 0.0f));
+			put_u32(p + 4, 0xFFFFFFFFu);
+		} else {
+			int hit = hits[i].prim != PRIM_NONE;
+			nhit += (uint32_t)hit;
+			put_u32(p, float_u32(hit ? hits[i].t : INFINITY));
+			put_u32(p + 4, hit ? hits[i].prim : 0xFFFFFFFFu);
+		}
+	}
+	struct hits_out h = { file, 8 * (size_t)n };
+	if (plat_write_atomic(o->hits_path, write_hits, &h, e))
+		return -1;
+	plat_printf("HITS mesh=%s rays=%u %s=%u mode=%s threads=%d mrays=%.2f file=%s\n", base_name(o->mesh), n,
+		    o->occluded ? "occluded" : "hits", nhit, mode_names[o->modes[0]], o->threads,
+		    t > 0.0 ? (double)n / t * 1e-6 : 0.0, o->hits_path);
+	(void)s;
+	return 0;
+}
+
+/* ---- main ---- */
+
+static int build_timed(struct accel *acc, const struct scene *s, int layout, struct arena *a, double *ms,
+		       struct rt_err *e)
+{
+	double t0 = plat_now();
+	int rc = layout == ACCEL_REF ? accel_build_ref(acc, s, a, e) : accel_build_layout(acc, s, layout, a, e);
+	*ms = (plat_now() - t0) * 1e3;
+	return rc;
+}
+
+int bench_main(int argc, char **argv, struct rt_err *e)
+{
+	struct bench_opts o;
+	int rc = parse_args(argc, argv, &o, e);
+	if (rc)
+		return rc > 0 ? 0 : -1;
+	if (o.rays_path && plat_check_writable(o.hits_path, e))
+		return -1;
+
+	struct scene_counts counts;
+	if (scene_count(o.mesh, &counts, e))
+		return -1;
+	if (counts.ntris == 0)
+		return rt_fail(e, "%s: no triangles to benchmark", o.mesh);
+
+	size_t file_bytes = 0;
+	uint64_t nrays;
+	if (o.rays_path) {
+		if (plat_file_size(o.rays_path, &file_bytes, e))
+			return -1;
+		if (file_bytes % 32 || file_bytes == 0)
+			return rt_fail(e, "%s: %zu bytes is not a whole number of 32-byte ray records", o.rays_path,
+				       file_bytes);
+		nrays = file_bytes / 32;
+		if (nrays > 0x7fffffffu)
+			return rt_fail(e, "%s: too many rays", o.rays_path);
+	} else {
+		nrays = (uint64_t)o.size * (uint64_t)o.size;
+	}
+	size_t n = (size_t)nrays;
+	/* memory plan: scene, the largest BVH with its build scratch, the rays and results */
+	size_t plan = scene_bytes(&counts) + accel_bytes(&counts) + accel_scratch_bytes(&counts) +
+		      arena_need(n * sizeof(struct ray), 64) + 2 * arena_need(n * sizeof(struct hit), 64) +
+		      2 * arena_need(n, 64) + arena_need(file_bytes, 64) + 2 * arena_need(4 * n, 64) + 4096;
+	void *block = plat_mem_alloc(plan);
+	if (!block)
+		return rt_fail_rt(e, "glint bench: cannot allocate %.1f MiB", mib(plan));
+	struct arena arena;
+	arena_init(&arena, block, plan);
+	struct scene s;
+	struct accel acc;
+	rc = -1;
+	if (scene_load(o.mesh, &counts, &arena, &s, e))
+		goto out;
+	const char *mesh = base_name(o.mesh);
+
+	if (!o.rays_path) {   /* BVH lines: the two 4-wide layouts, median build time */
+		static const int layouts[2] = { ACCEL_FAST, ACCEL_COMPACT };
+		for (int li = 0; li < 2; li++) {
+			double ms[BENCH_REPS_MAX];
+			size_t mark = arena_mark(&arena);
+			for (int rep = 0; rep < o.reps; rep++) {
+				arena_reset(&arena, mark);
+				if (build_timed(&acc, &s, layouts[li], &arena, &ms[rep], e))
+					goto out;
+			}
+			plat_printf("BVH mesh=%s layout=%s build_threads=1 build_ms=%.1f nodes=%u bytes=%zu "
+				    "bytes_per_tri=%.1f\n", mesh, accel_layout_name(layouts[li]), median(ms, o.reps),
+				    acc.nqnodes, acc.bytes, (double)acc.bytes / (double)s.ntris);
+			arena_reset(&arena, mark);
+		}
+	}
+	double build_ms;
+	if (build_timed(&acc, &s, o.layout, &arena, &build_ms, e))
+		goto out;
+	if (o.layout == ACCEL_REF && !o.rays_path)
+		plat_printf("BVH mesh=%s layout=ref build_threads=1 build_ms=%.1f nodes=%u bytes=%zu "
+			    "bytes_per_tri=%.1f\n", mesh, build_ms, acc.nnodes, acc.bytes,
+			    (double)acc.bytes / (double)s.ntris);
+
+	struct ray *rays = arena_alloc(&arena, n * sizeof *rays, 64);
+	struct hit *ref = arena_alloc(&arena, n * sizeof *ref, 64);
+	struct hit *hits = arena_alloc(&arena, n * sizeof *hits, 64);
+	uint8_t *occ_ref = arena_alloc(&arena, n ? n : 1, 64);
+	uint8_t *occ = arena_alloc(&arena, n ? n : 1, 64);
+	uint8_t *file = o.rays_path ? arena_alloc(&arena, file_bytes, 64) : NULL;
+	float *prim_t = o.rays_path ? NULL : arena_alloc(&arena, n * sizeof *prim_t, 64);
+	uint32_t *prim_id = o.rays_path ? NULL : arena_alloc(&arena, n * sizeof *prim_id, 64);
+	if (!rays || !ref || !hits || !occ_ref || !occ || (o.rays_path ? !file : !prim_t || !prim_id)) {
+		rt_fail_rt(e, "glint bench: internal: memory plan of %.1f MiB too small", mib(plan));
+		goto out;
+	}
+	if (o.rays_path) {
+		rc = bench_file(&o, &s, &acc, file, file_bytes, rays, ref, occ_ref, e);
+		goto out;
+	}
+
+	struct bench_rays br;
+	if (bench_rays_init(&br, &s.pos[0].x, s.npos, sizeof(v3) / sizeof(float), o.size, o.size,
+			    o.has_camera ? o.camera : NULL, o.has_light ? o.light : NULL)) {
+		rt_fail(e, "%s: degenerate view (eye at the look-at point, or looking straight up or down)", o.mesh);
+		goto out;
+	}
+	struct bench_ctx b = { &o, &s, &acc, mesh, rays, ref, hits, occ_ref, occ, (uint32_t)n };
+	float rec[8];
+	for (uint32_t i = 0; i < (uint32_t)n; i++) {
+		bench_rays_primary(&br, i, rec);
+		rec_to_ray(rec, &rays[i]);
+	}
+	bench_set(&b, SET_PRIMARY, o.size, o.size);
+	/* the first mode's primary hits make the secondary sets */
+	for (uint32_t i = 0; i < (uint32_t)n; i++) {
+		prim_t[i] = ref[i].t;
+		prim_id[i] = ref[i].prim;
+	}
+	for (int set = SET_BOUNCE; set <= SET_SHADOW; set++) {
+		uint32_t m = 0;
+		for (uint32_t i = 0; i < (uint32_t)n; i++) {
+			if (prim_id[i] == PRIM_NONE || (prim_id[i] & PRIM_SHAPE))
+				continue;
+			float v[3][3], sec[8];
+			tri_verts(&s, prim_id[i], v);
+			bench_rays_primary(&br, i, rec);
+			if (set == SET_BOUNCE)
+				bench_rays_bounce(&br, i, rec, prim_t[i], v[0], v[1], v[2], sec);
+			else
+				bench_rays_shadow(&br, rec, prim_t[i], v[0], v[1], v[2], sec);
+			rec_to_ray(sec, &rays[m++]);
+		}
+		b.n = m;
+		bench_set(&b, set, o.size, o.size);
+	}
+	rc = 0;
+out:
+	plat_mem_free(block);
+	return rc;
+}

@@ -1,0 +1,42 @@
+/* bench.h - `glint bench`: the ray-tracing benchmark of BENCH.md.
+ *
+ *   glint bench MESH.obj [--camera EX EY EZ LX LY LZ VFOV --light X Y Z]
+ *                        [--view NAME] [--threads N] [--bvh fast|compact|ref]
+ *                        [--size N] [--reps N] [--modes single,packet,stream]
+ *   glint bench MESH.obj --rays FILE.rays --hits OUT.hits [--occluded]
+ *
+ * The first form traces BENCH.md's primary, bounce and shadow ray sets
+ * (bench_rays.h) of an N x N image (default 1024) in every mode listed
+ * (single: accel_intersect one ray at a time; packet: accel_*_packet4 on 2x2
+ * pixel tiles for primary rays and 4 consecutive rays otherwise; stream:
+ * accel_*_stream on batches of 1024), on 1 thread and on --threads threads
+ * (default: online CPUs), and prints one line per figure:
+ *
+ *   BVH mesh=M layout=L build_threads=1 build_ms=.. nodes=.. bytes=.. bytes_per_tri=..
+ *   CHECK mesh=M view=V set=S rays=.. hits=.. sum_t=..       (shadow: occluded=..)
+ *   RESULT mesh=M view=V test=S_MODE threads=T rays=.. mrays=..
+ *
+ * The plain CHECK line is the first mode's (single by default) on one
+ * thread, the set BENCH.md publishes checksums for; every other mode adds a
+ * CHECK line with mode=MODE and differ=N, the rays whose primitive differs
+ * from the first mode's on any run. Timings are the median of --reps runs
+ * (default 3). BVH lines give the build of the fast and compact layouts (the
+ * build is single-threaded), nodes = 4-wide nodes (binary for ref), bytes =
+ * the BVH's own memory without the mesh. Secondary rays are generated from the
+ * first mode's primary hits.
+ *
+ * The second form traces a BENCH.md ray file (32-byte records) with the first
+ * listed mode and writes the hits file (8-byte records, closest hit or with
+ * --occluded occlusion) atomically.
+ *
+ * All memory is one block sized from the mesh counts and the ray count.
+ * Returns 0, or -1 with e filled (code 2 for bad flags, files and meshes). */
+#ifndef GLINT_BENCH_H
+#define GLINT_BENCH_H
+
+#include "err.h"
+
+/* argv[0] is "bench" (main passes argc - 1, argv + 1). */
+int bench_main(int argc, char **argv, struct rt_err *e);
+
+#endif
