@@ -57,3 +57,30 @@ struct ray cam_ray(const struct cam *c, float px, float py, float lu, float lv, 
 	r.time = time;
 	return r;
 }
+
+/* Light tracing: where a point lands on the raster, and the pinhole's
+ * importance. A pixel's value is the mean radiance over its rectangle on the
+ * image plane at distance 1 (box filter), so for a point x seen along a ray
+ * at angle theta to the axis, a distance d away, a unit of radiance from x
+ * contributes cos_x / (d^2 A_pix cos^3 theta) per unit area of x: the image
+ * plane element is dA = dw / cos^3 theta and dw = cos_x dA_x / d^2. This is
+ * W_e cos theta with W_e = 1 / (A_pix cos^4 theta) (Veach 1997, sec. 10.3);
+ * *we returns 1 / (A_pix cos^3 theta), the caller adds cos_x / d^2. */
+int cam_project(const struct cam *c, v3 p, float *px, float *py, float *we)
+{
+	v3 d = v3_sub(p, c->eye);
+	float z = v3_dot(d, c->fwd);
+	if (!(z > 0.0f))
+		return 0;
+	float sx = v3_dot(d, c->right) / z, sy = v3_dot(d, c->up) / z;
+	float x = (sx / (c->tan_half * c->aspect) + 1.0f) * 0.5f * (float)c->width;
+	float y = (1.0f - sy / c->tan_half) * 0.5f * (float)c->height;
+	if (!(x >= 0.0f && x < (float)c->width && y >= 0.0f && y < (float)c->height))
+		return 0;
+	float ct = z / v3_len(d);
+	float a_pix = c->image_area / ((float)c->width * (float)c->height);
+	*px = x;
+	*py = y;
+	*we = 1.0f / (a_pix * ct * ct * ct);
+	return 1;
+}

@@ -26,6 +26,12 @@ struct cam {
 void cam_init(struct cam *c, const struct camera *in, int width, int height);
 struct ray cam_ray(const struct cam *c, float px, float py, float lu, float lv, float time);
 
+/* Light tracing (pinhole): raster position (px, py) of point p and
+ * we = 1 / (A_pix cos^3 theta), the pinhole importance times the cosine at
+ * the sensor; a surface point's splat is L cos_x we / d^2. 0 when p is
+ * behind the camera or outside the image. */
+int cam_project(const struct cam *c, v3 p, float *px, float *py, float *we);
+
 /* Concentric map of [0,1)^2 to the unit disk (Shirley & Chiu 1997). */
 void cam_disk(float u, float v, float *x, float *y);
 

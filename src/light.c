@@ -1,0 +1,355 @@
+/* light.c - light sampling and selection (the manual is in light.h). */
+#include "light.h"
+#include "itg.h"
+#include "geom.h"
+
+static int light_twosided(const struct scene *s, const struct light *l)
+{
+	uint32_t m;
+	if (l->kind == LIGHT_TRI)
+		m = s->tri_mat[l->index];
+	else if (l->kind == LIGHT_SHAPE)
+		m = s->shapes[l->index].mat;
+	else
+		return 1;
+	return s->mats[m].twosided;
+}
+
+static float light_area(const struct scene *s, const struct light *l)
+{
+	if (l->kind == LIGHT_TRI) {
+		const uint32_t *t = s->tri + 3 * l->index;
+		v3 c = v3_cross(v3_sub(s->pos[t[1]], s->pos[t[0]]), v3_sub(s->pos[t[2]], s->pos[t[0]]));
+		return 0.5f * v3_len(c);
+	}
+	if (l->kind == LIGHT_SHAPE) {
+		const struct shape *sh = &s->shapes[l->index];
+		return sh->kind == SHAPE_SPHERE ? 4.0f * GL_PI * sh->r * sh->r : GL_PI * sh->r * sh->r;
+	}
+	return 0.0f;
+}
+
+v3 light_power(const struct scene *s, const struct light *l)
+{
+	if (l->kind == LIGHT_POINT)
+		return v3_scale(l->intensity, 4.0f * GL_PI);
+	float faces = light_twosided(s, l) ? 2.0f : 1.0f;
+	return v3_scale(l->radiance, GL_PI * light_area(s, l) * faces);
+}
+
+size_t light_table_bytes(uint32_t n)
+{
+	size_t m = n ? n : 1;
+	/* persistent: prob, alias, pmf, prim, prim_light; scratch: two work lists */
+	return arena_need(m * sizeof(float), 16) * 2 + arena_need(m * sizeof(uint32_t), 16) * 3 +
+	       arena_need(m * sizeof(uint32_t), 16) * 2 + arena_need(m * sizeof(double), 16);
+}
+
+int light_table_build(struct light_table *t, const struct scene *s, struct arena *a, struct rt_err *e)
+{
+	uint32_t n = s->nlights, m = n ? n : 1;
+	t->n = n;
+	t->prob = arena_alloc(a, m * sizeof(float), 16);
+	t->pmf = arena_alloc(a, m * sizeof(float), 16);
+	t->alias = arena_alloc(a, m * sizeof(uint32_t), 16);
+	t->prim = arena_alloc(a, m * sizeof(uint32_t), 16);
+	t->prim_light = arena_alloc(a, m * sizeof(uint32_t), 16);
+	if (!t->prob || !t->pmf || !t->alias || !t->prim || !t->prim_light)
+		return rt_fail_rt(e, "lights: the selection table for %u lights does not fit the memory budget", n);
+	size_t mark = arena_mark(a);
+	uint32_t *small = arena_alloc(a, m * sizeof(uint32_t), 16);
+	uint32_t *large = arena_alloc(a, m * sizeof(uint32_t), 16);
+	double *q = arena_alloc(a, m * sizeof(double), 16);
+	if (!small || !large || !q)
+		return rt_fail_rt(e, "lights: the selection table for %u lights does not fit the memory budget", n);
+
+	double total = 0.0;
+	for (uint32_t i = 0; i < n; i++) {
+		q[i] = fmax(0.0, (double)v3_lum(light_power(s, &s->lights[i])));
+		total += q[i];
+	}
+	t->total_power = (float)total;
+	for (uint32_t i = 0; i < n; i++) {
+		q[i] = total > 0.0 ? q[i] / total : 1.0 / n;   /* no power at all: uniform */
+		t->pmf[i] = (float)q[i];
+		q[i] *= n;
+	}
+	/* Vose 1991: pair each column under 1 with one over 1 */
+	uint32_t ns = 0, nl = 0;
+	for (uint32_t i = 0; i < n; i++) {
+		if (q[i] < 1.0)
+			small[ns++] = i;
+		else
+			large[nl++] = i;
+	}
+	while (ns && nl) {
+		uint32_t sm = small[--ns], lg = large[nl - 1];
+		t->prob[sm] = (float)q[sm];
+		t->alias[sm] = lg;
+		q[lg] = (q[lg] + q[sm]) - 1.0;
+		if (q[lg] < 1.0) {
+			nl--;
+			small[ns++] = lg;
+		}
+	}
+	/* what is left is 1 up to rounding */
+	while (nl) {
+		uint32_t i = large[--nl];
+		t->prob[i] = 1.0f;
+		t->alias[i] = i;
+	}
+	while (ns) {
+		uint32_t i = small[--ns];
+		t->prob[i] = 1.0f;
+		t->alias[i] = i;
+	}
+
+	/* emitter lookup: area lights by primitive id, sorted (Shell sort: no
+	 * recursion, no scratch; lights usually arrive in order anyway) */
+	uint32_t k = 0;
+	for (uint32_t i = 0; i < n; i++) {
+		const struct light *l = &s->lights[i];
+		if (l->kind == LIGHT_POINT)
+			continue;
+		t->prim[k] = l->kind == LIGHT_TRI ? l->index : (PRIM_SHAPE | l->index);
+		t->prim_light[k] = i;
+		k++;
+	}
+	t->nprim = k;
+	for (uint32_t gap = k / 2; gap > 0; gap /= 2)
+		for (uint32_t i = gap; i < k; i++) {
+			uint32_t p = t->prim[i], li = t->prim_light[i], j = i;
+			for (; j >= gap && t->prim[j - gap] > p; j -= gap) {
+				t->prim[j] = t->prim[j - gap];
+				t->prim_light[j] = t->prim_light[j - gap];
+			}
+			t->prim[j] = p;
+			t->prim_light[j] = li;
+		}
+	arena_reset(a, mark);
+	return 0;
+}
+
+uint32_t light_table_pick(const struct light_table *t, int mode, float u, float *pmf)
+{
+	uint32_t n = t->n;
+	float x = u * (float)n;
+	uint32_t i = (uint32_t)x;
+	if (i >= n)
+		i = n - 1;
+	if (mode == LSEL_UNIFORM) {
+		*pmf = 1.0f / (float)n;
+		return i;
+	}
+	/* the fraction left in the column decides between it and its alias */
+	float frac = x - (float)i;
+	uint32_t j = frac < t->prob[i] ? i : t->alias[i];
+	*pmf = t->pmf[j];
+	return j;
+}
+
+float light_table_pmf(const struct light_table *t, int mode, uint32_t i)
+{
+	if (mode == LSEL_ALL)
+		return 1.0f;
+	if (mode == LSEL_UNIFORM)
+		return 1.0f / (float)t->n;
+	return t->pmf[i];
+}
+
+uint32_t light_table_find(const struct light_table *t, uint32_t prim)
+{
+	uint32_t lo = 0, hi = t->nprim;
+	while (lo < hi) {
+		uint32_t mid = lo + (hi - lo) / 2;
+		if (t->prim[mid] < prim)
+			lo = mid + 1;
+		else
+			hi = mid;
+	}
+	return lo < t->nprim && t->prim[lo] == prim ? t->prim_light[lo] : UINT32_MAX;
+}
+
+v3 light_le(const struct scene *s, const struct light *l, v3 ny, v3 w)
+{
+	if (v3_dot(ny, w) > 0.0f || light_twosided(s, l))
+		return l->radiance;
+	return v3_splat(0.0f);
+}
+
+/* Uniform point on the unit disk (polar, area-preserving). */
+static void disk_point(float u1, float u2, float *x, float *y)
+{
+	float r = sqrtf(u1), phi = 2.0f * GL_PI * u2;
+	*x = r * cosf(phi);
+	*y = r * sinf(phi);
+}
+
+/* A point of l by area: position, outward/front normal, area. */
+static void area_point(const struct scene *s, const struct light *l, float time, float u1, float u2, v3 *p,
+		       v3 *n)
+{
+	if (l->kind == LIGHT_TRI) {
+		const uint32_t *t = s->tri + 3 * l->index;
+		v3 p0 = s->pos[t[0]], p1 = s->pos[t[1]], p2 = s->pos[t[2]];
+		float su = sqrtf(u1), b1 = 1.0f - su, b2 = u2 * su;
+		*p = v3_add(p0, v3_add(v3_scale(v3_sub(p1, p0), b1), v3_scale(v3_sub(p2, p0), b2)));
+		*n = v3_norm(v3_cross(v3_sub(p1, p0), v3_sub(p2, p0)));
+		return;
+	}
+	const struct shape *sh = &s->shapes[l->index];
+	v3 c = geom_shape_centre(sh, time);
+	if (sh->kind == SHAPE_DISK) {
+		v3 tt, bb;
+		float x, y;
+		v3_basis(sh->n, &tt, &bb);
+		disk_point(u1, u2, &x, &y);
+		*p = v3_add(c, v3_add(v3_scale(tt, x * sh->r), v3_scale(bb, y * sh->r)));
+		*n = sh->n;
+		return;
+	}
+	float z = 1.0f - 2.0f * u1, sr = sqrtf(fmaxf(0.0f, 1.0f - z * z)), phi = 2.0f * GL_PI * u2;
+	*n = v3_make(sr * cosf(phi), sr * sinf(phi), z);
+	*p = v3_madd(c, *n, sh->r);
+}
+
+int light_sample(const struct scene *s, const struct light *l, v3 x, float time, float u1, float u2,
+		 struct light_sample *out)
+{
+	if (l->kind == LIGHT_POINT) {
+		v3 d = v3_sub(l->p, x);
+		float d2 = v3_dot(d, d);
+		if (!(d2 > 0.0f))
+			return 0;
+		out->dist = sqrtf(d2);
+		out->wi = v3_scale(d, 1.0f / out->dist);
+		out->p = l->p;
+		out->n = v3_neg(out->wi);
+		out->L = v3_scale(l->intensity, 1.0f / d2);
+		out->pdf = 1.0f;
+		out->delta = 1;
+		return 1;
+	}
+	out->delta = 0;
+	if (l->kind == LIGHT_SHAPE && s->shapes[l->index].kind == SHAPE_SPHERE) {
+		const struct shape *sh = &s->shapes[l->index];
+		v3 c = geom_shape_centre(sh, time);
+		v3 dc = v3_sub(c, x);
+		float dc2 = v3_dot(dc, dc), r2 = sh->r * sh->r;
+		if (dc2 > r2 * 1.00001f) {
+			/* the cone towards the sphere: 1 - cos(theta_max) in a form that
+			 * keeps its digits for small, distant spheres */
+			float dist_c = sqrtf(dc2);
+			float sin2max = r2 / dc2, cosmax = sqrtf(fmaxf(0.0f, 1.0f - sin2max));
+			float one_m = sin2max / (1.0f + cosmax);
+			float omc = u1 * one_m;                 /* 1 - cos(theta) */
+			float ct = 1.0f - omc, st = sqrtf(fmaxf(0.0f, omc * (2.0f - omc)));
+			v3 ax = v3_scale(dc, 1.0f / dist_c), tt, bb;
+			v3_basis(ax, &tt, &bb);
+			float phi = 2.0f * GL_PI * u2;
+			v3 w = v3_norm(v3_add(v3_scale(ax, ct), v3_add(v3_scale(tt, st * cosf(phi)), v3_scale(bb, st * sinf(phi)))));
+			/* nearest intersection with the sphere along w */
+			float b = dist_c * ct, disc = r2 - dc2 * st * st;
+			float t = b - sqrtf(fmaxf(0.0f, disc));
+			out->wi = w;
+			out->dist = t;
+			out->p = v3_madd(x, w, t);
+			out->n = v3_norm(v3_sub(out->p, c));
+			out->L = l->radiance;
+			out->pdf = 1.0f / (2.0f * GL_PI * one_m);
+			return out->pdf > 0.0f && isfinite(out->pdf);
+		}
+	}
+	v3 p, n;
+	area_point(s, l, time, u1, u2, &p, &n);
+	v3 d = v3_sub(p, x);
+	float d2 = v3_dot(d, d);
+	if (!(d2 > 0.0f))
+		return 0;
+	float dist = sqrtf(d2);
+	v3 w = v3_scale(d, 1.0f / dist);
+	float cl = -v3_dot(n, w);
+	if (cl <= 0.0f) {
+		if (!light_twosided(s, l))
+			return 0;
+		n = v3_neg(n);
+		cl = -cl;
+	}
+	if (cl < 1e-7f)
+		return 0;
+	out->wi = w;
+	out->dist = dist;
+	out->p = p;
+	out->n = n;
+	out->L = l->radiance;
+	out->pdf = d2 / (light_area(s, l) * cl);
+	return 1;
+}
+
+float light_pdf(const struct scene *s, const struct light *l, v3 x, v3 y, v3 ny, float time)
+{
+	if (l->kind == LIGHT_POINT)
+		return 0.0f;
+	if (l->kind == LIGHT_SHAPE && s->shapes[l->index].kind == SHAPE_SPHERE) {
+		const struct shape *sh = &s->shapes[l->index];
+		v3 dc = v3_sub(geom_shape_centre(sh, time), x);
+		float dc2 = v3_dot(dc, dc), r2 = sh->r * sh->r;
+		if (dc2 > r2 * 1.00001f) {
+			float sin2max = r2 / dc2, cosmax = sqrtf(fmaxf(0.0f, 1.0f - sin2max));
+			return 1.0f / (2.0f * GL_PI * (sin2max / (1.0f + cosmax)));
+		}
+	}
+	v3 d = v3_sub(y, x);
+	float d2 = v3_dot(d, d);
+	float cl = fabsf(v3_dot(ny, d)) / sqrtf(d2);
+	if (cl < 1e-7f)
+		return 0.0f;
+	return d2 / (light_area(s, l) * cl);
+}
+
+int light_emit(const struct scene *s, const struct light *l, float time, float u1, float u2, float u3,
+	       float u4, struct light_emit *out)
+{
+	if (l->kind == LIGHT_POINT) {
+		float z = 1.0f - 2.0f * u3, sr = sqrtf(fmaxf(0.0f, 1.0f - z * z)), phi = 2.0f * GL_PI * u4;
+		out->p = l->p;
+		out->d = v3_make(sr * cosf(phi), sr * sinf(phi), z);
+		out->n = out->d;
+		out->Le = l->intensity;
+		out->pdf_pos = 1.0f;
+		out->pdf_dir = 0.25f * GL_INV_PI;
+		out->delta = 1;
+		return 1;
+	}
+	v3 p, n;
+	area_point(s, l, time, u1, u2, &p, &n);
+	float pside = 1.0f;
+	if (light_twosided(s, l)) {
+		/* either face with probability 1/2: u3 is reused for the direction */
+		pside = 0.5f;
+		if (u3 < 0.5f) {
+			n = v3_neg(n);
+			u3 = 2.0f * u3;
+		} else {
+			u3 = 2.0f * u3 - 1.0f;
+		}
+		if (u3 >= 1.0f)
+			u3 = 0x1.fffffep-1f;
+	}
+	/* cosine-weighted about n */
+	v3 tt, bb;
+	v3_basis(n, &tt, &bb);
+	float x, y;
+	disk_point(u3, u4, &x, &y);
+	float z = sqrtf(fmaxf(0.0f, 1.0f - x * x - y * y));
+	if (z <= 0.0f)
+		return 0;
+	out->p = p;
+	out->n = n;
+	out->d = v3_norm(v3_add(v3_scale(n, z), v3_add(v3_scale(tt, x), v3_scale(bb, y))));
+	out->Le = l->radiance;
+	out->pdf_pos = 1.0f / light_area(s, l);
+	out->pdf_dir = pside * z * GL_INV_PI;
+	out->delta = 0;
+	return 1;
+}

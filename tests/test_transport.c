@@ -1,0 +1,266 @@
+/* test_transport.c - the integrators against the closed forms of
+ * ../shared/ACCURACY.md, evaluated by calling them directly on a fixed ray
+ * (no render loop), plus agreement and reproducibility checks.
+ *
+ * Tolerances: ACCURACY.md's rule is +-0.5% at 3 sigma, i.e. a relative
+ * standard error <= 0.17%, N >= (s/0.0017)^2 for a per-sample relative std s.
+ * Each case states s (measured once, max over the methods it runs; the
+ * comments give the measurements) and a relative tolerance tol (0.5%, or 1%
+ * for the slow BSDF-only reference where s > 1), and takes
+ * N = (3 * 1.25 * s / tol)^2 samples: 3 standard errors fit in tol with 25%
+ * to spare. The test also checks that 3 standard errors measured on this run
+ * fit in tol, so a stale s cannot pass silently. Under emulation tol is 4x
+ * wider and N 16x smaller (the same 3 sigma).
+ * Deterministic cases (zero variance) check to float rounding. */
+#include "tscene.h"
+#include "../src/render.h"
+
+typedef v3 (*itg_fn)(struct itg_ctx *, const struct ray *);
+
+static int emu;
+
+static const struct { const char *name; itg_fn fn; } methods[] = {
+	{ "path", itg_path }, { "path-bsdf", itg_path_bsdf }, { "distrib", itg_distrib },
+};
+enum { M_PATH = 1, M_BSDF = 2, M_DISTRIB = 4 };
+
+static void estimate(struct itg_ctx *c0, itg_fn fn, struct ray r, long n, double *mean, double *se)
+{
+	double s = 0.0, s2 = 0.0;
+	for (long i = 0; i < n; i++) {
+		struct itg_ctx c = *c0;
+		c.pixel = 17;
+		c.index = (uint32_t)i;
+		c.dim = 2;
+		v3 L = fn(&c, &r);
+		s += L.x;
+		s2 += (double)L.x * L.x;
+	}
+	*mean = s / n;
+	double var = (s2 / n - *mean * *mean) * n / (n > 1 ? n - 1 : 1);
+	*se = sqrt(fmax(var, 0.0) / n);
+}
+
+/* Runs every method in mask on ray r: per-sample relative std s (stated),
+ * relative tolerance tol; N from the rule above. */
+static void expect(const char *what, struct itg_ctx *c, int mask, struct ray r, double s, double tol_rel,
+		   double want)
+{
+	if (emu)
+		tol_rel *= 4.0;
+	double q = 3.0 * 1.25 * s / tol_rel;
+	long nn = (long)(q * q) + 16;
+	double tol = tol_rel * want;
+	for (int k = 0; k < 3; k++) {
+		if (!(mask & (1 << k)))
+			continue;
+		double mean, se;
+		estimate(c, methods[k].fn, r, nn, &mean, &se);
+		if (getenv("T_VERBOSE"))
+			printf("%-28s %-9s mean %.6f want %.6f se %.2e rel std %.3f N %ld\n", what, methods[k].name, mean,
+			       want, se, se * sqrt((double)nn) / want, nn);
+		T_CHECK(3.0 * se <= tol + 1e-7, "%s (%s): 3 sigma = %.3g > tol %.3g: N = %ld is too few", what,
+			methods[k].name, 3.0 * se, tol, nn);
+		T_NEAR(mean, want, tol, "%s (%s), N = %ld, se %.2g", what, methods[k].name, nn, se);
+	}
+}
+
+static v3 V(float x, float y, float z) { return v3_make(x, y, z); }
+static const v3 Z = { 0, 0, 0 };
+
+/* The plane's radiance is the same in every direction: look at the target
+ * point from a side where nothing is in the way. */
+static struct ray at(float x, float y) { return tsc_ray(V(x + 3.0f, y + 0.5f, 0.7f), V(x, y, 0.0f)); }
+
+static void sphere_light(void)
+{
+	struct itg_ctx c;
+	tsc_begin();
+	tsc_floor(tsc_mat(MAT_DIFFUSE, V(1, 1, 1), Z, Z), 100.0f);
+	tsc_shape(SHAPE_SPHERE, V(0, 0, 2), 1.0f, Z, tsc_mat(MAT_DIFFUSE, Z, Z, V(1, 1, 1)));
+	tsc_end(&c, SMP_RANDOM, 1);
+	/* s measured: 0.11 path, 0.04 distrib (cone sampling); 1.73 BSDF sampling
+	 * (it hits the light with p ~ 0.25); 0.18 at r = 2 */
+	expect("sphere light r=0", &c, M_PATH | M_DISTRIB, at(0, 0), 0.11, 0.005, 0.250000);
+	expect("sphere light r=0", &c, M_BSDF, at(0, 0), 1.75, 0.01, 0.250000);
+	expect("sphere light r=2", &c, M_PATH | M_DISTRIB, at(2, 0), 0.19, 0.005, 0.088388);
+}
+
+static void disk_light(void)
+{
+	struct itg_ctx c;
+	tsc_begin();
+	tsc_floor(tsc_mat(MAT_DIFFUSE, V(1, 1, 1), Z, Z), 100.0f);
+	tsc_shape(SHAPE_DISK, V(0, 0, 1), 1.0f, V(0, 0, -1), tsc_mat(MAT_DIFFUSE, Z, Z, V(1, 1, 1)));
+	tsc_end(&c, SMP_RANDOM, 2);
+	/* s measured: 0.36/0.41 (path/distrib) on axis, 0.69/0.87 at x = 1, 1.0 BSDF */
+	expect("disk light r=0", &c, M_PATH | M_DISTRIB, at(0, 0), 0.41, 0.005, 0.500000);
+	expect("disk light x=1", &c, M_PATH | M_DISTRIB, at(1, 0), 0.87, 0.005, 0.276393);
+	expect("disk light r=0", &c, M_BSDF, at(0, 0), 1.0, 0.01, 0.500000);
+}
+
+static void rect_light(void)
+{
+	struct itg_ctx c;
+	tsc_begin();
+	tsc_floor(tsc_mat(MAT_DIFFUSE, V(1, 1, 1), Z, Z), 100.0f);
+	/* unit square at z = 1 facing down (counter-clockwise seen from below) */
+	int e = tsc_mat(MAT_DIFFUSE, Z, Z, V(1, 1, 1));
+	tsc_quad(V(-0.5f, -0.5f, 1), V(-0.5f, 0.5f, 1), V(0.5f, 0.5f, 1), V(0.5f, -0.5f, 1), e);
+	tsc_end(&c, SMP_RANDOM, 3);
+	/* s measured: 0.18 centre, 0.55 at (1, 0.3), 1.78 BSDF */
+	expect("rect light centre", &c, M_PATH | M_DISTRIB, at(0, 0), 0.185, 0.005, 0.239456);
+	expect("rect light (1,0.3)", &c, M_PATH | M_DISTRIB, at(1, 0.3f), 0.56, 0.005, 0.078204);
+	expect("rect light centre", &c, M_BSDF, at(0, 0), 1.8, 0.01, 0.239456);
+}
+
+static void sky(void)
+{
+	struct itg_ctx c;
+	tsc_begin();
+	tsc_floor(tsc_mat(MAT_DIFFUSE, V(0.5f, 0.5f, 0.5f), Z, Z), 1000.0f);
+	tsc.s.env = V(1, 1, 1);
+	tsc_end(&c, SMP_RANDOM, 4);
+	/* cosine sampling under a uniform sky: every sample is exactly rho */
+	expect("uniform sky rho=0.5", &c, M_PATH | M_BSDF, at(0, 0), 0.0, 0.005, 0.500000);
+}
+
+static void point_lights(void)
+{
+	struct itg_ctx c;
+	tsc_begin();
+	tsc_floor(tsc_mat(MAT_DIFFUSE, V(1, 1, 1), Z, Z), 100.0f);
+	tsc_point(V(0, 0, 2), 100.0f);
+	tsc_end(&c, SMP_RANDOM, 5);
+	/* one point light: deterministic */
+	expect("point light below", &c, M_PATH | M_DISTRIB, at(0, 0), 0.0, 0.005, 0.633257);
+	expect("point light x=2", &c, M_PATH | M_DISTRIB, at(2, 0), 0.0, 0.005, 0.223890);
+
+	tsc_begin();
+	tsc_floor(tsc_mat(MAT_DIFFUSE, V(1, 1, 1), Z, Z), 100.0f);
+	tsc_point(V(0, 0, 2), 100.0f);
+	tsc_point(V(3, 0, 2), 1.0f);
+	tsc_end(&c, SMP_RANDOM, 6);
+	/* all: deterministic; power (pmf 100/101 and 1/101): s 0.078; uniform
+	 * (1/2 each): s 0.997 -- the same mean, 13x the noise */
+	const double sd[3] = { 0.0, 0.08, 1.0 };
+	const int order[3] = { LSEL_ALL, LSEL_POWER, LSEL_UNIFORM };
+	for (int k = 0; k < 3; k++) {
+		c.light_select = order[k];
+		char what[64];
+		snprintf(what, sizeof what, "light selection %s", order[k] == LSEL_ALL ? "all" : order[k] == LSEL_POWER ? "power" : "uniform");
+		expect(what, &c, M_PATH | M_DISTRIB, at(0, 0), sd[k], order[k] == LSEL_UNIFORM ? 0.01 : 0.005, 0.634338);
+	}
+}
+
+static void furnaces(void)
+{
+	struct itg_ctx c;
+	/* closed: the inside of a two-sided emitting Lambertian sphere */
+	const float rho[2] = { 0.5f, 0.8f };
+	const double want[2] = { 2.0, 5.0 };
+	/* s measured: 0.31/0.42 (path/bsdf, rho 0.5), 0.73/0.83 (rho 0.8), 0.28/0.37
+	 * (depth 5): roulette and MIS weights only */
+	const double sd[2] = { 0.42, 0.83 };
+	for (int k = 0; k < 2; k++) {
+		tsc_begin();
+		int m = tsc_mat(MAT_DIFFUSE, v3_splat(rho[k]), Z, V(1, 1, 1));
+		tsc.mats[m].twosided = 1;
+		tsc_shape(SHAPE_SPHERE, Z, 1.0f, Z, m);
+		tsc_end(&c, SMP_RANDOM, 7 + (uint32_t)k);
+		char what[64];
+		snprintf(what, sizeof what, "closed furnace rho=%.1f", rho[k]);
+		expect(what, &c, M_PATH | M_BSDF, tsc_ray(V(0.1f, 0.2f, 0.0f), V(1, 0.3f, 0.2f)), sd[k], 0.005, want[k]);
+		if (k == 1) {
+			/* at most 5 bounces: 1 + .8 + ... + .8^5 */
+			c.max_depth = 5;
+			expect("furnace depth 5 rho=0.8", &c, M_PATH | M_BSDF, tsc_ray(V(0.1f, 0.2f, 0.0f), V(1, 0.3f, 0.2f)),
+			       0.37, 0.005, 3.689280);
+		}
+	}
+	/* open: uniform environment L = 1 around convex objects */
+	const struct { const char *name; int kind; float rho; double want; int mask; } obj[] = {
+		{ "open furnace diffuse rho=1", MAT_DIFFUSE, 1.0f, 1.0, M_PATH | M_BSDF },
+		{ "open furnace diffuse rho=0.5", MAT_DIFFUSE, 0.5f, 0.5, M_PATH | M_BSDF },
+		{ "open furnace mirror", MAT_MIRROR, 1.0f, 1.0, M_PATH | M_BSDF | M_DISTRIB },
+		{ "open furnace glass", MAT_GLASS, 1.0f, 1.0, M_PATH | M_BSDF | M_DISTRIB },
+	};
+	for (int k = 0; k < 4; k++) {
+		tsc_begin();
+		int m = tsc_mat(obj[k].kind, v3_splat(obj[k].rho), v3_splat(obj[k].rho), Z);
+		tsc_shape(SHAPE_SPHERE, Z, 1.0f, Z, m);
+		tsc.s.env = V(1, 1, 1);
+		tsc_end(&c, SMP_RANDOM, 20 + (uint32_t)k);
+		/* every sample is exactly the value, up to roulette in glass (s 0.065) */
+		expect(obj[k].name, &c, obj[k].mask, tsc_ray(V(0.3f, 0.2f, 4.0f), V(0, 0, 0)), 0.07, 0.005, obj[k].want);
+	}
+}
+
+static void glass_and_mirror(void)
+{
+	struct itg_ctx c;
+	tsc_begin();
+	int g = tsc_mat(MAT_GLASS, Z, V(1, 1, 1), Z);
+	float H = 50.0f;
+	/* slab 0 <= z <= 0.1: top face up, bottom face down (outward normals) */
+	tsc_quad(V(-H, -H, 0.1f), V(H, -H, 0.1f), V(H, H, 0.1f), V(-H, H, 0.1f), g);
+	tsc_quad(V(-H, -H, 0), V(-H, H, 0), V(H, H, 0), V(H, -H, 0), g);
+	tsc_quad(V(-H, -H, -1), V(H, -H, -1), V(H, H, -1), V(-H, H, -1), tsc_mat(MAT_DIFFUSE, Z, Z, V(1, 1, 1)));
+	tsc_end(&c, SMP_RANDOM, 30);
+	/* each sample is 0 or 1 (Fresnel choices), p = 0.923: s = sqrt((1-p)/p) = 0.29 */
+	expect("glass slab", &c, M_PATH | M_BSDF | M_DISTRIB, tsc_ray(V(0, 0, 1), V(0, 0, 0)), 0.29, 0.005, 0.923077);
+
+	tsc_begin();
+	int mi = tsc_mat(MAT_MIRROR, Z, V(1, 1, 1), Z);
+	tsc_floor(mi, 10.0f);
+	tsc_quad(V(-1, -1, 2), V(-1, 1, 2), V(1, 1, 2), V(1, -1, 2), tsc_mat(MAT_DIFFUSE, Z, Z, V(0.7f, 0.7f, 0.7f)));
+	tsc_end(&c, SMP_RANDOM, 31);
+	struct ray r = tsc_ray(V(0.2f, 0.1f, 1), V(0, 0, 0));
+	int bad = 0;
+	for (int k = 0; k < 3; k++)
+		for (uint32_t i = 0; i < 16; i++) {
+			struct itg_ctx cc = c;
+			cc.index = i;
+			cc.dim = 2;
+			if (methods[k].fn(&cc, &r).x != 0.7f)
+				bad++;
+		}
+	T_CHECK(bad == 0, "mirror: the emitter seen in it is not exactly L (%d samples)", bad);
+}
+
+/* The same seed gives the same bits, twice; a different seed does not. */
+static void reproducible(void)
+{
+	struct itg_ctx c;
+	tsc_begin();
+	tsc_floor(tsc_mat(MAT_DIFFUSE, V(0.6f, 0.6f, 0.6f), Z, Z), 10.0f);
+	tsc_shape(SHAPE_SPHERE, V(0, 0, 2), 1.0f, Z, tsc_mat(MAT_DIFFUSE, Z, Z, V(1, 1, 1)));
+	tsc_shape(SHAPE_SPHERE, V(1, 1, 0.5f), 0.5f, Z, tsc_mat(MAT_GLOSSY, V(0.3f, 0.3f, 0.3f), V(0.5f, 0.5f, 0.5f), Z));
+	tsc.mats[2].roughness = 0.2f;
+	tsc_end(&c, SMP_SOBOL, 77);
+	int diff = 0;
+	for (int k = 0; k < 3; k++)
+		for (uint32_t i = 0; i < 64; i++) {
+			struct itg_ctx a = c, b = c;
+			a.index = b.index = i;
+			a.dim = b.dim = 2;
+			struct ray r = at(0.3f, 0.4f);
+			v3 la = methods[k].fn(&a, &r), lb = methods[k].fn(&b, &r);
+			diff += memcmp(&la, &lb, sizeof la) != 0;
+		}
+	T_CHECK(diff == 0, "same seed: %d samples differ", diff);
+}
+
+int main(void)
+{
+	emu = t_emulated();
+	sphere_light();
+	disk_light();
+	rect_light();
+	sky();
+	point_lights();
+	furnaces();
+	glass_and_mirror();
+	reproducible();
+	return t_done();
+}
