@@ -571,12 +571,13 @@ static int finish(struct ld *L)
 int scene_load(const char *path, const struct scene_counts *c, struct arena *a,
 	       struct scene *s, struct rt_err *e)
 {
-	size_t bytes[A_N];
+	size_t bytes[A_N], marks[A_N];
 	void *ptr[A_N];
 	size_t mark = arena_mark(a);
 	plan(c, bytes);
 	for (int i = 0; i < A_N; i++) {
 		ptr[i] = NULL;
+		marks[i] = arena_mark(a);
 		if (bytes[i] == 0)
 			continue;
 		ptr[i] = arena_alloc(a, bytes[i], LD_ALIGN);
@@ -586,9 +587,6 @@ int scene_load(const char *path, const struct scene_counts *c, struct arena *a,
 					  scene_bytes(c), a->size - mark);
 		}
 	}
-	size_t scratch = (size_t)((unsigned char *)ptr[A_SCRATCH] - a->base);
-	if (!ptr[A_SCRATCH])
-		scratch = a->used;
 
 	scene_defaults(s);
 	s->mats = ptr[A_MATS];
@@ -612,6 +610,6 @@ int scene_load(const char *path, const struct scene_counts *c, struct arena *a,
 		return -1;
 	}
 	/* the scratch was the last allocation: give it back */
-	arena_reset(a, scratch);
+	arena_reset(a, marks[A_SCRATCH]);
 	return 0;
 }

@@ -278,15 +278,6 @@ static int positive(struct ld *L, float r, const char *what)
 
 static float area2(v3 a, v3 b, v3 c) { return v3_len(v3_cross(v3_sub(b, a), v3_sub(c, a))); }
 
-static int add_tri3(struct ld *L, const v3 *p, const int *order, uint16_t mat, int emits)
-{
-	uint32_t v[3];
-	for (int i = 0; i < 3; i++)
-		if (ld_pos(L, p[order[i]], &v[i]))
-			return -1;
-	return ld_tri(L, v, NULL, mat, emits);
-}
-
 static int d_sphere(struct ld *L, const char *p)
 {
 	float c[4];
@@ -343,20 +334,26 @@ static int d_poly(struct ld *L, const char *p, int nv)
 		return -1;
 	for (int i = 0; i < nv; i++)
 		v[i] = v3_make(c[3 * i], c[3 * i + 1], c[3 * i + 2]);
-	static const int t0[3] = { 0, 1, 2 }, t1[3] = { 0, 2, 3 };
-	if (nv == 3) {
-		if (!(area2(v[0], v[1], v[2]) > 0.0f))
-			return ld_fail(L, "zero-area triangle");
-		return add_tri3(L, v, t0, mat, emits);
+	if (nv == 3 && !(area2(v[0], v[1], v[2]) > 0.0f))
+		return ld_fail(L, "zero-area triangle");
+	if (nv == 4) {
+		float a0 = area2(v[0], v[1], v[2]), a1 = area2(v[0], v[2], v[3]);
+		if (!(a0 > 0.0f) && !(a1 > 0.0f))
+			return ld_fail(L, "zero-area quad");
+		if (!(a0 > 0.0f) || !(a1 > 0.0f))
+			return ld_fail(L, "degenerate quad: triangle (%s) has zero area", a0 > 0.0f ? "0,2,3" : "0,1,2");
 	}
-	float a0 = area2(v[0], v[1], v[2]), a1 = area2(v[0], v[2], v[3]);
-	if (!(a0 > 0.0f) && !(a1 > 0.0f))
-		return ld_fail(L, "zero-area quad");
-	if (!(a0 > 0.0f) || !(a1 > 0.0f))
-		return ld_fail(L, "degenerate quad: triangle (%s) has zero area", a0 > 0.0f ? "0,2,3" : "0,1,2");
-	if (add_tri3(L, v, t0, mat, emits))
+	uint32_t idx[4];
+	for (int i = 0; i < nv; i++)
+		if (ld_pos(L, v[i], &idx[i]))
+			return -1;
+	uint32_t t0[3] = { idx[0], idx[1], idx[2] };
+	if (ld_tri(L, t0, NULL, mat, emits))
 		return -1;
-	return add_tri3(L, v, t1, mat, emits);
+	if (nv == 3)
+		return 0;
+	uint32_t t1[3] = { idx[0], idx[2], idx[3] };
+	return ld_tri(L, t1, NULL, mat, emits);
 }
 
 static int d_light(struct ld *L, const char *p)

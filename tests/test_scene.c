@@ -413,7 +413,7 @@ static void test_scenes_and_plan(void)
 	rc = load("scenes/cornell.scn", &l);
 	if (rc == 0) {
 		const struct scene *s = &l.s;
-		T_CHECK(s->ntris == 38 && s->nshapes == 0 && s->nmats == 4, "cornell: 19 quads, 4 materials");
+		T_CHECK(s->ntris == 38 && s->npos == 76 && s->nshapes == 0 && s->nmats == 4, "cornell: 19 quads (4 vertices each), 4 materials");
 		T_CHECK(s->nlights == 2, "cornell: the light's two triangles, no point light");
 		T_CHECK(s->width == 256 && s->height == 256 && s->cam.vfov == 39.3077f, "cornell camera");
 		double pw = 0, area = 0;
