@@ -116,6 +116,18 @@ $(BUILD)/tests/%: tests/%.c $(LIB) tests/t.h
 
 tests: $(BUILD)/glint $(TEST_BIN)
 
+# LD_PRELOAD shim faking /dev/fb0 for tests/cli_fb.sh, built for the target
+# (no sanitizer: it is preloaded ahead of the runtime).
+$(BUILD)/tests/fbshim.so: tests/fbshim.c
+	@mkdir -p $(dir $@)
+	$(CC) -std=c11 -O2 -Wall -Wextra -fPIC -shared $(ARCH_FLAGS) -o $@ $< -ldl
+tests: $(BUILD)/tests/fbshim.so
+
+# Real-kernel framebuffer check under qemu-system (tests/fbvm/run.sh).
+.PHONY: test-fb-vm
+test-fb-vm:
+	tests/fbvm/run.sh
+
 print-build:
 	@echo $(BUILD)
 
