@@ -1,0 +1,177 @@
+#!/usr/bin/env bash
+# bench.sh GLINT - `make bench`: glint against Embree on BENCH.md's ray sets.
+#
+#   GLINT_SHARED=../shared tests/bench.sh build/x86_64-linux-gnu-sse/glint
+#
+# 1. Builds the Embree peer (tests/embree_peer.c against the build's
+#    libglint.a and -lembree3) when Embree 3 is installed; it is a benchmark
+#    peer only, never part of glint.
+# 2. Runs `glint bench` and the peer on teapot, bunny, sponza (default view)
+#    and sponza-interior (--camera -9 2.5 0 9 4 0 60 --light 0 12 0), one
+#    after the other in this run, and prints a ratio table glint/Embree per
+#    test (Mrays/s; > 1 means glint is faster), the BVH sizes and build times,
+#    and the checksums of both against BENCH.md's published ones.
+# 3. Callgrind instructions per ray (x86 only; valgrind does not run ARM
+#    binaries here) of the SSE build and the SIMD=scalar build on the teapot
+#    at 128x128, per set and mode, from the inclusive cost of the per-set
+#    worker functions bench_worker_primary/bounce/shadow.
+#
+# Knobs (environment): BENCH_SIZE (1024), BENCH_REPS (3), BENCH_THREADS
+# (online CPUs), BENCH_MESHES (space-separated subset of: teapot bunny
+# sponza interior), BENCH_CALLGRIND (1; 0 skips step 3), BENCH_OUT (folder
+# for the raw logs, default the build folder). The machine is shared and
+# noisy: compare the ratios, which are measured seconds apart, not absolutes.
+set -u
+glint=${1:?usage: bench.sh GLINT_BINARY}
+here=$(cd "$(dirname "$0")" && pwd)
+root=$(cd "$here/.." && pwd)
+build=$(cd "$(dirname "$glint")" && pwd)
+glint="$build/$(basename "$glint")"
+shared=${GLINT_SHARED:-$root/../shared}
+size=${BENCH_SIZE:-1024}
+reps=${BENCH_REPS:-3}
+threads=${BENCH_THREADS:-$(nproc 2>/dev/null || echo 2)}
+meshes=${BENCH_MESHES:-teapot bunny sponza interior}
+out=${BENCH_OUT:-$build}
+mkdir -p "$out"
+log="$out/bench.log"
+: > "$log"
+
+[ -x "$glint" ] || { echo "bench.sh: $glint not found (make first)"; exit 1; }
+[ -d "$shared/meshes" ] || { echo "bench.sh: $shared/meshes not found (set GLINT_SHARED)"; exit 1; }
+
+peer=""
+if [ -f /usr/include/embree3/rtcore.h ] && [ -f "$build/libglint.a" ]; then
+	peer="$build/embree_peer"
+	cc=${CC:-cc}
+	if ! $cc -std=gnu11 -O2 -I "$root/src" -o "$peer" "$here/embree_peer.c" "$build/libglint.a" \
+		-lembree3 -lm -lpthread 2> "$out/embree_peer.build.log"; then
+		echo "bench.sh: the Embree peer did not build (see $out/embree_peer.build.log); glint only"
+		peer=""
+	fi
+else
+	echo "bench.sh: Embree 3 not installed (apt-get install libembree-dev): glint only"
+fi
+
+echo "bench: $(basename "$build"), ${size}x${size} rays, median of $reps runs, 1 and $threads threads"
+for m in $meshes; do
+	case $m in
+	teapot) args=("$shared/meshes/teapot.obj") ;;
+	bunny) args=("$shared/meshes/stanford-bunny.obj") ;;
+	sponza) args=("$shared/meshes/sponza.obj") ;;
+	interior) args=("$shared/meshes/sponza.obj" --camera -9 2.5 0 9 4 0 60 --light 0 12 0 --view interior) ;;
+	*) echo "bench.sh: unknown mesh '$m'"; continue ;;
+	esac
+	echo "== $m: glint" | tee -a "$log"
+	"$glint" bench "${args[@]}" --size "$size" --reps "$reps" --threads "$threads" | tee -a "$log" | grep -E '^(BVH|CHECK)' | grep -v 'mode='
+	if [ -n "$peer" ]; then
+		echo "== $m: embree" | tee -a "$log"
+		"$peer" "${args[@]}" --size "$size" --reps "$reps" --threads "$threads" | tee -a "$log" | grep -E '^(BVH|CHECK)'
+	fi
+done
+
+# The tables, from the log. Keys are words key=value after the tag.
+awk -v threads="$threads" -v size="$size" '
+function kv(line, key,   i, n, w, a) {
+	n = split(line, w, " ")
+	for (i = 2; i <= n; i++) { split(w[i], a, "="); if (a[1] == key) return substr(w[i], length(key) + 2) }
+	return ""
+}
+/^RESULT/ {
+	tr = kv($0, "tracer"); if (tr == "") tr = "glint"
+	v = kv($0, "view"); me = kv($0, "mesh"); sub(/\.obj$/, "", me); if (v != "default") me = me "-" v
+	test = kv($0, "test"); split(test, p, "_"); set = p[1]; mode = p[2]; t = kv($0, "threads")
+	r[tr, me, set, mode, t] = kv($0, "mrays")
+	if (!((me, set) in seen)) { seen[me, set] = 1; order[++nk] = me SUBSEP set }
+}
+/^CHECK/ && !/mode=/ {
+	tr = kv($0, "tracer"); if (tr == "") tr = "glint"
+	v = kv($0, "view"); me = kv($0, "mesh"); sub(/\.obj$/, "", me); if (v != "default") me = me "-" v
+	set = kv($0, "set"); h = kv($0, "hits"); if (h == "") h = kv($0, "occluded")
+	ch[tr, me, set] = h; cs[tr, me, set] = kv($0, "sum_t")
+}
+/^BVH/ {
+	tr = kv($0, "tracer"); if (tr == "") tr = "glint"
+	me = kv($0, "mesh"); sub(/\.obj$/, "", me)
+	bl[me] = bl[me] sprintf(" %s %s %s B/tri %s ms;", tr, kv($0, "layout"), kv($0, "bytes_per_tri"), kv($0, "build_ms"))
+}
+function best(tr, me, set, t, modes,   i, m, b, x) {
+	b = 0; m = split(modes, x, " ")
+	for (i = 1; i <= m; i++) if ((tr, me, set, x[i], t) in r && r[tr, me, set, x[i], t] + 0 > b) b = r[tr, me, set, x[i], t] + 0
+	return b
+}
+function f(x) { return x == "" ? "-" : x }
+function ratio(a, b) { return (a + 0 > 0 && b + 0 > 0) ? sprintf("%.2f", a / b) : "-" }
+END {
+	printf "\nMrays/s, 1 thread (ratio = glint / Embree; best = fastest mode of each)\n"
+	printf "%-18s %-7s %7s %7s %7s | %7s %7s | %6s %6s\n", "mesh", "set", "single", "packet", "stream", "e.single", "e.pack8", "single", "best"
+	for (i = 1; i <= nk; i++) {
+		split(order[i], k, SUBSEP); me = k[1]; set = k[2]
+		gs = r["glint", me, set, "single", 1]; ge = r["embree", me, set, "single", 1]
+		printf "%-18s %-7s %7s %7s %7s | %7s %7s | %6s %6s\n", me, set, f(gs), f(r["glint", me, set, "packet", 1]),
+			f(r["glint", me, set, "stream", 1]), f(ge), f(r["embree", me, set, "packet", 1]), ratio(gs, ge),
+			ratio(best("glint", me, set, 1, "single packet stream"), best("embree", me, set, 1, "single packet"))
+	}
+	if (threads > 1) {
+		printf "\nMrays/s, %d threads, best mode of each\n", threads
+		printf "%-18s %-7s %8s %8s %6s\n", "mesh", "set", "glint", "embree", "ratio"
+		for (i = 1; i <= nk; i++) {
+			split(order[i], k, SUBSEP); me = k[1]; set = k[2]
+			g = best("glint", me, set, threads, "single packet stream"); e = best("embree", me, set, threads, "single packet")
+			printf "%-18s %-7s %8.2f %8.2f %6s\n", me, set, g, e, ratio(g, e)
+		}
+	}
+	printf "\nChecks (hits or occluded, sum of t) glint vs Embree, published in BENCH.md:\n"
+	pub["stanford-bunny", "primary"] = "219815 76503.0682"
+	pub["sponza-interior", "primary"] = "1043312 12731608.6"
+	pub["sponza-interior", "bounce"] = "996811 7112639.74"
+	pub["sponza-interior", "shadow"] = "446794"
+	for (i = 1; i <= nk; i++) {
+		split(order[i], k, SUBSEP); me = k[1]; set = k[2]
+		rel = (cs["glint", me, set] != "" && cs["embree", me, set] + 0 != 0) ? sprintf("%.2g", (cs["glint", me, set] - cs["embree", me, set]) / cs["embree", me, set]) : "-"
+		printf "%-18s %-7s glint %s %s | embree %s %s | rel sum diff %s%s\n", me, set, f(ch["glint", me, set]), f(cs["glint", me, set]),
+			f(ch["embree", me, set]), f(cs["embree", me, set]), rel, (size == 1024 && (me, set) in pub) ? " | BENCH.md " pub[me, set] : ""
+	}
+	printf "\nBVH (bytes per triangle without the mesh, build ms on 1 thread):\n"
+	for (me in bl) printf "%-16s%s\n", me, bl[me]
+}' "$log"
+
+# Instructions per ray under callgrind (x86 only).
+if [ "${BENCH_CALLGRIND:-1}" != 0 ] && command -v valgrind > /dev/null && command -v callgrind_annotate > /dev/null; then
+	case $(basename "$build") in
+	x86_64*|i686*)
+		scalar=$(cd "$root" && make -s SIMD=scalar print-build)
+		if (cd "$root" && make -s -j2 SIMD=scalar all > "$out/scalar.build.log" 2>&1); then
+			bins="sse:$glint scalar:$root/$scalar/glint"
+		else
+			echo "bench.sh: the SIMD=scalar build failed; callgrind on $(basename "$build") only"
+			bins="sse:$glint"
+		fi
+		echo
+		echo "Instructions per ray (callgrind, teapot 128x128, 1 thread; inclusive cost of bench_worker_<set> / rays):"
+		printf "%-7s %-7s %9s %9s %9s\n" build mode primary bounce shadow
+		for b in $bins; do
+			name=${b%%:*} bin=${b#*:}
+			for mode in single packet stream; do
+				cg="$out/callgrind.$name.$mode.out"
+				valgrind --tool=callgrind --callgrind-out-file="$cg" "$bin" bench "$shared/meshes/teapot.obj" \
+					--size 128 --reps 1 --threads 1 --modes "$mode" > "$cg.txt" 2> /dev/null
+				callgrind_annotate --inclusive=yes "$cg" 2> /dev/null > "$cg.annot"
+				line="$name $mode"
+				for set in primary bounce shadow; do
+					ir=$(grep -E "bench_worker_$set \[" "$cg.annot" | head -n 1 | awk '{ gsub(",", "", $1); print $1 }')
+					rays=$(grep -E "^RESULT .*test=${set}_$mode " "$cg.txt" | head -n 1 | sed 's/.* rays=\([0-9]*\).*/\1/')
+					if [ -n "$ir" ] && [ -n "$rays" ] && [ "$rays" -gt 0 ]; then
+						line="$line $((ir / rays))"
+					else
+						line="$line -"
+					fi
+				done
+				printf "%-7s %-7s %9s %9s %9s\n" $line
+			done
+		done
+		;;
+	*) echo "bench.sh: callgrind counts are x86 only (valgrind is not available for the ARM targets here)" ;;
+	esac
+fi
+echo "raw lines: $log"

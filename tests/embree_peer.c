@@ -1,0 +1,346 @@
+/* embree_peer.c - the benchmark peer: BENCH.md's ray sets traced by Embree 3.
+ *
+ * Not part of glint: tests/bench.sh builds it only when Embree is installed
+ * (libembree-dev), against libglint.a for the OBJ loader, the ray sets
+ * (src/bench_rays.c, the very code `glint bench` uses) and the thread pool:
+ *
+ *   cc -O2 -I src tests/embree_peer.c BUILD/libglint.a -lembree3 -lm -lpthread
+ *
+ *   embree_peer MESH.obj [--camera EX EY EZ LX LY LZ VFOV --light X Y Z]
+ *               [--view NAME] [--size N] [--threads N] [--reps N]
+ *
+ * It prints glint bench's line shapes (BVH / CHECK / RESULT) with tracer=embree:
+ * layouts high, medium and compact (RTC_SCENE_FLAG_COMPACT, medium quality)
+ * built on one thread (device config threads=1; bytes = what the device
+ * holds after the commit, from the memory monitor, excluding our vertex and
+ * index buffers), then each set traced with the high-quality BVH in mode
+ * single (rtcIntersect1 / rtcOccluded1) and packet (rtcIntersect8 /
+ * rtcOccluded8: 4x2 pixel tiles for primary rays, 8 consecutive rays
+ * otherwise), on 1 and N threads, median of --reps runs. Secondary rays come
+ * from Embree's own single-ray primary hits. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <math.h>
+#include <embree3/rtcore.h>
+#include "../src/scene.h"
+#include "../src/bench_rays.h"
+#include "../platform/plat.h"
+
+/* Embree 3 declares plain structs in C */
+typedef struct RTCRay RTCRay;
+typedef struct RTCRayHit RTCRayHit;
+typedef struct RTCRayHit8 RTCRayHit8;
+typedef struct RTCIntersectContext RTCIntersectContext;
+
+#define CHUNK 1024
+enum { SET_PRIMARY, SET_BOUNCE, SET_SHADOW };
+static const char *const set_names[] = { "primary", "bounce", "shadow" };
+static const char *const mode_names[] = { "single", "packet" };
+
+static ssize_t mem_now;
+static bool monitor(void *ptr, ssize_t bytes, bool post)
+{
+	(void)ptr; (void)post;
+	__atomic_add_fetch(&mem_now, bytes, __ATOMIC_RELAXED);
+	return true;
+}
+
+struct peer {
+	RTCScene scene;
+	const float *rays;       /* 8 floats per ray */
+	float *t;                /* closest: t, INFINITY on a miss */
+	uint32_t *prim;          /* closest: primitive id or ~0 */
+	uint8_t *occ;            /* occlusion */
+	uint32_t n;
+	int occluded, mode, tiles, w, h, nthreads;
+};
+
+static void set_ray(RTCRay *r, const float *rec)
+{
+	r->org_x = rec[0], r->org_y = rec[1], r->org_z = rec[2];
+	r->dir_x = rec[3], r->dir_y = rec[4], r->dir_z = rec[5];
+	r->tnear = rec[6], r->tfar = rec[7];
+	r->time = 0.0f, r->mask = 0xFFFFFFFFu, r->id = 0, r->flags = 0;
+}
+
+static void one(const struct peer *p, uint32_t i, RTCIntersectContext *ctx)
+{
+	const float *rec = p->rays + 8 * (size_t)i;
+	if (p->occluded) {
+		RTCRay r;
+		set_ray(&r, rec);
+		rtcOccluded1(p->scene, ctx, &r);
+		p->occ[i] = r.tfar < 0.0f;
+	} else {
+		RTCRayHit rh;
+		set_ray(&rh.ray, rec);
+		rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+		rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+		rtcIntersect1(p->scene, ctx, &rh);
+		int hit = rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+		p->t[i] = hit ? rh.ray.tfar : INFINITY;
+		p->prim[i] = hit ? rh.hit.primID : 0xFFFFFFFFu;
+	}
+}
+
+static void eight(const struct peer *p, const uint32_t idx[8], int count, RTCIntersectContext *ctx)
+{
+	int valid[8];
+	_Alignas(32) RTCRayHit8 rh;
+	for (int k = 0; k < 8; k++) {
+		valid[k] = k < count ? -1 : 0;
+		const float *rec = p->rays + 8 * (size_t)idx[k < count ? k : 0];
+		rh.ray.org_x[k] = rec[0], rh.ray.org_y[k] = rec[1], rh.ray.org_z[k] = rec[2];
+		rh.ray.dir_x[k] = rec[3], rh.ray.dir_y[k] = rec[4], rh.ray.dir_z[k] = rec[5];
+		rh.ray.tnear[k] = rec[6], rh.ray.tfar[k] = rec[7];
+		rh.ray.time[k] = 0.0f, rh.ray.mask[k] = 0xFFFFFFFFu, rh.ray.id[k] = 0, rh.ray.flags[k] = 0;
+		rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+		rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+	}
+	if (p->occluded) {
+		rtcOccluded8(valid, p->scene, ctx, &rh.ray);
+		for (int k = 0; k < count; k++)
+			p->occ[idx[k]] = rh.ray.tfar[k] < 0.0f;
+	} else {
+		rtcIntersect8(valid, p->scene, ctx, &rh);
+		for (int k = 0; k < count; k++) {
+			int hit = rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
+			p->t[idx[k]] = hit ? rh.ray.tfar[k] : INFINITY;
+			p->prim[idx[k]] = hit ? rh.hit.primID[k] : 0xFFFFFFFFu;
+		}
+	}
+}
+
+static void worker(void *vp, int index)
+{
+	const struct peer *p = vp;
+	RTCIntersectContext ctx;
+	rtcInitIntersectContext(&ctx);
+	if (p->tiles) {   /* 4x2 tiles over row pairs */
+		for (int y0 = 2 * index; y0 < p->h; y0 += 2 * p->nthreads)
+			for (int x0 = 0; x0 < p->w; x0 += 4) {
+				uint32_t idx[8];
+				int c = 0;
+				for (int dy = 0; dy < 2; dy++)
+					for (int dx = 0; dx < 4; dx++)
+						if (y0 + dy < p->h && x0 + dx < p->w)
+							idx[c++] = (uint32_t)((y0 + dy) * p->w + x0 + dx);
+				eight(p, idx, c, &ctx);
+			}
+		return;
+	}
+	uint32_t nc = (p->n + CHUNK - 1) / CHUNK;
+	for (uint32_t c = (uint32_t)index; c < nc; c += (uint32_t)p->nthreads) {
+		uint32_t lo = c * CHUNK, hi = lo + CHUNK < p->n ? lo + CHUNK : p->n;
+		if (p->mode == 0) {
+			for (uint32_t i = lo; i < hi; i++)
+				one(p, i, &ctx);
+		} else {
+			for (uint32_t i = lo; i < hi; i += 8) {
+				uint32_t idx[8];
+				int cnt = 0;
+				for (uint32_t k = i; k < hi && k < i + 8; k++)
+					idx[cnt++] = k;
+				eight(p, idx, cnt, &ctx);
+			}
+		}
+	}
+}
+
+static double timed(struct peer *p)
+{
+	double t0 = plat_now();
+	if (p->nthreads == 1) {
+		worker(p, 0);
+	} else {
+		int got = plat_threads_run(p->nthreads, worker, p);
+		for (int i = got; i < p->nthreads; i++)
+			worker(p, i);
+	}
+	return plat_now() - t0;
+}
+
+static int cmpd(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+	return x < y ? -1 : x > y;
+}
+
+static RTCScene build(RTCDevice dev, const float *verts, uint32_t npos, const uint32_t *tri, uint32_t ntris,
+		      enum RTCBuildQuality q, int compact, double *ms, size_t *bytes)
+{
+	RTCScene sc = rtcNewScene(dev);
+	rtcSetSceneFlags(sc, compact ? RTC_SCENE_FLAG_COMPACT : RTC_SCENE_FLAG_NONE);
+	rtcSetSceneBuildQuality(sc, q);
+	RTCGeometry g = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
+	rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, verts, 0, 12, npos);
+	rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, tri, 0, 12, ntris);
+	rtcSetGeometryBuildQuality(g, q);
+	rtcCommitGeometry(g);
+	rtcAttachGeometry(sc, g);
+	rtcReleaseGeometry(g);
+	ssize_t m0 = mem_now;
+	double t0 = plat_now();
+	rtcCommitScene(sc);
+	*ms = (plat_now() - t0) * 1e3;
+	*bytes = (size_t)(mem_now - m0);
+	return sc;
+}
+
+static int num(const char *s, double *out)
+{
+	char *end;
+	*out = strtod(s, &end);
+	return end == s || *end;
+}
+
+int main(int argc, char **argv)
+{
+	const char *mesh = NULL, *view = NULL;
+	double cam[7], light[3];
+	int has_cam = 0, has_light = 0, size = 1024, threads = plat_ncpu(), reps = 3;
+	for (int i = 1; i < argc; i++) {
+		const char *a = argv[i];
+		if (!strcmp(a, "--camera") && i + 7 < argc) {
+			for (int k = 0; k < 7; k++)
+				if (num(argv[++i], &cam[k])) goto usage;
+			has_cam = 1;
+		} else if (!strcmp(a, "--light") && i + 3 < argc) {
+			for (int k = 0; k < 3; k++)
+				if (num(argv[++i], &light[k])) goto usage;
+			has_light = 1;
+		} else if (!strcmp(a, "--view") && i + 1 < argc) {
+			view = argv[++i];
+		} else if (!strcmp(a, "--size") && i + 1 < argc) {
+			size = atoi(argv[++i]);
+		} else if (!strcmp(a, "--threads") && i + 1 < argc) {
+			threads = atoi(argv[++i]);
+		} else if (!strcmp(a, "--reps") && i + 1 < argc) {
+			reps = atoi(argv[++i]);
+		} else if (a[0] != '-' && !mesh) {
+			mesh = a;
+		} else {
+			goto usage;
+		}
+	}
+	if (!mesh || size < 1 || threads < 1 || reps < 1 || reps > 15)
+		goto usage;
+	if (!view)
+		view = has_cam ? "custom" : "default";
+
+	struct rt_err e;
+	struct scene_counts c;
+	struct scene s;
+	if (scene_count(mesh, &c, &e))
+		return fprintf(stderr, "%s\n", e.msg), 2;
+	size_t need = scene_bytes(&c) + 4096;
+	void *block = malloc(need);
+	struct arena ar;
+	arena_init(&ar, block, need);
+	if (scene_load(mesh, &c, &ar, &s, &e))
+		return fprintf(stderr, "%s\n", e.msg), 2;
+	const char *base = strrchr(mesh, '/') ? strrchr(mesh, '/') + 1 : mesh;
+	/* Embree reads vertex buffers 16 bytes at a time: one float of padding */
+	float *verts = calloc(3 * (size_t)s.npos + 1, sizeof(float));
+	memcpy(verts, s.pos, 12 * (size_t)s.npos);
+
+	RTCDevice dev = rtcNewDevice("threads=1");
+	if (!dev)
+		return fprintf(stderr, "embree_peer: rtcNewDevice failed\n"), 1;
+	rtcSetDeviceMemoryMonitorFunction(dev, monitor, NULL);
+	static const struct { const char *name; enum RTCBuildQuality q; int compact; } lay[3] = {
+		{ "high", RTC_BUILD_QUALITY_HIGH, 0 },
+		{ "medium", RTC_BUILD_QUALITY_MEDIUM, 0 },
+		{ "compact", RTC_BUILD_QUALITY_MEDIUM, 1 },
+	};
+	RTCScene scene = NULL;
+	for (int l = 0; l < 3; l++) {
+		double ms[15];
+		size_t bytes = 0;
+		for (int r = 0; r < reps; r++) {
+			RTCScene sc = build(dev, verts, s.npos, s.tri, s.ntris, lay[l].q, lay[l].compact, &ms[r], &bytes);
+			if (l == 0 && r == reps - 1)
+				scene = sc;
+			else
+				rtcReleaseScene(sc);
+		}
+		qsort(ms, (size_t)reps, sizeof ms[0], cmpd);
+		printf("BVH mesh=%s tracer=embree layout=%s build_threads=1 build_ms=%.1f nodes=na bytes=%zu "
+		       "bytes_per_tri=%.1f\n", base, lay[l].name, ms[reps / 2], bytes, (double)bytes / s.ntris);
+	}
+
+	struct bench_rays br;
+	if (bench_rays_init(&br, &s.pos[0].x, s.npos, 3, size, size, has_cam ? cam : NULL, has_light ? light : NULL))
+		return fprintf(stderr, "embree_peer: degenerate view\n"), 2;
+	size_t n = (size_t)size * (size_t)size;
+	float *rays = malloc(32 * n), *t = malloc(4 * n), *pt = malloc(4 * n);
+	uint32_t *prim = malloc(4 * n), *pp = malloc(4 * n);
+	uint8_t *occ = malloc(n);
+	for (uint32_t i = 0; i < n; i++)
+		bench_rays_primary(&br, i, rays + 8 * (size_t)i);
+	uint32_t count = (uint32_t)n;
+	for (int set = 0; set < 3; set++) {
+		if (set > 0) {   /* secondary rays from the single-ray primary hits */
+			count = 0;
+			for (uint32_t i = 0; i < n; i++) {
+				if (pp[i] == 0xFFFFFFFFu)
+					continue;
+				float v[3][3], rec[8];
+				for (int k = 0; k < 3; k++) {
+					v3 q = s.pos[s.tri[3 * (size_t)pp[i] + (size_t)k]];
+					v[k][0] = q.x, v[k][1] = q.y, v[k][2] = q.z;
+				}
+				bench_rays_primary(&br, i, rec);
+				if (set == SET_BOUNCE)
+					bench_rays_bounce(&br, i, rec, pt[i], v[0], v[1], v[2], rays + 8 * (size_t)count);
+				else
+					bench_rays_shadow(&br, rec, pt[i], v[0], v[1], v[2], rays + 8 * (size_t)count);
+				count++;
+			}
+		}
+		for (int mode = 0; mode < 2; mode++) {
+			for (int ti = 0; ti < (threads > 1 ? 2 : 1); ti++) {
+				int nt = ti ? threads : 1;
+				double tm[15];
+				for (int r = 0; r < reps; r++) {
+					struct peer p = { scene, rays, t, prim, occ, count, set == SET_SHADOW, mode,
+							  set == SET_PRIMARY && mode == 1, size, size, nt };
+					tm[r] = timed(&p);
+					if (mode == 0 && ti == 0 && r == 0) {
+						uint32_t hits = 0;
+						double sum = 0.0;
+						for (uint32_t i = 0; i < count; i++) {
+							if (set == SET_SHADOW)
+								hits += occ[i];
+							else if (prim[i] != 0xFFFFFFFFu)
+								hits++, sum += t[i];
+						}
+						if (set == SET_SHADOW)
+							printf("CHECK mesh=%s tracer=embree view=%s set=%s rays=%u occluded=%u\n",
+							       base, view, set_names[set], count, hits);
+						else
+							printf("CHECK mesh=%s tracer=embree view=%s set=%s rays=%u hits=%u sum_t=%.4f\n",
+							       base, view, set_names[set], count, hits, sum);
+						if (set == SET_PRIMARY) {
+							memcpy(pt, t, 4 * n);
+							memcpy(pp, prim, 4 * n);
+						}
+					}
+				}
+				qsort(tm, (size_t)reps, sizeof tm[0], cmpd);
+				double med = tm[reps / 2];
+				printf("RESULT mesh=%s tracer=embree view=%s test=%s_%s threads=%d rays=%u mrays=%.2f\n", base,
+				       view, set_names[set], mode_names[mode], nt, count, med > 0 ? count / med * 1e-6 : 0.0);
+				fflush(stdout);
+			}
+		}
+	}
+	rtcReleaseScene(scene);
+	rtcReleaseDevice(dev);
+	return 0;
+usage:
+	fprintf(stderr, "usage: embree_peer MESH.obj [--camera EX EY EZ LX LY LZ VFOV --light X Y Z] "
+			"[--view NAME] [--size N] [--threads N] [--reps N]\n");
+	return 2;
+}
