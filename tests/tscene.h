@@ -31,7 +31,7 @@ static struct {
 	unsigned char block[4 << 20];
 } tsc;
 
-static void tsc_begin(void)
+static inline void tsc_begin(void)
 {
 	memset(&tsc.s, 0, sizeof tsc.s);
 	tsc.s.pos = tsc.pos;
@@ -50,7 +50,7 @@ static void tsc_begin(void)
 	arena_init(&tsc.arena, tsc.block, sizeof tsc.block);
 }
 
-static int tsc_mat(int kind, v3 kd, v3 ks, v3 ke)
+static inline int tsc_mat(int kind, v3 kd, v3 ks, v3 ke)
 {
 	struct material *m = &tsc.mats[tsc.s.nmats];
 	memset(m, 0, sizeof *m);
@@ -62,7 +62,7 @@ static int tsc_mat(int kind, v3 kd, v3 ks, v3 ke)
 	return (int)tsc.s.nmats++;
 }
 
-static void tsc_tri(v3 a, v3 b, v3 c, int mat)
+static inline void tsc_tri(v3 a, v3 b, v3 c, int mat)
 {
 	uint32_t k = tsc.s.ntris++, p = tsc.s.npos;
 	tsc.pos[p] = a; tsc.pos[p + 1] = b; tsc.pos[p + 2] = c;
@@ -82,13 +82,13 @@ static void tsc_tri(v3 a, v3 b, v3 c, int mat)
 }
 
 /* Quad a b c d (counter-clockwise seen from its front). */
-static void tsc_quad(v3 a, v3 b, v3 c, v3 d, int mat)
+static inline void tsc_quad(v3 a, v3 b, v3 c, v3 d, int mat)
 {
 	tsc_tri(a, b, c, mat);
 	tsc_tri(a, c, d, mat);
 }
 
-static void tsc_shape(int kind, v3 c, float r, v3 n, int mat)
+static inline void tsc_shape(int kind, v3 c, float r, v3 n, int mat)
 {
 	uint32_t k = tsc.s.nshapes++;
 	struct shape *sh = &tsc.shapes[k];
@@ -110,7 +110,7 @@ static void tsc_shape(int kind, v3 c, float r, v3 n, int mat)
 	}
 }
 
-static void tsc_point(v3 p, float watts)
+static inline void tsc_point(v3 p, float watts)
 {
 	struct light *l = &tsc.lights[tsc.s.nlights++];
 	memset(l, 0, sizeof *l);
@@ -121,12 +121,12 @@ static void tsc_point(v3 p, float watts)
 }
 
 /* A large horizontal floor z = 0 facing +z. */
-static void tsc_floor(int mat, float half)
+static inline void tsc_floor(int mat, float half)
 {
 	tsc_quad(v3_make(-half, -half, 0), v3_make(half, -half, 0), v3_make(half, half, 0), v3_make(-half, half, 0), mat);
 }
 
-static void tsc_end(struct itg_ctx *c, int sampler, uint32_t seed)
+static inline void tsc_end(struct itg_ctx *c, int sampler, uint32_t seed)
 {
 	struct rt_err e;
 	box3 b = box3_empty();
@@ -153,7 +153,7 @@ static void tsc_end(struct itg_ctx *c, int sampler, uint32_t seed)
 	c->max_depth = -1;
 }
 
-static struct ray tsc_ray(v3 from, v3 to)
+static inline struct ray tsc_ray(v3 from, v3 to)
 {
 	struct ray r;
 	r.o = from;

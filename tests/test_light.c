@@ -1,0 +1,206 @@
+/* test_light.c - light sampling and selection.
+ *
+ * E[1/pdf] over light_sample's points is the solid angle the light subtends,
+ * known in closed form for spheres, disks on axis and triangles (Van
+ * Oosterom & Strackee 1983); light_pdf must return the pdf light_sample
+ * reports; E[Le cos / (pdf_pos pdf_dir)] of light_emit is the emitted power;
+ * the alias table must reproduce the power pmf (chi-square); uniform picks
+ * are uniform; emitter lookup finds every light's primitive. */
+#include "tscene.h"
+
+static struct smp rng;
+static uint32_t rng_i;
+static float rnd(void) { return smp_get(&rng, 1, rng_i++, 0); }
+
+static v3 V(float x, float y, float z) { return v3_make(x, y, z); }
+static const v3 Z = { 0, 0, 0 };
+
+/* Mean and standard error of 1/pdf over n samples from x, and the count of
+ * samples whose light_pdf disagrees with the sampled pdf. */
+static void solid_angle(const struct light *l, v3 x, int n, double *mean, double *se, int *bad)
+{
+	double s = 0.0, s2 = 0.0;
+	*bad = 0;
+	for (int i = 0; i < n; i++) {
+		struct light_sample ls;
+		double w = 0.0;
+		if (light_sample(&tsc.s, l, x, 0.0f, rnd(), rnd(), &ls)) {
+			w = 1.0 / ls.pdf;
+			float p = light_pdf(&tsc.s, l, x, ls.p, ls.n, 0.0f);
+			if (fabsf(p - ls.pdf) > 1e-3f * ls.pdf)
+				(*bad)++;
+			/* the point is on the light, along wi at dist */
+			v3 q = v3_madd(x, ls.wi, ls.dist);
+			if (v3_len(v3_sub(q, ls.p)) > 1e-4f * (1.0f + ls.dist))
+				(*bad)++;
+		}
+		s += w;
+		s2 += w * w;
+	}
+	*mean = s / n;
+	*se = sqrt(fmax(0.0, s2 / n - *mean * *mean) / n);
+}
+
+static double tri_solid_angle(v3 x, v3 a, v3 b, v3 c)
+{
+	v3 r1 = v3_sub(a, x), r2 = v3_sub(b, x), r3 = v3_sub(c, x);
+	double l1 = v3_len(r1), l2 = v3_len(r2), l3 = v3_len(r3);
+	double num = fabs((double)v3_dot(r1, v3_cross(r2, r3)));
+	double den = l1 * l2 * l3 + v3_dot(r1, r2) * l3 + v3_dot(r1, r3) * l2 + v3_dot(r2, r3) * l1;
+	double om = 2.0 * atan2(num, den);
+	return om < 0 ? om + 4.0 * GL_PI : om;
+}
+
+static void sampling(void)
+{
+	struct itg_ctx c;
+	tsc_begin();
+	int e = tsc_mat(MAT_DIFFUSE, Z, Z, V(1, 2, 3));
+	int e2 = tsc_mat(MAT_DIFFUSE, Z, Z, V(1, 1, 1));
+	tsc.mats[e2].twosided = 1;
+	tsc_shape(SHAPE_SPHERE, V(0, 0, 3), 0.7f, Z, e);                  /* light 0 */
+	tsc_shape(SHAPE_DISK, V(0, 0, -2), 1.3f, V(0, 0, 1), e);           /* light 1 */
+	tsc_tri(V(1, 1, 1), V(2, 1, 1.5f), V(1.2f, 2, 1.2f), e);          /* light 2 */
+	tsc_shape(SHAPE_SPHERE, V(0, 5, 0), 0.01f, Z, e);                 /* light 3: small, far */
+	tsc_tri(V(-1, -1, -1), V(-2, -1, -1.5f), V(-1.2f, -2, -1.2f), e2); /* light 4: two-sided */
+	tsc_point(V(3, 3, 3), 10.0f);                                     /* light 5 */
+	tsc_end(&c, SMP_RANDOM, 1);
+	int em = t_emulated(), n = em ? 20000 : 200000;
+	v3 x = V(0.1f, -0.2f, 0.3f);
+	double mean, se, want;
+	int bad;
+
+	/* sphere: 2 pi (1 - cos theta_max), by cone sampling: 1/pdf is constant */
+	double d = v3_len(v3_sub(V(0, 0, 3), x));
+	want = 2.0 * GL_PI * (1.0 - sqrt(1.0 - 0.49 / (d * d)));
+	solid_angle(&tsc.lights[0], x, n, &mean, &se, &bad);
+	T_NEAR(mean, want, 1e-4 * want, "sphere light solid angle");
+	T_CHECK(bad == 0, "sphere: %d samples with light_pdf != pdf or off the light", bad);
+	d = v3_len(v3_sub(V(0, 5, 0), x));
+	want = 2.0 * GL_PI * (1.0 - sqrt(1.0 - 1e-4 / (d * d)));
+	solid_angle(&tsc.lights[3], x, 1000, &mean, &se, &bad);
+	T_NEAR(mean, want, 1e-3 * want, "small distant sphere: 1 - cos theta_max keeps its digits");
+	T_CHECK(bad == 0, "small sphere: %d bad samples", bad);
+	/* inside a sphere, area sampling finds nothing for a one-sided light */
+	struct light_sample ls;
+	T_CHECK(!light_sample(&tsc.s, &tsc.lights[0], V(0, 0, 3.1f), 0.0f, 0.3f, 0.3f, &ls),
+		"inside a one-sided sphere light: no light");
+
+	/* disk on its axis: 2 pi (1 - h / sqrt(h^2 + a^2)); area sampling, 4 sigma */
+	v3 xa = V(0, 0, 0.5f);
+	double h = 2.5;
+	want = 2.0 * GL_PI * (1.0 - h / sqrt(h * h + 1.69));
+	solid_angle(&tsc.lights[1], xa, n, &mean, &se, &bad);
+	T_NEAR(mean, want, 4.0 * se, "disk light solid angle");
+	T_CHECK(bad == 0, "disk: %d bad samples", bad);
+	T_CHECK(!light_sample(&tsc.s, &tsc.lights[1], V(0, 0, -3), 0.0f, 0.3f, 0.3f, &ls), "behind a one-sided disk: no light");
+
+	/* triangle: Van Oosterom & Strackee; area sampling, 4 sigma. The first
+	 * triangle faces away from x (one-sided: nothing), the two-sided one not */
+	want = tri_solid_angle(x, V(-1, -1, -1), V(-2, -1, -1.5f), V(-1.2f, -2, -1.2f));
+	solid_angle(&tsc.lights[4], x, n, &mean, &se, &bad);
+	T_NEAR(mean, want, 4.0 * se, "two-sided triangle light solid angle");
+	T_CHECK(bad == 0, "triangle: %d bad samples", bad);
+	v3 n2 = v3_cross(v3_sub(V(2, 1, 1.5f), V(1, 1, 1)), v3_sub(V(1.2f, 2, 1.2f), V(1, 1, 1)));
+	v3 front = v3_add(V(1.4f, 1.3f, 1.2f), v3_scale(v3_norm(n2), 2.0f));
+	want = tri_solid_angle(front, V(1, 1, 1), V(2, 1, 1.5f), V(1.2f, 2, 1.2f));
+	solid_angle(&tsc.lights[2], front, n, &mean, &se, &bad);
+	T_NEAR(mean, want, 4.0 * se, "triangle light solid angle from its front");
+	T_CHECK(!light_sample(&tsc.s, &tsc.lights[2], v3_sub(V(1.4f, 1.3f, 1.2f), v3_norm(n2)), 0.0f, 0.3f, 0.3f, &ls),
+		"behind a one-sided triangle: no light");
+
+	/* point light: delta, I / d^2 */
+	T_CHECK(light_sample(&tsc.s, &tsc.lights[5], Z, 0.0f, 0.5f, 0.5f, &ls) && ls.delta &&
+			fabsf(ls.L.x - 10.0f / (4.0f * GL_PI) / 27.0f) < 1e-6f,
+		"point light: L = I / d^2");
+
+	/* emission: E[Le cos / (pdf_pos pdf_dir)] = power; cosine-weighted
+	 * directions make every sample exactly pi Le A (per face) */
+	int badp = 0;
+	for (uint32_t i = 0; i < 6; i++) {
+		v3 P = light_power(&tsc.s, &tsc.lights[i]);
+		double s = 0.0;
+		int m = 2000;
+		for (int k = 0; k < m; k++) {
+			struct light_emit le;
+			if (!light_emit(&tsc.s, &tsc.lights[i], 0.0f, rnd(), rnd(), rnd(), rnd(), &le))
+				continue;
+			double cd = le.delta ? 1.0 : fabs(v3_dot(le.n, le.d));
+			s += le.Le.x * cd / (le.pdf_pos * le.pdf_dir);
+		}
+		if (fabs(s / m - P.x) > 2e-3 * P.x)
+			badp++, printf("light %u: emitted %g, power %g\n", i, s / m, P.x);
+	}
+	T_CHECK(badp == 0, "light_emit: %d lights whose particles do not carry their power", badp);
+	T_CHECK(fabsf(light_power(&tsc.s, &tsc.lights[4]).x - 2.0f * GL_PI * tsc.lights[4].area) < 1e-4f,
+		"two-sided light: power of both faces");
+
+	/* lookup */
+	int miss = 0;
+	for (uint32_t i = 0; i < tsc.s.nlights; i++) {
+		const struct light *l = &tsc.lights[i];
+		if (l->kind == LIGHT_POINT)
+			continue;
+		uint32_t prim = l->kind == LIGHT_TRI ? l->index : (PRIM_SHAPE | l->index);
+		miss += light_table_find(&tsc.lt, prim) != i;
+	}
+	T_CHECK(miss == 0 && light_table_find(&tsc.lt, 12345) == UINT32_MAX, "emitter lookup (%d misses)", miss);
+}
+
+/* Alias table: counts of n picks against n pmf_i, chi-square at p = 1e-3. */
+static void selection(void)
+{
+	struct itg_ctx c;
+	tsc_begin();
+	int nl = 40;
+	for (int i = 0; i < nl; i++) {
+		/* powers spanning 4 orders of magnitude, some equal */
+		tsc_point(V((float)i, 0, 0), (float)(1 + (i * 37) % 11) * powf(10.0f, (float)(i % 4)));
+	}
+	tsc_end(&c, SMP_RANDOM, 9);
+	double total = 0.0;
+	for (int i = 0; i < nl; i++)
+		total += tsc.lights[i].power.x;
+	int bad = 0;
+	for (int i = 0; i < nl; i++)
+		bad += fabs(tsc.lt.pmf[i] - tsc.lights[i].power.x / total) > 1e-6;
+	T_CHECK(bad == 0, "power pmf: %d lights off", bad);
+	int n = t_emulated() ? 100000 : 1000000;
+	static double cnt[64], cu[64];
+	int wrong_pmf = 0;
+	for (int k = 0; k < n; k++) {
+		float pmf, pu;
+		uint32_t i = light_table_pick(&tsc.lt, LSEL_POWER, rnd(), &pmf);
+		uint32_t j = light_table_pick(&tsc.lt, LSEL_UNIFORM, rnd(), &pu);
+		cnt[i]++;
+		cu[j]++;
+		wrong_pmf += pmf != tsc.lt.pmf[i] || pu != 1.0f / (float)nl || pmf != light_table_pmf(&tsc.lt, LSEL_POWER, i);
+	}
+	T_CHECK(wrong_pmf == 0, "pick: %d returned pmfs differ from the table", wrong_pmf);
+	double chi = 0.0, chu = 0.0;
+	int k = 0;
+	for (int i = 0; i < nl; i++) {
+		double e = n * tsc.lt.pmf[i];
+		if (e < 5.0)
+			continue;
+		chi += (cnt[i] - e) * (cnt[i] - e) / e;
+		k++;
+	}
+	for (int i = 0; i < nl; i++) {
+		double e = (double)n / nl;
+		chu += (cu[i] - e) * (cu[i] - e) / e;
+	}
+	/* chi-square quantiles at 1 - 1e-3 (Wilson-Hilferty) */
+	double a = 2.0 / (9.0 * (k - 1)), crit = (k - 1) * pow(1.0 - a + 3.09 * sqrt(a), 3.0);
+	double au = 2.0 / (9.0 * (nl - 1)), critu = (nl - 1) * pow(1.0 - au + 3.09 * sqrt(au), 3.0);
+	T_CHECK(chi < crit, "alias table: chi-square %.1f >= %.1f (%d lights)", chi, crit, k);
+	T_CHECK(chu < critu, "uniform pick: chi-square %.1f >= %.1f", chu, critu);
+}
+
+int main(void)
+{
+	smp_init(&rng, SMP_RANDOM, 99, 1);
+	sampling();
+	selection();
+	return t_done();
+}

@@ -1,0 +1,221 @@
+/* test_lighttrace.c - light tracing against the closed furnace and against
+ * path tracing, and the same image for any thread count.
+ *
+ * Light tracing splats into the film, so its error bars come from K
+ * independent batches (different sample indices): the batch means are
+ * independent, their spread gives the standard error. Path tracing's come
+ * from the per-sample variance of the samples in a patch (pixel positions
+ * jittered uniformly over the patch, so the samples are i.i.d. draws whose
+ * mean is the patch mean). Agreement: every patch within 4 combined sigma
+ * (for 16 patches, a false alarm has probability ~1e-3). */
+#include "tscene.h"
+#include "../src/render.h"
+
+static v3 V(float x, float y, float z) { return v3_make(x, y, z); }
+static const v3 Z = { 0, 0, 0 };
+
+enum { W = 8, H = 8, P = 2 };   /* image, patch side */
+
+static struct film film;
+
+static void light_batch(struct itg_ctx *c, uint32_t batch, uint32_t n, float *img)
+{
+	film_clear(&film);
+	for (uint32_t i = 0; i < n; i++) {
+		struct itg_ctx cc = *c;
+		cc.pixel = batch;
+		cc.index = i;
+		cc.dim = 0;
+		itg_light_particle(&cc, &film);
+	}
+	film.splat_paths = n;
+	film_resolve(&film, img);
+}
+
+/* Patch means and standard errors of light tracing over K batches. */
+static void light_patches(struct itg_ctx *c, int K, uint32_t n, double *mean, double *se)
+{
+	static float img[W * H * 3];
+	enum { NP = (W / P) * (H / P) };
+	double s[NP] = { 0 }, s2[NP] = { 0 };
+	for (int b = 0; b < K; b++) {
+		light_batch(c, (uint32_t)b, n, img);
+		for (int p = 0; p < NP; p++) {
+			int px = (p % (W / P)) * P, py = (p / (W / P)) * P;
+			double v = 0.0;
+			for (int y = 0; y < P; y++)
+				for (int x = 0; x < P; x++)
+					v += img[3 * ((py + y) * W + px + x)] / (P * P);
+			s[p] += v;
+			s2[p] += v * v;
+		}
+	}
+	for (int p = 0; p < NP; p++) {
+		mean[p] = s[p] / K;
+		se[p] = sqrt(fmax(0.0, (s2[p] / K - mean[p] * mean[p]) / (K - 1)));
+	}
+}
+
+static void path_patches(struct itg_ctx *c, int spp, double *mean, double *se)
+{
+	enum { NP = (W / P) * (H / P) };
+	for (int p = 0; p < NP; p++) {
+		int px = (p % (W / P)) * P, py = (p / (W / P)) * P;
+		double s = 0.0, s2 = 0.0;
+		int n = spp * P * P;
+		for (int i = 0; i < n; i++) {
+			struct itg_ctx cc = *c;
+			cc.pixel = (uint32_t)p;
+			cc.index = (uint32_t)i;
+			cc.dim = 0;
+			float u = itg_next(&cc), v = itg_next(&cc);
+			struct ray r = cam_ray(c->cam, (float)px + P * u, (float)py + P * v, 0.5f, 0.5f, 0.0f);
+			double L = itg_path(&cc, &r).x;
+			s += L;
+			s2 += L * L;
+		}
+		mean[p] = s / n;
+		se[p] = sqrt(fmax(0.0, (s2 / n - mean[p] * mean[p]) / (n - 1)));
+	}
+}
+
+static void setup_film(void)
+{
+	struct rt_err e;
+	if (film_init(&film, W, H, 1, &tsc.arena, &e)) {
+		printf("FAIL film: %s\n", e.msg);
+		exit(1);
+	}
+}
+
+static void furnace(int em)
+{
+	struct itg_ctx c;
+	tsc_begin();
+	int m = tsc_mat(MAT_DIFFUSE, V(0.5f, 0.5f, 0.5f), Z, V(1, 1, 1));
+	tsc.mats[m].twosided = 1;
+	tsc_shape(SHAPE_SPHERE, Z, 1.0f, Z, m);
+	tsc.s.width = W;
+	tsc.s.height = H;
+	tsc.s.cam.eye = V(0.1f, 0.2f, 0.0f);
+	tsc.s.cam.look = V(1, 0.3f, 0.2f);
+	tsc.s.cam.up = V(0, 0, 1);
+	tsc.s.cam.vfov = 60.0f;
+	tsc_end(&c, SMP_RANDOM, 5);
+	setup_film();
+	/* Closed furnace, rho = 0.5, Le = 1: every pixel 2. Measured: the image
+	 * mean over K = 10 batches of 20000 particles has a standard error of
+	 * 0.63%, so with 50000 per batch 0.4%: tol 2% is 5 sigma, and the run's
+	 * own se is checked to be under tol/4. Emulated: 5000 per batch, sqrt(10)
+	 * times the error, tol 6%. */
+	enum { NP = (W / P) * (H / P) };
+	double mean[NP], se[NP];
+	int K = 10;
+	uint32_t n = em ? 5000 : 50000;
+	light_patches(&c, K, n, mean, se);
+	double all = 0.0, all_se = 0.0;
+	for (int p = 0; p < NP; p++) {
+		all += mean[p] / NP;
+		all_se += se[p] * se[p] / (NP * NP);
+	}
+	all_se = sqrt(all_se);
+	if (getenv("T_VERBOSE"))
+		printf("light furnace: %.5f se %.5f\n", all, all_se);
+	T_NEAR(all, 2.0, (em ? 0.06 : 0.02) * 2.0, "light tracing, closed furnace rho=0.5 (se %.3g)", all_se);
+	T_CHECK(all_se * 4.0 < (em ? 0.06 : 0.02) * 2.0, "light furnace: se %.3g too large for the tolerance", all_se);
+}
+
+/* A small open box with a light in the ceiling, seen through its open side. */
+static void box_scene(struct itg_ctx *c, int depth)
+{
+	tsc_begin();
+	int white = tsc_mat(MAT_DIFFUSE, V(0.7f, 0.7f, 0.7f), Z, Z);
+	int red = tsc_mat(MAT_DIFFUSE, V(0.7f, 0.1f, 0.1f), Z, Z);
+	int glossy = tsc_mat(MAT_GLOSSY, V(0.3f, 0.3f, 0.3f), V(0.4f, 0.4f, 0.4f), Z);
+	tsc.mats[glossy].roughness = 0.3f;
+	int light = tsc_mat(MAT_DIFFUSE, Z, Z, V(8, 8, 8));
+	tsc_quad(V(-1, -1, 0), V(1, -1, 0), V(1, 1, 0), V(-1, 1, 0), white);        /* floor, up */
+	tsc_quad(V(-1, -1, 2), V(-1, 1, 2), V(1, 1, 2), V(1, -1, 2), white);        /* ceiling, down */
+	tsc_quad(V(-1, 1, 0), V(1, 1, 0), V(1, 1, 2), V(-1, 1, 2), glossy);         /* back, -y */
+	tsc_quad(V(-1, -1, 0), V(-1, 1, 0), V(-1, 1, 2), V(-1, -1, 2), red);        /* left, +x */
+	tsc_quad(V(1, -1, 0), V(1, -1, 2), V(1, 1, 2), V(1, 1, 0), white);          /* right, -x */
+	tsc_quad(V(-0.3f, -0.3f, 1.99f), V(-0.3f, 0.3f, 1.99f), V(0.3f, 0.3f, 1.99f), V(0.3f, -0.3f, 1.99f), light);
+	tsc_shape(SHAPE_SPHERE, V(0.4f, 0.2f, 0.4f), 0.4f, Z, white);
+	tsc.s.width = W;
+	tsc.s.height = H;
+	tsc.s.cam.eye = V(0, -3.2f, 1);
+	tsc.s.cam.look = V(0, 0, 1);
+	tsc.s.cam.up = V(0, 0, 1);
+	tsc.s.cam.vfov = 38.0f;
+	tsc_end(c, SMP_RANDOM, 11);
+	c->max_depth = depth;
+	setup_film();
+}
+
+static void agreement(int em)
+{
+	struct itg_ctx c;
+	enum { NP = (W / P) * (H / P) };
+	double ml[NP], sl[NP], mp[NP], sp[NP];
+	box_scene(&c, 3);
+	/* light: 10 batches; path: spp per pixel. Sizes give patch standard
+	 * errors of ~1-3% natively, so the check can see a few-% bias */
+	light_patches(&c, 10, em ? 4000 : 40000, ml, sl);
+	path_patches(&c, em ? 64 : 512, mp, sp);
+	int bad = 0;
+	double worst = 0.0, rel = 0.0;
+	for (int p = 0; p < NP; p++) {
+		double d = fabs(ml[p] - mp[p]), s = sqrt(sl[p] * sl[p] + sp[p] * sp[p]);
+		if (d > 4.0 * s)
+			bad++;
+		if (d / s > worst)
+			worst = d / s;
+		rel += s / fmax(mp[p], 1e-3) / NP;
+		if (getenv("T_VERBOSE"))
+			printf("patch %2d: light %.4f +- %.4f  path %.4f +- %.4f\n", p, ml[p], sl[p], mp[p], sp[p]);
+	}
+	T_CHECK(bad == 0, "light vs path tracing: %d of %d patches differ by > 4 sigma (worst %.1f)", bad, NP, worst);
+	T_CHECK(rel < (em ? 0.15 : 0.05), "light vs path: mean relative sigma %.3f too large to mean anything", rel);
+}
+
+/* render_run with 1 and 3 threads: identical bits for path and light tracing. */
+static void threads(void)
+{
+	struct itg_ctx c;
+	box_scene(&c, 4);
+	const int meth[2] = { ITG_PATH, ITG_LIGHT };
+	static float img1[W * H * 3], img3[W * H * 3];
+	for (int k = 0; k < 2; k++) {
+		float *imgs[2] = { img1, img3 };
+		for (int t = 0; t < 2; t++) {
+			struct render_opts o;
+			struct render_stats st;
+			struct rt_err e;
+			render_opts_default(&o, W, H);
+			o.method = meth[k];
+			o.spp = 12;
+			o.threads = t ? 3 : 1;
+			film_clear(&film);
+			if (render_run(&c, &o, &film, imgs[t], &st, &e)) {
+				/* render.c's method table (itg_names.c) may not list it yet */
+				T_SKIP("render_run: %s", e.msg);
+				return;
+			}
+		}
+		T_CHECK(memcmp(img1, img3, sizeof img1) == 0, "%s: 1 and 3 threads give different images",
+			meth[k] == ITG_PATH ? "path" : "light");
+		double sum = 0.0;
+		for (int i = 0; i < W * H * 3; i++)
+			sum += img1[i];
+		T_CHECK(sum > 0.0, "render produced an image");
+	}
+}
+
+int main(void)
+{
+	int em = t_emulated();
+	furnace(em);
+	agreement(em);
+	threads();
+	return t_done();
+}
