@@ -85,6 +85,7 @@ int accel_build_layout(struct accel *acc, const struct scene *s, enum accel_layo
 	}
 	acc->nleaves = b.nleaves;
 	acc->depth = b.depth;
+	acc->bounds = b.nnodes ? b.nodes[0].box : box3_empty();
 	uint32_t n = s->ntris;
 	if (n == 0) {
 		arena_reset(a, mark);
@@ -149,34 +150,6 @@ int accel_build_ref(struct accel *acc, const struct scene *s, struct arena *a, s
 }
 
 /* ---- queries ---------------------------------------------------------- */
-
-void accel_intersect_packet4(const struct accel *acc, const struct ray r[4], struct hit h[4])
-{
-	for (int i = 0; i < 4; i++)
-		accel_intersect(acc, &r[i], &h[i]);
-}
-
-void accel_occluded_packet4(const struct accel *acc, const struct ray r[4], uint8_t occ[4])
-{
-	for (int i = 0; i < 4; i++)
-		occ[i] = (uint8_t)accel_occluded(acc, &r[i]);
-}
-
-void accel_intersect_stream_mode(const struct accel *acc, const struct ray *rays, struct hit *hits,
-				 int n, enum accel_mode mode)
-{
-	(void)mode;
-	for (int i = 0; i < n; i++)
-		accel_intersect(acc, &rays[i], &hits[i]);
-}
-
-void accel_occluded_stream_mode(const struct accel *acc, const struct ray *rays, uint8_t *occ,
-				int n, enum accel_mode mode)
-{
-	(void)mode;
-	for (int i = 0; i < n; i++)
-		occ[i] = (uint8_t)accel_occluded(acc, &rays[i]);
-}
 
 void accel_intersect_stream(const struct accel *acc, const struct ray *rays, struct hit *hits, int n)
 {

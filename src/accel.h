@@ -68,6 +68,7 @@ struct accel {
 	int layout;                /* enum accel_layout */
 	uint32_t nleaves, depth;   /* leaves and depth of the binary tree */
 	size_t bytes;              /* BVH memory: nodes + leaf data + prim_index */
+	box3 bounds;               /* padded box of all triangles: rays missing it skip the tree */
 };
 
 size_t accel_bytes(const struct scene_counts *c);

@@ -182,13 +182,13 @@ static inline int push_children(const struct bvh_qnode *n, int m, vf4 tn, int oc
 
 /* Closest hit of r in the subtree at node `start`, improving h (which may
  * already hold a hit from elsewhere: packets hand their lanes over here). */
-static void closest1(const struct accel *acc, const struct ray *r, struct hit *h, uint32_t start)
+static void closest1(const struct accel *acc, const struct ray *r, struct hit *h, uint32_t start, uint32_t cnt)
 {
 	struct ray1 x;
 	ray1_init(&x, r);
 	struct entry st[ACCEL_STACK];
 	int sp = 0;
-	st[sp].ref = start; st[sp].cnt = 0; st[sp].t = -GL_INF; sp++;
+	st[sp].ref = start; st[sp].cnt = cnt; st[sp].t = -GL_INF; sp++;
 	vf4 tmin = vf4_set1(r->tmin);
 	while (sp > 0) {
 		struct entry en = st[--sp];
@@ -206,13 +206,13 @@ static void closest1(const struct accel *acc, const struct ray *r, struct hit *h
 	}
 }
 
-static int any1(const struct accel *acc, const struct ray *r, uint32_t start)
+static int any1(const struct accel *acc, const struct ray *r, uint32_t start, uint32_t cnt)
 {
 	struct ray1 x;
 	ray1_init(&x, r);
 	struct entry st[ACCEL_STACK];
 	int sp = 0;
-	st[sp].ref = start; st[sp].cnt = 0; st[sp].t = 0; sp++;
+	st[sp].ref = start; st[sp].cnt = cnt; st[sp].t = 0; sp++;
 	vf4 tmin = vf4_set1(r->tmin), tmax = vf4_set1(r->tmax);
 	while (sp > 0) {
 		struct entry en = st[--sp];
@@ -237,8 +237,11 @@ int accel_intersect(const struct accel *acc, const struct ray *r, struct hit *h)
 	h->prim = PRIM_NONE;
 	h->t = r->tmax;
 	h->u = h->v = 0.0f;
-	if (acc->nqnodes)
-		closest1(acc, r, h, 0);
+	struct accel_rayx x;
+	float tn;
+	accel_rayx_init(&x, r);
+	if (acc->nqnodes && accel_box(&acc->bounds, &x, r->tmin, r->tmax, &tn))
+		closest1(acc, r, h, 0, 0);
 	accel_shapes_intersect(acc->scene, r, h);
 	return h->prim != PRIM_NONE;
 }
@@ -247,7 +250,357 @@ int accel_occluded(const struct accel *acc, const struct ray *r)
 {
 	if (!acc->qnodes)
 		return accel_ref_occluded(acc, r);
-	if (acc->nqnodes && any1(acc, r, 0))
+	struct accel_rayx x;
+	float tn;
+	accel_rayx_init(&x, r);
+	if (acc->nqnodes && accel_box(&acc->bounds, &x, r->tmin, r->tmax, &tn) && any1(acc, r, 0, 0))
 		return 1;
 	return accel_shapes_occluded(acc->scene, r);
+}
+
+/* ---- packets of 4 rays --------------------------------------------------- */
+
+struct ray4 {
+	vf4 ox, oy, oz, dx, dy, dz, ix, iy, iz, tmin;
+	vm4 nx, ny, nz;        /* lanes whose 1/d is negative on the axis */
+	int oct[4];
+};
+
+static inline void ray4_init(struct ray4 *x, const struct ray r[4])
+{
+	struct accel_rayx s[4];
+	for (int i = 0; i < 4; i++)
+		accel_rayx_init(&s[i], &r[i]);
+	x->ox = vf4_setr(r[0].o.x, r[1].o.x, r[2].o.x, r[3].o.x);
+	x->oy = vf4_setr(r[0].o.y, r[1].o.y, r[2].o.y, r[3].o.y);
+	x->oz = vf4_setr(r[0].o.z, r[1].o.z, r[2].o.z, r[3].o.z);
+	x->dx = vf4_setr(r[0].d.x, r[1].d.x, r[2].d.x, r[3].d.x);
+	x->dy = vf4_setr(r[0].d.y, r[1].d.y, r[2].d.y, r[3].d.y);
+	x->dz = vf4_setr(r[0].d.z, r[1].d.z, r[2].d.z, r[3].d.z);
+	x->ix = vf4_setr(s[0].inv.x, s[1].inv.x, s[2].inv.x, s[3].inv.x);
+	x->iy = vf4_setr(s[0].inv.y, s[1].inv.y, s[2].inv.y, s[3].inv.y);
+	x->iz = vf4_setr(s[0].inv.z, s[1].inv.z, s[2].inv.z, s[3].inv.z);
+	x->tmin = vf4_setr(r[0].tmin, r[1].tmin, r[2].tmin, r[3].tmin);
+	x->nx = vm4_from_bits(s[0].neg[0] | s[1].neg[0] << 1 | s[2].neg[0] << 2 | s[3].neg[0] << 3);
+	x->ny = vm4_from_bits(s[0].neg[1] | s[1].neg[1] << 1 | s[2].neg[1] << 2 | s[3].neg[1] << 3);
+	x->nz = vm4_from_bits(s[0].neg[2] | s[1].neg[2] << 1 | s[2].neg[2] << 2 | s[3].neg[2] << 3);
+	for (int i = 0; i < 4; i++)
+		x->oct[i] = s[i].oct;
+}
+
+/* Child c of n against the 4 rays: accel_box per lane, same arithmetic. */
+static inline int child_hit4(const struct bvh_qnode *n, int c, const struct ray4 *x, vf4 tmax, vf4 *tnear)
+{
+	float sx = bvh_qscale(n->exp[0]), sy = bvh_qscale(n->exp[1]), sz = bvh_qscale(n->exp[2]);
+	vf4 lx = vf4_set1(bvh_qplane(n->origin[0], sx, n->lo_x[c])), hx = vf4_set1(bvh_qplane(n->origin[0], sx, n->hi_x[c]));
+	vf4 ly = vf4_set1(bvh_qplane(n->origin[1], sy, n->lo_y[c])), hy = vf4_set1(bvh_qplane(n->origin[1], sy, n->hi_y[c]));
+	vf4 lz = vf4_set1(bvh_qplane(n->origin[2], sz, n->lo_z[c])), hz = vf4_set1(bvh_qplane(n->origin[2], sz, n->hi_z[c]));
+	vf4 x0 = vf4_mul(vf4_sub(vf4_select(x->nx, hx, lx), x->ox), x->ix);
+	vf4 x1 = vf4_mul(vf4_sub(vf4_select(x->nx, lx, hx), x->ox), x->ix);
+	vf4 y0 = vf4_mul(vf4_sub(vf4_select(x->ny, hy, ly), x->oy), x->iy);
+	vf4 y1 = vf4_mul(vf4_sub(vf4_select(x->ny, ly, hy), x->oy), x->iy);
+	vf4 z0 = vf4_mul(vf4_sub(vf4_select(x->nz, hz, lz), x->oz), x->iz);
+	vf4 z1 = vf4_mul(vf4_sub(vf4_select(x->nz, lz, hz), x->oz), x->iz);
+	vf4 t0 = vf4_max(x0, vf4_max(y0, vf4_max(z0, x->tmin)));
+	vf4 t1 = vf4_min(x1, vf4_min(y1, vf4_min(z1, tmax)));
+	*tnear = t0;
+	return vm4_movemask(vf4_le(t0, t1));
+}
+
+/* Triangle j of a leaf as 9 scalars: v0, e1, e2 (geom_tri's subtractions). */
+static inline void leaf_tri(const struct accel *acc, uint32_t first, uint32_t c, uint32_t j, float f[9])
+{
+	if (acc->tris) {
+		const float *b = acc->tris + 9 * (size_t)first + j;
+		for (int k = 0; k < 9; k++)
+			f[k] = b[k * c];
+		return;
+	}
+	const struct scene *s = acc->scene;
+	const uint32_t *ti = s->tri + 3 * acc->prim_index[first + j];
+	v3 p0 = s->pos[ti[0]], e1 = v3_sub(s->pos[ti[1]], p0), e2 = v3_sub(s->pos[ti[2]], p0);
+	f[0] = p0.x; f[1] = p0.y; f[2] = p0.z; f[3] = e1.x; f[4] = e1.y; f[5] = e1.z;
+	f[6] = e2.x; f[7] = e2.y; f[8] = e2.z;
+}
+
+static inline int tri_vs4(const float f[9], const struct ray4 *x, vf4 tmax, vf4 *t, vf4 *u, vf4 *v)
+{
+	return tri4_mt(vf4_set1(f[0]), vf4_set1(f[1]), vf4_set1(f[2]), vf4_set1(f[3]), vf4_set1(f[4]),
+		       vf4_set1(f[5]), vf4_set1(f[6]), vf4_set1(f[7]), vf4_set1(f[8]),
+		       x->ox, x->oy, x->oz, x->dx, x->dy, x->dz, x->tmin, tmax, t, u, v);
+}
+
+struct entry4 { uint32_t ref, cnt; int mask; float t[4]; };
+
+static inline int popcount4(int m) { return (m & 1) + ((m >> 1) & 1) + ((m >> 2) & 1) + ((m >> 3) & 1); }
+static inline int lowest(int m) { return (m & 1) ? 0 : (m & 2) ? 1 : (m & 4) ? 2 : 3; }
+
+/* Pushes the children of n hit by some lane, nearest first for the octant. */
+static inline int push4(const struct bvh_qnode *n, const int *m, const vf4 *tn, int oct, struct entry4 *st, int sp)
+{
+	unsigned ord = n->order[oct];
+	for (int i = 3; i >= 0; i--) {
+		unsigned c = (ord >> (2 * i)) & 3u;
+		if (!m[c])
+			continue;
+		st[sp].ref = n->child[c];
+		st[sp].cnt = bvh_qcount(n, (int)c);
+		st[sp].mask = m[c];
+		vf4_storeu(st[sp].t, tn[c]);
+		sp++;
+	}
+	return sp;
+}
+
+static inline int children4(const struct bvh_qnode *n, const struct ray4 *x, int active, vf4 tmax, int *m, vf4 *tn)
+{
+	int any = 0;
+	for (int c = 0; c < 4; c++) {
+		m[c] = 0;
+		tn[c] = vf4_zero();
+		if (n->child[c] != BVH_EMPTY) {
+			m[c] = child_hit4(n, c, x, tmax, &tn[c]) & active;
+			any |= m[c];
+		}
+	}
+	return any;
+}
+
+void accel_intersect_packet4(const struct accel *acc, const struct ray r[4], struct hit h[4])
+{
+	if (!acc->qnodes || WATERTIGHT) {
+		for (int i = 0; i < 4; i++)
+			accel_intersect(acc, &r[i], &h[i]);
+		return;
+	}
+	struct ray4 x;
+	ray4_init(&x, r);
+	/* lane state; no hit yet = prim INT32_MAX at t = tmax */
+	vf4 bt = vf4_setr(r[0].tmax, r[1].tmax, r[2].tmax, r[3].tmax), bu = vf4_zero(), bv = vf4_zero();
+	vi4 bp = vi4_set1(INT32_MAX);
+	struct entry4 st[ACCEL_STACK];
+	int sp = 0;
+	if (acc->nqnodes) {
+		st[0].ref = 0; st[0].cnt = 0; st[0].mask = 15;
+		for (int i = 0; i < 4; i++) st[0].t[i] = -GL_INF;
+		sp = 1;
+	}
+	while (sp > 0) {
+		struct entry4 en = st[--sp];
+		int active = en.mask & vm4_movemask(vf4_le(vf4_loadu(en.t), bt));
+		if (!active)
+			continue;
+		if (popcount4(active) == 1) {
+			/* one lane left: the single-ray kernel finishes this subtree */
+			int l = lowest(active);
+			float ta[4], ua[4], va[4];
+			int32_t pa[4];
+			vf4_storeu(ta, bt); vf4_storeu(ua, bu); vf4_storeu(va, bv); vi4_storeu(pa, bp);
+			struct hit hh = { ta[l], pa[l] == INT32_MAX ? PRIM_NONE : (uint32_t)pa[l], ua[l], va[l] };
+			closest1(acc, &r[l], &hh, en.ref, en.cnt);
+			if (hh.prim != PRIM_NONE) {
+				ta[l] = hh.t; ua[l] = hh.u; va[l] = hh.v; pa[l] = (int32_t)hh.prim;
+				bt = vf4_loadu(ta); bu = vf4_loadu(ua); bv = vf4_loadu(va); bp = vi4_loadu(pa);
+			}
+			continue;
+		}
+		if (en.ref & BVH_LEAF) {
+			uint32_t first = en.ref & ~BVH_LEAF;
+			vm4 act = vm4_from_bits(active);
+			for (uint32_t j = 0; j < en.cnt; j++) {
+				float f[9];
+				leaf_tri(acc, first, en.cnt, j, f);
+				vf4 t, u, v;
+				int m = tri_vs4(f, &x, bt, &t, &u, &v);
+				if (!(m & active))
+					continue;
+				vi4 k = vi4_set1((int32_t)acc->prim_index[first + j]);
+				vm4 better = vm4_or(vf4_lt(t, bt), vm4_and(vf4_eq(t, bt), vi4_lt(k, bp)));
+				vm4 take = vm4_and(vm4_and(vm4_from_bits(m), act), better);
+				bt = vf4_select(take, t, bt);
+				bu = vf4_select(take, u, bu);
+				bv = vf4_select(take, v, bv);
+				bp = vi4_select(take, k, bp);
+			}
+			continue;
+		}
+		const struct bvh_qnode *n = &acc->qnodes[en.ref];
+		int m[4];
+		vf4 tn[4];
+		if (children4(n, &x, active, bt, m, tn))
+			sp = push4(n, m, tn, x.oct[lowest(active)], st, sp);
+	}
+	float ta[4], ua[4], va[4];
+	int32_t pa[4];
+	vf4_storeu(ta, bt); vf4_storeu(ua, bu); vf4_storeu(va, bv); vi4_storeu(pa, bp);
+	for (int i = 0; i < 4; i++) {
+		h[i].t = ta[i];
+		h[i].prim = pa[i] == INT32_MAX ? PRIM_NONE : (uint32_t)pa[i];
+		h[i].u = pa[i] == INT32_MAX ? 0.0f : ua[i];
+		h[i].v = pa[i] == INT32_MAX ? 0.0f : va[i];
+		accel_shapes_intersect(acc->scene, &r[i], &h[i]);
+		if (h[i].prim == PRIM_NONE)
+			h[i].t = r[i].tmax;
+	}
+}
+
+void accel_occluded_packet4(const struct accel *acc, const struct ray r[4], uint8_t occ[4])
+{
+	if (!acc->qnodes || WATERTIGHT) {
+		for (int i = 0; i < 4; i++)
+			occ[i] = (uint8_t)accel_occluded(acc, &r[i]);
+		return;
+	}
+	struct ray4 x;
+	ray4_init(&x, r);
+	vf4 tmax = vf4_setr(r[0].tmax, r[1].tmax, r[2].tmax, r[3].tmax);
+	int done = 0;
+	struct entry4 st[ACCEL_STACK];
+	int sp = 0;
+	if (acc->nqnodes) {
+		st[0].ref = 0; st[0].cnt = 0; st[0].mask = 15;
+		sp = 1;
+	}
+	while (sp > 0 && done != 15) {
+		struct entry4 en = st[--sp];
+		int active = en.mask & ~done;
+		if (!active)
+			continue;
+		if (popcount4(active) == 1) {
+			int l = lowest(active);
+			if (any1(acc, &r[l], en.ref, en.cnt))
+				done |= 1 << l;
+			continue;
+		}
+		if (en.ref & BVH_LEAF) {
+			uint32_t first = en.ref & ~BVH_LEAF;
+			for (uint32_t j = 0; j < en.cnt && (active & ~done); j++) {
+				float f[9];
+				leaf_tri(acc, first, en.cnt, j, f);
+				vf4 t, u, v;
+				done |= tri_vs4(f, &x, tmax, &t, &u, &v) & active;
+			}
+			continue;
+		}
+		const struct bvh_qnode *n = &acc->qnodes[en.ref];
+		int m[4];
+		vf4 tn[4];
+		if (children4(n, &x, active, tmax, m, tn))
+			sp = push4(n, m, tn, x.oct[lowest(active)], st, sp);
+	}
+	for (int i = 0; i < 4; i++)
+		occ[i] = (uint8_t)(((done >> i) & 1) || accel_shapes_occluded(acc->scene, &r[i]));
+}
+
+/* ---- streams --------------------------------------------------------------- */
+
+#define CHUNK 64
+
+/* Four rays are worth a packet when their directions lie within ~25 degrees
+ * of the first one's (they then mostly visit the same nodes). */
+static int coherent4(const struct ray *r[4])
+{
+	v3 d0 = r[0]->d;
+	float l0 = v3_dot(d0, d0);
+	for (int i = 1; i < 4; i++) {
+		v3 d = r[i]->d;
+		float c = v3_dot(d0, d);
+		if (!(c > 0.0f) || c * c < 0.81f * l0 * v3_dot(d, d))
+			return 0;
+	}
+	return 1;
+}
+
+static inline int octant(const struct ray *r)
+{
+	return (signbit(r->d.x) != 0) | (signbit(r->d.y) != 0) << 1 | (signbit(r->d.z) != 0) << 2;
+}
+
+/* Sorts a chunk's indices by octant (counting sort: stable, so the input's
+ * own coherence, e.g. pixel order, is kept inside each octant). */
+static void chunk_sort(const struct ray *rays, int n, uint8_t *idx, int *bucket_end)
+{
+	int cnt[8] = { 0 }, pos[8];
+	uint8_t oc[CHUNK];
+	for (int i = 0; i < n; i++)
+		cnt[oc[i] = (uint8_t)octant(&rays[i])]++;
+	for (int o = 0, acc = 0; o < 8; o++) {
+		pos[o] = acc;
+		acc += cnt[o];
+		bucket_end[o] = acc;
+	}
+	for (int i = 0; i < n; i++)
+		idx[pos[oc[i]]++] = (uint8_t)i;
+}
+
+void accel_intersect_stream_mode(const struct accel *acc, const struct ray *rays, struct hit *hits,
+				 int n, enum accel_mode mode)
+{
+	if (mode == ACCEL_MODE_SINGLE || !acc->qnodes) {
+		for (int i = 0; i < n; i++)
+			accel_intersect(acc, &rays[i], &hits[i]);
+		return;
+	}
+	for (int base = 0; base < n; base += CHUNK) {
+		int m = n - base < CHUNK ? n - base : CHUNK;
+		const struct ray *cr = rays + base;
+		struct hit *ch = hits + base;
+		uint8_t idx[CHUNK];
+		int end[8];
+		chunk_sort(cr, m, idx, end);
+		int i = 0;
+		for (int o = 0; o < 8; o++) {
+			for (; i + 4 <= end[o]; i += 4) {
+				const struct ray *p[4] = { &cr[idx[i]], &cr[idx[i + 1]], &cr[idx[i + 2]], &cr[idx[i + 3]] };
+				if (mode == ACCEL_MODE_PACKET || coherent4(p)) {
+					struct ray pr[4] = { *p[0], *p[1], *p[2], *p[3] };
+					struct hit ph[4];
+					accel_intersect_packet4(acc, pr, ph);
+					for (int k = 0; k < 4; k++)
+						ch[idx[i + k]] = ph[k];
+				} else {
+					for (int k = 0; k < 4; k++)
+						accel_intersect(acc, p[k], &ch[idx[i + k]]);
+				}
+			}
+			for (; i < end[o]; i++)
+				accel_intersect(acc, &cr[idx[i]], &ch[idx[i]]);
+		}
+	}
+}
+
+void accel_occluded_stream_mode(const struct accel *acc, const struct ray *rays, uint8_t *occ,
+				int n, enum accel_mode mode)
+{
+	if (mode == ACCEL_MODE_SINGLE || !acc->qnodes) {
+		for (int i = 0; i < n; i++)
+			occ[i] = (uint8_t)accel_occluded(acc, &rays[i]);
+		return;
+	}
+	for (int base = 0; base < n; base += CHUNK) {
+		int m = n - base < CHUNK ? n - base : CHUNK;
+		const struct ray *cr = rays + base;
+		uint8_t *co = occ + base;
+		uint8_t idx[CHUNK];
+		int end[8];
+		chunk_sort(cr, m, idx, end);
+		int i = 0;
+		for (int o = 0; o < 8; o++) {
+			for (; i + 4 <= end[o]; i += 4) {
+				const struct ray *p[4] = { &cr[idx[i]], &cr[idx[i + 1]], &cr[idx[i + 2]], &cr[idx[i + 3]] };
+				if (mode == ACCEL_MODE_PACKET || coherent4(p)) {
+					struct ray pr[4] = { *p[0], *p[1], *p[2], *p[3] };
+					uint8_t po[4];
+					accel_occluded_packet4(acc, pr, po);
+					for (int k = 0; k < 4; k++)
+						co[idx[i + k]] = po[k];
+				} else {
+					for (int k = 0; k < 4; k++)
+						co[idx[i + k]] = (uint8_t)accel_occluded(acc, p[k]);
+				}
+			}
+			for (; i < end[o]; i++)
+				co[idx[i]] = (uint8_t)accel_occluded(acc, &cr[idx[i]]);
+		}
+	}
 }

@@ -19,7 +19,10 @@ float bvh_pad(const struct scene *s)
 
 /* ---- binary build ---------------------------------------------------- */
 
-struct range { uint32_t node, begin, end, depth; };
+/* A range of prim_index still to be split, with its box and centroid box
+ * (found by the parent's partition pass, so each node costs two passes over
+ * its triangles: binning and partition). */
+struct range { uint32_t node, begin, end, depth; box3 bb, cb; };
 
 size_t bvh_build2_bytes(uint32_t n)
 {
@@ -31,10 +34,26 @@ size_t bvh_build2_bytes(uint32_t n)
 	       arena_need((m + 1) * sizeof(struct range), 16);
 }
 
+/* min/max without libm's NaN rules (build data has no NaN): inlined. */
+static inline float mn(float a, float b) { return a < b ? a : b; }
+static inline float mx(float a, float b) { return a > b ? a : b; }
+static inline box3 bx_union(box3 a, const box3 *b)
+{
+	a.lo.x = mn(a.lo.x, b->lo.x); a.lo.y = mn(a.lo.y, b->lo.y); a.lo.z = mn(a.lo.z, b->lo.z);
+	a.hi.x = mx(a.hi.x, b->hi.x); a.hi.y = mx(a.hi.y, b->hi.y); a.hi.z = mx(a.hi.z, b->hi.z);
+	return a;
+}
+static inline box3 bx_grow(box3 a, v3 p)
+{
+	a.lo.x = mn(a.lo.x, p.x); a.lo.y = mn(a.lo.y, p.y); a.lo.z = mn(a.lo.z, p.z);
+	a.hi.x = mx(a.hi.x, p.x); a.hi.y = mx(a.hi.y, p.y); a.hi.z = mx(a.hi.z, p.z);
+	return a;
+}
+
 static inline float axis_of(v3 p, int k) { return k == 0 ? p.x : k == 1 ? p.y : p.z; }
 
-/* Bin of centroid coordinate c: the same expression in the sweep and in the
- * partition, so both sides agree on every triangle. */
+/* Bin of centroid coordinate c: the same expression in the binning and in
+ * the partition, so both agree on every triangle. */
 static inline int bin_of(float c, float lo, float scale)
 {
 	int b = (int)((c - lo) * scale);
@@ -58,71 +77,82 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, struct arena *a, struct rt
 				  a->size, n, bvh_build2_bytes(n));
 	float pad = bvh_pad(s);
 	v3 pv = v3_splat(pad);
+	box3 all = box3_empty(), call = box3_empty();
 	for (uint32_t k = 0; k < n; k++) {
 		const uint32_t *t = s->tri + 3 * k;
 		box3 bb = box3_empty();
-		bb = box3_grow(bb, s->pos[t[0]]);
-		bb = box3_grow(bb, s->pos[t[1]]);
-		bb = box3_grow(bb, s->pos[t[2]]);
+		bb = bx_grow(bb, s->pos[t[0]]);
+		bb = bx_grow(bb, s->pos[t[1]]);
+		bb = bx_grow(bb, s->pos[t[2]]);
 		bb.lo = v3_sub(bb.lo, pv);
 		bb.hi = v3_add(bb.hi, pv);
 		tb[k] = bb;
 		cen[k] = box3_centre(bb);
 		idx[k] = k;
+		all = bx_union(all, &bb);
+		call = bx_grow(call, cen[k]);
 	}
 
 	uint32_t nnodes = 1, nleaves = 0, depth = 0;
 	int sp = 0;
-	stack[sp++] = (struct range){ 0, 0, n, 1 };
+	stack[sp++] = (struct range){ 0, 0, n, 1, all, call };
 	while (sp > 0) {
 		struct range r = stack[--sp];
 		for (;;) {
 			struct bvh_node2 *nd = &nodes[r.node];
 			uint32_t cnt = r.end - r.begin;
-			box3 bb = box3_empty(), cb = box3_empty();
-			for (uint32_t i = r.begin; i < r.end; i++) {
-				bb = box3_union(bb, tb[idx[i]]);
-				cb = box3_grow(cb, cen[idx[i]]);
-			}
+			box3 bb = r.bb, cb = r.cb;
 			nd->box = bb;
 			if (r.depth > depth)
 				depth = r.depth;
 
-			/* SAH over BVH_BINS bins per axis; costs in units of one
-			 * triangle test, a box test counted as one. */
+			/* SAH over BVH_BINS bins per axis, all three axes binned in
+			 * one pass; costs in units of one triangle test. */
 			float best = GL_INF;
 			int best_axis = -1, best_split = 0;
-			if (cnt > 1) {
-				for (int k = 0; k < 3; k++) {
-					float lo = axis_of(cb.lo, k), ext = axis_of(cb.hi, k) - lo;
-					if (!(ext > 0.0f))
-						continue;
-					float scale = (float)BVH_BINS * (1.0f - 1e-6f) / ext;
-					uint32_t bc[BVH_BINS] = { 0 };
-					box3 bbx[BVH_BINS];
-					for (int j = 0; j < BVH_BINS; j++)
-						bbx[j] = box3_empty();
-					for (uint32_t i = r.begin; i < r.end; i++) {
-						int j = bin_of(axis_of(cen[idx[i]], k), lo, scale);
-						bc[j]++;
-						bbx[j] = box3_union(bbx[j], tb[idx[i]]);
+			float lo3[3], sc3[3];
+			for (int k = 0; k < 3; k++) {
+				float ext = axis_of(cb.hi, k) - axis_of(cb.lo, k);
+				lo3[k] = axis_of(cb.lo, k);
+				sc3[k] = ext > 0.0f ? (float)BVH_BINS * (1.0f - 1e-6f) / ext : 0.0f;
+			}
+			if (cnt > 1 && (sc3[0] > 0.0f || sc3[1] > 0.0f || sc3[2] > 0.0f)) {
+				uint32_t bc[3][BVH_BINS];
+				box3 bbx[3][BVH_BINS];
+				for (int k = 0; k < 3; k++)
+					for (int j = 0; j < BVH_BINS; j++) {
+						bc[k][j] = 0;
+						bbx[k][j] = box3_empty();
 					}
+				for (uint32_t i = r.begin; i < r.end; i++) {
+					uint32_t p = idx[i];
+					v3 c = cen[p];
+					int jx = bin_of(c.x, lo3[0], sc3[0]);
+					int jy = bin_of(c.y, lo3[1], sc3[1]);
+					int jz = bin_of(c.z, lo3[2], sc3[2]);
+					bc[0][jx]++; bbx[0][jx] = bx_union(bbx[0][jx], &tb[p]);
+					bc[1][jy]++; bbx[1][jy] = bx_union(bbx[1][jy], &tb[p]);
+					bc[2][jz]++; bbx[2][jz] = bx_union(bbx[2][jz], &tb[p]);
+				}
+				for (int k = 0; k < 3; k++) {
+					if (!(sc3[k] > 0.0f))
+						continue;
 					/* sweep from the right, then from the left */
 					float ra[BVH_BINS];
 					uint32_t rc[BVH_BINS];
 					box3 acc = box3_empty();
 					uint32_t c = 0;
 					for (int j = BVH_BINS - 1; j > 0; j--) {
-						acc = box3_union(acc, bbx[j]);
-						c += bc[j];
+						acc = bx_union(acc, &bbx[k][j]);
+						c += bc[k][j];
 						ra[j] = box3_area(acc);
 						rc[j] = c;
 					}
 					acc = box3_empty();
 					c = 0;
 					for (int j = 0; j < BVH_BINS - 1; j++) {
-						acc = box3_union(acc, bbx[j]);
-						c += bc[j];
+						acc = bx_union(acc, &bbx[k][j]);
+						c += bc[k][j];
 						if (c == 0 || rc[j + 1] == 0)
 							continue;
 						float cost = box3_area(acc) * (float)c + ra[j + 1] * (float)rc[j + 1];
@@ -134,44 +164,57 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, struct arena *a, struct rt
 					}
 				}
 			}
+			/* Leaves of up to 4 are tested 4 at a time: a leaf is taken
+			 * unless splitting is estimated to pay twice over. */
 			float area = box3_area(bb);
 			float split_cost = area > 0.0f ? 1.0f + best / area : (float)cnt;
-			if (cnt <= BVH_LEAF_MAX && (best_axis < 0 || (float)cnt <= split_cost)) {
+			if (cnt <= BVH_LEAF_MAX && (best_axis < 0 || (float)cnt <= 2.0f * split_cost)) {
 				nd->first = r.begin;
 				nd->count = (uint16_t)cnt;
 				nd->axis = 0;
 				nleaves++;
 				break;
 			}
-			uint32_t mid;
+			uint32_t mid = r.begin + cnt / 2;
+			box3 lb = box3_empty(), lc = box3_empty(), rb = box3_empty(), rcb = box3_empty();
 			if (best_axis >= 0 && r.depth < BVH_SAH_DEPTH) {
-				float lo = axis_of(cb.lo, best_axis);
-				float scale = (float)BVH_BINS * (1.0f - 1e-6f) / (axis_of(cb.hi, best_axis) - lo);
+				float lo = lo3[best_axis], scale = sc3[best_axis];
 				uint32_t i = r.begin, j = r.end;
 				while (i < j) {
-					if (bin_of(axis_of(cen[idx[i]], best_axis), lo, scale) <= best_split) {
+					uint32_t p = idx[i];
+					if (bin_of(axis_of(cen[p], best_axis), lo, scale) <= best_split) {
+						lb = bx_union(lb, &tb[p]);
+						lc = bx_grow(lc, cen[p]);
 						i++;
 					} else {
-						uint32_t tmp = idx[i]; idx[i] = idx[j - 1]; idx[j - 1] = tmp;
+						rb = bx_union(rb, &tb[p]);
+						rcb = bx_grow(rcb, cen[p]);
+						idx[i] = idx[j - 1];
+						idx[j - 1] = p;
 						j--;
 					}
 				}
 				mid = i;
-			} else {
+			}
+			if (!(best_axis >= 0 && r.depth < BVH_SAH_DEPTH) || mid == r.begin || mid == r.end) {
 				/* all centroids coincide, or the tree is already deep
 				 * (a pathological scene): halve by index order, which
 				 * bounds the depth at BVH_SAH_DEPTH + 32 */
 				mid = r.begin + cnt / 2;
+				lb = lc = rb = rcb = box3_empty();
+				for (uint32_t i = r.begin; i < r.end; i++) {
+					uint32_t p = idx[i];
+					if (i < mid) { lb = bx_union(lb, &tb[p]); lc = bx_grow(lc, cen[p]); }
+					else { rb = bx_union(rb, &tb[p]); rcb = bx_grow(rcb, cen[p]); }
+				}
 			}
-			if (mid == r.begin || mid == r.end)
-				mid = r.begin + cnt / 2;
 			nd->first = nnodes;
 			nd->count = 0;
 			nd->axis = (uint16_t)(best_axis < 0 ? 0 : best_axis);
 			uint32_t left = nnodes;
 			nnodes += 2;
-			stack[sp++] = (struct range){ left + 1, mid, r.end, r.depth + 1 };
-			r = (struct range){ left, r.begin, mid, r.depth + 1 };
+			stack[sp++] = (struct range){ left + 1, mid, r.end, r.depth + 1, rb, rcb };
+			r = (struct range){ left, r.begin, mid, r.depth + 1, lb, lc };
 		}
 	}
 	b->nodes = nodes;
@@ -292,7 +335,7 @@ static void quantize(struct bvh_qnode *q, const box3 *cb, int n)
 {
 	box3 nb = box3_empty();
 	for (int i = 0; i < n; i++)
-		nb = box3_union(nb, cb[i]);
+		nb = bx_union(nb, &cb[i]);
 	q->origin[0] = nb.lo.x; q->origin[1] = nb.lo.y; q->origin[2] = nb.lo.z;
 	q->exp[0] = qexp(nb.lo.x, nb.hi.x);
 	q->exp[1] = qexp(nb.lo.y, nb.hi.y);

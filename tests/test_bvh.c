@@ -117,7 +117,7 @@ static void test_memory(const struct scene *s)
 	const int layouts[3] = { ACCEL_REF, ACCEL_FAST, ACCEL_COMPACT };
 	size_t plan = accel_bytes(&c) + accel_scratch_bytes(&c);
 	unsigned char *block = malloc(plan + 64);
-	for (int li = 0; li < 1; li++) {
+	for (int li = 0; li < 3; li++) {
 		struct arena a;
 		struct accel acc;
 		struct rt_err e;
