@@ -429,10 +429,11 @@ static float shape_area(const struct shape *sh)
 	return sh->kind == SHAPE_SPHERE ? 4.0f * GL_PI * sh->r * sh->r : GL_PI * sh->r * sh->r;
 }
 
-/* Sides that emit: spheres only outwards; triangles and disks one or two. */
+/* Sides that emit: one, or two for a twosided material (a twosided sphere
+ * also emits inwards, which a furnace room needs). */
 static float shape_sides(const struct scene *s, const struct shape *sh)
 {
-	return (sh->kind == SHAPE_DISK && s->mats[sh->mat].twosided) ? 2.0f : 1.0f;
+	return s->mats[sh->mat].twosided ? 2.0f : 1.0f;
 }
 
 static box3 shape_box(const struct shape *sh)

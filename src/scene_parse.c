@@ -29,8 +29,10 @@
  *       emitpower W [R G B]    emit W watts (times the colour, default 1 1 1)
  *                              in total over every surface using the material:
  *                              after loading, L = W colour / (pi A sides), A the
- *                              total area (a sphere emits on its outside only)
- *       twosided               triangles and disks emit from both faces
+ *                              total area
+ *       twosided               emit from both faces (sides = 2; a sphere then
+ *                              also emits inwards); default: the front face,
+ *                              a sphere's outside
  *
  *   light point X Y Z WATTS [R G B]      isotropic point light, flux WATTS*colour
  *   sphere X Y Z RADIUS MAT [move DX DY DZ]   the centre moves by D over the shutter

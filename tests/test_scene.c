@@ -358,6 +358,7 @@ static void test_errors(void)
 static void test_scenes_and_plan(void)
 {
 	static const char *const scenes[] = { "scenes/default.scn", "scenes/whitted.scn", "scenes/cornell.scn", "scenes/veach-mis.scn",
+					      "scenes/furnace.scn",
 					      "tests/data/lights.scn", "tests/data/xform.scn", "tests/data/mats.obj" };
 	for (size_t i = 0; i < sizeof scenes / sizeof scenes[0]; i++) {
 		struct loaded l;
@@ -368,7 +369,7 @@ static void test_scenes_and_plan(void)
 			continue;
 		}
 		T_CHECK(l.a.peak <= l.bytes && l.a.used <= l.a.peak, "%s: peak %zu within scene_bytes %zu", scenes[i], l.a.peak, l.bytes);
-		if (i < 4)
+		if (i < 5)
 			T_CHECK(l.s.nlights > 0, "%s has lights", scenes[i]);
 		/* again into a block one byte short of the peak: a clean failure */
 		size_t peak = l.a.peak;
@@ -408,6 +409,13 @@ static void test_scenes_and_plan(void)
 			same &= fabs(p - p0) <= 2e-3 * p0;
 		}
 		T_CHECK(l.s.nlights == 5 && same, "veach: 5 sphere lights, the first four of equal power (%g)", p0);
+	}
+	unload(&l);
+	rc = load("scenes/furnace.scn", &l);
+	if (rc == 0) {
+		/* a twosided sphere emits on both sides: power 2 pi A Le */
+		T_CHECK(l.s.nlights == 1 && l.s.lights[0].kind == LIGHT_SHAPE && l.s.mats[0].twosided, "furnace: one twosided sphere light");
+		T_NEAR(l.s.lights[0].power.x, 2.0 * M_PI * 4.0 * M_PI * 100.0, 0.1, "furnace: power 2 pi 4 pi R^2 Le");
 	}
 	unload(&l);
 	rc = load("scenes/cornell.scn", &l);
