@@ -19,7 +19,7 @@ enum { SET_PRIMARY, SET_BOUNCE, SET_SHADOW };
 static const char *const set_names[] = { "primary", "bounce", "shadow" };
 
 struct bench_opts {
-	const char *mesh, *view, *rays_path, *hits_path;
+	const char *mesh, *view, *rays_path, *hits_path, *save_path;
 	int threads, layout, size, reps, occluded;
 	int modes[BENCH_MODES_MAX], nmodes;
 	double camera[7], light[3];
@@ -40,7 +40,8 @@ static const char usage_text[] =
 	"                      gives the CHECK lines and the secondary rays)\n"
 	"  --reps N            timed runs per figure, the median is printed (default 3)\n"
 	"  --rays F --hits O   trace the ray file F and write the hits to O\n"
-	"  --occluded          with --rays: any-hit queries (1.0 / 0.0 records)\n";
+	"  --occluded          with --rays: any-hit queries (1.0 / 0.0 records)\n"
+	"  --save-rays F       also write the primary ray set to F (BENCH.md .rays format)\n";
 
 /* ---- numbers without the C library's strtod (src/ keeps to a few headers) ---- */
 
@@ -165,6 +166,13 @@ static int parse_args(int argc, char **argv, struct bench_opts *o, struct rt_err
 			}
 			i += n;
 		} else if (a[0] == '-' && a[1]) {
+			static const char *const valued[] = { "--threads", "-j", "--size", "--reps", "--bvh", "--modes",
+							      "--view", "--rays", "--hits", "--save-rays" };
+			int known = 0;
+			for (size_t k = 0; k < sizeof valued / sizeof valued[0]; k++)
+				known |= !strcmp(a, valued[k]);
+			if (!known)
+				return usage_err(e, "unknown option", a);
 			const char *v = left ? argv[i + 1] : NULL;
 			if (!v)
 				return usage_err(e, "missing value for", a);
@@ -189,6 +197,8 @@ static int parse_args(int argc, char **argv, struct bench_opts *o, struct rt_err
 				o->rays_path = v;
 			} else if (!strcmp(a, "--hits")) {
 				o->hits_path = v;
+			} else if (!strcmp(a, "--save-rays")) {
+				o->save_path = v;
 			} else {
 				return usage_err(e, "unknown option", a);
 			}
@@ -203,6 +213,8 @@ static int parse_args(int argc, char **argv, struct bench_opts *o, struct rt_err
 		return usage_err(e, "no mesh given", NULL);
 	if (!o->rays_path != !o->hits_path)
 		return usage_err(e, "--rays and --hits go together", NULL);
+	if (o->save_path && o->rays_path)
+		return usage_err(e, "--save-rays makes the primary set, not with --rays", NULL);
 	if (o->occluded && !o->rays_path)
 		return usage_err(e, "--occluded needs --rays", NULL);
 	if (o->has_light && !o->has_camera)
@@ -507,6 +519,23 @@ static int bench_file(const struct bench_opts *o, const struct scene *s, const s
 	return 0;
 }
 
+/* The primary set as a .rays file, generated record by record. */
+static int write_primary(struct plat_out *out, void *ctx)
+{
+	const struct bench_rays *br = ctx;
+	uint32_t n = (uint32_t)br->w * (uint32_t)br->h;
+	for (uint32_t i = 0; i < n; i++) {
+		float rec[8];
+		uint8_t bytes[32];
+		bench_rays_primary(br, i, rec);
+		for (int k = 0; k < 8; k++)
+			put_u32(bytes + 4 * k, float_u32(rec[k]));
+		if (plat_out_write(out, bytes, 32))
+			return -1;
+	}
+	return 0;
+}
+
 /* ---- main ---- */
 
 static int build_timed(struct accel *acc, const struct scene *s, int layout, struct arena *a, double *ms,
@@ -525,6 +554,8 @@ int bench_main(int argc, char **argv, struct rt_err *e)
 	if (rc)
 		return rc > 0 ? 0 : -1;
 	if (o.rays_path && plat_check_writable(o.hits_path, e))
+		return -1;
+	if (o.save_path && plat_check_writable(o.save_path, e))
 		return -1;
 
 	struct scene_counts counts;
@@ -611,6 +642,8 @@ int bench_main(int argc, char **argv, struct rt_err *e)
 		rt_fail(e, "%s: degenerate view (eye at the look-at point, or looking straight up or down)", o.mesh);
 		goto out;
 	}
+	if (o.save_path && plat_write_atomic(o.save_path, write_primary, &br, e))
+		goto out;
 	struct bench_ctx b = { &o, &s, &acc, mesh, rays, ref, hits, occ_ref, occ, (uint32_t)n };
 	float rec[8];
 	for (uint32_t i = 0; i < (uint32_t)n; i++) {
