@@ -215,6 +215,15 @@ int ld_mat_find(struct ld *L, const char *name, size_t len, uint32_t scope, uint
 	return 1;
 }
 
+/* A file that no longer matches pass 1: a runtime failure (exit 1), not bad input. */
+static int changed(struct ld *L)
+{
+	ld_fail(L, "file changed while loading");
+	if (L->e)
+		L->e->code = 1;
+	return -1;
+}
+
 int ld_mat_add(struct ld *L, const char *name, size_t len, const struct material *m,
 	       int emits, v3 power, uint16_t *idx)
 {
@@ -225,7 +234,7 @@ int ld_mat_add(struct ld *L, const char *name, size_t len, const struct material
 	uint32_t k = L->n.nmats++;
 	if (L->store) {
 		if (k >= L->c->nmats)
-			return ld_fail(L, "file changed while loading");
+			return changed(L);
 		struct material *d = &L->s->mats[k];
 		*d = *m;
 		memset(d->name, 0, sizeof d->name);
@@ -249,8 +258,6 @@ int ld_mat_add(struct ld *L, const char *name, size_t len, const struct material
 }
 
 /* ---- geometry ---- */
-
-static int changed(struct ld *L) { return ld_fail(L, "file changed while loading"); }
 
 int ld_pos(struct ld *L, v3 p, uint32_t *idx)
 {

@@ -391,7 +391,8 @@ static void test_scenes_and_plan(void)
 			c.ntris--;
 			arena_init(&a2, l.block, l.bytes);
 			rc = scene_load(scenes[i], &c, &a2, &s2, &e2);
-			T_CHECK(rc != 0 && a2.used == 0, "%s: pass 2 refuses to store beyond pass 1's counts", scenes[i]);
+			T_CHECK(rc != 0 && a2.used == 0 && e2.code == 1 && strstr(e2.msg, "changed"),
+				"%s: pass 2 refuses to store beyond pass 1's counts: '%s'", scenes[i], e2.msg);
 		}
 		unload(&l);
 	}
