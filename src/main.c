@@ -35,7 +35,7 @@ static const char usage_text[] =
 	"  --spp N             samples per pixel (overrides the scene)\n"
 	"  --method M          whitted | distrib | path | path-bsdf | light (default whitted)\n"
 	"  --sampler S         regular | random | jitter | halton | sobol | blue (default:\n"
-	"                      regular for whitted, sobol otherwise)\n"
+	"                      regular for whitted without --time, sobol otherwise)\n"
 	"  --light-select S    all | uniform | power (default power)\n"
 	"  --depth N           recursion / path length limit (overrides the scene)\n"
 	"  --adaptive T        stop sampling a pixel when its relative std. error < T\n"
@@ -329,7 +329,9 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	struct cam cam;
 	cam_init(&cam, &s.cam, s.width, s.height);
 	struct smp smp;
-	int sampler = o.sampler >= 0 ? o.sampler : (o.method == ITG_WHITTED ? SMP_REGULAR : SMP_SOBOL);
+	/* a regular grid needs its final count up front, which --time does not know */
+	int sampler = o.sampler >= 0 ? o.sampler
+				     : (o.method == ITG_WHITTED && o.time_budget == 0.0 ? SMP_REGULAR : SMP_SOBOL);
 	smp_init(&smp, sampler, o.seed, (uint32_t)s.spp);
 	struct itg_ctx ctx = { 0 };
 	ctx.scene = &s;
