@@ -17,7 +17,9 @@
  * allocation) keyed by name and scope: scope 0 is the scene file, each OBJ
  * read gets a scope of its own, so that two meshes may both have a "default"
  * material. In pass 1 the table is also what tells whether a material emits,
- * which the light count needs before anything is stored.
+ * which the light count needs before anything is stored. Limits: 3072 names
+ * in the table (3/4 of LD_NAMES_CAP; every MTL material and each OBJ's
+ * default grey takes one) and 65535 materials (tri_mat is 16-bit).
  *
  * OBJ subset read (http://paulbourke.net/dataformats/obj/): v (x y z, extra
  * numbers such as w or vertex colours ignored), vt (counted only), vn, f with
