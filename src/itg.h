@@ -43,12 +43,19 @@ struct itg_ctx {
 	uint32_t pixel, index;     /* this sample's coordinates */
 	uint32_t dim;              /* next free sample dimension */
 	uint64_t rays;             /* rays traced so far (itg_intersect/itg_occluded count them) */
+	const struct hit *primary; /* the first itg_intersect's answer, already traced by the render
+				    * loop as part of a stream, or NULL */
 };
 
 /* The integrators' ray queries: the accelerator's, counted for Mrays/s. */
 static inline int itg_intersect(struct itg_ctx *c, const struct ray *r, struct hit *h)
 {
 	c->rays++;
+	if (c->primary) {
+		*h = *c->primary;
+		c->primary = NULL;
+		return h->prim != PRIM_NONE;
+	}
 	return accel_intersect(c->accel, r, h);
 }
 

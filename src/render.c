@@ -49,42 +49,82 @@ static int pixel_done(const struct render_opts *o, const struct film *f, size_t 
 	return film_stderr(f, i) <= o->adaptive * fmaxf(mean, 1e-3f);
 }
 
+/* The camera ray of sample (pixel, index); leaves c->dim at the
+ * integrator's first dimension. */
+static struct ray camera_ray(struct itg_ctx *c, int x, int y, int lens, int motion)
+{
+	float px = (float)x + smp_get(c->smp, c->pixel, c->index, 0);
+	float py = (float)y + smp_get(c->smp, c->pixel, c->index, 1);
+	float lu = 0.5f, lv = 0.5f, t = 0.0f;
+	c->dim = 2;
+	if (lens) {
+		lu = itg_next(c);
+		lv = itg_next(c);
+	}
+	if (motion)
+		t = itg_next(c);
+	return cam_ray(c->cam, px, py, lu, lv, t);
+}
+
+#define BATCH 64   /* primary rays traced together as a stream */
+
+/* One tile row at a time: the camera rays of its pixels' samples go to the
+ * accelerator as one stream (coherent, so it traces them as packets); each
+ * sample is then shaded from its precomputed first hit, pixel by pixel in
+ * sample order. */
 static uint64_t render_tile(struct job *j, int x0, int y0, int x1, int y1, uint64_t *rays)
 {
 	const struct itg_ctx *tc = j->ctx;
-	const struct cam *cam = tc->cam;
 	struct film *f = j->f;
 	int lens = tc->scene->cam.aperture > 0.0f, motion = tc->scene->cam.shutter > 0.0f;
+	struct ray batch[BATCH];
+	struct hit hits[BATCH];
 	uint64_t n = 0;
-	for (int y = y0; y < y1; y++)
-		for (int x = x0; x < x1; x++) {
-			size_t i = (size_t)y * (size_t)f->width + (size_t)x;
-			if (pixel_done(j->o, f, i))
-				continue;
+	for (int y = y0; y < y1; y++) {
+		int x = x0, s = j->s0;
+		while (x < x1) {
+			/* gather up to BATCH (pixel, sample) pairs in order */
+			int xs = x, ss = s, k = 0;
 			struct itg_ctx c = *tc;
-			c.pixel = (uint32_t)i;
-			for (int s = j->s0; s < j->s1; s++) {
-				c.index = (uint32_t)s;
-				float px = (float)x + smp_get(c.smp, c.pixel, c.index, 0);
-				float py = (float)y + smp_get(c.smp, c.pixel, c.index, 1);
-				float lu = 0.5f, lv = 0.5f, t = 0.0f;
-				c.dim = 2;
-				if (lens) {
-					lu = itg_next(&c);
-					lv = itg_next(&c);
+			while (k < BATCH && x < x1) {
+				c.pixel = (uint32_t)((size_t)y * (size_t)f->width + (size_t)x);
+				if (s == j->s0 && pixel_done(j->o, f, c.pixel)) {
+					x++;
+					continue;
 				}
-				if (motion)
-					t = itg_next(&c);
-				struct ray r = cam_ray(cam, px, py, lu, lv, t);
-				v3 L = j->li(&c, &r);
+				c.index = (uint32_t)s;
+				batch[k++] = camera_ray(&c, x, y, lens, motion);
+				if (++s == j->s1)
+					s = j->s0, x++;
+			}
+			if (k == 0)
+				break;
+			accel_intersect_stream(tc->accel, batch, hits, k);
+			/* shade them in the same order */
+			x = xs, s = ss;
+			for (int b = 0; b < k;) {
+				c.pixel = (uint32_t)((size_t)y * (size_t)f->width + (size_t)x);
+				if (s == j->s0 && pixel_done(j->o, f, c.pixel)) {
+					x++;
+					continue;
+				}
+				c.index = (uint32_t)s;
+				camera_ray(&c, x, y, lens, motion);   /* sets c.dim; the ray is batch[b] */
+				c.primary = &hits[b];
+				v3 L = j->li(&c, &batch[b]);
+				c.primary = NULL;
 				/* a NaN or infinite sample would poison the pixel for good */
 				if (!(isfinite(L.x) && isfinite(L.y) && isfinite(L.z)))
 					L = v3_splat(0.0f);
 				film_add(f, x, y, L);
 				n++;
+				b++;
+				if (++s == j->s1)
+					s = j->s0, x++;
 			}
 			*rays += c.rays;
 		}
+	}
 	return n;
 }
 
