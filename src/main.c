@@ -43,6 +43,8 @@ static const char usage_text[] =
 	"  -j N                worker threads (default: online CPUs)\n"
 	"  --time SECONDS      stop at a wall-clock budget (whole passes)\n"
 	"  --mem SIZE          memory budget, e.g. 64M (default: what the scene needs)\n"
+	"  --bvh L             BVH leaf layout: fast (precomputed triangles), compact\n"
+	"                      (indices into the mesh), ref (binary tree, the reference)\n"
 	"  --stats             print the memory plan and use, and render statistics\n"
 	"  --quiet             no progress output\n"
 	"  --fb DEVICE         show tiles on a Linux framebuffer as they finish (/dev/fb0)\n"
@@ -57,7 +59,7 @@ struct options {
 	double time_budget;
 	float adaptive;
 	size_t mem;
-	int stats, quiet;
+	int stats, quiet, layout;
 	const char *fb, *fb_geometry;
 	int out_given;
 };
@@ -108,6 +110,7 @@ static int parse_args(int argc, char **argv, struct options *o, struct rt_err *e
 	o->method = ITG_WHITTED;
 	o->sampler = -1;
 	o->light_select = LSEL_POWER;
+	o->layout = ACCEL_FAST;
 	o->threads = plat_ncpu();
 	o->seed = 1;
 	for (int i = 1; i < argc; i++) {
@@ -130,6 +133,9 @@ static int parse_args(int argc, char **argv, struct options *o, struct rt_err *e
 			if (!strcmp(a, "-o")) {
 				o->out = v;
 				o->out_given = 1;
+			} else if (!strcmp(a, "--bvh")) {
+				if ((o->layout = accel_layout_parse(v)) < 0)
+					return usage_err(e, "--bvh wants fast, compact or ref, got", v);
 			} else if (!strcmp(a, "--fb")) {
 				o->fb = v;
 			} else if (!strcmp(a, "--fb-geometry")) {
@@ -305,7 +311,7 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 		goto out;
 	}
 	double t_build = plat_now();
-	if (accel_build(&acc, &s, &arena, e))
+	if (accel_build_layout(&acc, &s, (enum accel_layout)o.layout, &arena, e))
 		goto out;
 	t_build = plat_now() - t_build;
 	if (film_init(&film, s.width, s.height, o.method == ITG_LIGHT, &arena, e))
@@ -366,8 +372,10 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 		plat_eprintf("glint: %d spp reached in %.2f s, %.2f Mrays/s\n", st.spp_done, st.seconds,
 			     st.seconds > 0 ? (double)st.rays / st.seconds * 1e-6 : 0.0);
 	if (o.stats) {
-		plat_eprintf("memory used: peak %.2f MiB of %.2f MiB budget, %.2f MiB held while rendering\n",
-			     mib(arena.peak), mib(budget), mib(arena.used));
+		plat_eprintf("memory used: peak %.2f MiB of %.2f MiB budget, %.2f MiB held while rendering; "
+			     "bvh %s %.2f MiB (%.1f bytes/triangle)\n",
+			     mib(arena.peak), mib(budget), mib(arena.used), accel_layout_name(acc.layout),
+			     mib(acc.bytes), s.ntris ? (double)acc.bytes / s.ntris : 0.0);
 		plat_eprintf("render: %s, %dx%d, %d spp in %d passes, %.3f s (bvh build %.3f s), "
 			     "%.2f Mrays/s, %d threads\n",
 			     itg_method_name(o.method), s.width, s.height, st.spp_done, st.passes, st.seconds,
