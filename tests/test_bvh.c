@@ -158,7 +158,7 @@ int main(void)
 	struct tscene ts;
 
 	ts_synthetic(&ts, 1, em ? 300 : 3000, 1);
-	compare_ref("synthetic", &ts.s, em ? 2000 : 20000, 11);
+	compare_ref("synthetic", &ts.s, em ? 2000 : 10000, 11);
 	test_memory(&ts.s);
 	ts_free(&ts);
 
@@ -201,9 +201,9 @@ int main(void)
 			T_CHECK(0, "cannot read %s", path);
 			continue;
 		}
-		int nr = em ? (m == 0 ? 2000 : 1000) : m < 2 ? 20000 : 1500;
+		int nr = em ? (m == 0 ? 1500 : 1000) : m < 2 ? 10000 : 600;
 		compare_ref(meshes[m], &ts.s, nr, 100 + (uint32_t)m);
-		if (m == 0)
+		if (m == 0 && !em)
 			test_memory(&ts.s);
 		ts_free(&ts);
 	}

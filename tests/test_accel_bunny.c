@@ -1,0 +1,10 @@
+/* test_accel_bunny.c - the 4-wide kernels on meshes/stanford-bunny.obj: 10^5 random-family rays, a
+ * 64x64 camera and its shadow rays natively (test_accel_run.h). */
+#include "test_accel_run.h"
+
+int main(void)
+{
+	int em = t_emulated();
+	run_mesh("meshes/stanford-bunny.obj", em ? 1000 : 100000, em ? 8 : 64, em ? 100 : 300, 27);
+	return t_done();
+}
