@@ -6,7 +6,7 @@ int main(void)
 {
 	int em = t_emulated();
 	if (em) {
-		T_SKIP("meshes/sponza.obj: loading and tracing it under emulation takes too long; native only", "meshes/sponza.obj");
+		T_SKIP("meshes/sponza.obj: loading and tracing it under emulation takes too long; native only");
 		return t_done();
 	}
 	run_mesh("meshes/sponza.obj", 100000, 64, 300, 28);
