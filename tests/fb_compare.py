@@ -80,4 +80,5 @@ def main():
           % (fmt, xres, yres, stride, iw, ih, dw, dh, ox, oy))
 
 
-main()
+if __name__ == "__main__":
+    main()
