@@ -19,6 +19,9 @@ const char *itg_method_name(int method)
 
 const itg_radiance_fn itg_radiance[ITG_COUNT] = {
 	[ITG_WHITTED] = itg_whitted,
+	[ITG_DISTRIB] = itg_distrib,
+	[ITG_PATH] = itg_path,
+	[ITG_PATH_BSDF] = itg_path_bsdf,
 };
 
-const itg_particle_fn itg_particle = NULL;
+const itg_particle_fn itg_particle = itg_light_particle;

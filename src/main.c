@@ -20,6 +20,9 @@
 #include "itg.h"
 #include "render.h"
 #include "bench.h"
+#include "light.h"
+#include "bench.h"
+#include "merge.h"
 #include "../platform/fb.h"
 
 #define GLINT_VERSION "0.1.0"
@@ -47,6 +50,8 @@ static const char usage_text[] =
 	"                      (indices into the mesh), ref (binary tree, the reference)\n"
 	"  --stats             print the memory plan and use, and render statistics\n"
 	"  --quiet             no progress output\n"
+	"  --tile K/N          render band K of N (1-based) to a part file for glint merge\n"
+	"  --region X0,Y0,X1,Y1  render only [X0,X1) x [Y0,Y1) to a part file\n"
 	"  --fb DEVICE         show tiles on a Linux framebuffer as they finish (/dev/fb0)\n"
 	"  --fb-geometry G     DEVICE is a plain file laid out as WxHxBPP[:STRIDE]\n"
 	"                      (16 = RGB565, 24 = BGR bytes, 32 = XRGB8888, little-endian)\n"
@@ -61,6 +66,7 @@ struct options {
 	size_t mem;
 	int stats, quiet, layout;
 	const char *fb, *fb_geometry;
+	const char *tile, *region;   /* farm rendering: checked once the image size is known */
 	int out_given;
 };
 
@@ -136,6 +142,10 @@ static int parse_args(int argc, char **argv, struct options *o, struct rt_err *e
 			} else if (!strcmp(a, "--bvh")) {
 				if ((o->layout = accel_layout_parse(v)) < 0)
 					return usage_err(e, "--bvh wants fast, compact or ref, got", v);
+			} else if (!strcmp(a, "--tile")) {
+				o->tile = v;
+			} else if (!strcmp(a, "--region")) {
+				o->region = v;
 			} else if (!strcmp(a, "--fb")) {
 				o->fb = v;
 			} else if (!strcmp(a, "--fb-geometry")) {
@@ -200,6 +210,10 @@ static int parse_args(int argc, char **argv, struct options *o, struct rt_err *e
 		return usage_err(e, "no scene given", NULL);
 	if (o->fb_geometry && !o->fb)
 		return usage_err(e, "--fb-geometry needs --fb", NULL);
+	if (o->tile && o->region)
+		return usage_err(e, "--tile and --region exclude each other", NULL);
+	if ((o->tile || o->region) && !strstr(o->out, ".pfm") && !strstr(o->out, ".PFM"))
+		return usage_err(e, "a part (--tile/--region) is written as .pfm, not", o->out);
 	if (!plat_image_format_ok(o->out))
 		return usage_err(e, "unsupported output format (use .ppm, .pfm or .png)", o->out);
 	return 0;
@@ -209,7 +223,7 @@ static double mib(size_t b) { return (double)b / (1024.0 * 1024.0); }
 
 /* The memory plan: every byte the render will take, decided before loading. */
 struct plan {
-	size_t scene, accel, scratch, film, image, total;
+	size_t scene, accel, scratch, lights, film, image, total;
 };
 
 static void make_plan(struct plan *p, const struct scene_counts *c, int w, int h, int method)
@@ -217,9 +231,10 @@ static void make_plan(struct plan *p, const struct scene_counts *c, int w, int h
 	p->scene = scene_bytes(c);
 	p->accel = accel_bytes(c);
 	p->scratch = accel_scratch_bytes(c);
+	p->lights = light_table_bytes(c->npoints + c->nemit_tris + c->nemit_shapes);
 	p->film = film_bytes(w, h, method == ITG_LIGHT);
 	p->image = arena_need((size_t)w * (size_t)h * 3 * sizeof(float), 16);
-	p->total = p->scene + p->accel + p->scratch + p->film + p->image + 256;
+	p->total = p->scene + p->accel + p->scratch + p->lights + p->film + p->image + 256;
 }
 
 /* What the user sees while it renders: the framebuffer and the progress bar. */
@@ -281,9 +296,9 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	size_t budget = o.mem ? o.mem : plan.total;
 	if (o.stats)
 		plat_eprintf("memory plan: scene %.2f MiB, bvh %.2f MiB (+%.2f MiB build scratch), "
-			     "film %.2f MiB, image %.2f MiB: %.2f MiB; budget %.2f MiB\n",
-			     mib(plan.scene), mib(plan.accel), mib(plan.scratch), mib(plan.film),
-			     mib(plan.image), mib(plan.total), mib(budget));
+			     "lights %.2f MiB, film %.2f MiB, image %.2f MiB: %.2f MiB; budget %.2f MiB\n",
+			     mib(plan.scene), mib(plan.accel), mib(plan.scratch), mib(plan.lights),
+			     mib(plan.film), mib(plan.image), mib(plan.total), mib(budget));
 	if (plan.total > budget)
 		return rt_fail(e, "%s: scene needs %.1f MiB, budget is %.1f MiB", o.scene, mib(plan.total),
 			       mib(budget));
@@ -314,6 +329,9 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	if (accel_build_layout(&acc, &s, (enum accel_layout)o.layout, &arena, e))
 		goto out;
 	t_build = plat_now() - t_build;
+	struct light_table lights;
+	if (light_table_build(&lights, &s, &arena, e))
+		goto out;
 	if (film_init(&film, s.width, s.height, o.method == ITG_LIGHT, &arena, e))
 		goto out;
 	size_t image_bytes = (size_t)s.width * (size_t)s.height * 3 * sizeof(float);
@@ -344,6 +362,7 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	ctx.accel = &acc;
 	ctx.smp = &smp;
 	ctx.cam = &cam;
+	ctx.lights = &lights;
 	ctx.light_select = o.light_select;
 	ctx.max_depth = s.max_depth;
 
@@ -354,6 +373,10 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	ro.threads = o.threads;
 	ro.time_budget = o.time_budget;
 	ro.adaptive = o.adaptive;
+	if (o.tile && merge_parse_tile(o.tile, s.width, s.height, &ro.x0, &ro.y0, &ro.x1, &ro.y1, e))
+		goto out;
+	if (o.region && merge_parse_region(o.region, s.width, s.height, &ro.x0, &ro.y0, &ro.x1, &ro.y1, e))
+		goto out;
 	ro.tile_done = ui_tile;
 	ro.pass_done = ui_pass;
 	ro.should_stop = ui_stop;
@@ -366,8 +389,12 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 		goto out;
 	rc = -1;
 	/* with a framebuffer and no -o, the screen is the output */
-	if ((!o.fb || o.out_given) && plat_image_write(o.out, image, s.width, s.height, e))
+	if (o.tile || o.region) {
+		if (merge_write_part_image(o.out, image, ro.x0, ro.y0, ro.x1, ro.y1, s.width, s.height, e))
+			goto out;
+	} else if ((!o.fb || o.out_given) && plat_image_write(o.out, image, s.width, s.height, e)) {
 		goto out;
+	}
 	if (st.stopped == 2 || o.time_budget > 0.0)
 		plat_eprintf("glint: %d spp reached in %.2f s, %.2f Mrays/s\n", st.spp_done, st.seconds,
 			     st.seconds > 0 ? (double)st.rays / st.seconds * 1e-6 : 0.0);
