@@ -7,7 +7,6 @@
  * Start-up: parse the flags, count the scene (pass 1), plan the memory, take
  * the one block, load (pass 2), build the BVH, render, write. Exit 0 ok,
  * 1 runtime failure, 2 usage or input error; nothing is written on failure. */
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include "../platform/plat.h"
@@ -21,7 +20,6 @@
 #include "render.h"
 #include "bench.h"
 #include "light.h"
-#include "bench.h"
 #include "merge.h"
 #include "../platform/fb.h"
 
@@ -423,8 +421,13 @@ out:
 int main(int argc, char **argv)
 {
 	struct rt_err e = { "", 2 };
-	int rc = argc > 1 && !strcmp(argv[1], "bench") ? bench_main(argc - 1, argv + 1, &e)
-						  : render_main(argc, argv, &e);
+	int rc;
+	if (argc > 1 && !strcmp(argv[1], "bench"))
+		rc = bench_main(argc - 1, argv + 1, &e);
+	else if (argc > 1 && !strcmp(argv[1], "merge"))
+		rc = merge_main(argc - 1, argv + 1, &e);
+	else
+		rc = render_main(argc, argv, &e);
 	if (rc == 130)
 		return 130;
 	if (rc) {
