@@ -35,7 +35,8 @@ if [ -f "$teapot" ]; then
 
 	# the saved primary set traced through --rays gives bench's CHECK line
 	$GLINT_EMU "$GLINT" bench "$teapot" --rays "$tmp/prim.rays" --hits "$tmp/prim.hits" --threads 2 > "$tmp/out2" 2>&1
-	check "bench --rays primary: exit 0" [ $? = 0 ]
+	rc=$?
+	check "bench --rays primary: exit 0 (got $rc: $(head -c 300 "$tmp/out2"))" [ "$rc" = 0 ]
 	if [ $have_py = 1 ]; then
 		python3 - "$tmp/prim.hits" "$tmp/out" <<'EOF' > "$tmp/py" 2>&1
 import struct, sys, re
