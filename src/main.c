@@ -51,6 +51,7 @@ static const char usage_text[] =
 	"  --tile K/N          render band K of N (1-based) to a part file for glint merge\n"
 	"  --region X0,Y0,X1,Y1  render only [X0,X1) x [Y0,Y1) to a part file\n"
 	"  --fb DEVICE         show tiles on a Linux framebuffer as they finish (/dev/fb0)\n"
+	"  --fb-console        switch the console to graphics mode (KD_GRAPHICS) meanwhile\n"
 	"  --fb-geometry G     DEVICE is a plain file laid out as WxHxBPP[:STRIDE]\n"
 	"                      (16 = RGB565, 24 = BGR bytes, 32 = XRGB8888, little-endian)\n"
 	"  --help, --version\n";
@@ -62,7 +63,7 @@ struct options {
 	double time_budget;
 	float adaptive;
 	size_t mem;
-	int stats, quiet, layout;
+	int stats, quiet, layout, fb_console;
 	const char *fb, *fb_geometry;
 	const char *tile, *region;   /* farm rendering: checked once the image size is known */
 	int out_given;
@@ -131,6 +132,8 @@ static int parse_args(int argc, char **argv, struct options *o, struct rt_err *e
 			o->stats = 1, takes = 0;
 		} else if (!strcmp(a, "--quiet") || !strcmp(a, "-q")) {
 			o->quiet = 1, takes = 0;
+		} else if (!strcmp(a, "--fb-console")) {
+			o->fb_console = 1, takes = 0;
 		} else if (a[0] == '-' && a[1] != '\0') {
 			if (!v)
 				return usage_err(e, "missing value for", a);
@@ -339,7 +342,7 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 		goto out;
 	}
 	if (o.fb) {
-		if (plat_fb_open(&fb, o.fb, o.fb_geometry, 0, e))
+		if (plat_fb_open(&fb, o.fb, o.fb_geometry, o.fb_console ? PLAT_FB_KDGRAPHICS : 0, e))
 			goto out;
 		fb_open = 1;
 		ui.fb = &fb;
