@@ -15,15 +15,17 @@ set -u
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 g() { $GLINT_EMU "$GLINT" "$@"; }
+# the system python starts in a fraction of the time a version-manager shim takes
+if [ -x /usr/bin/python3 ]; then PY=/usr/bin/python3; else PY=python3; fi
 scene=scenes/default.scn
 if [ "${GLINT_EMULATED:-0}" = 1 ]; then spp=1; else spp=2; fi
 have_py=1
-python3 -c 'import sys' 2>/dev/null || have_py=0
+$PY -c 'import sys' 2>/dev/null || have_py=0
 
 cmpfb() { # what fbfile ppm format w h stride [yoff]
 	local what=$1; shift
 	if [ $have_py = 0 ]; then skip "$what: python3 not found"; return; fi
-	if python3 tests/fb_compare.py "$@" > "$tmp/cmp.out"; then pass; else fail "$what: $(cat "$tmp/cmp.out")"; fi
+	if $PY tests/fb_compare.py "$@" > "$tmp/cmp.out"; then pass; else fail "$what: $(cat "$tmp/cmp.out")"; fi
 }
 
 # --- plain files ---

@@ -8,7 +8,9 @@ set -u
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 g() { $GLINT_EMU "$GLINT" "$@"; }
-if ! python3 -c 'import zlib' 2>/dev/null; then
+# the system python starts in a fraction of the time a version-manager shim takes
+if [ -x /usr/bin/python3 ]; then PY=/usr/bin/python3; else PY=python3; fi
+if ! $PY -c 'import zlib' 2>/dev/null; then
 	skip "python3 with zlib not found: PNG not decoded"
 	done_tests; exit
 fi
@@ -19,7 +21,7 @@ for size in 1x1 37x23 $big; do
 		g $scene --size $size --spp 2 --quiet -o "$tmp/$name.png" &&
 			g $scene --size $size --spp 2 --quiet -o "$tmp/$name.ppm"
 		check "$name renders to .png and .ppm" [ -s "$tmp/$name.png" ] && [ -s "$tmp/$name.ppm" ]
-		if out=$(python3 tests/png_decode.py "$tmp/$name.png" "$tmp/$name.ppm"); then pass; else fail "$name: $out"; fi
+		if out=$($PY tests/png_decode.py "$tmp/$name.png" "$tmp/$name.ppm"); then pass; else fail "$name: $out"; fi
 	done
 done
 # the extension is case-insensitive, and the bytes do not depend on the name

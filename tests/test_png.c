@@ -82,9 +82,18 @@ static long walk(const unsigned char *d, size_t n, int w, int h, int *crc_bad)
 	return bad;
 }
 
+/* The system python when there is one: a version-manager shim on PATH can
+ * take a second to start. */
+static const char *python(void)
+{
+	return access("/usr/bin/python3", X_OK) == 0 ? "/usr/bin/python3" : "python3";
+}
+
 static int have_python(void)
 {
-	return system("python3 -c 'import zlib' >/dev/null 2>&1") == 0;
+	char cmd[128];
+	snprintf(cmd, sizeof cmd, "%s -c 'import zlib' >/dev/null 2>&1", python());
+	return system(cmd) == 0;
 }
 
 int main(void)
@@ -143,7 +152,7 @@ int main(void)
 		(void)bad; /* libpng filters and compresses: pixels are python's to check */
 #endif
 		if (py) {
-			snprintf(cmd, sizeof cmd, "python3 tests/png_decode.py %s %s", png, ppm);
+			snprintf(cmd, sizeof cmd, "%s tests/png_decode.py %s %s", python(), png, ppm);
 			T_CHECK(system(cmd) == 0, "%dx%d: python decode equals the PPM", w, h);
 		}
 		remove(png);
