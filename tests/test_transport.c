@@ -6,7 +6,8 @@
  * standard error <= 0.17%, N >= (s/0.0017)^2 for a per-sample relative std s.
  * Each case states s (measured once, max over the methods it runs; the
  * comments give the measurements) and a relative tolerance tol (0.5%, or 1%
- * for the slow BSDF-only reference where s > 1), and takes
+ * where s > 0.5, to keep the test fast: the BSDF-only reference, off-axis
+ * points, rho = 0.8), and takes
  * N = (3 * 1.25 * s / tol)^2 samples: 3 standard errors fit in tol with 25%
  * to spare. The test also checks that 3 standard errors measured on this run
  * fit in tol, so a stale s cannot pass silently. Under emulation tol is 4x
@@ -95,7 +96,7 @@ static void disk_light(void)
 	tsc_end(&c, SMP_RANDOM, 2);
 	/* s measured: 0.36/0.41 (path/distrib) on axis, 0.69/0.87 at x = 1, 1.0 BSDF */
 	expect("disk light r=0", &c, M_PATH | M_DISTRIB, at(0, 0), 0.41, 0.005, 0.500000);
-	expect("disk light x=1", &c, M_PATH | M_DISTRIB, at(1, 0), 0.87, 0.005, 0.276393);
+	expect("disk light x=1", &c, M_PATH | M_DISTRIB, at(1, 0), 0.87, 0.01, 0.276393);
 	expect("disk light r=0", &c, M_BSDF, at(0, 0), 1.0, 0.01, 0.500000);
 }
 
@@ -110,7 +111,7 @@ static void rect_light(void)
 	tsc_end(&c, SMP_RANDOM, 3);
 	/* s measured: 0.18 centre, 0.55 at (1, 0.3), 1.78 BSDF */
 	expect("rect light centre", &c, M_PATH | M_DISTRIB, at(0, 0), 0.185, 0.005, 0.239456);
-	expect("rect light (1,0.3)", &c, M_PATH | M_DISTRIB, at(1, 0.3f), 0.56, 0.005, 0.078204);
+	expect("rect light (1,0.3)", &c, M_PATH | M_DISTRIB, at(1, 0.3f), 0.56, 0.01, 0.078204);
 	expect("rect light centre", &c, M_BSDF, at(0, 0), 1.8, 0.01, 0.239456);
 }
 
@@ -170,7 +171,7 @@ static void furnaces(void)
 		tsc_end(&c, SMP_RANDOM, 7 + (uint32_t)k);
 		char what[64];
 		snprintf(what, sizeof what, "closed furnace rho=%.1f", rho[k]);
-		expect(what, &c, M_PATH | M_BSDF, tsc_ray(V(0.1f, 0.2f, 0.0f), V(1, 0.3f, 0.2f)), sd[k], 0.005, want[k]);
+		expect(what, &c, M_PATH | M_BSDF, tsc_ray(V(0.1f, 0.2f, 0.0f), V(1, 0.3f, 0.2f)), sd[k], k ? 0.01 : 0.005, want[k]);
 		if (k == 1) {
 			/* at most 5 bounces: 1 + .8 + ... + .8^5 */
 			c.max_depth = 5;
@@ -228,6 +229,73 @@ static void glass_and_mirror(void)
 	T_CHECK(bad == 0, "mirror: the emitter seen in it is not exactly L (%d samples)", bad);
 }
 
+/* Estimators that must agree where no closed form is at hand: MIS with
+ * glossy lobes against BSDF sampling alone and against distribution ray
+ * tracing (light sampling for kd, lobe sampling for ks), direct light only
+ * (max_depth 1) so all three estimate the same integral; and the three
+ * light-selection strategies on area lights of very different power (the
+ * pmf enters the MIS weights). Each pair within 4 combined sigma; the
+ * sample counts keep sigma under 1% so a real bias of a few % shows. */
+static void agree(const char *what, double a, double sa, double b, double sb)
+{
+	double s = sqrt(sa * sa + sb * sb);
+	T_CHECK(fabs(a - b) <= 4.0 * s, "%s: %.5f vs %.5f differ by %.1f sigma", what, a, b, fabs(a - b) / s);
+	T_CHECK(b > 0.0 && s <= 0.01 * b * (emu ? 4.0 : 1.0), "%s: sigma %.3g too large (or value %g) to test anything", what, s, b);
+}
+
+static void glossy_mis(void)
+{
+	struct itg_ctx c;
+	const float ex[2] = { 50.0f, 0.0f }, ro[2] = { 0.0f, 0.15f };
+	for (int k = 0; k < 2; k++) {
+		tsc_begin();
+		int g = tsc_mat(MAT_GLOSSY, V(0.2f, 0.2f, 0.2f), V(0.7f, 0.7f, 0.7f), Z);
+		tsc.mats[g].exponent = ex[k];
+		tsc.mats[g].roughness = ro[k];
+		tsc_floor(g, 100.0f);
+		tsc_shape(SHAPE_SPHERE, V(-1.0f, 0, 1.5f), 0.3f, Z, tsc_mat(MAT_DIFFUSE, Z, Z, V(5, 5, 5)));
+		tsc_shape(SHAPE_SPHERE, V(2.5f, 1.5f, 2.5f), 1.0f, Z, tsc_mat(MAT_DIFFUSE, Z, Z, V(0.5f, 0.5f, 0.5f)));
+		tsc_end(&c, SMP_RANDOM, 40 + (uint32_t)k);
+		c.max_depth = 1;
+		/* looking at the floor near the mirror direction of the small light */
+		struct ray r = tsc_ray(V(1.0f, 0.1f, 1.5f), V(0.05f, 0.0f, 0.0f));
+		long n = emu ? 20000 : 300000;
+		double m[3], se[3];
+		for (int j = 0; j < 3; j++)
+			estimate(&c, methods[j].fn, r, n, &m[j], &se[j]);
+		if (getenv("T_VERBOSE"))
+			printf("glossy %s: path %.5f+-%.5f bsdf %.5f+-%.5f distrib %.5f+-%.5f\n", k ? "beckmann" : "phong",
+			       m[0], se[0], m[1], se[1], m[2], se[2]);
+		agree(k ? "Beckmann: MIS vs BSDF sampling" : "Phong: MIS vs BSDF sampling", m[0], se[0], m[1], se[1]);
+		agree(k ? "Beckmann: MIS vs distrib" : "Phong: MIS vs distrib", m[0], se[0], m[2], se[2]);
+	}
+}
+
+static void selection_area(void)
+{
+	struct itg_ctx c;
+	tsc_begin();
+	tsc_floor(tsc_mat(MAT_DIFFUSE, V(0.8f, 0.8f, 0.8f), Z, Z), 100.0f);
+	tsc_shape(SHAPE_SPHERE, V(0, 0, 2), 0.5f, Z, tsc_mat(MAT_DIFFUSE, Z, Z, V(10, 10, 10)));
+	tsc_shape(SHAPE_SPHERE, V(2, 1, 1), 0.2f, Z, tsc_mat(MAT_DIFFUSE, Z, Z, V(2, 2, 2)));
+	int e = tsc_mat(MAT_DIFFUSE, Z, Z, V(0.3f, 0.3f, 0.3f));
+	tsc_quad(V(-2, -2, 3), V(-2, 2, 3), V(2, 2, 3), V(2, -2, 3), e);
+	tsc_end(&c, SMP_RANDOM, 50);
+	struct ray r = at(0.3f, 0.2f);
+	long n = emu ? 10000 : 100000;
+	double m[3], se[3];
+	const int order[3] = { LSEL_ALL, LSEL_POWER, LSEL_UNIFORM };
+	for (int j = 0; j < 3; j++) {
+		c.light_select = order[j];
+		estimate(&c, itg_path, r, n, &m[j], &se[j]);
+	}
+	if (getenv("T_VERBOSE"))
+		printf("selection, area lights: all %.5f+-%.5f power %.5f+-%.5f uniform %.5f+-%.5f\n", m[0], se[0], m[1],
+		       se[1], m[2], se[2]);
+	agree("area lights: power vs all", m[1], se[1], m[0], se[0]);
+	agree("area lights: uniform vs all", m[2], se[2], m[0], se[0]);
+}
+
 /* The same seed gives the same bits, twice; a different seed does not. */
 static void reproducible(void)
 {
@@ -261,6 +329,8 @@ int main(void)
 	point_lights();
 	furnaces();
 	glass_and_mirror();
+	glossy_mis();
+	selection_area();
 	reproducible();
 	return t_done();
 }
