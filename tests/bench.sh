@@ -18,7 +18,8 @@
 #
 # Knobs (environment): BENCH_SIZE (1024), BENCH_REPS (3), BENCH_THREADS
 # (online CPUs), BENCH_MESHES (space-separated subset of: teapot bunny
-# sponza interior), BENCH_CALLGRIND (1; 0 skips step 3), BENCH_OUT (folder
+# sponza interior), BENCH_ROUNDS (2; each figure's best round is shown, which
+# filters out the moments another process took the CPU), BENCH_CALLGRIND (1; 0 skips step 3), BENCH_OUT (folder
 # for the raw logs, default the build folder). The machine is shared and
 # noisy: compare the ratios, which are measured seconds apart, not absolutes.
 set -u
@@ -53,7 +54,10 @@ else
 	echo "bench.sh: Embree 3 not installed (apt-get install libembree-dev): glint only"
 fi
 
-echo "bench: $(basename "$build"), ${size}x${size} rays, median of $reps runs, 1 and $threads threads"
+rounds=${BENCH_ROUNDS:-2}
+echo "bench: $(basename "$build"), ${size}x${size} rays, median of $reps runs, 1 and $threads threads," \
+	"$rounds rounds (glint then Embree per mesh; the tables take each figure's best round)"
+for round in $(seq 1 "$rounds"); do
 for m in $meshes; do
 	case $m in
 	teapot) args=("$shared/meshes/teapot.obj") ;;
@@ -69,6 +73,7 @@ for m in $meshes; do
 		"$peer" "${args[@]}" --size "$size" --reps "$reps" --threads "$threads" | tee -a "$log" | grep -E '^(BVH|CHECK)'
 	fi
 done
+done
 
 # The tables, from the log. Keys are words key=value after the tag.
 awk -v threads="$threads" -v size="$size" '
@@ -81,7 +86,7 @@ function kv(line, key,   i, n, w, a) {
 	tr = kv($0, "tracer"); if (tr == "") tr = "glint"
 	v = kv($0, "view"); me = kv($0, "mesh"); sub(/\.obj$/, "", me); if (v != "default") me = me "-" v
 	test = kv($0, "test"); split(test, p, "_"); set = p[1]; mode = p[2]; t = kv($0, "threads")
-	r[tr, me, set, mode, t] = kv($0, "mrays")
+	x = kv($0, "mrays"); if (!((tr, me, set, mode, t) in r) || x + 0 > r[tr, me, set, mode, t] + 0) r[tr, me, set, mode, t] = x
 	if (!((me, set) in seen)) { seen[me, set] = 1; order[++nk] = me SUBSEP set }
 }
 /^CHECK/ && !/mode=/ {
@@ -92,8 +97,9 @@ function kv(line, key,   i, n, w, a) {
 }
 /^BVH/ {
 	tr = kv($0, "tracer"); if (tr == "") tr = "glint"
-	me = kv($0, "mesh"); sub(/\.obj$/, "", me)
-	bl[me] = bl[me] sprintf(" %s %s %s B/tri %s ms;", tr, kv($0, "layout"), kv($0, "bytes_per_tri"), kv($0, "build_ms"))
+	me = kv($0, "mesh"); sub(/\.obj$/, "", me); ly = tr " " kv($0, "layout")
+	if (!((me, ly) in bb)) { bo[me] = bo[me] SUBSEP ly; bb[me, ly] = kv($0, "bytes_per_tri"); bm[me, ly] = kv($0, "build_ms") }
+	else if (kv($0, "build_ms") + 0 < bm[me, ly] + 0) bm[me, ly] = kv($0, "build_ms")
 }
 function best(tr, me, set, t, modes,   i, m, b, x) {
 	b = 0; m = split(modes, x, " ")
@@ -132,8 +138,12 @@ END {
 		printf "%-18s %-7s glint %s %s | embree %s %s | rel sum diff %s%s\n", me, set, f(ch["glint", me, set]), f(cs["glint", me, set]),
 			f(ch["embree", me, set]), f(cs["embree", me, set]), rel, (size == 1024 && (me, set) in pub) ? " | BENCH.md " pub[me, set] : ""
 	}
-	printf "\nBVH (bytes per triangle without the mesh, build ms on 1 thread):\n"
-	for (me in bl) printf "%-16s%s\n", me, bl[me]
+	printf "\nBVH (bytes per triangle without the mesh; build ms on 1 thread, best round):\n"
+	for (me in bo) {
+		n = split(substr(bo[me], 2), ls, SUBSEP); line = ""
+		for (i = 1; i <= n; i++) line = line sprintf(" %s %s B/tri %s ms;", ls[i], bb[me, ls[i]], bm[me, ls[i]])
+		printf "%-16s%s\n", me, line
+	}
 }' "$log"
 
 # Instructions per ray under callgrind (x86 only).
