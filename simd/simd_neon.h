@@ -196,8 +196,13 @@ static inline vi4 vm4_as_vi4(vm4 a) { return vreinterpretq_s32_u32(a); }
 static inline vm4 vi4_as_vm4(vi4 a) { return vreinterpretq_u32_s32(a); }
 
 /* Lanes (constant indices). */
+#if defined(__clang__) || (defined(__GNUC__) && __GNUC__ >= 12)
 #define vf4_shuffle(a, i0, i1, i2, i3) __builtin_shufflevector((a), (a), (i0), (i1), (i2), (i3))
 #define vi4_shuffle(a, i0, i1, i2, i3) __builtin_shufflevector((a), (a), (i0), (i1), (i2), (i3))
+#else /* GCC before 12 has only the mask-vector form */
+#define vf4_shuffle(a, i0, i1, i2, i3) __builtin_shuffle((a), (int32x4_t){ (i0), (i1), (i2), (i3) })
+#define vi4_shuffle(a, i0, i1, i2, i3) __builtin_shuffle((a), (int32x4_t){ (i0), (i1), (i2), (i3) })
+#endif
 #define vf4_bcast(a, i) vf4_shuffle((a), (i), (i), (i), (i))
 #define vi4_bcast(a, i) vi4_shuffle((a), (i), (i), (i), (i))
 #define vf4_get(a, i) vgetq_lane_f32((a), (i))
