@@ -1,11 +1,14 @@
 /* init.c - PID 1 of the framebuffer test VM (tests/fbvm/run.sh).
  *
- * Mounts devtmpfs and proc, waits for /dev/fb0, switches the console to
+ * Mounts devtmpfs and proc, loads the modules listed in /modules (lines
+ * "PATH PARAMS", dependencies first; e.g. the bochs DRM driver), waits for
+ * /dev/fb0, switches the console to
  * KD_GRAPHICS (so the text console does not draw over the picture), runs
  *   /glint /scene.scn <args from /args, one per line> --fb /dev/fb0
  * and reports on the serial console:
  *   GLINT-FB-INFO xres yres bpp stride roff rlen goff glen boff blen
  *   GLINT-FB-RC <exit status>
+ *   GLINT-FB-AFTER yoffset yres_virtual   (where the display was left)
  * then waits for the host to take QEMU's screendump and power it off.
  * Static, libc only; test code. */
 #define _GNU_SOURCE
@@ -17,6 +20,7 @@
 #include <sys/ioctl.h>
 #include <sys/mount.h>
 #include <sys/stat.h>
+#include <sys/syscall.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -39,8 +43,27 @@ int main(void)
 	mount("devtmpfs", "/dev", "devtmpfs", 0, NULL);
 	mount("proc", "/proc", "proc", 0, NULL);
 	char line[256];
+	static char mods[4096];
+	int mf = open("/modules", O_RDONLY);
+	ssize_t mn = mf >= 0 ? read(mf, mods, sizeof mods - 1) : 0;
+	if (mn > 0) {
+		mods[mn] = 0;
+		char *save = NULL;
+		for (char *l = strtok_r(mods, "\n", &save); l; l = strtok_r(NULL, "\n", &save)) {
+			char *params = strchr(l, ' ');
+			if (params)
+				*params++ = 0;
+			int fd = open(l, O_RDONLY);
+			if (fd < 0 || syscall(SYS_finit_module, fd, params ? params : "", 0) != 0) {
+				snprintf(line, sizeof line, "GLINT-FB-ERROR cannot load %s\n", l);
+				say(line);
+			}
+			if (fd >= 0)
+				close(fd);
+		}
+	}
 	int fb = -1;
-	for (int i = 0; i < 100 && fb < 0; i++) {
+	for (int i = 0; i < 150 && fb < 0; i++) {
 		fb = open("/dev/fb0", O_RDWR);
 		if (fb < 0)
 			nanosleep(&(struct timespec){ 0, 100000000 }, NULL);
@@ -90,6 +113,12 @@ int main(void)
 	waitpid(pid, &st, 0);
 	snprintf(line, sizeof line, "GLINT-FB-RC %d\n", WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st));
 	say(line);
+	fb = open("/dev/fb0", O_RDWR);
+	struct fb_var_screeninfo v;
+	if (fb >= 0 && ioctl(fb, FBIOGET_VSCREENINFO, &v) == 0) {
+		snprintf(line, sizeof line, "GLINT-FB-AFTER %u %u\n", v.yoffset, v.yres_virtual);
+		say(line);
+	}
 	for (;;)
 		pause();
 }

@@ -7,7 +7,9 @@
 # (tests/fbvm/init.c), a static glint and a scene. The init runs glint on
 # /dev/fb0; QEMU's monitor `screendump` then captures the screen, and it is
 # compared pixel by pixel with the same binary's PPM render of the scene
-# (centred on the screen, border black). Modes: 24-bit and 16-bit (RGB565).
+# (centred on the screen, border black). Modes: VESA 24-bit and 16-bit
+# (RGB565), and the bochs-display device through the bochs DRM driver's fbdev
+# emulation with a double-height buffer, where glint pans between frames.
 # Installs qemu-system-x86 with apt-get when it is missing (root only).
 # Ends with "T passed=N failed=N skipped=N" like every test.
 set -u
@@ -36,9 +38,10 @@ for tool in python3 gcc dpkg-deb; do
 	have $tool || { skip "$tool not found"; finish; }
 done
 
-# the kernel: the package linux-image-amd64 points at, downloaded once
-kernel=$(ls "$cache"/vmlinuz-*-amd64 2> /dev/null | head -n 1)
-if [ -z "$kernel" ]; then
+# the kernel the package linux-image-amd64 points at, downloaded once, and
+# the modules the bochs DRM driver needs (in load order, tests/fbvm/moddeps.py)
+kdir=$(ls -d "$cache"/kernel-*-amd64 2> /dev/null | head -n 1)
+if [ -z "$kdir" ] || [ ! -f "$kdir/vmlinuz" ] || [ ! -f "$kdir/bochs.list" ]; then
 	pkg=$(apt-cache depends linux-image-amd64 2> /dev/null | awk '/Depends: linux-image-[0-9]/ { print $2; exit }')
 	if [ -z "$pkg" ]; then
 		apt-get update > /dev/null 2>&1
@@ -48,12 +51,20 @@ if [ -z "$kernel" ]; then
 	(cd "$cache" && apt-get download "$pkg" > "$cache/download.log" 2>&1)
 	deb=$(ls "$cache"/"$pkg"_*.deb 2> /dev/null | head -n 1)
 	[ -n "$deb" ] || { skip "apt-get download $pkg failed: $(tail -n 1 "$cache/download.log")"; finish; }
-	rm -rf "$cache/k" && mkdir -p "$cache/k" && dpkg-deb -x "$deb" "$cache/k" &&
-		cp "$cache"/k/boot/vmlinuz-* "$cache"/ && rm -rf "$cache/k" "$deb"
-	kernel=$(ls "$cache"/vmlinuz-*-amd64 2> /dev/null | head -n 1)
-	[ -n "$kernel" ] || { fail "no vmlinuz in $pkg"; finish; }
+	kdir=$cache/kernel-${pkg#linux-image-}
+	rm -rf "$cache/k" "$kdir" && mkdir -p "$cache/k" "$kdir" && dpkg-deb -x "$deb" "$cache/k" &&
+		cp "$cache"/k/boot/vmlinuz-* "$kdir/vmlinuz" || { fail "cannot unpack $deb"; finish; }
+	python3 tests/fbvm/moddeps.py "$cache/k/lib/modules" bochs drm_kms_helper=drm_fbdev_overalloc=200 \
+		> "$cache/deps.txt" || { fail "bochs module dependencies"; finish; }
+	i=0
+	while read -r path params; do
+		cp "$path" "$kdir/m$i.ko" && echo "/m$i.ko $params" >> "$kdir/bochs.list"
+		i=$((i + 1))
+	done < "$cache/deps.txt"
+	rm -rf "$cache/k" "$deb" "$cache/deps.txt"
 fi
-echo "kernel: $(basename "$kernel")"
+kernel=$kdir/vmlinuz
+echo "kernel: $(basename "$kdir")"
 
 # static glint and init
 make -s -j2 BUILD=build/fbvm/static LDFLAGS=-static build/fbvm/static/glint || { fail "static glint build"; finish; }
@@ -62,18 +73,28 @@ glint=$cache/static/glint
 scene=scenes/default.scn
 size=320x200
 printf '%s\n' --size $size --spp 2 --quiet -j 1 -o /tmp/x.ppm > "$cache/args"
-python3 tests/fbvm/mkcpio.py "$cache/initrd.gz" init="$cache/init:755" glint="$glint:755" \
-	scene.scn="$scene" args="$cache/args" || { fail "initramfs"; finish; }
+base=(init="$cache/init:755" glint="$glint:755" scene.scn="$scene" args="$cache/args")
+mods=(modules="$kdir/bochs.list")
+for m in "$kdir"/m*.ko; do mods+=("$(basename "$m")=$m"); done
+python3 tests/fbvm/mkcpio.py "$cache/initrd.gz" "${base[@]}" &&
+	python3 tests/fbvm/mkcpio.py "$cache/initrd-bochs.gz" "${base[@]}" "${mods[@]}" || { fail "initramfs"; finish; }
 "$glint" $scene --size $size --spp 2 --quiet -j 1 -o "$cache/ref.ppm" || { fail "host render"; finish; }
 
-# mode: VESA mode number, what
+# mode: a VESA mode number (vesafb on the standard VGA), or bochs (the
+# bochs-display device, DRM fbdev emulation with a double-height buffer so
+# glint pans between two frames)
 while read -r mode what; do
 	run=$cache/run-$mode
 	mkdir -p "$run"
 	start=$(date +%s)
-	python3 tests/fbvm/vm.py "$run" 240 qemu-system-x86_64 -M pc -cpu max -m 256 -vga std -display none \
-		-no-reboot -kernel "$kernel" -initrd "$cache/initrd.gz" \
-		-append "console=ttyS0 vga=$mode loglevel=3 panic=-1" > "$run/vm.out" 2>&1
+	if [ "$mode" = bochs ]; then
+		dev=(-vga none -device bochs-display) initrd=$cache/initrd-bochs.gz append=""
+	else
+		dev=(-vga std) initrd=$cache/initrd.gz append="vga=$mode"
+	fi
+	python3 tests/fbvm/vm.py "$run" 300 qemu-system-x86_64 -M pc -cpu max -m 512 "${dev[@]}" -display none \
+		-no-reboot -kernel "$kernel" -initrd "$initrd" \
+		-append "console=ttyS0 $append loglevel=3 panic=-1" > "$run/vm.out" 2>&1
 	echo "$what: boot + render + screendump in $(( $(date +%s) - start )) s"
 	cat "$run/vm.out"
 	info=$(grep '^GLINT-FB-INFO' "$run/vm.out" | head -n 1)
@@ -112,8 +133,15 @@ if bad:
 print("screendump matches: %dx%d at +%d+%d on %dx%dx%d, worst difference %d" % (iw, ih, ox, oy, xres, yres, bpp, worst))
 PY
 	cat "$run/cmp.out"
+	if [ "$mode" = bochs ]; then
+		read -r _ yoff vyres < <(grep '^GLINT-FB-AFTER' "$run/vm.out")
+		set -- $info
+		if [ "${vyres:-0}" -ge $(($3 * 2)) ] && [ "${yoff:-0}" -gt 0 ]; then pass
+		else fail "$what: display not left on the second buffer (yoffset ${yoff:-?}, yres_virtual ${vyres:-?})"; fi
+	fi
 done <<'LIST'
 0x318 1024x768 24-bit VESA
 0x317 1024x768 RGB565 VESA
+bochs bochs-display DRM fbdev, double-buffered
 LIST
 finish
