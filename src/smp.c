@@ -70,7 +70,7 @@ const char *smp_kind_name(int kind)
 
 static uint32_t mix3(uint32_t a, uint32_t b, uint32_t c)
 {
-	return smp_hash(smp_hash(smp_hash(a ^ 0x9e3779b9U) ^ b) ^ (c * 0x85ebca6bU + 0x68e31da4U));
+	return smp_hash(smp_hash(a ^ (b * 0x9e3779b9U)) ^ (c * 0x85ebca6bU + 0x68e31da4U));
 }
 
 static uint32_t rnd(const struct smp *s, uint32_t pixel, uint32_t index, uint32_t dim)
@@ -169,16 +169,19 @@ static float halton_owen(uint32_t i, uint32_t b, uint32_t seed)
 {
 	double inv = 1.0 / (double)b, scale = inv, x = 0.0;
 	uint32_t h = smp_hash(seed);
-	while (scale > 1e-9) {
+	/* digits until b^-j is below float resolution (2^-25) */
+	while (scale > 3e-8) {
 		uint32_t d = i % b;
 		i /= b;
+		/* one hash per digit: it draws this digit's permutation, and the
+		 * next digit's hash mixes it with this digit (the prefix chain) */
 		uint32_t hh = smp_hash(h);
-		uint32_t a = 1 + (hh >> 8) % (b - 1);
-		uint32_t c = smp_hash(hh ^ 0x5bd1e995U) % b;
+		uint32_t a = 1 + (hh >> 16) % (b - 1);
+		uint32_t c = (hh & 0xffffU) % b;
 		uint32_t dd = (a * d + c) % b;
 		x += (double)dd * scale;
 		scale *= inv;
-		h = smp_hash(h ^ (d + 1) * 0x27d4eb2dU);
+		h = hh ^ ((d + 1) * 0x27d4eb2dU);
 	}
 	float u = (float)x;
 	return below_one(u);
