@@ -13,14 +13,19 @@
 #    and the checksums of both against BENCH.md's published ones.
 # 3. Callgrind instructions per ray (x86 only; valgrind does not run ARM
 #    binaries here) of the SSE build and the SIMD=scalar build on the teapot
-#    at 128x128, per set and mode, from the inclusive cost of the per-set
+#    (BENCH_ICOUNT_SIZE squared rays), per set and mode, from the inclusive cost of the per-set
 #    worker functions bench_worker_primary/bounce/shadow.
+#
+# 4. The same per ray for aarch64 and armv7 (NEON and scalar) from qemu-user's
+#    block logs (tests/qemu_icount.py; no plugin needed), on static builds.
 #
 # Knobs (environment): BENCH_SIZE (1024), BENCH_REPS (3), BENCH_THREADS
 # (online CPUs), BENCH_MESHES (space-separated subset of: teapot bunny
 # sponza interior), BENCH_ROUNDS (2; each figure's best round is shown, which
-# filters out the moments another process took the CPU), BENCH_CALLGRIND (1; 0 skips step 3), BENCH_OUT (folder
-# for the raw logs, default the build folder). The machine is shared and
+# filters out the moments another process took the CPU), BENCH_CALLGRIND (1;
+# 0 skips step 3), BENCH_QEMU_ICOUNT (1; 0 skips step 4), BENCH_ICOUNT_SIZE
+# (64: the image side of steps 3 and 4, the same rays on every ISA), BENCH_OUT
+# (folder for the raw logs, default the build folder). The machine is shared and
 # noisy: compare the ratios, which are measured seconds apart, not absolutes.
 set -u
 glint=${1:?usage: bench.sh GLINT_BINARY}
@@ -33,6 +38,7 @@ size=${BENCH_SIZE:-1024}
 reps=${BENCH_REPS:-3}
 threads=${BENCH_THREADS:-$(nproc 2>/dev/null || echo 2)}
 meshes=${BENCH_MESHES:-teapot bunny sponza interior}
+isize=${BENCH_ICOUNT_SIZE:-64}
 out=${BENCH_OUT:-$build}
 mkdir -p "$out"
 log="$out/bench.log"
@@ -158,14 +164,14 @@ if [ "${BENCH_CALLGRIND:-1}" != 0 ] && command -v valgrind > /dev/null && comman
 			bins="sse:$glint"
 		fi
 		echo
-		echo "Instructions per ray (callgrind, teapot 128x128, 1 thread; inclusive cost of bench_worker_<set> / rays):"
+		echo "Instructions per ray (callgrind, teapot ${isize}x$isize, 1 thread; inclusive cost of bench_worker_<set> / rays):"
 		printf "%-7s %-7s %9s %9s %9s\n" build mode primary bounce shadow
 		for b in $bins; do
 			name=${b%%:*} bin=${b#*:}
 			for mode in single packet stream; do
 				cg="$out/callgrind.$name.$mode.out"
 				valgrind --tool=callgrind --callgrind-out-file="$cg" "$bin" bench "$shared/meshes/teapot.obj" \
-					--size 128 --reps 1 --threads 1 --modes "$mode" > "$cg.txt" 2> /dev/null
+					--size "$isize" --reps 1 --threads 1 --modes "$mode" > "$cg.txt" 2> /dev/null
 				callgrind_annotate --inclusive=yes "$cg" 2> /dev/null > "$cg.annot"
 				line="$name $mode"
 				for set in primary bounce shadow; do
@@ -183,5 +189,41 @@ if [ "${BENCH_CALLGRIND:-1}" != 0 ] && command -v valgrind > /dev/null && comman
 		;;
 	*) echo "bench.sh: callgrind counts are x86 only (valgrind is not available for the ARM targets here)" ;;
 	esac
+fi
+# ARM instructions per ray without valgrind or a TCG plugin: qemu-user's own
+# logs of translated and executed blocks, filtered to glint's accel and bench
+# functions (tests/qemu_icount.py), on static builds.
+if [ "${BENCH_QEMU_ICOUNT:-1}" != 0 ] && command -v python3 > /dev/null; then
+	printed=0
+	for t in "aarch64 aarch64-linux-gnu- qemu-aarch64 cortex-a53" "armv7 arm-linux-gnueabihf- qemu-arm cortex-a7"; do
+		set -- $t
+		label=$1 cross=$2 emu=$3 cpu=$4
+		command -v "${cross}gcc" > /dev/null && command -v "$emu" > /dev/null || continue
+		for simd in neon scalar; do
+			b="$out/icount-$label-$simd"
+			if ! (cd "$root" && make -s -j2 CROSS_COMPILE="$cross" SIMD=$simd BUILD="$b" LDFLAGS=-static all \
+				> "$b.build.log" 2>&1); then
+				echo "bench.sh: static $label $simd build failed (see $b.build.log)"; continue
+			fi
+			for o in "$b"/obj/src/accel*.o "$b"/obj/src/bench.o; do
+				"${cross}nm" --defined-only "$o" | awk '$2 ~ /^[tT]$/ { print $3 }'
+			done | sort -u > "$b/names.txt"
+			"${cross}nm" -S --defined-only "$b/glint" > "$b/nm.txt"
+			ranges=$(python3 "$here/qemu_icount.py" ranges "$b/nm.txt" "$b/names.txt")
+			if [ $printed = 0 ]; then
+				echo
+				echo "Instructions per ray (qemu-user exec log, teapot ${isize}x$isize, 1 thread; accel+bench code only):"
+				printf "%-14s %-7s %9s %9s %9s\n" build mode primary bounce shadow
+				printed=1
+			fi
+			for mode in single packet stream; do
+				$emu -cpu "$cpu" -d in_asm,exec,nochain -dfilter "$ranges" -D "$b/q.log" "$b/glint" bench \
+					"$shared/meshes/teapot.obj" --size "$isize" --reps 1 --threads 1 --modes $mode > "$b/q.$mode.txt" 2>&1
+				counts=$(python3 "$here/qemu_icount.py" "$b/q.log" "$b/q.$mode.txt" | awk '{ print $2 }')
+				rm -f "$b/q.log"
+				printf "%-14s %-7s %9s %9s %9s\n" "$label-$simd" $mode $counts
+			done
+		done
+	done
 fi
 echo "raw lines: $log"
