@@ -89,7 +89,7 @@ SHARED ?= $(abspath ../shared)
 SCENE ?= scenes/default.scn
 OUT ?= glint.ppm
 
-.PHONY: all run test check tests bench install clean print-build
+.PHONY: all run test check tests bench chart install clean print-build
 all: $(BUILD)/glint
 ifeq ($(CROSS_COMPILE)$(SAN)$(PNG),)
 ifeq ($(SIMD),$(SIMD_DEFAULT))
@@ -145,6 +145,10 @@ test:
 
 bench: all
 	GLINT_SHARED=$(SHARED) tests/bench.sh $(BUILD)/glint
+
+# chart: error against render time for every method on the Cornell box
+chart: all
+	tests/chart.sh $(BUILD)/glint
 
 install: all
 	install -d $(DESTDIR)$(PREFIX)/bin

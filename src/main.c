@@ -21,6 +21,7 @@
 #include "bench.h"
 #include "light.h"
 #include "merge.h"
+#include "metric.h"
 #include "../platform/fb.h"
 
 #define GLINT_VERSION "0.1.0"
@@ -29,6 +30,7 @@ static const char usage_text[] =
 	"usage: glint [options] SCENE          render a .scn scene or an .obj model\n"
 	"       glint bench MESH.obj [options]  benchmark ray tracing (glint bench --help)\n"
 	"       glint merge PARTS... -o OUT     assemble parts rendered with --tile/--region\n"
+	"       glint diff IMAGE.pfm REF.pfm    error of an image against a reference\n"
 	"options:\n"
 	"  -o FILE             output image: .ppm (8-bit sRGB), .pfm (linear radiance), .png\n"
 	"                      (default glint.ppm)\n"
@@ -429,6 +431,8 @@ int main(int argc, char **argv)
 		rc = bench_main(argc - 1, argv + 1, &e);
 	else if (argc > 1 && !strcmp(argv[1], "merge"))
 		rc = merge_main(argc - 1, argv + 1, &e);
+	else if (argc > 1 && !strcmp(argv[1], "diff"))
+		rc = metric_main(argc - 1, argv + 1, &e);
 	else
 		rc = render_main(argc, argv, &e);
 	if (rc == 130)
