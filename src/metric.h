@@ -11,6 +11,7 @@
 #define GLINT_METRIC_H
 
 #include <stddef.h>
+#include "err.h"
 
 struct metric {
 	double rmse, relmse;
