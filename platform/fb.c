@@ -299,8 +299,11 @@ static int open_device(struct plat_fb *fb, const char *path, int flags, struct r
 		return rt_fail(e, "%s: visible area %dx%d at +%d+%d lies outside the %zu-byte screen memory",
 			       path, f->xres, f->yres, fb->xoff, fb->yoff, len);
 	fb->buffers = 1;
+	/* Two frames at lines 0 and yres; the display must be showing one of
+	 * them (else we stay single-buffered where it looks). */
 	if (!(flags & PLAT_FB_SINGLE) && var.yres_virtual >= 2 * var.yres && fix.ypanstep > 0 &&
-	    var.yres % fix.ypanstep == 0 && (size_t)f->stride * 2 * var.yres <= len) {
+	    var.yres % fix.ypanstep == 0 && (size_t)f->stride * 2 * var.yres <= len &&
+	    (var.yoffset == 0 || var.yoffset == var.yres)) {
 		/* Probe: panning to where we are must work, or the driver
 		 * cannot pan and we stay single-buffered. */
 		struct fb_var_screeninfo v = var;

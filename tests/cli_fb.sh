@@ -95,30 +95,34 @@ else
 fi
 export FBSHIM_FILE="$tmp/dev.fb" FBSHIM_LOG="$tmp/dev.log"
 
-#  format   W  H  stride virt panstep nommap what
-while read -r fmt w h stride virt pan nommap what; do
+#  format   W  H  stride virt panstep nommap yoffset what
+while read -r fmt w h stride virt pan nommap y0 what; do
 	rm -f "$FBSHIM_FILE" "$FBSHIM_LOG"
 	if FBSHIM_FORMAT=$fmt FBSHIM_W=$w FBSHIM_H=$h FBSHIM_STRIDE=$stride FBSHIM_VIRT=$virt FBSHIM_PANSTEP=$pan \
-		FBSHIM_NOMMAP=$nommap gs $scene --size 40x30 --spp 4 --quiet --fb /dev/fb0 -o "$tmp/d.ppm" 2> "$tmp/err"; then
+		FBSHIM_NOMMAP=$nommap FBSHIM_YOFFSET=$y0 \
+		gs $scene --size 40x30 --spp 4 --quiet --fb /dev/fb0 -o "$tmp/d.ppm" 2> "$tmp/err"; then
 		pass
-		yoff=$(awk '$1 == "pan" { y = $2 } END { print y + 0 }' "$FBSHIM_LOG" 2> /dev/null || echo 0)
-		if [ "$virt" = 2 ] && [ "$pan" != 0 ]; then
+		# the visible frame: where the last pan left the display, else where it was
+		yoff=$(awk -v y=$y0 '$1 == "pan" { y = $2 } END { print y }' "$FBSHIM_LOG" 2> /dev/null || echo $y0)
+		if [ "$virt" = 2 ] && [ "$pan" != 0 ] && { [ $y0 = 0 ] || [ $y0 = $h ]; }; then
 			check "$what: panned between the two buffers" eval \
 				'grep -q "^pan $h\$" "$FBSHIM_LOG" && grep -q "^pan 0\$" "$FBSHIM_LOG"'
-		elif [ -f "$FBSHIM_LOG" ]; then
-			check "$what: never panned" eval '! grep -q "^pan [1-9]" "$FBSHIM_LOG"'
+		else
+			check "$what: never panned" eval '[ ! -f "$FBSHIM_LOG" ] || ! grep -q "^pan" "$FBSHIM_LOG"'
 		fi
 		cmpfb "shim $what" "$FBSHIM_FILE" "$tmp/d.ppm" "$fmt" "$w" "$h" "$stride" "$yoff"
 	else
 		fail "shim $what: glint failed: $(cat "$tmp/err")"
 	fi
 done <<'LIST'
-xrgb8888 64 48 256 1 1 0 XRGB8888 single buffer
-xbgr8888 50 40 256 1 1 0 XBGR8888 padded stride (BGR order)
-rgb565   48 36 96  2 1 0 RGB565 double-buffered (panning)
-bgr565   48 36 100 2 0 0 BGR565 two screens but no panning
-bgr24    45 35 140 1 1 1 24-bit BGR through pwrite (mmap refused)
-rgb24    40 30 120 2 1 1 24-bit RGB double-buffered through pwrite
+xrgb8888 64 48 256 1 1 0 0  XRGB8888 single buffer
+xbgr8888 50 40 256 1 1 0 0  XBGR8888 padded stride (BGR order)
+rgb565   48 36 96  2 1 0 0  RGB565 double-buffered (panning)
+xrgb8888 48 36 192 2 1 0 36 XRGB8888 double-buffered, second frame shown first
+bgr565   48 36 100 2 0 0 0  BGR565 two screens but no panning
+xrgb8888 48 36 192 2 1 0 17 XRGB8888 at yoffset 17: single buffer there
+bgr24    45 35 140 1 1 1 0  24-bit BGR through pwrite (mmap refused)
+rgb24    40 30 120 2 1 1 0  24-bit RGB double-buffered through pwrite
 LIST
 
 # 8-bit palette: refused with the format named
