@@ -229,6 +229,66 @@ static void glass_and_mirror(void)
 	T_CHECK(bad == 0, "mirror: the emitter seen in it is not exactly L (%d samples)", bad);
 }
 
+/* Form factors by their radiance: a unit square receiver (rho = 1) under a
+ * unit square emitter (L = 1) has mean outgoing radiance F(receiver ->
+ * emitter) (E = pi L F, L_out = rho E / pi), and with equal areas F is the
+ * same both ways. The patch mean is estimated with the target point drawn
+ * uniformly over the receiver (dims 0,1; the integrators start at 2), so
+ * each sample is an unbiased draw of the patch mean. */
+static void estimate_patch(struct itg_ctx *c0, itg_fn fn, long n, double *mean, double *se)
+{
+	double s = 0.0, s2 = 0.0;
+	for (long i = 0; i < n; i++) {
+		struct itg_ctx c = *c0;
+		c.pixel = 23;
+		c.index = (uint32_t)i;
+		c.dim = 0;
+		float x = itg_next(&c), y = itg_next(&c);
+		struct ray r = tsc_ray(V(x + 2.0f, y, 0.5f), V(x, y, 0.0f));
+		v3 L = fn(&c, &r);
+		s += L.x;
+		s2 += (double)L.x * L.x;
+	}
+	*mean = s / n;
+	*se = sqrt(fmax(0.0, (s2 / n - *mean * *mean) / (n - 1)));
+}
+
+static void form_factors(void)
+{
+	struct itg_ctx c;
+	const double want[2] = { 0.199825, 0.200044 };
+	for (int k = 0; k < 2; k++) {
+		tsc_begin();
+		tsc_quad(V(0, 0, 0), V(1, 0, 0), V(1, 1, 0), V(0, 1, 0), tsc_mat(MAT_DIFFUSE, V(1, 1, 1), Z, Z));
+		int e = tsc_mat(MAT_DIFFUSE, Z, Z, V(1, 1, 1));
+		if (k == 0)   /* parallel, gap 1, facing down */
+			tsc_quad(V(0, 0, 1), V(0, 1, 1), V(1, 1, 1), V(1, 0, 1), e);
+		else          /* perpendicular, sharing the edge x = 0, facing +x */
+			tsc_quad(V(0, 0, 0), V(0, 1, 0), V(0, 1, 1), V(0, 0, 1), e);
+		tsc_end(&c, SMP_RANDOM, 60 + (uint32_t)k);
+		/* s measured: parallel 0.33/0.35 (path/distrib): tol 0.5%.
+		 * Perpendicular: the points near the shared edge see the emitter
+		 * at 1/d^2, which light sampling alone (distrib) samples with an
+		 * unbounded variance (s ~ 19 and growing with N), BSDF sampling alone
+		 * with s 2.0: only the MIS path tracer (s 1.21) runs, tol 1%. */
+		double s = k ? 1.25 : 0.36, tol = (k ? 0.01 : 0.005) * (emu ? 4.0 : 1.0);
+		double q = 3.0 * 1.25 * s / tol;
+		long n = (long)(q * q) + 16;
+		const int use[2][2] = { { 0, 2 }, { 0, -1 } };
+		for (int jj = 0; jj < 2 && use[k][jj] >= 0; jj++) {
+			int j = use[k][jj];
+			double m, se;
+			estimate_patch(&c, methods[j].fn, n, &m, &se);
+			if (getenv("T_VERBOSE"))
+				printf("form factor %s %-8s mean %.6f se %.2e rel std %.3f N %ld\n", k ? "perp" : "parallel",
+				       methods[j].name, m, se, se * sqrt((double)n) / want[k], n);
+			T_CHECK(3.0 * se <= tol * want[k], "form factor %d (%s): 3 sigma %.3g > tol", k, methods[j].name, 3 * se);
+			T_NEAR(m, want[k], tol * want[k], "form factor %s (%s)", k ? "perpendicular" : "parallel",
+			       methods[j].name);
+		}
+	}
+}
+
 /* Estimators that must agree where no closed form is at hand: MIS with
  * glossy lobes against BSDF sampling alone and against distribution ray
  * tracing (light sampling for kd, lobe sampling for ks), direct light only
@@ -329,6 +389,7 @@ int main(void)
 	point_lights();
 	furnaces();
 	glass_and_mirror();
+	form_factors();
 	glossy_mis();
 	selection_area();
 	reproducible();
