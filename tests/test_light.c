@@ -135,6 +135,26 @@ static void sampling(void)
 	T_CHECK(fabsf(light_power(&tsc.s, &tsc.lights[4]).x - 2.0f * GL_PI * tsc.lights[4].area) < 1e-4f,
 		"two-sided light: power of both faces");
 
+	/* a moving sphere light is sampled where it is at the ray's time */
+	tsc.shapes[0].vel = V(0.5f, 0, 0);
+	int off = 0;
+	for (int i = 0; i < 100; i++) {
+		float t = (float)i / 100.0f;
+		if (!light_sample(&tsc.s, &tsc.lights[0], x, t, rnd(), rnd(), &ls)) {
+			off++;
+			continue;
+		}
+		v3 cc = v3_add(V(0, 0, 3), V(0.5f * t, 0, 0));
+		if (fabsf(v3_len(v3_sub(ls.p, cc)) - 0.7f) > 1e-4f)
+			off++;
+		struct light_emit le;
+		if (!light_emit(&tsc.s, &tsc.lights[0], t, rnd(), rnd(), rnd(), rnd(), &le) ||
+		    fabsf(v3_len(v3_sub(le.p, cc)) - 0.7f) > 1e-4f)
+			off++;
+	}
+	tsc.shapes[0].vel = Z;
+	T_CHECK(off == 0, "moving sphere light: %d samples not on the sphere at their time", off);
+
 	/* lookup */
 	int miss = 0;
 	for (uint32_t i = 0; i < tsc.s.nlights; i++) {
