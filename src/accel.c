@@ -161,7 +161,41 @@ void accel_occluded_stream(const struct accel *acc, const struct ray *rays, uint
 	accel_occluded_stream_mode(acc, rays, occ, n, ACCEL_MODE_AUTO);
 }
 
+/* Woop, Benthin, Wald 2013: shear and scale space so that the ray is the +z
+ * axis, then the 2D edge functions U, V, W of the sheared vertices decide
+ * inside / outside with a consistent sign on shared edges, so no ray passes
+ * between two triangles that share an edge. Edge functions that come out
+ * exactly 0 are recomputed in double (the paper's fallback), so that a hit
+ * exactly on an edge is decided the same way from both sides. */
 int accel_tri_watertight(const struct ray *r, v3 p0, v3 p1, v3 p2, float *t, float *u, float *v)
 {
-	return geom_tri(r, p0, p1, p2, t, u, v);
+	v3 ad = v3_make(fabsf(r->d.x), fabsf(r->d.y), fabsf(r->d.z));
+	int kz = ad.x > ad.y ? (ad.x > ad.z ? 0 : 2) : (ad.y > ad.z ? 1 : 2);
+	int kx = kz == 2 ? 0 : kz + 1, ky = kx == 2 ? 0 : kx + 1;
+	float dz = v3_get(r->d, kz);
+	if (dz < 0.0f) { int tmp = kx; kx = ky; ky = tmp; }
+	float sx = v3_get(r->d, kx) / dz, sy = v3_get(r->d, ky) / dz, sz = 1.0f / dz;
+	v3 a = v3_sub(p0, r->o), b = v3_sub(p1, r->o), c = v3_sub(p2, r->o);
+	float az = v3_get(a, kz), bz = v3_get(b, kz), cz = v3_get(c, kz);
+	float ax = v3_get(a, kx) - sx * az, ay = v3_get(a, ky) - sy * az;
+	float bx = v3_get(b, kx) - sx * bz, by = v3_get(b, ky) - sy * bz;
+	float cx = v3_get(c, kx) - sx * cz, cy = v3_get(c, ky) - sy * cz;
+	float U = cx * by - cy * bx, V = ax * cy - ay * cx, W = bx * ay - by * ax;
+	if (U == 0.0f || V == 0.0f || W == 0.0f) {
+		U = (float)((double)cx * (double)by - (double)cy * (double)bx);
+		V = (float)((double)ax * (double)cy - (double)ay * (double)cx);
+		W = (float)((double)bx * (double)ay - (double)by * (double)ax);
+	}
+	if ((U < 0.0f || V < 0.0f || W < 0.0f) && (U > 0.0f || V > 0.0f || W > 0.0f))
+		return 0;
+	float det = U + V + W;
+	if (det == 0.0f)
+		return 0;
+	float tt = (U * (sz * az) + V * (sz * bz) + W * (sz * cz)) / det;
+	if (!(tt >= r->tmin && tt <= r->tmax))
+		return 0;
+	*t = tt;
+	*u = V / det;
+	*v = W / det;
+	return 1;
 }

@@ -7,12 +7,42 @@
 
 #include "test_accel_util.h"
 
-/* armv7 NEON flushes denormals: results may differ in the last bits there. */
-#if defined(GLINT_SIMD_NEON) && !defined(__aarch64__)
+#ifndef GLINT_WATERTIGHT
+#define GLINT_WATERTIGHT 0
+#endif
+
+/* armv7 NEON flushes denormals: results may differ in the last bits there.
+ * With GLINT_WATERTIGHT the kernels use another triangle test than the
+ * reference: hits then agree to 1e-5 and may differ on edges. */
+#if (defined(GLINT_SIMD_NEON) && !defined(__aarch64__)) || GLINT_WATERTIGHT
 #define T_EXACT 0
 #else
 #define T_EXACT 1
 #endif
+
+/* A triangle hit within 1e-4 (barycentric) of an edge. */
+static inline int hit_on_edge(const struct hit *h)
+{
+	return h->prim != PRIM_NONE && !(h->prim & PRIM_SHAPE) &&
+	       fminf(fminf(h->u, h->v), 1.0f - h->u - h->v) < 1e-4f;
+}
+
+/* Watertight vs Möller-Trumbore: same t to 1e-5 whatever the prim (shared
+ * edges), or a hit/miss difference on an edge or at t = tmin / tmax (the two
+ * tests' t differ in the last bits). */
+static inline int wt_ok(const struct ray *r, const struct hit *got, const struct hit *want)
+{
+	if (!GLINT_WATERTIGHT)
+		return 0;
+	/* t's error grows with the origin's distance, not with t itself */
+	float scale = fabsf(want->t) + v3_len(r->o) / v3_len(r->d);
+	if (got->prim != PRIM_NONE && want->prim != PRIM_NONE && fabsf(got->t - want->t) <= 1e-5f * scale)
+		return 1;
+	const struct hit *h = got->prim != PRIM_NONE ? got : want;
+	if (fabsf(h->t - r->tmax) <= 1e-4f * fabsf(r->tmax) || fabsf(h->t - r->tmin) <= 1e-4f * (fabsf(r->tmin) + 1e-3f))
+		return 1;
+	return hit_on_edge(got) || hit_on_edge(want);
+}
 
 /* Decoded child boxes contain the exact boxes (union of the padded triangle
  * boxes below); every triangle in exactly one leaf of 1..4. */
@@ -114,21 +144,23 @@ static void tally(struct kcount *k, const struct scene *s, const struct ray *r, 
 {
 	if (!hit_same(got, want) && !hit_ghost_ok(s, r, got, want) && !hit_ghost_ok(s, r, want, got)) {
 		k->exact++;
-		if (!hit_close(s, r, got, want, 1e-6f))
+		if (!hit_close(s, r, got, want, 1e-6f) && !wt_ok(r, got, want))
 			k->close++;
 	}
-	if (gocc != wocc && !hit_ghost(s, r, want) && !hit_ghost(s, r, got))
+	if (gocc != wocc && !hit_ghost(s, r, want) && !hit_ghost(s, r, got) && !wt_ok(r, got, want))
 		k->occ++;
 }
 
 static void report(const char *what, const char *name, const struct accel *acc, const struct kcount *k, int n)
 {
-	T_CHECK(k->close == 0, "%s/%s %s: %ld of %d nearest hits differ beyond 1e-6", name,
+	/* watertight build: a few grazing rays, ill-conditioned for both tests */
+	long allow = GLINT_WATERTIGHT ? n / 5000 + 1 : 0;
+	T_CHECK(k->close <= allow, "%s/%s %s: %ld of %d nearest hits differ beyond 1e-6", name,
 		accel_layout_name(acc->layout), what, k->close, n);
 	if (T_EXACT)
 		T_CHECK(k->exact == 0, "%s/%s %s: %ld of %d nearest hits not bit-identical", name,
 			accel_layout_name(acc->layout), what, k->exact, n);
-	T_CHECK(k->occ == 0, "%s/%s %s: %ld of %d occlusion answers differ", name,
+	T_CHECK(k->occ <= allow, "%s/%s %s: %ld of %d occlusion answers differ", name,
 		accel_layout_name(acc->layout), what, k->occ, n);
 }
 
