@@ -16,8 +16,11 @@
 #    (BENCH_ICOUNT_SIZE squared rays), per set and mode, from the inclusive cost of the per-set
 #    worker functions bench_worker_primary/bounce/shadow.
 #
-# 4. The same per ray for aarch64 and armv7 (NEON and scalar) from qemu-user's
-#    block logs (tests/qemu_icount.py; no plugin needed), on static builds.
+# 4. The same per ray for x86_64 (SSE, scalar), aarch64 and armv7 (NEON,
+#    scalar) from qemu-user's block logs (tests/qemu_icount.py; no plugin
+#    needed), on static builds: one method for every ISA. It counts the accel
+#    and bench functions only (no libc), in static non-PIE code, and lands
+#    within a few percent of callgrind's inclusive count on x86.
 #
 # Knobs (environment): BENCH_SIZE (1024), BENCH_REPS (3), BENCH_THREADS
 # (online CPUs), BENCH_MESHES (space-separated subset of: teapot bunny
@@ -195,11 +198,12 @@ fi
 # functions (tests/qemu_icount.py), on static builds.
 if [ "${BENCH_QEMU_ICOUNT:-1}" != 0 ] && command -v python3 > /dev/null; then
 	printed=0
-	for t in "aarch64 aarch64-linux-gnu- qemu-aarch64 cortex-a53" "armv7 arm-linux-gnueabihf- qemu-arm cortex-a7"; do
+	for t in "x86_64 - qemu-x86_64 max sse" "aarch64 aarch64-linux-gnu- qemu-aarch64 cortex-a53 neon" \
+		"armv7 arm-linux-gnueabihf- qemu-arm cortex-a7 neon"; do
 		set -- $t
-		label=$1 cross=$2 emu=$3 cpu=$4
+		label=$1 cross=${2#-} emu=$3 cpu=$4 vec=$5
 		command -v "${cross}gcc" > /dev/null && command -v "$emu" > /dev/null || continue
-		for simd in neon scalar; do
+		for simd in $vec scalar; do
 			b="$out/icount-$label-$simd"
 			if ! (cd "$root" && make -s -j2 CROSS_COMPILE="$cross" SIMD=$simd BUILD="$b" LDFLAGS=-static all \
 				> "$b.build.log" 2>&1); then
