@@ -58,21 +58,39 @@ struct ray cam_ray(const struct cam *c, float px, float py, float lu, float lv, 
 	return r;
 }
 
-/* Light tracing: where a point lands on the raster, and the pinhole's
+/* Light tracing: where a point lands on the raster, and the camera's
  * importance. A pixel's value is the mean radiance over its rectangle on the
  * image plane at distance 1 (box filter), so for a point x seen along a ray
  * at angle theta to the axis, a distance d away, a unit of radiance from x
  * contributes cos_x / (d^2 A_pix cos^3 theta) per unit area of x: the image
  * plane element is dA = dw / cos^3 theta and dw = cos_x dA_x / d^2. This is
  * W_e cos theta with W_e = 1 / (A_pix cos^4 theta) (Veach 1997, sec. 10.3);
- * *we returns 1 / (A_pix cos^3 theta), the caller adds cos_x / d^2. */
-int cam_project(const struct cam *c, v3 p, float *px, float *py, float *we)
+ * *we returns 1 / (A_pix cos^3 theta), the caller adds cos_x / d^2.
+ *
+ * Thin lens: a lens point is drawn uniformly (lu, lv, the same concentric
+ * map as cam_ray); the ray from it through x meets the plane of focus at a
+ * point whose pinhole projection is the raster position. For that lens point
+ * the plane of focus maps to the image plane by 1/focus, so dA_image =
+ * dw / cos^3 theta again, theta now the angle of the ray from the lens point;
+ * the lens average (1/A_lens) cancels the uniform lens pdf: the same we. */
+int cam_project_lens(const struct cam *c, v3 p, float lu, float lv, float *px, float *py, float *we, v3 *o)
 {
-	v3 d = v3_sub(p, c->eye);
+	v3 org = c->eye;
+	if (c->lens_radius > 0.0f) {
+		float dx, dy;
+		cam_disk(lu, lv, &dx, &dy);
+		org = v3_add(c->eye, v3_add(v3_scale(c->right, dx * c->lens_radius), v3_scale(c->up, dy * c->lens_radius)));
+	}
+	v3 d = v3_sub(p, org);
 	float z = v3_dot(d, c->fwd);
 	if (!(z > 0.0f))
 		return 0;
-	float sx = v3_dot(d, c->right) / z, sy = v3_dot(d, c->up) / z;
+	/* the point on the plane of focus along this ray, seen from the eye */
+	v3 q = v3_sub(v3_madd(org, d, c->focus / z), c->eye);
+	if (c->lens_radius <= 0.0f)
+		q = d;
+	float qz = v3_dot(q, c->fwd);
+	float sx = v3_dot(q, c->right) / qz, sy = v3_dot(q, c->up) / qz;
 	float x = (sx / (c->tan_half * c->aspect) + 1.0f) * 0.5f * (float)c->width;
 	float y = (1.0f - sy / c->tan_half) * 0.5f * (float)c->height;
 	if (!(x >= 0.0f && x < (float)c->width && y >= 0.0f && y < (float)c->height))
@@ -82,5 +100,13 @@ int cam_project(const struct cam *c, v3 p, float *px, float *py, float *we)
 	*px = x;
 	*py = y;
 	*we = 1.0f / (a_pix * ct * ct * ct);
+	*o = org;
 	return 1;
+}
+
+int cam_project(const struct cam *c, v3 p, float *px, float *py, float *we)
+{
+	v3 o;
+	/* the lens centre: the pinhole projection */
+	return cam_project_lens(c, p, 0.5f, 0.5f, px, py, we, &o);
 }

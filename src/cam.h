@@ -31,6 +31,10 @@ struct ray cam_ray(const struct cam *c, float px, float py, float lu, float lv, 
  * the sensor; a surface point's splat is L cos_x we / d^2. 0 when p is
  * behind the camera or outside the image. */
 int cam_project(const struct cam *c, v3 p, float *px, float *py, float *we);
+/* Thin lens: the same for lens point (lu, lv) in [0,1)^2 (cam_ray's map);
+ * *o is that point on the lens (the eye for a pinhole), where the shadow ray
+ * must go. The lens pdf cancels: we is the same expression. */
+int cam_project_lens(const struct cam *c, v3 p, float lu, float lv, float *px, float *py, float *we, v3 *o);
 
 /* Concentric map of [0,1)^2 to the unit disk (Shirley & Chiu 1997). */
 void cam_disk(float u, float v, float *x, float *y);

@@ -1,7 +1,11 @@
 /* itg_light.c - light tracing: particles from the lights splatted onto the
- * sensor through a pinhole (the s >= 1, t = 1 strategies of bidirectional
+ * sensor through the camera (the s >= 1, t = 1 strategies of bidirectional
  * path tracing; Veach 1997, ch. 10; Dutré et al., "Advanced Global
  * Illumination", ch. 5).
+ *
+ * Dimensions: light pick, time (with motion), 4 for the emission, 2 for the
+ * lens point of the light vertex's connection, then per vertex 3 BSDF,
+ * 1 roulette, 2 lens.
  *
  * A particle picks a light (by power, or uniformly with LSEL_UNIFORM), a
  * point on it by area and a cosine-weighted direction (a point light: a
@@ -18,10 +22,11 @@
  * nothing. Point lights are not connected directly (the path tracer cannot
  * see them either). Not estimated: paths whose last vertex before the eye is
  * a delta lobe (an emitter or caustic seen in a mirror or through glass),
- * which a pinhole cannot be connected through; the uniform environment,
+ * which the camera cannot be connected through; the uniform environment,
  * which has no particles here. Shading normals are used as in the camera
  * direction without Veach's adjoint correction (the scenes glint ships use
- * flat normals). A thin-lens camera is treated as its pinhole.
+ * flat normals). A thin lens is sampled at one uniform lens point per
+ * connection (cam_project_lens), so depth of field matches the camera side.
  *
  * Splats are added as 64-bit fixed point (FILM_SPLAT_ONE) with atomic
  * integer adds, which are associative: the image does not depend on the
@@ -46,19 +51,20 @@ static void splat(struct film *f, float px, float py, v3 v)
 	}
 }
 
-/* Connects point p (normal n, for the shadow ray's offset) to the eye;
- * *w is the unit direction to the eye, *g = W_e cos_cam / d^2. */
-static int to_eye(struct itg_ctx *c, const struct surf *sf, float time, v3 *w, float *px, float *py,
-		  float *g)
+/* Connects the point of sf to the camera (a lens point from lu, lv for a
+ * thin lens); *w is the unit direction to it, *g = W_e cos_cam / d^2. */
+static int to_eye(struct itg_ctx *c, const struct surf *sf, float time, float lu, float lv, v3 *w, float *px,
+		  float *py, float *g)
 {
 	const struct cam *cam = c->cam;
 	float we;
-	if (!cam_project(cam, sf->p, px, py, &we))
+	v3 o;
+	if (!cam_project_lens(cam, sf->p, lu, lv, px, py, &we, &o))
 		return 0;
-	v3 d = v3_sub(cam->eye, sf->p);
+	v3 d = v3_sub(o, sf->p);
 	float d2 = v3_dot(d, d);
 	*w = v3_scale(d, 1.0f / sqrtf(d2));
-	struct ray sh = ray_spawn_to(sf, cam->eye, time);
+	struct ray sh = ray_spawn_to(sf, o, time);
 	if (itg_occluded(c, &sh))
 		return 0;
 	*g = we / d2;
@@ -74,6 +80,7 @@ void itg_light_particle(struct itg_ctx *c, struct film *f)
 	float u0 = itg_next(c);
 	float time = s->cam.shutter > 0.0f ? itg_next(c) : 0.0f;
 	float u1 = itg_next(c), u2 = itg_next(c), u3 = itg_next(c), u4 = itg_next(c);
+	float l1 = itg_next(c), l2 = itg_next(c);
 	float pmf;
 	uint32_t li = light_table_pick(c->lights, mode, u0, &pmf);
 	const struct light *l = &s->lights[li];
@@ -91,7 +98,7 @@ void itg_light_particle(struct itg_ctx *c, struct film *f)
 	if (!em.delta) {
 		v3 w;
 		float px, py, g;
-		if (to_eye(c, &sf, time, &w, &px, &py, &g)) {
+		if (to_eye(c, &sf, time, l1, l2, &w, &px, &py, &g)) {
 			v3 le = light_le(s, l, em.n, w);
 			/* light_emit may have picked the back face of a two-sided light;
 			 * the eye sees whichever face points to it */
@@ -107,6 +114,7 @@ void itg_light_particle(struct itg_ctx *c, struct film *f)
 	int cap = itg_depth_cap(c);
 	for (int depth = 1; depth <= cap; depth++) {
 		float b1 = itg_next(c), b2 = itg_next(c), b3 = itg_next(c), rr = itg_next(c);
+		float e1 = itg_next(c), e2 = itg_next(c);
 		struct hit h;
 		if (!itg_intersect(c, &ray, &h))
 			break;
@@ -116,7 +124,7 @@ void itg_light_particle(struct itg_ctx *c, struct film *f)
 		if (mat_lobes(m) & (MAT_LOBE_DIFFUSE | MAT_LOBE_GLOSSY)) {
 			v3 w;
 			float px, py, g;
-			if (to_eye(c, &sf, time, &w, &px, &py, &g) && v3_dot(w, sf.ng) > 0.0f) {
+			if (to_eye(c, &sf, time, e1, e2, &w, &px, &py, &g) && v3_dot(w, sf.ng) > 0.0f) {
 				v3 fv = mat_eval(m, w, wl, sf.ns);
 				if (!v3_is_zero(fv))
 					splat(f, px, py, v3_scale(v3_mul(beta, fv), fabsf(v3_dot(w, sf.ns)) * g));

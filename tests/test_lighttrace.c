@@ -68,8 +68,12 @@ static void path_patches(struct itg_ctx *c, int spp, double *mean, double *se)
 			cc.pixel = (uint32_t)p;
 			cc.index = (uint32_t)i;
 			cc.dim = 0;
-			float u = itg_next(&cc), v = itg_next(&cc);
-			struct ray r = cam_ray(c->cam, (float)px + P * u, (float)py + P * v, 0.5f, 0.5f, 0.0f);
+			float u = itg_next(&cc), v = itg_next(&cc), lu = 0.5f, lv = 0.5f;
+			if (c->cam->lens_radius > 0.0f) {
+				lu = itg_next(&cc);
+				lv = itg_next(&cc);
+			}
+			struct ray r = cam_ray(c->cam, (float)px + P * u, (float)py + P * v, lu, lv, 0.0f);
 			double L = itg_path(&cc, &r).x;
 			s += L;
 			s2 += L * L;
@@ -152,16 +156,22 @@ static void box_scene(struct itg_ctx *c, int depth)
 	setup_film();
 }
 
-static void agreement(int em)
+static void agreement(int em, int lens)
 {
 	struct itg_ctx c;
 	enum { NP = (W / P) * (H / P) };
 	double ml[NP], sl[NP], mp[NP], sp[NP];
 	box_scene(&c, 3);
+	if (lens) {
+		/* thin lens focused on the sphere: the walls blur */
+		tsc.s.cam.aperture = 0.6f;
+		tsc.s.cam.focus = 1.5f;
+		cam_init(&tsc.cam, &tsc.s.cam, W, H);
+	}
 	/* light: 10 batches; path: spp per pixel. Sizes give patch standard
 	 * errors of ~1-3% natively, so the check can see a few-% bias */
 	light_patches(&c, 10, em ? 4000 : 40000, ml, sl);
-	path_patches(&c, em ? 64 : 512, mp, sp);
+	path_patches(&c, em ? (lens ? 256 : 64) : (lens ? 4096 : 512), mp, sp);
 	int bad = 0;
 	double worst = 0.0, rel = 0.0;
 	for (int p = 0; p < NP; p++) {
@@ -174,7 +184,16 @@ static void agreement(int em)
 		if (getenv("T_VERBOSE"))
 			printf("patch %2d: light %.4f +- %.4f  path %.4f +- %.4f\n", p, ml[p], sl[p], mp[p], sp[p]);
 	}
-	T_CHECK(bad == 0, "light vs path tracing: %d of %d patches differ by > 4 sigma (worst %.1f)", bad, NP, worst);
+	T_CHECK(bad == 0, "light vs path tracing%s: %d of %d patches differ by > 4 sigma (worst %.1f)",
+		lens ? " (thin lens)" : "", bad, NP, worst);
+	/* the lens must matter here, or the thin-lens check would test nothing:
+	 * patch 1 sees the lamp, which the defocus spreads out */
+	static double pinhole1;
+	if (!lens)
+		pinhole1 = ml[1];
+	else
+		T_CHECK(fabs(ml[1] - pinhole1) > 0.2 * pinhole1, "thin lens: the image does not change (%.4f vs %.4f)",
+			ml[1], pinhole1);
 	T_CHECK(rel < (em ? 0.15 : 0.05), "light vs path: mean relative sigma %.3f too large to mean anything", rel);
 }
 
@@ -215,7 +234,8 @@ int main(void)
 {
 	int em = t_emulated();
 	furnace(em);
-	agreement(em);
+	agreement(em, 0);
+	agreement(em, 1);
 	threads();
 	return t_done();
 }
