@@ -3,6 +3,7 @@
  *   glint bench MESH.obj [--camera EX EY EZ LX LY LZ VFOV --light X Y Z]
  *                        [--view NAME] [--threads N] [--bvh fast|compact|ref]
  *                        [--size N] [--reps N] [--modes single,packet,stream]
+ *                        [--save-rays PRIMARY.rays]
  *   glint bench MESH.obj --rays FILE.rays --hits OUT.hits [--occluded]
  *
  * The first form traces BENCH.md's primary, bounce and shadow ray sets
@@ -24,6 +25,9 @@
  * build is single-threaded), nodes = 4-wide nodes (binary for ref), bytes =
  * the BVH's own memory without the mesh. Secondary rays are generated from the
  * first mode's primary hits.
+ *
+ * --save-rays also writes the primary set in BENCH.md's ray-file format (for
+ * other tracers and for tests/cli_bench.sh's independent check of it).
  *
  * The second form traces a BENCH.md ray file (32-byte records) with the first
  * listed mode and writes the hits file (8-byte records, closest hit or with
