@@ -27,7 +27,7 @@
 
 static void say(const char *s)
 {
-	int fd = open("/dev/ttyS0", O_WRONLY | O_NOCTTY);
+	int fd = open("/dev/console", O_WRONLY | O_NOCTTY);
 	if (fd >= 0) {
 		if (write(fd, s, strlen(s)) < 0) {
 		}
@@ -101,7 +101,7 @@ int main(void)
 	argv[argc] = NULL;
 	pid_t pid = fork();
 	if (pid == 0) {
-		int s = open("/dev/ttyS0", O_WRONLY | O_NOCTTY);
+		int s = open("/dev/console", O_WRONLY | O_NOCTTY);
 		if (s >= 0) {
 			dup2(s, 1);
 			dup2(s, 2);
