@@ -50,7 +50,11 @@ static void expect(const char *what, struct itg_ctx *c, int mask, struct ray r, 
 	if (emu)
 		tol_rel *= 4.0;
 	double q = 3.0 * 1.25 * s / tol_rel;
+	/* at least 5000: rare events (roulette, lobe choices) need that many
+	 * for the measured standard error itself to be trustworthy */
 	long nn = (long)(q * q) + 16;
+	if (s > 0.0 && nn < 5000)
+		nn = 5000;
 	double tol = tol_rel * want;
 	for (int k = 0; k < 3; k++) {
 		if (!(mask & (1 << k)))
@@ -356,6 +360,58 @@ static void selection_area(void)
 	agree("area lights: uniform vs all", m[2], se[2], m[0], se[0]);
 }
 
+/* Error against sample count on a fixed pixel set: direct light from the
+ * disk (distrib, LSEL_ALL: two sample dimensions, a smooth integrand over
+ * the disk) at P pixels, each its own scramble or random stream; the slope
+ * of log RMSE over N = 16..1024. Random must give -1/2; Sobol, smooth 2D
+ * integrand, about -1 or steeper. With P = 32 the RMSE at each N is good to
+ * ~1/sqrt(2P) = 12.5%, the slope (fit over ln 64 = 4.2) to about +-0.06;
+ * the bounds leave 2-3x that. */
+static double render_slope(int sampler, int P)
+{
+	struct itg_ctx c;
+	tsc_begin();
+	tsc_floor(tsc_mat(MAT_DIFFUSE, V(1, 1, 1), Z, Z), 100.0f);
+	tsc_shape(SHAPE_DISK, V(0, 0, 1), 1.0f, V(0, 0, -1), tsc_mat(MAT_DIFFUSE, Z, Z, V(1, 1, 1)));
+	tsc_end(&c, sampler, 5);
+	c.light_select = LSEL_ALL;
+	struct ray r = at(1, 0);
+	double lx[4], ly[4];
+	for (int q = 0; q < 4; q++) {
+		uint32_t n = 16u << (2 * q);
+		smp_init(&tsc.smp, sampler, 5, n);
+		double se = 0.0;
+		for (int p = 0; p < P; p++) {
+			double sum = 0.0;
+			for (uint32_t i = 0; i < n; i++) {
+				struct itg_ctx cc = c;
+				cc.pixel = (uint32_t)p;
+				cc.index = i;
+				cc.dim = 2;
+				sum += itg_distrib(&cc, &r).x;
+			}
+			double e = sum / n - 0.276393;
+			se += e * e;
+		}
+		lx[q] = log((double)n);
+		ly[q] = 0.5 * log(se / P);
+	}
+	double mx = 0, my = 0, sxy = 0, sxx = 0;
+	for (int q = 0; q < 4; q++) { mx += lx[q] / 4; my += ly[q] / 4; }
+	for (int q = 0; q < 4; q++) { sxy += (lx[q] - mx) * (ly[q] - my); sxx += (lx[q] - mx) * (lx[q] - mx); }
+	return sxy / sxx;
+}
+
+static void convergence(void)
+{
+	int P = emu ? 12 : 32;
+	double sr = render_slope(SMP_RANDOM, P), ss = render_slope(SMP_SOBOL, P);
+	if (getenv("T_VERBOSE"))
+		printf("disk light, error slopes: random %.3f sobol %.3f\n", sr, ss);
+	T_NEAR(sr, -0.5, emu ? 0.3 : 0.15, "random sampler: error must fall as N^-1/2 (slope %.3f)", sr);
+	T_CHECK(ss < -0.85, "sobol sampler: error slope %.3f, want about -1 or steeper", ss);
+}
+
 /* The same seed gives the same bits, twice; a different seed does not. */
 static void reproducible(void)
 {
@@ -392,6 +448,7 @@ int main(void)
 	form_factors();
 	glossy_mis();
 	selection_area();
+	convergence();
 	reproducible();
 	return t_done();
 }
