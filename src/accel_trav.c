@@ -161,48 +161,69 @@ static inline int leaf_any1(const struct accel *acc, uint32_t first, uint32_t c,
 
 struct entry { uint32_t ref, cnt; float t; };
 
-/* Pushes the hit children of n (mask m, entry distances tn) so that the
- * nearest is popped first. */
-static inline int push_children(const struct bvh_qnode *n, int m, vf4 tn, int oct, struct entry *st, int sp)
+/* Lanes of n that hold a child. */
+static inline int child_mask(const struct bvh_qnode *n)
+{
+	return vm4_movemask(vm4_not(vi4_eq(vi4_loadu((const int32_t *)(const void *)n->child), vi4_set1(-1))));
+}
+
+/* Hit children of n (mask m) in the node's order for the ray octant: the
+ * nearest becomes *ref / *cnt, the others are pushed so that the next
+ * nearest is on top. */
+static inline int descend(const struct bvh_qnode *n, int m, vf4 tn, int oct, uint32_t *ref, uint32_t *cnt,
+			  struct entry *st, int sp)
 {
 	float ta[4];
 	vf4_storeu(ta, tn);
 	unsigned ord = n->order[oct];
-	for (int i = 3; i >= 0; i--) {
-		unsigned c = (ord >> (2 * i)) & 3u;
-		if (!((m >> c) & 1) || n->child[c] == BVH_EMPTY)
-			continue;
+	int list[4], k = 0;
+	for (int i = 0; i < 4; i++) {
+		int c = (int)((ord >> (2 * i)) & 3u);
+		if ((m >> c) & 1)
+			list[k++] = c;
+	}
+	for (int i = k - 1; i > 0; i--) {
+		int c = list[i];
 		st[sp].ref = n->child[c];
-		st[sp].cnt = bvh_qcount(n, (int)c);
+		st[sp].cnt = bvh_qcount(n, c);
 		st[sp].t = ta[c];
 		sp++;
 	}
+	*ref = n->child[list[0]];
+	*cnt = bvh_qcount(n, list[0]);
 	return sp;
 }
 
-/* Closest hit of r in the subtree at node `start`, improving h (which may
- * already hold a hit from elsewhere: packets hand their lanes over here). */
+/* Closest hit of r in the subtree at `start` (count cnt when a leaf),
+ * improving h (which may already hold a hit: packets hand lanes over). */
 static void closest1(const struct accel *acc, const struct ray *r, struct hit *h, uint32_t start, uint32_t cnt)
 {
 	struct ray1 x;
 	ray1_init(&x, r);
 	struct entry st[ACCEL_STACK];
 	int sp = 0;
-	st[sp].ref = start; st[sp].cnt = cnt; st[sp].t = -GL_INF; sp++;
+	uint32_t ref = start, rc = cnt;
 	vf4 tmin = vf4_set1(r->tmin);
-	while (sp > 0) {
-		struct entry en = st[--sp];
-		if (h->prim != PRIM_NONE && en.t > h->t)
-			continue;
-		if (en.ref & BVH_LEAF) {
-			leaf_closest1(acc, en.ref & ~BVH_LEAF, en.cnt, &x, r, h);
-			continue;
+	for (;;) {
+		if (ref & BVH_LEAF) {
+			leaf_closest1(acc, ref & ~BVH_LEAF, rc, &x, r, h);
+		} else {
+			const struct bvh_qnode *n = &acc->qnodes[ref];
+			vf4 tn;
+			int m = node_hit1(n, &x, tmin, vf4_set1(h->prim == PRIM_NONE ? r->tmax : h->t), &tn) & child_mask(n);
+			if (m) {
+				sp = descend(n, m, tn, x.oct, &ref, &rc, st, sp);
+				continue;
+			}
 		}
-		const struct bvh_qnode *n = &acc->qnodes[en.ref];
-		vf4 tn;
-		int m = node_hit1(n, &x, tmin, vf4_set1(h->prim == PRIM_NONE ? r->tmax : h->t), &tn);
-		if (m)
-			sp = push_children(n, m, tn, x.oct, st, sp);
+		/* equal entry t may still hold a lower-id tie: cull strictly */
+		do {
+			if (!sp)
+				return;
+			--sp;
+		} while (h->prim != PRIM_NONE && st[sp].t > h->t);
+		ref = st[sp].ref;
+		rc = st[sp].cnt;
 	}
 }
 
@@ -212,22 +233,27 @@ static int any1(const struct accel *acc, const struct ray *r, uint32_t start, ui
 	ray1_init(&x, r);
 	struct entry st[ACCEL_STACK];
 	int sp = 0;
-	st[sp].ref = start; st[sp].cnt = cnt; st[sp].t = 0; sp++;
+	uint32_t ref = start, rc = cnt;
 	vf4 tmin = vf4_set1(r->tmin), tmax = vf4_set1(r->tmax);
-	while (sp > 0) {
-		struct entry en = st[--sp];
-		if (en.ref & BVH_LEAF) {
-			if (leaf_any1(acc, en.ref & ~BVH_LEAF, en.cnt, &x, r))
+	for (;;) {
+		if (ref & BVH_LEAF) {
+			if (leaf_any1(acc, ref & ~BVH_LEAF, rc, &x, r))
 				return 1;
-			continue;
+		} else {
+			const struct bvh_qnode *n = &acc->qnodes[ref];
+			vf4 tn;
+			int m = node_hit1(n, &x, tmin, tmax, &tn) & child_mask(n);
+			if (m) {
+				sp = descend(n, m, tn, x.oct, &ref, &rc, st, sp);
+				continue;
+			}
 		}
-		const struct bvh_qnode *n = &acc->qnodes[en.ref];
-		vf4 tn;
-		int m = node_hit1(n, &x, tmin, tmax, &tn);
-		if (m)
-			sp = push_children(n, m, tn, x.oct, st, sp);
+		if (!sp)
+			return 0;
+		--sp;
+		ref = st[sp].ref;
+		rc = st[sp].cnt;
 	}
-	return 0;
 }
 
 int accel_intersect(const struct accel *acc, const struct ray *r, struct hit *h)
@@ -288,13 +314,20 @@ static inline void ray4_init(struct ray4 *x, const struct ray r[4])
 		x->oct[i] = s[i].oct;
 }
 
-/* Child c of n against the 4 rays: accel_box per lane, same arithmetic. */
-static inline int child_hit4(const struct bvh_qnode *n, int c, const struct ray4 *x, vf4 tmax, vf4 *tnear)
+/* The 6 plane vectors of n (4 children each), decoded once per node. */
+struct planes6 { vf4 lx, hx, ly, hy, lz, hz; };
+
+static inline void planes_all(const struct bvh_qnode *n, struct planes6 *p)
 {
 	float sx = bvh_qscale(n->exp[0]), sy = bvh_qscale(n->exp[1]), sz = bvh_qscale(n->exp[2]);
-	vf4 lx = vf4_set1(bvh_qplane(n->origin[0], sx, n->lo_x[c])), hx = vf4_set1(bvh_qplane(n->origin[0], sx, n->hi_x[c]));
-	vf4 ly = vf4_set1(bvh_qplane(n->origin[1], sy, n->lo_y[c])), hy = vf4_set1(bvh_qplane(n->origin[1], sy, n->hi_y[c]));
-	vf4 lz = vf4_set1(bvh_qplane(n->origin[2], sz, n->lo_z[c])), hz = vf4_set1(bvh_qplane(n->origin[2], sz, n->hi_z[c]));
+	p->lx = planes(n->lo_x, n->origin[0], sx); p->hx = planes(n->hi_x, n->origin[0], sx);
+	p->ly = planes(n->lo_y, n->origin[1], sy); p->hy = planes(n->hi_y, n->origin[1], sy);
+	p->lz = planes(n->lo_z, n->origin[2], sz); p->hz = planes(n->hi_z, n->origin[2], sz);
+}
+
+/* Child box (lanes of the planes) against the 4 rays: accel_box per lane. */
+static inline int box_hit4(vf4 lx, vf4 hx, vf4 ly, vf4 hy, vf4 lz, vf4 hz, const struct ray4 *x, vf4 tmax, vf4 *tnear)
+{
 	vf4 x0 = vf4_mul(vf4_sub(vf4_select(x->nx, hx, lx), x->ox), x->ix);
 	vf4 x1 = vf4_mul(vf4_sub(vf4_select(x->nx, lx, hx), x->ox), x->ix);
 	vf4 y0 = vf4_mul(vf4_sub(vf4_select(x->ny, hy, ly), x->oy), x->iy);
@@ -306,6 +339,10 @@ static inline int child_hit4(const struct bvh_qnode *n, int c, const struct ray4
 	*tnear = t0;
 	return vm4_movemask(vf4_le(t0, t1));
 }
+
+#define BOX_HIT4(p, C, x, tmax, tn) \
+	box_hit4(vf4_bcast((p).lx, C), vf4_bcast((p).hx, C), vf4_bcast((p).ly, C), vf4_bcast((p).hy, C), \
+		 vf4_bcast((p).lz, C), vf4_bcast((p).hz, C), x, tmax, tn)
 
 /* Triangle j of a leaf as 9 scalars: v0, e1, e2 (geom_tri's subtractions). */
 static inline void leaf_tri(const struct accel *acc, uint32_t first, uint32_t c, uint32_t j, float f[9])
@@ -354,14 +391,17 @@ static inline int push4(const struct bvh_qnode *n, const int *m, const vf4 *tn, 
 
 static inline int children4(const struct bvh_qnode *n, const struct ray4 *x, int active, vf4 tmax, int *m, vf4 *tn)
 {
+	struct planes6 p;
+	planes_all(n, &p);
+	int valid = child_mask(n);
+	m[0] = BOX_HIT4(p, 0, x, tmax, &tn[0]);
+	m[1] = BOX_HIT4(p, 1, x, tmax, &tn[1]);
+	m[2] = BOX_HIT4(p, 2, x, tmax, &tn[2]);
+	m[3] = BOX_HIT4(p, 3, x, tmax, &tn[3]);
 	int any = 0;
 	for (int c = 0; c < 4; c++) {
-		m[c] = 0;
-		tn[c] = vf4_zero();
-		if (n->child[c] != BVH_EMPTY) {
-			m[c] = child_hit4(n, c, x, tmax, &tn[c]) & active;
-			any |= m[c];
-		}
+		m[c] = (valid >> c) & 1 ? m[c] & active : 0;
+		any |= m[c];
 	}
 	return any;
 }
