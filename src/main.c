@@ -237,7 +237,10 @@ static void make_plan(struct plan *p, const struct scene_counts *c, int w, int h
 	p->lights = light_table_bytes(c->npoints + c->nemit_tris + c->nemit_shapes);
 	p->film = film_bytes(w, h, method == ITG_LIGHT);
 	p->image = arena_need((size_t)w * (size_t)h * 3 * sizeof(float), 16);
-	p->total = p->scene + p->accel + p->scratch + p->lights + p->film + p->image + 256;
+	/* the build scratch is released before the lights, film and image are
+	 * taken, so those reuse it */
+	size_t after = p->lights + p->film + p->image;
+	p->total = p->scene + p->accel + (p->scratch > after ? p->scratch : after) + 256;
 }
 
 /* What the user sees while it renders: the framebuffer and the progress bar. */
@@ -298,8 +301,8 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	make_plan(&plan, &counts, w, h, o.method);
 	size_t budget = o.mem ? o.mem : plan.total;
 	if (o.stats)
-		plat_eprintf("memory plan: scene %.2f MiB, bvh %.2f MiB (+%.2f MiB build scratch), "
-			     "lights %.2f MiB, film %.2f MiB, image %.2f MiB: %.2f MiB; budget %.2f MiB\n",
+		plat_eprintf("memory plan: scene %.2f MiB, bvh %.2f MiB, then %.2f MiB of build scratch reused "
+			     "by lights %.2f MiB, film %.2f MiB, image %.2f MiB: %.2f MiB; budget %.2f MiB\n",
 			     mib(plan.scene), mib(plan.accel), mib(plan.scratch), mib(plan.lights),
 			     mib(plan.film), mib(plan.image), mib(plan.total), mib(budget));
 	if (plan.total > budget)
