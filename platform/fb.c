@@ -8,6 +8,7 @@
 #define _DEFAULT_SOURCE
 #include "plat.h"
 #include "fb.h"
+#include "srgb.h"
 #include <errno.h>
 #include <fcntl.h>
 #include <linux/fb.h>
@@ -210,13 +211,21 @@ static void fb_init_common(struct plat_fb *fb)
 {
 	fb->img_w = fb->img_h = 0;
 	fb->dw = fb->dh = fb->ox = fb->oy = 0;
+	plat_srgb_init(fb->srgb);
+	for (unsigned c = 0; c < 256; c++) {
+		fb->lut[0][c] = plat_fb_pack(&fb->fmt, c, 0, 0);
+		fb->lut[1][c] = plat_fb_pack(&fb->fmt, 0, c, 0);
+		fb->lut[2][c] = plat_fb_pack(&fb->fmt, 0, 0, c);
+	}
 }
 
-static int fb_alloc_row(struct plat_fb *fb, struct rt_err *e)
+/* The one allocation: the sRGB tables and a line buffer. */
+static int fb_alloc(struct plat_fb *fb, struct rt_err *e)
 {
-	fb->row = malloc((size_t)fb->fmt.stride);
-	if (!fb->row)
+	fb->srgb = malloc(sizeof *fb->srgb + (size_t)fb->fmt.stride);
+	if (!fb->srgb)
 		return rt_fail_rt(e, "%s: out of memory for a %d-byte line", fb->path, fb->fmt.stride);
+	fb->row = (unsigned char *)(fb->srgb + 1);
 	return 0;
 }
 
@@ -231,9 +240,9 @@ int plat_fb_open_mem(struct plat_fb *fb, void *mem, const struct plat_fb_format 
 		return rt_fail(e, "memory: unsupported pixel format: %d bpp", fmt->bpp);
 	fb->mem = mem;
 	fb->buffers = 1;
-	fb_init_common(fb);
-	if (fb_alloc_row(fb, e))
+	if (fb_alloc(fb, e))
 		return -1;
+	fb_init_common(fb);
 	clear_buffer(fb, 0);
 	return 0;
 }
@@ -343,10 +352,9 @@ int plat_fb_open(struct plat_fb *fb, const char *path, const char *geometry, int
 	fb->fd = -1;
 	fb->kd_fd = -1;
 	fb->path = path;
-	fb_init_common(fb);
 	int rc = geometry ? open_file(fb, path, geometry, flags, e) : open_device(fb, path, flags, e);
-	if (rc == 0)
-		rc = fb_alloc_row(fb, e);
+	if (rc == 0 && (rc = fb_alloc(fb, e)) == 0)
+		fb_init_common(fb); /* the tables need the format */
 	if (rc != 0) {
 		plat_fb_close(fb);
 		return -1;
@@ -379,7 +387,8 @@ void plat_fb_show_tile(struct plat_fb *fb, const float *tile, int tile_stride, i
 		for (int dx = dx0; dx < dx1; dx++) {
 			int sx = fb->dw == img_w ? dx : src_of(dx, img_w, fb->dw);
 			const float *p = src + 3 * (sx - x0);
-			uint32_t v = plat_fb_pack(&fb->fmt, plat_srgb8(p[0]), plat_srgb8(p[1]), plat_srgb8(p[2]));
+			uint32_t v = fb->lut[0][plat_srgb_enc(fb->srgb, p[0])] |
+				     fb->lut[1][plat_srgb_enc(fb->srgb, p[1])] | fb->lut[2][plat_srgb_enc(fb->srgb, p[2])];
 			for (int k = 0; k < bpp; k++)
 				*o++ = (unsigned char)(v >> (8 * k));
 		}
@@ -450,6 +459,7 @@ void plat_fb_close(struct plat_fb *fb)
 	if (fb->fd >= 0)
 		close(fb->fd);
 	fb->fd = -1;
-	free(fb->row);
+	free(fb->srgb);
+	fb->srgb = NULL;
 	fb->row = NULL;
 }

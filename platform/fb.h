@@ -27,10 +27,12 @@
  * Placement: an image that fits is centred; a larger one is scaled down
  * (aspect kept, nearest sample at each screen pixel's centre, so every tile
  * maps to whole screen pixels) and centred. The rest of the screen is black.
- * Colour: plat_srgb8 (exactly the PPM's bytes), then each channel quantized
+ * Colour: plat_srgb8 (exactly the PPM's bytes, through the tables of
+ * srgb.h built at open, so no powf per pixel), then each channel quantized
  * to its bit length by rounding, q = (c*(2^len-1) + 127) / 255 (identity
  * for 8 bits).
- * Memory: one line buffer allocated at open; show/present allocate nothing.
+ * Memory: one block allocated at open (a line buffer and a 16 KB table for
+ * the sRGB encoding); show and present allocate nothing.
  * Double buffering: until the first present, tiles are drawn where they are
  * seen (the first pass appears tile by tile); after it, show draws into the
  * hidden buffer and present pans to it and copies it into the other one, so
@@ -48,6 +50,8 @@
 #define PLAT_FB_SINGLE 4     /* never double-buffer */
 
 #define PLAT_FB_MAX_DIM 16384 /* largest width or height a geometry may give */
+
+struct plat_srgb;
 
 struct plat_fb_format {
 	int xres, yres;   /* visible pixels */
@@ -71,9 +75,11 @@ struct plat_fb {
 	int live;              /* before the first present: draw where it is seen */
 	int kd_fd, kd_mode;    /* console fd and its mode to restore, or -1 */
 	int is_device;         /* a real fbdev (ioctls work) */
-	unsigned char *row;    /* one line, fmt.stride bytes, allocated at open */
+	unsigned char *row;    /* one line, fmt.stride bytes (in the srgb block) */
 	int img_w, img_h;      /* placement of the last image shown */
 	int dw, dh, ox, oy;
+	struct plat_srgb *srgb; /* exact sRGB encoding tables (srgb.h), with row */
+	uint32_t lut[3][256];  /* r, g, b byte -> its bits of a pixel (plat_fb_pack) */
 };
 
 /* Parses "WxHxBPP[:STRIDE]" (BPP 16, 24 or 32) into the plain-file layouts. */

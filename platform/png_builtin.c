@@ -8,8 +8,10 @@
  * keeps the writer tiny, exact and fast; every decoder reads it. Each IDAT
  * chunk carries one stored block of up to PNG_BLOCK bytes of filtered
  * scanlines (filter type 0, None), the zlib header riding in the first chunk
- * and the Adler-32 in the last. Memory: one fixed buffer on the stack. */
+ * and the Adler-32 in the last. Samples are encoded by plat_srgb_enc (the
+ * PPM's bytes exactly). Memory: fixed buffers on the stack (about 50 KB). */
 #include "plat.h"
+#include "srgb.h"
 #include <string.h>
 
 #define PNG_BLOCK 32768 /* raw bytes per stored block (the format allows 65535) */
@@ -38,6 +40,7 @@ static int chunk(struct plat_out *o, const char type[4], const unsigned char *da
 
 /* Scanline producer: the filtered byte stream, one row after another. */
 struct scan {
+	const struct plat_srgb *srgb;
 	const float *rgb;
 	int w, h;
 	int y;        /* current row */
@@ -58,7 +61,7 @@ static size_t scan_fill(struct scan *s, unsigned char *dst, size_t cap)
 		long left = row_bytes - s->col;
 		size_t k = cap - n < (size_t)left ? cap - n : (size_t)left;
 		for (size_t i = 0; i < k; i++)
-			dst[n + i] = plat_srgb8(src[i]);
+			dst[n + i] = plat_srgb_enc(s->srgb, src[i]);
 		n += k;
 		s->col += (long)k;
 		if (s->col == row_bytes) {
@@ -82,15 +85,17 @@ int plat_png_encode(struct plat_out *o, const float *rgb, int w, int h)
 	ihdr[10] = 0; /* deflate */
 	ihdr[11] = 0; /* adaptive filtering (we use None) */
 	ihdr[12] = 0; /* no interlace */
-	const unsigned char srgb[1] = { 0 }; /* rendering intent: perceptual */
-	if (chunk(o, "IHDR", ihdr, sizeof ihdr) || chunk(o, "sRGB", srgb, 1))
+	const unsigned char intent[1] = { 0 }; /* sRGB rendering intent: perceptual */
+	if (chunk(o, "IHDR", ihdr, sizeof ihdr) || chunk(o, "sRGB", intent, 1))
 		return -1;
 
 	/* 2 (zlib header) + 5 (stored block header) + data + 4 (Adler-32) */
 	unsigned char buf[2 + 5 + PNG_BLOCK + 4];
 	uint64_t total = (uint64_t)h * (1 + 3 * (uint64_t)w), done = 0;
 	uint32_t adler = 1;
-	struct scan s = { rgb, w, h, 0, 0 };
+	struct plat_srgb srgb; /* 17 KB: plat_srgb8's bytes without a powf each */
+	plat_srgb_init(&srgb);
+	struct scan s = { &srgb, rgb, w, h, 0, 0 };
 	int first = 1;
 	while (done < total) {
 		size_t at = 0;

@@ -2,11 +2,12 @@
  * finds libpng by pkg-config; the Makefile then leaves png_builtin.c out).
  *
  * Same image as the built-in writer: 8-bit sRGB RGB, sRGB chunk, pixels from
- * plat_srgb8, but compressed by zlib with libpng's adaptive filters. Bytes go
- * through plat_out_write, so the file is still written atomically. libpng
- * reports errors by longjmp; the one row buffer is allocated before setjmp
- * and freed on both paths. */
+ * plat_srgb8 (through plat_srgb_enc), but compressed by zlib with libpng's
+ * adaptive filters. Bytes go through plat_out_write, so the file is still
+ * written atomically. libpng reports errors by longjmp; the one block (the
+ * sRGB tables and a row) is allocated before setjmp and freed on both paths. */
 #include "plat.h"
+#include "srgb.h"
 #include <png.h>
 #include <stdlib.h>
 
@@ -31,20 +32,23 @@ int plat_png_encode(struct plat_out *o, const float *rgb, int w, int h)
 {
 	if (w <= 0 || h <= 0)
 		return -1;
-	unsigned char *volatile row = malloc((size_t)3 * (size_t)w);
-	if (!row)
+	/* one block: the sRGB tables, then a row */
+	struct plat_srgb *volatile srgb = malloc(sizeof(struct plat_srgb) + (size_t)3 * (size_t)w);
+	if (!srgb)
 		return -1;
+	plat_srgb_init(srgb);
+	unsigned char *row = (unsigned char *)(srgb + 1);
 	struct sink s = { o, 0 };
 	png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, NULL, NULL, NULL);
 	png_infop info = png ? png_create_info_struct(png) : NULL;
 	if (!png || !info) {
 		png_destroy_write_struct(&png, &info);
-		free(row);
+		free(srgb);
 		return -1;
 	}
 	if (setjmp(png_jmpbuf(png))) {
 		png_destroy_write_struct(&png, &info);
-		free(row);
+		free(srgb);
 		return -1;
 	}
 	png_set_write_fn(png, &s, sink_write, sink_flush);
@@ -55,12 +59,12 @@ int plat_png_encode(struct plat_out *o, const float *rgb, int w, int h)
 	for (int y = 0; y < h && !s.failed; y++) {
 		const float *src = rgb + (size_t)3 * (size_t)w * (size_t)y;
 		for (size_t i = 0; i < (size_t)3 * (size_t)w; i++)
-			row[i] = plat_srgb8(src[i]);
+			row[i] = plat_srgb_enc(srgb, src[i]);
 		png_write_row(png, row);
 	}
 	if (!s.failed)
 		png_write_end(png, info);
 	png_destroy_write_struct(&png, &info);
-	free(row);
+	free(srgb);
 	return s.failed ? -1 : 0;
 }

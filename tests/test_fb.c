@@ -186,6 +186,50 @@ int main(void)
 		plat_fb_close(&fb);
 	}
 
+	/* The sRGB bytes on screen are plat_srgb8's exactly: a sweep of float
+	 * bit patterns over [0, 1] plus +-2 ulps around every step of the
+	 * encoding (found here by bisection with plat_srgb8), shown 1:1 on a
+	 * 32-bit screen whose channels are all 8 bits. */
+	{
+		enum { SW = 512, SH = 64 };
+		static float sweep[3 * SW * SH];
+		static unsigned char scr[4 * SW * SH];
+		int n = 0;
+		for (int k = 1; k < 256; k++) {
+			uint32_t lo = 0, hi = 0x3F800000u;
+			while (hi - lo > 1) {
+				uint32_t mid = lo + (hi - lo) / 2;
+				float v;
+				memcpy(&v, &mid, 4);
+				if (plat_srgb8(v) >= k)
+					hi = mid;
+				else
+					lo = mid;
+			}
+			for (uint32_t b = hi - 2; b <= hi + 2; b++)
+				memcpy(&sweep[n++], &b, 4);
+		}
+		float specials[] = { 0.0f, -0.0f, -1.0f, 1.0f, 1.0000001f, 1e30f, 1e-45f, NAN, -NAN, INFINITY };
+		for (size_t i = 0; i < sizeof specials / sizeof specials[0]; i++)
+			sweep[n++] = specials[i];
+		for (uint32_t i = 0; n < 3 * SW * SH; i++, n++) {
+			uint32_t b = (uint32_t)((uint64_t)i * 0x3F800000u / (uint64_t)(3 * SW * SH));
+			memcpy(&sweep[n], &b, 4);
+		}
+		struct plat_fb_format f = fmt(SW, SH, 32, 4 * SW, 16, 8, 8, 8, 0, 8);
+		struct plat_fb fs;
+		plat_fb_open_mem(&fs, scr, &f, &e);
+		plat_fb_show(&fs, sweep, SW, SH, 0, 0, SW, SH);
+		long off = 0;
+		for (int i = 0; i < SW * SH; i++) {
+			off += scr[4 * i + 2] != plat_srgb8(sweep[3 * i]);
+			off += scr[4 * i + 1] != plat_srgb8(sweep[3 * i + 1]);
+			off += scr[4 * i + 0] != plat_srgb8(sweep[3 * i + 2]);
+		}
+		T_CHECK(off == 0, "%ld of %d channel bytes differ from plat_srgb8", off, 3 * SW * SH);
+		plat_fb_close(&fs);
+	}
+
 	/* Geometry strings. */
 	struct plat_fb_format g;
 	T_CHECK(plat_fb_parse_geometry("640x480x32", &g, &e) == 0 && g.xres == 640 && g.yres == 480 &&
