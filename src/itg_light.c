@@ -4,8 +4,8 @@
  * Illumination", ch. 5).
  *
  * Dimensions: light pick, time (with motion), 4 for the emission, 2 for the
- * lens point of the light vertex's connection, then per vertex 3 BSDF,
- * 1 roulette, 2 lens.
+ * lens point of the light vertex's connection, 8 for the camera side, then
+ * per vertex 3 BSDF, 1 roulette, 2 lens.
  *
  * A particle picks a light (by power, or uniformly with LSEL_UNIFORM), a
  * point on it by area and a cosine-weighted direction (a point light: a
@@ -16,17 +16,26 @@
  * bounces by BSDF sampling in MAT_IMPORTANCE mode (no eta^2 radiance scaling
  * through glass), with Russian roulette as the path tracer.
  *
- * Emitters seen directly by the camera are estimated by this tracer too:
- * the light point itself is connected to the eye (a one-segment path), so
- * `--method light` is a complete image alone and the camera side adds
- * nothing. Point lights are not connected directly (the path tracer cannot
- * see them either). Not estimated: paths whose last vertex before the eye is
- * a delta lobe (an emitter or caustic seen in a mirror or through glass),
- * which the camera cannot be connected through; the uniform environment,
- * which has no particles here. Shading normals are used as in the camera
- * direction without Veach's adjoint correction (the scenes glint ships use
- * flat normals). A thin lens is sampled at one uniform lens point per
- * connection (cam_project_lens), so depth of field matches the camera side.
+ * What reaches the eye, and who estimates it:
+ *  - emitters seen directly: the light point itself is connected to the eye
+ *    (a one-segment path), like every later vertex;
+ *  - light reflected by diffuse/glossy surfaces: the connections above;
+ *  - the uniform environment: particles enter from a disk of the bounding
+ *    sphere's radius facing a uniform direction (the environment is picked
+ *    beside the lights, by power pi L 4 pi R^2 or uniformly);
+ *  - the environment seen directly, and emitters or environment seen through
+ *    mirrors and glass (paths whose last vertex before the eye is a delta
+ *    lobe, which no particle can be connected through): the camera side of
+ *    the particle, one camera ray through pixel c->pixel followed through
+ *    delta lobes only (camera_chain). It relies on the render loop giving
+ *    every pixel the same number of particles, as light_tile does.
+ * Not estimated: diffuse or glossy light seen through a delta chain (a
+ * caustic or a lit wall in a mirror, L (D|G) S+ E). Point lights are never
+ * seen directly (the path tracer cannot see them either). Shading normals
+ * are used as in the camera direction without Veach's adjoint correction
+ * (the scenes glint ships use flat normals). A thin lens is sampled at one
+ * uniform lens point per connection (cam_project_lens), so depth of field
+ * matches the camera side.
  *
  * Splats are added as 64-bit fixed point (FILM_SPLAT_ONE) with atomic
  * integer adds, which are associative: the image does not depend on the
@@ -71,22 +80,111 @@ static int to_eye(struct itg_ctx *c, const struct surf *sf, float time, float lu
 	return 1;
 }
 
+/* The camera side of a particle: one camera ray through pixel c->pixel,
+ * followed through delta lobes only; it adds the environment where the chain
+ * escapes (after any number of delta bounces, none included) and emission
+ * where it ends on an emitter after at least one (emitters seen directly are
+ * the light vertex's connection). The splat is scaled by the pixel count:
+ * the render loop gives every pixel the same number of particles, so each
+ * pixel's share of the N particles is N / (W H). */
+static void camera_chain(struct itg_ctx *c, struct film *f, float time, const float *u)
+{
+	const struct scene *s = c->scene;
+	const struct cam *cam = c->cam;
+	uint32_t npix = (uint32_t)f->width * (uint32_t)f->height;
+	if (c->pixel >= npix)
+		return;
+	float px = (float)(c->pixel % (uint32_t)f->width) + u[0];
+	float py = (float)(c->pixel / (uint32_t)f->width) + u[1];
+	struct ray ray = cam_ray(cam, px, py, u[2], u[3], time);
+	v3 beta = v3_splat((float)npix);
+	int cap = itg_depth_cap(c);
+	for (int depth = 0; depth <= cap; depth++) {
+		struct hit h;
+		if (!itg_intersect(c, &ray, &h)) {
+			splat(f, px, py, v3_mul(beta, s->env));
+			return;
+		}
+		struct surf sf;
+		geom_surface(s, &ray, &h, &sf);
+		const struct material *m = &s->mats[sf.mat];
+		if (depth > 0)
+			splat(f, px, py, v3_mul(beta, itg_emitted(m, &sf)));
+		int lobes = mat_lobes(m);
+		if (depth == cap || !(lobes & MAT_LOBE_DELTA) || (lobes & (MAT_LOBE_DIFFUSE | MAT_LOBE_GLOSSY)))
+			return;
+		struct bsdf_sample bs;
+		if (!mat_sample(m, v3_neg(ray.d), sf.ns, sf.front, MAT_RADIANCE, u[4 + depth % 4], 0.5f, 0.5f, &bs))
+			return;
+		beta = v3_mul(beta, bs.weight);
+		ray = ray_spawn(&sf, bs.wi, time);
+	}
+}
+
 void itg_light_particle(struct itg_ctx *c, struct film *f)
 {
 	const struct scene *s = c->scene;
-	if (s->nlights == 0 || !c->lights || !f->splat)
+	if (!f->splat)
 		return;
 	int mode = c->light_select == LSEL_UNIFORM ? LSEL_UNIFORM : LSEL_POWER;
+	int have_lights = s->nlights > 0 && c->lights;
+	int have_env = !v3_is_zero(s->env);
 	float u0 = itg_next(c);
 	float time = s->cam.shutter > 0.0f ? itg_next(c) : 0.0f;
 	float u1 = itg_next(c), u2 = itg_next(c), u3 = itg_next(c), u4 = itg_next(c);
 	float l1 = itg_next(c), l2 = itg_next(c);
-	float pmf;
-	uint32_t li = light_table_pick(c->lights, mode, u0, &pmf);
-	const struct light *l = &s->lights[li];
-	struct light_emit em;
-	if (!(pmf > 0.0f) || !light_emit(s, l, time, u1, u2, u3, u4, &em))
+	float uc[8];
+	for (int k = 0; k < 8; k++)
+		uc[k] = itg_next(c);
+	camera_chain(c, f, time, uc);
+
+	/* the environment as a light: particles enter from a disk of radius R
+	 * (the bounding sphere's) facing a uniform direction, Sample_Le of an
+	 * infinite light in pbrt: power pi L 4 pi R^2 */
+	float R = 0.0f;
+	v3 centre = v3_splat(0.0f);
+	if (have_env && s->bounds.lo.x <= s->bounds.hi.x) {
+		centre = box3_centre(s->bounds);
+		R = 0.5f * v3_len(v3_sub(s->bounds.hi, s->bounds.lo)) * 1.01f + 1e-4f;
+	}
+	float p_env = 0.0f;
+	if (R > 0.0f) {
+		double pe = (double)v3_lum(s->env) * 4.0 * GL_PI * GL_PI * (double)R * (double)R;
+		if (!have_lights)
+			p_env = 1.0f;
+		else if (mode == LSEL_UNIFORM)
+			p_env = 1.0f / (float)(s->nlights + 1);
+		else
+			p_env = (float)(pe / (pe + (double)c->lights->total_power));
+	}
+	if (!have_lights && p_env == 0.0f)
 		return;
+	struct light_emit em;
+	const struct light *l = NULL;
+	float pmf;
+	if (u0 < p_env) {
+		float z = 1.0f - 2.0f * u1, sr = sqrtf(fmaxf(0.0f, 1.0f - z * z)), phi = 2.0f * GL_PI * u2;
+		v3 w = v3_make(sr * cosf(phi), sr * sinf(phi), z), tt, bb;
+		v3_basis(w, &tt, &bb);
+		float r = sqrtf(u3), a = 2.0f * GL_PI * u4;
+		em.p = v3_add(v3_madd(centre, w, R), v3_add(v3_scale(tt, R * r * cosf(a)), v3_scale(bb, R * r * sinf(a))));
+		em.d = v3_neg(w);
+		em.n = em.d;
+		em.Le = s->env;
+		em.pdf_pos = 1.0f / (GL_PI * R * R);
+		em.pdf_dir = 0.25f * GL_INV_PI;
+		em.delta = 1;   /* no connection of the start point (it is at infinity) */
+		pmf = p_env;
+	} else {
+		float uu = p_env > 0.0f ? (u0 - p_env) / (1.0f - p_env) : u0;
+		if (uu >= 1.0f)
+			uu = 0x1.fffffep-1f;
+		uint32_t li = light_table_pick(c->lights, mode, uu, &pmf);
+		pmf *= 1.0f - p_env;
+		l = &s->lights[li];
+		if (!(pmf > 0.0f) || !light_emit(s, l, time, u1, u2, u3, u4, &em))
+			return;
+	}
 
 	/* a surface record for the light point, so spawning offsets it the same way */
 	struct surf sf;
@@ -95,7 +193,7 @@ void itg_light_particle(struct itg_ctx *c, struct film *f)
 	sf.front = 1;
 	sf.mat = 0;
 	sf.prim = PRIM_NONE;
-	if (!em.delta) {
+	if (!em.delta && l) {
 		v3 w;
 		float px, py, g;
 		if (to_eye(c, &sf, time, l1, l2, &w, &px, &py, &g)) {
@@ -110,7 +208,7 @@ void itg_light_particle(struct itg_ctx *c, struct film *f)
 	v3 beta = v3_scale(em.Le, cd / (em.pdf_pos * em.pdf_dir * pmf));
 	struct ray ray = ray_spawn(&sf, em.d, time);
 	if (em.delta)
-		ray.o = em.p;
+		ray.o = em.p;   /* point lights and environment particles start in free space */
 	int cap = itg_depth_cap(c);
 	for (int depth = 1; depth <= cap; depth++) {
 		float b1 = itg_next(c), b2 = itg_next(c), b3 = itg_next(c), rr = itg_next(c);

@@ -18,17 +18,20 @@ enum { W = 8, H = 8, P = 2 };   /* image, patch side */
 
 static struct film film;
 
+/* n particles numbered as the render loop numbers them: every pixel the
+ * same count (n / (W H)), sample indices of batch b after those of b-1. */
 static void light_batch(struct itg_ctx *c, uint32_t batch, uint32_t n, float *img)
 {
+	uint32_t per = n / (W * H);
 	film_clear(&film);
-	for (uint32_t i = 0; i < n; i++) {
+	for (uint32_t i = 0; i < per * W * H; i++) {
 		struct itg_ctx cc = *c;
-		cc.pixel = batch;
-		cc.index = i;
+		cc.pixel = i % (W * H);
+		cc.index = batch * per + i / (W * H);
 		cc.dim = 0;
 		itg_light_particle(&cc, &film);
 	}
-	film.splat_paths = n;
+	film.splat_paths = per * W * H;
 	film_resolve(&film, img);
 }
 
@@ -197,6 +200,88 @@ static void agreement(int em, int lens)
 	T_CHECK(rel < (em ? 0.15 : 0.05), "light vs path: mean relative sigma %.3f too large to mean anything", rel);
 }
 
+/* Open furnace (uniform environment L = 1), where light tracing needs its
+ * environment particles and its camera side: a glass ball alone gives 1
+ * everywhere; a diffuse ball of rho = 0.5 filling the centre gives 0.5 there
+ * and 1 in the background corners; with a floor, a glass ball and a mirror
+ * ball added out of view, light and path tracing agree patch by patch
+ * (4 sigma). */
+static void open_scene(struct itg_ctx *c, int kind)
+{
+	tsc_begin();
+	tsc.s.env = V(1, 1, 1);
+	if (kind == 0) {
+		tsc_shape(SHAPE_SPHERE, Z, 1.0f, Z, tsc_mat(MAT_GLASS, Z, V(1, 1, 1), Z));
+	} else {
+		tsc_shape(SHAPE_SPHERE, Z, 1.0f, Z, tsc_mat(MAT_DIFFUSE, V(0.5f, 0.5f, 0.5f), Z, Z));
+		if (kind == 2) {
+			/* out of view: a glass ball beside, a mirror ball behind the
+			 * camera; they bend and reflect the sky onto the diffuse ball
+			 * (L S+ D E paths, which particles do carry; a mirror in view
+			 * would show the diffuse ball, L D S E, which they cannot) */
+			tsc_shape(SHAPE_SPHERE, V(2.2f, 0.3f, 0.5f), 0.7f, Z, tsc_mat(MAT_GLASS, Z, V(1, 1, 1), Z));
+			tsc_shape(SHAPE_SPHERE, V(0.5f, 0.4f, 7.5f), 1.5f, Z, tsc_mat(MAT_MIRROR, Z, V(0.9f, 0.9f, 0.9f), Z));
+			tsc_quad(V(-3, -1.2f, -3), V(-3, -1.2f, 3), V(3, -1.2f, 3), V(3, -1.2f, -3),
+				 tsc_mat(MAT_DIFFUSE, V(0.6f, 0.6f, 0.6f), Z, Z));
+		}
+	}
+	tsc.s.width = W;
+	tsc.s.height = H;
+	tsc.s.cam.eye = V(0, 0, 5);
+	tsc.s.cam.look = Z;
+	tsc.s.cam.up = V(0, 1, 0);
+	tsc.s.cam.vfov = 30.0f;
+	tsc_end(c, SMP_RANDOM, 21 + (uint32_t)kind);
+	c->max_depth = 6;
+	setup_film();
+}
+
+static void open_furnace(int em)
+{
+	struct itg_ctx c;
+	enum { NP = (W / P) * (H / P) };
+	double ml[NP], sl[NP], mp[NP], sp[NP];
+	uint32_t n = em ? 6400 : 64000;
+	/* glass alone: the camera side carries everything, weight 1 up to
+	 * roulette (s ~ 0.1 per sample): tol 2% is many sigma */
+	open_scene(&c, 0);
+	light_patches(&c, 10, n, ml, sl);
+	int bad = 0;
+	for (int p = 0; p < NP; p++)
+		bad += fabs(ml[p] - 1.0) > 0.02 || sl[p] > 0.005;
+	T_CHECK(bad == 0, "light tracing, glass in a furnace: %d patches not 1 (patch 5: %.4f +- %.4f)", bad, ml[5], sl[5]);
+	/* diffuse ball: the centre patches lie on the ball (0.5): 4 sigma +
+	 * 0.5%; the corner patches beside it (1), but their inner pixel corner
+	 * grazes the ball (-0.6% measured): 4 sigma + 1% */
+	open_scene(&c, 1);
+	light_patches(&c, 10, n, ml, sl);
+	const int centre[4] = { 5, 6, 9, 10 }, corner[4] = { 0, 3, 12, 15 };
+	bad = 0;
+	for (int k = 0; k < 4; k++) {
+		if (getenv("T_VERBOSE"))
+			printf("centre patch %d: %.4f +- %.4f\n", centre[k], ml[centre[k]], sl[centre[k]]);
+		bad += fabs(ml[centre[k]] - 0.5) > 4.0 * sl[centre[k]] + 0.0025;
+		bad += fabs(ml[corner[k]] - 1.0) > 4.0 * sl[corner[k]] + 0.01;
+	}
+	if (getenv("T_VERBOSE"))
+		printf("open furnace, diffuse: centre %.4f +- %.4f corner %.4f +- %.4f\n", ml[5], sl[5], ml[0], sl[0]);
+	T_CHECK(bad == 0, "light tracing, diffuse rho=0.5 in a furnace: %d patches off (centre %.4f, corner %.4f)", bad,
+		ml[5], ml[0]);
+	open_scene(&c, 2);
+	light_patches(&c, 10, n, ml, sl);
+	path_patches(&c, em ? 64 : 512, mp, sp);
+	bad = 0;
+	double worst = 0.0;
+	for (int p = 0; p < NP; p++) {
+		double d = fabs(ml[p] - mp[p]), s = sqrt(sl[p] * sl[p] + sp[p] * sp[p]) + 1e-6;
+		bad += d > 4.0 * s;
+		worst = fmax(worst, d / s);
+		if (getenv("T_VERBOSE"))
+			printf("open patch %2d: light %.4f +- %.4f  path %.4f +- %.4f\n", p, ml[p], sl[p], mp[p], sp[p]);
+	}
+	T_CHECK(bad == 0, "open furnace, three balls: light vs path differ in %d patches (worst %.1f sigma)", bad, worst);
+}
+
 /* render_run with 1 and 3 threads: identical bits for path and light tracing. */
 static void threads(void)
 {
@@ -236,6 +321,7 @@ int main(void)
 	furnace(em);
 	agreement(em, 0);
 	agreement(em, 1);
+	open_furnace(em);
 	threads();
 	return t_done();
 }
