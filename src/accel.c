@@ -79,9 +79,10 @@ int accel_build_layout(struct accel *acc, const struct scene *s, enum accel_layo
 	acc->layout = layout;
 	size_t mark = arena_mark(a);
 	struct bvh2 b;
-	if (bvh_build2(&b, s, a, e)) {
+	int rc = bvh_build2(&b, s, a, e);
+	if (rc) {
 		arena_reset(a, mark);
-		return too_small(e, a, s, mark);
+		return rc == -1 ? too_small(e, a, s, mark) : -1;
 	}
 	acc->nleaves = b.nleaves;
 	acc->depth = b.depth;

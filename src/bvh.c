@@ -31,7 +31,7 @@ size_t bvh_build2_bytes(uint32_t n)
 	       arena_need(m * sizeof(v3), 16) +            /* centroids */
 	       arena_need(m * sizeof(uint32_t), 64) +      /* prim_index */
 	       arena_need(2 * m * sizeof(struct bvh_node2), 64) +
-	       arena_need((m + 1) * sizeof(struct range), 16);
+	       arena_need((BVH_DEPTH_MAX + 1) * sizeof(struct range), 16);
 }
 
 /* min/max without libm's NaN rules (build data has no NaN): inlined. */
@@ -70,7 +70,8 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, struct arena *a, struct rt
 	v3 *cen = arena_alloc(a, n * sizeof *cen, 16);
 	uint32_t *idx = arena_alloc(a, n * sizeof *idx, 64);
 	struct bvh_node2 *nodes = arena_alloc(a, 2 * (size_t)n * sizeof *nodes, 64);
-	struct range *stack = arena_alloc(a, ((size_t)n + 1) * sizeof *stack, 16);
+	/* one entry per level: each split pushes one side and goes on with the other */
+	struct range *stack = arena_alloc(a, (BVH_DEPTH_MAX + 1) * sizeof *stack, 16);
 	if (!tb || !cen || !idx || !nodes || !stack)
 		return rt_fail_rt(e, "BVH build: arena of %zu bytes is too small for %u triangles "
 				  "(the build needs up to %zu bytes of scratch)",
@@ -213,6 +214,8 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, struct arena *a, struct rt
 			nd->axis = (uint16_t)(best_axis < 0 ? 0 : best_axis);
 			uint32_t left = nnodes;
 			nnodes += 2;
+			if (sp > BVH_DEPTH_MAX)   /* cannot happen: depth is capped above */
+				return rt_fail_rt(e, "BVH build: tree deeper than %d levels", BVH_DEPTH_MAX) - 1;
 			stack[sp++] = (struct range){ left + 1, mid, r.end, r.depth + 1, rb, rcb };
 			r = (struct range){ left, r.begin, mid, r.depth + 1, lb, lc };
 		}

@@ -103,13 +103,18 @@ struct bvh2 {
 
 /* Upper bound of the scratch bvh_build2 takes (all of it from a). */
 size_t bvh_build2_bytes(uint32_t ntris);
-/* Builds into a; all of it is the caller's to release (arena_reset). */
+/* Builds into a; all of it is the caller's to release (arena_reset).
+ * Returns 0, -1 when a is too small, -2 on any other failure (in e). */
 int bvh_build2(struct bvh2 *b, const struct scene *s, struct arena *a, struct rt_err *e);
 
 /* Number of 4-wide nodes bvh_collapse makes from b (1 when b has only a leaf root). */
 uint32_t bvh_collapse_count(const struct bvh2 *b);
-/* Upper bound of qnodes for n triangles. */
-static inline uint32_t bvh_qnodes_max(uint32_t ntris) { return ntris > 1 ? ntris - 1 : 1; }
+/* Upper bound of qnodes for n triangles. A node with fewer than 4 children
+ * has only leaves below it (gather stops early only then), so with U nodes
+ * of 4 children, at least one inner, and B all-leaf nodes of >= 2 children
+ * over L <= n leaves: 4U + 2B <= U + B - 1 + L and B <= L/2, hence
+ * U + B <= (2L - 1)/3. */
+static inline uint32_t bvh_qnodes_max(uint32_t ntris) { return ntris > 1 ? (2 * ntris) / 3 + 1 : 1; }
 /* Upper bound of the scratch bvh_collapse takes beside its output. */
 size_t bvh_collapse_scratch_bytes(uint32_t ntris);
 /* Fills q[0..bvh_collapse_count(b)) (q[0] is the root). tris (or NULL for the

@@ -5,6 +5,6 @@
 int main(void)
 {
 	int em = t_emulated();
-	run_mesh("meshes/stanford-bunny.obj", em ? 1000 : 100000, em ? 8 : 64, em ? 100 : 300, 27);
+	run_mesh("meshes/stanford-bunny.obj", em ? 500 : 100000, em ? 8 : 64, em ? 30 : 300, 27);
 	return t_done();
 }

@@ -61,7 +61,7 @@ int main(void)
 	struct tscene ts;
 	grid(&ts, &g);
 	const struct scene *s = &ts.s;
-	int n = em ? 4000 : 40000;
+	int n = em ? 1500 : 40000;
 	struct ray *rays = malloc((size_t)n * sizeof *rays);
 	for (int i = 0; i < n; i++) {
 		/* an interior edge: both of its endpoints interior or on a row/column

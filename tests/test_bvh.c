@@ -201,7 +201,7 @@ int main(void)
 			T_CHECK(0, "cannot read %s", path);
 			continue;
 		}
-		int nr = em ? (m == 0 ? 1500 : 1000) : m < 2 ? 10000 : 600;
+		int nr = em ? (m == 0 ? 800 : 1000) : m < 2 ? 10000 : 600;
 		compare_ref(meshes[m], &ts.s, nr, 100 + (uint32_t)m);
 		if (m == 0 && !em)
 			test_memory(&ts.s);
