@@ -87,15 +87,31 @@ static inline int tri4_mt(vf4 v0x, vf4 v0y, vf4 v0z, vf4 e1x, vf4 e1y, vf4 e1z, 
 	return vm4_movemask(vm4_andnot(ok, rej));
 }
 
-/* Fast leaf: 9 runs of c floats at base. */
-static inline int leaf_fast1(const float *base, uint32_t c, const struct ray1 *x, vf4 tmin, vf4 tmax,
-			     vf4 *t, vf4 *u, vf4 *v)
+/* A leaf as 9 runs of `stride` floats at base (fast layout: stride = count;
+ * compact: gathered with stride 4); lanes past c are masked off. */
+static inline int leaf_soa1(const float *base, uint32_t stride, uint32_t c, const struct ray1 *x, vf4 tmin,
+			    vf4 tmax, vf4 *t, vf4 *u, vf4 *v)
 {
-	int m = tri4_mt(vf4_loadu(base), vf4_loadu(base + c), vf4_loadu(base + 2 * c),
-			vf4_loadu(base + 3 * c), vf4_loadu(base + 4 * c), vf4_loadu(base + 5 * c),
-			vf4_loadu(base + 6 * c), vf4_loadu(base + 7 * c), vf4_loadu(base + 8 * c),
+	int m = tri4_mt(vf4_loadu(base), vf4_loadu(base + stride), vf4_loadu(base + 2 * stride),
+			vf4_loadu(base + 3 * stride), vf4_loadu(base + 4 * stride), vf4_loadu(base + 5 * stride),
+			vf4_loadu(base + 6 * stride), vf4_loadu(base + 7 * stride), vf4_loadu(base + 8 * stride),
 			x->ox, x->oy, x->oz, x->dx, x->dy, x->dz, tmin, tmax, t, u, v);
 	return m & ((1 << c) - 1);
+}
+
+/* Compact leaf: v0, e1, e2 from the indexed mesh (geom_tri's subtractions)
+ * into buf as 9 runs of 4; unused lanes repeat triangle 0. */
+static inline const float *leaf_gather(const struct accel *acc, uint32_t first, uint32_t c, float buf[36])
+{
+	const struct scene *s = acc->scene;
+	for (uint32_t j = 0; j < 4; j++) {
+		const uint32_t *ti = s->tri + 3 * acc->prim_index[first + (j < c ? j : 0)];
+		v3 p0 = s->pos[ti[0]], e1 = v3_sub(s->pos[ti[1]], p0), e2 = v3_sub(s->pos[ti[2]], p0);
+		buf[j] = p0.x; buf[4 + j] = p0.y; buf[8 + j] = p0.z;
+		buf[12 + j] = e1.x; buf[16 + j] = e1.y; buf[20 + j] = e1.z;
+		buf[24 + j] = e2.x; buf[28 + j] = e2.y; buf[32 + j] = e2.z;
+	}
+	return buf;
 }
 
 #if GLINT_WATERTIGHT
@@ -108,10 +124,12 @@ static inline int leaf_fast1(const float *base, uint32_t c, const struct ray1 *x
 static inline void leaf_closest1(const struct accel *acc, uint32_t first, uint32_t c, const struct ray1 *x,
 				 const struct ray *r, struct hit *h)
 {
-	if (acc->tris && !WATERTIGHT) {
+	if (!WATERTIGHT) {
 		vf4 t, u, v;
+		float buf[36];
 		float tb = h->prim == PRIM_NONE ? r->tmax : h->t;
-		int m = leaf_fast1(acc->tris + 9 * (size_t)first, c, x, vf4_set1(r->tmin), vf4_set1(tb), &t, &u, &v);
+		int m = acc->tris ? leaf_soa1(acc->tris + 9 * (size_t)first, c, c, x, vf4_set1(r->tmin), vf4_set1(tb), &t, &u, &v)
+				  : leaf_soa1(leaf_gather(acc, first, c, buf), 4, c, x, vf4_set1(r->tmin), vf4_set1(tb), &t, &u, &v);
 		if (!m)
 			return;
 		float ta[4], ua[4], va[4];
@@ -132,9 +150,8 @@ static inline void leaf_closest1(const struct accel *acc, uint32_t first, uint32
 		uint32_t k = acc->prim_index[first + j];
 		const uint32_t *ti = s->tri + 3 * k;
 		float t, u, v;
-		int hit = WATERTIGHT ? accel_tri_watertight(&rr, s->pos[ti[0]], s->pos[ti[1]], s->pos[ti[2]], &t, &u, &v)
-				     : geom_tri(&rr, s->pos[ti[0]], s->pos[ti[1]], s->pos[ti[2]], &t, &u, &v);
-		if (hit && accel_better(t, k, h)) {
+		if (accel_tri_watertight(&rr, s->pos[ti[0]], s->pos[ti[1]], s->pos[ti[2]], &t, &u, &v) &&
+		    accel_better(t, k, h)) {
 			h->t = t; h->u = u; h->v = v; h->prim = k;
 			rr.tmax = t;
 		}
@@ -144,16 +161,17 @@ static inline void leaf_closest1(const struct accel *acc, uint32_t first, uint32
 static inline int leaf_any1(const struct accel *acc, uint32_t first, uint32_t c, const struct ray1 *x,
 			    const struct ray *r)
 {
-	if (acc->tris && !WATERTIGHT) {
+	if (!WATERTIGHT) {
 		vf4 t, u, v;
-		return leaf_fast1(acc->tris + 9 * (size_t)first, c, x, vf4_set1(r->tmin), vf4_set1(r->tmax), &t, &u, &v) != 0;
+		float buf[36];
+		return (acc->tris ? leaf_soa1(acc->tris + 9 * (size_t)first, c, c, x, vf4_set1(r->tmin), vf4_set1(r->tmax), &t, &u, &v)
+				  : leaf_soa1(leaf_gather(acc, first, c, buf), 4, c, x, vf4_set1(r->tmin), vf4_set1(r->tmax), &t, &u, &v)) != 0;
 	}
 	const struct scene *s = acc->scene;
 	for (uint32_t j = 0; j < c; j++) {
 		const uint32_t *ti = s->tri + 3 * acc->prim_index[first + j];
 		float t, u, v;
-		if (WATERTIGHT ? accel_tri_watertight(r, s->pos[ti[0]], s->pos[ti[1]], s->pos[ti[2]], &t, &u, &v)
-			       : geom_tri(r, s->pos[ti[0]], s->pos[ti[1]], s->pos[ti[2]], &t, &u, &v))
+		if (accel_tri_watertight(r, s->pos[ti[0]], s->pos[ti[1]], s->pos[ti[2]], &t, &u, &v))
 			return 1;
 	}
 	return 0;
