@@ -14,12 +14,18 @@
  * leaves of up to 4 triangles. Analytic shapes (scene->shapes, a handful) are
  * not in the tree: every query tests them linearly after the triangles.
  *
- * Layouts (accel_build_layout; the CLI's --bvh fast|compact):
+ * Layouts (accel_build_layout; the CLI's --bvh fast|compact|ref):
  *   ACCEL_FAST     leaves hold precomputed v0, e1, e2 for their triangles in
  *                  SoA order (9 floats per triangle), tested 4 at a time.
+ *                  About 50 B/triangle: 36 triangle data + 4 id + ~10 nodes.
  *   ACCEL_COMPACT  leaves are ranges of triangle ids; vertices come from the
- *                  scene's indexed mesh (smallest memory, slower leaves).
- * accel_build uses ACCEL_FAST. accel_bytes covers either layout.
+ *                  scene's indexed mesh and are gathered into the same SoA
+ *                  form per leaf visit. About 14 B/triangle (4 id + ~10 nodes).
+ *   ACCEL_REF      the binary tree only (accel_build_ref), 32 B per node.
+ * accel_build uses ACCEL_FAST. accel_bytes covers any layout (an upper bound:
+ * the exact figure after the build is acc.bytes); scratch is returned before
+ * accel_build* returns, and an arena too small fails with an "out of memory"
+ * rt_fail_rt message, leaving the arena as it was.
  *
  * Kernels (what `glint bench` compares; all give the same hits):
  *   accel_intersect / accel_occluded         one ray, 4 child boxes at once
