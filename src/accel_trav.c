@@ -191,6 +191,14 @@ static inline int child_mask(const struct bvh_qnode *n)
 static inline int descend(const struct bvh_qnode *n, int m, vf4 tn, int oct, uint32_t *ref, uint32_t *cnt,
 			  struct entry *st, int sp)
 {
+	/* most nodes have one child hit: no ordering, no push */
+	static const int8_t low[16] = { 0, 0, 1, 0, 2, 0, 1, 0, 3, 0, 1, 0, 2, 0, 1, 0 };
+	if (!(m & (m - 1))) {
+		int c = low[m];
+		*ref = n->child[c];
+		*cnt = bvh_qcount(n, c);
+		return sp;
+	}
 	float ta[4];
 	vf4_storeu(ta, tn);
 	unsigned ord = n->order[oct];
