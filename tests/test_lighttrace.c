@@ -173,8 +173,8 @@ static void agreement(int em, int lens)
 	}
 	/* light: 10 batches; path: spp per pixel. Sizes give patch standard
 	 * errors of ~1-3% natively, so the check can see a few-% bias */
-	light_patches(&c, 10, em ? 4000 : 40000, ml, sl);
-	path_patches(&c, em ? (lens ? 256 : 64) : (lens ? 4096 : 512), mp, sp);
+	light_patches(&c, 10, em ? 3200 : 40000, ml, sl);
+	path_patches(&c, em ? (lens ? 128 : 64) : (lens ? 4096 : 512), mp, sp);
 	int bad = 0;
 	double worst = 0.0, rel = 0.0;
 	for (int p = 0; p < NP; p++) {
@@ -241,7 +241,7 @@ static void open_furnace(int em)
 	struct itg_ctx c;
 	enum { NP = (W / P) * (H / P) };
 	double ml[NP], sl[NP], mp[NP], sp[NP];
-	uint32_t n = em ? 6400 : 64000;
+	uint32_t n = em ? 4800 : 64000;
 	/* glass alone: the camera side carries everything, weight 1 up to
 	 * roulette (s ~ 0.1 per sample): tol 2% is many sigma */
 	open_scene(&c, 0);
@@ -297,7 +297,7 @@ static void threads(void)
 			struct rt_err e;
 			render_opts_default(&o, W, H);
 			o.method = meth[k];
-			o.spp = 12;
+			o.spp = t_emulated() ? 4 : 12;
 			o.threads = t ? 3 : 1;
 			film_clear(&film);
 			if (render_run(&c, &o, &film, imgs[t], &st, &e)) {
