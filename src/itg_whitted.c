@@ -8,7 +8,9 @@
  * A glossy material is taken as its diffuse part plus a mirror reflection
  * weighted by ks, which is what Whitted's model does with a specular term.
  * Radiance along refracted rays is not rescaled by eta^2: every path that
- * enters a closed dielectric leaves it again, where the factors cancel. */
+ * enters a closed dielectric leaves it again, where the factors cancel.
+ * c->max_depth is the most bounces (secondary rays in a chain), as in the
+ * path tracers: 0 shows only what the camera ray hits. */
 #include "itg.h"
 #include "mat.h"
 #include "ray.h"
@@ -47,7 +49,7 @@ static v3 trace(struct itg_ctx *c, const struct ray *r, int depth)
 	const struct material *m = &s->mats[sf.mat];
 	v3 L = (sf.front || m->twosided) ? m->ke : v3_splat(0.0f);
 	v3 wo = v3_neg(r->d);
-	int deeper = depth + 1 < c->max_depth;
+	int deeper = c->max_depth < 0 || depth < c->max_depth;   /* max_depth counts bounces */
 
 	switch (m->kind) {
 	case MAT_DIFFUSE:

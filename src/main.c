@@ -40,7 +40,7 @@ static const char usage_text[] =
 	"  --sampler S         regular | random | jitter | halton | sobol | blue (default:\n"
 	"                      regular for whitted without --time, sobol otherwise)\n"
 	"  --light-select S    all | uniform | power (default power)\n"
-	"  --depth N           recursion / path length limit (overrides the scene)\n"
+	"  --depth N           most bounces a path may take (overrides the scene)\n"
 	"  --adaptive T        stop sampling a pixel when its relative std. error < T\n"
 	"  --seed N            sampler seed (default 1)\n"
 	"  -j N                worker threads (default: online CPUs)\n"
@@ -363,6 +363,7 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	int sampler = o.sampler >= 0 ? o.sampler
 				     : (o.method == ITG_WHITTED && o.time_budget == 0.0 ? SMP_REGULAR : SMP_SOBOL);
 	smp_init(&smp, sampler, o.seed, (uint32_t)s.spp);
+	smp_set_width(&smp, (uint32_t)s.width);   /* blue noise tiles over the image */
 	struct itg_ctx ctx = { 0 };
 	ctx.scene = &s;
 	ctx.accel = &acc;
@@ -379,6 +380,11 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	ro.threads = o.threads;
 	ro.time_budget = o.time_budget;
 	ro.adaptive = o.adaptive;
+	if ((o.tile || o.region) && o.method == ITG_LIGHT) {
+		/* particles splat anywhere on the sensor, so a part is not a region */
+		rt_fail(e, "glint: --method light cannot render a --tile or --region part");
+		goto out;
+	}
 	if (o.tile && merge_parse_tile(o.tile, s.width, s.height, &ro.x0, &ro.y0, &ro.x1, &ro.y1, e))
 		goto out;
 	if (o.region && merge_parse_region(o.region, s.width, s.height, &ro.x0, &ro.y0, &ro.x1, &ro.y1, e))
