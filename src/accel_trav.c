@@ -395,6 +395,14 @@ static inline int tri_vs4(const float f[9], const struct ray4 *x, vf4 tmax, vf4 
 
 struct entry4 { uint32_t ref, cnt; int mask; float t[4]; };
 
+/* Lanes whose ray meets the scene's (exact, padded) triangle bounds. */
+static inline int root_hit4(const struct accel *acc, const struct ray4 *x, vf4 tmax, vf4 *tn)
+{
+	box3 b = acc->bounds;
+	return box_hit4(vf4_set1(b.lo.x), vf4_set1(b.hi.x), vf4_set1(b.lo.y), vf4_set1(b.hi.y),
+			vf4_set1(b.lo.z), vf4_set1(b.hi.z), x, tmax, tn);
+}
+
 static inline int popcount4(int m) { return (m & 1) + ((m >> 1) & 1) + ((m >> 2) & 1) + ((m >> 3) & 1); }
 static inline int lowest(int m) { return (m & 1) ? 0 : (m & 2) ? 1 : (m & 4) ? 2 : 3; }
 
@@ -447,9 +455,11 @@ void accel_intersect_packet4(const struct accel *acc, const struct ray r[4], str
 	struct entry4 st[ACCEL_STACK];
 	int sp = 0;
 	if (acc->nqnodes) {
-		st[0].ref = 0; st[0].cnt = 0; st[0].mask = 15;
-		for (int i = 0; i < 4; i++) st[0].t[i] = -GL_INF;
-		sp = 1;
+		vf4 tn;
+		st[0].ref = 0; st[0].cnt = 0;
+		st[0].mask = root_hit4(acc, &x, bt, &tn);
+		vf4_storeu(st[0].t, tn);
+		sp = st[0].mask != 0;
 	}
 	while (sp > 0) {
 		struct entry4 en = st[--sp];
@@ -524,8 +534,10 @@ void accel_occluded_packet4(const struct accel *acc, const struct ray r[4], uint
 	struct entry4 st[ACCEL_STACK];
 	int sp = 0;
 	if (acc->nqnodes) {
-		st[0].ref = 0; st[0].cnt = 0; st[0].mask = 15;
-		sp = 1;
+		vf4 tn;
+		st[0].ref = 0; st[0].cnt = 0;
+		st[0].mask = root_hit4(acc, &x, tmax, &tn);
+		sp = st[0].mask != 0;
 	}
 	while (sp > 0 && done != 15) {
 		struct entry4 en = st[--sp];
