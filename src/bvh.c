@@ -304,10 +304,12 @@ static int8_t qexp(float lo, float hi)
 {
 	float ext = hi - lo;
 	int e = -100;
-	if (ext > 0.0f) {
+	if (ext > 0.0f && ext < GL_INF) {
 		e = ilogbf(ext) - 8;
 		if (e < -100)
 			e = -100;
+	} else if (!(ext <= 0.0f)) {
+		e = 127;               /* infinite or NaN extent: nothing finer helps */
 	}
 	while (e < 127 && bvh_qplane(lo, bvh_qscale((int8_t)e), 255) < hi)
 		e++;
@@ -318,7 +320,7 @@ static int8_t qexp(float lo, float hi)
 static uint8_t qlo(float origin, float scale, float v)
 {
 	float f = floorf((v - origin) / scale);
-	int q = f < 0.0f ? 0 : f > 255.0f ? 255 : (int)f;
+	int q = !(f >= 0.0f) ? 0 : f > 255.0f ? 255 : (int)f;   /* NaN -> 0 */
 	while (q > 0 && bvh_qplane(origin, scale, (uint8_t)q) > v)
 		q--;
 	return (uint8_t)q;
@@ -328,7 +330,7 @@ static uint8_t qlo(float origin, float scale, float v)
 static uint8_t qhi(float origin, float scale, float v)
 {
 	float f = ceilf((v - origin) / scale);
-	int q = f < 0.0f ? 0 : f > 255.0f ? 255 : (int)f;
+	int q = f < 0.0f ? 0 : !(f <= 255.0f) ? 255 : (int)f;   /* NaN -> 255 */
 	while (q < 255 && bvh_qplane(origin, scale, (uint8_t)q) < v)
 		q++;
 	return (uint8_t)q;
