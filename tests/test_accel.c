@@ -10,6 +10,15 @@ int main(void)
 	ts_synthetic(&ts, 1, em ? 400 : 3000, 1);
 	run_scene("synthetic", &ts.s, em ? 3000 : 30000, em ? 16 : 48, em ? 200 : 1000, 21);
 	ts_free(&ts);
+	/* far from the origin: padding and quantization are relative */
+	ts_synthetic(&ts, 3, em ? 200 : 1000, 0);
+	ts.s.bounds = box3_empty();
+	for (uint32_t i = 0; i < ts.s.npos; i++) {
+		ts.s.pos[i] = v3_add(v3_scale(ts.s.pos[i], 3.0f), v3_make(3000.0f, -1500.0f, 700.0f));
+		ts.s.bounds = box3_grow(ts.s.bounds, ts.s.pos[i]);
+	}
+	run_scene("far", &ts.s, em ? 2000 : 20000, em ? 8 : 32, em ? 100 : 500, 29);
+	ts_free(&ts);
 	ts_synthetic(&ts, 2, 1, 1);
 	run_scene("tiny", &ts.s, 2000, 8, 500, 22);
 	ts.s.ntris = 1;
