@@ -17,6 +17,8 @@
  * denormal flushing). Closest-hit ties keep the lowest triangle id. */
 #include "accel_int.h"
 #include "../simd/simd.h"
+#include <stddef.h>
+#include <string.h>
 
 /* ---- one ray ----------------------------------------------------------- */
 
@@ -316,28 +318,34 @@ struct ray4 {
 	vf4 ox, oy, oz, dx, dy, dz, ix, iy, iz, tmin;
 	vm4 nx, ny, nz;        /* lanes whose 1/d is negative on the axis */
 	int oct[4];
+	int uni;               /* all four in one octant (oct[0]): no per-lane plane select */
 };
+
+/* struct ray starts o.x o.y o.z tmin d.x d.y d.z tmax (checked below): two
+ * 4-wide loads per ray and two transposes give the SoA packet. */
+_Static_assert(offsetof(struct ray, tmin) == 12 && offsetof(struct ray, d) == 16 &&
+	       offsetof(struct ray, tmax) == 28, "struct ray layout");
 
 static inline void ray4_init(struct ray4 *x, const struct ray r[4])
 {
-	struct accel_rayx s[4];
+	float b[4][8];
 	for (int i = 0; i < 4; i++)
-		accel_rayx_init(&s[i], &r[i]);
-	x->ox = vf4_setr(r[0].o.x, r[1].o.x, r[2].o.x, r[3].o.x);
-	x->oy = vf4_setr(r[0].o.y, r[1].o.y, r[2].o.y, r[3].o.y);
-	x->oz = vf4_setr(r[0].o.z, r[1].o.z, r[2].o.z, r[3].o.z);
-	x->dx = vf4_setr(r[0].d.x, r[1].d.x, r[2].d.x, r[3].d.x);
-	x->dy = vf4_setr(r[0].d.y, r[1].d.y, r[2].d.y, r[3].d.y);
-	x->dz = vf4_setr(r[0].d.z, r[1].d.z, r[2].d.z, r[3].d.z);
-	x->ix = vf4_setr(s[0].inv.x, s[1].inv.x, s[2].inv.x, s[3].inv.x);
-	x->iy = vf4_setr(s[0].inv.y, s[1].inv.y, s[2].inv.y, s[3].inv.y);
-	x->iz = vf4_setr(s[0].inv.z, s[1].inv.z, s[2].inv.z, s[3].inv.z);
-	x->tmin = vf4_setr(r[0].tmin, r[1].tmin, r[2].tmin, r[3].tmin);
-	x->nx = vm4_from_bits(s[0].neg[0] | s[1].neg[0] << 1 | s[2].neg[0] << 2 | s[3].neg[0] << 3);
-	x->ny = vm4_from_bits(s[0].neg[1] | s[1].neg[1] << 1 | s[2].neg[1] << 2 | s[3].neg[1] << 3);
-	x->nz = vm4_from_bits(s[0].neg[2] | s[1].neg[2] << 1 | s[2].neg[2] << 2 | s[3].neg[2] << 3);
+		memcpy(b[i], &r[i], sizeof b[i]);
+	vf4 o0 = vf4_loadu(b[0]), o1 = vf4_loadu(b[1]), o2 = vf4_loadu(b[2]), o3 = vf4_loadu(b[3]);
+	vf4 d0 = vf4_loadu(b[0] + 4), d1 = vf4_loadu(b[1] + 4), d2 = vf4_loadu(b[2] + 4), d3 = vf4_loadu(b[3] + 4);
+	vf4_transpose(&o0, &o1, &o2, &o3);
+	vf4_transpose(&d0, &d1, &d2, &d3);
+	x->ox = o0; x->oy = o1; x->oz = o2; x->tmin = o3;
+	x->dx = d0; x->dy = d1; x->dz = d2;
+	/* 1/d as accel_rayx_init computes it (IEEE division), signs from the sign bit */
+	x->ix = vf4_rcp(d0); x->iy = vf4_rcp(d1); x->iz = vf4_rcp(d2);
+	x->nx = vi4_as_vm4(vi4_sra(vf4_as_vi4(x->ix), 31));
+	x->ny = vi4_as_vm4(vi4_sra(vf4_as_vi4(x->iy), 31));
+	x->nz = vi4_as_vm4(vi4_sra(vf4_as_vi4(x->iz), 31));
+	int bx = vm4_movemask(x->nx), by = vm4_movemask(x->ny), bz = vm4_movemask(x->nz);
 	for (int i = 0; i < 4; i++)
-		x->oct[i] = s[i].oct;
+		x->oct[i] = ((bx >> i) & 1) | ((by >> i) & 1) << 1 | ((bz >> i) & 1) << 2;
+	x->uni = x->oct[0] == x->oct[1] && x->oct[0] == x->oct[2] && x->oct[0] == x->oct[3];
 }
 
 /* The 6 plane vectors of n (4 children each), decoded once per node. */
@@ -365,6 +373,23 @@ static inline int box_hit4(vf4 lx, vf4 hx, vf4 ly, vf4 hy, vf4 lz, vf4 hz, const
 	*tnear = t0;
 	return vm4_movemask(vf4_le(t0, t1));
 }
+
+/* The same when all lanes share the octant: near / far planes are chosen
+ * once per node (n*, f*), so the arithmetic per lane is unchanged. */
+static inline int box_hit4u(vf4 nx, vf4 fx, vf4 ny, vf4 fy, vf4 nz, vf4 fz, const struct ray4 *x, vf4 tmax, vf4 *tnear)
+{
+	vf4 x0 = vf4_mul(vf4_sub(nx, x->ox), x->ix), x1 = vf4_mul(vf4_sub(fx, x->ox), x->ix);
+	vf4 y0 = vf4_mul(vf4_sub(ny, x->oy), x->iy), y1 = vf4_mul(vf4_sub(fy, x->oy), x->iy);
+	vf4 z0 = vf4_mul(vf4_sub(nz, x->oz), x->iz), z1 = vf4_mul(vf4_sub(fz, x->oz), x->iz);
+	vf4 t0 = vf4_max(x0, vf4_max(y0, vf4_max(z0, x->tmin)));
+	vf4 t1 = vf4_min(x1, vf4_min(y1, vf4_min(z1, tmax)));
+	*tnear = t0;
+	return vm4_movemask(vf4_le(t0, t1));
+}
+
+#define BOX_HIT4U(nx, fx, ny, fy, nz, fz, C, x, tmax, tn) \
+	box_hit4u(vf4_bcast(nx, C), vf4_bcast(fx, C), vf4_bcast(ny, C), vf4_bcast(fy, C), \
+		  vf4_bcast(nz, C), vf4_bcast(fz, C), x, tmax, tn)
 
 #define BOX_HIT4(p, C, x, tmax, tn) \
 	box_hit4(vf4_bcast((p).lx, C), vf4_bcast((p).hx, C), vf4_bcast((p).ly, C), vf4_bcast((p).hy, C), \
@@ -428,10 +453,21 @@ static inline int children4(const struct bvh_qnode *n, const struct ray4 *x, int
 	struct planes6 p;
 	planes_all(n, &p);
 	int valid = child_mask(n);
-	m[0] = BOX_HIT4(p, 0, x, tmax, &tn[0]);
-	m[1] = BOX_HIT4(p, 1, x, tmax, &tn[1]);
-	m[2] = BOX_HIT4(p, 2, x, tmax, &tn[2]);
-	m[3] = BOX_HIT4(p, 3, x, tmax, &tn[3]);
+	if (x->uni) {
+		int o = x->oct[0];
+		vf4 nx = o & 1 ? p.hx : p.lx, fx = o & 1 ? p.lx : p.hx;
+		vf4 ny = o & 2 ? p.hy : p.ly, fy = o & 2 ? p.ly : p.hy;
+		vf4 nz = o & 4 ? p.hz : p.lz, fz = o & 4 ? p.lz : p.hz;
+		m[0] = BOX_HIT4U(nx, fx, ny, fy, nz, fz, 0, x, tmax, &tn[0]);
+		m[1] = BOX_HIT4U(nx, fx, ny, fy, nz, fz, 1, x, tmax, &tn[1]);
+		m[2] = BOX_HIT4U(nx, fx, ny, fy, nz, fz, 2, x, tmax, &tn[2]);
+		m[3] = BOX_HIT4U(nx, fx, ny, fy, nz, fz, 3, x, tmax, &tn[3]);
+	} else {
+		m[0] = BOX_HIT4(p, 0, x, tmax, &tn[0]);
+		m[1] = BOX_HIT4(p, 1, x, tmax, &tn[1]);
+		m[2] = BOX_HIT4(p, 2, x, tmax, &tn[2]);
+		m[3] = BOX_HIT4(p, 3, x, tmax, &tn[3]);
+	}
 	int any = 0;
 	for (int c = 0; c < 4; c++) {
 		m[c] = (valid >> c) & 1 ? m[c] & active : 0;
