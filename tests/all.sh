@@ -13,6 +13,7 @@ if [ ! -d "$GLINT_SHARED/meshes" ]; then
 	echo "note: $GLINT_SHARED/meshes not found: tests that need the shared meshes will skip"
 fi
 mk() { make -s -j"$jobs" "$@"; }
+have() { command -v "$1" >/dev/null 2>&1; }
 total_p=0 total_f=0 total_s=0 status=0
 
 config() { # label, make args..., then -- EMU words
@@ -36,7 +37,6 @@ config() { # label, make args..., then -- EMU words
 
 skip_config() { echo "### $1: skipped: $2"; total_s=$((total_s + 1)); }
 
-have() { command -v "$1" >/dev/null 2>&1; }
 
 W=${WERROR:-0}
 config "native" WERROR=$W
@@ -45,6 +45,11 @@ if echo 'int main(void){return 0;}' | ${CC:-gcc} -fsanitize=address,undefined -x
 	config "native-asan-ubsan" WERROR=$W SAN=address,undefined
 else
 	skip_config "native-asan-ubsan" "compiler cannot link -fsanitize=address,undefined"
+fi
+if pkg-config --exists libpng 2>/dev/null; then
+	config "native-libpng" WERROR=$W PNG=1
+else
+	skip_config "native-libpng" "libpng not found by pkg-config (apt-get install libpng-dev pkg-config)"
 fi
 if have clang; then
 	echo "### clang build"
@@ -63,6 +68,25 @@ for t in "aarch64-linux-gnu qemu-aarch64 /usr/aarch64-linux-gnu cortex-a53" \
 		config "$1-scalar" WERROR=$W CROSS_COMPILE="$1-" SIMD=scalar -- "$2" -L "$3" -cpu "$4"
 	fi
 done
+# glint on real kernels' framebuffers under qemu-system (make test-fb-vm), when
+# the emulator is there (.ci/run installs it; the kernels are fetched with apt)
+if [ "${GLINT_FB_VM:-auto}" != no ] && have qemu-system-x86_64; then
+	echo "### fb-vm (make test-fb-vm)"
+	make -s test-fb-vm > build/fbvm.log 2>&1
+	rc=$?
+	grep -E '^(FAIL|SKIP)' build/fbvm.log
+	line=$(grep -E '^T passed=[0-9]+ failed=[0-9]+ skipped=[0-9]+$' build/fbvm.log | tail -n 1)
+	if [ -n "$line" ]; then
+		p=${line#T passed=}; p=${p%% *}; f=${line#*failed=}; f=${f%% *}; s=${line#*skipped=}
+		echo "fb-vm: $p passed, $f failed, $s skipped"
+		total_p=$((total_p + p)); total_f=$((total_f + f)); total_s=$((total_s + s))
+		[ "$rc" = 0 ] || { [ "$f" = 0 ] && total_f=$((total_f + 1)); status=1; }
+	else
+		echo "FAIL fb-vm: no summary line"; tail -n 5 build/fbvm.log; total_f=$((total_f + 1)); status=1
+	fi
+else
+	skip_config "fb-vm" "qemu-system-x86_64 not installed (apt-get install qemu-system-x86 qemu-system-arm)"
+fi
 echo
 echo "$total_p passed, $total_f failed, $total_s skipped"
 [ "$status" = 0 ] && [ "$total_f" = 0 ]

@@ -160,7 +160,10 @@ PY
 }
 
 if need_qemu qemu-system-x86_64 qemu-system-x86; then
-	if msg=$(kernel amd64) && kernel amd64 && msg=$(prepare amd64 "" ""); then
+	# a kernel that cannot be fetched is outside the project: skip, not fail
+	if ! msg=$(kernel amd64); then
+		skip "x86_64 VM: no kernel to boot: $msg"
+	elif kernel amd64 && msg=$(prepare amd64 "" ""); then
 		echo "kernel: $(basename "$kdir")"
 		boot amd64 0x318 "x86_64 1024x768 24-bit VESA"
 		boot amd64 0x317 "x86_64 1024x768 RGB565 VESA"
@@ -174,7 +177,9 @@ fi
 if ! have aarch64-linux-gnu-gcc || ! have qemu-aarch64; then
 	skip "aarch64 VM: needs aarch64-linux-gnu-gcc and qemu-aarch64 (for the reference render)"
 elif need_qemu qemu-system-aarch64 qemu-system-arm; then
-	if msg=$(kernel arm64) && kernel arm64 && msg=$(prepare arm64 aarch64-linux-gnu- qemu-aarch64); then
+	if ! msg=$(kernel arm64); then
+		skip "aarch64 VM: no kernel to boot: $msg"
+	elif kernel arm64 && msg=$(prepare arm64 aarch64-linux-gnu- qemu-aarch64); then
 		echo "kernel: $(basename "$kdir")"
 		boot arm64 bochs "aarch64 virt bochs-display DRM fbdev, double-buffered"
 	else
