@@ -42,7 +42,10 @@
  *                                            the simple reference for tests (needs
  *                                            accel_build_ref, which keeps the tree)
  * Closest hit agrees with geom_brute_intersect: among equal t the lowest
- * triangle id wins, and a triangle wins over a shape at equal t.
+ * triangle id wins, and a triangle wins over a shape at equal t. The kernels
+ * repeat geom_tri's arithmetic, so hits are bit-identical to brute force
+ * (armv7 NEON, which flushes denormals, to 1e-6), except for Möller-Trumbore
+ * "ghost" hits of rays lying in a triangle's plane, whose t is noise.
  *
  * Numbers for reports: acc.nqnodes (4-wide nodes), acc.bytes (nodes + leaf
  * data + prim_index, the BVH's own memory, excluding the scene's mesh),
@@ -50,7 +53,8 @@
  *
  * Build option: -DGLINT_WATERTIGHT=1 switches the triangle test of the 4-wide
  * traversal (not of the reference or brute force) to the watertight test of
- * Woop, Benthin, Wald 2013 (accel_tri_watertight, always compiled). */
+ * Woop, Benthin, Wald 2013 (accel_tri_watertight, always compiled); packets
+ * then run as single rays and the fast layout's precomputed data is unused. */
 #ifndef GLINT_ACCEL_H
 #define GLINT_ACCEL_H
 
