@@ -23,14 +23,10 @@ static v3 direct(struct itg_ctx *c, const struct surf *sf, const struct material
 	uint32_t n = s->nlights;
 	if (n == 0 || !c->lights)
 		return L;
-	int all = c->light_select == LSEL_ALL;
-	float u0 = all ? 0.0f : itg_next(c);
-	uint32_t k0 = 0, k1 = n;
-	float pmf = 1.0f;
-	if (!all) {
-		k0 = light_table_pick(c->lights, c->light_select, u0, &pmf);
-		k1 = k0 + 1;
-	}
+	float u0 = c->light_select == LSEL_ALL ? 0.0f : itg_next(c);
+	uint32_t k0, k1;
+	float pmf;
+	itg_light_range(c, u0, &k0, &k1, &pmf);
 	for (uint32_t k = k0; k < k1; k++) {
 		float u1 = itg_next(c), u2 = itg_next(c);
 		struct light_sample ls;

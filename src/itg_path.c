@@ -35,12 +35,9 @@ static v3 nee(struct itg_ctx *c, const struct surf *sf, const struct material *m
 	if (n == 0 || !c->lights)
 		return L;
 	int all = c->light_select == LSEL_ALL;
-	uint32_t k0 = 0, k1 = n;
-	float pmf = 1.0f;
-	if (!all) {
-		k0 = light_table_pick(c->lights, c->light_select, u[0], &pmf);
-		k1 = k0 + 1;
-	}
+	uint32_t k0, k1;
+	float pmf;
+	itg_light_range(c, u[0], &k0, &k1, &pmf);
 	for (uint32_t k = k0; k < k1; k++) {
 		const struct light *l = &s->lights[k];
 		const float *uu = all ? u + 1 + 2 * (k % NEE_PAIRS) : u + 1;

@@ -16,6 +16,20 @@ static inline v3 itg_emitted(const struct material *m, const struct surf *sf)
 	return (sf->front || m->twosided) ? m->ke : v3_splat(0.0f);
 }
 
+/* The lights next-event estimation visits: all of them (pmf 1), or the one
+ * the selection strategy picks with u (pmf its probability). [k0, k1). */
+static inline void itg_light_range(const struct itg_ctx *c, float u, uint32_t *k0, uint32_t *k1, float *pmf)
+{
+	*pmf = 1.0f;
+	if (c->light_select == LSEL_ALL) {
+		*k0 = 0;
+		*k1 = c->scene->nlights;
+		return;
+	}
+	*k0 = light_table_pick(c->lights, c->light_select, u, pmf);
+	*k1 = *k0 + 1;
+}
+
 /* Power heuristic, beta = 2 (Veach & Guibas 1995). */
 static inline float itg_power(float a, float b)
 {
