@@ -26,8 +26,20 @@ struct ray1 {
 	vf4 ox, oy, oz;        /* origin, splat */
 	vf4 ix, iy, iz;        /* 1/d, splat */
 	vf4 dx, dy, dz;        /* d, splat (triangle tests) */
-	int nx, ny, nz, oct;   /* sign of 1/d per axis */
+	int oct;               /* sign of 1/d per axis, bit k for axis k */
+	/* byte offsets in struct bvh_qnode of the near and far plane rows per
+	 * axis (lo_* / hi_* by the sign of 1/d): chosen once per ray, so the
+	 * node test has no per-node select */
+	uint32_t near[3], far[3];
 };
+
+/* Plane rows of struct bvh_qnode: lo_k then hi_k, 4 bytes each, per axis. */
+#define QROW_LO(k) ((uint32_t)offsetof(struct bvh_qnode, lo_x) + 8u * (uint32_t)(k))
+_Static_assert(offsetof(struct bvh_qnode, hi_x) == offsetof(struct bvh_qnode, lo_x) + 4 &&
+	       offsetof(struct bvh_qnode, lo_y) == offsetof(struct bvh_qnode, lo_x) + 8 &&
+	       offsetof(struct bvh_qnode, hi_y) == offsetof(struct bvh_qnode, lo_x) + 12 &&
+	       offsetof(struct bvh_qnode, lo_z) == offsetof(struct bvh_qnode, lo_x) + 16 &&
+	       offsetof(struct bvh_qnode, hi_z) == offsetof(struct bvh_qnode, lo_x) + 20, "bvh_qnode plane rows");
 
 static inline void ray1_init(struct ray1 *x, const struct ray *r)
 {
@@ -36,7 +48,11 @@ static inline void ray1_init(struct ray1 *x, const struct ray *r)
 	x->ox = vf4_set1(r->o.x); x->oy = vf4_set1(r->o.y); x->oz = vf4_set1(r->o.z);
 	x->ix = vf4_set1(s.inv.x); x->iy = vf4_set1(s.inv.y); x->iz = vf4_set1(s.inv.z);
 	x->dx = vf4_set1(r->d.x); x->dy = vf4_set1(r->d.y); x->dz = vf4_set1(r->d.z);
-	x->nx = s.neg[0]; x->ny = s.neg[1]; x->nz = s.neg[2]; x->oct = s.oct;
+	x->oct = s.oct;
+	for (int k = 0; k < 3; k++) {
+		x->near[k] = QROW_LO(k) + 4u * (uint32_t)s.neg[k];
+		x->far[k] = QROW_LO(k) + 4u - 4u * (uint32_t)s.neg[k];
+	}
 }
 
 /* Planes of the 4 children on one axis: origin + q * scale (bvh_qplane). */
@@ -50,12 +66,13 @@ static inline vf4 planes(const uint8_t *q, float origin, float scale)
 static inline int node_hit1(const struct bvh_qnode *n, const struct ray1 *x, vf4 tmin, vf4 tmax, vf4 *tnear)
 {
 	float sx = bvh_qscale(n->exp[0]), sy = bvh_qscale(n->exp[1]), sz = bvh_qscale(n->exp[2]);
-	vf4 x0 = vf4_mul(vf4_sub(planes(x->nx ? n->hi_x : n->lo_x, n->origin[0], sx), x->ox), x->ix);
-	vf4 x1 = vf4_mul(vf4_sub(planes(x->nx ? n->lo_x : n->hi_x, n->origin[0], sx), x->ox), x->ix);
-	vf4 y0 = vf4_mul(vf4_sub(planes(x->ny ? n->hi_y : n->lo_y, n->origin[1], sy), x->oy), x->iy);
-	vf4 y1 = vf4_mul(vf4_sub(planes(x->ny ? n->lo_y : n->hi_y, n->origin[1], sy), x->oy), x->iy);
-	vf4 z0 = vf4_mul(vf4_sub(planes(x->nz ? n->hi_z : n->lo_z, n->origin[2], sz), x->oz), x->iz);
-	vf4 z1 = vf4_mul(vf4_sub(planes(x->nz ? n->lo_z : n->hi_z, n->origin[2], sz), x->oz), x->iz);
+	const uint8_t *b = (const uint8_t *)(const void *)n;
+	vf4 x0 = vf4_mul(vf4_sub(planes(b + x->near[0], n->origin[0], sx), x->ox), x->ix);
+	vf4 x1 = vf4_mul(vf4_sub(planes(b + x->far[0], n->origin[0], sx), x->ox), x->ix);
+	vf4 y0 = vf4_mul(vf4_sub(planes(b + x->near[1], n->origin[1], sy), x->oy), x->iy);
+	vf4 y1 = vf4_mul(vf4_sub(planes(b + x->far[1], n->origin[1], sy), x->oy), x->iy);
+	vf4 z0 = vf4_mul(vf4_sub(planes(b + x->near[2], n->origin[2], sz), x->oz), x->iz);
+	vf4 z1 = vf4_mul(vf4_sub(planes(b + x->far[2], n->origin[2], sz), x->oz), x->iz);
 	vf4 t0 = vf4_max(x0, vf4_max(y0, vf4_max(z0, tmin)));
 	vf4 t1 = vf4_min(x1, vf4_min(y1, vf4_min(z1, tmax)));
 	*tnear = t0;
@@ -232,13 +249,16 @@ static void closest1(const struct accel *acc, const struct ray *r, struct hit *h
 	int sp = 0;
 	uint32_t ref = start, rc = cnt;
 	vf4 tmin = vf4_set1(r->tmin);
+	/* the culling distance, a splat kept in step with h (leaves change it) */
+	vf4 tmax = vf4_set1(h->prim == PRIM_NONE ? r->tmax : h->t);
 	for (;;) {
 		if (ref & BVH_LEAF) {
 			leaf_closest1(acc, ref & ~BVH_LEAF, rc, &x, r, h);
+			tmax = vf4_set1(h->prim == PRIM_NONE ? r->tmax : h->t);
 		} else {
 			const struct bvh_qnode *n = &acc->qnodes[ref];
 			vf4 tn;
-			int m = node_hit1(n, &x, tmin, vf4_set1(h->prim == PRIM_NONE ? r->tmax : h->t), &tn) & child_mask(n);
+			int m = node_hit1(n, &x, tmin, tmax, &tn) & child_mask(n);
 			if (m) {
 				sp = descend(n, m, tn, x.oct, &ref, &rc, st, sp);
 				continue;
