@@ -18,6 +18,7 @@
 #include "film.h"
 #include "itg.h"
 #include "render.h"
+#include "filter.h"
 #include "bench.h"
 #include "light.h"
 #include "merge.h"
@@ -42,6 +43,7 @@ static const char usage_text[] =
 	"  --light-select S    all | uniform | power (default power)\n"
 	"  --depth N           most bounces a path may take (overrides the scene)\n"
 	"  --adaptive T        stop sampling a pixel when its relative std. error < T\n"
+	"  --filter F          pixel filter: box (default: a pixel is radiance), tent, gauss\n"
 	"  --seed N            sampler seed (default 1)\n"
 	"  -j N                worker threads (default: online CPUs)\n"
 	"  --time SECONDS      stop at a wall-clock budget (whole passes)\n"
@@ -65,7 +67,7 @@ struct options {
 	double time_budget;
 	float adaptive;
 	size_t mem;
-	int stats, quiet, layout, fb_console;
+	int stats, quiet, layout, fb_console, filter;
 	const char *fb, *fb_geometry;
 	const char *tile, *region;   /* farm rendering: checked once the image size is known */
 	int out_given;
@@ -142,6 +144,9 @@ static int parse_args(int argc, char **argv, struct options *o, struct rt_err *e
 			if (!strcmp(a, "-o")) {
 				o->out = v;
 				o->out_given = 1;
+			} else if (!strcmp(a, "--filter")) {
+				if ((o->filter = filter_from_name(v)) < 0)
+					return usage_err(e, "--filter wants box, tent or gauss, got", v);
 			} else if (!strcmp(a, "--bvh")) {
 				if ((o->layout = accel_layout_parse(v)) < 0)
 					return usage_err(e, "--bvh wants fast, compact or ref, got", v);
@@ -380,6 +385,7 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	ro.threads = o.threads;
 	ro.time_budget = o.time_budget;
 	ro.adaptive = o.adaptive;
+	ro.filter = o.filter;
 	if ((o.tile || o.region) && o.method == ITG_LIGHT) {
 		/* particles splat anywhere on the sensor, so a part is not a region */
 		rt_fail(e, "glint: --method light cannot render a --tile or --region part");

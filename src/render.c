@@ -1,5 +1,6 @@
 /* render.c - tiles, passes, threads, time budget and interrupt. */
 #include "render.h"
+#include "filter.h"
 #include "../platform/plat.h"
 #include <stdatomic.h>
 
@@ -51,10 +52,12 @@ static int pixel_done(const struct render_opts *o, const struct film *f, size_t 
 
 /* The camera ray of sample (pixel, index); leaves c->dim at the
  * integrator's first dimension. */
-static struct ray camera_ray(struct itg_ctx *c, int x, int y, int lens, int motion)
+static struct ray camera_ray(struct itg_ctx *c, int filter, int x, int y, int lens, int motion)
 {
-	float px = (float)x + smp_get(c->smp, c->pixel, c->index, 0);
-	float py = (float)y + smp_get(c->smp, c->pixel, c->index, 1);
+	float dx, dy;
+	filter_offset(filter, smp_get(c->smp, c->pixel, c->index, 0), smp_get(c->smp, c->pixel, c->index, 1),
+		      &dx, &dy);
+	float px = (float)x + 0.5f + dx, py = (float)y + 0.5f + dy;
 	float lu = 0.5f, lv = 0.5f, t = 0.0f;
 	c->dim = 2;
 	if (lens) {
@@ -93,7 +96,7 @@ static uint64_t render_tile(struct job *j, int x0, int y0, int x1, int y1, uint6
 					continue;
 				}
 				c.index = (uint32_t)s;
-				batch[k++] = camera_ray(&c, x, y, lens, motion);
+				batch[k++] = camera_ray(&c, j->o->filter, x, y, lens, motion);
 				if (++s == j->s1)
 					s = j->s0, x++;
 			}
@@ -109,7 +112,7 @@ static uint64_t render_tile(struct job *j, int x0, int y0, int x1, int y1, uint6
 					continue;
 				}
 				c.index = (uint32_t)s;
-				camera_ray(&c, x, y, lens, motion);   /* sets c.dim; the ray is batch[b] */
+				camera_ray(&c, j->o->filter, x, y, lens, motion);   /* sets c.dim; the ray is batch[b] */
 				c.primary = &hits[b];
 				v3 L = j->li(&c, &batch[b]);
 				c.primary = NULL;

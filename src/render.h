@@ -25,6 +25,7 @@ struct render_opts {
 	int x0, y0, x1, y1;    /* region [x0,x1) x [y0,y1) of the image */
 	float adaptive;        /* stop a pixel when its relative standard error < this; 0 = off */
 	int adaptive_min;      /* samples before the adaptive test applies */
+	int filter;            /* enum filter_kind (filter.h): where a pixel's samples fall */
 	/* called (from worker threads, serialised) when a tile of a pass is done;
 	 * fraction is the share of all samples done, rays the rays traced so far */
 	void (*tile_done)(void *ctx, const struct film *f, int x0, int y0, int x1, int y1,

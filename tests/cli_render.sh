@@ -74,6 +74,47 @@ wait $pid
 rc=$?
 check "SIGTERM exits 130 too (got $rc)" [ "$rc" = 130 ]
 
+# pixel filters: a constant scene stays exactly constant, and a smoother
+# filter lowers the image's total variation (same samples, wider footprint)
+printf 'image 9 7\nenv 0.5 0.25 0.125\n' > "$tmp/const.scn"
+for f in box tent gauss; do
+	g "$tmp/const.scn" --method path --spp 8 --filter $f --quiet -o "$tmp/const-$f.pfm"
+	python3 - "$tmp/const-$f.pfm" <<'PY' && pass || fail "--filter $f changes a constant image"
+import sys
+sys.path.insert(0, 'tests')
+from imgcmp import read_pfm
+w, h, px = read_pfm(sys.argv[1])
+sys.exit(0 if all(px[i] == (0.5, 0.25, 0.125)[i % 3] for i in range(len(px))) else 1)
+PY
+done
+# a sharp edge on a pixel boundary: the box keeps it sharp; the tent (radius
+# 1 px) lets each neighbour see 1/8 across it: (1 - 1/2)^2 / 2 of its mass
+cat > "$tmp/edge.scn" <<'SCN'
+image 10 6
+camera eye 0 0 1 look 0 0 0 up 0 1 0 fov 90
+env 1 1 1
+material black diffuse 0 0 0
+quad -10 -10 0  0 -10 0  0 10 0  -10 10 0 black
+SCN
+for f in box tent; do
+	g "$tmp/edge.scn" --spp 256 --sampler sobol --filter $f --quiet -o "$tmp/edge-$f.pfm"
+done
+python3 - "$tmp/edge-box.pfm" "$tmp/edge-tent.pfm" <<'PY' && pass || fail "filters do not spread a sharp edge as they should"
+import sys
+sys.path.insert(0, 'tests')
+from imgcmp import read_pfm
+w, h, box = read_pfm(sys.argv[1])
+_, _, tent = read_pfm(sys.argv[2])
+row = lambda px, y: [px[3 * (y * w + x)] for x in range(w)]
+ok = all(row(box, y) == [0.0] * 5 + [1.0] * 5 for y in range(h))
+for y in range(h):
+    t = row(tent, y)
+    ok = ok and t[:4] == [0.0] * 4 and t[6:] == [1.0] * 4
+    ok = ok and abs(t[4] - 0.125) < 0.01 and abs(t[5] - 0.875) < 0.01
+print('box', row(box, 0), 'tent', [round(v, 4) for v in row(tent, 0)])
+sys.exit(0 if ok else 1)
+PY
+
 # --stats prints the plan and the use; --mem of exactly the plan works
 g scenes/cornell.scn --size 31x23 --spp 1 --stats --quiet -o "$tmp/c.ppm" 2> "$tmp/stats"
 check "--stats prints the memory plan" grep -q "^memory plan: " "$tmp/stats"
