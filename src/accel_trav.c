@@ -448,23 +448,37 @@ static inline int root_hit4(const struct accel *acc, const struct ray4 *x, vf4 t
 			vf4_set1(b.lo.z), vf4_set1(b.hi.z), x, tmax, tn);
 }
 
-static inline int popcount4(int m) { return (m & 1) + ((m >> 1) & 1) + ((m >> 2) & 1) + ((m >> 3) & 1); }
-static inline int lowest(int m) { return (m & 1) ? 0 : (m & 2) ? 1 : (m & 4) ? 2 : 3; }
+/* Lane-mask helpers by table (called once per packet stack pop). */
+static const int8_t popcount_tab[16] = { 0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4 };
+static const int8_t lowest_tab[16] = { 3, 0, 1, 0, 2, 0, 1, 0, 3, 0, 1, 0, 2, 0, 1, 0 };
+static inline int popcount4(int m) { return popcount_tab[m & 15]; }
+static inline int lowest(int m) { return lowest_tab[m & 15]; }
 
-/* Pushes the children of n hit by some lane, nearest first for the octant. */
-static inline int push4(const struct bvh_qnode *n, const int *m, const vf4 *tn, int oct, struct entry4 *st, int sp)
+/* Pushes the children of n hit by some lane, in the node's order for the
+ * octant so that the next nearest is on top, all but the nearest: that one
+ * is returned (*ref, *cnt, *mask) and traversed next without a trip through
+ * the stack. */
+static inline int push4n(const struct bvh_qnode *n, const int *m, const vf4 *tn, int oct, struct entry4 *st, int sp,
+			 uint32_t *ref, uint32_t *cnt, int *mask)
 {
 	unsigned ord = n->order[oct];
+	int pend = -1;
 	for (int i = 3; i >= 0; i--) {
-		unsigned c = (ord >> (2 * i)) & 3u;
+		int c = (int)((ord >> (2 * i)) & 3u);
 		if (!m[c])
 			continue;
-		st[sp].ref = n->child[c];
-		st[sp].cnt = bvh_qcount(n, (int)c);
-		st[sp].mask = m[c];
-		vf4_storeu(st[sp].t, tn[c]);
-		sp++;
+		if (pend >= 0) {
+			st[sp].ref = n->child[pend];
+			st[sp].cnt = bvh_qcount(n, pend);
+			st[sp].mask = m[pend];
+			vf4_storeu(st[sp].t, tn[pend]);
+			sp++;
+		}
+		pend = c;
 	}
+	*ref = n->child[pend];
+	*cnt = bvh_qcount(n, pend);
+	*mask = m[pend];
 	return sp;
 }
 
@@ -488,12 +502,12 @@ static inline int children4(const struct bvh_qnode *n, const struct ray4 *x, int
 		m[2] = BOX_HIT4(p, 2, x, tmax, &tn[2]);
 		m[3] = BOX_HIT4(p, 3, x, tmax, &tn[3]);
 	}
-	int any = 0;
-	for (int c = 0; c < 4; c++) {
-		m[c] = (valid >> c) & 1 ? m[c] & active : 0;
-		any |= m[c];
-	}
-	return any;
+	/* branch-free: a child slot that is empty gets no lane */
+	m[0] &= active & -(valid & 1);
+	m[1] &= active & -((valid >> 1) & 1);
+	m[2] &= active & -((valid >> 2) & 1);
+	m[3] &= active & -((valid >> 3) & 1);
+	return m[0] | m[1] | m[2] | m[3];
 }
 
 void accel_intersect_packet4(const struct accel *acc, const struct ray r[4], struct hit h[4])
@@ -510,18 +524,25 @@ void accel_intersect_packet4(const struct accel *acc, const struct ray r[4], str
 	vi4 bp = vi4_set1(INT32_MAX);
 	struct entry4 st[ACCEL_STACK];
 	int sp = 0;
+	/* the entry being traversed: (ref, cnt) with its active lanes */
+	uint32_t ref = 0, cnt = 0;
+	int active = 0;
 	if (acc->nqnodes) {
 		vf4 tn;
-		st[0].ref = 0; st[0].cnt = 0;
-		st[0].mask = root_hit4(acc, &x, bt, &tn);
-		vf4_storeu(st[0].t, tn);
-		sp = st[0].mask != 0;
+		active = root_hit4(acc, &x, bt, &tn);
 	}
-	while (sp > 0) {
-		struct entry4 en = st[--sp];
-		int active = en.mask & vm4_movemask(vf4_le(vf4_loadu(en.t), bt));
-		if (!active)
-			continue;
+	for (;;) {
+		if (!active) {
+			/* pop: lanes whose best hit is nearer than the entry are done with it */
+			while (sp > 0 && !active) {
+				const struct entry4 *en = &st[--sp];
+				active = en->mask & vm4_movemask(vf4_le(vf4_loadu(en->t), bt));
+				ref = en->ref;
+				cnt = en->cnt;
+			}
+			if (!active)
+				break;
+		}
 		if (popcount4(active) == 1) {
 			/* one lane left: the single-ray kernel finishes this subtree */
 			int l = lowest(active);
@@ -529,19 +550,20 @@ void accel_intersect_packet4(const struct accel *acc, const struct ray r[4], str
 			int32_t pa[4];
 			vf4_storeu(ta, bt); vf4_storeu(ua, bu); vf4_storeu(va, bv); vi4_storeu(pa, bp);
 			struct hit hh = { ta[l], pa[l] == INT32_MAX ? PRIM_NONE : (uint32_t)pa[l], ua[l], va[l] };
-			closest1(acc, &r[l], &hh, en.ref, en.cnt);
+			closest1(acc, &r[l], &hh, ref, cnt);
 			if (hh.prim != PRIM_NONE) {
 				ta[l] = hh.t; ua[l] = hh.u; va[l] = hh.v; pa[l] = (int32_t)hh.prim;
 				bt = vf4_loadu(ta); bu = vf4_loadu(ua); bv = vf4_loadu(va); bp = vi4_loadu(pa);
 			}
+			active = 0;
 			continue;
 		}
-		if (en.ref & BVH_LEAF) {
-			uint32_t first = en.ref & ~BVH_LEAF;
+		if (ref & BVH_LEAF) {
+			uint32_t first = ref & ~BVH_LEAF;
 			vm4 act = vm4_from_bits(active);
-			for (uint32_t j = 0; j < en.cnt; j++) {
+			for (uint32_t j = 0; j < cnt; j++) {
 				float f[9];
-				leaf_tri(acc, first, en.cnt, j, f);
+				leaf_tri(acc, first, cnt, j, f);
 				vf4 t, u, v;
 				int m = tri_vs4(f, &x, bt, &t, &u, &v);
 				if (!(m & active))
@@ -554,13 +576,16 @@ void accel_intersect_packet4(const struct accel *acc, const struct ray r[4], str
 				bv = vf4_select(take, v, bv);
 				bp = vi4_select(take, k, bp);
 			}
+			active = 0;
 			continue;
 		}
-		const struct bvh_qnode *n = &acc->qnodes[en.ref];
+		const struct bvh_qnode *n = &acc->qnodes[ref];
 		int m[4];
 		vf4 tn[4];
 		if (children4(n, &x, active, bt, m, tn))
-			sp = push4(n, m, tn, x.oct[lowest(active)], st, sp);
+			sp = push4n(n, m, tn, x.oct[lowest(active)], st, sp, &ref, &cnt, &active);
+		else
+			active = 0;
 	}
 	float ta[4], ua[4], va[4];
 	int32_t pa[4];
@@ -589,38 +614,49 @@ void accel_occluded_packet4(const struct accel *acc, const struct ray r[4], uint
 	int done = 0;
 	struct entry4 st[ACCEL_STACK];
 	int sp = 0;
+	uint32_t ref = 0, cnt = 0;
+	int active = 0;
 	if (acc->nqnodes) {
 		vf4 tn;
-		st[0].ref = 0; st[0].cnt = 0;
-		st[0].mask = root_hit4(acc, &x, tmax, &tn);
-		sp = st[0].mask != 0;
+		active = root_hit4(acc, &x, tmax, &tn);
 	}
-	while (sp > 0 && done != 15) {
-		struct entry4 en = st[--sp];
-		int active = en.mask & ~done;
-		if (!active)
-			continue;
+	while (done != 15) {
+		active &= ~done;
+		if (!active) {
+			while (sp > 0 && !active) {
+				const struct entry4 *en = &st[--sp];
+				active = en->mask & ~done;
+				ref = en->ref;
+				cnt = en->cnt;
+			}
+			if (!active)
+				break;
+		}
 		if (popcount4(active) == 1) {
 			int l = lowest(active);
-			if (any1(acc, &r[l], en.ref, en.cnt))
+			if (any1(acc, &r[l], ref, cnt))
 				done |= 1 << l;
+			active = 0;
 			continue;
 		}
-		if (en.ref & BVH_LEAF) {
-			uint32_t first = en.ref & ~BVH_LEAF;
-			for (uint32_t j = 0; j < en.cnt && (active & ~done); j++) {
+		if (ref & BVH_LEAF) {
+			uint32_t first = ref & ~BVH_LEAF;
+			for (uint32_t j = 0; j < cnt && (active & ~done); j++) {
 				float f[9];
-				leaf_tri(acc, first, en.cnt, j, f);
+				leaf_tri(acc, first, cnt, j, f);
 				vf4 t, u, v;
 				done |= tri_vs4(f, &x, tmax, &t, &u, &v) & active;
 			}
+			active = 0;
 			continue;
 		}
-		const struct bvh_qnode *n = &acc->qnodes[en.ref];
+		const struct bvh_qnode *n = &acc->qnodes[ref];
 		int m[4];
 		vf4 tn[4];
 		if (children4(n, &x, active, tmax, m, tn))
-			sp = push4(n, m, tn, x.oct[lowest(active)], st, sp);
+			sp = push4n(n, m, tn, x.oct[lowest(active)], st, sp, &ref, &cnt, &active);
+		else
+			active = 0;
 	}
 	for (int i = 0; i < 4; i++)
 		occ[i] = (uint8_t)(((done >> i) & 1) || accel_shapes_occluded(acc->scene, &r[i]));
