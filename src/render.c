@@ -80,6 +80,7 @@ static uint64_t render_tile(struct job *j, int x0, int y0, int x1, int y1, uint6
 	const struct itg_ctx *tc = j->ctx;
 	struct film *f = j->f;
 	int lens = tc->scene->cam.aperture > 0.0f, motion = tc->scene->cam.shutter > 0.0f;
+	uint32_t cam_dims = render_camera_dims(tc->scene);
 	struct ray batch[BATCH];
 	struct hit hits[BATCH];
 	uint64_t n = 0;
@@ -112,7 +113,7 @@ static uint64_t render_tile(struct job *j, int x0, int y0, int x1, int y1, uint6
 					continue;
 				}
 				c.index = (uint32_t)s;
-				camera_ray(&c, j->o->filter, x, y, lens, motion);   /* sets c.dim; the ray is batch[b] */
+				c.dim = cam_dims;   /* the ray is batch[b]; the integrator's dimensions follow */
 				c.primary = &hits[b];
 				v3 L = j->li(&c, &batch[b]);
 				c.primary = NULL;
