@@ -153,8 +153,8 @@ chart: all
 install: all
 	install -d $(DESTDIR)$(PREFIX)/bin
 	install -m 755 $(BUILD)/glint $(DESTDIR)$(PREFIX)/bin/glint
-	if [ -f glint.1 ]; then install -d $(DESTDIR)$(PREFIX)/share/man/man1 && \
-		install -m 644 glint.1 $(DESTDIR)$(PREFIX)/share/man/man1/glint.1; fi
+	install -d $(DESTDIR)$(PREFIX)/share/man/man1
+	install -m 644 src/glint.1 $(DESTDIR)$(PREFIX)/share/man/man1/glint.1
 
 clean:
 	rm -rf build glint
