@@ -55,10 +55,29 @@ static inline void ray1_init(struct ray1 *x, const struct ray *r)
 	}
 }
 
-/* Planes of the 4 children on one axis: origin + q * scale (bvh_qplane). */
-static inline vf4 planes(const uint8_t *q, float origin, float scale)
+/* Planes of the 4 children on one axis: origin + q * scale (bvh_qplane),
+ * origin and scale as splats. */
+static inline vf4 planes(const uint8_t *q, vf4 origin, vf4 scale)
 {
-	return vf4_madd(vf4_from_vi4(vi4_load_u8(q)), vf4_set1(scale), vf4_set1(origin));
+	return vf4_madd(vf4_from_vi4(vi4_load_u8(q)), scale, origin);
+}
+
+/* A node's frame as splats: origin[k] and 2^exp[k] (bvh_qscale's bits: the
+ * byte of exp + 127 is (u8(exp) + 127) mod 256 for exp in [-100, 127]), from
+ * one 16-byte header load and one 4-byte load instead of per-axis scalars.
+ * Used by the packet kernels; the single-ray test keeps scalar splats, which
+ * measured fewer instructions there (fewer live vector registers). */
+_Static_assert(offsetof(struct bvh_qnode, exp) == 12 && offsetof(struct bvh_qnode, origin) == 0,
+	       "bvh_qnode header: origin then exp");
+struct frame { vf4 ox, oy, oz, sx, sy, sz; };
+
+static inline void node_frame(const struct bvh_qnode *n, struct frame *f)
+{
+	vf4 o = vf4_loadu(n->origin);   /* lane 3 holds exp/meta bits, unused */
+	vi4 e = vi4_and(vi4_add(vi4_load_u8((const uint8_t *)(const void *)n->exp), vi4_set1(127)), vi4_set1(255));
+	vf4 sc = vi4_as_vf4(vi4_sll(e, 23));
+	f->ox = vf4_bcast(o, 0); f->oy = vf4_bcast(o, 1); f->oz = vf4_bcast(o, 2);
+	f->sx = vf4_bcast(sc, 0); f->sy = vf4_bcast(sc, 1); f->sz = vf4_bcast(sc, 2);
 }
 
 /* The slab test of accel_box on the 4 decoded child boxes; NaN (0*inf) in a
@@ -66,13 +85,15 @@ static inline vf4 planes(const uint8_t *q, float origin, float scale)
 static inline int node_hit1(const struct bvh_qnode *n, const struct ray1 *x, vf4 tmin, vf4 tmax, vf4 *tnear)
 {
 	float sx = bvh_qscale(n->exp[0]), sy = bvh_qscale(n->exp[1]), sz = bvh_qscale(n->exp[2]);
+	vf4 ox = vf4_set1(n->origin[0]), oy = vf4_set1(n->origin[1]), oz = vf4_set1(n->origin[2]);
+	vf4 vsx = vf4_set1(sx), vsy = vf4_set1(sy), vsz = vf4_set1(sz);
 	const uint8_t *b = (const uint8_t *)(const void *)n;
-	vf4 x0 = vf4_mul(vf4_sub(planes(b + x->near[0], n->origin[0], sx), x->ox), x->ix);
-	vf4 x1 = vf4_mul(vf4_sub(planes(b + x->far[0], n->origin[0], sx), x->ox), x->ix);
-	vf4 y0 = vf4_mul(vf4_sub(planes(b + x->near[1], n->origin[1], sy), x->oy), x->iy);
-	vf4 y1 = vf4_mul(vf4_sub(planes(b + x->far[1], n->origin[1], sy), x->oy), x->iy);
-	vf4 z0 = vf4_mul(vf4_sub(planes(b + x->near[2], n->origin[2], sz), x->oz), x->iz);
-	vf4 z1 = vf4_mul(vf4_sub(planes(b + x->far[2], n->origin[2], sz), x->oz), x->iz);
+	vf4 x0 = vf4_mul(vf4_sub(planes(b + x->near[0], ox, vsx), x->ox), x->ix);
+	vf4 x1 = vf4_mul(vf4_sub(planes(b + x->far[0], ox, vsx), x->ox), x->ix);
+	vf4 y0 = vf4_mul(vf4_sub(planes(b + x->near[1], oy, vsy), x->oy), x->iy);
+	vf4 y1 = vf4_mul(vf4_sub(planes(b + x->far[1], oy, vsy), x->oy), x->iy);
+	vf4 z0 = vf4_mul(vf4_sub(planes(b + x->near[2], oz, vsz), x->oz), x->iz);
+	vf4 z1 = vf4_mul(vf4_sub(planes(b + x->far[2], oz, vsz), x->oz), x->iz);
 	vf4 t0 = vf4_max(x0, vf4_max(y0, vf4_max(z0, tmin)));
 	vf4 t1 = vf4_min(x1, vf4_min(y1, vf4_min(z1, tmax)));
 	*tnear = t0;
@@ -373,10 +394,11 @@ struct planes6 { vf4 lx, hx, ly, hy, lz, hz; };
 
 static inline void planes_all(const struct bvh_qnode *n, struct planes6 *p)
 {
-	float sx = bvh_qscale(n->exp[0]), sy = bvh_qscale(n->exp[1]), sz = bvh_qscale(n->exp[2]);
-	p->lx = planes(n->lo_x, n->origin[0], sx); p->hx = planes(n->hi_x, n->origin[0], sx);
-	p->ly = planes(n->lo_y, n->origin[1], sy); p->hy = planes(n->hi_y, n->origin[1], sy);
-	p->lz = planes(n->lo_z, n->origin[2], sz); p->hz = planes(n->hi_z, n->origin[2], sz);
+	struct frame f;
+	node_frame(n, &f);
+	p->lx = planes(n->lo_x, f.ox, f.sx); p->hx = planes(n->hi_x, f.ox, f.sx);
+	p->ly = planes(n->lo_y, f.oy, f.sy); p->hy = planes(n->hi_y, f.oy, f.sy);
+	p->lz = planes(n->lo_z, f.oz, f.sz); p->hz = planes(n->hi_z, f.oz, f.sz);
 }
 
 /* Child box (lanes of the planes) against the 4 rays: accel_box per lane. */
