@@ -115,6 +115,57 @@ print('box', row(box, 0), 'tent', [round(v, 4) for v in row(tent, 0)])
 sys.exit(0 if ok else 1)
 PY
 
+# depth of field: the edge lies on the plane of focus (distance 1), so a
+# lens keeps it exactly as sharp as the pinhole. Focused at 0.5 instead, a
+# point of the plane z=0 spreads over a disk of radius a|d-f|/f = a = 0.2;
+# a pixel (1/3 wide there) next to the edge then sees across it with the
+# mean positive offset of a uniform disk, 2a/(3 pi), over the pixel width:
+# 0.4/pi = 0.1273 (and 1 - that on the other side)
+sed 's/fov 90/fov 90 aperture 0.2/' "$tmp/edge.scn" > "$tmp/edge-lens.scn"
+sed 's/fov 90/fov 90 aperture 0.2 focus 0.5/' "$tmp/edge.scn" > "$tmp/edge-blur.scn"
+g "$tmp/edge-lens.scn" --spp 64 --sampler sobol --quiet -o "$tmp/lens.pfm"
+g "$tmp/edge-blur.scn" --spp 1024 --sampler sobol --quiet -o "$tmp/blur.pfm"
+python3 - "$tmp/edge-box.pfm" "$tmp/lens.pfm" "$tmp/blur.pfm" <<'PY' && pass || fail "thin lens: the focal plane is not sharp, or the defocus is not 2a/(3 pi) per pixel"
+import math, sys
+sys.path.insert(0, 'tests')
+from imgcmp import read_pfm
+_, _, pin = read_pfm(sys.argv[1])
+w, h, lens = read_pfm(sys.argv[2])
+_, _, blur = read_pfm(sys.argv[3])
+want = 0.4 / math.pi
+rows = [[blur[3 * (y * w + x)] for x in range(w)] for y in range(h)]
+b4 = sum(r[4] for r in rows) / h
+b5 = sum(r[5] for r in rows) / h
+print(f'in focus {lens[0:3 * w:3]}; off focus: {b4:.4f} and {b5:.4f} beside the edge (want {want:.4f}, {1 - want:.4f})')
+# 1024 stratified samples per pixel, 6 rows: the estimate is good to well under 0.01
+ok = lens == pin and abs(b4 - want) < 0.01 and abs(b5 - (1 - want)) < 0.01
+ok = ok and all(r[:3] == [0.0] * 3 and r[7:] == [1.0] * 3 for r in rows)
+sys.exit(0 if ok else 1)
+PY
+
+# motion blur: an emitting sphere (R 1) crossing the view ray from x=-2 to x=2
+# over the shutter covers it for |4t - 2| <= 1, half the time: radiance 0.5
+cat > "$tmp/motion.scn" <<'SCN'
+image 3 3
+camera eye 0 0 10 look 0 0 0 up 0 1 0 fov 0.05 shutter
+material glow emit 1 1 1
+sphere -2 0 0 1 glow move 4 0 0
+SCN
+g "$tmp/motion.scn" --spp 1024 --sampler sobol --quiet -o "$tmp/motion.pfm"
+sed 's/ shutter$//' "$tmp/motion.scn" > "$tmp/still.scn"
+g "$tmp/still.scn" --spp 16 --quiet -o "$tmp/still.pfm"
+python3 - "$tmp/motion.pfm" "$tmp/still.pfm" <<'PY' && pass || fail "motion blur: the time-averaged coverage is not 1/2"
+import sys
+sys.path.insert(0, 'tests')
+from imgcmp import read_pfm
+w, h, moving = read_pfm(sys.argv[1])
+_, _, still = read_pfm(sys.argv[2])
+c = moving[3 * (w + 1)]
+print(f'centre pixel: {c} moving (want 0.5), {still[3 * (w + 1)]} still (want 0: the sphere stays at x=-2)')
+# 1024 stratified time samples of a box in time: error ~ 1/1024
+sys.exit(0 if abs(c - 0.5) < 0.005 and still[3 * (w + 1)] == 0.0 else 1)
+PY
+
 # --stats prints the plan and the use; --mem of exactly the plan works
 g scenes/cornell.scn --size 31x23 --spp 1 --stats --quiet -o "$tmp/c.ppm" 2> "$tmp/stats"
 check "--stats prints the memory plan" grep -q "^memory plan: " "$tmp/stats"
