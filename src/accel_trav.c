@@ -262,10 +262,9 @@ static inline int descend(const struct bvh_qnode *n, int m, vf4 tn, int oct, uin
 
 /* Closest hit of r in the subtree at `start` (count cnt when a leaf),
  * improving h (which may already hold a hit: packets hand lanes over). */
-static void closest1(const struct accel *acc, const struct ray *r, struct hit *h, uint32_t start, uint32_t cnt)
+static void closest1x(const struct accel *acc, const struct ray *r, const struct ray1 *x, struct hit *h,
+		      uint32_t start, uint32_t cnt)
 {
-	struct ray1 x;
-	ray1_init(&x, r);
 	struct entry st[ACCEL_STACK];
 	int sp = 0;
 	uint32_t ref = start, rc = cnt;
@@ -274,14 +273,14 @@ static void closest1(const struct accel *acc, const struct ray *r, struct hit *h
 	vf4 tmax = vf4_set1(h->prim == PRIM_NONE ? r->tmax : h->t);
 	for (;;) {
 		if (ref & BVH_LEAF) {
-			leaf_closest1(acc, ref & ~BVH_LEAF, rc, &x, r, h);
+			leaf_closest1(acc, ref & ~BVH_LEAF, rc, x, r, h);
 			tmax = vf4_set1(h->prim == PRIM_NONE ? r->tmax : h->t);
 		} else {
 			const struct bvh_qnode *n = &acc->qnodes[ref];
 			vf4 tn;
-			int m = node_hit1(n, &x, tmin, tmax, &tn) & child_mask(n);
+			int m = node_hit1(n, x, tmin, tmax, &tn) & child_mask(n);
 			if (m) {
-				sp = descend(n, m, tn, x.oct, &ref, &rc, st, sp);
+				sp = descend(n, m, tn, x->oct, &ref, &rc, st, sp);
 				continue;
 			}
 		}
@@ -296,24 +295,22 @@ static void closest1(const struct accel *acc, const struct ray *r, struct hit *h
 	}
 }
 
-static int any1(const struct accel *acc, const struct ray *r, uint32_t start, uint32_t cnt)
+static int any1x(const struct accel *acc, const struct ray *r, const struct ray1 *x, uint32_t start, uint32_t cnt)
 {
-	struct ray1 x;
-	ray1_init(&x, r);
 	struct entry st[ACCEL_STACK];
 	int sp = 0;
 	uint32_t ref = start, rc = cnt;
 	vf4 tmin = vf4_set1(r->tmin), tmax = vf4_set1(r->tmax);
 	for (;;) {
 		if (ref & BVH_LEAF) {
-			if (leaf_any1(acc, ref & ~BVH_LEAF, rc, &x, r))
+			if (leaf_any1(acc, ref & ~BVH_LEAF, rc, x, r))
 				return 1;
 		} else {
 			const struct bvh_qnode *n = &acc->qnodes[ref];
 			vf4 tn;
-			int m = node_hit1(n, &x, tmin, tmax, &tn) & child_mask(n);
+			int m = node_hit1(n, x, tmin, tmax, &tn) & child_mask(n);
 			if (m) {
-				sp = descend(n, m, tn, x.oct, &ref, &rc, st, sp);
+				sp = descend(n, m, tn, x->oct, &ref, &rc, st, sp);
 				continue;
 			}
 		}
@@ -323,6 +320,33 @@ static int any1(const struct accel *acc, const struct ray *r, uint32_t start, ui
 		ref = st[sp].ref;
 		rc = st[sp].cnt;
 	}
+}
+
+static void closest1(const struct accel *acc, const struct ray *r, struct hit *h, uint32_t start, uint32_t cnt)
+{
+	struct ray1 x;
+	ray1_init(&x, r);
+	closest1x(acc, r, &x, h, start, cnt);
+}
+
+static int any1(const struct accel *acc, const struct ray *r, uint32_t start, uint32_t cnt)
+{
+	struct ray1 x;
+	ray1_init(&x, r);
+	return any1x(acc, r, &x, start, cnt);
+}
+
+/* Packet lanes handed to the single-ray kernels: each lane's struct ray1 is
+ * made the first time it is needed and kept for the packet's later hand-overs. */
+struct lanes1 { struct ray1 x[4]; int made; };
+
+static inline const struct ray1 *lane1(struct lanes1 *L, const struct ray r[4], int l)
+{
+	if (!((L->made >> l) & 1)) {
+		ray1_init(&L->x[l], &r[l]);
+		L->made |= 1 << l;
+	}
+	return &L->x[l];
 }
 
 int accel_intersect(const struct accel *acc, const struct ray *r, struct hit *h)
@@ -541,6 +565,8 @@ void accel_intersect_packet4(const struct accel *acc, const struct ray r[4], str
 	}
 	struct ray4 x;
 	ray4_init(&x, r);
+	struct lanes1 L1;
+	L1.made = 0;
 	/* lane state; no hit yet = prim INT32_MAX at t = tmax */
 	vf4 bt = vf4_setr(r[0].tmax, r[1].tmax, r[2].tmax, r[3].tmax), bu = vf4_zero(), bv = vf4_zero();
 	vi4 bp = vi4_set1(INT32_MAX);
@@ -572,7 +598,7 @@ void accel_intersect_packet4(const struct accel *acc, const struct ray r[4], str
 			int32_t pa[4];
 			vf4_storeu(ta, bt); vf4_storeu(ua, bu); vf4_storeu(va, bv); vi4_storeu(pa, bp);
 			struct hit hh = { ta[l], pa[l] == INT32_MAX ? PRIM_NONE : (uint32_t)pa[l], ua[l], va[l] };
-			closest1(acc, &r[l], &hh, ref, cnt);
+			closest1x(acc, &r[l], lane1(&L1, r, l), &hh, ref, cnt);
 			if (hh.prim != PRIM_NONE) {
 				ta[l] = hh.t; ua[l] = hh.u; va[l] = hh.v; pa[l] = (int32_t)hh.prim;
 				bt = vf4_loadu(ta); bu = vf4_loadu(ua); bv = vf4_loadu(va); bp = vi4_loadu(pa);
@@ -632,6 +658,8 @@ void accel_occluded_packet4(const struct accel *acc, const struct ray r[4], uint
 	}
 	struct ray4 x;
 	ray4_init(&x, r);
+	struct lanes1 L1;
+	L1.made = 0;
 	vf4 tmax = vf4_setr(r[0].tmax, r[1].tmax, r[2].tmax, r[3].tmax);
 	int done = 0;
 	struct entry4 st[ACCEL_STACK];
@@ -656,7 +684,7 @@ void accel_occluded_packet4(const struct accel *acc, const struct ray r[4], uint
 		}
 		if (popcount4(active) == 1) {
 			int l = lowest(active);
-			if (any1(acc, &r[l], ref, cnt))
+			if (any1x(acc, &r[l], lane1(&L1, r, l), ref, cnt))
 				done |= 1 << l;
 			active = 0;
 			continue;
