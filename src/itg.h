@@ -85,6 +85,13 @@ extern const itg_radiance_fn itg_radiance[ITG_COUNT];
 typedef void (*itg_particle_fn)(struct itg_ctx *c, struct film *f);
 extern const itg_particle_fn itg_particle;   /* ITG_LIGHT's entry point */
 
+/* --method auto: the least transport the scene calls for. Whitted's model
+ * is whole for point lights, mirrors, glass and diffuse surfaces lit
+ * directly (the environment is then a backdrop); area emitters or glossy
+ * lobes call for path tracing. */
+int itg_method_auto(const struct scene *s);
+#define ITG_AUTO (-2)
+
 int itg_method_from_name(const char *name);
 const char *itg_method_name(int method);
 

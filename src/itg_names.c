@@ -4,8 +4,21 @@
 
 static const char *const method_names[ITG_COUNT] = { "whitted", "distrib", "path", "path-bsdf", "light" };
 
+int itg_method_auto(const struct scene *s)
+{
+	for (uint32_t i = 0; i < s->nlights; i++)
+		if (s->lights[i].kind != LIGHT_POINT)
+			return ITG_PATH;
+	for (uint32_t i = 0; i < s->nmats; i++)
+		if (s->mats[i].kind == MAT_GLOSSY)
+			return ITG_PATH;
+	return ITG_WHITTED;
+}
+
 int itg_method_from_name(const char *name)
 {
+	if (strcmp(name, "auto") == 0)
+		return ITG_AUTO;
 	for (int m = 0; m < ITG_COUNT; m++)
 		if (strcmp(name, method_names[m]) == 0)
 			return m;

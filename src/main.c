@@ -37,7 +37,9 @@ static const char usage_text[] =
 	"                      (default glint.ppm)\n"
 	"  --size WxH          image size (overrides the scene)\n"
 	"  --spp N             samples per pixel (overrides the scene)\n"
-	"  --method M          whitted | distrib | path | path-bsdf | light (default whitted)\n"
+	"  --method M          auto | whitted | distrib | path | path-bsdf | light (default\n"
+	"                      auto: whitted for point lights, mirrors and glass; path when\n"
+	"                      the scene has area emitters or glossy materials)\n"
 	"  --sampler S         regular | random | jitter | halton | sobol | blue (default:\n"
 	"                      regular for whitted without --time, sobol otherwise)\n"
 	"  --light-select S    all | uniform | power (default power)\n"
@@ -116,7 +118,7 @@ static int parse_args(int argc, char **argv, struct options *o, struct rt_err *e
 {
 	*o = (struct options){ 0 };
 	o->out = "glint.ppm";
-	o->method = ITG_WHITTED;
+	o->method = ITG_AUTO;
 	o->sampler = -1;
 	o->light_select = LSEL_POWER;
 	o->layout = ACCEL_FAST;
@@ -181,7 +183,7 @@ static int parse_args(int argc, char **argv, struct options *o, struct rt_err *e
 					return usage_err(e, "--seed wants a non-negative integer, got", v);
 				o->seed = (uint32_t)s;
 			} else if (!strcmp(a, "--method")) {
-				if ((o->method = itg_method_from_name(v)) < 0)
+				if ((o->method = itg_method_from_name(v)) == -1)
 					return usage_err(e, "unknown --method", v);
 			} else if (!strcmp(a, "--sampler")) {
 				if ((o->sampler = smp_kind_from_name(v)) < 0)
@@ -303,6 +305,9 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	struct plan plan;
 	int w = o.width ? o.width : counts.width ? (int)counts.width : defaults.width;
 	int h = o.height ? o.height : counts.height ? (int)counts.height : defaults.height;
+	/* the command line's method, else the scene's, else what the scene needs */
+	if (o.method == ITG_AUTO && counts.has_method)
+		o.method = counts.method;
 	make_plan(&plan, &counts, w, h, o.method);
 	size_t budget = o.mem ? o.mem : plan.total;
 	if (o.stats)
@@ -332,6 +337,8 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	if (o.width) s.width = o.width, s.height = o.height;
 	if (o.spp) s.spp = o.spp;
 	if (o.depth) s.max_depth = o.depth;
+	if (o.method == ITG_AUTO)
+		o.method = itg_method_auto(&s);   /* never light tracing, so the plan holds */
 	if (s.width != w || s.height != h) {
 		rt_fail_rt(e, "%s: internal: planned %dx%d, scene is %dx%d", o.scene, w, h, s.width, s.height);
 		goto out;

@@ -86,13 +86,15 @@ struct scene_counts {
 	uint32_t nemit_tris, nemit_shapes;   /* emissive triangles/shapes: the area lights */
 	uint8_t has_normals;                /* some triangle carries vertex normals */
 	uint32_t width, height;             /* the last `image` line (0: none), so the film can be planned */
+	uint8_t has_method;                 /* a `method` line was there: */
+	int8_t method;                      /* its enum itg_method (or ITG_AUTO) */
 };
 
 struct scene {
 	struct camera cam;
 	int width, height;     /* image size in pixels */
 	int spp;               /* samples per pixel */
-	int max_depth;         /* recursion / path length limit */
+	int max_depth;         /* most bounces a path may take */
 	v3 env;                /* uniform environment radiance (black by default) */
 
 	struct material *mats; uint32_t nmats;

@@ -10,7 +10,10 @@
  *
  *   image W H                  image size in pixels, 1..16384 each   (64 48)
  *   spp N                      samples per pixel, >= 1                (1)
- *   depth N                    recursion / path length limit, >= 1   (8)
+ *   depth N                    most bounces a path may take, >= 1   (8)
+ *   method NAME                the integrator the scene is made for: auto,
+ *                              whitted, distrib, path, path-bsdf, light (auto);
+ *                              the command line's --method wins
  *   camera eye X Y Z look X Y Z [up X Y Z] fov DEG [aperture R] [focus D] [shutter]
  *                              pinhole unless aperture (thin lens radius) > 0;
  *                              focus defaults to |look - eye|; shutter opens
@@ -56,6 +59,7 @@
  * Radii must be positive, triangles and quads must have area, normals and
  * rotation axes must be non-zero, colours and powers must not be negative. */
 #include "obj.h"
+#include "itg.h"
 #include "../platform/plat.h"
 #include <string.h>
 
@@ -485,6 +489,26 @@ int scene_parse(struct ld *L, const char *path)
 			if ((rc = ld_int(L, &p, "spp", 1, 1L << 30, &a)) || (rc = ld_end(L, &p, "spp")))
 				break;
 			if (s) s->spp = (int)a;
+		} else if (ld_is(t, n, "method")) {
+			const char *name;
+			size_t nn;
+			char buf[16];
+			if (!ld_tok(&p, &name, &nn)) {
+				rc = ld_fail(L, "method needs a name (auto, whitted, distrib, path, path-bsdf, light)");
+				break;
+			}
+			memcpy(buf, name, nn < sizeof buf - 1 ? nn : sizeof buf - 1);
+			buf[nn < sizeof buf - 1 ? nn : sizeof buf - 1] = '\0';
+			int m = nn < sizeof buf ? itg_method_from_name(buf) : -1;
+			if (m == -1) {
+				rc = ld_fail(L, "unknown method '%.*s' (auto, whitted, distrib, path, path-bsdf, light)",
+					     (int)nn, name);
+				break;
+			}
+			if ((rc = ld_end(L, &p, "method")))
+				break;
+			L->n.has_method = 1;   /* planned before loading: light tracing's film splats */
+			L->n.method = (int8_t)m;
 		} else if (ld_is(t, n, "depth")) {
 			if ((rc = ld_int(L, &p, "depth", 1, 1L << 20, &a)) || (rc = ld_end(L, &p, "depth")))
 				break;

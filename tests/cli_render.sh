@@ -166,6 +166,15 @@ print(f'centre pixel: {c} moving (want 0.5), {still[3 * (w + 1)]} still (want 0:
 sys.exit(0 if abs(c - 0.5) < 0.005 and still[3 * (w + 1)] == 0.0 else 1)
 PY
 
+# the method: the command line's, else the scene's `method` line, else what
+# the scene needs (area emitters call for path tracing)
+meth() { g "$@" --size 5x3 --spp 1 --stats --quiet -o "$tmp/m.pfm" 2>&1 | sed -n 's/^render: \([a-z-]*\),.*/\1/p'; }
+check "auto: the Cornell box's area light calls for path tracing" [ "$(meth scenes/cornell.scn)" = path ]
+check "a scene's method line is followed" [ "$(meth scenes/whitted.scn)" = whitted ]
+check "--method overrides the scene" [ "$(meth scenes/whitted.scn --method distrib)" = distrib ]
+printf 'image 6 4\nmethod light\nlight point 0 0 3 100\nmaterial w diffuse 1 1 1\nquad -1 -1 0 1 -1 0 1 1 0 -1 1 0 w\n' > "$tmp/ml.scn"
+check "a scene made for light tracing plans its splat film" [ "$(meth "$tmp/ml.scn")" = light ]
+
 # --stats prints the plan and the use; --mem of exactly the plan works
 g scenes/cornell.scn --size 31x23 --spp 1 --stats --quiet -o "$tmp/c.ppm" 2> "$tmp/stats"
 check "--stats prints the memory plan" grep -q "^memory plan: " "$tmp/stats"
