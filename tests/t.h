@@ -58,6 +58,15 @@ static inline int t_done(void)
 	return t_fail ? 1 : 0;
 }
 
+/* Least-squares slope of y against x (e.g. log error against log N). */
+static inline double t_slope(const double *x, const double *y, int n)
+{
+	double mx = 0, my = 0, sxy = 0, sxx = 0;
+	for (int i = 0; i < n; i++) { mx += x[i] / n; my += y[i] / n; }
+	for (int i = 0; i < n; i++) { sxy += (x[i] - mx) * (y[i] - my); sxx += (x[i] - mx) * (x[i] - mx); }
+	return sxy / sxx;
+}
+
 static inline int t_emulated(void)
 {
 	const char *e = getenv("GLINT_EMULATED");

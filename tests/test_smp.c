@@ -141,10 +141,7 @@ static double slope(int kind, int P)
 		lx[q] = log((double)n);
 		ly[q] = 0.5 * log(se / P);
 	}
-	double mx = 0, my = 0, sxy = 0, sxx = 0;
-	for (int q = 0; q < 4; q++) { mx += lx[q] / 4; my += ly[q] / 4; }
-	for (int q = 0; q < 4; q++) { sxy += (lx[q] - mx) * (ly[q] - my); sxx += (lx[q] - mx) * (lx[q] - mx); }
-	return sxy / sxx;
+	return t_slope(lx, ly, 4);
 }
 
 /* Blue noise: the per-pixel errors of neighbouring pixels cancel, so the
