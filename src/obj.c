@@ -254,16 +254,11 @@ static int mtl_read(struct ld *L, const char *path)
 	L->file = path;
 	struct mtl t;
 	memset(&t, 0, sizeof t);
-	const char *line;
 	for (;;) {
-		int r = plat_lines_next(&lr, &line, L->e);
-		if (r < 0) { rc = -1; break; }
-		if (r == 0) break;
-		L->line = lr.lineno;
-		const char *p = line, *w;
+		const char *p, *w;
 		size_t n;
-		if (!ld_tok(&p, &w, &n))
-			continue;
+		int r = ld_next(L, &lr, &p, &w, &n);
+		if (r <= 0) { rc = r; break; }
 		if (ld_is(w, n, "newmtl")) {
 			const char *name;
 			size_t nl;
@@ -471,16 +466,11 @@ int obj_read(struct ld *L, const char *path, const struct ld_xform *T, int mat_o
 		xf_normal_matrix(T, nm, &det);
 	o.flip = det < 0.0f;
 
-	const char *line;
 	for (;;) {
-		int r = plat_lines_next(&lr, &line, L->e);
-		if (r < 0) { rc = -1; break; }
-		if (r == 0) break;
-		L->line = lr.lineno;
-		const char *p = line, *w;
+		const char *p, *w;
 		size_t n;
-		if (!ld_tok(&p, &w, &n))
-			continue;
+		int r = ld_next(L, &lr, &p, &w, &n);
+		if (r <= 0) { rc = r; break; }
 		if (w[0] == 'v' && n == 1) {
 			float c[3], extra;
 			uint32_t idx;

@@ -36,6 +36,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include "scene.h"
+#include "../platform/plat.h"
 
 #define LD_NAMES_CAP 4096          /* hash slots; at most 3/4 of them used */
 #define LD_PATH_MAX 1024
@@ -76,6 +77,10 @@ int ld_fail(struct ld *L, const char *fmt, ...)
 #endif
 	;
 
+/* The next line that holds a directive: its first token in tok/len, the
+ * rest of the line in *rest, L->line set. 1: a directive; 0: end of file;
+ * -1: a read error (in L->e). */
+int ld_next(struct ld *L, struct plat_lines *lr, const char **rest, const char **tok, size_t *len);
 /* Tokens: skips blanks, stops at end or '#'. Returns 0 when no token is left. */
 int ld_tok(const char **p, const char **tok, size_t *len);
 /* Token comparison with a C string. */

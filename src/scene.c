@@ -53,6 +53,20 @@ int ld_fail(struct ld *L, const char *fmt, ...)
 
 static int is_blank(char ch) { return ch == ' ' || ch == '\t' || ch == '\r' || ch == '\v' || ch == '\f'; }
 
+int ld_next(struct ld *L, struct plat_lines *lr, const char **rest, const char **tok, size_t *len)
+{
+	for (;;) {
+		const char *line;
+		int r = plat_lines_next(lr, &line, L->e);
+		if (r <= 0)
+			return r;
+		L->line = lr->lineno;
+		*rest = line;
+		if (ld_tok(rest, tok, len))
+			return 1;
+	}
+}
+
 int ld_tok(const char **p, const char **tok, size_t *len)
 {
 	const char *s = *p;

@@ -466,18 +466,13 @@ int scene_parse(struct ld *L, const char *path)
 	L->file = path;
 	L->scope = 0;
 	struct scene *s = L->store ? L->s : NULL;
-	const char *line;
 	int rc = 0;
 	for (;;) {
-		int r = plat_lines_next(&lr, &line, L->e);
-		if (r < 0) { rc = -1; break; }
-		if (r == 0) break;
-		L->line = lr.lineno;
-		const char *p = line, *t;
+		const char *p, *t;
 		size_t n;
 		long a, b;
-		if (!ld_tok(&p, &t, &n))
-			continue;
+		int r = ld_next(L, &lr, &p, &t, &n);
+		if (r <= 0) { rc = r; break; }
 		if (ld_is(t, n, "image")) {
 			if ((rc = ld_int(L, &p, "image width", 1, 16384, &a)) || (rc = ld_int(L, &p, "image height", 1, 16384, &b)) ||
 			    (rc = ld_end(L, &p, "image")))
