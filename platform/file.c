@@ -10,9 +10,13 @@
 
 int plat_lines_open(struct plat_lines *l, const char *path, struct rt_err *e)
 {
-	l->fp = fopen(path, "rb");
+	struct stat st;
+	l->fp = NULL;
 	l->lineno = 0;
 	l->path = path;
+	if (stat(path, &st) == 0 && S_ISDIR(st.st_mode))
+		return rt_fail(e, "%s: cannot open: is a directory", path);
+	l->fp = fopen(path, "rb");
 	if (!l->fp)
 		return rt_fail(e, "%s: cannot open: %s", path, strerror(errno));
 	return 0;

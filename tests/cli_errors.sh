@@ -30,6 +30,7 @@ printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n' > "$tmp/bad_index.obj"
 printf 'image 8 8\nmethod fancy\n' > "$tmp/bad_method.scn"
 printf 'image 8 8\nmaterial w diffuse 1 1 1\nsphere 0 0 0 1 w\nlight point 0 3 0 100\n' > "$tmp/ok.scn"
 
+expect_fail "a directory as scene" 2 "scenes: cannot open: is a directory" scenes -o "$tmp/out.ppm"
 expect_fail "missing scene" 2 "nosuch\.scn: cannot open" "$tmp/nosuch.scn" -o "$tmp/out.ppm"
 expect_fail "bad directive" 2 "bad_directive\.scn:2: .*sphre" "$tmp/bad_directive.scn" -o "$tmp/out.ppm"
 expect_fail "bad number" 2 "bad_number\.scn:3: .*abc" "$tmp/bad_number.scn" -o "$tmp/out.ppm"
