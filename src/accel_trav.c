@@ -484,6 +484,18 @@ static inline int tri_vs4(const float f[9], const struct ray4 *x, vf4 tmax, vf4 
 		       x->ox, x->oy, x->oz, x->dx, x->dy, x->dz, x->tmin, tmax, t, u, v);
 }
 
+/* Packets hand a subtree to the single-ray kernel, lane by lane, when one
+ * lane is left, or at an inner node when at most HANDOVER_LANES are: two
+ * lanes use half the packet's box tests, and the single-ray node test with
+ * its nearest-first order does better on them. Measured (callgrind,
+ * instructions/ray, bunny and sponza-interior): 2 beats 1 and 3 overall
+ * (the compact layout's coherent primary rays lose ~3% on sponza-interior,
+ * its leaves being gathered per lane; restricting it to the fast layout
+ * measured worse for both). */
+#ifndef HANDOVER_LANES
+#define HANDOVER_LANES 2
+#endif
+
 struct entry4 { uint32_t ref, cnt; int mask; float t[4]; };
 
 /* Lanes whose ray meets the scene's (exact, padded) triangle bounds. */
@@ -591,18 +603,20 @@ void accel_intersect_packet4(const struct accel *acc, const struct ray r[4], str
 			if (!active)
 				break;
 		}
-		if (popcount4(active) == 1) {
-			/* one lane left: the single-ray kernel finishes this subtree */
-			int l = lowest(active);
+		if (popcount4(active) == 1 || (popcount4(active) <= HANDOVER_LANES && !(ref & BVH_LEAF))) {
+			/* few lanes left: the single-ray kernel finishes this subtree */
 			float ta[4], ua[4], va[4];
 			int32_t pa[4];
 			vf4_storeu(ta, bt); vf4_storeu(ua, bu); vf4_storeu(va, bv); vi4_storeu(pa, bp);
-			struct hit hh = { ta[l], pa[l] == INT32_MAX ? PRIM_NONE : (uint32_t)pa[l], ua[l], va[l] };
-			closest1x(acc, &r[l], lane1(&L1, r, l), &hh, ref, cnt);
-			if (hh.prim != PRIM_NONE) {
-				ta[l] = hh.t; ua[l] = hh.u; va[l] = hh.v; pa[l] = (int32_t)hh.prim;
-				bt = vf4_loadu(ta); bu = vf4_loadu(ua); bv = vf4_loadu(va); bp = vi4_loadu(pa);
+			for (int a = active; a; a &= a - 1) {
+				int l = lowest(a);
+				struct hit hh = { ta[l], pa[l] == INT32_MAX ? PRIM_NONE : (uint32_t)pa[l], ua[l], va[l] };
+				closest1x(acc, &r[l], lane1(&L1, r, l), &hh, ref, cnt);
+				if (hh.prim != PRIM_NONE) {
+					ta[l] = hh.t; ua[l] = hh.u; va[l] = hh.v; pa[l] = (int32_t)hh.prim;
+				}
 			}
+			bt = vf4_loadu(ta); bu = vf4_loadu(ua); bv = vf4_loadu(va); bp = vi4_loadu(pa);
 			active = 0;
 			continue;
 		}
@@ -682,10 +696,12 @@ void accel_occluded_packet4(const struct accel *acc, const struct ray r[4], uint
 			if (!active)
 				break;
 		}
-		if (popcount4(active) == 1) {
-			int l = lowest(active);
-			if (any1x(acc, &r[l], lane1(&L1, r, l), ref, cnt))
-				done |= 1 << l;
+		if (popcount4(active) == 1 || (popcount4(active) <= HANDOVER_LANES && !(ref & BVH_LEAF))) {
+			for (int a = active; a; a &= a - 1) {
+				int l = lowest(a);
+				if (any1x(acc, &r[l], lane1(&L1, r, l), ref, cnt))
+					done |= 1 << l;
+			}
 			active = 0;
 			continue;
 		}
