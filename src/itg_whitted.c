@@ -11,9 +11,7 @@
  * enters a closed dielectric leaves it again, where the factors cancel.
  * c->max_depth is the most bounces (secondary rays in a chain), as in the
  * path tracers: 0 shows only what the camera ray hits. */
-#include "itg.h"
-#include "mat.h"
-#include "ray.h"
+#include "itg_util.h"
 
 static v3 direct_points(struct itg_ctx *c, const struct surf *sf, v3 kd, float time)
 {
@@ -47,7 +45,7 @@ static v3 trace(struct itg_ctx *c, const struct ray *r, int depth)
 	struct surf sf;
 	geom_surface(s, r, &h, &sf);
 	const struct material *m = &s->mats[sf.mat];
-	v3 L = (sf.front || m->twosided) ? m->ke : v3_splat(0.0f);
+	v3 L = itg_emitted(m, &sf);
 	v3 wo = v3_neg(r->d);
 	int deeper = c->max_depth < 0 || depth < c->max_depth;   /* max_depth counts bounces */
 

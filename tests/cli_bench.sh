@@ -5,8 +5,6 @@
 set -u
 . tests/lib.sh
 
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
 teapot=${GLINT_SHARED:-../shared}/meshes/teapot.obj
 have_py=0
 command -v python3 > /dev/null && have_py=1

@@ -5,9 +5,6 @@
 # biased methods fall short by what they leave out (distrib: interreflection).
 set -u
 . tests/lib.sh
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-g() { $GLINT_EMU "$GLINT" "$@"; }
 # measured over seeds: the relative difference of the two means has a
 # standard deviation of about 0.5% for the emulated 16x16 at 64 spp, and
 # about half that for 32x32; tolerances of 2.5% and 2% are 5 sigma or more,

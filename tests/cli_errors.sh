@@ -3,8 +3,6 @@
 set -u
 . tests/lib.sh
 
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
 
 # expect_fail NAME EXIT PATTERN ARGS...: exit status, a one-line message matching PATTERN, no output
 expect_fail() {

@@ -12,11 +12,6 @@
 # fallback, KD_GRAPHICS set and restored, and an 8-bit palette refused.
 set -u
 . tests/lib.sh
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-g() { $GLINT_EMU "$GLINT" "$@"; }
-# the system python starts in a fraction of the time a version-manager shim takes
-if [ -x /usr/bin/python3 ]; then PY=/usr/bin/python3; else PY=python3; fi
 scene=scenes/default.scn
 if [ "${GLINT_EMULATED:-0}" = 1 ]; then spp=1; else spp=2; fi
 have_py=1

@@ -6,9 +6,6 @@
 # size and bad --tile/--region values are exit-2 errors that write nothing.
 set -u
 . tests/lib.sh
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-g() { $GLINT_EMU "$GLINT" "$@"; }
 if ! g --help 2>/dev/null | grep -q -- '--tile' || ! g merge --help > /dev/null 2>&1; then
 	skip "this glint has no --tile / glint merge yet"
 	done_tests; exit

@@ -5,11 +5,6 @@
 # must equal the PPM of the same render pixel for pixel; written atomically.
 set -u
 . tests/lib.sh
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-g() { $GLINT_EMU "$GLINT" "$@"; }
-# the system python starts in a fraction of the time a version-manager shim takes
-if [ -x /usr/bin/python3 ]; then PY=/usr/bin/python3; else PY=python3; fi
 if ! $PY -c 'import zlib' 2>/dev/null; then
 	skip "python3 with zlib not found: PNG not decoded"
 	done_tests; exit

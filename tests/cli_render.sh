@@ -3,9 +3,6 @@
 # image for any thread count and pass split, PFM orientation, interrupts.
 set -u
 . tests/lib.sh
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-g() { $GLINT_EMU "$GLINT" "$@"; }
 
 # golden: tiny, odd-sized, asymmetric; 2 levels of slack for libm differences across targets
 g scenes/whitted.scn --size 23x17 --spp 4 --quiet -o "$tmp/w.ppm"

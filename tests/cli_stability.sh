@@ -4,9 +4,6 @@
 # negative radiance), and light does not leak into a closed box.
 set -u
 . tests/lib.sh
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-g() { $GLINT_EMU "$GLINT" "$@"; }
 if [ "${GLINT_EMULATED:-0}" = 1 ]; then size=9x7 spp=2; else size=21x15 spp=8; fi
 
 # one python run checks every image: each channel finite and >= 0

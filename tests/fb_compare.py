@@ -10,6 +10,8 @@ each 8-bit sRGB channel rounded to its bit length. YOFFSET: first line of the
 visible buffer. Prints one line; exit 0 when every pixel matches."""
 import sys
 
+from imgcmp import read_ppm  # one PPM reader for every test script
+
 FORMATS = {  # bytes per pixel, (offset, length) of r, g, b
     "rgb565": (2, (11, 5), (5, 6), (0, 5)),
     "bgr565": (2, (0, 5), (5, 6), (11, 5)),
@@ -18,21 +20,6 @@ FORMATS = {  # bytes per pixel, (offset, length) of r, g, b
     "xrgb8888": (4, (16, 8), (8, 8), (0, 8)),
     "xbgr8888": (4, (0, 8), (8, 8), (16, 8)),
 }
-
-
-def read_ppm(path):
-    data = open(path, "rb").read()
-    fields, pos = [], 0
-    while len(fields) < 4:
-        while data[pos:pos + 1].isspace():
-            pos += 1
-        start = pos
-        while not data[pos:pos + 1].isspace():
-            pos += 1
-        fields.append(data[start:pos])
-    assert fields[0] == b"P6" and fields[3] == b"255", "not an 8-bit P6 PPM"
-    w, h = int(fields[1]), int(fields[2])
-    return w, h, data[pos + 1:pos + 1 + 3 * w * h]
 
 
 def main():

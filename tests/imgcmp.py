@@ -12,15 +12,30 @@ import sys
 
 
 def read_ppm(path):
+    """(w, h, pixel bytes) of an 8-bit P6 PPM; '#' comments in the header allowed."""
     data = open(path, 'rb').read()
-    parts = data.split(maxsplit=4)
-    if parts[0] != b'P6':
-        raise SystemExit(f'{path}: not a P6 PPM')
-    w, h, mx = int(parts[1]), int(parts[2]), int(parts[3])
-    px = parts[4]
-    if mx != 255 or len(px) < 3 * w * h:
-        raise SystemExit(f'{path}: bad PPM')
-    return w, h, list(px[:3 * w * h])
+    fields, pos = [], 0
+    while len(fields) < 4:
+        while data[pos:pos + 1].isspace():
+            pos += 1
+        if data[pos:pos + 1] == b'#':
+            while data[pos:pos + 1] not in (b'\n', b''):
+                pos += 1
+            continue
+        start = pos
+        while data[pos:pos + 1] and not data[pos:pos + 1].isspace():
+            pos += 1
+        if start == pos:
+            raise SystemExit(f'{path}: truncated PPM header')
+        fields.append(data[start:pos])
+    pos += 1
+    if fields[0] != b'P6' or fields[3] != b'255':
+        raise SystemExit(f'{path}: not an 8-bit P6 PPM')
+    w, h = int(fields[1]), int(fields[2])
+    px = data[pos:pos + 3 * w * h]
+    if len(px) != 3 * w * h:
+        raise SystemExit(f'{path}: truncated PPM')
+    return w, h, px
 
 
 def read_pfm(path):

@@ -8,6 +8,8 @@ Adler-32 is checked by zlib), all five scanline filters. Prints one line and
 exits 0 when the pixels are identical, 1 otherwise."""
 import struct
 import sys
+
+from imgcmp import read_ppm  # one PPM reader for every test script
 import zlib
 
 
@@ -77,30 +79,6 @@ def read_png(path):
         prev = line
     srgb = b"sRGB" in types
     return w, h, bytes(out), srgb, len(idat)
-
-
-def read_ppm(path):
-    data = open(path, "rb").read()
-    fields, pos = [], 0
-    while len(fields) < 4:
-        while data[pos:pos + 1].isspace():
-            pos += 1
-        if data[pos:pos + 1] == b"#":
-            while data[pos:pos + 1] not in (b"\n", b""):
-                pos += 1
-            continue
-        start = pos
-        while not data[pos:pos + 1].isspace():
-            pos += 1
-        fields.append(data[start:pos])
-    pos += 1
-    if fields[0] != b"P6" or fields[3] != b"255":
-        fail("%s: not an 8-bit P6 PPM" % path)
-    w, h = int(fields[1]), int(fields[2])
-    pix = data[pos:pos + 3 * w * h]
-    if len(pix) != 3 * w * h:
-        fail("%s: truncated PPM" % path)
-    return w, h, pix
 
 
 def main():

@@ -123,7 +123,7 @@ boot() {
 	if python3 - "$run/screen.ppm" "$dir/ref.ppm" $info > "$run/cmp.out" <<'PY'; then pass; else fail "$what: $(cat "$run/cmp.out")"; fi
 import sys
 sys.path.insert(0, "tests")
-from fb_compare import read_ppm
+from imgcmp import read_ppm
 shot, ref = sys.argv[1], sys.argv[2]
 xres, yres, bpp, stride = (int(v) for v in sys.argv[4:8])
 lens = [int(sys.argv[9]), int(sys.argv[11]), int(sys.argv[13])]
