@@ -8,16 +8,13 @@
 
 static size_t up64(size_t n) { return (n + ALIGN - 1) & ~(size_t)(ALIGN - 1); }
 
-/* Fast leaf data: 9 floats per triangle, plus 4 so that the last leaf's
- * 4-wide loads stay inside the array. */
-static size_t tris_floats(uint32_t n) { return 9 * (size_t)n + 4; }
 
 size_t accel_bytes(const struct scene_counts *c)
 {
 	uint32_t n = c->ntris;
 	size_t m = n ? n : 1;
 	size_t wide = up64(bvh_qnodes_max(n) * sizeof(struct bvh_qnode)) +
-		      up64(tris_floats(n) * sizeof(float)) + up64(m * sizeof(uint32_t));
+		      up64(bvh_fleaf_words_max(n) * sizeof(uint32_t)) + up64(m * sizeof(uint32_t));
 	size_t ref = up64(2 * m * sizeof(struct bvh_node2)) + up64(m * sizeof(uint32_t));
 	return (wide > ref ? wide : ref) + 4 * ALIGN;
 }
@@ -79,7 +76,7 @@ int accel_build_layout(struct accel *acc, const struct scene *s, enum accel_layo
 	acc->layout = layout;
 	size_t mark = arena_mark(a);
 	struct bvh2 b;
-	int rc = bvh_build2(&b, s, a, e);
+	int rc = bvh_build2(&b, s, layout == ACCEL_FAST ? BVH_LEAF_MAX : BVH_LEAF_MAX4, a, e);
 	if (rc) {
 		arena_reset(a, mark);
 		return rc == -1 ? too_small(e, a, s, mark) : -1;
@@ -112,28 +109,32 @@ int accel_build_layout(struct accel *acc, const struct scene *s, enum accel_layo
 	}
 	uint32_t nq = bvh_collapse_count(&b);
 	size_t qbytes = nq * sizeof(struct bvh_qnode);
-	size_t tbytes = layout == ACCEL_FAST ? tris_floats(n) * sizeof(float) : 0;
+	size_t lmax = layout == ACCEL_FAST ? bvh_fleaf_words_max(n) * sizeof(uint32_t) : 0;
 	size_t pbytes = n * sizeof(uint32_t);
 	struct bvh_qnode *q = arena_alloc(a, up64(qbytes), ALIGN);
-	float *tris = tbytes ? arena_alloc(a, up64(tbytes), ALIGN) : NULL;
+	uint32_t *leaf = lmax ? arena_alloc(a, up64(lmax), ALIGN) : NULL;
 	uint32_t *pi = arena_alloc(a, up64(pbytes), ALIGN);
-	if (!q || !pi || (tbytes && !tris)) {
+	if (!q || !pi || (lmax && !leaf)) {
 		arena_reset(a, mark);
 		return too_small(e, a, s, mark);
 	}
 	memcpy(pi, b.prim_index, pbytes);
-	if (tris)
-		memset(tris, 0, tbytes);
-	if (bvh_collapse(&b, s, q, tris, a, e)) {
+	size_t words;
+	if (bvh_collapse(&b, s, q, leaf, &words, a, e)) {
 		arena_reset(a, mark);
 		return too_small(e, a, s, mark);
 	}
+	/* 3 words of slack: a 16-byte load at the last record's zero word
+	 * stays inside the array */
+	size_t tbytes = leaf ? (words + 3) * sizeof(uint32_t) : 0;
+	if (leaf)
+		memset(leaf + words, 0, 3 * sizeof(uint32_t));
 	acc->qnodes = q;
 	acc->nqnodes = nq;
-	acc->tris = tris;
+	acc->leaf = leaf;
 	acc->prim_index = pi;
 	struct moved m[3] = { { (void **)&acc->qnodes, qbytes },
-			      { (void **)&acc->tris, tbytes },
+			      { (void **)&acc->leaf, tbytes },
 			      { (void **)&acc->prim_index, pbytes } };
 	move_down(a, mark, m, 3);
 	acc->bytes = qbytes + tbytes + pbytes;

@@ -74,7 +74,7 @@ struct accel {
 	uint32_t *prim_index;      /* leaf order -> triangle id */
 	struct bvh_qnode *qnodes;  /* 4-wide quantized nodes, [0] = root (NULL for ACCEL_REF) */
 	uint32_t nqnodes;
-	float *tris;               /* ACCEL_FAST leaf data (bvh.h), else NULL */
+	uint32_t *leaf;            /* ACCEL_FAST leaf records (struct bvh_fleaf, bvh.h), else NULL */
 	int layout;                /* enum accel_layout */
 	uint32_t nleaves, depth;   /* leaves and depth of the binary tree */
 	size_t bytes;              /* BVH memory: nodes + leaf data + prim_index */

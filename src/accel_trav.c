@@ -127,14 +127,14 @@ static inline int tri4_mt(vf4 v0x, vf4 v0y, vf4 v0z, vf4 e1x, vf4 e1y, vf4 e1z, 
 	return vm4_movemask(vm4_andnot(ok, rej));
 }
 
-/* A leaf as 9 runs of `stride` floats at base (fast layout: stride = count;
- * compact: gathered with stride 4); lanes past c are masked off. */
-static inline int leaf_soa1(const float *base, uint32_t stride, uint32_t c, const struct ray1 *x, vf4 tmin,
-			    vf4 tmax, vf4 *t, vf4 *u, vf4 *v)
+/* A compact leaf gathered as 9 runs of 4 floats at base (leaf_gather);
+ * lanes past c are masked off. */
+static inline int leaf_soa1(const float *base, uint32_t c, const struct ray1 *x, vf4 tmin, vf4 tmax,
+			    vf4 *t, vf4 *u, vf4 *v)
 {
-	int m = tri4_mt(vf4_loadu(base), vf4_loadu(base + stride), vf4_loadu(base + 2 * stride),
-			vf4_loadu(base + 3 * stride), vf4_loadu(base + 4 * stride), vf4_loadu(base + 5 * stride),
-			vf4_loadu(base + 6 * stride), vf4_loadu(base + 7 * stride), vf4_loadu(base + 8 * stride),
+	int m = tri4_mt(vf4_loadu(base), vf4_loadu(base + 4), vf4_loadu(base + 8),
+			vf4_loadu(base + 12), vf4_loadu(base + 16), vf4_loadu(base + 20),
+			vf4_loadu(base + 24), vf4_loadu(base + 28), vf4_loadu(base + 32),
 			x->ox, x->oy, x->oz, x->dx, x->dy, x->dz, tmin, tmax, t, u, v);
 	return m & ((1 << c) - 1);
 }
@@ -154,39 +154,105 @@ static inline const float *leaf_gather(const struct accel *acc, uint32_t first, 
 	return buf;
 }
 
+/* Group g (4 triangles) of a fast leaf against one ray: each lane's v0, v1,
+ * v2 as one 16-byte load from the vertex table (the 4th float is the next
+ * vertex's x or the record's zero word, and is dropped by the transposes),
+ * e1 = v1 - v0 and e2 = v2 - v0 lane-wise (geom_tri's subtractions), then 3
+ * transposes to SoA. Lanes past the count are masked off by the caller. */
+static inline int fleaf_group1(const struct bvh_fleaf *l, uint32_t g, const struct ray1 *x, vf4 tmin, vf4 tmax,
+			       vf4 *t, vf4 *u, vf4 *v)
+{
+	const uint8_t *ix = bvh_fleaf_idx(l) + 12 * g;
+	const float *V = bvh_fleaf_verts(l);
+	vf4 p0 = vf4_loadu(V + 3 * ix[0]), p1 = vf4_loadu(V + 3 * ix[1]);
+	vf4 p2 = vf4_loadu(V + 3 * ix[2]), p3 = vf4_loadu(V + 3 * ix[3]);
+	vf4 a0 = vf4_sub(vf4_loadu(V + 3 * ix[4]), p0), a1 = vf4_sub(vf4_loadu(V + 3 * ix[5]), p1);
+	vf4 a2 = vf4_sub(vf4_loadu(V + 3 * ix[6]), p2), a3 = vf4_sub(vf4_loadu(V + 3 * ix[7]), p3);
+	vf4 b0 = vf4_sub(vf4_loadu(V + 3 * ix[8]), p0), b1 = vf4_sub(vf4_loadu(V + 3 * ix[9]), p1);
+	vf4 b2 = vf4_sub(vf4_loadu(V + 3 * ix[10]), p2), b3 = vf4_sub(vf4_loadu(V + 3 * ix[11]), p3);
+	vf4_transpose(&p0, &p1, &p2, &p3);
+	vf4_transpose(&a0, &a1, &a2, &a3);
+	vf4_transpose(&b0, &b1, &b2, &b3);
+	return tri4_mt(p0, p1, p2, a0, a1, a2, b0, b1, b2, x->ox, x->oy, x->oz, x->dx, x->dy, x->dz,
+		       tmin, tmax, t, u, v);
+}
+
+/* Lanes of group g that hold a triangle of a leaf of c. */
+static inline int group_lanes(uint32_t c, uint32_t g)
+{
+	uint32_t k = c - 4 * g;
+	return k >= 4 ? 15 : (1 << k) - 1;
+}
+
+static inline const struct bvh_fleaf *fleaf(const struct accel *acc, uint32_t ref)
+{
+	return (const struct bvh_fleaf *)(const void *)(acc->leaf + (ref & ~BVH_LEAF));
+}
+
 #if GLINT_WATERTIGHT
 #define WATERTIGHT 1
 #else
 #define WATERTIGHT 0
 #endif
 
-/* Leaf `ref` (count c) against ray r for the closest hit; updates h. */
-static inline void leaf_closest1(const struct accel *acc, uint32_t first, uint32_t c, const struct ray1 *x,
+/* Keeps the lanes of m (results t, u, v for triangles first + j) that beat h. */
+static inline void take_hits(const struct accel *acc, uint32_t first, int m, vf4 t, vf4 u, vf4 v, struct hit *h)
+{
+	float ta[4], ua[4], va[4];
+	vf4_storeu(ta, t); vf4_storeu(ua, u); vf4_storeu(va, v);
+	for (; m; m &= m - 1) {
+		int j = m & 1 ? 0 : m & 2 ? 1 : m & 4 ? 2 : 3;
+		uint32_t k = acc->prim_index[first + (uint32_t)j];
+		if (accel_better(ta[j], k, h)) {
+			h->t = ta[j]; h->u = ua[j]; h->v = va[j]; h->prim = k;
+		}
+	}
+}
+
+/* The leaf's triangle range in prim_index: (first, count). */
+static inline void leaf_range(const struct accel *acc, uint32_t ref, uint32_t cnt, uint32_t *first, uint32_t *count)
+{
+	if (acc->leaf) {
+		const struct bvh_fleaf *l = fleaf(acc, ref);
+		*first = l->first;
+		*count = l->count;
+	} else {
+		*first = ref & ~BVH_LEAF;
+		*count = cnt;
+	}
+}
+
+/* Leaf `ref` (count c when compact) against ray r for the closest hit; updates h. */
+static inline void leaf_closest1(const struct accel *acc, uint32_t ref, uint32_t c, const struct ray1 *x,
 				 const struct ray *r, struct hit *h)
 {
 	if (!WATERTIGHT) {
-		vf4 t, u, v;
-		float buf[36];
-		float tb = h->prim == PRIM_NONE ? r->tmax : h->t;
-		int m = acc->tris ? leaf_soa1(acc->tris + 9 * (size_t)first, c, c, x, vf4_set1(r->tmin), vf4_set1(tb), &t, &u, &v)
-				  : leaf_soa1(leaf_gather(acc, first, c, buf), 4, c, x, vf4_set1(r->tmin), vf4_set1(tb), &t, &u, &v);
-		if (!m)
-			return;
-		float ta[4], ua[4], va[4];
-		vf4_storeu(ta, t); vf4_storeu(ua, u); vf4_storeu(va, v);
-		for (uint32_t j = 0; j < c; j++) {
-			uint32_t k = acc->prim_index[first + j];
-			if ((m >> j) & 1 && accel_better(ta[j], k, h)) {
-				h->t = ta[j]; h->u = ua[j]; h->v = va[j]; h->prim = k;
+		vf4 t, u, v, tmin = vf4_set1(r->tmin);
+		if (acc->leaf) {
+			const struct bvh_fleaf *l = fleaf(acc, ref);
+			for (uint32_t g = 0; 4 * g < l->count; g++) {
+				vf4 tb = vf4_set1(h->prim == PRIM_NONE ? r->tmax : h->t);
+				int m = fleaf_group1(l, g, x, tmin, tb, &t, &u, &v) & group_lanes(l->count, g);
+				if (m)
+					take_hits(acc, l->first + 4 * g, m, t, u, v, h);
 			}
+			return;
 		}
+		float buf[36];
+		uint32_t first = ref & ~BVH_LEAF;
+		vf4 tb = vf4_set1(h->prim == PRIM_NONE ? r->tmax : h->t);
+		int m = leaf_soa1(leaf_gather(acc, first, c, buf), c, x, tmin, tb, &t, &u, &v);
+		if (m)
+			take_hits(acc, first, m, t, u, v, h);
 		return;
 	}
 	struct ray rr = *r;
 	if (h->prim != PRIM_NONE)
 		rr.tmax = h->t;
 	const struct scene *s = acc->scene;
-	for (uint32_t j = 0; j < c; j++) {
+	uint32_t first, count;
+	leaf_range(acc, ref, c, &first, &count);
+	for (uint32_t j = 0; j < count; j++) {
 		uint32_t k = acc->prim_index[first + j];
 		const uint32_t *ti = s->tri + 3 * k;
 		float t, u, v;
@@ -198,17 +264,25 @@ static inline void leaf_closest1(const struct accel *acc, uint32_t first, uint32
 	}
 }
 
-static inline int leaf_any1(const struct accel *acc, uint32_t first, uint32_t c, const struct ray1 *x,
+static inline int leaf_any1(const struct accel *acc, uint32_t ref, uint32_t c, const struct ray1 *x,
 			    const struct ray *r)
 {
 	if (!WATERTIGHT) {
-		vf4 t, u, v;
+		vf4 t, u, v, tmin = vf4_set1(r->tmin), tmax = vf4_set1(r->tmax);
+		if (acc->leaf) {
+			const struct bvh_fleaf *l = fleaf(acc, ref);
+			for (uint32_t g = 0; 4 * g < l->count; g++)
+				if (fleaf_group1(l, g, x, tmin, tmax, &t, &u, &v) & group_lanes(l->count, g))
+					return 1;
+			return 0;
+		}
 		float buf[36];
-		return (acc->tris ? leaf_soa1(acc->tris + 9 * (size_t)first, c, c, x, vf4_set1(r->tmin), vf4_set1(r->tmax), &t, &u, &v)
-				  : leaf_soa1(leaf_gather(acc, first, c, buf), 4, c, x, vf4_set1(r->tmin), vf4_set1(r->tmax), &t, &u, &v)) != 0;
+		return leaf_soa1(leaf_gather(acc, ref & ~BVH_LEAF, c, buf), c, x, tmin, tmax, &t, &u, &v) != 0;
 	}
 	const struct scene *s = acc->scene;
-	for (uint32_t j = 0; j < c; j++) {
+	uint32_t first, count;
+	leaf_range(acc, ref, c, &first, &count);
+	for (uint32_t j = 0; j < count; j++) {
 		const uint32_t *ti = s->tri + 3 * acc->prim_index[first + j];
 		float t, u, v;
 		if (accel_tri_watertight(r, s->pos[ti[0]], s->pos[ti[1]], s->pos[ti[2]], &t, &u, &v))
@@ -273,7 +347,7 @@ static void closest1x(const struct accel *acc, const struct ray *r, const struct
 	vf4 tmax = vf4_set1(h->prim == PRIM_NONE ? r->tmax : h->t);
 	for (;;) {
 		if (ref & BVH_LEAF) {
-			leaf_closest1(acc, ref & ~BVH_LEAF, rc, x, r, h);
+			leaf_closest1(acc, ref, rc, x, r, h);
 			tmax = vf4_set1(h->prim == PRIM_NONE ? r->tmax : h->t);
 		} else {
 			const struct bvh_qnode *n = &acc->qnodes[ref];
@@ -303,7 +377,7 @@ static int any1x(const struct accel *acc, const struct ray *r, const struct ray1
 	vf4 tmin = vf4_set1(r->tmin), tmax = vf4_set1(r->tmax);
 	for (;;) {
 		if (ref & BVH_LEAF) {
-			if (leaf_any1(acc, ref & ~BVH_LEAF, rc, x, r))
+			if (leaf_any1(acc, ref, rc, x, r))
 				return 1;
 		} else {
 			const struct bvh_qnode *n = &acc->qnodes[ref];
@@ -461,18 +535,24 @@ static inline int box_hit4u(vf4 nx, vf4 fx, vf4 ny, vf4 fy, vf4 nz, vf4 fz, cons
 	box_hit4(vf4_bcast((p).lx, C), vf4_bcast((p).hx, C), vf4_bcast((p).ly, C), vf4_bcast((p).hy, C), \
 		 vf4_bcast((p).lz, C), vf4_bcast((p).hz, C), x, tmax, tn)
 
-/* Triangle j of a leaf as 9 scalars: v0, e1, e2 (geom_tri's subtractions). */
-static inline void leaf_tri(const struct accel *acc, uint32_t first, uint32_t c, uint32_t j, float f[9])
+/* Triangle j of a leaf (range first.., count c) as 9 scalars: v0, e1, e2
+ * (geom_tri's subtractions). */
+static inline void leaf_tri(const struct accel *acc, uint32_t ref, uint32_t first, uint32_t j, float f[9])
 {
-	if (acc->tris) {
-		const float *b = acc->tris + 9 * (size_t)first + j;
-		for (int k = 0; k < 9; k++)
-			f[k] = b[k * c];
-		return;
+	v3 p0, p1, p2;
+	if (acc->leaf) {
+		const struct bvh_fleaf *l = fleaf(acc, ref);
+		const uint8_t *ix = bvh_fleaf_idx(l) + 12 * (j / 4) + j % 4;
+		const float *V = bvh_fleaf_verts(l);
+		p0 = v3_make(V[3 * ix[0]], V[3 * ix[0] + 1], V[3 * ix[0] + 2]);
+		p1 = v3_make(V[3 * ix[4]], V[3 * ix[4] + 1], V[3 * ix[4] + 2]);
+		p2 = v3_make(V[3 * ix[8]], V[3 * ix[8] + 1], V[3 * ix[8] + 2]);
+	} else {
+		const struct scene *s = acc->scene;
+		const uint32_t *ti = s->tri + 3 * acc->prim_index[first + j];
+		p0 = s->pos[ti[0]]; p1 = s->pos[ti[1]]; p2 = s->pos[ti[2]];
 	}
-	const struct scene *s = acc->scene;
-	const uint32_t *ti = s->tri + 3 * acc->prim_index[first + j];
-	v3 p0 = s->pos[ti[0]], e1 = v3_sub(s->pos[ti[1]], p0), e2 = v3_sub(s->pos[ti[2]], p0);
+	v3 e1 = v3_sub(p1, p0), e2 = v3_sub(p2, p0);
 	f[0] = p0.x; f[1] = p0.y; f[2] = p0.z; f[3] = e1.x; f[4] = e1.y; f[5] = e1.z;
 	f[6] = e2.x; f[7] = e2.y; f[8] = e2.z;
 }
@@ -621,11 +701,12 @@ void accel_intersect_packet4(const struct accel *acc, const struct ray r[4], str
 			continue;
 		}
 		if (ref & BVH_LEAF) {
-			uint32_t first = ref & ~BVH_LEAF;
+			uint32_t first, count;
+			leaf_range(acc, ref, cnt, &first, &count);
 			vm4 act = vm4_from_bits(active);
-			for (uint32_t j = 0; j < cnt; j++) {
+			for (uint32_t j = 0; j < count; j++) {
 				float f[9];
-				leaf_tri(acc, first, cnt, j, f);
+				leaf_tri(acc, ref, first, j, f);
 				vf4 t, u, v;
 				int m = tri_vs4(f, &x, bt, &t, &u, &v);
 				if (!(m & active))
@@ -706,10 +787,11 @@ void accel_occluded_packet4(const struct accel *acc, const struct ray r[4], uint
 			continue;
 		}
 		if (ref & BVH_LEAF) {
-			uint32_t first = ref & ~BVH_LEAF;
-			for (uint32_t j = 0; j < cnt && (active & ~done); j++) {
+			uint32_t first, count;
+			leaf_range(acc, ref, cnt, &first, &count);
+			for (uint32_t j = 0; j < count && (active & ~done); j++) {
 				float f[9];
-				leaf_tri(acc, first, cnt, j, f);
+				leaf_tri(acc, ref, first, j, f);
 				vf4 t, u, v;
 				done |= tri_vs4(f, &x, tmax, &t, &u, &v) & active;
 			}

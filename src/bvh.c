@@ -60,7 +60,7 @@ static inline int bin_of(float c, float lo, float scale)
 	return b < 0 ? 0 : b >= BVH_BINS ? BVH_BINS - 1 : b;
 }
 
-int bvh_build2(struct bvh2 *b, const struct scene *s, struct arena *a, struct rt_err *e)
+int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct arena *a, struct rt_err *e)
 {
 	uint32_t n = s->ntris;
 	memset(b, 0, sizeof *b);
@@ -165,11 +165,11 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, struct arena *a, struct rt
 					}
 				}
 			}
-			/* Leaves of up to 4 are tested 4 at a time: a leaf is taken
+			/* Leaves are tested 4 triangles at a time: a leaf is taken
 			 * unless splitting is estimated to pay twice over. */
 			float area = box3_area(bb);
 			float split_cost = area > 0.0f ? 1.0f + best / area : (float)cnt;
-			if (cnt <= BVH_LEAF_MAX && (best_axis < 0 || (float)cnt <= 2.0f * split_cost)) {
+			if (cnt <= leaf_max && (best_axis < 0 || (float)cnt <= 2.0f * split_cost)) {
 				nd->first = r.begin;
 				nd->count = (uint16_t)cnt;
 				nd->axis = 0;
@@ -371,17 +371,52 @@ static void quantize(struct bvh_qnode *q, const box3 *cb, int n)
 	}
 }
 
-int bvh_collapse(const struct bvh2 *b, const struct scene *s, struct bvh_qnode *q,
-		 float *tris, struct arena *scratch, struct rt_err *e)
+/* Writes the fast record of binary leaf bn at leaf (struct bvh_fleaf);
+ * returns its words. */
+static uint32_t fleaf_write(const struct bvh2 *b, const struct bvh_node2 *bn, const struct scene *s, uint32_t *leaf)
 {
+	struct bvh_fleaf *h = (struct bvh_fleaf *)(void *)leaf;
+	uint32_t c = bn->count, g = bvh_fleaf_groups(c), vid[3 * BVH_LEAF_MAX], nv = 0;
+	uint8_t *idx = (uint8_t *)(h + 1);
+	for (uint32_t j = 0; j < 4 * g; j++) {
+		uint32_t jj = j < c ? j : j & ~3u;   /* unused lanes repeat the group's lane 0 */
+		const uint32_t *t = s->tri + 3 * b->prim_index[bn->first + jj];
+		for (int k = 0; k < 3; k++) {
+			uint32_t v = 0;
+			while (v < nv && vid[v] != t[k])
+				v++;
+			if (v == nv)
+				vid[nv++] = t[k];
+			idx[12 * (j / 4) + 4 * (uint32_t)k + j % 4] = (uint8_t)v;
+		}
+	}
+	h->first = bn->first;
+	h->count = (uint8_t)c;
+	h->nverts = (uint8_t)nv;
+	h->pad[0] = h->pad[1] = 0;
+	float *v = (float *)(void *)(idx + 12 * g);
+	for (uint32_t i = 0; i < nv; i++) {
+		v3 p = s->pos[vid[i]];
+		v[3 * i] = p.x; v[3 * i + 1] = p.y; v[3 * i + 2] = p.z;
+	}
+	v[3 * nv] = 0.0f;
+	return bvh_fleaf_words(c, nv);
+}
+
+int bvh_collapse(const struct bvh2 *b, const struct scene *s, struct bvh_qnode *q,
+		 uint32_t *leaf, size_t *leaf_words, struct arena *scratch, struct rt_err *e)
+{
+	*leaf_words = 0;
 	uint32_t nq = bvh_collapse_count(b);
 	if (!nq)
 		return 0;
 	uint32_t *src = arena_alloc(scratch, nq * sizeof *src, 16);
 	if (!src)
 		return rt_fail_rt(e, "BVH collapse: out of memory");
-	/* breadth first: siblings' nodes are adjacent */
+	/* breadth first: siblings' nodes are adjacent, and so are the leaf
+	 * records of a node's leaf children */
 	uint32_t next = 1;
+	size_t words = 0;
 	src[0] = 0;
 	for (uint32_t i = 0; i < nq; i++) {
 		uint32_t ch[4];
@@ -397,21 +432,12 @@ int bvh_collapse(const struct bvh2 *b, const struct scene *s, struct bvh_qnode *
 			}
 			const struct bvh_node2 *bn = &b->nodes[ch[c]];
 			cb[c] = bn->box;
-			if (bn->count) {
+			if (bn->count && leaf) {
+				qn->child[c] = BVH_LEAF | (uint32_t)words;
+				words += fleaf_write(b, bn, s, leaf + words);
+			} else if (bn->count) {
 				qn->child[c] = BVH_LEAF | bn->first;
 				qn->meta |= (uint8_t)((bn->count - 1u) << (2 * c));
-				if (tris) {
-					float *base = tris + 9 * (size_t)bn->first;
-					for (uint32_t j = 0; j < bn->count; j++) {
-						const uint32_t *t = s->tri + 3 * b->prim_index[bn->first + j];
-						v3 p0 = s->pos[t[0]];
-						/* the very subtractions geom_tri does */
-						v3 e1 = v3_sub(s->pos[t[1]], p0), e2 = v3_sub(s->pos[t[2]], p0);
-						const float f[9] = { p0.x, p0.y, p0.z, e1.x, e1.y, e1.z, e2.x, e2.y, e2.z };
-						for (int k = 0; k < 9; k++)
-							base[k * bn->count + j] = f[k];
-					}
-				}
 			} else {
 				qn->child[c] = next;
 				src[next++] = ch[c];
@@ -419,5 +445,6 @@ int bvh_collapse(const struct bvh2 *b, const struct scene *s, struct bvh_qnode *
 		}
 		quantize(qn, cb, n);
 	}
+	*leaf_words = words;
 	return 0;
 }

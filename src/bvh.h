@@ -5,7 +5,8 @@
  *  1. bvh_build2: a binary tree by binned SAH (Wald 2007, "On fast
  *     Construction of SAH-based Bounding Volume Hierarchies", IEEE RT'07):
  *     12 bins over the centroid bounds per axis, split at the cheapest plane,
- *     leaves of at most BVH_LEAF_MAX triangles. Built into caller scratch.
+ *     leaves of at most 8 (fast) or 4 (compact) triangles. Built into
+ *     caller scratch.
  *
  *  2. bvh_collapse: the binary tree folded into 4-wide nodes (each node adopts
  *     the children of its largest inner children until it has 4), whose child
@@ -23,15 +24,24 @@
  * lying exactly in a box face plane (0 * inf in the slab test) is always at
  * least the padding away from the geometry in that box.
  *
- * Leaf references (struct bvh_qnode.child with BVH_LEAF set) give the first
- * entry in the leaf-ordered triangle list (accel.prim_index); the triangle
- * count (1..4) is in meta. Two leaf layouts share that list:
- *   fast     BVH_FAST: a float array, leaf at 9*first, as 9 runs of `count`
- *            floats: v0.x v0.y v0.z e1.x e1.y e1.z e2.x e2.y e2.z (SoA so that
- *            one 4-wide load gives a component of all the leaf's triangles;
- *            lanes past count read the next leaf and are masked off).
- *   compact  BVH_COMPACT: nothing more; the triangles are read through
- *            prim_index from the scene's indexed mesh. */
+ * Leaf references (struct bvh_qnode.child with BVH_LEAF set), by layout:
+ *   compact  BVH_COMPACT: the low bits give the first entry of the leaf in
+ *            the leaf-ordered triangle list (accel.prim_index), meta the
+ *            count (1..4); the triangles are read through prim_index from
+ *            the scene's indexed mesh and gathered per visit.
+ *   fast     BVH_FAST: the low bits give the word offset of the leaf's
+ *            record (struct bvh_fleaf) in the leaf array: up to 8 triangles
+ *            (two groups of 4 for the SIMD lanes) over a leaf-local table of
+ *            their distinct vertices, stored once each. A leaf of c
+ *            triangles takes 12 B per distinct vertex + 12 B per group + 12
+ *            B: leaves of ~6 triangles share ~8 vertices, so the fast layout
+ *            is ~29 B/triangle with its nodes and ids, where 9 precomputed
+ *            floats per triangle (v0, e1, e2) alone would be 36. The
+ *            traversal computes e1 = v1 - v0, e2 = v2 - v0 from the table,
+ *            geom_tri's own subtractions, so hits stay bit-identical to
+ *            brute force; the table keeps a leaf in one or two cache lines,
+ *            which the measurements showed matters more than the
+ *            subtractions saved. */
 #ifndef GLINT_BVH_H
 #define GLINT_BVH_H
 
@@ -43,7 +53,8 @@
 #include "arena.h"
 #include "scene.h"
 
-#define BVH_LEAF_MAX 4
+#define BVH_LEAF_MAX 8      /* fast leaves; compact and ref leaves stop at BVH_LEAF_MAX4 */
+#define BVH_LEAF_MAX4 4     /* meta's 2 bits per child */
 #define BVH_BINS 12
 #define BVH_SAH_DEPTH 64   /* below this depth splits halve the range: depth <= 96 */
 #define BVH_DEPTH_MAX 97
@@ -57,7 +68,7 @@ struct bvh_node2 {
 };
 _Static_assert(sizeof(struct bvh_node2) == 32, "bvh_node2 is 32 bytes");
 
-#define BVH_LEAF  0x80000000u  /* child ref: a leaf; low bits = first prim_index entry */
+#define BVH_LEAF  0x80000000u  /* child ref: a leaf; low bits by layout (above) */
 #define BVH_EMPTY 0xFFFFFFFFu  /* child ref: no child */
 
 /* 4-wide quantized node: one cache line. Child c's box on axis k decodes as
@@ -73,7 +84,37 @@ struct bvh_qnode {
 };
 _Static_assert(sizeof(struct bvh_qnode) == 64, "bvh_qnode is one 64-byte cache line");
 
-/* Triangles per leaf child c of a node. */
+/* Fast leaf record, 4-byte aligned, at a word offset of the leaf array:
+ *   struct bvh_fleaf   8 B
+ *   uint8_t idx[g][3][4]   12 B per group g of 4 triangles: table index of
+ *                          v0, v1, v2 of the group's 4 lanes (lanes past
+ *                          count repeat lane 0 and are masked off)
+ *   float v[nverts][3]     12 B per distinct vertex
+ *   float zero             4 B: a 16-byte load of the last vertex reads a
+ *                          0 (never a denormal from the next header) */
+struct bvh_fleaf {
+	uint32_t first;        /* 4 B: first prim_index entry (triangle ids) */
+	uint8_t count;         /* 1 B: triangles, 1..BVH_LEAF_MAX */
+	uint8_t nverts;        /* 1 B: distinct vertices, 3..3*count */
+	uint8_t pad[2];        /* 2 B */
+};
+_Static_assert(sizeof(struct bvh_fleaf) == 8, "bvh_fleaf is 8 bytes");
+
+static inline uint32_t bvh_fleaf_groups(uint32_t count) { return (count + 3) / 4; }
+static inline uint32_t bvh_fleaf_words(uint32_t count, uint32_t nverts)
+{
+	return 2 + 3 * bvh_fleaf_groups(count) + 3 * nverts + 1;
+}
+/* Upper bound of the leaf array for n triangles (3 vertices each, one leaf
+ * each at worst) */
+static inline size_t bvh_fleaf_words_max(uint32_t n) { return (size_t)n * (2 + 3 + 9 + 1) + 4; }
+static inline const uint8_t *bvh_fleaf_idx(const struct bvh_fleaf *l) { return (const uint8_t *)(l + 1); }
+static inline const float *bvh_fleaf_verts(const struct bvh_fleaf *l)
+{
+	return (const float *)(const void *)((const uint8_t *)(l + 1) + 12 * bvh_fleaf_groups(l->count));
+}
+
+/* Triangles per compact leaf child c of a node. */
 static inline uint32_t bvh_qcount(const struct bvh_qnode *n, int c) { return ((n->meta >> (2 * c)) & 3u) + 1u; }
 
 /* The decode the traversal uses: one exact product, one rounding add. */
@@ -103,9 +144,10 @@ struct bvh2 {
 
 /* Upper bound of the scratch bvh_build2 takes (all of it from a). */
 size_t bvh_build2_bytes(uint32_t ntris);
-/* Builds into a; all of it is the caller's to release (arena_reset).
- * Returns 0, -1 when a is too small, -2 on any other failure (in e). */
-int bvh_build2(struct bvh2 *b, const struct scene *s, struct arena *a, struct rt_err *e);
+/* Builds into a, leaves of at most leaf_max (<= BVH_LEAF_MAX) triangles; all
+ * of it is the caller's to release (arena_reset). Returns 0, -1 when a is too
+ * small, -2 on any other failure (in e). */
+int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct arena *a, struct rt_err *e);
 
 /* Number of 4-wide nodes bvh_collapse makes from b (1 when b has only a leaf root). */
 uint32_t bvh_collapse_count(const struct bvh2 *b);
@@ -117,9 +159,10 @@ uint32_t bvh_collapse_count(const struct bvh2 *b);
 static inline uint32_t bvh_qnodes_max(uint32_t ntris) { return ntris > 1 ? (2 * ntris) / 3 + 1 : 1; }
 /* Upper bound of the scratch bvh_collapse takes beside its output. */
 size_t bvh_collapse_scratch_bytes(uint32_t ntris);
-/* Fills q[0..bvh_collapse_count(b)) (q[0] is the root). tris (or NULL for the
- * compact layout) receives the fast leaf data, 9 * ntris floats. */
+/* Fills q[0..bvh_collapse_count(b)) (q[0] is the root). leaf (or NULL for the
+ * compact layout) receives the fast leaf records, at most
+ * bvh_fleaf_words_max(ntris) words; *leaf_words is set to the words used. */
 int bvh_collapse(const struct bvh2 *b, const struct scene *s, struct bvh_qnode *q,
-		 float *tris, struct arena *scratch, struct rt_err *e);
+		 uint32_t *leaf, size_t *leaf_words, struct arena *scratch, struct rt_err *e);
 
 #endif

@@ -45,7 +45,8 @@ static inline int wt_ok(const struct ray *r, const struct hit *got, const struct
 }
 
 /* Decoded child boxes contain the exact boxes (union of the padded triangle
- * boxes below); every triangle in exactly one leaf of 1..4. */
+ * boxes below); every triangle in exactly one leaf (1..4 compact, 1..8 fast),
+ * whose fast vertex table holds its exact vertices. */
 static void check_qtree(const char *name, const struct accel *acc, const struct scene *s)
 {
 	uint32_t nq = acc->nqnodes;
@@ -64,12 +65,31 @@ static void check_qtree(const char *name, const struct accel *acc, const struct 
 			box3 cb = box3_empty();
 			if (ref & BVH_LEAF) {
 				uint32_t f = ref & ~BVH_LEAF, cnt = bvh_qcount(n, c);
+				const struct bvh_fleaf *fl = NULL;
+				if (acc->leaf) {   /* fast: the record's range and vertex table */
+					fl = (const struct bvh_fleaf *)(const void *)(acc->leaf + f);
+					f = fl->first;
+					cnt = fl->count;
+					if (cnt < 1 || cnt > BVH_LEAF_MAX || fl->nverts > 3 * cnt) { bad_leaf++; continue; }
+					const float *V = bvh_fleaf_verts(fl);
+					if (V[3 * fl->nverts] != 0.0f)
+						bad_leaf++;
+				}
 				for (uint32_t j = f; j < f + cnt; j++) {
 					if (j >= s->ntris) { bad_leaf++; continue; }
 					uint32_t k = acc->prim_index[j];
 					if (k >= s->ntris || seen[k]++) { bad_leaf++; continue; }
-					for (int v = 0; v < 3; v++)
-						cb = box3_grow(cb, s->pos[s->tri[3 * k + v]]);
+					for (int v = 0; v < 3; v++) {
+						v3 p = s->pos[s->tri[3 * k + v]];
+						cb = box3_grow(cb, p);
+						if (fl) {   /* the table holds this very vertex, bit for bit */
+							uint32_t jj = j - f;
+							uint8_t ix = bvh_fleaf_idx(fl)[12 * (jj / 4) + 4 * (uint32_t)v + jj % 4];
+							const float *q = bvh_fleaf_verts(fl) + 3 * ix;
+							if (ix >= fl->nverts || memcmp(q, &p, sizeof p))
+								bad_leaf++;
+						}
+					}
 				}
 				cb.lo = v3_sub(cb.lo, pad);
 				cb.hi = v3_add(cb.hi, pad);

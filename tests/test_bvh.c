@@ -16,7 +16,7 @@ static int check_tree(const struct accel *acc, const struct scene *s)
 		const struct bvh_node2 *n = &acc->nodes[i];
 		box3 b = n->box;
 		if (n->count) {
-			if (n->count > BVH_LEAF_MAX || n->first + n->count > s->ntris)
+			if (n->count > BVH_LEAF_MAX4 || n->first + n->count > s->ntris)
 				bad++;
 			for (uint32_t j = n->first; j < n->first + n->count && j < s->ntris; j++) {
 				uint32_t k = acc->prim_index[j];
