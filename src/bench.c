@@ -597,6 +597,13 @@ int bench_main(int argc, char **argv, struct rt_err *e)
 
 	if (!o.rays_path) {   /* BVH lines: the two 4-wide layouts, median build time */
 		static const int layouts[2] = { ACCEL_FAST, ACCEL_COMPACT };
+		/* one untimed build first: the arena's pages are then mapped, so a
+		 * single timed build (--reps 1) measures the build, not the kernel
+		 * mapping a fresh block page by page */
+		size_t warm = arena_mark(&arena);
+		if (accel_build_layout(&acc, &s, ACCEL_FAST, &arena, e))
+			goto out;
+		arena_reset(&arena, warm);
 		for (int li = 0; li < 2; li++) {
 			double ms[BENCH_REPS_MAX];
 			size_t mark = arena_mark(&arena);
