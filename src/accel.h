@@ -107,6 +107,19 @@ void accel_intersect_stream_mode(const struct accel *acc, const struct ray *rays
 void accel_occluded_stream_mode(const struct accel *acc, const struct ray *rays, uint8_t *occluded,
 				int n, enum accel_mode mode);
 
+/* Traversal counters of the calling thread, compiled in only with
+ * -DGLINT_TRAV_STATS=1 (`glint bench` then prints STATS lines: what bounds
+ * a kernel, as node and triangle tests per ray). accel_stats_take returns
+ * them and starts again from zero; it returns 0 (and zeros) when they are
+ * not compiled in. A packet's node test counts once for its 4 rays. */
+struct accel_stats {
+	uint64_t rays;         /* rays given to the entry points */
+	uint64_t nodes;        /* 4-wide node tests (one ray or one packet against 4 boxes) */
+	uint64_t leaves;       /* leaf visits */
+	uint64_t tris;         /* triangles in the leaves visited */
+};
+int accel_stats_take(struct accel_stats *out);
+
 /* Reference: the binary tree, one ray, scalar (needs acc.nodes). */
 int accel_ref_intersect(const struct accel *acc, const struct ray *r, struct hit *h);
 int accel_ref_occluded(const struct accel *acc, const struct ray *r);

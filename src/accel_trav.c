@@ -20,6 +20,26 @@
 #include <stddef.h>
 #include <string.h>
 
+/* ---- counters (GLINT_TRAV_STATS) ------------------------------------------ */
+
+#if GLINT_TRAV_STATS
+static _Thread_local struct accel_stats stats;
+#define STAT(field, n) (stats.field += (uint64_t)(n))
+int accel_stats_take(struct accel_stats *out)
+{
+	*out = stats;
+	memset(&stats, 0, sizeof stats);
+	return 1;
+}
+#else
+#define STAT(field, n) ((void)0)
+int accel_stats_take(struct accel_stats *out)
+{
+	memset(out, 0, sizeof *out);
+	return 0;
+}
+#endif
+
 /* ---- one ray ----------------------------------------------------------- */
 
 struct ray1 {
@@ -226,6 +246,8 @@ static inline void leaf_range(const struct accel *acc, uint32_t ref, uint32_t cn
 static inline void leaf_closest1(const struct accel *acc, uint32_t ref, uint32_t c, const struct ray1 *x,
 				 const struct ray *r, struct hit *h)
 {
+	STAT(leaves, 1);
+	STAT(tris, acc->leaf ? fleaf(acc, ref)->count : c);
 	if (!WATERTIGHT) {
 		vf4 t, u, v, tmin = vf4_set1(r->tmin);
 		if (acc->leaf) {
@@ -267,6 +289,8 @@ static inline void leaf_closest1(const struct accel *acc, uint32_t ref, uint32_t
 static inline int leaf_any1(const struct accel *acc, uint32_t ref, uint32_t c, const struct ray1 *x,
 			    const struct ray *r)
 {
+	STAT(leaves, 1);
+	STAT(tris, acc->leaf ? fleaf(acc, ref)->count : c);
 	if (!WATERTIGHT) {
 		vf4 t, u, v, tmin = vf4_set1(r->tmin), tmax = vf4_set1(r->tmax);
 		if (acc->leaf) {
@@ -352,6 +376,7 @@ static void closest1x(const struct accel *acc, const struct ray *r, const struct
 		} else {
 			const struct bvh_qnode *n = &acc->qnodes[ref];
 			vf4 tn;
+			STAT(nodes, 1);
 			int m = node_hit1(n, x, tmin, tmax, &tn) & child_mask(n);
 			if (m) {
 				sp = descend(n, m, tn, x->oct, &ref, &rc, st, sp);
@@ -382,6 +407,7 @@ static int any1x(const struct accel *acc, const struct ray *r, const struct ray1
 		} else {
 			const struct bvh_qnode *n = &acc->qnodes[ref];
 			vf4 tn;
+			STAT(nodes, 1);
 			int m = node_hit1(n, x, tmin, tmax, &tn) & child_mask(n);
 			if (m) {
 				sp = descend(n, m, tn, x->oct, &ref, &rc, st, sp);
@@ -425,6 +451,7 @@ static inline const struct ray1 *lane1(struct lanes1 *L, const struct ray r[4], 
 
 int accel_intersect(const struct accel *acc, const struct ray *r, struct hit *h)
 {
+	STAT(rays, 1);
 	if (!acc->qnodes)
 		return accel_ref_intersect(acc, r, h);
 	h->prim = PRIM_NONE;
@@ -441,6 +468,7 @@ int accel_intersect(const struct accel *acc, const struct ray *r, struct hit *h)
 
 int accel_occluded(const struct accel *acc, const struct ray *r)
 {
+	STAT(rays, 1);
 	if (!acc->qnodes)
 		return accel_ref_occluded(acc, r);
 	struct accel_rayx x;
@@ -622,6 +650,7 @@ static inline int push4n(const struct bvh_qnode *n, const int *m, const vf4 *tn,
 
 static inline int children4(const struct bvh_qnode *n, const struct ray4 *x, int active, vf4 tmax, int *m, vf4 *tn)
 {
+	STAT(nodes, 1);
 	struct planes6 p;
 	planes_all(n, &p);
 	int valid = child_mask(n);
@@ -655,6 +684,7 @@ void accel_intersect_packet4(const struct accel *acc, const struct ray r[4], str
 			accel_intersect(acc, &r[i], &h[i]);
 		return;
 	}
+	STAT(rays, 4);
 	struct ray4 x;
 	ray4_init(&x, r);
 	struct lanes1 L1;
@@ -703,6 +733,8 @@ void accel_intersect_packet4(const struct accel *acc, const struct ray r[4], str
 		if (ref & BVH_LEAF) {
 			uint32_t first, count;
 			leaf_range(acc, ref, cnt, &first, &count);
+			STAT(leaves, 1);
+			STAT(tris, count);
 			vm4 act = vm4_from_bits(active);
 			for (uint32_t j = 0; j < count; j++) {
 				float f[9];
@@ -751,6 +783,7 @@ void accel_occluded_packet4(const struct accel *acc, const struct ray r[4], uint
 			occ[i] = (uint8_t)accel_occluded(acc, &r[i]);
 		return;
 	}
+	STAT(rays, 4);
 	struct ray4 x;
 	ray4_init(&x, r);
 	struct lanes1 L1;
@@ -789,6 +822,8 @@ void accel_occluded_packet4(const struct accel *acc, const struct ray r[4], uint
 		if (ref & BVH_LEAF) {
 			uint32_t first, count;
 			leaf_range(acc, ref, cnt, &first, &count);
+			STAT(leaves, 1);
+			STAT(tris, count);
 			for (uint32_t j = 0; j < count && (active & ~done); j++) {
 				float f[9];
 				leaf_tri(acc, ref, first, j, f);

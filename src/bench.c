@@ -410,6 +410,18 @@ static void bench_set(struct bench_ctx *b, int set, int w, int h)
 				    o->view, set_names[set], mode_names[mode], threads[ti], b->n,
 				    t > 0.0 ? (double)b->n / t * 1e-6 : 0.0);
 		}
+		struct accel_stats st;
+		if (accel_stats_take(&st)) {   /* a GLINT_TRAV_STATS build: one more pass, on this thread */
+			struct bench_job j = { b->acc, b->rays, b->hits, b->occ, b->n, occluded, mode,
+					       set == SET_PRIMARY && mode == MODE_PACKET, w, h, 1 };
+			run_worker(&j, 0);
+			accel_stats_take(&st);
+			double r = st.rays ? (double)st.rays : 1.0;
+			plat_printf("STATS mesh=%s view=%s set=%s mode=%s rays=%llu nodes_per_ray=%.2f "
+				    "leaves_per_ray=%.2f tris_per_ray=%.2f\n", b->mesh, o->view, set_names[set],
+				    mode_names[mode], (unsigned long long)st.rays, (double)st.nodes / r,
+				    (double)st.leaves / r, (double)st.tris / r);
+		}
 		/* the CHECK line of this mode, from its last run */
 		const struct hit *hs = mi == 0 ? b->ref : b->hits;
 		const uint8_t *os = mi == 0 ? b->occ_ref : b->occ;

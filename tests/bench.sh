@@ -16,7 +16,11 @@
 #    (BENCH_ICOUNT_SIZE squared rays), per set and mode, from the inclusive cost of the per-set
 #    worker functions bench_worker_primary/bounce/shadow.
 #
-# 4. The same per ray for x86_64 (SSE, scalar), aarch64 and armv7 (NEON,
+# 4. Node tests, leaf visits and triangles per ray, per mesh, set and mode,
+#    from a -DGLINT_TRAV_STATS=1 build of the same target (its STATS lines;
+#    the counters are compiled out of glint itself).
+#
+# 5. The same per ray for x86_64 (SSE, scalar), aarch64 and armv7 (NEON,
 #    scalar) from qemu-user's block logs (tests/qemu_icount.py; no plugin
 #    needed), on static builds: one method for every ISA. It counts the accel
 #    and bench functions only (no libc), in static non-PIE code, and lands
@@ -26,7 +30,7 @@
 # (online CPUs), BENCH_MESHES (space-separated subset of: teapot bunny
 # sponza interior), BENCH_ROUNDS (2; each figure's best round is shown, which
 # filters out the moments another process took the CPU), BENCH_CALLGRIND (1;
-# 0 skips step 3), BENCH_QEMU_ICOUNT (1; 0 skips step 4), BENCH_ICOUNT_SIZE
+# 0 skips step 3), BENCH_STATS (1; 0 skips step 4), BENCH_QEMU_ICOUNT (1; 0 skips step 5), BENCH_ICOUNT_SIZE
 # (64: the image side of steps 3 and 4, the same rays on every ISA), BENCH_OUT
 # (folder for the raw logs, default the build folder). The machine is shared and
 # noisy: compare the ratios, which are measured seconds apart, not absolutes.
@@ -192,6 +196,32 @@ if [ "${BENCH_CALLGRIND:-1}" != 0 ] && command -v valgrind > /dev/null && comman
 		;;
 	*) echo "bench.sh: callgrind counts are x86 only (valgrind is not available for the ARM targets here)" ;;
 	esac
+fi
+# Traversal counters per ray (what bounds each kernel): a stats build.
+if [ "${BENCH_STATS:-1}" != 0 ]; then
+	sb="$build-stats"
+	if (cd "$root" && make -s -j2 BUILD="$sb" CFLAGS=-DGLINT_TRAV_STATS=1 "$sb/glint" > "$out/stats.build.log" 2>&1); then
+		echo
+		echo "Per ray (GLINT_TRAV_STATS build, ${size}x$size, fast layout): 4-wide node tests / leaf visits / triangles in those leaves"
+		printf "%-16s %-8s %-19s %-19s %-19s\n" mesh set single packet stream
+		for m in $meshes; do
+			case $m in
+			teapot) a=("$shared/meshes/teapot.obj") ;;
+			bunny) a=("$shared/meshes/stanford-bunny.obj") ;;
+			sponza) a=("$shared/meshes/sponza.obj") ;;
+			interior) a=("$shared/meshes/sponza.obj" --camera -9 2.5 0 9 4 0 60 --light 0 12 0 --view interior) ;;
+			*) continue ;;
+			esac
+			"$sb/glint" bench "${a[@]}" --size "$size" --reps 1 --threads 1 | grep '^STATS' | awk -v m="$m" '
+			{ for (i = 2; i <= NF; i++) { split($i, kv, "="); f[kv[1]] = kv[2] }
+			  v[f["set"], f["mode"]] = sprintf("%.1f/%.2f/%.1f", f["nodes_per_ray"], f["leaves_per_ray"], f["tris_per_ray"]) }
+			END { n = split("primary bounce shadow", sets, " ")
+			      for (i = 1; i <= n; i++) printf "%-16s %-8s %-19s %-19s %-19s\n", m, sets[i],
+				      v[sets[i], "single"], v[sets[i], "packet"], v[sets[i], "stream"] }'
+		done
+	else
+		echo "bench.sh: the GLINT_TRAV_STATS build failed (see $out/stats.build.log)"
+	fi
 fi
 # ARM instructions per ray without valgrind or a TCG plugin: qemu-user's own
 # logs of translated and executed blocks, filtered to glint's accel and bench
