@@ -15,9 +15,10 @@
  * not in the tree: every query tests them linearly after the triangles.
  *
  * Layouts (accel_build_layout; the CLI's --bvh fast|compact|ref):
- *   ACCEL_FAST     leaves hold precomputed v0, e1, e2 for their triangles in
- *                  SoA order (9 floats per triangle), tested 4 at a time.
- *                  About 50 B/triangle: 36 triangle data + 4 id + ~10 nodes.
+ *   ACCEL_FAST     leaves of up to 8 triangles with a leaf-local table of
+ *                  their distinct vertices (struct bvh_fleaf), tested 4 at a
+ *                  time. About 30 B/triangle: ~20 vertex table and lane
+ *                  indices + 4 id + ~5 nodes.
  *   ACCEL_COMPACT  leaves are ranges of triangle ids; vertices come from the
  *                  scene's indexed mesh and are gathered into the same SoA
  *                  form per leaf visit. About 14 B/triangle (4 id + ~10 nodes).
