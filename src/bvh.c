@@ -1,5 +1,6 @@
 /* bvh.c - binned SAH build (Wald 2007), collapse to 4-wide, quantization. */
 #include "bvh.h"
+#include "../simd/simd.h"
 #include <string.h>
 
 float bvh_pad(const struct scene *s)
@@ -24,12 +25,18 @@ float bvh_pad(const struct scene *s)
  * its triangles: binning and partition). */
 struct range { uint32_t node, begin, end, depth; box3 bb, cb; };
 
+/* A triangle box as two rows of 4 floats (lane 3 is 0), so that one vector
+ * min and one max grow a bin by it. The build keeps them in prim_index
+ * order (partition moves a box with its id), so both passes stream through
+ * memory instead of gathering. */
+struct tbox { float lo[4], hi[4]; };
+
 size_t bvh_build2_bytes(uint32_t n)
 {
 	size_t m = n ? n : 1;
-	return arena_need(m * sizeof(box3), 16) +          /* triangle boxes */
-	       arena_need(m * sizeof(v3), 16) +            /* centroids */
+	return arena_need(m * sizeof(struct tbox), 16) +   /* triangle boxes */
 	       arena_need(m * sizeof(uint32_t), 64) +      /* prim_index */
+	       arena_need(m * sizeof(uint32_t), 16) +      /* packed bins */
 	       arena_need(2 * m * sizeof(struct bvh_node2), 64) +
 	       arena_need((BVH_DEPTH_MAX + 1) * sizeof(struct range), 16);
 }
@@ -43,14 +50,6 @@ static inline box3 bx_union(box3 a, const box3 *b)
 	a.hi.x = mx(a.hi.x, b->hi.x); a.hi.y = mx(a.hi.y, b->hi.y); a.hi.z = mx(a.hi.z, b->hi.z);
 	return a;
 }
-static inline box3 bx_grow(box3 a, v3 p)
-{
-	a.lo.x = mn(a.lo.x, p.x); a.lo.y = mn(a.lo.y, p.y); a.lo.z = mn(a.lo.z, p.z);
-	a.hi.x = mx(a.hi.x, p.x); a.hi.y = mx(a.hi.y, p.y); a.hi.z = mx(a.hi.z, p.z);
-	return a;
-}
-
-static inline float axis_of(v3 p, int k) { return k == 0 ? p.x : k == 1 ? p.y : p.z; }
 
 /* Bin of centroid coordinate c: the same expression in the binning and in
  * the partition, so both agree on every triangle. */
@@ -60,43 +59,160 @@ static inline int bin_of(float c, float lo, float scale)
 	return b < 0 ? 0 : b >= BVH_BINS ? BVH_BINS - 1 : b;
 }
 
+/* f4: 4 floats for the build's box rows. vf4_min/vf4_max are mn/mx lane by
+ * lane (simd.h), and every other op is one IEEE operation per lane, so the
+ * vector build computes the scalar expressions bit for bit. Except on
+ * armv7 NEON, which flushes denormals where the VFP keeps them: plain
+ * floats there, so the tree is the same for every scene on every target. */
+#if defined(GLINT_SIMD_NEON) && !defined(__aarch64__)
+typedef struct { float f[4]; } f4;
+static inline f4 f4_ld(const float *p) { f4 r; memcpy(r.f, p, sizeof r.f); return r; }
+static inline void f4_st(float *p, f4 a) { memcpy(p, a.f, sizeof a.f); }
+static inline f4 f4_set(float x, float y, float z) { f4 r = { { x, y, z, 0.0f } }; return r; }
+static inline f4 f4_mn(f4 a, f4 b) { for (int k = 0; k < 4; k++) a.f[k] = mn(a.f[k], b.f[k]); return a; }
+static inline f4 f4_mx(f4 a, f4 b) { for (int k = 0; k < 4; k++) a.f[k] = mx(a.f[k], b.f[k]); return a; }
+static inline f4 f4_sub(f4 a, f4 b) { for (int k = 0; k < 4; k++) a.f[k] = a.f[k] - b.f[k]; return a; }
+static inline f4 f4_add(f4 a, f4 b) { for (int k = 0; k < 4; k++) a.f[k] = a.f[k] + b.f[k]; return a; }
+static inline f4 f4_cen(f4 lo, f4 hi) { for (int k = 0; k < 4; k++) lo.f[k] = (lo.f[k] + hi.f[k]) * 0.5f; return lo; }
+static inline void f4_bins(f4 c, f4 lo, f4 sc, int j[3])
+{
+	for (int k = 0; k < 3; k++)
+		j[k] = bin_of(c.f[k], lo.f[k], sc.f[k]);
+}
+#else
+typedef vf4 f4;
+static inline f4 f4_ld(const float *p) { return vf4_load(p); }
+static inline void f4_st(float *p, f4 a) { vf4_store(p, a); }
+static inline f4 f4_set(float x, float y, float z) { return vf4_setr(x, y, z, 0.0f); }
+static inline f4 f4_mn(f4 a, f4 b) { return vf4_min(a, b); }
+static inline f4 f4_mx(f4 a, f4 b) { return vf4_max(a, b); }
+static inline f4 f4_sub(f4 a, f4 b) { return vf4_sub(a, b); }
+static inline f4 f4_add(f4 a, f4 b) { return vf4_add(a, b); }
+static inline f4 f4_cen(f4 lo, f4 hi) { return vf4_mul(vf4_add(lo, hi), vf4_set1(0.5f)); }
+/* bin_of in every lane: trunc toward zero is the C cast (simd.h) */
+static inline void f4_bins(f4 c, f4 lo, f4 sc, int j[3])
+{
+	vi4 b = vi4_from_vf4_trunc(vf4_mul(vf4_sub(c, lo), sc));
+	b = vi4_min(vi4_max(b, vi4_zero()), vi4_set1(BVH_BINS - 1));
+	j[0] = vi4_get(b, 0);
+	j[1] = vi4_get(b, 1);
+	j[2] = vi4_get(b, 2);
+}
+#endif
+
+static inline f4 f4_inf(void) { return f4_set(GL_INF, GL_INF, GL_INF); }
+static inline f4 f4_ninf(void) { return f4_set(-GL_INF, -GL_INF, -GL_INF); }
+static inline f4 f4_v3(v3 a) { return f4_set(a.x, a.y, a.z); }
+static inline v3 v3_f4(f4 a)
+{
+	float t[4];
+	f4_st(t, a);
+	return v3_make(t[0], t[1], t[2]);
+}
+static inline box3 box3_f4(f4 lo, f4 hi)
+{
+	box3 b;
+	b.lo = v3_f4(lo);
+	b.hi = v3_f4(hi);
+	return b;
+}
+/* box3_area of (lo, hi), the same expression */
+static inline float area_f4(f4 lo, f4 hi)
+{
+	float d[4];
+	f4_st(d, f4_sub(hi, lo));
+	if (d[0] < 0.0f) return 0.0f;
+	return 2.0f * (d[0] * d[1] + d[1] * d[2] + d[2] * d[0]);
+}
+
+/* Bounds of boxes tb[from..to) and of their centroids, folded upwards or
+ * downwards: the partition below meets its right side from the top, and
+ * folding in the order the triangles are met keeps even -0 and NaN (which
+ * make mn/mx depend on order) as they were. */
+struct bounds { f4 bl, bh, cl, ch; };
+static inline void bounds_fold(struct bounds *r, const struct tbox *t)
+{
+	f4 l = f4_ld(t->lo), h = f4_ld(t->hi), c = f4_cen(l, h);
+	r->bl = f4_mn(r->bl, l); r->bh = f4_mx(r->bh, h);
+	r->cl = f4_mn(r->cl, c); r->ch = f4_mx(r->ch, c);
+}
+static struct bounds bounds_of(const struct tbox *tb, uint32_t from, uint32_t to, int down)
+{
+	struct bounds r = { f4_inf(), f4_ninf(), f4_inf(), f4_ninf() };
+	if (down)
+		for (uint32_t i = to; i > from; i--)
+			bounds_fold(&r, &tb[i - 1]);
+	else
+		for (uint32_t i = from; i < to; i++)
+			bounds_fold(&r, &tb[i]);
+	return r;
+}
+
+/* The bins of one pass. Each triangle grows one bin per axis; a second set
+ * takes every other triangle of a long range, so that consecutive
+ * triangles (often in the same bin) do not wait on each other's stores.
+ * Merging the sets reorders mn/mx, exact unless a coordinate is -0 or NaN,
+ * which the caller rules out first. */
+struct binset { f4 lo[3][BVH_BINS], hi[3][BVH_BINS]; uint32_t n[3][BVH_BINS]; };
+static inline void binset_clear(struct binset *s)
+{
+	for (int k = 0; k < 3; k++)
+		for (int j = 0; j < BVH_BINS; j++) {
+			s->lo[k][j] = f4_inf();
+			s->hi[k][j] = f4_ninf();
+			s->n[k][j] = 0;
+		}
+}
+/* Bins triangle t, and keeps its bins in *packed (8 bits per axis). */
+static inline void binset_add(struct binset *s, const struct tbox *t, f4 vlo, f4 vsc, uint32_t *packed)
+{
+	f4 l = f4_ld(t->lo), h = f4_ld(t->hi);
+	int j[3];
+	f4_bins(f4_cen(l, h), vlo, vsc, j);
+	*packed = (uint32_t)j[0] | (uint32_t)j[1] << 8 | (uint32_t)j[2] << 16;
+	s->n[0][j[0]]++; s->lo[0][j[0]] = f4_mn(s->lo[0][j[0]], l); s->hi[0][j[0]] = f4_mx(s->hi[0][j[0]], h);
+	s->n[1][j[1]]++; s->lo[1][j[1]] = f4_mn(s->lo[1][j[1]], l); s->hi[1][j[1]] = f4_mx(s->hi[1][j[1]], h);
+	s->n[2][j[2]]++; s->lo[2][j[2]] = f4_mn(s->lo[2][j[2]], l); s->hi[2][j[2]] = f4_mx(s->hi[2][j[2]], h);
+}
+
 int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct arena *a, struct rt_err *e)
 {
 	uint32_t n = s->ntris;
 	memset(b, 0, sizeof *b);
 	if (n == 0)
 		return 0;
-	box3 *tb = arena_alloc(a, n * sizeof *tb, 16);
-	v3 *cen = arena_alloc(a, n * sizeof *cen, 16);
+	struct tbox *tb = arena_alloc(a, n * sizeof *tb, 16);
 	uint32_t *idx = arena_alloc(a, n * sizeof *idx, 64);
+	uint32_t *pk = arena_alloc(a, n * sizeof *pk, 16);
 	struct bvh_node2 *nodes = arena_alloc(a, 2 * (size_t)n * sizeof *nodes, 64);
 	/* one entry per level: each split pushes one side and goes on with the other */
 	struct range *stack = arena_alloc(a, (BVH_DEPTH_MAX + 1) * sizeof *stack, 16);
-	if (!tb || !cen || !idx || !nodes || !stack)
+	if (!tb || !idx || !pk || !nodes || !stack)
 		return rt_fail_rt(e, "BVH build: arena of %zu bytes is too small for %u triangles "
 				  "(the build needs up to %zu bytes of scratch)",
 				  a->size, n, bvh_build2_bytes(n));
 	float pad = bvh_pad(s);
-	v3 pv = v3_splat(pad);
-	box3 all = box3_empty(), call = box3_empty();
+	f4 pv = f4_set(pad, pad, pad);
+	struct bounds all = { f4_inf(), f4_ninf(), f4_inf(), f4_ninf() };
 	for (uint32_t k = 0; k < n; k++) {
 		const uint32_t *t = s->tri + 3 * k;
-		box3 bb = box3_empty();
-		bb = bx_grow(bb, s->pos[t[0]]);
-		bb = bx_grow(bb, s->pos[t[1]]);
-		bb = bx_grow(bb, s->pos[t[2]]);
-		bb.lo = v3_sub(bb.lo, pv);
-		bb.hi = v3_add(bb.hi, pv);
-		tb[k] = bb;
-		cen[k] = box3_centre(bb);
+		f4 p0 = f4_v3(s->pos[t[0]]), p1 = f4_v3(s->pos[t[1]]), p2 = f4_v3(s->pos[t[2]]);
+		f4 lo = f4_mn(f4_mn(f4_mn(f4_inf(), p0), p1), p2);
+		f4 hi = f4_mx(f4_mx(f4_mx(f4_ninf(), p0), p1), p2);
+		f4_st(tb[k].lo, f4_sub(lo, pv));
+		f4_st(tb[k].hi, f4_add(hi, pv));
 		idx[k] = k;
-		all = bx_union(all, &bb);
-		call = bx_grow(call, cen[k]);
+		bounds_fold(&all, &tb[k]);
 	}
+	/* v - pad and v + pad are never -0 when pad > 0, and finite boxes
+	 * have no NaN centroid: then bins may be merged in any order. */
+	box3 ab = box3_f4(all.bl, all.bh);
+	int any_order = pad > 0.0f && ab.lo.x > -GL_INF && ab.lo.y > -GL_INF && ab.lo.z > -GL_INF &&
+			ab.hi.x < GL_INF && ab.hi.y < GL_INF && ab.hi.z < GL_INF;
 
 	uint32_t nnodes = 1, nleaves = 0, depth = 0;
 	int sp = 0;
-	stack[sp++] = (struct range){ 0, 0, n, 1, all, call };
+	stack[sp++] = (struct range){ 0, 0, n, 1, ab, box3_f4(all.cl, all.ch) };
 	while (sp > 0) {
 		struct range r = stack[--sp];
 		for (;;) {
@@ -106,6 +222,14 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 			nd->box = bb;
 			if (r.depth > depth)
 				depth = r.depth;
+			if (cnt <= 2 && cnt <= leaf_max) {
+				/* the test below always takes these: 2 <= 2 (1 + best / area) */
+				nd->first = r.begin;
+				nd->count = (uint16_t)cnt;
+				nd->axis = 0;
+				nleaves++;
+				break;
+			}
 
 			/* SAH over BVH_BINS bins per axis, all three axes binned in
 			 * one pass; costs in units of one triangle test. */
@@ -113,50 +237,57 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 			int best_axis = -1, best_split = 0;
 			float lo3[3], sc3[3];
 			for (int k = 0; k < 3; k++) {
-				float ext = axis_of(cb.hi, k) - axis_of(cb.lo, k);
-				lo3[k] = axis_of(cb.lo, k);
+				float ext = v3_get(cb.hi, k) - v3_get(cb.lo, k);
+				lo3[k] = v3_get(cb.lo, k);
 				sc3[k] = ext > 0.0f ? (float)BVH_BINS * (1.0f - 1e-6f) / ext : 0.0f;
 			}
 			if (cnt > 1 && (sc3[0] > 0.0f || sc3[1] > 0.0f || sc3[2] > 0.0f)) {
-				uint32_t bc[3][BVH_BINS];
-				box3 bbx[3][BVH_BINS];
-				for (int k = 0; k < 3; k++)
-					for (int j = 0; j < BVH_BINS; j++) {
-						bc[k][j] = 0;
-						bbx[k][j] = box3_empty();
+				struct binset bs[2];
+				f4 vlo = f4_set(lo3[0], lo3[1], lo3[2]), vsc = f4_set(sc3[0], sc3[1], sc3[2]);
+				int two = any_order && cnt >= 32;
+				binset_clear(&bs[0]);
+				uint32_t i = r.begin;
+				if (two) {
+					binset_clear(&bs[1]);
+					for (; i + 1 < r.end; i += 2) {
+						binset_add(&bs[0], &tb[i], vlo, vsc, &pk[i]);
+						binset_add(&bs[1], &tb[i + 1], vlo, vsc, &pk[i + 1]);
 					}
-				for (uint32_t i = r.begin; i < r.end; i++) {
-					uint32_t p = idx[i];
-					v3 c = cen[p];
-					int jx = bin_of(c.x, lo3[0], sc3[0]);
-					int jy = bin_of(c.y, lo3[1], sc3[1]);
-					int jz = bin_of(c.z, lo3[2], sc3[2]);
-					bc[0][jx]++; bbx[0][jx] = bx_union(bbx[0][jx], &tb[p]);
-					bc[1][jy]++; bbx[1][jy] = bx_union(bbx[1][jy], &tb[p]);
-					bc[2][jz]++; bbx[2][jz] = bx_union(bbx[2][jz], &tb[p]);
 				}
+				for (; i < r.end; i++)
+					binset_add(&bs[0], &tb[i], vlo, vsc, &pk[i]);
+				if (two)
+					for (int k = 0; k < 3; k++)
+						for (int j = 0; j < BVH_BINS; j++) {
+							bs[0].lo[k][j] = f4_mn(bs[0].lo[k][j], bs[1].lo[k][j]);
+							bs[0].hi[k][j] = f4_mx(bs[0].hi[k][j], bs[1].hi[k][j]);
+							bs[0].n[k][j] += bs[1].n[k][j];
+						}
 				for (int k = 0; k < 3; k++) {
 					if (!(sc3[k] > 0.0f))
 						continue;
 					/* sweep from the right, then from the left */
 					float ra[BVH_BINS];
 					uint32_t rc[BVH_BINS];
-					box3 acc = box3_empty();
+					f4 qlo = f4_inf(), qhi = f4_ninf();
 					uint32_t c = 0;
 					for (int j = BVH_BINS - 1; j > 0; j--) {
-						acc = bx_union(acc, &bbx[k][j]);
-						c += bc[k][j];
-						ra[j] = box3_area(acc);
+						qlo = f4_mn(qlo, bs[0].lo[k][j]);
+						qhi = f4_mx(qhi, bs[0].hi[k][j]);
+						c += bs[0].n[k][j];
+						ra[j] = area_f4(qlo, qhi);
 						rc[j] = c;
 					}
-					acc = box3_empty();
+					qlo = f4_inf();
+					qhi = f4_ninf();
 					c = 0;
 					for (int j = 0; j < BVH_BINS - 1; j++) {
-						acc = bx_union(acc, &bbx[k][j]);
-						c += bc[k][j];
+						qlo = f4_mn(qlo, bs[0].lo[k][j]);
+						qhi = f4_mx(qhi, bs[0].hi[k][j]);
+						c += bs[0].n[k][j];
 						if (c == 0 || rc[j + 1] == 0)
 							continue;
-						float cost = box3_area(acc) * (float)c + ra[j + 1] * (float)rc[j + 1];
+						float cost = area_f4(qlo, qhi) * (float)c + ra[j + 1] * (float)rc[j + 1];
 						if (cost < best) {
 							best = cost;
 							best_axis = k;
@@ -177,37 +308,37 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 				break;
 			}
 			uint32_t mid = r.begin + cnt / 2;
-			box3 lb = box3_empty(), lc = box3_empty(), rb = box3_empty(), rcb = box3_empty();
-			if (best_axis >= 0 && r.depth < BVH_SAH_DEPTH) {
-				float lo = lo3[best_axis], scale = sc3[best_axis];
-				uint32_t i = r.begin, j = r.end;
+			int sah = best_axis >= 0 && r.depth < BVH_SAH_DEPTH;
+			if (sah) {
+				/* Triangles past the split plane go to the top, one
+				 * swap each, without branches (the side of a triangle
+				 * is a coin toss for the branch predictor). */
+				unsigned sh = 8u * (unsigned)best_axis;
+				uint32_t split = (uint32_t)best_split, i = r.begin, j = r.end;
 				while (i < j) {
-					uint32_t p = idx[i];
-					if (bin_of(axis_of(cen[p], best_axis), lo, scale) <= best_split) {
-						lb = bx_union(lb, &tb[p]);
-						lc = bx_grow(lc, cen[p]);
-						i++;
-					} else {
-						rb = bx_union(rb, &tb[p]);
-						rcb = bx_grow(rcb, cen[p]);
-						idx[i] = idx[j - 1];
-						idx[j - 1] = p;
-						j--;
-					}
+					uint32_t q = j - 1, fp = pk[i], fq = pk[q], ip = idx[i], iq = idx[q];
+					uint32_t right = ((fp >> sh) & 0xffu) > split;
+					struct tbox tp = tb[i], tq = tb[q];
+					uint32_t dp = i + right * (q - i), dq = q - right * (q - i);
+					tb[dq] = tq; tb[dp] = tp;
+					idx[dq] = iq; idx[dp] = ip;
+					pk[dq] = fq; pk[dp] = fp;
+					i += 1u - right;
+					j -= right;
 				}
 				mid = i;
 			}
-			if (!(best_axis >= 0 && r.depth < BVH_SAH_DEPTH) || mid == r.begin || mid == r.end) {
+			struct bounds lb, rb;
+			if (!sah || mid == r.begin || mid == r.end) {
 				/* all centroids coincide, or the tree is already deep
 				 * (a pathological scene): halve by index order, which
 				 * bounds the depth at BVH_SAH_DEPTH + 32 */
 				mid = r.begin + cnt / 2;
-				lb = lc = rb = rcb = box3_empty();
-				for (uint32_t i = r.begin; i < r.end; i++) {
-					uint32_t p = idx[i];
-					if (i < mid) { lb = bx_union(lb, &tb[p]); lc = bx_grow(lc, cen[p]); }
-					else { rb = bx_union(rb, &tb[p]); rcb = bx_grow(rcb, cen[p]); }
-				}
+				lb = bounds_of(tb, r.begin, mid, 0);
+				rb = bounds_of(tb, mid, r.end, 0);
+			} else {
+				lb = bounds_of(tb, r.begin, mid, 0);
+				rb = bounds_of(tb, mid, r.end, 1);
 			}
 			nd->first = nnodes;
 			nd->count = 0;
@@ -216,8 +347,9 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 			nnodes += 2;
 			if (sp > BVH_DEPTH_MAX)   /* cannot happen: depth is capped above */
 				return rt_fail_rt(e, "BVH build: tree deeper than %d levels", BVH_DEPTH_MAX) - 1;
-			stack[sp++] = (struct range){ left + 1, mid, r.end, r.depth + 1, rb, rcb };
-			r = (struct range){ left, r.begin, mid, r.depth + 1, lb, lc };
+			stack[sp++] = (struct range){ left + 1, mid, r.end, r.depth + 1, box3_f4(rb.bl, rb.bh),
+						      box3_f4(rb.cl, rb.ch) };
+			r = (struct range){ left, r.begin, mid, r.depth + 1, box3_f4(lb.bl, lb.bh), box3_f4(lb.cl, lb.ch) };
 		}
 	}
 	b->nodes = nodes;
