@@ -4,6 +4,8 @@
 #   make CROSS_COMPILE=aarch64-linux-gnu-     aarch64, NEON
 #   make CROSS_COMPILE=arm-linux-gnueabihf-   armv7-a, NEON, hard float
 #   make SIMD=scalar                          the portable path on any target
+#   make SIMD=sse | SIMD=avx2                 x86: SSE4.1 4-wide, or the same with native 8-wide
+#                                             packets (the default when this CPU has AVX2)
 #   make SAN=address,undefined                sanitizer build
 #   make PNG=1                                PNG through libpng (pkg-config)
 #   make run | test | check | bench | install PREFIX=/usr/local DESTDIR=
@@ -20,15 +22,16 @@ $(error cannot run '$(CC)': install it or set CC / CROSS_COMPILE)
 endif
 
 ifneq ($(filter x86_64% i686% i386%,$(MACHINE)),)
-SIMD_DEFAULT := sse
+# AVX2 only for a native build on a CPU that has it: the binary runs here
+SIMD_DEFAULT := $(if $(CROSS_COMPILE),sse,$(if $(shell grep -qw avx2 /proc/cpuinfo 2>/dev/null && echo y),avx2,sse))
 else ifneq ($(filter aarch64% arm%,$(MACHINE)),)
 SIMD_DEFAULT := neon
 else
 SIMD_DEFAULT := scalar
 endif
 SIMD ?= $(SIMD_DEFAULT)
-ifeq ($(filter $(SIMD),sse neon scalar),)
-$(error SIMD must be sse, neon or scalar, not '$(SIMD)')
+ifeq ($(filter $(SIMD),sse avx2 neon scalar),)
+$(error SIMD must be sse, avx2, neon or scalar, not '$(SIMD)')
 endif
 
 ARCH_FLAGS :=
@@ -41,10 +44,13 @@ SSE_FLAGS ?= -msse4.1
 ARCH_FLAGS += $(SSE_FLAGS)
 endif
 endif
+ifeq ($(SIMD),avx2)
+ARCH_FLAGS += -mavx2
+endif
 
 OPT ?= -O2
 CFLAGS_BASE := -std=c11 $(OPT) -g -Wall -Wextra -Wpedantic -ffp-contract=off -fno-math-errno
-SIMD_DEF := -DGLINT_SIMD_$(shell echo $(SIMD) | tr a-z A-Z)=1
+SIMD_DEF := $(if $(filter avx2,$(SIMD)),-DGLINT_SIMD_SSE=1 -DGLINT_SIMD_AVX2=1,-DGLINT_SIMD_$(shell echo $(SIMD) | tr a-z A-Z)=1)
 CFLAGS ?=
 CPPFLAGS ?=
 LDFLAGS ?=

@@ -6,7 +6,8 @@
  *
  * Choosing the ISA. This header is the only place in glint that looks at the
  * target. The Makefile defines exactly one of GLINT_SIMD_SSE, GLINT_SIMD_NEON,
- * GLINT_SIMD_SCALAR (=1); the request is checked against the compiler's own
+ * GLINT_SIMD_SCALAR (=1), and GLINT_SIMD_AVX2 beside SSE for SIMD=avx2;
+ * the request is checked against the compiler's own
  * macros (__SSE2__, __SSE4_1__, __ARM_NEON, __aarch64__) and a request the
  * target cannot honour is a compile error. With no request (a program built
  * outside the Makefile) the best available ISA is picked. GLINT_SIMD_NAME is a
@@ -68,6 +69,11 @@
  *                  same with max, with vf4_min's NaN/zero rules; vf4_hmin4 /
  *                  vf4_hmax4 give it broadcast in every lane.
  *   transpose      vf4_transpose(&r0, &r1, &r2, &r3): rows become columns.
+ *   8 lanes        vf8 / vi8 / vm8 (simd8.h lists them): the same contract
+ *                  lane by lane; native on AVX2 (SIMD=avx2: GLINT_SIMD_SSE
+ *                  plus GLINT_SIMD_AVX2), two 4-wide halves elsewhere. For
+ *                  8-ray packets, whose node and triangle tests then cost
+ *                  one instruction per 8 rays on AVX2.
  *
  * Special values. NaN results are NaN on every ISA but the payload and sign
  * of a NaN are not specified (armv7 NEON returns the default NaN). Denormals
@@ -101,11 +107,21 @@
 #endif
 #endif
 
+#if defined(GLINT_SIMD_AVX2) && !defined(GLINT_SIMD_SSE)
+#error "simd.h: GLINT_SIMD_AVX2 is an addition to GLINT_SIMD_SSE (the Makefile's SIMD=avx2 sets both)"
+#endif
+#if defined(GLINT_SIMD_AVX2) && !defined(__AVX2__)
+#error "simd.h: SIMD=avx2 requested but the compiler does not target AVX2 (no __AVX2__); pass -mavx2 or use SIMD=sse"
+#endif
+
 #if defined(GLINT_SIMD_SSE)
 #if !defined(__SSE2__)
 #error "simd.h: SIMD=sse requested but the compiler does not target SSE2 (no __SSE2__); use SIMD=scalar or an x86 compiler"
 #endif
-#if defined(__SSE4_1__)
+#if defined(GLINT_SIMD_AVX2)
+#define GLINT_SIMD_SSE41 1
+#define GLINT_SIMD_NAME "avx2"
+#elif defined(__SSE4_1__)
 #define GLINT_SIMD_SSE41 1
 #define GLINT_SIMD_NAME "sse4.1"
 #else
@@ -126,6 +142,13 @@
 #elif defined(GLINT_SIMD_SCALAR)
 #define GLINT_SIMD_NAME "scalar"
 #include "simd_scalar.h"
+#endif
+
+/* The 8-wide types: native on AVX2, two 4-wide halves everywhere else. */
+#if defined(GLINT_SIMD_AVX2)
+#include "simd_avx2.h"
+#else
+#include "simd8.h"
 #endif
 
 /* Derived operations, the same on every ISA. */

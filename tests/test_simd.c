@@ -496,6 +496,87 @@ static void check_fast(void)
 	printf("# %s: rcp_fast rel err %.3g, rsqrt_fast rel err %.3g\n", GLINT_SIMD_NAME, worst_r, worst_s);
 }
 
+/* --- 8 lanes: each vf8 op against its vf4 op on the two halves -------------- */
+
+static int same_lanes(const float *got, const float *want, int n)
+{
+	int bad = 0;
+	for (int i = 0; i < n; i++)
+		bad += !same_float(got[i], want[i]);
+	return bad;
+}
+
+static void check_wide8(void)
+{
+	int bad_f = 0, bad_c = 0, bad_m = 0, bad_i = 0, bad_x = 0;
+	for (int it = 0; it < N_ITER; it++) {
+		float a[8], b[8], r8[8], r4[8];
+		int32_t ia[8], ib[8], i8[8], i4[8];
+		for (int i = 0; i < 8; i++) {
+			a[i] = gen_float();
+			b[i] = (rnd32() & 3) == 0 ? a[i] : gen_float();
+			ia[i] = ibits(rnd32() % 7 == 0 ? 0x7fffffffu : rnd32() % 9);
+			ib[i] = ibits(rnd32() % 5 == 0 ? 0x80000000u : rnd32() % 9);
+		}
+		vf8 A = vf8_loadu(a), B = vf8_loadu(b);
+		vf4 al = vf4_loadu(a), ah = vf4_loadu(a + 4), bl = vf4_loadu(b), bh = vf4_loadu(b + 4);
+#define F8(op8, op4)                                                                        		vf8_storeu(r8, op8(A, B));                                                  		vf4_storeu(r4, op4(al, bl)); vf4_storeu(r4 + 4, op4(ah, bh));               		bad_f += same_lanes(r8, r4, 8);
+		F8(vf8_add, vf4_add) F8(vf8_sub, vf4_sub) F8(vf8_mul, vf4_mul)
+		F8(vf8_div, vf4_div) F8(vf8_min, vf4_min) F8(vf8_max, vf4_max)
+#undef F8
+#define C8(op8, op4) bad_c += vm8_movemask(op8(A, B)) != (vm4_movemask(op4(al, bl)) | vm4_movemask(op4(ah, bh)) << 4);
+		C8(vf8_lt, vf4_lt) C8(vf8_le, vf4_le) C8(vf8_gt, vf4_gt)
+		C8(vf8_ge, vf4_ge) C8(vf8_eq, vf4_eq) C8(vf8_ne, vf4_ne)
+#undef C8
+		int sign = 0;
+		for (int i = 0; i < 8; i++)
+			sign |= (int)(fbits(a[i]) >> 31) << i;
+		bad_c += vm8_movemask(vf8_signmask(A)) != sign;
+		/* select, mask algebra and the integer lanes on random masks */
+		int x = (int)(rnd32() & 255), y = (int)(rnd32() & 255);
+		vm8 mx = vm8_from_bits(x), my = vm8_from_bits(y);
+		bad_m += vm8_movemask(mx) != x;
+		bad_m += vm8_movemask(vm8_and(mx, my)) != (x & y);
+		bad_m += vm8_movemask(vm8_or(mx, my)) != (x | y);
+		bad_m += vm8_movemask(vm8_andnot(mx, my)) != (x & ~y & 255);
+		vf8_storeu(r8, vf8_select(mx, A, B));
+		for (int i = 0; i < 8; i++)
+			r4[i] = (x >> i) & 1 ? a[i] : b[i];
+		bad_m += same_lanes(r8, r4, 8);
+		vi8 IA = vi8_set1(0), IB = vi8_set1(0);
+		for (int i = 0; i < 8; i++) {   /* vi8 has no load: build it from selects */
+			IA = vi8_select(vm8_from_bits(1 << i), vi8_set1(ia[i]), IA);
+			IB = vi8_select(vm8_from_bits(1 << i), vi8_set1(ib[i]), IB);
+		}
+		vi8_storeu(i8, vi8_select(my, IA, IB));
+		int lt = 0;
+		for (int i = 0; i < 8; i++) {
+			i4[i] = (y >> i) & 1 ? ia[i] : ib[i];
+			lt |= (ia[i] < ib[i]) << i;
+		}
+		bad_i += memcmp(i8, i4, sizeof i8) != 0;
+		bad_i += vm8_movemask(vi8_lt(IA, IB)) != lt;
+		/* halves, splats, set1 */
+		vf4_storeu(r8, vf8_lo(A)); vf4_storeu(r8 + 4, vf8_hi(A));
+		bad_x += same_lanes(r8, a, 8);
+		vf8_storeu(r8, vf8_from4(bl, bh));
+		bad_x += same_lanes(r8, b, 8);
+		vf8_storeu(r8, vf8_splat4(al, 2));
+		for (int i = 0; i < 8; i++)
+			r4[i] = a[2];
+		bad_x += same_lanes(r8, r4, 8);
+		vf8_storeu(r8, vf8_set1(b[5]));
+		for (int i = 0; i < 8; i++)
+			r4[i] = b[5];
+		bad_x += same_lanes(r8, r4, 8);
+	}
+	T_CHECK(bad_f == 0, "vf8 arithmetic: %d lanes differ from vf4 on the halves", bad_f);
+	T_CHECK(bad_c == 0, "vf8 compares and signmask: %d masks differ", bad_c);
+	T_CHECK(bad_m == 0, "vm8 masks and vf8_select: %d differ", bad_m);
+	T_CHECK(bad_i == 0, "vi8 select and lt: %d differ", bad_i);
+	T_CHECK(bad_x == 0, "vf8 halves, splat4, set1: %d lanes differ", bad_x);
+}
+
 int main(void)
 {
 	printf("# simd backend: %s\n", GLINT_SIMD_NAME);
@@ -525,6 +606,7 @@ int main(void)
 	check_memory();
 	check_horizontal();
 	check_fast();
+	check_wide8();
 
 	/* madd is not fused: (1+2^-12)^2 - (1+2^-11) rounds the product first. */
 	float x = 1.0f + ldexpf(1.0f, -12);

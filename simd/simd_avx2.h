@@ -1,0 +1,62 @@
+/* simd_avx2.h - the 8-wide part of simd.h on AVX2 (one 256-bit register per
+ * vf8); the 4-wide part stays simd_sse.h, VEX-encoded under -mavx2. The API
+ * and its contract are those of simd8.h, bit for bit: vminps/vmaxps keep
+ * SSE's NaN rule, blendv looks at the sign bit of a proper mask. No FMA is
+ * used (madd stays a multiply then an add, see simd.h). */
+#ifndef GLINT_SIMD_AVX2_H
+#define GLINT_SIMD_AVX2_H
+
+#ifndef GLINT_SIMD_H
+#error "include simd/simd.h, not simd_avx2.h"
+#endif
+
+#include <immintrin.h>
+
+typedef __m256 vf8;
+typedef __m256i vi8;
+typedef __m256 vm8;
+
+static inline vf8 vf8_from4(vf4 lo, vf4 hi) { return _mm256_insertf128_ps(_mm256_castps128_ps256(lo), hi, 1); }
+static inline vf4 vf8_lo(vf8 a) { return _mm256_castps256_ps128(a); }
+static inline vf4 vf8_hi(vf8 a) { return _mm256_extractf128_ps(a, 1); }
+static inline vf8 vf8_set1(float x) { return _mm256_set1_ps(x); }
+static inline vf8 vf8_loadu(const float *p) { return _mm256_loadu_ps(p); }
+static inline void vf8_storeu(float *p, vf8 a) { _mm256_storeu_ps(p, a); }
+#define vf8_splat4(a, I) _mm256_broadcastss_ps(vf4_bcast(a, I))
+
+static inline vf8 vf8_add(vf8 a, vf8 b) { return _mm256_add_ps(a, b); }
+static inline vf8 vf8_sub(vf8 a, vf8 b) { return _mm256_sub_ps(a, b); }
+static inline vf8 vf8_mul(vf8 a, vf8 b) { return _mm256_mul_ps(a, b); }
+static inline vf8 vf8_div(vf8 a, vf8 b) { return _mm256_div_ps(a, b); }
+static inline vf8 vf8_min(vf8 a, vf8 b) { return _mm256_min_ps(a, b); }
+static inline vf8 vf8_max(vf8 a, vf8 b) { return _mm256_max_ps(a, b); }
+
+static inline vm8 vf8_lt(vf8 a, vf8 b) { return _mm256_cmp_ps(a, b, _CMP_LT_OQ); }
+static inline vm8 vf8_le(vf8 a, vf8 b) { return _mm256_cmp_ps(a, b, _CMP_LE_OQ); }
+static inline vm8 vf8_gt(vf8 a, vf8 b) { return _mm256_cmp_ps(a, b, _CMP_GT_OQ); }
+static inline vm8 vf8_ge(vf8 a, vf8 b) { return _mm256_cmp_ps(a, b, _CMP_GE_OQ); }
+static inline vm8 vf8_eq(vf8 a, vf8 b) { return _mm256_cmp_ps(a, b, _CMP_EQ_OQ); }
+static inline vm8 vf8_ne(vf8 a, vf8 b) { return _mm256_cmp_ps(a, b, _CMP_NEQ_UQ); }
+
+static inline vf8 vf8_select(vm8 m, vf8 a, vf8 b) { return _mm256_blendv_ps(b, a, m); }
+static inline vm8 vf8_signmask(vf8 a) { return _mm256_castsi256_ps(_mm256_srai_epi32(_mm256_castps_si256(a), 31)); }
+
+static inline vm8 vm8_and(vm8 a, vm8 b) { return _mm256_and_ps(a, b); }
+static inline vm8 vm8_or(vm8 a, vm8 b) { return _mm256_or_ps(a, b); }
+static inline vm8 vm8_andnot(vm8 a, vm8 b) { return _mm256_andnot_ps(b, a); }
+static inline int vm8_movemask(vm8 a) { return _mm256_movemask_ps(a); }
+static inline vm8 vm8_from_bits(int b)
+{
+	__m256i sel = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
+	return _mm256_castsi256_ps(_mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(b), sel), sel));
+}
+
+static inline vi8 vi8_set1(int32_t x) { return _mm256_set1_epi32(x); }
+static inline vi8 vi8_select(vm8 m, vi8 a, vi8 b)
+{
+	return _mm256_castps_si256(_mm256_blendv_ps(_mm256_castsi256_ps(b), _mm256_castsi256_ps(a), m));
+}
+static inline vm8 vi8_lt(vi8 a, vi8 b) { return _mm256_castsi256_ps(_mm256_cmpgt_epi32(b, a)); }
+static inline void vi8_storeu(int32_t *p, vi8 a) { _mm256_storeu_si256((__m256i *)(void *)p, a); }
+
+#endif
