@@ -73,6 +73,7 @@ static inline f4 f4_mn(f4 a, f4 b) { for (int k = 0; k < 4; k++) a.f[k] = mn(a.f
 static inline f4 f4_mx(f4 a, f4 b) { for (int k = 0; k < 4; k++) a.f[k] = mx(a.f[k], b.f[k]); return a; }
 static inline f4 f4_sub(f4 a, f4 b) { for (int k = 0; k < 4; k++) a.f[k] = a.f[k] - b.f[k]; return a; }
 static inline f4 f4_add(f4 a, f4 b) { for (int k = 0; k < 4; k++) a.f[k] = a.f[k] + b.f[k]; return a; }
+static inline f4 f4_mul(f4 a, f4 b) { for (int k = 0; k < 4; k++) a.f[k] = a.f[k] * b.f[k]; return a; }
 static inline f4 f4_cen(f4 lo, f4 hi) { for (int k = 0; k < 4; k++) lo.f[k] = (lo.f[k] + hi.f[k]) * 0.5f; return lo; }
 static inline void f4_bins(f4 c, f4 lo, f4 sc, int j[3])
 {
@@ -88,6 +89,7 @@ static inline f4 f4_mn(f4 a, f4 b) { return vf4_min(a, b); }
 static inline f4 f4_mx(f4 a, f4 b) { return vf4_max(a, b); }
 static inline f4 f4_sub(f4 a, f4 b) { return vf4_sub(a, b); }
 static inline f4 f4_add(f4 a, f4 b) { return vf4_add(a, b); }
+static inline f4 f4_mul(f4 a, f4 b) { return vf4_mul(a, b); }
 static inline f4 f4_cen(f4 lo, f4 hi) { return vf4_mul(vf4_add(lo, hi), vf4_set1(0.5f)); }
 /* bin_of in every lane: trunc toward zero is the C cast (simd.h) */
 static inline void f4_bins(f4 c, f4 lo, f4 sc, int j[3])
@@ -194,21 +196,26 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 	float pad = bvh_pad(s);
 	f4 pv = f4_set(pad, pad, pad);
 	struct bounds all = { f4_inf(), f4_ninf(), f4_inf(), f4_ninf() };
+	f4 zero = f4_set(0.0f, 0.0f, 0.0f), fin = zero;   /* stays 0 while every box is finite */
 	for (uint32_t k = 0; k < n; k++) {
 		const uint32_t *t = s->tri + 3 * k;
 		f4 p0 = f4_v3(s->pos[t[0]]), p1 = f4_v3(s->pos[t[1]]), p2 = f4_v3(s->pos[t[2]]);
 		f4 lo = f4_mn(f4_mn(f4_mn(f4_inf(), p0), p1), p2);
 		f4 hi = f4_mx(f4_mx(f4_mx(f4_ninf(), p0), p1), p2);
-		f4_st(tb[k].lo, f4_sub(lo, pv));
-		f4_st(tb[k].hi, f4_add(hi, pv));
+		lo = f4_sub(lo, pv);
+		hi = f4_add(hi, pv);
+		f4_st(tb[k].lo, lo);
+		f4_st(tb[k].hi, hi);
+		fin = f4_add(fin, f4_add(f4_mul(lo, zero), f4_mul(hi, zero)));
 		idx[k] = k;
 		bounds_fold(&all, &tb[k]);
 	}
-	/* v - pad and v + pad are never -0 when pad > 0, and finite boxes
-	 * have no NaN centroid: then bins may be merged in any order. */
+	/* v - pad and v + pad are never -0 when pad > 0, and never NaN when
+	 * finite (x * 0 is 0 then, NaN for an infinity or NaN): then mn and
+	 * mx may fold the bins' boxes in any order. */
+	v3 fz = v3_f4(fin);
+	int any_order = pad > 0.0f && fz.x == 0.0f && fz.y == 0.0f && fz.z == 0.0f;
 	box3 ab = box3_f4(all.bl, all.bh);
-	int any_order = pad > 0.0f && ab.lo.x > -GL_INF && ab.lo.y > -GL_INF && ab.lo.z > -GL_INF &&
-			ab.hi.x < GL_INF && ab.hi.y < GL_INF && ab.hi.z < GL_INF;
 
 	uint32_t nnodes = 1, nleaves = 0, depth = 0;
 	int sp = 0;
@@ -266,28 +273,41 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 				for (int k = 0; k < 3; k++) {
 					if (!(sc3[k] > 0.0f))
 						continue;
+					/* The bins to sweep: with any_order only the
+					 * occupied ones. A plane between two occupied bins
+					 * costs the same wherever it lies between them (an
+					 * empty bin leaves the sums as they were), and the
+					 * first of equal costs wins, so this finds the
+					 * plane the sweep over all bins finds. */
+					int occ[BVH_BINS], m = 0;
+					for (int j = 0; j < BVH_BINS; j++) {
+						occ[m] = j;
+						m += !any_order || bs[0].n[k][j] != 0;
+					}
 					/* sweep from the right, then from the left */
 					float ra[BVH_BINS];
 					uint32_t rc[BVH_BINS];
 					f4 qlo = f4_inf(), qhi = f4_ninf();
 					uint32_t c = 0;
-					for (int j = BVH_BINS - 1; j > 0; j--) {
+					for (int t = m - 1; t > 0; t--) {
+						int j = occ[t];
 						qlo = f4_mn(qlo, bs[0].lo[k][j]);
 						qhi = f4_mx(qhi, bs[0].hi[k][j]);
 						c += bs[0].n[k][j];
-						ra[j] = area_f4(qlo, qhi);
-						rc[j] = c;
+						ra[t] = area_f4(qlo, qhi);
+						rc[t] = c;
 					}
 					qlo = f4_inf();
 					qhi = f4_ninf();
 					c = 0;
-					for (int j = 0; j < BVH_BINS - 1; j++) {
+					for (int t = 0; t < m - 1; t++) {
+						int j = occ[t];
 						qlo = f4_mn(qlo, bs[0].lo[k][j]);
 						qhi = f4_mx(qhi, bs[0].hi[k][j]);
 						c += bs[0].n[k][j];
-						if (c == 0 || rc[j + 1] == 0)
+						if (c == 0 || rc[t + 1] == 0)
 							continue;
-						float cost = area_f4(qlo, qhi) * (float)c + ra[j + 1] * (float)rc[j + 1];
+						float cost = area_f4(qlo, qhi) * (float)c + ra[t + 1] * (float)rc[t + 1];
 						if (cost < best) {
 							best = cost;
 							best_axis = k;
@@ -310,21 +330,36 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 			uint32_t mid = r.begin + cnt / 2;
 			int sah = best_axis >= 0 && r.depth < BVH_SAH_DEPTH;
 			if (sah) {
-				/* Triangles past the split plane go to the top, one
-				 * swap each, without branches (the side of a triangle
-				 * is a coin toss for the branch predictor). */
+				/* The partition of the reference build, one run at a
+				 * time: scanning up from i, triangles on the left stay
+				 * where they are; at the first one on the right (R), the
+				 * scan goes down from j to the first left one (L), which
+				 * takes R's place, while R goes to the top and the rights
+				 * met on the way move down one place. */
 				unsigned sh = 8u * (unsigned)best_axis;
 				uint32_t split = (uint32_t)best_split, i = r.begin, j = r.end;
-				while (i < j) {
-					uint32_t q = j - 1, fp = pk[i], fq = pk[q], ip = idx[i], iq = idx[q];
-					uint32_t right = ((fp >> sh) & 0xffu) > split;
-					struct tbox tp = tb[i], tq = tb[q];
-					uint32_t dp = i + right * (q - i), dq = q - right * (q - i);
-					tb[dq] = tq; tb[dp] = tp;
-					idx[dq] = iq; idx[dp] = ip;
-					pk[dq] = fq; pk[dp] = fp;
-					i += 1u - right;
-					j -= right;
+				for (;;) {
+					while (i < j && ((pk[i] >> sh) & 0xffu) <= split)
+						i++;
+					if (i >= j)
+						break;
+					uint32_t q = j - 1;
+					while (q > i && ((pk[q] >> sh) & 0xffu) > split)
+						q--;
+					struct tbox tr = tb[i];
+					uint32_t ir = idx[i];
+					if (q > i) {
+						tb[i] = tb[q];
+						idx[i] = idx[q];
+					}
+					uint32_t from = q > i ? q : i;   /* rights above from move down one */
+					memmove(&tb[from], &tb[from + 1], (j - 1 - from) * sizeof *tb);
+					memmove(&idx[from], &idx[from + 1], (j - 1 - from) * sizeof *idx);
+					tb[j - 1] = tr;
+					idx[j - 1] = ir;
+					j = from;
+					if (q > i)
+						i++;
 				}
 				mid = i;
 			}
