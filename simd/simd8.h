@@ -12,7 +12,7 @@
  *   vf8_add sub mul div min max, vf8_lt le gt ge eq ne -> vm8, vf8_select,
  *   vf8_signmask(a) (lanes whose sign bit is set, -0 and -NaN included),
  *   vm8_and or andnot(a, b) = a AND NOT b, vm8_movemask (bit i = lane i),
- *   vm8_from_bits, vi8_set1, vi8_select, vi8_lt, vi8_storeu. */
+ *   vm8_from_bits, vi8_set1, vi8_loadu, vi8_storeu, vi8_select, vi8_lt. */
 #ifndef GLINT_SIMD8_H
 #define GLINT_SIMD8_H
 
@@ -77,5 +77,6 @@ static inline vi8 vi8_select(vm8 m, vi8 a, vi8 b)
 }
 static inline vm8 vi8_lt(vi8 a, vi8 b) { vm8 r = { vi4_lt(a.lo, b.lo), vi4_lt(a.hi, b.hi) }; return r; }
 static inline void vi8_storeu(int32_t *p, vi8 a) { vi4_storeu(p, a.lo); vi4_storeu(p + 4, a.hi); }
+static inline vi8 vi8_loadu(const int32_t *p) { vi8 r = { vi4_loadu(p), vi4_loadu(p + 4) }; return r; }
 
 #endif

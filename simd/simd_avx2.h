@@ -58,5 +58,6 @@ static inline vi8 vi8_select(vm8 m, vi8 a, vi8 b)
 }
 static inline vm8 vi8_lt(vi8 a, vi8 b) { return _mm256_castsi256_ps(_mm256_cmpgt_epi32(b, a)); }
 static inline void vi8_storeu(int32_t *p, vi8 a) { _mm256_storeu_si256((__m256i *)(void *)p, a); }
+static inline vi8 vi8_loadu(const int32_t *p) { return _mm256_loadu_si256((const __m256i *)(const void *)p); }
 
 #endif

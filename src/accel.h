@@ -30,13 +30,14 @@
  *
  * Kernels (what `glint bench` compares; all give the same hits):
  *   accel_intersect / accel_occluded         one ray, 4 child boxes at once
- *   accel_intersect_packet4 / occluded_      4 rays on the SIMD lanes (best for
- *                                            coherent rays: primary, shadow rays
- *                                            to one point); drops to single-ray
- *                                            traversal when one lane is left
+ *   accel_intersect_packet / occluded_       up to 8 rays on the SIMD lanes (best
+ *                                            for coherent rays: primary, shadow
+ *                                            rays to one point); drops to
+ *                                            single-ray traversal when two or
+ *                                            fewer lanes are left
  *   accel_*_stream                           ACCEL_MODE_AUTO: reorders a batch by
  *                                            direction octant and traces groups of
- *                                            4 coherent rays as packets, the rest
+ *                                            3 to 8 coherent rays as packets, the rest
  *                                            singly; accel_*_stream_mode forces
  *                                            ACCEL_MODE_SINGLE or ACCEL_MODE_PACKET
  *   accel_ref_*                              the binary tree, scalar, pbrt style:
@@ -97,9 +98,11 @@ const char *accel_layout_name(int layout);
 int accel_intersect(const struct accel *acc, const struct ray *r, struct hit *h);
 int accel_occluded(const struct accel *acc, const struct ray *r);
 
-/* Four rays on the SIMD lanes; any order of rays is correct, coherent ones are fast. */
-void accel_intersect_packet4(const struct accel *acc, const struct ray r[4], struct hit h[4]);
-void accel_occluded_packet4(const struct accel *acc, const struct ray r[4], uint8_t occ[4]);
+/* A packet of n <= ACCEL_PACKET rays on the SIMD lanes (vf8: AVX2, or two
+ * 4-wide halves); any rays are correct, coherent ones are fast. */
+#define ACCEL_PACKET 8
+void accel_intersect_packet(const struct accel *acc, const struct ray *r, int n, struct hit *h);
+void accel_occluded_packet(const struct accel *acc, const struct ray *r, int n, uint8_t *occ);
 
 void accel_intersect_stream(const struct accel *acc, const struct ray *rays, struct hit *hits, int n);
 void accel_occluded_stream(const struct accel *acc, const struct ray *rays, uint8_t *occluded, int n);

@@ -4,15 +4,16 @@
  *    children visited nearest first in the node's order for the ray octant;
  *    a stack of (child, entry t) so that a nearer hit found later culls
  *    entries already pushed.
- *  - packets: 4 rays on the 4 lanes, each child box tested against all 4
- *    (Wald, Slusallek, Benthin, Wagner 2001, "Interactive Rendering with
- *    Coherent Ray Tracing"). When one lane is left active at a node the
- *    subtree is finished by the single-ray kernel for that lane.
+ *  - packets: up to 8 rays on the lanes of vf8, each child box tested
+ *    against all of them (Wald, Slusallek, Benthin, Wagner 2001,
+ *    "Interactive Rendering with Coherent Ray Tracing"). When two lanes or
+ *    fewer are left active at a node the subtree is finished by the
+ *    single-ray kernel, lane by lane.
  *  - streams: a batch is cut into chunks, bucketed by direction octant and
- *    traced as packets of 4 coherent rays, or singly (accel.h).
+ *    traced as packets of 3 to 8 coherent rays, or singly (accel.h).
  *
- * Triangle tests repeat geom_tri's arithmetic operation by operation (the
- * fast layout stores the very e1, e2 it computes), so hits are the brute
+ * Triangle tests repeat geom_tri's arithmetic operation by operation (e1,
+ * e2 are geom_tri's very subtractions), so hits are the brute
  * force's bit for bit wherever the SIMD layer is IEEE (all but armv7 NEON's
  * denormal flushing). Closest-hit ties keep the lowest triangle id. */
 #include "accel_int.h"
@@ -120,32 +121,35 @@ static inline int node_hit1(const struct bvh_qnode *n, const struct ray1 *x, vf4
 	return vm4_movemask(vf4_le(t0, t1));
 }
 
-/* Möller-Trumbore on up to 4 triangles (SoA, c per run) against one ray,
- * geom_tri's operations in geom_tri's order. Returns the lane mask. */
-static inline int tri4_mt(vf4 v0x, vf4 v0y, vf4 v0z, vf4 e1x, vf4 e1y, vf4 e1z, vf4 e2x, vf4 e2y, vf4 e2z,
-			  vf4 ox, vf4 oy, vf4 oz, vf4 dx, vf4 dy, vf4 dz, vf4 tmin, vf4 tmax,
-			  vf4 *t, vf4 *u, vf4 *v)
-{
-	vf4 pvx = vf4_sub(vf4_mul(dy, e2z), vf4_mul(dz, e2y));
-	vf4 pvy = vf4_sub(vf4_mul(dz, e2x), vf4_mul(dx, e2z));
-	vf4 pvz = vf4_sub(vf4_mul(dx, e2y), vf4_mul(dy, e2x));
-	vf4 det = vf4_add(vf4_add(vf4_mul(e1x, pvx), vf4_mul(e1y, pvy)), vf4_mul(e1z, pvz));
-	vf4 inv = vf4_div(vf4_set1(1.0f), det);
-	vf4 tvx = vf4_sub(ox, v0x), tvy = vf4_sub(oy, v0y), tvz = vf4_sub(oz, v0z);
-	vf4 uu = vf4_mul(vf4_add(vf4_add(vf4_mul(tvx, pvx), vf4_mul(tvy, pvy)), vf4_mul(tvz, pvz)), inv);
-	vf4 qx = vf4_sub(vf4_mul(tvy, e1z), vf4_mul(tvz, e1y));
-	vf4 qy = vf4_sub(vf4_mul(tvz, e1x), vf4_mul(tvx, e1z));
-	vf4 qz = vf4_sub(vf4_mul(tvx, e1y), vf4_mul(tvy, e1x));
-	vf4 vv = vf4_mul(vf4_add(vf4_add(vf4_mul(dx, qx), vf4_mul(dy, qy)), vf4_mul(dz, qz)), inv);
-	vf4 tt = vf4_mul(vf4_add(vf4_add(vf4_mul(e2x, qx), vf4_mul(e2y, qy)), vf4_mul(e2z, qz)), inv);
-	vf4 zero = vf4_zero(), one = vf4_set1(1.0f);
-	/* rejections written as geom_tri's (NaN passes them, as there) */
-	vm4 rej = vm4_or(vm4_or(vf4_lt(uu, zero), vf4_gt(uu, one)),
-			 vm4_or(vf4_lt(vv, zero), vf4_gt(vf4_add(uu, vv), one)));
-	vm4 ok = vm4_and(vm4_and(vf4_ne(det, zero), vf4_ge(tt, tmin)), vf4_le(tt, tmax));
-	*t = tt; *u = uu; *v = vv;
-	return vm4_movemask(vm4_andnot(ok, rej));
+/* Möller-Trumbore on 4 (vf4) or 8 (vf8) lanes: up to 4 triangles against
+ * one ray, or one triangle against a packet. geom_tri's operations in
+ * geom_tri's order, so each lane gives its bits; the rejections are written
+ * as geom_tri's (NaN passes them, as there). Returns the lane mask. */
+#define DEFINE_TRI_MT(NAME, V, M)                                                                   \
+static inline int NAME(V v0x, V v0y, V v0z, V e1x, V e1y, V e1z, V e2x, V e2y, V e2z,                \
+		       V ox, V oy, V oz, V dx, V dy, V dz, V tmin, V tmax, V *t, V *u, V *v)        \
+{                                                                                                   \
+	V pvx = V##_sub(V##_mul(dy, e2z), V##_mul(dz, e2y));                                        \
+	V pvy = V##_sub(V##_mul(dz, e2x), V##_mul(dx, e2z));                                        \
+	V pvz = V##_sub(V##_mul(dx, e2y), V##_mul(dy, e2x));                                        \
+	V det = V##_add(V##_add(V##_mul(e1x, pvx), V##_mul(e1y, pvy)), V##_mul(e1z, pvz));          \
+	V inv = V##_div(V##_set1(1.0f), det);                                                       \
+	V tvx = V##_sub(ox, v0x), tvy = V##_sub(oy, v0y), tvz = V##_sub(oz, v0z);                   \
+	V uu = V##_mul(V##_add(V##_add(V##_mul(tvx, pvx), V##_mul(tvy, pvy)), V##_mul(tvz, pvz)), inv); \
+	V qx = V##_sub(V##_mul(tvy, e1z), V##_mul(tvz, e1y));                                       \
+	V qy = V##_sub(V##_mul(tvz, e1x), V##_mul(tvx, e1z));                                       \
+	V qz = V##_sub(V##_mul(tvx, e1y), V##_mul(tvy, e1x));                                       \
+	V vv = V##_mul(V##_add(V##_add(V##_mul(dx, qx), V##_mul(dy, qy)), V##_mul(dz, qz)), inv);   \
+	V tt = V##_mul(V##_add(V##_add(V##_mul(e2x, qx), V##_mul(e2y, qy)), V##_mul(e2z, qz)), inv); \
+	V zero = V##_set1(0.0f), one = V##_set1(1.0f);                                              \
+	M rej = M##_or(M##_or(V##_lt(uu, zero), V##_gt(uu, one)),                                   \
+		       M##_or(V##_lt(vv, zero), V##_gt(V##_add(uu, vv), one)));                     \
+	M ok = M##_and(M##_and(V##_ne(det, zero), V##_ge(tt, tmin)), V##_le(tt, tmax));             \
+	*t = tt; *u = uu; *v = vv;                                                                  \
+	return M##_movemask(M##_andnot(ok, rej));                                                   \
 }
+DEFINE_TRI_MT(tri4_mt, vf4, vm4)
+DEFINE_TRI_MT(tri8_mt, vf8, vm8)
 
 /* A compact leaf gathered as 9 runs of 4 floats at base (leaf_gather);
  * lanes past c are masked off. */
@@ -438,9 +442,9 @@ static int any1(const struct accel *acc, const struct ray *r, uint32_t start, ui
 
 /* Packet lanes handed to the single-ray kernels: each lane's struct ray1 is
  * made the first time it is needed and kept for the packet's later hand-overs. */
-struct lanes1 { struct ray1 x[4]; int made; };
+struct lanes1 { struct ray1 x[ACCEL_PACKET]; int made; };
 
-static inline const struct ray1 *lane1(struct lanes1 *L, const struct ray r[4], int l)
+static inline const struct ray1 *lane1(struct lanes1 *L, const struct ray r[ACCEL_PACKET], int l)
 {
 	if (!((L->made >> l) & 1)) {
 		ray1_init(&L->x[l], &r[l]);
@@ -479,89 +483,92 @@ int accel_occluded(const struct accel *acc, const struct ray *r)
 	return accel_shapes_occluded(acc->scene, r);
 }
 
-/* ---- packets of 4 rays --------------------------------------------------- */
+/* ---- packets of 8 rays --------------------------------------------------- */
 
-struct ray4 {
-	vf4 ox, oy, oz, dx, dy, dz, ix, iy, iz, tmin;
-	vm4 nx, ny, nz;        /* lanes whose 1/d is negative on the axis */
-	int oct[4];
-	int uni;               /* all four in one octant (oct[0]): no per-lane plane select */
+/* 8 rays on the lanes of vf8: one instruction per 8 rays on AVX2, two 4-wide
+ * halves elsewhere (which still decode each node's planes once for 8 rays). */
+struct ray8 {
+	vf8 ox, oy, oz, dx, dy, dz, ix, iy, iz, tmin;
+	vm8 nx, ny, nz;        /* lanes whose 1/d is negative on the axis */
+	int oct[ACCEL_PACKET];
+	int uni;               /* all in one octant (oct[0]): no per-lane plane select */
 };
 
 /* struct ray starts o.x o.y o.z tmin d.x d.y d.z tmax (checked below): two
- * 4-wide loads per ray and two transposes give the SoA packet. */
+ * 4-wide loads per ray and two transposes per 4 rays give the SoA packet. */
 _Static_assert(offsetof(struct ray, tmin) == 12 && offsetof(struct ray, d) == 16 &&
 	       offsetof(struct ray, tmax) == 28, "struct ray layout");
 
-static inline void ray4_init(struct ray4 *x, const struct ray r[4])
+static inline void ray8_init(struct ray8 *x, const struct ray r[ACCEL_PACKET])
 {
-	float b[4][8];
-	for (int i = 0; i < 4; i++)
-		memcpy(b[i], &r[i], sizeof b[i]);
-	vf4 o0 = vf4_loadu(b[0]), o1 = vf4_loadu(b[1]), o2 = vf4_loadu(b[2]), o3 = vf4_loadu(b[3]);
-	vf4 d0 = vf4_loadu(b[0] + 4), d1 = vf4_loadu(b[1] + 4), d2 = vf4_loadu(b[2] + 4), d3 = vf4_loadu(b[3] + 4);
-	vf4_transpose(&o0, &o1, &o2, &o3);
-	vf4_transpose(&d0, &d1, &d2, &d3);
-	x->ox = o0; x->oy = o1; x->oz = o2; x->tmin = o3;
-	x->dx = d0; x->dy = d1; x->dz = d2;
+	vf4 o[2][4], d[2][4];
+	for (int h = 0; h < 2; h++) {
+		for (int i = 0; i < 4; i++) {
+			float b[8];
+			memcpy(b, &r[4 * h + i], sizeof b);
+			o[h][i] = vf4_loadu(b);
+			d[h][i] = vf4_loadu(b + 4);
+		}
+		vf4_transpose(&o[h][0], &o[h][1], &o[h][2], &o[h][3]);
+		vf4_transpose(&d[h][0], &d[h][1], &d[h][2], &d[h][3]);
+	}
+	x->ox = vf8_from4(o[0][0], o[1][0]); x->oy = vf8_from4(o[0][1], o[1][1]);
+	x->oz = vf8_from4(o[0][2], o[1][2]); x->tmin = vf8_from4(o[0][3], o[1][3]);
+	x->dx = vf8_from4(d[0][0], d[1][0]); x->dy = vf8_from4(d[0][1], d[1][1]);
+	x->dz = vf8_from4(d[0][2], d[1][2]);
 	/* 1/d as accel_rayx_init computes it (IEEE division), signs from the sign bit */
-	x->ix = vf4_rcp(d0); x->iy = vf4_rcp(d1); x->iz = vf4_rcp(d2);
-	x->nx = vi4_as_vm4(vi4_sra(vf4_as_vi4(x->ix), 31));
-	x->ny = vi4_as_vm4(vi4_sra(vf4_as_vi4(x->iy), 31));
-	x->nz = vi4_as_vm4(vi4_sra(vf4_as_vi4(x->iz), 31));
-	int bx = vm4_movemask(x->nx), by = vm4_movemask(x->ny), bz = vm4_movemask(x->nz);
-	for (int i = 0; i < 4; i++)
+	vf8 one = vf8_set1(1.0f);
+	x->ix = vf8_div(one, x->dx); x->iy = vf8_div(one, x->dy); x->iz = vf8_div(one, x->dz);
+	x->nx = vf8_signmask(x->ix); x->ny = vf8_signmask(x->iy); x->nz = vf8_signmask(x->iz);
+	int bx = vm8_movemask(x->nx), by = vm8_movemask(x->ny), bz = vm8_movemask(x->nz);
+	x->uni = 1;
+	for (int i = 0; i < ACCEL_PACKET; i++) {
 		x->oct[i] = ((bx >> i) & 1) | ((by >> i) & 1) << 1 | ((bz >> i) & 1) << 2;
-	x->uni = x->oct[0] == x->oct[1] && x->oct[0] == x->oct[2] && x->oct[0] == x->oct[3];
+		x->uni &= x->oct[i] == x->oct[0];
+	}
 }
 
-/* The 6 plane vectors of n (4 children each), decoded once per node. */
-struct planes6 { vf4 lx, hx, ly, hy, lz, hz; };
+/* The 6 plane rows of n (4 children each), decoded once per node and kept
+ * as floats: each child's plane is then one broadcast load per packet. */
+struct planes6 { float lx[4], hx[4], ly[4], hy[4], lz[4], hz[4]; };
 
 static inline void planes_all(const struct bvh_qnode *n, struct planes6 *p)
 {
 	struct frame f;
 	node_frame(n, &f);
-	p->lx = planes(n->lo_x, f.ox, f.sx); p->hx = planes(n->hi_x, f.ox, f.sx);
-	p->ly = planes(n->lo_y, f.oy, f.sy); p->hy = planes(n->hi_y, f.oy, f.sy);
-	p->lz = planes(n->lo_z, f.oz, f.sz); p->hz = planes(n->hi_z, f.oz, f.sz);
+	vf4_storeu(p->lx, planes(n->lo_x, f.ox, f.sx)); vf4_storeu(p->hx, planes(n->hi_x, f.ox, f.sx));
+	vf4_storeu(p->ly, planes(n->lo_y, f.oy, f.sy)); vf4_storeu(p->hy, planes(n->hi_y, f.oy, f.sy));
+	vf4_storeu(p->lz, planes(n->lo_z, f.oz, f.sz)); vf4_storeu(p->hz, planes(n->hi_z, f.oz, f.sz));
 }
 
-/* Child box (lanes of the planes) against the 4 rays: accel_box per lane. */
-static inline int box_hit4(vf4 lx, vf4 hx, vf4 ly, vf4 hy, vf4 lz, vf4 hz, const struct ray4 *x, vf4 tmax, vf4 *tnear)
+/* One child box (its planes as splats) against the 8 rays: accel_box per
+ * lane, near and far planes picked per lane by the sign of 1/d. */
+static inline int box_hit8(vf8 lx, vf8 hx, vf8 ly, vf8 hy, vf8 lz, vf8 hz, const struct ray8 *x, vf8 tmax, vf8 *tnear)
 {
-	vf4 x0 = vf4_mul(vf4_sub(vf4_select(x->nx, hx, lx), x->ox), x->ix);
-	vf4 x1 = vf4_mul(vf4_sub(vf4_select(x->nx, lx, hx), x->ox), x->ix);
-	vf4 y0 = vf4_mul(vf4_sub(vf4_select(x->ny, hy, ly), x->oy), x->iy);
-	vf4 y1 = vf4_mul(vf4_sub(vf4_select(x->ny, ly, hy), x->oy), x->iy);
-	vf4 z0 = vf4_mul(vf4_sub(vf4_select(x->nz, hz, lz), x->oz), x->iz);
-	vf4 z1 = vf4_mul(vf4_sub(vf4_select(x->nz, lz, hz), x->oz), x->iz);
-	vf4 t0 = vf4_max(x0, vf4_max(y0, vf4_max(z0, x->tmin)));
-	vf4 t1 = vf4_min(x1, vf4_min(y1, vf4_min(z1, tmax)));
+	vf8 x0 = vf8_mul(vf8_sub(vf8_select(x->nx, hx, lx), x->ox), x->ix);
+	vf8 x1 = vf8_mul(vf8_sub(vf8_select(x->nx, lx, hx), x->ox), x->ix);
+	vf8 y0 = vf8_mul(vf8_sub(vf8_select(x->ny, hy, ly), x->oy), x->iy);
+	vf8 y1 = vf8_mul(vf8_sub(vf8_select(x->ny, ly, hy), x->oy), x->iy);
+	vf8 z0 = vf8_mul(vf8_sub(vf8_select(x->nz, hz, lz), x->oz), x->iz);
+	vf8 z1 = vf8_mul(vf8_sub(vf8_select(x->nz, lz, hz), x->oz), x->iz);
+	vf8 t0 = vf8_max(x0, vf8_max(y0, vf8_max(z0, x->tmin)));
+	vf8 t1 = vf8_min(x1, vf8_min(y1, vf8_min(z1, tmax)));
 	*tnear = t0;
-	return vm4_movemask(vf4_le(t0, t1));
+	return vm8_movemask(vf8_le(t0, t1));
 }
 
-/* The same when all lanes share the octant: near / far planes are chosen
- * once per node (n*, f*), so the arithmetic per lane is unchanged. */
-static inline int box_hit4u(vf4 nx, vf4 fx, vf4 ny, vf4 fy, vf4 nz, vf4 fz, const struct ray4 *x, vf4 tmax, vf4 *tnear)
+/* The same when all lanes share the octant: near / far planes (n*, f*) are
+ * chosen once per node, the arithmetic per lane is unchanged. */
+static inline int box_hit8u(vf8 nx, vf8 fx, vf8 ny, vf8 fy, vf8 nz, vf8 fz, const struct ray8 *x, vf8 tmax, vf8 *tnear)
 {
-	vf4 x0 = vf4_mul(vf4_sub(nx, x->ox), x->ix), x1 = vf4_mul(vf4_sub(fx, x->ox), x->ix);
-	vf4 y0 = vf4_mul(vf4_sub(ny, x->oy), x->iy), y1 = vf4_mul(vf4_sub(fy, x->oy), x->iy);
-	vf4 z0 = vf4_mul(vf4_sub(nz, x->oz), x->iz), z1 = vf4_mul(vf4_sub(fz, x->oz), x->iz);
-	vf4 t0 = vf4_max(x0, vf4_max(y0, vf4_max(z0, x->tmin)));
-	vf4 t1 = vf4_min(x1, vf4_min(y1, vf4_min(z1, tmax)));
+	vf8 x0 = vf8_mul(vf8_sub(nx, x->ox), x->ix), x1 = vf8_mul(vf8_sub(fx, x->ox), x->ix);
+	vf8 y0 = vf8_mul(vf8_sub(ny, x->oy), x->iy), y1 = vf8_mul(vf8_sub(fy, x->oy), x->iy);
+	vf8 z0 = vf8_mul(vf8_sub(nz, x->oz), x->iz), z1 = vf8_mul(vf8_sub(fz, x->oz), x->iz);
+	vf8 t0 = vf8_max(x0, vf8_max(y0, vf8_max(z0, x->tmin)));
+	vf8 t1 = vf8_min(x1, vf8_min(y1, vf8_min(z1, tmax)));
 	*tnear = t0;
-	return vm4_movemask(vf4_le(t0, t1));
+	return vm8_movemask(vf8_le(t0, t1));
 }
-
-#define BOX_HIT4U(nx, fx, ny, fy, nz, fz, C, x, tmax, tn) \
-	box_hit4u(vf4_bcast(nx, C), vf4_bcast(fx, C), vf4_bcast(ny, C), vf4_bcast(fy, C), \
-		  vf4_bcast(nz, C), vf4_bcast(fz, C), x, tmax, tn)
-
-#define BOX_HIT4(p, C, x, tmax, tn) \
-	box_hit4(vf4_bcast((p).lx, C), vf4_bcast((p).hx, C), vf4_bcast((p).ly, C), vf4_bcast((p).hy, C), \
-		 vf4_bcast((p).lz, C), vf4_bcast((p).hz, C), x, tmax, tn)
 
 /* Triangle j of a leaf (range first.., count c) as 9 scalars: v0, e1, e2
  * (geom_tri's subtractions). */
@@ -585,46 +592,42 @@ static inline void leaf_tri(const struct accel *acc, uint32_t ref, uint32_t firs
 	f[6] = e2.x; f[7] = e2.y; f[8] = e2.z;
 }
 
-static inline int tri_vs4(const float f[9], const struct ray4 *x, vf4 tmax, vf4 *t, vf4 *u, vf4 *v)
+static inline int tri_vs8(const float f[9], const struct ray8 *x, vf8 tmax, vf8 *t, vf8 *u, vf8 *v)
 {
-	return tri4_mt(vf4_set1(f[0]), vf4_set1(f[1]), vf4_set1(f[2]), vf4_set1(f[3]), vf4_set1(f[4]),
-		       vf4_set1(f[5]), vf4_set1(f[6]), vf4_set1(f[7]), vf4_set1(f[8]),
+	return tri8_mt(vf8_set1(f[0]), vf8_set1(f[1]), vf8_set1(f[2]), vf8_set1(f[3]), vf8_set1(f[4]),
+		       vf8_set1(f[5]), vf8_set1(f[6]), vf8_set1(f[7]), vf8_set1(f[8]),
 		       x->ox, x->oy, x->oz, x->dx, x->dy, x->dz, x->tmin, tmax, t, u, v);
 }
 
 /* Packets hand a subtree to the single-ray kernel, lane by lane, when one
- * lane is left, or at an inner node when at most HANDOVER_LANES are: two
- * lanes use half the packet's box tests, and the single-ray node test with
- * its nearest-first order does better on them. Measured (callgrind,
- * instructions/ray, bunny and sponza-interior): 2 beats 1 and 3 overall
- * (the compact layout's coherent primary rays lose ~3% on sponza-interior,
- * its leaves being gathered per lane; restricting it to the fast layout
- * measured worse for both). */
+ * lane is left, or at an inner node when at most HANDOVER_LANES are: the
+ * single-ray node test with its nearest-first order does better on them
+ * than a packet test that works for all 8 lanes. */
 #ifndef HANDOVER_LANES
 #define HANDOVER_LANES 2
 #endif
 
-struct entry4 { uint32_t ref, cnt; int mask; float t[4]; };
+struct entry8 { uint32_t ref, cnt; int mask; float t[ACCEL_PACKET]; };
 
 /* Lanes whose ray meets the scene's (exact, padded) triangle bounds. */
-static inline int root_hit4(const struct accel *acc, const struct ray4 *x, vf4 tmax, vf4 *tn)
+static inline int root_hit8(const struct accel *acc, const struct ray8 *x, vf8 tmax, vf8 *tn)
 {
 	box3 b = acc->bounds;
-	return box_hit4(vf4_set1(b.lo.x), vf4_set1(b.hi.x), vf4_set1(b.lo.y), vf4_set1(b.hi.y),
-			vf4_set1(b.lo.z), vf4_set1(b.hi.z), x, tmax, tn);
+	return box_hit8(vf8_set1(b.lo.x), vf8_set1(b.hi.x), vf8_set1(b.lo.y), vf8_set1(b.hi.y),
+			vf8_set1(b.lo.z), vf8_set1(b.hi.z), x, tmax, tn);
 }
 
 /* Lane-mask helpers by table (called once per packet stack pop). */
 static const int8_t popcount_tab[16] = { 0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4 };
 static const int8_t lowest_tab[16] = { 3, 0, 1, 0, 2, 0, 1, 0, 3, 0, 1, 0, 2, 0, 1, 0 };
-static inline int popcount4(int m) { return popcount_tab[m & 15]; }
-static inline int lowest(int m) { return lowest_tab[m & 15]; }
+static inline int popcount8(int m) { return popcount_tab[m & 15] + popcount_tab[(m >> 4) & 15]; }
+static inline int lowest(int m) { return m & 15 ? lowest_tab[m & 15] : 4 + lowest_tab[(m >> 4) & 15]; }
 
 /* Pushes the children of n hit by some lane, in the node's order for the
  * octant so that the next nearest is on top, all but the nearest: that one
  * is returned (*ref, *cnt, *mask) and traversed next without a trip through
  * the stack. */
-static inline int push4n(const struct bvh_qnode *n, const int *m, const vf4 *tn, int oct, struct entry4 *st, int sp,
+static inline int push8n(const struct bvh_qnode *n, const int *m, const vf8 *tn, int oct, struct entry8 *st, int sp,
 			 uint32_t *ref, uint32_t *cnt, int *mask)
 {
 	unsigned ord = n->order[oct];
@@ -637,7 +640,7 @@ static inline int push4n(const struct bvh_qnode *n, const int *m, const vf4 *tn,
 			st[sp].ref = n->child[pend];
 			st[sp].cnt = bvh_qcount(n, pend);
 			st[sp].mask = m[pend];
-			vf4_storeu(st[sp].t, tn[pend]);
+			vf8_storeu(st[sp].t, tn[pend]);
 			sp++;
 		}
 		pend = c;
@@ -648,7 +651,7 @@ static inline int push4n(const struct bvh_qnode *n, const int *m, const vf4 *tn,
 	return sp;
 }
 
-static inline int children4(const struct bvh_qnode *n, const struct ray4 *x, int active, vf4 tmax, int *m, vf4 *tn)
+static inline int children8(const struct bvh_qnode *n, const struct ray8 *x, int active, vf8 tmax, int *m, vf8 *tn)
 {
 	STAT(nodes, 1);
 	struct planes6 p;
@@ -656,18 +659,16 @@ static inline int children4(const struct bvh_qnode *n, const struct ray4 *x, int
 	int valid = child_mask(n);
 	if (x->uni) {
 		int o = x->oct[0];
-		vf4 nx = o & 1 ? p.hx : p.lx, fx = o & 1 ? p.lx : p.hx;
-		vf4 ny = o & 2 ? p.hy : p.ly, fy = o & 2 ? p.ly : p.hy;
-		vf4 nz = o & 4 ? p.hz : p.lz, fz = o & 4 ? p.lz : p.hz;
-		m[0] = BOX_HIT4U(nx, fx, ny, fy, nz, fz, 0, x, tmax, &tn[0]);
-		m[1] = BOX_HIT4U(nx, fx, ny, fy, nz, fz, 1, x, tmax, &tn[1]);
-		m[2] = BOX_HIT4U(nx, fx, ny, fy, nz, fz, 2, x, tmax, &tn[2]);
-		m[3] = BOX_HIT4U(nx, fx, ny, fy, nz, fz, 3, x, tmax, &tn[3]);
+		const float *nx = o & 1 ? p.hx : p.lx, *fx = o & 1 ? p.lx : p.hx;
+		const float *ny = o & 2 ? p.hy : p.ly, *fy = o & 2 ? p.ly : p.hy;
+		const float *nz = o & 4 ? p.hz : p.lz, *fz = o & 4 ? p.lz : p.hz;
+		for (int c = 0; c < 4; c++)
+			m[c] = box_hit8u(vf8_set1(nx[c]), vf8_set1(fx[c]), vf8_set1(ny[c]), vf8_set1(fy[c]),
+					 vf8_set1(nz[c]), vf8_set1(fz[c]), x, tmax, &tn[c]);
 	} else {
-		m[0] = BOX_HIT4(p, 0, x, tmax, &tn[0]);
-		m[1] = BOX_HIT4(p, 1, x, tmax, &tn[1]);
-		m[2] = BOX_HIT4(p, 2, x, tmax, &tn[2]);
-		m[3] = BOX_HIT4(p, 3, x, tmax, &tn[3]);
+		for (int c = 0; c < 4; c++)
+			m[c] = box_hit8(vf8_set1(p.lx[c]), vf8_set1(p.hx[c]), vf8_set1(p.ly[c]), vf8_set1(p.hy[c]),
+					vf8_set1(p.lz[c]), vf8_set1(p.hz[c]), x, tmax, &tn[c]);
 	}
 	/* branch-free: a child slot that is empty gets no lane */
 	m[0] &= active & -(valid & 1);
@@ -677,47 +678,52 @@ static inline int children4(const struct bvh_qnode *n, const struct ray4 *x, int
 	return m[0] | m[1] | m[2] | m[3];
 }
 
-void accel_intersect_packet4(const struct accel *acc, const struct ray r[4], struct hit h[4])
+/* The packet's rays, lanes past n repeating r[0] (and never active). */
+static inline void packet_fill(const struct ray *r, int n, struct ray p[ACCEL_PACKET])
 {
-	if (!acc->qnodes || WATERTIGHT) {
-		for (int i = 0; i < 4; i++)
-			accel_intersect(acc, &r[i], &h[i]);
-		return;
-	}
-	STAT(rays, 4);
-	struct ray4 x;
-	ray4_init(&x, r);
+	for (int i = 0; i < ACCEL_PACKET; i++)
+		p[i] = r[i < n ? i : 0];
+}
+
+static void intersect8(const struct accel *acc, const struct ray r[ACCEL_PACKET], int lanes, struct hit h[ACCEL_PACKET])
+{
+	STAT(rays, popcount8(lanes));
+	struct ray8 x;
+	ray8_init(&x, r);
 	struct lanes1 L1;
 	L1.made = 0;
 	/* lane state; no hit yet = prim INT32_MAX at t = tmax */
-	vf4 bt = vf4_setr(r[0].tmax, r[1].tmax, r[2].tmax, r[3].tmax), bu = vf4_zero(), bv = vf4_zero();
-	vi4 bp = vi4_set1(INT32_MAX);
-	struct entry4 st[ACCEL_STACK];
+	float ta[ACCEL_PACKET], ua[ACCEL_PACKET], va[ACCEL_PACKET];
+	int32_t pa[ACCEL_PACKET];
+	for (int i = 0; i < ACCEL_PACKET; i++)
+		ta[i] = r[i].tmax;
+	vf8 bt = vf8_loadu(ta), bu = vf8_set1(0.0f), bv = vf8_set1(0.0f);
+	vi8 bp = vi8_set1(INT32_MAX);
+	struct entry8 st[ACCEL_STACK];
 	int sp = 0;
 	/* the entry being traversed: (ref, cnt) with its active lanes */
 	uint32_t ref = 0, cnt = 0;
 	int active = 0;
 	if (acc->nqnodes) {
-		vf4 tn;
-		active = root_hit4(acc, &x, bt, &tn);
+		vf8 tn;
+		active = root_hit8(acc, &x, bt, &tn) & lanes;
 	}
 	for (;;) {
 		if (!active) {
 			/* pop: lanes whose best hit is nearer than the entry are done with it */
 			while (sp > 0 && !active) {
-				const struct entry4 *en = &st[--sp];
-				active = en->mask & vm4_movemask(vf4_le(vf4_loadu(en->t), bt));
+				const struct entry8 *en = &st[--sp];
+				active = en->mask & vm8_movemask(vf8_le(vf8_loadu(en->t), bt));
 				ref = en->ref;
 				cnt = en->cnt;
 			}
 			if (!active)
 				break;
 		}
-		if (popcount4(active) == 1 || (popcount4(active) <= HANDOVER_LANES && !(ref & BVH_LEAF))) {
+		int lanes_left = popcount8(active);
+		if (lanes_left == 1 || (lanes_left <= HANDOVER_LANES && !(ref & BVH_LEAF))) {
 			/* few lanes left: the single-ray kernel finishes this subtree */
-			float ta[4], ua[4], va[4];
-			int32_t pa[4];
-			vf4_storeu(ta, bt); vf4_storeu(ua, bu); vf4_storeu(va, bv); vi4_storeu(pa, bp);
+			vf8_storeu(ta, bt); vf8_storeu(ua, bu); vf8_storeu(va, bv); vi8_storeu(pa, bp);
 			for (int a = active; a; a &= a - 1) {
 				int l = lowest(a);
 				struct hit hh = { ta[l], pa[l] == INT32_MAX ? PRIM_NONE : (uint32_t)pa[l], ua[l], va[l] };
@@ -726,7 +732,7 @@ void accel_intersect_packet4(const struct accel *acc, const struct ray r[4], str
 					ta[l] = hh.t; ua[l] = hh.u; va[l] = hh.v; pa[l] = (int32_t)hh.prim;
 				}
 			}
-			bt = vf4_loadu(ta); bu = vf4_loadu(ua); bv = vf4_loadu(va); bp = vi4_loadu(pa);
+			bt = vf8_loadu(ta); bu = vf8_loadu(ua); bv = vf8_loadu(va); bp = vi8_loadu(pa);
 			active = 0;
 			continue;
 		}
@@ -735,37 +741,37 @@ void accel_intersect_packet4(const struct accel *acc, const struct ray r[4], str
 			leaf_range(acc, ref, cnt, &first, &count);
 			STAT(leaves, 1);
 			STAT(tris, count);
-			vm4 act = vm4_from_bits(active);
+			vm8 act = vm8_from_bits(active);
 			for (uint32_t j = 0; j < count; j++) {
 				float f[9];
 				leaf_tri(acc, ref, first, j, f);
-				vf4 t, u, v;
-				int m = tri_vs4(f, &x, bt, &t, &u, &v);
+				vf8 t, u, v;
+				int m = tri_vs8(f, &x, bt, &t, &u, &v);
 				if (!(m & active))
 					continue;
-				vi4 k = vi4_set1((int32_t)acc->prim_index[first + j]);
-				vm4 better = vm4_or(vf4_lt(t, bt), vm4_and(vf4_eq(t, bt), vi4_lt(k, bp)));
-				vm4 take = vm4_and(vm4_and(vm4_from_bits(m), act), better);
-				bt = vf4_select(take, t, bt);
-				bu = vf4_select(take, u, bu);
-				bv = vf4_select(take, v, bv);
-				bp = vi4_select(take, k, bp);
+				vi8 k = vi8_set1((int32_t)acc->prim_index[first + j]);
+				vm8 better = vm8_or(vf8_lt(t, bt), vm8_and(vf8_eq(t, bt), vi8_lt(k, bp)));
+				vm8 take = vm8_and(vm8_and(vm8_from_bits(m), act), better);
+				bt = vf8_select(take, t, bt);
+				bu = vf8_select(take, u, bu);
+				bv = vf8_select(take, v, bv);
+				bp = vi8_select(take, k, bp);
 			}
 			active = 0;
 			continue;
 		}
 		const struct bvh_qnode *n = &acc->qnodes[ref];
 		int m[4];
-		vf4 tn[4];
-		if (children4(n, &x, active, bt, m, tn))
-			sp = push4n(n, m, tn, x.oct[lowest(active)], st, sp, &ref, &cnt, &active);
+		vf8 tn[4];
+		if (children8(n, &x, active, bt, m, tn))
+			sp = push8n(n, m, tn, x.oct[lowest(active)], st, sp, &ref, &cnt, &active);
 		else
 			active = 0;
 	}
-	float ta[4], ua[4], va[4];
-	int32_t pa[4];
-	vf4_storeu(ta, bt); vf4_storeu(ua, bu); vf4_storeu(va, bv); vi4_storeu(pa, bp);
-	for (int i = 0; i < 4; i++) {
+	vf8_storeu(ta, bt); vf8_storeu(ua, bu); vf8_storeu(va, bv); vi8_storeu(pa, bp);
+	for (int i = 0; i < ACCEL_PACKET; i++) {
+		if (!((lanes >> i) & 1))
+			continue;
 		h[i].t = ta[i];
 		h[i].prim = pa[i] == INT32_MAX ? PRIM_NONE : (uint32_t)pa[i];
 		h[i].u = pa[i] == INT32_MAX ? 0.0f : ua[i];
@@ -776,33 +782,31 @@ void accel_intersect_packet4(const struct accel *acc, const struct ray r[4], str
 	}
 }
 
-void accel_occluded_packet4(const struct accel *acc, const struct ray r[4], uint8_t occ[4])
+static void occluded8(const struct accel *acc, const struct ray r[ACCEL_PACKET], int lanes, uint8_t occ[ACCEL_PACKET])
 {
-	if (!acc->qnodes || WATERTIGHT) {
-		for (int i = 0; i < 4; i++)
-			occ[i] = (uint8_t)accel_occluded(acc, &r[i]);
-		return;
-	}
-	STAT(rays, 4);
-	struct ray4 x;
-	ray4_init(&x, r);
+	STAT(rays, popcount8(lanes));
+	struct ray8 x;
+	ray8_init(&x, r);
 	struct lanes1 L1;
 	L1.made = 0;
-	vf4 tmax = vf4_setr(r[0].tmax, r[1].tmax, r[2].tmax, r[3].tmax);
-	int done = 0;
-	struct entry4 st[ACCEL_STACK];
+	float tb[ACCEL_PACKET];
+	for (int i = 0; i < ACCEL_PACKET; i++)
+		tb[i] = r[i].tmax;
+	vf8 tmax = vf8_loadu(tb);
+	int done = ~lanes & 255;   /* lanes past the packet's count count as done */
+	struct entry8 st[ACCEL_STACK];
 	int sp = 0;
 	uint32_t ref = 0, cnt = 0;
 	int active = 0;
 	if (acc->nqnodes) {
-		vf4 tn;
-		active = root_hit4(acc, &x, tmax, &tn);
+		vf8 tn;
+		active = root_hit8(acc, &x, tmax, &tn) & lanes;
 	}
-	while (done != 15) {
+	while (done != 255) {
 		active &= ~done;
 		if (!active) {
 			while (sp > 0 && !active) {
-				const struct entry4 *en = &st[--sp];
+				const struct entry8 *en = &st[--sp];
 				active = en->mask & ~done;
 				ref = en->ref;
 				cnt = en->cnt;
@@ -810,7 +814,8 @@ void accel_occluded_packet4(const struct accel *acc, const struct ray r[4], uint
 			if (!active)
 				break;
 		}
-		if (popcount4(active) == 1 || (popcount4(active) <= HANDOVER_LANES && !(ref & BVH_LEAF))) {
+		int lanes_left = popcount8(active);
+		if (lanes_left == 1 || (lanes_left <= HANDOVER_LANES && !(ref & BVH_LEAF))) {
 			for (int a = active; a; a &= a - 1) {
 				int l = lowest(a);
 				if (any1x(acc, &r[l], lane1(&L1, r, l), ref, cnt))
@@ -827,42 +832,74 @@ void accel_occluded_packet4(const struct accel *acc, const struct ray r[4], uint
 			for (uint32_t j = 0; j < count && (active & ~done); j++) {
 				float f[9];
 				leaf_tri(acc, ref, first, j, f);
-				vf4 t, u, v;
-				done |= tri_vs4(f, &x, tmax, &t, &u, &v) & active;
+				vf8 t, u, v;
+				done |= tri_vs8(f, &x, tmax, &t, &u, &v) & active;
 			}
 			active = 0;
 			continue;
 		}
 		const struct bvh_qnode *n = &acc->qnodes[ref];
 		int m[4];
-		vf4 tn[4];
-		if (children4(n, &x, active, tmax, m, tn))
-			sp = push4n(n, m, tn, x.oct[lowest(active)], st, sp, &ref, &cnt, &active);
+		vf8 tn[4];
+		if (children8(n, &x, active, tmax, m, tn))
+			sp = push8n(n, m, tn, x.oct[lowest(active)], st, sp, &ref, &cnt, &active);
 		else
 			active = 0;
 	}
-	for (int i = 0; i < 4; i++)
-		occ[i] = (uint8_t)(((done >> i) & 1) || accel_shapes_occluded(acc->scene, &r[i]));
+	for (int i = 0; i < ACCEL_PACKET; i++)
+		if ((lanes >> i) & 1)
+			occ[i] = (uint8_t)(((done >> i) & 1) || accel_shapes_occluded(acc->scene, &r[i]));
+}
+
+void accel_intersect_packet(const struct accel *acc, const struct ray *r, int n, struct hit *h)
+{
+	if (!acc->qnodes || WATERTIGHT || n < 2) {
+		for (int i = 0; i < n; i++)
+			accel_intersect(acc, &r[i], &h[i]);
+		return;
+	}
+	struct ray p[ACCEL_PACKET];
+	struct hit ph[ACCEL_PACKET];
+	packet_fill(r, n, p);
+	intersect8(acc, p, (1 << n) - 1, ph);
+	memcpy(h, ph, (size_t)n * sizeof *h);
+}
+
+void accel_occluded_packet(const struct accel *acc, const struct ray *r, int n, uint8_t *occ)
+{
+	if (!acc->qnodes || WATERTIGHT || n < 2) {
+		for (int i = 0; i < n; i++)
+			occ[i] = (uint8_t)accel_occluded(acc, &r[i]);
+		return;
+	}
+	struct ray p[ACCEL_PACKET];
+	uint8_t po[ACCEL_PACKET];
+	packet_fill(r, n, p);
+	occluded8(acc, p, (1 << n) - 1, po);
+	memcpy(occ, po, (size_t)n);
 }
 
 /* ---- streams --------------------------------------------------------------- */
 
 #define CHUNK 64
 
-/* Four rays are worth a packet when their directions lie within ~25 degrees
- * of the first one's (they then mostly visit the same nodes). */
-static int coherent4(const struct ray *r[4])
+/* Rays are worth a packet when their directions lie within ~25 degrees of
+ * the first one's (they then mostly visit the same nodes). */
+static int coherent(const struct ray *r, int n)
 {
-	v3 d0 = r[0]->d;
+	v3 d0 = r[0].d;
 	float l0 = v3_dot(d0, d0);
-	for (int i = 1; i < 4; i++) {
-		v3 d = r[i]->d;
+	for (int i = 1; i < n; i++) {
+		v3 d = r[i].d;
 		float c = v3_dot(d0, d);
 		if (!(c > 0.0f) || c * c < 0.81f * l0 * v3_dot(d, d))
 			return 0;
 	}
 	return 1;
 }
+
+/* The smallest group traced as a packet; fewer rays go singly. */
+#define PACKET_MIN 3
 
 static inline int octant(const struct ray *r)
 {
@@ -886,6 +923,20 @@ static void chunk_sort(const struct ray *rays, int n, uint8_t *idx, int *bucket_
 		idx[pos[oc[i]]++] = (uint8_t)i;
 }
 
+/* The next group of a chunk sorted by octant: up to ACCEL_PACKET rays of
+ * one octant from position i, gathered into p. Returns how many to trace
+ * as a packet (0: trace rays[idx[i]] singly). */
+static int stream_group(const struct ray *cr, const uint8_t *idx, int i, int end, enum accel_mode mode,
+			struct ray p[ACCEL_PACKET])
+{
+	int k = end - i < ACCEL_PACKET ? end - i : ACCEL_PACKET;
+	if (k < PACKET_MIN)
+		return 0;
+	for (int j = 0; j < k; j++)
+		p[j] = cr[idx[i + j]];
+	return mode == ACCEL_MODE_PACKET || coherent(p, k) ? k : 0;
+}
+
 void accel_intersect_stream_mode(const struct accel *acc, const struct ray *rays, struct hit *hits,
 				 int n, enum accel_mode mode)
 {
@@ -901,24 +952,21 @@ void accel_intersect_stream_mode(const struct accel *acc, const struct ray *rays
 		uint8_t idx[CHUNK];
 		int end[8];
 		chunk_sort(cr, m, idx, end);
-		int i = 0;
-		for (int o = 0; o < 8; o++) {
-			for (; i + 4 <= end[o]; i += 4) {
-				const struct ray *p[4] = { &cr[idx[i]], &cr[idx[i + 1]], &cr[idx[i + 2]], &cr[idx[i + 3]] };
-				if (mode == ACCEL_MODE_PACKET || coherent4(p)) {
-					struct ray pr[4] = { *p[0], *p[1], *p[2], *p[3] };
-					struct hit ph[4];
-					accel_intersect_packet4(acc, pr, ph);
-					for (int k = 0; k < 4; k++)
-						ch[idx[i + k]] = ph[k];
-				} else {
-					for (int k = 0; k < 4; k++)
-						accel_intersect(acc, p[k], &ch[idx[i + k]]);
+		for (int o = 0, i = 0; o < 8; o++)
+			while (i < end[o]) {
+				struct ray p[ACCEL_PACKET];
+				struct hit ph[ACCEL_PACKET];
+				int k = stream_group(cr, idx, i, end[o], mode, p);
+				if (!k) {
+					accel_intersect(acc, &cr[idx[i]], &ch[idx[i]]);
+					i++;
+					continue;
 				}
+				accel_intersect_packet(acc, p, k, ph);
+				for (int j = 0; j < k; j++)
+					ch[idx[i + j]] = ph[j];
+				i += k;
 			}
-			for (; i < end[o]; i++)
-				accel_intersect(acc, &cr[idx[i]], &ch[idx[i]]);
-		}
 	}
 }
 
@@ -937,23 +985,20 @@ void accel_occluded_stream_mode(const struct accel *acc, const struct ray *rays,
 		uint8_t idx[CHUNK];
 		int end[8];
 		chunk_sort(cr, m, idx, end);
-		int i = 0;
-		for (int o = 0; o < 8; o++) {
-			for (; i + 4 <= end[o]; i += 4) {
-				const struct ray *p[4] = { &cr[idx[i]], &cr[idx[i + 1]], &cr[idx[i + 2]], &cr[idx[i + 3]] };
-				if (mode == ACCEL_MODE_PACKET || coherent4(p)) {
-					struct ray pr[4] = { *p[0], *p[1], *p[2], *p[3] };
-					uint8_t po[4];
-					accel_occluded_packet4(acc, pr, po);
-					for (int k = 0; k < 4; k++)
-						co[idx[i + k]] = po[k];
-				} else {
-					for (int k = 0; k < 4; k++)
-						co[idx[i + k]] = (uint8_t)accel_occluded(acc, p[k]);
+		for (int o = 0, i = 0; o < 8; o++)
+			while (i < end[o]) {
+				struct ray p[ACCEL_PACKET];
+				uint8_t po[ACCEL_PACKET];
+				int k = stream_group(cr, idx, i, end[o], mode, p);
+				if (!k) {
+					co[idx[i]] = (uint8_t)accel_occluded(acc, &cr[idx[i]]);
+					i++;
+					continue;
 				}
+				accel_occluded_packet(acc, p, k, po);
+				for (int j = 0; j < k; j++)
+					co[idx[i + j]] = po[j];
+				i += k;
 			}
-			for (; i < end[o]; i++)
-				co[idx[i]] = (uint8_t)accel_occluded(acc, &cr[idx[i]]);
-		}
 	}
 }

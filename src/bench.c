@@ -251,21 +251,21 @@ static void trace_single(const struct bench_job *j, uint32_t i)
 	}
 }
 
-/* Four rays by index (duplicates allowed at the edges). */
-static void trace_packet(const struct bench_job *j, const uint32_t idx[4])
+/* A packet of rays by index (n <= ACCEL_PACKET). */
+static void trace_packet(const struct bench_job *j, const uint32_t *idx, int n)
 {
-	struct ray r[4];
-	for (int k = 0; k < 4; k++)
-		r[k] = j->rays[idx[k]];
+	struct ray r[ACCEL_PACKET];
+	for (int k = 0; k < ACCEL_PACKET; k++)   /* lanes past n repeat ray 0 (unused) */
+		r[k] = j->rays[idx[k < n ? k : 0]];
 	if (j->occluded) {
-		uint8_t o[4];
-		accel_occluded_packet4(j->acc, r, o);
-		for (int k = 0; k < 4; k++)
+		uint8_t o[ACCEL_PACKET];
+		accel_occluded_packet(j->acc, r, n, o);
+		for (int k = 0; k < n; k++)
 			j->occ[idx[k]] = (uint8_t)(o[k] != 0);
 	} else {
-		struct hit h[4];
-		accel_intersect_packet4(j->acc, r, h);
-		for (int k = 0; k < 4; k++) {
+		struct hit h[ACCEL_PACKET];
+		accel_intersect_packet(j->acc, r, n, h);
+		for (int k = 0; k < n; k++) {
 			fix_miss(&h[k]);
 			j->hits[idx[k]] = h[k];
 		}
@@ -281,12 +281,14 @@ static uint32_t job_chunks(const struct bench_job *j)
 
 static void run_chunk(const struct bench_job *j, uint32_t c)
 {
-	if (j->tiles) {   /* primary packets: the 2x2 pixel tiles of rows 2c, 2c+1 */
-		uint32_t w = (uint32_t)j->w, y0 = 2 * c, y1 = y0 + 1 < (uint32_t)j->h ? y0 + 1 : y0;
-		for (uint32_t x = 0; x < w; x += 2) {
-			uint32_t x1 = x + 1 < w ? x + 1 : x;
-			uint32_t idx[4] = { y0 * w + x, y0 * w + x1, y1 * w + x, y1 * w + x1 };
-			trace_packet(j, idx);
+	if (j->tiles) {   /* primary packets: the 4x2 pixel tiles of rows 2c, 2c+1 (as Embree's) */
+		uint32_t w = (uint32_t)j->w, y0 = 2 * c, rows = y0 + 1 < (uint32_t)j->h ? 2 : 1;
+		for (uint32_t x = 0; x < w; x += 4) {
+			uint32_t idx[ACCEL_PACKET], k = 0;
+			for (uint32_t y = y0; y < y0 + rows; y++)
+				for (uint32_t xx = x; xx < x + 4 && xx < w; xx++)
+					idx[k++] = y * w + xx;
+			trace_packet(j, idx, (int)k);
 		}
 		return;
 	}
@@ -294,12 +296,12 @@ static void run_chunk(const struct bench_job *j, uint32_t c)
 	if (j->mode == MODE_SINGLE) {
 		for (uint32_t i = lo; i < hi; i++)
 			trace_single(j, i);
-	} else if (j->mode == MODE_PACKET) {
-		for (uint32_t i = lo; i < hi; i += 4) {
-			uint32_t idx[4];
-			for (uint32_t k = 0; k < 4; k++)
-				idx[k] = i + k < hi ? i + k : hi - 1;
-			trace_packet(j, idx);
+	} else if (j->mode == MODE_PACKET) {   /* consecutive rays, ACCEL_PACKET at a time */
+		for (uint32_t i = lo; i < hi; i += ACCEL_PACKET) {
+			uint32_t idx[ACCEL_PACKET], k = 0;
+			for (; k < ACCEL_PACKET && i + k < hi; k++)
+				idx[k] = i + k;
+			trace_packet(j, idx, (int)k);
 		}
 	} else if (j->occluded) {
 		accel_occluded_stream_mode(j->acc, j->rays + lo, j->occ + lo, (int)(hi - lo), ACCEL_MODE_AUTO);

@@ -202,14 +202,21 @@ static void run_kernels(const char *name, const struct accel *acc, const struct 
 	snprintf(what, sizeof what, "%s single", set);
 	report(what, name, acc, &k, n);
 
+	/* packets of every size 1..ACCEL_PACKET in turn (partial packets mask
+	 * their unused lanes), over consecutive rays: coherent for the camera
+	 * and shadow sets, not for the random families */
 	memset(&k, 0, sizeof k);
-	for (int i = 0; i + 4 <= n; i += 4) {
-		accel_intersect_packet4(acc, &rays[i], &got[i]);
-		accel_occluded_packet4(acc, &rays[i], &occ[i]);
+	for (int i = 0, p = 0; i < n; p++) {
+		int sz = 1 + (p + (ACCEL_PACKET - 1)) % ACCEL_PACKET;
+		if (sz > n - i)
+			sz = n - i;
+		accel_intersect_packet(acc, &rays[i], sz, &got[i]);
+		accel_occluded_packet(acc, &rays[i], sz, &occ[i]);
+		i += sz;
 	}
-	for (int i = 0; i + 4 <= n; i++)
+	for (int i = 0; i < n; i++)
 		tally(&k, s, &rays[i], &got[i], &want[i], occ[i], wocc[i]);
-	snprintf(what, sizeof what, "%s packet4", set);
+	snprintf(what, sizeof what, "%s packet", set);
 	report(what, name, acc, &k, n);
 
 	static const enum accel_mode modes[3] = { ACCEL_MODE_AUTO, ACCEL_MODE_SINGLE, ACCEL_MODE_PACKET };

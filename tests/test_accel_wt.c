@@ -158,9 +158,9 @@ int main(void)
 			leaks[0] += !accel_intersect(&ta.acc, &rays[i], &hh);
 			leaks[0] += !accel_occluded(&ta.acc, &rays[i]);
 		}
-		for (int i = 0; i + 4 <= n; i += 4)
-			accel_intersect_packet4(&ta.acc, &rays[i], &h[i]);
-		for (int i = 0; i + 4 <= n; i += 4)
+		for (int i = 0; i + ACCEL_PACKET <= n; i += ACCEL_PACKET)
+			accel_intersect_packet(&ta.acc, &rays[i], ACCEL_PACKET, &h[i]);
+		for (int i = 0; i + ACCEL_PACKET <= n; i += ACCEL_PACKET)
 			leaks[1] += h[i].prim == PRIM_NONE;
 		accel_intersect_stream(&ta.acc, rays, h, n);
 		accel_occluded_stream(&ta.acc, rays, o, n);

@@ -543,11 +543,9 @@ static void check_wide8(void)
 		for (int i = 0; i < 8; i++)
 			r4[i] = (x >> i) & 1 ? a[i] : b[i];
 		bad_m += same_lanes(r8, r4, 8);
-		vi8 IA = vi8_set1(0), IB = vi8_set1(0);
-		for (int i = 0; i < 8; i++) {   /* vi8 has no load: build it from selects */
-			IA = vi8_select(vm8_from_bits(1 << i), vi8_set1(ia[i]), IA);
-			IB = vi8_select(vm8_from_bits(1 << i), vi8_set1(ib[i]), IB);
-		}
+		vi8 IA = vi8_loadu(ia), IB = vi8_loadu(ib);
+		vi8_storeu(i8, IA);
+		bad_i += memcmp(i8, ia, sizeof i8) != 0;
 		vi8_storeu(i8, vi8_select(my, IA, IB));
 		int lt = 0;
 		for (int i = 0; i < 8; i++) {
