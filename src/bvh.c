@@ -51,14 +51,6 @@ static inline box3 bx_union(box3 a, const box3 *b)
 	return a;
 }
 
-/* Bin of centroid coordinate c: the same expression in the binning and in
- * the partition, so both agree on every triangle. */
-static inline int bin_of(float c, float lo, float scale)
-{
-	int b = (int)((c - lo) * scale);
-	return b < 0 ? 0 : b >= BVH_BINS ? BVH_BINS - 1 : b;
-}
-
 /* f4: 4 floats for the build's box rows. vf4_min/vf4_max are mn/mx lane by
  * lane (simd.h), and every other op is one IEEE operation per lane, so the
  * vector build computes the scalar expressions bit for bit. Except on
@@ -75,10 +67,14 @@ static inline f4 f4_sub(f4 a, f4 b) { for (int k = 0; k < 4; k++) a.f[k] = a.f[k
 static inline f4 f4_add(f4 a, f4 b) { for (int k = 0; k < 4; k++) a.f[k] = a.f[k] + b.f[k]; return a; }
 static inline f4 f4_mul(f4 a, f4 b) { for (int k = 0; k < 4; k++) a.f[k] = a.f[k] * b.f[k]; return a; }
 static inline f4 f4_cen(f4 lo, f4 hi) { for (int k = 0; k < 4; k++) lo.f[k] = (lo.f[k] + hi.f[k]) * 0.5f; return lo; }
+/* Bins of centroid c on the three axes: (int)((c - lo) * scale) clamped
+ * to [0, BVH_BINS), the one expression binning and partition agree by. */
 static inline void f4_bins(f4 c, f4 lo, f4 sc, int j[3])
 {
-	for (int k = 0; k < 3; k++)
-		j[k] = bin_of(c.f[k], lo.f[k], sc.f[k]);
+	for (int k = 0; k < 3; k++) {
+		int b = (int)((c.f[k] - lo.f[k]) * sc.f[k]);
+		j[k] = b < 0 ? 0 : b >= BVH_BINS ? BVH_BINS - 1 : b;
+	}
 }
 #else
 typedef vf4 f4;
@@ -91,7 +87,7 @@ static inline f4 f4_sub(f4 a, f4 b) { return vf4_sub(a, b); }
 static inline f4 f4_add(f4 a, f4 b) { return vf4_add(a, b); }
 static inline f4 f4_mul(f4 a, f4 b) { return vf4_mul(a, b); }
 static inline f4 f4_cen(f4 lo, f4 hi) { return vf4_mul(vf4_add(lo, hi), vf4_set1(0.5f)); }
-/* bin_of in every lane: trunc toward zero is the C cast (simd.h) */
+/* The same in every lane: truncation toward zero is the C cast (simd.h). */
 static inline void f4_bins(f4 c, f4 lo, f4 sc, int j[3])
 {
 	vi4 b = vi4_from_vf4_trunc(vf4_mul(vf4_sub(c, lo), sc));
