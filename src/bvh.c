@@ -33,7 +33,7 @@ struct tbox { float lo[4], hi[4]; };
 
 size_t bvh_build2_bytes(uint32_t n)
 {
-	size_t m = n ? n : 1;
+	size_t m = (size_t)n + 1;
 	return arena_need(m * sizeof(struct tbox), 16) +   /* triangle boxes */
 	       arena_need(m * sizeof(uint32_t), 64) +      /* prim_index */
 	       arena_need(m * sizeof(uint32_t), 16) +      /* packed bins */
@@ -179,9 +179,10 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 	memset(b, 0, sizeof *b);
 	if (n == 0)
 		return 0;
-	struct tbox *tb = arena_alloc(a, n * sizeof *tb, 16);
-	uint32_t *idx = arena_alloc(a, n * sizeof *idx, 64);
-	uint32_t *pk = arena_alloc(a, n * sizeof *pk, 16);
+	/* one entry past the end, which the partition may read (not use) */
+	struct tbox *tb = arena_alloc(a, ((size_t)n + 1) * sizeof *tb, 16);
+	uint32_t *idx = arena_alloc(a, ((size_t)n + 1) * sizeof *idx, 64);
+	uint32_t *pk = arena_alloc(a, ((size_t)n + 1) * sizeof *pk, 16);
 	struct bvh_node2 *nodes = arena_alloc(a, 2 * (size_t)n * sizeof *nodes, 64);
 	/* one entry per level: each split pushes one side and goes on with the other */
 	struct range *stack = arena_alloc(a, (BVH_DEPTH_MAX + 1) * sizeof *stack, 16);
@@ -189,6 +190,8 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 		return rt_fail_rt(e, "BVH build: arena of %zu bytes is too small for %u triangles "
 				  "(the build needs up to %zu bytes of scratch)",
 				  a->size, n, bvh_build2_bytes(n));
+	memset(&tb[n], 0, sizeof tb[n]);
+	idx[n] = pk[n] = 0;
 	float pad = bvh_pad(s);
 	f4 pv = f4_set(pad, pad, pad);
 	struct bounds all = { f4_inf(), f4_ninf(), f4_inf(), f4_ninf() };
@@ -326,36 +329,32 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 			uint32_t mid = r.begin + cnt / 2;
 			int sah = best_axis >= 0 && r.depth < BVH_SAH_DEPTH;
 			if (sah) {
-				/* The partition of the reference build, one run at a
-				 * time: scanning up from i, triangles on the left stay
-				 * where they are; at the first one on the right (R), the
-				 * scan goes down from j to the first left one (L), which
-				 * takes R's place, while R goes to the top and the rights
-				 * met on the way move down one place. */
+				/* The reference partition: scanning up from i, a
+				 * triangle on the left stays at i; one on the right
+				 * goes to the top (j - 1), and the triangle from there
+				 * is looked at next. The one looked at is held in
+				 * registers and stored once, where it ends; the next
+				 * one is read from i + 1 or j - 1, neither written yet,
+				 * and their sides were found beforehand (pk), so the
+				 * loop has no branch but its end. */
 				unsigned sh = 8u * (unsigned)best_axis;
 				uint32_t split = (uint32_t)best_split, i = r.begin, j = r.end;
-				for (;;) {
-					while (i < j && ((pk[i] >> sh) & 0xffu) <= split)
-						i++;
-					if (i >= j)
-						break;
-					uint32_t q = j - 1;
-					while (q > i && ((pk[q] >> sh) & 0xffu) > split)
-						q--;
-					struct tbox tr = tb[i];
-					uint32_t ir = idx[i];
-					if (q > i) {
-						tb[i] = tb[q];
-						idx[i] = idx[q];
-					}
-					uint32_t from = q > i ? q : i;   /* rights above from move down one */
-					memmove(&tb[from], &tb[from + 1], (j - 1 - from) * sizeof *tb);
-					memmove(&idx[from], &idx[from + 1], (j - 1 - from) * sizeof *idx);
-					tb[j - 1] = tr;
-					idx[j - 1] = ir;
-					j = from;
-					if (q > i)
-						i++;
+				for (uint32_t t = r.begin; t < r.end; t++)
+					pk[t] = ((pk[t] >> sh) & 0xffu) > split;
+				f4 cl = f4_ld(tb[i].lo), ch = f4_ld(tb[i].hi);
+				uint32_t cid = idx[i], cright = pk[i];
+				while (i < j) {
+					uint32_t m = 0u - cright;
+					uint32_t src = (i + 1) ^ (((i + 1) ^ (j - 1)) & m);
+					uint32_t dst = i ^ ((i ^ (j - 1)) & m);
+					f4 nl = f4_ld(tb[src].lo), nh = f4_ld(tb[src].hi);
+					uint32_t nid = idx[src], nright = pk[src];
+					f4_st(tb[dst].lo, cl);
+					f4_st(tb[dst].hi, ch);
+					idx[dst] = cid;
+					i += 1u - cright;
+					j -= cright;
+					cl = nl; ch = nh; cid = nid; cright = nright;
 				}
 				mid = i;
 			}
