@@ -66,6 +66,8 @@ static inline f4 f4_mx(f4 a, f4 b) { for (int k = 0; k < 4; k++) a.f[k] = mx(a.f
 static inline f4 f4_sub(f4 a, f4 b) { for (int k = 0; k < 4; k++) a.f[k] = a.f[k] - b.f[k]; return a; }
 static inline f4 f4_add(f4 a, f4 b) { for (int k = 0; k < 4; k++) a.f[k] = a.f[k] + b.f[k]; return a; }
 static inline f4 f4_mul(f4 a, f4 b) { for (int k = 0; k < 4; k++) a.f[k] = a.f[k] * b.f[k]; return a; }
+/* side ? a : b, side 0 or 1 */
+static inline f4 f4_sel(uint32_t side, f4 a, f4 b) { return side ? a : b; }
 static inline f4 f4_cen(f4 lo, f4 hi) { for (int k = 0; k < 4; k++) lo.f[k] = (lo.f[k] + hi.f[k]) * 0.5f; return lo; }
 /* Bins of centroid c on the three axes: (int)((c - lo) * scale) clamped
  * to [0, BVH_BINS), the one expression binning and partition agree by. */
@@ -86,6 +88,10 @@ static inline f4 f4_mx(f4 a, f4 b) { return vf4_max(a, b); }
 static inline f4 f4_sub(f4 a, f4 b) { return vf4_sub(a, b); }
 static inline f4 f4_add(f4 a, f4 b) { return vf4_add(a, b); }
 static inline f4 f4_mul(f4 a, f4 b) { return vf4_mul(a, b); }
+static inline f4 f4_sel(uint32_t side, f4 a, f4 b)
+{
+	return vf4_select(vi4_as_vm4(vi4_set1(-(int32_t)side)), a, b);
+}
 static inline f4 f4_cen(f4 lo, f4 hi) { return vf4_mul(vf4_add(lo, hi), vf4_set1(0.5f)); }
 /* The same in every lane: truncation toward zero is the C cast (simd.h). */
 static inline void f4_bins(f4 c, f4 lo, f4 sc, int j[3])
@@ -216,6 +222,10 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 	int any_order = pad > 0.0f && fz.x == 0.0f && fz.y == 0.0f && fz.z == 0.0f;
 	box3 ab = box3_f4(all.bl, all.bh);
 
+	/* kept empty between nodes (each node empties what it used) */
+	struct binset bs[2];
+	binset_clear(&bs[0]);
+	binset_clear(&bs[1]);
 	uint32_t nnodes = 1, nleaves = 0, depth = 0;
 	int sp = 0;
 	stack[sp++] = (struct range){ 0, 0, n, 1, ab, box3_f4(all.cl, all.ch) };
@@ -241,6 +251,9 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 			 * one pass; costs in units of one triangle test. */
 			float best = GL_INF;
 			int best_axis = -1, best_split = 0;
+			/* boxes of the best split's sides from the bins: left in bl,
+			 * bh, right in cl, ch */
+			struct bounds split_b = { f4_inf(), f4_ninf(), f4_inf(), f4_ninf() };
 			float lo3[3], sc3[3];
 			for (int k = 0; k < 3; k++) {
 				float ext = v3_get(cb.hi, k) - v3_get(cb.lo, k);
@@ -248,13 +261,10 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 				sc3[k] = ext > 0.0f ? (float)BVH_BINS * (1.0f - 1e-6f) / ext : 0.0f;
 			}
 			if (cnt > 1 && (sc3[0] > 0.0f || sc3[1] > 0.0f || sc3[2] > 0.0f)) {
-				struct binset bs[2];
 				f4 vlo = f4_set(lo3[0], lo3[1], lo3[2]), vsc = f4_set(sc3[0], sc3[1], sc3[2]);
 				int two = any_order && cnt >= 32;
-				binset_clear(&bs[0]);
 				uint32_t i = r.begin;
 				if (two) {
-					binset_clear(&bs[1]);
 					for (; i + 1 < r.end; i += 2) {
 						binset_add(&bs[0], &tb[i], vlo, vsc, &pk[i]);
 						binset_add(&bs[1], &tb[i + 1], vlo, vsc, &pk[i + 1]);
@@ -262,13 +272,15 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 				}
 				for (; i < r.end; i++)
 					binset_add(&bs[0], &tb[i], vlo, vsc, &pk[i]);
-				if (two)
+				if (two) {
 					for (int k = 0; k < 3; k++)
 						for (int j = 0; j < BVH_BINS; j++) {
 							bs[0].lo[k][j] = f4_mn(bs[0].lo[k][j], bs[1].lo[k][j]);
 							bs[0].hi[k][j] = f4_mx(bs[0].hi[k][j], bs[1].hi[k][j]);
 							bs[0].n[k][j] += bs[1].n[k][j];
 						}
+					binset_clear(&bs[1]);
+				}
 				for (int k = 0; k < 3; k++) {
 					if (!(sc3[k] > 0.0f))
 						continue;
@@ -286,6 +298,7 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 					/* sweep from the right, then from the left */
 					float ra[BVH_BINS];
 					uint32_t rc[BVH_BINS];
+					f4 rlo[BVH_BINS], rhi[BVH_BINS];
 					f4 qlo = f4_inf(), qhi = f4_ninf();
 					uint32_t c = 0;
 					for (int t = m - 1; t > 0; t--) {
@@ -295,6 +308,8 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 						c += bs[0].n[k][j];
 						ra[t] = area_f4(qlo, qhi);
 						rc[t] = c;
+						rlo[t] = qlo;
+						rhi[t] = qhi;
 					}
 					qlo = f4_inf();
 					qhi = f4_ninf();
@@ -311,9 +326,23 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 							best = cost;
 							best_axis = k;
 							best_split = j;
+							split_b.bl = qlo; split_b.bh = qhi;
+							split_b.cl = rlo[t + 1]; split_b.ch = rhi[t + 1];
 						}
 					}
 				}
+				/* empty again for the next node: a short range empties
+				 * the bins its triangles went to */
+				if (cnt < BVH_BINS)
+					for (i = r.begin; i < r.end; i++)
+						for (int k = 0; k < 3; k++) {
+							uint32_t j = (pk[i] >> (8 * k)) & 0xffu;
+							bs[0].lo[k][j] = f4_inf();
+							bs[0].hi[k][j] = f4_ninf();
+							bs[0].n[k][j] = 0;
+						}
+				else
+					binset_clear(&bs[0]);
 			}
 			/* Leaves are tested 4 triangles at a time: a leaf is taken
 			 * unless splitting is estimated to pay twice over. */
@@ -328,6 +357,7 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 			}
 			uint32_t mid = r.begin + cnt / 2;
 			int sah = best_axis >= 0 && r.depth < BVH_SAH_DEPTH;
+			struct bounds lb, rb;
 			if (sah) {
 				/* The reference partition: scanning up from i, a
 				 * triangle on the left stays at i; one on the right
@@ -343,6 +373,8 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 					pk[t] = ((pk[t] >> sh) & 0xffu) > split;
 				f4 cl = f4_ld(tb[i].lo), ch = f4_ld(tb[i].hi);
 				uint32_t cid = idx[i], cright = pk[i];
+				f4 inf = f4_inf(), ninf = f4_ninf();
+				lb = rb = (struct bounds){ inf, ninf, inf, ninf };
 				while (i < j) {
 					uint32_t m = 0u - cright;
 					uint32_t src = (i + 1) ^ (((i + 1) ^ (j - 1)) & m);
@@ -352,13 +384,20 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 					f4_st(tb[dst].lo, cl);
 					f4_st(tb[dst].hi, ch);
 					idx[dst] = cid;
+					/* centroid bounds of the sides, by any_order */
+					f4 c = f4_cen(cl, ch);
+					lb.cl = f4_mn(lb.cl, f4_sel(cright, inf, c));
+					lb.ch = f4_mx(lb.ch, f4_sel(cright, ninf, c));
+					rb.cl = f4_mn(rb.cl, f4_sel(cright, c, inf));
+					rb.ch = f4_mx(rb.ch, f4_sel(cright, c, ninf));
 					i += 1u - cright;
 					j -= cright;
 					cl = nl; ch = nh; cid = nid; cright = nright;
 				}
 				mid = i;
+				lb.bl = split_b.bl; lb.bh = split_b.bh;
+				rb.bl = split_b.cl; rb.bh = split_b.ch;
 			}
-			struct bounds lb, rb;
 			if (!sah || mid == r.begin || mid == r.end) {
 				/* all centroids coincide, or the tree is already deep
 				 * (a pathological scene): halve by index order, which
@@ -366,7 +405,7 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 				mid = r.begin + cnt / 2;
 				lb = bounds_of(tb, r.begin, mid, 0);
 				rb = bounds_of(tb, mid, r.end, 0);
-			} else {
+			} else if (!any_order) {
 				lb = bounds_of(tb, r.begin, mid, 0);
 				rb = bounds_of(tb, mid, r.end, 1);
 			}
