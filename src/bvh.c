@@ -69,13 +69,13 @@ static inline f4 f4_mul(f4 a, f4 b) { for (int k = 0; k < 4; k++) a.f[k] = a.f[k
 /* side ? a : b, side 0 or 1 */
 static inline f4 f4_sel(uint32_t side, f4 a, f4 b) { return side ? a : b; }
 static inline f4 f4_cen(f4 lo, f4 hi) { for (int k = 0; k < 4; k++) lo.f[k] = (lo.f[k] + hi.f[k]) * 0.5f; return lo; }
-/* Bins of centroid c on the three axes: (int)((c - lo) * scale) clamped
- * to [0, BVH_BINS), the one expression binning and partition agree by. */
-static inline void f4_bins(f4 c, f4 lo, f4 sc, int j[3])
+/* Bins of centroid c on the three axes, (int)((c - lo) * scale) clamped
+ * to [0, BVH_BINS), as slots k * BVH_BINS + bin of the binset. */
+static inline void f4_slots(f4 c, f4 lo, f4 sc, uint32_t q[3])
 {
 	for (int k = 0; k < 3; k++) {
 		int b = (int)((c.f[k] - lo.f[k]) * sc.f[k]);
-		j[k] = b < 0 ? 0 : b >= BVH_BINS ? BVH_BINS - 1 : b;
+		q[k] = (uint32_t)(b < 0 ? 0 : b >= BVH_BINS ? BVH_BINS - 1 : b) + (uint32_t)(k * BVH_BINS);
 	}
 }
 #else
@@ -94,13 +94,14 @@ static inline f4 f4_sel(uint32_t side, f4 a, f4 b)
 }
 static inline f4 f4_cen(f4 lo, f4 hi) { return vf4_mul(vf4_add(lo, hi), vf4_set1(0.5f)); }
 /* The same in every lane: truncation toward zero is the C cast (simd.h). */
-static inline void f4_bins(f4 c, f4 lo, f4 sc, int j[3])
+static inline void f4_slots(f4 c, f4 lo, f4 sc, uint32_t q[3])
 {
 	vi4 b = vi4_from_vf4_trunc(vf4_mul(vf4_sub(c, lo), sc));
 	b = vi4_min(vi4_max(b, vi4_zero()), vi4_set1(BVH_BINS - 1));
-	j[0] = vi4_get(b, 0);
-	j[1] = vi4_get(b, 1);
-	j[2] = vi4_get(b, 2);
+	b = vi4_add(b, vi4_setr(0, BVH_BINS, 2 * BVH_BINS, 0));
+	q[0] = (uint32_t)vi4_get(b, 0);
+	q[1] = (uint32_t)vi4_get(b, 1);
+	q[2] = (uint32_t)vi4_get(b, 2);
 }
 #endif
 
@@ -157,26 +158,35 @@ static struct bounds bounds_of(const struct tbox *tb, uint32_t from, uint32_t to
  * triangles (often in the same bin) do not wait on each other's stores.
  * Merging the sets reorders mn/mx, exact unless a coordinate is -0 or NaN,
  * which the caller rules out first. */
-struct binset { f4 lo[3][BVH_BINS], hi[3][BVH_BINS]; uint32_t n[3][BVH_BINS]; };
+#define BVH_SLOTS (3 * BVH_BINS)   /* slot k * BVH_BINS + j: bin j on axis k */
+struct binset { struct { f4 lo, hi; } b[BVH_SLOTS]; uint32_t n[BVH_SLOTS]; };
+static inline void binset_empty(struct binset *s, uint32_t q)
+{
+	s->b[q].lo = f4_inf();
+	s->b[q].hi = f4_ninf();
+	s->n[q] = 0;
+}
 static inline void binset_clear(struct binset *s)
 {
-	for (int k = 0; k < 3; k++)
-		for (int j = 0; j < BVH_BINS; j++) {
-			s->lo[k][j] = f4_inf();
-			s->hi[k][j] = f4_ninf();
-			s->n[k][j] = 0;
-		}
+	for (uint32_t q = 0; q < BVH_SLOTS; q++)
+		binset_empty(s, q);
 }
-/* Bins triangle t, and keeps its bins in *packed (8 bits per axis). */
+static inline void binset_grow(struct binset *s, uint32_t q, f4 l, f4 h)
+{
+	s->n[q]++;
+	s->b[q].lo = f4_mn(s->b[q].lo, l);
+	s->b[q].hi = f4_mx(s->b[q].hi, h);
+}
+/* Bins triangle t, and keeps its slots in *packed (8 bits per axis). */
 static inline void binset_add(struct binset *s, const struct tbox *t, f4 vlo, f4 vsc, uint32_t *packed)
 {
 	f4 l = f4_ld(t->lo), h = f4_ld(t->hi);
-	int j[3];
-	f4_bins(f4_cen(l, h), vlo, vsc, j);
-	*packed = (uint32_t)j[0] | (uint32_t)j[1] << 8 | (uint32_t)j[2] << 16;
-	s->n[0][j[0]]++; s->lo[0][j[0]] = f4_mn(s->lo[0][j[0]], l); s->hi[0][j[0]] = f4_mx(s->hi[0][j[0]], h);
-	s->n[1][j[1]]++; s->lo[1][j[1]] = f4_mn(s->lo[1][j[1]], l); s->hi[1][j[1]] = f4_mx(s->hi[1][j[1]], h);
-	s->n[2][j[2]]++; s->lo[2][j[2]] = f4_mn(s->lo[2][j[2]], l); s->hi[2][j[2]] = f4_mx(s->hi[2][j[2]], h);
+	uint32_t q[3];
+	f4_slots(f4_cen(l, h), vlo, vsc, q);
+	*packed = q[0] | q[1] << 8 | q[2] << 16;
+	binset_grow(s, q[0], l, h);
+	binset_grow(s, q[1], l, h);
+	binset_grow(s, q[2], l, h);
 }
 
 int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct arena *a, struct rt_err *e)
@@ -273,12 +283,11 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 				for (; i < r.end; i++)
 					binset_add(&bs[0], &tb[i], vlo, vsc, &pk[i]);
 				if (two) {
-					for (int k = 0; k < 3; k++)
-						for (int j = 0; j < BVH_BINS; j++) {
-							bs[0].lo[k][j] = f4_mn(bs[0].lo[k][j], bs[1].lo[k][j]);
-							bs[0].hi[k][j] = f4_mx(bs[0].hi[k][j], bs[1].hi[k][j]);
-							bs[0].n[k][j] += bs[1].n[k][j];
-						}
+					for (uint32_t q = 0; q < BVH_SLOTS; q++) {
+						bs[0].b[q].lo = f4_mn(bs[0].b[q].lo, bs[1].b[q].lo);
+						bs[0].b[q].hi = f4_mx(bs[0].b[q].hi, bs[1].b[q].hi);
+						bs[0].n[q] += bs[1].n[q];
+					}
 					binset_clear(&bs[1]);
 				}
 				for (int k = 0; k < 3; k++) {
@@ -293,7 +302,7 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 					int occ[BVH_BINS], m = 0;
 					for (int j = 0; j < BVH_BINS; j++) {
 						occ[m] = j;
-						m += !any_order || bs[0].n[k][j] != 0;
+						m += !any_order || bs[0].n[k * BVH_BINS + j] != 0;
 					}
 					/* sweep from the right, then from the left */
 					float ra[BVH_BINS];
@@ -303,9 +312,9 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 					uint32_t c = 0;
 					for (int t = m - 1; t > 0; t--) {
 						int j = occ[t];
-						qlo = f4_mn(qlo, bs[0].lo[k][j]);
-						qhi = f4_mx(qhi, bs[0].hi[k][j]);
-						c += bs[0].n[k][j];
+						qlo = f4_mn(qlo, bs[0].b[k * BVH_BINS + j].lo);
+						qhi = f4_mx(qhi, bs[0].b[k * BVH_BINS + j].hi);
+						c += bs[0].n[k * BVH_BINS + j];
 						ra[t] = area_f4(qlo, qhi);
 						rc[t] = c;
 						rlo[t] = qlo;
@@ -316,9 +325,9 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 					c = 0;
 					for (int t = 0; t < m - 1; t++) {
 						int j = occ[t];
-						qlo = f4_mn(qlo, bs[0].lo[k][j]);
-						qhi = f4_mx(qhi, bs[0].hi[k][j]);
-						c += bs[0].n[k][j];
+						qlo = f4_mn(qlo, bs[0].b[k * BVH_BINS + j].lo);
+						qhi = f4_mx(qhi, bs[0].b[k * BVH_BINS + j].hi);
+						c += bs[0].n[k * BVH_BINS + j];
 						if (c == 0 || rc[t + 1] == 0)
 							continue;
 						float cost = area_f4(qlo, qhi) * (float)c + ra[t + 1] * (float)rc[t + 1];
@@ -335,12 +344,8 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 				 * the bins its triangles went to */
 				if (cnt < BVH_BINS)
 					for (i = r.begin; i < r.end; i++)
-						for (int k = 0; k < 3; k++) {
-							uint32_t j = (pk[i] >> (8 * k)) & 0xffu;
-							bs[0].lo[k][j] = f4_inf();
-							bs[0].hi[k][j] = f4_ninf();
-							bs[0].n[k][j] = 0;
-						}
+						for (int k = 0; k < 3; k++)
+							binset_empty(&bs[0], (pk[i] >> (8 * k)) & 0xffu);
 				else
 					binset_clear(&bs[0]);
 			}
@@ -368,7 +373,7 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 				 * and their sides were found beforehand (pk), so the
 				 * loop has no branch but its end. */
 				unsigned sh = 8u * (unsigned)best_axis;
-				uint32_t split = (uint32_t)best_split, i = r.begin, j = r.end;
+				uint32_t split = (uint32_t)(best_axis * BVH_BINS + best_split), i = r.begin, j = r.end;
 				for (uint32_t t = r.begin; t < r.end; t++)
 					pk[t] = ((pk[t] >> sh) & 0xffu) > split;
 				f4 cl = f4_ld(tb[i].lo), ch = f4_ld(tb[i].hi);
