@@ -195,7 +195,9 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 	memset(b, 0, sizeof *b);
 	if (n == 0)
 		return 0;
-	/* one entry past the end, which the partition may read (not use) */
+	/* one entry past the end, which the partition may read (not use);
+	 * pk: the bins of each triangle from binning (the side from the
+	 * partition's first pass) */
 	struct tbox *tb = arena_alloc(a, ((size_t)n + 1) * sizeof *tb, 16);
 	uint32_t *idx = arena_alloc(a, ((size_t)n + 1) * sizeof *idx, 64);
 	uint32_t *pk = arena_alloc(a, ((size_t)n + 1) * sizeof *pk, 16);
@@ -223,6 +225,7 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 		f4_st(tb[k].hi, hi);
 		fin = f4_add(fin, f4_add(f4_mul(lo, zero), f4_mul(hi, zero)));
 		idx[k] = k;
+		pk[k] = 0;
 		bounds_fold(&all, &tb[k]);
 	}
 	/* v - pad and v + pad are never -0 when pad > 0, and never NaN when
@@ -389,7 +392,9 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 					f4_st(tb[dst].lo, cl);
 					f4_st(tb[dst].hi, ch);
 					idx[dst] = cid;
-					/* centroid bounds of the sides, by any_order */
+					/* centroid bounds of the sides, each folded in
+					 * the order the triangles end there (lefts up,
+					 * rights down from the top): the reference's order */
 					f4 c = f4_cen(cl, ch);
 					lb.cl = f4_mn(lb.cl, f4_sel(cright, inf, c));
 					lb.ch = f4_mx(lb.ch, f4_sel(cright, ninf, c));
@@ -400,6 +405,7 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 					cl = nl; ch = nh; cid = nid; cright = nright;
 				}
 				mid = i;
+				/* their boxes from the bins (exact by any_order) */
 				lb.bl = split_b.bl; lb.bh = split_b.bh;
 				rb.bl = split_b.cl; rb.bh = split_b.ch;
 			}
@@ -411,6 +417,7 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 				lb = bounds_of(tb, r.begin, mid, 0);
 				rb = bounds_of(tb, mid, r.end, 0);
 			} else if (!any_order) {
+				/* -0 or NaN about: every box folded in the reference's order */
 				lb = bounds_of(tb, r.begin, mid, 0);
 				rb = bounds_of(tb, mid, r.end, 1);
 			}
