@@ -112,6 +112,12 @@ $(LIB): $(LIB_OBJ)
 	@rm -f $@
 	$(CROSS_COMPILE)ar rcs $@ $^
 
+# The packet kernels at -O3: 8-ray packets measured 1.1-1.35x faster than at
+# -O2 with AVX2 and up to 1.16x with SSE (glint bench, bunny and
+# sponza-interior), where the single-ray kernels measured up to 20% slower
+# at -O3 and stay at OPT. The later -O wins on gcc's and clang's line.
+$(BUILD)/obj/src/accel_packet.o: ALL_CFLAGS += -O3
+
 $(BUILD)/obj/%.o: %.c
 	@mkdir -p $(dir $@)
 	$(CC) $(ALL_CFLAGS) -MMD -MP -c -o $@ $<

@@ -1,0 +1,524 @@
+/* accel_packet.c - 8-ray packets and ray streams over the 4-wide BVH.
+ *
+ *  - packets: up to 8 rays on the lanes of vf8 (simd.h: one instruction per
+ *    8 rays on AVX2, two 4-wide halves elsewhere), each child box tested
+ *    against all of them (Wald, Slusallek, Benthin, Wagner 2001,
+ *    "Interactive Rendering with Coherent Ray Tracing"). When two lanes or
+ *    fewer are left active at a node the subtree is finished by the
+ *    single-ray kernel (accel_trav.c), lane by lane.
+ *  - streams: a batch is cut into chunks, bucketed by direction octant and
+ *    traced as packets of 3 to 8 coherent rays, or singly (accel.h).
+ * Hits are the single-ray kernel's, bit for bit (the same triangle test,
+ * lane by lane, and the same tie rule). */
+#include "accel_trav.h"
+
+/* Packet lanes handed to the single-ray kernels: each lane's struct ray1 is
+ * made the first time it is needed and kept for the packet's later hand-overs. */
+struct lanes1 { struct ray1 x[ACCEL_PACKET]; int made; };
+
+static inline const struct ray1 *lane1(struct lanes1 *L, const struct ray r[ACCEL_PACKET], int l)
+{
+	if (!((L->made >> l) & 1)) {
+		ray1_init(&L->x[l], &r[l]);
+		L->made |= 1 << l;
+	}
+	return &L->x[l];
+}
+
+/* ---- packets of 8 rays --------------------------------------------------- */
+
+/* 8 rays on the lanes of vf8: one instruction per 8 rays on AVX2, two 4-wide
+ * halves elsewhere (which still decode each node's planes once for 8 rays). */
+struct ray8 {
+	vf8 ox, oy, oz, dx, dy, dz, ix, iy, iz, tmin;
+	vm8 nx, ny, nz;        /* lanes whose 1/d is negative on the axis */
+	int oct[ACCEL_PACKET];
+	int uni;               /* all in one octant (oct[0]): no per-lane plane select */
+};
+
+/* struct ray starts o.x o.y o.z tmin d.x d.y d.z tmax (checked below): two
+ * 4-wide loads per ray and two transposes per 4 rays give the SoA packet. */
+_Static_assert(offsetof(struct ray, tmin) == 12 && offsetof(struct ray, d) == 16 &&
+	       offsetof(struct ray, tmax) == 28, "struct ray layout");
+
+static inline void ray8_init(struct ray8 *x, const struct ray r[ACCEL_PACKET])
+{
+	vf4 o[2][4], d[2][4];
+	for (int h = 0; h < 2; h++) {
+		for (int i = 0; i < 4; i++) {
+			float b[8];
+			memcpy(b, &r[4 * h + i], sizeof b);
+			o[h][i] = vf4_loadu(b);
+			d[h][i] = vf4_loadu(b + 4);
+		}
+		vf4_transpose(&o[h][0], &o[h][1], &o[h][2], &o[h][3]);
+		vf4_transpose(&d[h][0], &d[h][1], &d[h][2], &d[h][3]);
+	}
+	x->ox = vf8_from4(o[0][0], o[1][0]); x->oy = vf8_from4(o[0][1], o[1][1]);
+	x->oz = vf8_from4(o[0][2], o[1][2]); x->tmin = vf8_from4(o[0][3], o[1][3]);
+	x->dx = vf8_from4(d[0][0], d[1][0]); x->dy = vf8_from4(d[0][1], d[1][1]);
+	x->dz = vf8_from4(d[0][2], d[1][2]);
+	/* 1/d as accel_rayx_init computes it (IEEE division), signs from the sign bit */
+	vf8 one = vf8_set1(1.0f);
+	x->ix = vf8_div(one, x->dx); x->iy = vf8_div(one, x->dy); x->iz = vf8_div(one, x->dz);
+	x->nx = vf8_signmask(x->ix); x->ny = vf8_signmask(x->iy); x->nz = vf8_signmask(x->iz);
+	int bx = vm8_movemask(x->nx), by = vm8_movemask(x->ny), bz = vm8_movemask(x->nz);
+	x->uni = 1;
+	for (int i = 0; i < ACCEL_PACKET; i++) {
+		x->oct[i] = ((bx >> i) & 1) | ((by >> i) & 1) << 1 | ((bz >> i) & 1) << 2;
+		x->uni &= x->oct[i] == x->oct[0];
+	}
+}
+
+/* The 6 plane rows of n (4 children each), decoded once per node and kept
+ * as floats: each child's plane is then one broadcast load per packet. */
+struct planes6 { float lx[4], hx[4], ly[4], hy[4], lz[4], hz[4]; };
+
+static inline void planes_all(const struct bvh_qnode *n, struct planes6 *p)
+{
+	struct frame f;
+	node_frame(n, &f);
+	vf4_storeu(p->lx, planes(n->lo_x, f.ox, f.sx)); vf4_storeu(p->hx, planes(n->hi_x, f.ox, f.sx));
+	vf4_storeu(p->ly, planes(n->lo_y, f.oy, f.sy)); vf4_storeu(p->hy, planes(n->hi_y, f.oy, f.sy));
+	vf4_storeu(p->lz, planes(n->lo_z, f.oz, f.sz)); vf4_storeu(p->hz, planes(n->hi_z, f.oz, f.sz));
+}
+
+/* One child box (its planes as splats) against the 8 rays: accel_box per
+ * lane, near and far planes picked per lane by the sign of 1/d. */
+static inline int box_hit8(vf8 lx, vf8 hx, vf8 ly, vf8 hy, vf8 lz, vf8 hz, const struct ray8 *x, vf8 tmax, vf8 *tnear)
+{
+	vf8 x0 = vf8_mul(vf8_sub(vf8_select(x->nx, hx, lx), x->ox), x->ix);
+	vf8 x1 = vf8_mul(vf8_sub(vf8_select(x->nx, lx, hx), x->ox), x->ix);
+	vf8 y0 = vf8_mul(vf8_sub(vf8_select(x->ny, hy, ly), x->oy), x->iy);
+	vf8 y1 = vf8_mul(vf8_sub(vf8_select(x->ny, ly, hy), x->oy), x->iy);
+	vf8 z0 = vf8_mul(vf8_sub(vf8_select(x->nz, hz, lz), x->oz), x->iz);
+	vf8 z1 = vf8_mul(vf8_sub(vf8_select(x->nz, lz, hz), x->oz), x->iz);
+	vf8 t0 = vf8_max(x0, vf8_max(y0, vf8_max(z0, x->tmin)));
+	vf8 t1 = vf8_min(x1, vf8_min(y1, vf8_min(z1, tmax)));
+	*tnear = t0;
+	return vm8_movemask(vf8_le(t0, t1));
+}
+
+/* The same when all lanes share the octant: near / far planes (n*, f*) are
+ * chosen once per node, the arithmetic per lane is unchanged. */
+static inline int box_hit8u(vf8 nx, vf8 fx, vf8 ny, vf8 fy, vf8 nz, vf8 fz, const struct ray8 *x, vf8 tmax, vf8 *tnear)
+{
+	vf8 x0 = vf8_mul(vf8_sub(nx, x->ox), x->ix), x1 = vf8_mul(vf8_sub(fx, x->ox), x->ix);
+	vf8 y0 = vf8_mul(vf8_sub(ny, x->oy), x->iy), y1 = vf8_mul(vf8_sub(fy, x->oy), x->iy);
+	vf8 z0 = vf8_mul(vf8_sub(nz, x->oz), x->iz), z1 = vf8_mul(vf8_sub(fz, x->oz), x->iz);
+	vf8 t0 = vf8_max(x0, vf8_max(y0, vf8_max(z0, x->tmin)));
+	vf8 t1 = vf8_min(x1, vf8_min(y1, vf8_min(z1, tmax)));
+	*tnear = t0;
+	return vm8_movemask(vf8_le(t0, t1));
+}
+
+static inline int tri_vs8(const float f[9], const struct ray8 *x, vf8 tmax, vf8 *t, vf8 *u, vf8 *v)
+{
+	return tri8_mt(vf8_set1(f[0]), vf8_set1(f[1]), vf8_set1(f[2]), vf8_set1(f[3]), vf8_set1(f[4]),
+		       vf8_set1(f[5]), vf8_set1(f[6]), vf8_set1(f[7]), vf8_set1(f[8]),
+		       x->ox, x->oy, x->oz, x->dx, x->dy, x->dz, x->tmin, tmax, t, u, v);
+}
+
+/* Packets hand a subtree to the single-ray kernel, lane by lane, when one
+ * lane is left, or at an inner node when at most HANDOVER_LANES are: the
+ * single-ray node test with its nearest-first order does better on them
+ * than a packet test that works for all 8 lanes. */
+#ifndef HANDOVER_LANES
+#define HANDOVER_LANES 2
+#endif
+
+struct entry8 { uint32_t ref, cnt; int mask; float t[ACCEL_PACKET]; };
+
+/* Lanes whose ray meets the scene's (exact, padded) triangle bounds. */
+static inline int root_hit8(const struct accel *acc, const struct ray8 *x, vf8 tmax, vf8 *tn)
+{
+	box3 b = acc->bounds;
+	return box_hit8(vf8_set1(b.lo.x), vf8_set1(b.hi.x), vf8_set1(b.lo.y), vf8_set1(b.hi.y),
+			vf8_set1(b.lo.z), vf8_set1(b.hi.z), x, tmax, tn);
+}
+
+/* Lane-mask helpers by table (called once per packet stack pop). */
+static const int8_t popcount_tab[16] = { 0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4 };
+static const int8_t lowest_tab[16] = { 3, 0, 1, 0, 2, 0, 1, 0, 3, 0, 1, 0, 2, 0, 1, 0 };
+static inline int popcount8(int m) { return popcount_tab[m & 15] + popcount_tab[(m >> 4) & 15]; }
+static inline int lowest(int m) { return m & 15 ? lowest_tab[m & 15] : 4 + lowest_tab[(m >> 4) & 15]; }
+
+/* Pushes the children of n hit by some lane, in the node's order for the
+ * octant so that the next nearest is on top, all but the nearest: that one
+ * is returned (*ref, *cnt, *mask) and traversed next without a trip through
+ * the stack. */
+static inline int push8n(const struct bvh_qnode *n, const int *m, const vf8 *tn, int oct, struct entry8 *st, int sp,
+			 uint32_t *ref, uint32_t *cnt, int *mask)
+{
+	unsigned ord = n->order[oct];
+	int pend = -1;
+	for (int i = 3; i >= 0; i--) {
+		int c = (int)((ord >> (2 * i)) & 3u);
+		if (!m[c])
+			continue;
+		if (pend >= 0) {
+			st[sp].ref = n->child[pend];
+			st[sp].cnt = bvh_qcount(n, pend);
+			st[sp].mask = m[pend];
+			vf8_storeu(st[sp].t, tn[pend]);
+			sp++;
+		}
+		pend = c;
+	}
+	*ref = n->child[pend];
+	*cnt = bvh_qcount(n, pend);
+	*mask = m[pend];
+	return sp;
+}
+
+static inline int children8(const struct bvh_qnode *n, const struct ray8 *x, int active, vf8 tmax, int *m, vf8 *tn)
+{
+	STAT(nodes, 1);
+	struct planes6 p;
+	planes_all(n, &p);
+	int valid = child_mask(n);
+	if (x->uni) {
+		int o = x->oct[0];
+		const float *nx = o & 1 ? p.hx : p.lx, *fx = o & 1 ? p.lx : p.hx;
+		const float *ny = o & 2 ? p.hy : p.ly, *fy = o & 2 ? p.ly : p.hy;
+		const float *nz = o & 4 ? p.hz : p.lz, *fz = o & 4 ? p.lz : p.hz;
+		for (int c = 0; c < 4; c++)
+			m[c] = box_hit8u(vf8_set1(nx[c]), vf8_set1(fx[c]), vf8_set1(ny[c]), vf8_set1(fy[c]),
+					 vf8_set1(nz[c]), vf8_set1(fz[c]), x, tmax, &tn[c]);
+	} else {
+		for (int c = 0; c < 4; c++)
+			m[c] = box_hit8(vf8_set1(p.lx[c]), vf8_set1(p.hx[c]), vf8_set1(p.ly[c]), vf8_set1(p.hy[c]),
+					vf8_set1(p.lz[c]), vf8_set1(p.hz[c]), x, tmax, &tn[c]);
+	}
+	/* branch-free: a child slot that is empty gets no lane */
+	m[0] &= active & -(valid & 1);
+	m[1] &= active & -((valid >> 1) & 1);
+	m[2] &= active & -((valid >> 2) & 1);
+	m[3] &= active & -((valid >> 3) & 1);
+	return m[0] | m[1] | m[2] | m[3];
+}
+
+/* The packet's rays, lanes past n repeating r[0] (and never active). */
+static inline void packet_fill(const struct ray *r, int n, struct ray p[ACCEL_PACKET])
+{
+	for (int i = 0; i < ACCEL_PACKET; i++)
+		p[i] = r[i < n ? i : 0];
+}
+
+static void intersect8(const struct accel *acc, const struct ray r[ACCEL_PACKET], int lanes, struct hit h[ACCEL_PACKET])
+{
+	STAT(rays, popcount8(lanes));
+	struct ray8 x;
+	ray8_init(&x, r);
+	struct lanes1 L1;
+	L1.made = 0;
+	/* lane state; no hit yet = prim INT32_MAX at t = tmax */
+	float ta[ACCEL_PACKET], ua[ACCEL_PACKET], va[ACCEL_PACKET];
+	int32_t pa[ACCEL_PACKET];
+	for (int i = 0; i < ACCEL_PACKET; i++)
+		ta[i] = r[i].tmax;
+	vf8 bt = vf8_loadu(ta), bu = vf8_set1(0.0f), bv = vf8_set1(0.0f);
+	vi8 bp = vi8_set1(INT32_MAX);
+	struct entry8 st[ACCEL_STACK];
+	int sp = 0;
+	/* the entry being traversed: (ref, cnt) with its active lanes */
+	uint32_t ref = 0, cnt = 0;
+	int active = 0;
+	if (acc->nqnodes) {
+		vf8 tn;
+		active = root_hit8(acc, &x, bt, &tn) & lanes;
+	}
+	for (;;) {
+		if (!active) {
+			/* pop: lanes whose best hit is nearer than the entry are done with it */
+			while (sp > 0 && !active) {
+				const struct entry8 *en = &st[--sp];
+				active = en->mask & vm8_movemask(vf8_le(vf8_loadu(en->t), bt));
+				ref = en->ref;
+				cnt = en->cnt;
+			}
+			if (!active)
+				break;
+		}
+		int lanes_left = popcount8(active);
+		if (lanes_left == 1 || (lanes_left <= HANDOVER_LANES && !(ref & BVH_LEAF))) {
+			/* few lanes left: the single-ray kernel finishes this subtree */
+			vf8_storeu(ta, bt); vf8_storeu(ua, bu); vf8_storeu(va, bv); vi8_storeu(pa, bp);
+			for (int a = active; a; a &= a - 1) {
+				int l = lowest(a);
+				struct hit hh = { ta[l], pa[l] == INT32_MAX ? PRIM_NONE : (uint32_t)pa[l], ua[l], va[l] };
+				accel_closest1x(acc, &r[l], lane1(&L1, r, l), &hh, ref, cnt);
+				if (hh.prim != PRIM_NONE) {
+					ta[l] = hh.t; ua[l] = hh.u; va[l] = hh.v; pa[l] = (int32_t)hh.prim;
+				}
+			}
+			bt = vf8_loadu(ta); bu = vf8_loadu(ua); bv = vf8_loadu(va); bp = vi8_loadu(pa);
+			active = 0;
+			continue;
+		}
+		if (ref & BVH_LEAF) {
+			uint32_t first, count;
+			leaf_range(acc, ref, cnt, &first, &count);
+			STAT(leaves, 1);
+			STAT(tris, count);
+			vm8 act = vm8_from_bits(active);
+			for (uint32_t j = 0; j < count; j++) {
+				float f[9];
+				leaf_tri(acc, ref, first, j, f);
+				vf8 t, u, v;
+				int m = tri_vs8(f, &x, bt, &t, &u, &v);
+				if (!(m & active))
+					continue;
+				vi8 k = vi8_set1((int32_t)acc->prim_index[first + j]);
+				vm8 better = vm8_or(vf8_lt(t, bt), vm8_and(vf8_eq(t, bt), vi8_lt(k, bp)));
+				vm8 take = vm8_and(vm8_and(vm8_from_bits(m), act), better);
+				bt = vf8_select(take, t, bt);
+				bu = vf8_select(take, u, bu);
+				bv = vf8_select(take, v, bv);
+				bp = vi8_select(take, k, bp);
+			}
+			active = 0;
+			continue;
+		}
+		const struct bvh_qnode *n = &acc->qnodes[ref];
+		int m[4];
+		vf8 tn[4];
+		if (children8(n, &x, active, bt, m, tn))
+			sp = push8n(n, m, tn, x.oct[lowest(active)], st, sp, &ref, &cnt, &active);
+		else
+			active = 0;
+	}
+	vf8_storeu(ta, bt); vf8_storeu(ua, bu); vf8_storeu(va, bv); vi8_storeu(pa, bp);
+	for (int i = 0; i < ACCEL_PACKET; i++) {
+		if (!((lanes >> i) & 1))
+			continue;
+		h[i].t = ta[i];
+		h[i].prim = pa[i] == INT32_MAX ? PRIM_NONE : (uint32_t)pa[i];
+		h[i].u = pa[i] == INT32_MAX ? 0.0f : ua[i];
+		h[i].v = pa[i] == INT32_MAX ? 0.0f : va[i];
+		accel_shapes_intersect(acc->scene, &r[i], &h[i]);
+		if (h[i].prim == PRIM_NONE)
+			h[i].t = r[i].tmax;
+	}
+}
+
+static void occluded8(const struct accel *acc, const struct ray r[ACCEL_PACKET], int lanes, uint8_t occ[ACCEL_PACKET])
+{
+	STAT(rays, popcount8(lanes));
+	struct ray8 x;
+	ray8_init(&x, r);
+	struct lanes1 L1;
+	L1.made = 0;
+	float tb[ACCEL_PACKET];
+	for (int i = 0; i < ACCEL_PACKET; i++)
+		tb[i] = r[i].tmax;
+	vf8 tmax = vf8_loadu(tb);
+	int done = ~lanes & 255;   /* lanes past the packet's count count as done */
+	struct entry8 st[ACCEL_STACK];
+	int sp = 0;
+	uint32_t ref = 0, cnt = 0;
+	int active = 0;
+	if (acc->nqnodes) {
+		vf8 tn;
+		active = root_hit8(acc, &x, tmax, &tn) & lanes;
+	}
+	while (done != 255) {
+		active &= ~done;
+		if (!active) {
+			while (sp > 0 && !active) {
+				const struct entry8 *en = &st[--sp];
+				active = en->mask & ~done;
+				ref = en->ref;
+				cnt = en->cnt;
+			}
+			if (!active)
+				break;
+		}
+		int lanes_left = popcount8(active);
+		if (lanes_left == 1 || (lanes_left <= HANDOVER_LANES && !(ref & BVH_LEAF))) {
+			for (int a = active; a; a &= a - 1) {
+				int l = lowest(a);
+				if (accel_any1x(acc, &r[l], lane1(&L1, r, l), ref, cnt))
+					done |= 1 << l;
+			}
+			active = 0;
+			continue;
+		}
+		if (ref & BVH_LEAF) {
+			uint32_t first, count;
+			leaf_range(acc, ref, cnt, &first, &count);
+			STAT(leaves, 1);
+			STAT(tris, count);
+			for (uint32_t j = 0; j < count && (active & ~done); j++) {
+				float f[9];
+				leaf_tri(acc, ref, first, j, f);
+				vf8 t, u, v;
+				done |= tri_vs8(f, &x, tmax, &t, &u, &v) & active;
+			}
+			active = 0;
+			continue;
+		}
+		const struct bvh_qnode *n = &acc->qnodes[ref];
+		int m[4];
+		vf8 tn[4];
+		if (children8(n, &x, active, tmax, m, tn))
+			sp = push8n(n, m, tn, x.oct[lowest(active)], st, sp, &ref, &cnt, &active);
+		else
+			active = 0;
+	}
+	for (int i = 0; i < ACCEL_PACKET; i++)
+		if ((lanes >> i) & 1)
+			occ[i] = (uint8_t)(((done >> i) & 1) || accel_shapes_occluded(acc->scene, &r[i]));
+}
+
+void accel_intersect_packet(const struct accel *acc, const struct ray *r, int n, struct hit *h)
+{
+	if (!acc->qnodes || WATERTIGHT || n < 2) {
+		for (int i = 0; i < n; i++)
+			accel_intersect(acc, &r[i], &h[i]);
+		return;
+	}
+	struct ray p[ACCEL_PACKET];
+	struct hit ph[ACCEL_PACKET];
+	packet_fill(r, n, p);
+	intersect8(acc, p, (1 << n) - 1, ph);
+	memcpy(h, ph, (size_t)n * sizeof *h);
+}
+
+void accel_occluded_packet(const struct accel *acc, const struct ray *r, int n, uint8_t *occ)
+{
+	if (!acc->qnodes || WATERTIGHT || n < 2) {
+		for (int i = 0; i < n; i++)
+			occ[i] = (uint8_t)accel_occluded(acc, &r[i]);
+		return;
+	}
+	struct ray p[ACCEL_PACKET];
+	uint8_t po[ACCEL_PACKET];
+	packet_fill(r, n, p);
+	occluded8(acc, p, (1 << n) - 1, po);
+	memcpy(occ, po, (size_t)n);
+}
+
+/* ---- streams --------------------------------------------------------------- */
+
+#define CHUNK 64
+
+/* Rays are worth a packet when their directions lie within ~25 degrees of
+ * the first one's (they then mostly visit the same nodes). */
+static int coherent(const struct ray *r, int n)
+{
+	v3 d0 = r[0].d;
+	float l0 = v3_dot(d0, d0);
+	for (int i = 1; i < n; i++) {
+		v3 d = r[i].d;
+		float c = v3_dot(d0, d);
+		if (!(c > 0.0f) || c * c < 0.81f * l0 * v3_dot(d, d))
+			return 0;
+	}
+	return 1;
+}
+
+/* The smallest group traced as a packet; fewer rays go singly. */
+#define PACKET_MIN 3
+
+static inline int octant(const struct ray *r)
+{
+	return (signbit(r->d.x) != 0) | (signbit(r->d.y) != 0) << 1 | (signbit(r->d.z) != 0) << 2;
+}
+
+/* Sorts a chunk's indices by octant (counting sort: stable, so the input's
+ * own coherence, e.g. pixel order, is kept inside each octant). */
+static void chunk_sort(const struct ray *rays, int n, uint8_t *idx, int *bucket_end)
+{
+	int cnt[8] = { 0 }, pos[8];
+	uint8_t oc[CHUNK];
+	for (int i = 0; i < n; i++)
+		cnt[oc[i] = (uint8_t)octant(&rays[i])]++;
+	for (int o = 0, acc = 0; o < 8; o++) {
+		pos[o] = acc;
+		acc += cnt[o];
+		bucket_end[o] = acc;
+	}
+	for (int i = 0; i < n; i++)
+		idx[pos[oc[i]]++] = (uint8_t)i;
+}
+
+/* The next group of a chunk sorted by octant: up to ACCEL_PACKET rays of
+ * one octant from position i, gathered into p. Returns how many to trace
+ * as a packet (0: trace rays[idx[i]] singly). */
+static int stream_group(const struct ray *cr, const uint8_t *idx, int i, int end, enum accel_mode mode,
+			struct ray p[ACCEL_PACKET])
+{
+	int k = end - i < ACCEL_PACKET ? end - i : ACCEL_PACKET;
+	if (k < PACKET_MIN)
+		return 0;
+	for (int j = 0; j < k; j++)
+		p[j] = cr[idx[i + j]];
+	return mode == ACCEL_MODE_PACKET || coherent(p, k) ? k : 0;
+}
+
+void accel_intersect_stream_mode(const struct accel *acc, const struct ray *rays, struct hit *hits,
+				 int n, enum accel_mode mode)
+{
+	if (mode == ACCEL_MODE_SINGLE || !acc->qnodes) {
+		for (int i = 0; i < n; i++)
+			accel_intersect(acc, &rays[i], &hits[i]);
+		return;
+	}
+	for (int base = 0; base < n; base += CHUNK) {
+		int m = n - base < CHUNK ? n - base : CHUNK;
+		const struct ray *cr = rays + base;
+		struct hit *ch = hits + base;
+		uint8_t idx[CHUNK];
+		int end[8];
+		chunk_sort(cr, m, idx, end);
+		for (int o = 0, i = 0; o < 8; o++)
+			while (i < end[o]) {
+				struct ray p[ACCEL_PACKET];
+				struct hit ph[ACCEL_PACKET];
+				int k = stream_group(cr, idx, i, end[o], mode, p);
+				if (!k) {
+					accel_intersect(acc, &cr[idx[i]], &ch[idx[i]]);
+					i++;
+					continue;
+				}
+				accel_intersect_packet(acc, p, k, ph);
+				for (int j = 0; j < k; j++)
+					ch[idx[i + j]] = ph[j];
+				i += k;
+			}
+	}
+}
+
+void accel_occluded_stream_mode(const struct accel *acc, const struct ray *rays, uint8_t *occ,
+				int n, enum accel_mode mode)
+{
+	if (mode == ACCEL_MODE_SINGLE || !acc->qnodes) {
+		for (int i = 0; i < n; i++)
+			occ[i] = (uint8_t)accel_occluded(acc, &rays[i]);
+		return;
+	}
+	for (int base = 0; base < n; base += CHUNK) {
+		int m = n - base < CHUNK ? n - base : CHUNK;
+		const struct ray *cr = rays + base;
+		uint8_t *co = occ + base;
+		uint8_t idx[CHUNK];
+		int end[8];
+		chunk_sort(cr, m, idx, end);
+		for (int o = 0, i = 0; o < 8; o++)
+			while (i < end[o]) {
+				struct ray p[ACCEL_PACKET];
+				uint8_t po[ACCEL_PACKET];
+				int k = stream_group(cr, idx, i, end[o], mode, p);
+				if (!k) {
+					co[idx[i]] = (uint8_t)accel_occluded(acc, &cr[idx[i]]);
+					i++;
+					continue;
+				}
+				accel_occluded_packet(acc, p, k, po);
+				for (int j = 0; j < k; j++)
+					co[idx[i + j]] = po[j];
+				i += k;
+			}
+	}
+}
