@@ -12,7 +12,7 @@
 #    test (Mrays/s; > 1 means glint is faster), the BVH sizes and build times,
 #    and the checksums of both against BENCH.md's published ones.
 # 3. Callgrind instructions per ray (x86 only; valgrind does not run ARM
-#    binaries here) of the SSE build and the SIMD=scalar build on the teapot
+#    binaries here) of the build given (AVX2 or SSE), SIMD=sse and SIMD=scalar on the teapot
 #    (BENCH_ICOUNT_SIZE squared rays), per set and mode, from the inclusive cost of the per-set
 #    worker functions bench_worker_primary/bounce/shadow.
 #
@@ -163,13 +163,18 @@ END {
 if [ "${BENCH_CALLGRIND:-1}" != 0 ] && command -v valgrind > /dev/null && command -v callgrind_annotate > /dev/null; then
 	case $(basename "$build") in
 	x86_64*|i686*)
-		scalar=$(cd "$root" && make -s SIMD=scalar print-build)
-		if (cd "$root" && make -s -j2 SIMD=scalar all > "$out/scalar.build.log" 2>&1); then
-			bins="sse:$glint scalar:$root/$scalar/glint"
-		else
-			echo "bench.sh: the SIMD=scalar build failed; callgrind on $(basename "$build") only"
-			bins="sse:$glint"
-		fi
+		# the build given (its SIMD is the folder's last word: sse or avx2),
+		# and SIMD=sse and SIMD=scalar beside it
+		bins="$(basename "$build" | sed 's/.*-//'):$glint"
+		for simd in sse scalar; do
+			case $bins in "$simd:"*) continue ;; esac
+			other=$(cd "$root" && make -s SIMD=$simd print-build)
+			if (cd "$root" && make -s -j2 SIMD=$simd all > "$out/$simd.build.log" 2>&1); then
+				bins="$bins $simd:$root/$other/glint"
+			else
+				echo "bench.sh: the SIMD=$simd build failed (see $out/$simd.build.log)"
+			fi
+		done
 		echo
 		echo "Instructions per ray (callgrind, teapot ${isize}x$isize, 1 thread; inclusive cost of bench_worker_<set> / rays):"
 		printf "%-7s %-7s %9s %9s %9s\n" build mode primary bounce shadow
