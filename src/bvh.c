@@ -189,6 +189,12 @@ static inline void binset_add(struct binset *s, const struct tbox *t, f4 vlo, f4
 	binset_grow(s, q[2], l, h);
 }
 
+/* The SIMD triangle tests of a leaf of n: the kernels test 4 triangles
+ * at once, so the SAH prices a leaf of 1..4 alike (Wald, Benthin, Boulos
+ * 2008, "Getting Rid of Packets", price their 4-wide leaves the same way):
+ * leaves fill their lanes, and there are fewer of them and of nodes. */
+static inline uint32_t simd_tests(uint32_t n) { return (n + 3) / 4; }
+
 int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct arena *a, struct rt_err *e)
 {
 	uint32_t n = s->ntris;
@@ -251,8 +257,9 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 			nd->box = bb;
 			if (r.depth > depth)
 				depth = r.depth;
-			if (cnt <= 2 && cnt <= leaf_max) {
-				/* the test below always takes these: 2 <= 2 (1 + best / area) */
+			if (cnt <= 4 && cnt <= leaf_max) {
+				/* the test below always takes these: one SIMD test,
+				 * 1 <= 2 (1 + best / area) */
 				nd->first = r.begin;
 				nd->count = (uint16_t)cnt;
 				nd->axis = 0;
@@ -261,7 +268,7 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 			}
 
 			/* SAH over BVH_BINS bins per axis, all three axes binned in
-			 * one pass; costs in units of one triangle test. */
+			 * one pass; costs in SIMD triangle tests (simd_tests). */
 			float best = GL_INF;
 			int best_axis = -1, best_split = 0;
 			/* boxes of the best split's sides from the bins: left in bl,
@@ -333,7 +340,7 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 						c += bs[0].n[k * BVH_BINS + j];
 						if (c == 0 || rc[t + 1] == 0)
 							continue;
-						float cost = area_f4(qlo, qhi) * (float)c + ra[t + 1] * (float)rc[t + 1];
+						float cost = area_f4(qlo, qhi) * (float)simd_tests(c) + ra[t + 1] * (float)simd_tests(rc[t + 1]);
 						if (cost < best) {
 							best = cost;
 							best_axis = k;
@@ -352,11 +359,13 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 				else
 					binset_clear(&bs[0]);
 			}
-			/* Leaves are tested 4 triangles at a time: a leaf is taken
-			 * unless splitting is estimated to pay twice over. */
+			/* Leaves are tested 4 triangles at a time: costs count SIMD
+			 * triangle tests (simd_tests), one node test costs one, and a
+			 * leaf is taken unless splitting is estimated to pay twice
+			 * over. */
 			float area = box3_area(bb);
-			float split_cost = area > 0.0f ? 1.0f + best / area : (float)cnt;
-			if (cnt <= leaf_max && (best_axis < 0 || (float)cnt <= 2.0f * split_cost)) {
+			float split_cost = area > 0.0f ? 1.0f + best / area : (float)simd_tests(cnt);
+			if (cnt <= leaf_max && (best_axis < 0 || (float)simd_tests(cnt) <= 2.0f * split_cost)) {
 				nd->first = r.begin;
 				nd->count = (uint16_t)cnt;
 				nd->axis = 0;
