@@ -73,7 +73,8 @@
  *                  lane by lane; native on AVX2 (SIMD=avx2: GLINT_SIMD_SSE
  *                  plus GLINT_SIMD_AVX2), two 4-wide halves elsewhere. For
  *                  8-ray packets, whose node and triangle tests then cost
- *                  one instruction per 8 rays on AVX2.
+ *                  one instruction per 8 rays on AVX2. GLINT_SIMD_PACKETS_PAY
+ *                  says whether streams should form packets on this ISA.
  *
  * Special values. NaN results are NaN on every ISA but the payload and sign
  * of a NaN are not specified (armv7 NEON returns the default NaN). Denormals
@@ -137,11 +138,25 @@
 #define GLINT_SIMD_NAME "neon-a64"
 #else
 #define GLINT_SIMD_NAME "neon-a32"
+#define GLINT_SIMD_PACKETS_PAY 0
 #endif
 #include "simd_neon.h"
 #elif defined(GLINT_SIMD_SCALAR)
 #define GLINT_SIMD_NAME "scalar"
+#if defined(__arm__)
+#define GLINT_SIMD_PACKETS_PAY 0   /* 32-bit ARM: as armv7 NEON below */
+#endif
 #include "simd_scalar.h"
+#endif
+
+/* Whether tracing coherent rays as packets beats tracing them one by one,
+ * so that streams form packets (accel_packet.c): not on armv7 NEON, whose
+ * division runs lane by lane on the VFP and whose movemask takes several
+ * instructions (tests/bench.sh's qemu counts: armv7 packets 1.3-1.5x the
+ * instructions per ray of single rays, NEON or scalar, where the other
+ * targets' packets take fewer). */
+#ifndef GLINT_SIMD_PACKETS_PAY
+#define GLINT_SIMD_PACKETS_PAY 1
 #endif
 
 /* The 8-wide types: native on AVX2, two 4-wide halves everywhere else. */

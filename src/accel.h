@@ -17,11 +17,11 @@
  * Layouts (accel_build_layout; the CLI's --bvh fast|compact|ref):
  *   ACCEL_FAST     leaves of up to 8 triangles with a leaf-local table of
  *                  their distinct vertices (struct bvh_fleaf), tested 4 at a
- *                  time. About 30 B/triangle: ~20 vertex table and lane
+ *                  time. About 29 B/triangle: ~20 vertex table and lane
  *                  indices + 4 id + ~5 nodes.
  *   ACCEL_COMPACT  leaves are ranges of triangle ids; vertices come from the
  *                  scene's indexed mesh and are gathered into the same SoA
- *                  form per leaf visit. About 14 B/triangle (4 id + ~10 nodes).
+ *                  form per leaf visit. About 12 B/triangle (4 id + ~8 nodes).
  *   ACCEL_REF      the binary tree only (accel_build_ref), 32 B per node.
  * accel_build uses ACCEL_FAST. accel_bytes covers any layout (an upper bound:
  * the exact figure after the build is acc.bytes); scratch is returned before

@@ -7,7 +7,8 @@
  *    fewer are left active at a node the subtree is finished by the
  *    single-ray kernel (accel_trav.c), lane by lane.
  *  - streams: a batch is cut into chunks, bucketed by direction octant and
- *    traced as packets of 3 to 8 coherent rays, or singly (accel.h).
+ *    traced as packets of 3 to 8 coherent rays, or singly (accel.h); on an
+ *    ISA where packets do not pay (simd.h: armv7 NEON), singly.
  * Hits are the single-ray kernel's, bit for bit (the same triangle test,
  * lane by lane, and the same tie rule). */
 #include "accel_trav.h"
@@ -450,7 +451,7 @@ static int stream_group(const struct ray *cr, const uint8_t *idx, int i, int end
 			struct ray p[ACCEL_PACKET])
 {
 	int k = end - i < ACCEL_PACKET ? end - i : ACCEL_PACKET;
-	if (k < PACKET_MIN)
+	if (k < PACKET_MIN || (mode == ACCEL_MODE_AUTO && !GLINT_SIMD_PACKETS_PAY))
 		return 0;
 	for (int j = 0; j < k; j++)
 		p[j] = cr[idx[i + j]];
