@@ -199,6 +199,35 @@ static inline int children8(const struct bvh_qnode *n, const struct ray8 *x, int
 	return m[0] | m[1] | m[2] | m[3];
 }
 
+/* The packet in SIMD form, its rays' tmax, and the lanes of `lanes` whose
+ * ray meets the scene's bounds (the first active set). */
+static inline int packet_begin(const struct accel *acc, const struct ray r[ACCEL_PACKET], int lanes,
+			       struct ray8 *x, vf8 *tmax)
+{
+	ray8_init(x, r);
+	float tb[ACCEL_PACKET];
+	for (int i = 0; i < ACCEL_PACKET; i++)
+		tb[i] = r[i].tmax;
+	*tmax = vf8_loadu(tb);
+	vf8 tn;
+	return acc->nqnodes ? root_hit8(acc, x, *tmax, &tn) & lanes : 0;
+}
+
+/* Inner node *ref for the lanes in *active: the children they hit, the
+ * nearest next (*ref, *cnt, *active; no lane left: *active = 0), the others
+ * pushed. Returns the new stack depth. */
+static inline int descend8(const struct accel *acc, const struct ray8 *x, vf8 tmax, struct entry8 *st, int sp,
+			   uint32_t *ref, uint32_t *cnt, int *active)
+{
+	const struct bvh_qnode *n = &acc->qnodes[*ref];
+	int m[4];
+	vf8 tn[4];
+	if (children8(n, x, *active, tmax, m, tn))
+		return push8n(n, m, tn, x->oct[lowest(*active)], st, sp, ref, cnt, active);
+	*active = 0;
+	return sp;
+}
+
 /* The packet's rays, lanes past n repeating r[0] (and never active). */
 static inline void packet_fill(const struct ray *r, int n, struct ray p[ACCEL_PACKET])
 {
@@ -210,25 +239,17 @@ static void intersect8(const struct accel *acc, const struct ray r[ACCEL_PACKET]
 {
 	STAT(rays, popcount8(lanes));
 	struct ray8 x;
-	ray8_init(&x, r);
-	struct lanes1 L1;
-	L1.made = 0;
-	/* lane state; no hit yet = prim INT32_MAX at t = tmax */
+	vf8 bt;   /* lane state; no hit yet = prim INT32_MAX at t = tmax */
+	int active = packet_begin(acc, r, lanes, &x, &bt);
+	vf8 bu = vf8_set1(0.0f), bv = vf8_set1(0.0f);
+	vi8 bp = vi8_set1(INT32_MAX);
 	float ta[ACCEL_PACKET], ua[ACCEL_PACKET], va[ACCEL_PACKET];
 	int32_t pa[ACCEL_PACKET];
-	for (int i = 0; i < ACCEL_PACKET; i++)
-		ta[i] = r[i].tmax;
-	vf8 bt = vf8_loadu(ta), bu = vf8_set1(0.0f), bv = vf8_set1(0.0f);
-	vi8 bp = vi8_set1(INT32_MAX);
+	struct lanes1 L1;
+	L1.made = 0;
 	struct entry8 st[ACCEL_STACK];
 	int sp = 0;
-	/* the entry being traversed: (ref, cnt) with its active lanes */
-	uint32_t ref = 0, cnt = 0;
-	int active = 0;
-	if (acc->nqnodes) {
-		vf8 tn;
-		active = root_hit8(acc, &x, bt, &tn) & lanes;
-	}
+	uint32_t ref = 0, cnt = 0;   /* the entry being traversed, for the lanes in active */
 	for (;;) {
 		if (!active) {
 			/* pop: lanes whose best hit is nearer than the entry are done with it */
@@ -281,13 +302,7 @@ static void intersect8(const struct accel *acc, const struct ray r[ACCEL_PACKET]
 			active = 0;
 			continue;
 		}
-		const struct bvh_qnode *n = &acc->qnodes[ref];
-		int m[4];
-		vf8 tn[4];
-		if (children8(n, &x, active, bt, m, tn))
-			sp = push8n(n, m, tn, x.oct[lowest(active)], st, sp, &ref, &cnt, &active);
-		else
-			active = 0;
+		sp = descend8(acc, &x, bt, st, sp, &ref, &cnt, &active);
 	}
 	vf8_storeu(ta, bt); vf8_storeu(ua, bu); vf8_storeu(va, bv); vi8_storeu(pa, bp);
 	for (int i = 0; i < ACCEL_PACKET; i++) {
@@ -307,22 +322,14 @@ static void occluded8(const struct accel *acc, const struct ray r[ACCEL_PACKET],
 {
 	STAT(rays, popcount8(lanes));
 	struct ray8 x;
-	ray8_init(&x, r);
+	vf8 tmax;
+	int active = packet_begin(acc, r, lanes, &x, &tmax);
+	int done = ~lanes & 255;   /* lanes past the packet's count count as done */
 	struct lanes1 L1;
 	L1.made = 0;
-	float tb[ACCEL_PACKET];
-	for (int i = 0; i < ACCEL_PACKET; i++)
-		tb[i] = r[i].tmax;
-	vf8 tmax = vf8_loadu(tb);
-	int done = ~lanes & 255;   /* lanes past the packet's count count as done */
 	struct entry8 st[ACCEL_STACK];
 	int sp = 0;
 	uint32_t ref = 0, cnt = 0;
-	int active = 0;
-	if (acc->nqnodes) {
-		vf8 tn;
-		active = root_hit8(acc, &x, tmax, &tn) & lanes;
-	}
 	while (done != 255) {
 		active &= ~done;
 		if (!active) {
@@ -359,13 +366,7 @@ static void occluded8(const struct accel *acc, const struct ray r[ACCEL_PACKET],
 			active = 0;
 			continue;
 		}
-		const struct bvh_qnode *n = &acc->qnodes[ref];
-		int m[4];
-		vf8 tn[4];
-		if (children8(n, &x, active, tmax, m, tn))
-			sp = push8n(n, m, tn, x.oct[lowest(active)], st, sp, &ref, &cnt, &active);
-		else
-			active = 0;
+		sp = descend8(acc, &x, tmax, st, sp, &ref, &cnt, &active);
 	}
 	for (int i = 0; i < ACCEL_PACKET; i++)
 		if ((lanes >> i) & 1)

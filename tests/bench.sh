@@ -67,18 +67,23 @@ else
 	echo "bench.sh: Embree 3 not installed (apt-get install libembree-dev): glint only"
 fi
 
+# mesh_args NAME: the glint bench arguments of a mesh name in $args
+mesh_args() {
+	case $1 in
+	teapot) args=("$shared/meshes/teapot.obj") ;;
+	bunny) args=("$shared/meshes/stanford-bunny.obj") ;;
+	sponza) args=("$shared/meshes/sponza.obj") ;;
+	interior) args=("$shared/meshes/sponza.obj" --camera -9 2.5 0 9 4 0 60 --light 0 12 0 --view interior) ;;
+	*) return 1 ;;
+	esac
+}
+
 rounds=${BENCH_ROUNDS:-2}
 echo "bench: $(basename "$build"), ${size}x${size} rays, median of $reps runs, 1 and $threads threads," \
 	"$rounds rounds (glint then Embree per mesh; the tables take each figure's best round)"
 for round in $(seq 1 "$rounds"); do
 for m in $meshes; do
-	case $m in
-	teapot) args=("$shared/meshes/teapot.obj") ;;
-	bunny) args=("$shared/meshes/stanford-bunny.obj") ;;
-	sponza) args=("$shared/meshes/sponza.obj") ;;
-	interior) args=("$shared/meshes/sponza.obj" --camera -9 2.5 0 9 4 0 60 --light 0 12 0 --view interior) ;;
-	*) echo "bench.sh: unknown mesh '$m'"; continue ;;
-	esac
+	mesh_args "$m" || { echo "bench.sh: unknown mesh '$m'"; continue; }
 	echo "== $m: glint" | tee -a "$log"
 	"$glint" bench "${args[@]}" --size "$size" --reps "$reps" --threads "$threads" | tee -a "$log" | grep -E '^(BVH|CHECK)' | grep -v 'mode='
 	if [ -n "$peer" ]; then
@@ -210,14 +215,8 @@ if [ "${BENCH_STATS:-1}" != 0 ]; then
 		echo "Per ray (GLINT_TRAV_STATS build, ${size}x$size, fast layout): 4-wide node tests / leaf visits / triangles in those leaves"
 		printf "%-16s %-8s %-19s %-19s %-19s\n" mesh set single packet stream
 		for m in $meshes; do
-			case $m in
-			teapot) a=("$shared/meshes/teapot.obj") ;;
-			bunny) a=("$shared/meshes/stanford-bunny.obj") ;;
-			sponza) a=("$shared/meshes/sponza.obj") ;;
-			interior) a=("$shared/meshes/sponza.obj" --camera -9 2.5 0 9 4 0 60 --light 0 12 0 --view interior) ;;
-			*) continue ;;
-			esac
-			"$sb/glint" bench "${a[@]}" --size "$size" --reps 1 --threads 1 | grep '^STATS' | awk -v m="$m" '
+			mesh_args "$m" || continue
+			"$sb/glint" bench "${args[@]}" --size "$size" --reps 1 --threads 1 | grep '^STATS' | awk -v m="$m" '
 			{ for (i = 2; i <= NF; i++) { split($i, kv, "="); f[kv[1]] = kv[2] }
 			  v[f["set"], f["mode"]] = sprintf("%.1f/%.2f/%.1f", f["nodes_per_ray"], f["leaves_per_ray"], f["tris_per_ray"]) }
 			END { n = split("primary bounce shadow", sets, " ")
