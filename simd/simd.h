@@ -139,6 +139,7 @@
 #else
 #define GLINT_SIMD_NAME "neon-a32"
 #define GLINT_SIMD_PACKETS_PAY 0
+#define GLINT_SIMD_FTZ 1           /* vector arithmetic flushes denormals (above) */
 #endif
 #include "simd_neon.h"
 #elif defined(GLINT_SIMD_SCALAR)
@@ -157,6 +158,11 @@
  * targets' packets take fewer). */
 #ifndef GLINT_SIMD_PACKETS_PAY
 #define GLINT_SIMD_PACKETS_PAY 1
+#endif
+/* 1 where vector arithmetic flushes denormals (armv7 NEON), so that code
+ * that must give the scalar C's bits for every input can stay scalar there. */
+#ifndef GLINT_SIMD_FTZ
+#define GLINT_SIMD_FTZ 0
 #endif
 
 /* The 8-wide types: native on AVX2, two 4-wide halves everywhere else. */

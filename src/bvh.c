@@ -53,10 +53,11 @@ static inline box3 bx_union(box3 a, const box3 *b)
 
 /* f4: 4 floats for the build's box rows. vf4_min/vf4_max are mn/mx lane by
  * lane (simd.h), and every other op is one IEEE operation per lane, so the
- * vector build computes the scalar expressions bit for bit. Except on
- * armv7 NEON, which flushes denormals where the VFP keeps them: plain
- * floats there, so the tree is the same for every scene on every target. */
-#if defined(GLINT_SIMD_NEON) && !defined(__aarch64__)
+ * vector build computes the scalar expressions bit for bit. Except where
+ * the vector unit flushes denormals (GLINT_SIMD_FTZ: armv7 NEON, whose VFP
+ * keeps them): plain floats there, so the tree is the same for every scene
+ * on every target. */
+#if GLINT_SIMD_FTZ
 typedef struct { float f[4]; } f4;
 static inline f4 f4_ld(const float *p) { f4 r; memcpy(r.f, p, sizeof r.f); return r; }
 static inline void f4_st(float *p, f4 a) { memcpy(p, a.f, sizeof a.f); }

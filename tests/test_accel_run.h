@@ -6,6 +6,7 @@
 #define TEST_ACCEL_RUN_H
 
 #include "test_accel_util.h"
+#include "../simd/simd.h"   /* GLINT_SIMD_FTZ */
 
 #ifndef GLINT_WATERTIGHT
 #define GLINT_WATERTIGHT 0
@@ -14,7 +15,7 @@
 /* armv7 NEON flushes denormals: results may differ in the last bits there.
  * With GLINT_WATERTIGHT the kernels use another triangle test than the
  * reference: hits then agree to 1e-5 and may differ on edges. */
-#if (defined(GLINT_SIMD_NEON) && !defined(__aarch64__)) || GLINT_WATERTIGHT
+#if GLINT_SIMD_FTZ || GLINT_WATERTIGHT
 #define T_EXACT 0
 #else
 #define T_EXACT 1

@@ -12,7 +12,7 @@
 #include "../simd/simd.h"
 #include "t.h"
 
-#if defined(GLINT_SIMD_NEON) && !defined(__aarch64__)
+#if GLINT_SIMD_FTZ
 #define FTZ_ALLOWED 1
 #else
 #define FTZ_ALLOWED 0
