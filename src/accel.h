@@ -115,7 +115,7 @@ void accel_occluded_stream_mode(const struct accel *acc, const struct ray *rays,
  * -DGLINT_TRAV_STATS=1 (`glint bench` then prints STATS lines: what bounds
  * a kernel, as node and triangle tests per ray). accel_stats_take returns
  * them and starts again from zero; it returns 0 (and zeros) when they are
- * not compiled in. A packet's node test counts once for its 4 rays. */
+ * not compiled in. A packet's node test counts once for its (up to 8) rays. */
 struct accel_stats {
 	uint64_t rays;         /* rays given to the entry points */
 	uint64_t nodes;        /* 4-wide node tests (one ray or one packet against 4 boxes) */

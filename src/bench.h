@@ -8,8 +8,8 @@
  *
  * The first form traces BENCH.md's primary, bounce and shadow ray sets
  * (bench_rays.h) of an N x N image (default 1024) in every mode listed
- * (single: accel_intersect one ray at a time; packet: accel_*_packet4 on 2x2
- * pixel tiles for primary rays and 4 consecutive rays otherwise; stream:
+ * (single: accel_intersect one ray at a time; packet: accel_*_packet on 4x2
+ * pixel tiles for primary rays and 8 consecutive rays otherwise; stream:
  * accel_*_stream on batches of 1024), on 1 thread and on --threads threads
  * (default: online CPUs), and prints one line per figure:
  *
