@@ -67,7 +67,7 @@ struct bvh_node2;
 struct bvh_qnode;
 
 enum accel_layout { ACCEL_FAST, ACCEL_COMPACT, ACCEL_REF };
-enum accel_mode { ACCEL_MODE_AUTO, ACCEL_MODE_SINGLE, ACCEL_MODE_PACKET };
+enum accel_mode { ACCEL_MODE_AUTO, ACCEL_MODE_SINGLE, ACCEL_MODE_PACKET, ACCEL_MODE_BLOCK };
 
 struct accel {
 	const struct scene *scene;

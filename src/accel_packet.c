@@ -71,19 +71,6 @@ static inline void ray8_init(struct ray8 *x, const struct ray r[ACCEL_PACKET])
 	}
 }
 
-/* The 6 plane rows of n (4 children each), decoded once per node and kept
- * as floats: each child's plane is then one broadcast load per packet. */
-struct planes6 { float lx[4], hx[4], ly[4], hy[4], lz[4], hz[4]; };
-
-static inline void planes_all(const struct bvh_qnode *n, struct planes6 *p)
-{
-	struct frame f;
-	node_frame(n, &f);
-	vf4_storeu(p->lx, planes(n->lo_x, f.ox, f.sx)); vf4_storeu(p->hx, planes(n->hi_x, f.ox, f.sx));
-	vf4_storeu(p->ly, planes(n->lo_y, f.oy, f.sy)); vf4_storeu(p->hy, planes(n->hi_y, f.oy, f.sy));
-	vf4_storeu(p->lz, planes(n->lo_z, f.oz, f.sz)); vf4_storeu(p->hz, planes(n->hi_z, f.oz, f.sz));
-}
-
 /* One child box (its planes as splats) against the 8 rays: accel_box per
  * lane, near and far planes picked per lane by the sign of 1/d. */
 static inline int box_hit8(vf8 lx, vf8 hx, vf8 ly, vf8 hy, vf8 lz, vf8 hz, const struct ray8 *x, vf8 tmax, vf8 *tnear)
@@ -459,68 +446,101 @@ static int stream_group(const struct ray *cr, const uint8_t *idx, int i, int end
 	return mode == ACCEL_MODE_PACKET || coherent(p, k) ? k : 0;
 }
 
-void accel_intersect_stream_mode(const struct accel *acc, const struct ray *rays, struct hit *hits,
-				 int n, enum accel_mode mode)
+/* Rays of a batch waiting for the block traversal (accel_stream.c). */
+struct pending { uint32_t map[ACCEL_STREAM_BLOCK]; int n; };
+
+static inline void pending_add(struct pending *q, uint32_t i, const struct accel *acc, const struct ray *rays,
+			       struct hit *hits, uint8_t *occ)
 {
-	if (mode == ACCEL_MODE_SINGLE || !acc->qnodes) {
+	q->map[q->n++] = i;
+	if (q->n == ACCEL_STREAM_BLOCK) {
+		if (hits)
+			accel_stream_closest(acc, rays, q->map, hits, q->n);
+		else
+			accel_stream_any(acc, rays, q->map, occ, q->n);
+		q->n = 0;
+	}
+}
+
+static inline void pending_flush(struct pending *q, const struct accel *acc, const struct ray *rays,
+				 struct hit *hits, uint8_t *occ)
+{
+	if (q->n && hits)
+		accel_stream_closest(acc, rays, q->map, hits, q->n);
+	else if (q->n)
+		accel_stream_any(acc, rays, q->map, occ, q->n);
+	q->n = 0;
+}
+
+/* One batch for either query (hits or occ is NULL): ACCEL_MODE_BLOCK sends
+ * every ray to the block traversal; AUTO and PACKET trace the coherent
+ * groups of each octant-sorted chunk as packets and the rest (AUTO: by
+ * block traversal, PACKET: as single rays). */
+static void stream_batch(const struct accel *acc, const struct ray *rays, struct hit *hits, uint8_t *occ,
+			 int n, enum accel_mode mode)
+{
+	struct pending q;
+	q.n = 0;
+	if (mode == ACCEL_MODE_BLOCK) {
 		for (int i = 0; i < n; i++)
-			accel_intersect(acc, &rays[i], &hits[i]);
+			pending_add(&q, (uint32_t)i, acc, rays, hits, occ);
+		pending_flush(&q, acc, rays, hits, occ);
 		return;
 	}
 	for (int base = 0; base < n; base += CHUNK) {
 		int m = n - base < CHUNK ? n - base : CHUNK;
 		const struct ray *cr = rays + base;
-		struct hit *ch = hits + base;
 		uint8_t idx[CHUNK];
 		int end[8];
 		chunk_sort(cr, m, idx, end);
 		for (int o = 0, i = 0; o < 8; o++)
 			while (i < end[o]) {
 				struct ray p[ACCEL_PACKET];
-				struct hit ph[ACCEL_PACKET];
 				int k = stream_group(cr, idx, i, end[o], mode, p);
-				if (!k) {
-					accel_intersect(acc, &cr[idx[i]], &ch[idx[i]]);
+				if (!k && mode == ACCEL_MODE_AUTO) {
+					pending_add(&q, (uint32_t)(base + idx[i++]), acc, rays, hits, occ);
+				} else if (!k && hits) {
+					accel_intersect(acc, &cr[idx[i]], &hits[base + idx[i]]);
 					i++;
-					continue;
+				} else if (!k) {
+					occ[base + idx[i]] = (uint8_t)accel_occluded(acc, &cr[idx[i]]);
+					i++;
+				} else if (hits) {
+					struct hit ph[ACCEL_PACKET];
+					accel_intersect_packet(acc, p, k, ph);
+					for (int j = 0; j < k; j++)
+						hits[base + idx[i + j]] = ph[j];
+					i += k;
+				} else {
+					uint8_t po[ACCEL_PACKET];
+					accel_occluded_packet(acc, p, k, po);
+					for (int j = 0; j < k; j++)
+						occ[base + idx[i + j]] = po[j];
+					i += k;
 				}
-				accel_intersect_packet(acc, p, k, ph);
-				for (int j = 0; j < k; j++)
-					ch[idx[i + j]] = ph[j];
-				i += k;
 			}
 	}
+	pending_flush(&q, acc, rays, hits, occ);
+}
+
+void accel_intersect_stream_mode(const struct accel *acc, const struct ray *rays, struct hit *hits,
+				 int n, enum accel_mode mode)
+{
+	if (mode == ACCEL_MODE_SINGLE || !acc->qnodes || WATERTIGHT) {
+		for (int i = 0; i < n; i++)
+			accel_intersect(acc, &rays[i], &hits[i]);
+		return;
+	}
+	stream_batch(acc, rays, hits, NULL, n, mode);
 }
 
 void accel_occluded_stream_mode(const struct accel *acc, const struct ray *rays, uint8_t *occ,
 				int n, enum accel_mode mode)
 {
-	if (mode == ACCEL_MODE_SINGLE || !acc->qnodes) {
+	if (mode == ACCEL_MODE_SINGLE || !acc->qnodes || WATERTIGHT) {
 		for (int i = 0; i < n; i++)
 			occ[i] = (uint8_t)accel_occluded(acc, &rays[i]);
 		return;
 	}
-	for (int base = 0; base < n; base += CHUNK) {
-		int m = n - base < CHUNK ? n - base : CHUNK;
-		const struct ray *cr = rays + base;
-		uint8_t *co = occ + base;
-		uint8_t idx[CHUNK];
-		int end[8];
-		chunk_sort(cr, m, idx, end);
-		for (int o = 0, i = 0; o < 8; o++)
-			while (i < end[o]) {
-				struct ray p[ACCEL_PACKET];
-				uint8_t po[ACCEL_PACKET];
-				int k = stream_group(cr, idx, i, end[o], mode, p);
-				if (!k) {
-					co[idx[i]] = (uint8_t)accel_occluded(acc, &cr[idx[i]]);
-					i++;
-					continue;
-				}
-				accel_occluded_packet(acc, p, k, po);
-				for (int j = 0; j < k; j++)
-					co[idx[i + j]] = po[j];
-				i += k;
-			}
-	}
+	stream_batch(acc, rays, NULL, occ, n, mode);
 }

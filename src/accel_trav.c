@@ -63,63 +63,14 @@ static inline int leaf_soa1(const float *base, uint32_t c, const struct ray1 *x,
 	return m & ((1 << c) - 1);
 }
 
-/* Compact leaf: v0, e1, e2 from the indexed mesh (geom_tri's subtractions)
- * into buf as 9 runs of 4; unused lanes repeat triangle 0. */
-static inline const float *leaf_gather(const struct accel *acc, uint32_t first, uint32_t c, float buf[36])
-{
-	const struct scene *s = acc->scene;
-	for (uint32_t j = 0; j < 4; j++) {
-		const uint32_t *ti = s->tri + 3 * acc->prim_index[first + (j < c ? j : 0)];
-		v3 p0 = s->pos[ti[0]], e1 = v3_sub(s->pos[ti[1]], p0), e2 = v3_sub(s->pos[ti[2]], p0);
-		buf[j] = p0.x; buf[4 + j] = p0.y; buf[8 + j] = p0.z;
-		buf[12 + j] = e1.x; buf[16 + j] = e1.y; buf[20 + j] = e1.z;
-		buf[24 + j] = e2.x; buf[28 + j] = e2.y; buf[32 + j] = e2.z;
-	}
-	return buf;
-}
-
-/* Group g (4 triangles) of a fast leaf against one ray: each lane's v0, v1,
- * v2 as one 16-byte load from the vertex table (the 4th float is the next
- * vertex's x or the record's zero word, and is dropped by the transposes),
- * e1 = v1 - v0 and e2 = v2 - v0 lane-wise (geom_tri's subtractions), then 3
- * transposes to SoA. Lanes past the count are masked off by the caller. */
+/* Group g of a fast leaf against one ray. */
 static inline int fleaf_group1(const struct bvh_fleaf *l, uint32_t g, const struct ray1 *x, vf4 tmin, vf4 tmax,
 			       vf4 *t, vf4 *u, vf4 *v)
 {
-	const uint8_t *ix = bvh_fleaf_idx(l) + 12 * g;
-	const float *V = bvh_fleaf_verts(l);
-	vf4 p0 = vf4_loadu(V + 3 * ix[0]), p1 = vf4_loadu(V + 3 * ix[1]);
-	vf4 p2 = vf4_loadu(V + 3 * ix[2]), p3 = vf4_loadu(V + 3 * ix[3]);
-	vf4 a0 = vf4_sub(vf4_loadu(V + 3 * ix[4]), p0), a1 = vf4_sub(vf4_loadu(V + 3 * ix[5]), p1);
-	vf4 a2 = vf4_sub(vf4_loadu(V + 3 * ix[6]), p2), a3 = vf4_sub(vf4_loadu(V + 3 * ix[7]), p3);
-	vf4 b0 = vf4_sub(vf4_loadu(V + 3 * ix[8]), p0), b1 = vf4_sub(vf4_loadu(V + 3 * ix[9]), p1);
-	vf4 b2 = vf4_sub(vf4_loadu(V + 3 * ix[10]), p2), b3 = vf4_sub(vf4_loadu(V + 3 * ix[11]), p3);
-	vf4_transpose(&p0, &p1, &p2, &p3);
-	vf4_transpose(&a0, &a1, &a2, &a3);
-	vf4_transpose(&b0, &b1, &b2, &b3);
-	return tri4_mt(p0, p1, p2, a0, a1, a2, b0, b1, b2, x->ox, x->oy, x->oz, x->dx, x->dy, x->dz,
+	vf4 f[9];
+	fleaf_group(l, g, f);
+	return tri4_mt(f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8], x->ox, x->oy, x->oz, x->dx, x->dy, x->dz,
 		       tmin, tmax, t, u, v);
-}
-
-/* Lanes of group g that hold a triangle of a leaf of c. */
-static inline int group_lanes(uint32_t c, uint32_t g)
-{
-	uint32_t k = c - 4 * g;
-	return k >= 4 ? 15 : (1 << k) - 1;
-}
-
-/* Keeps the lanes of m (results t, u, v for triangles first + j) that beat h. */
-static inline void take_hits(const struct accel *acc, uint32_t first, int m, vf4 t, vf4 u, vf4 v, struct hit *h)
-{
-	float ta[4], ua[4], va[4];
-	vf4_storeu(ta, t); vf4_storeu(ua, u); vf4_storeu(va, v);
-	for (; m; m &= m - 1) {
-		int j = m & 1 ? 0 : m & 2 ? 1 : m & 4 ? 2 : 3;
-		uint32_t k = acc->prim_index[first + (uint32_t)j];
-		if (accel_better(ta[j], k, h)) {
-			h->t = ta[j]; h->u = ua[j]; h->v = va[j]; h->prim = k;
-		}
-	}
 }
 
 /* Leaf `ref` (count c when compact) against ray r for the closest hit; updates h. */

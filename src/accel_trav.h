@@ -17,12 +17,32 @@ extern _Thread_local struct accel_stats accel_tstats;
 #define STAT(field, n) (accel_tstats.field += (uint64_t)(n))
 #else
 #define STAT(field, n) ((void)0)
+/* Ray streams (accel_stream.c): rays[map[0..n)] in blocks of up to
+ * ACCEL_STREAM_BLOCK down the tree together; results to hits[map[i]] or
+ * occ[map[i]]. */
+#ifndef ACCEL_STREAM_BLOCK
+#define ACCEL_STREAM_BLOCK 1024
+#endif
+void accel_stream_closest(const struct accel *acc, const struct ray *rays, const uint32_t *map,
+			  struct hit *hits, int n);
+void accel_stream_any(const struct accel *acc, const struct ray *rays, const uint32_t *map, uint8_t *occ, int n);
+
 #endif
 
 #if GLINT_WATERTIGHT
 #define WATERTIGHT 1
 #else
 #define WATERTIGHT 0
+/* Ray streams (accel_stream.c): rays[map[0..n)] in blocks of up to
+ * ACCEL_STREAM_BLOCK down the tree together; results to hits[map[i]] or
+ * occ[map[i]]. */
+#ifndef ACCEL_STREAM_BLOCK
+#define ACCEL_STREAM_BLOCK 1024
+#endif
+void accel_stream_closest(const struct accel *acc, const struct ray *rays, const uint32_t *map,
+			  struct hit *hits, int n);
+void accel_stream_any(const struct accel *acc, const struct ray *rays, const uint32_t *map, uint8_t *occ, int n);
+
 #endif
 
 /* ---- one ray, as the node test wants it ------------------------------------ */
@@ -46,18 +66,24 @@ _Static_assert(offsetof(struct bvh_qnode, hi_x) == offsetof(struct bvh_qnode, lo
 	       offsetof(struct bvh_qnode, lo_z) == offsetof(struct bvh_qnode, lo_x) + 16 &&
 	       offsetof(struct bvh_qnode, hi_z) == offsetof(struct bvh_qnode, lo_x) + 20, "bvh_qnode plane rows");
 
+/* The ray with origin o, 1/d inv, direction d, neg[k] = 1/d[k] < 0. */
+static inline void ray1_set(struct ray1 *x, v3 o, v3 inv, v3 d, const int neg[3])
+{
+	x->ox = vf4_set1(o.x); x->oy = vf4_set1(o.y); x->oz = vf4_set1(o.z);
+	x->ix = vf4_set1(inv.x); x->iy = vf4_set1(inv.y); x->iz = vf4_set1(inv.z);
+	x->dx = vf4_set1(d.x); x->dy = vf4_set1(d.y); x->dz = vf4_set1(d.z);
+	x->oct = neg[0] | neg[1] << 1 | neg[2] << 2;
+	for (int k = 0; k < 3; k++) {
+		x->near[k] = QROW_LO(k) + 4u * (uint32_t)neg[k];
+		x->far[k] = QROW_LO(k) + 4u - 4u * (uint32_t)neg[k];
+	}
+}
+
 static inline void ray1_init(struct ray1 *x, const struct ray *r)
 {
 	struct accel_rayx s;
 	accel_rayx_init(&s, r);
-	x->ox = vf4_set1(r->o.x); x->oy = vf4_set1(r->o.y); x->oz = vf4_set1(r->o.z);
-	x->ix = vf4_set1(s.inv.x); x->iy = vf4_set1(s.inv.y); x->iz = vf4_set1(s.inv.z);
-	x->dx = vf4_set1(r->d.x); x->dy = vf4_set1(r->d.y); x->dz = vf4_set1(r->d.z);
-	x->oct = s.oct;
-	for (int k = 0; k < 3; k++) {
-		x->near[k] = QROW_LO(k) + 4u * (uint32_t)s.neg[k];
-		x->far[k] = QROW_LO(k) + 4u - 4u * (uint32_t)s.neg[k];
-	}
+	ray1_set(x, r->o, s.inv, r->d, s.neg);
 }
 
 /* Planes of the 4 children on one axis: origin + q * scale (bvh_qplane),
@@ -83,6 +109,20 @@ static inline void node_frame(const struct bvh_qnode *n, struct frame *f)
 	vf4 sc = vi4_as_vf4(vi4_sll(e, 23));
 	f->ox = vf4_bcast(o, 0); f->oy = vf4_bcast(o, 1); f->oz = vf4_bcast(o, 2);
 	f->sx = vf4_bcast(sc, 0); f->sy = vf4_bcast(sc, 1); f->sz = vf4_bcast(sc, 2);
+}
+
+/* The 6 plane rows of n (4 children each), decoded once per node and kept
+ * as floats: each child's plane is then one broadcast load per packet, or
+ * a row one load per ray of a stream. */
+struct planes6 { float lx[4], hx[4], ly[4], hy[4], lz[4], hz[4]; };
+
+static inline void planes_all(const struct bvh_qnode *n, struct planes6 *p)
+{
+	struct frame f;
+	node_frame(n, &f);
+	vf4_storeu(p->lx, planes(n->lo_x, f.ox, f.sx)); vf4_storeu(p->hx, planes(n->hi_x, f.ox, f.sx));
+	vf4_storeu(p->ly, planes(n->lo_y, f.oy, f.sy)); vf4_storeu(p->hy, planes(n->hi_y, f.oy, f.sy));
+	vf4_storeu(p->lz, planes(n->lo_z, f.oz, f.sz)); vf4_storeu(p->hz, planes(n->hi_z, f.oz, f.sz));
 }
 
 /* Möller-Trumbore on 4 (vf4) or 8 (vf8) lanes: up to 4 triangles against
@@ -124,6 +164,16 @@ static inline const struct bvh_fleaf *fleaf(const struct accel *acc, uint32_t re
 #define WATERTIGHT 1
 #else
 #define WATERTIGHT 0
+/* Ray streams (accel_stream.c): rays[map[0..n)] in blocks of up to
+ * ACCEL_STREAM_BLOCK down the tree together; results to hits[map[i]] or
+ * occ[map[i]]. */
+#ifndef ACCEL_STREAM_BLOCK
+#define ACCEL_STREAM_BLOCK 1024
+#endif
+void accel_stream_closest(const struct accel *acc, const struct ray *rays, const uint32_t *map,
+			  struct hit *hits, int n);
+void accel_stream_any(const struct accel *acc, const struct ray *rays, const uint32_t *map, uint8_t *occ, int n);
+
 #endif
 
 /* The leaf's triangle range in prim_index: (first, count). */
@@ -167,11 +217,81 @@ static inline void leaf_tri(const struct accel *acc, uint32_t ref, uint32_t firs
 	f[6] = e2.x; f[7] = e2.y; f[8] = e2.z;
 }
 
+/* ---- leaves in SoA form, for one ray or many ---------------------------- */
+
+/* Compact leaf: v0, e1, e2 from the indexed mesh (geom_tri's subtractions)
+ * into buf as 9 runs of 4 (load them with vf4_loadu); unused lanes repeat triangle 0. */
+static inline const float *leaf_gather(const struct accel *acc, uint32_t first, uint32_t c, float buf[36])
+{
+	const struct scene *s = acc->scene;
+	for (uint32_t j = 0; j < 4; j++) {
+		const uint32_t *ti = s->tri + 3 * acc->prim_index[first + (j < c ? j : 0)];
+		v3 p0 = s->pos[ti[0]], e1 = v3_sub(s->pos[ti[1]], p0), e2 = v3_sub(s->pos[ti[2]], p0);
+		buf[j] = p0.x; buf[4 + j] = p0.y; buf[8 + j] = p0.z;
+		buf[12 + j] = e1.x; buf[16 + j] = e1.y; buf[20 + j] = e1.z;
+		buf[24 + j] = e2.x; buf[28 + j] = e2.y; buf[32 + j] = e2.z;
+	}
+	return buf;
+}
+
+/* Group g (4 triangles) of a fast leaf in SoA form, f[0..9) = v0 x y z,
+ * e1 x y z, e2 x y z: each lane's v0, v1, v2 as one 16-byte load from the
+ * vertex table (the 4th float is the next vertex's x or the record's zero
+ * word, and is dropped by the transposes), e1 = v1 - v0 and e2 = v2 - v0
+ * lane-wise (geom_tri's subtractions), then 3 transposes. Lanes past the
+ * count are masked off by the caller (group_lanes). */
+static inline void fleaf_group(const struct bvh_fleaf *l, uint32_t g, vf4 f[9])
+{
+	const uint8_t *ix = bvh_fleaf_idx(l) + 12 * g;
+	const float *V = bvh_fleaf_verts(l);
+	vf4 p0 = vf4_loadu(V + 3 * ix[0]), p1 = vf4_loadu(V + 3 * ix[1]);
+	vf4 p2 = vf4_loadu(V + 3 * ix[2]), p3 = vf4_loadu(V + 3 * ix[3]);
+	vf4 a0 = vf4_sub(vf4_loadu(V + 3 * ix[4]), p0), a1 = vf4_sub(vf4_loadu(V + 3 * ix[5]), p1);
+	vf4 a2 = vf4_sub(vf4_loadu(V + 3 * ix[6]), p2), a3 = vf4_sub(vf4_loadu(V + 3 * ix[7]), p3);
+	vf4 b0 = vf4_sub(vf4_loadu(V + 3 * ix[8]), p0), b1 = vf4_sub(vf4_loadu(V + 3 * ix[9]), p1);
+	vf4 b2 = vf4_sub(vf4_loadu(V + 3 * ix[10]), p2), b3 = vf4_sub(vf4_loadu(V + 3 * ix[11]), p3);
+	vf4_transpose(&p0, &p1, &p2, &p3);
+	vf4_transpose(&a0, &a1, &a2, &a3);
+	vf4_transpose(&b0, &b1, &b2, &b3);
+	f[0] = p0; f[1] = p1; f[2] = p2; f[3] = a0; f[4] = a1; f[5] = a2; f[6] = b0; f[7] = b1; f[8] = b2;
+}
+
+/* Lanes of group g that hold a triangle of a leaf of c. */
+static inline int group_lanes(uint32_t c, uint32_t g)
+{
+	uint32_t k = c - 4 * g;
+	return k >= 4 ? 15 : (1 << k) - 1;
+}
+
+/* Keeps the lanes of m (results t, u, v for triangles first + j) that beat h. */
+static inline void take_hits(const struct accel *acc, uint32_t first, int m, vf4 t, vf4 u, vf4 v, struct hit *h)
+{
+	float ta[4], ua[4], va[4];
+	vf4_storeu(ta, t); vf4_storeu(ua, u); vf4_storeu(va, v);
+	for (; m; m &= m - 1) {
+		int j = m & 1 ? 0 : m & 2 ? 1 : m & 4 ? 2 : 3;
+		uint32_t k = acc->prim_index[first + (uint32_t)j];
+		if (accel_better(ta[j], k, h)) {
+			h->t = ta[j]; h->u = ua[j]; h->v = va[j]; h->prim = k;
+		}
+	}
+}
+
 /* The single-ray kernels (accel_trav.c) from subtree `start` (count cnt
  * when a compact leaf): the closest hit improving h, which may already hold
  * one, and any hit. */
 void accel_closest1x(const struct accel *acc, const struct ray *r, const struct ray1 *x, struct hit *h,
 		     uint32_t start, uint32_t cnt);
 int accel_any1x(const struct accel *acc, const struct ray *r, const struct ray1 *x, uint32_t start, uint32_t cnt);
+
+/* Ray streams (accel_stream.c): rays[map[0..n)] in blocks of up to
+ * ACCEL_STREAM_BLOCK down the tree together; results to hits[map[i]] or
+ * occ[map[i]]. */
+#ifndef ACCEL_STREAM_BLOCK
+#define ACCEL_STREAM_BLOCK 1024
+#endif
+void accel_stream_closest(const struct accel *acc, const struct ray *rays, const uint32_t *map,
+			  struct hit *hits, int n);
+void accel_stream_any(const struct accel *acc, const struct ray *rays, const uint32_t *map, uint8_t *occ, int n);
 
 #endif

@@ -10,11 +10,11 @@
 #include "bench_rays.h"
 
 #define BENCH_CHUNK 1024       /* rays per work item (single/stream, secondary packets) */
-#define BENCH_MODES_MAX 3
+#define BENCH_MODES_MAX 4
 #define BENCH_REPS_MAX 15
 
-enum { MODE_SINGLE, MODE_PACKET, MODE_STREAM };
-static const char *const mode_names[] = { "single", "packet", "stream" };
+enum { MODE_SINGLE, MODE_PACKET, MODE_STREAM, MODE_BLOCK };
+static const char *const mode_names[] = { "single", "packet", "stream", "block" };
 enum { SET_PRIMARY, SET_BOUNCE, SET_SHADOW };
 static const char *const set_names[] = { "primary", "bounce", "shadow" };
 
@@ -36,7 +36,7 @@ static const char usage_text[] =
 	"  --size N            N x N primary rays (default 1024)\n"
 	"  --threads N         threads for the multi-threaded runs (default: online CPUs)\n"
 	"  --bvh L             fast | compact | ref (default fast)\n"
-	"  --modes LIST        comma-separated single,packet,stream (default all; the first\n"
+	"  --modes LIST        comma-separated single,packet,stream,block (default all; the first\n"
 	"                      gives the CHECK lines and the secondary rays)\n"
 	"  --reps N            timed runs per figure, the median is printed (default 3)\n"
 	"  --rays F --hits O   trace the ray file F and write the hits to O\n"
@@ -138,8 +138,8 @@ static int parse_args(int argc, char **argv, struct bench_opts *o, struct rt_err
 	o->layout = ACCEL_FAST;
 	o->size = 1024;
 	o->reps = 3;
-	o->nmodes = 3;
-	o->modes[0] = MODE_SINGLE, o->modes[1] = MODE_PACKET, o->modes[2] = MODE_STREAM;
+	o->nmodes = 4;
+	o->modes[0] = MODE_SINGLE, o->modes[1] = MODE_PACKET, o->modes[2] = MODE_STREAM, o->modes[3] = MODE_BLOCK;
 	for (int i = 1; i < argc; i++) {
 		const char *a = argv[i];
 		int left = argc - i - 1;
@@ -190,7 +190,7 @@ static int parse_args(int argc, char **argv, struct bench_opts *o, struct rt_err
 					return usage_err(e, "--bvh wants fast, compact or ref, got", v);
 			} else if (!strcmp(a, "--modes")) {
 				if (parse_modes(v, o))
-					return usage_err(e, "--modes wants distinct single, packet, stream separated by commas, got", v);
+					return usage_err(e, "--modes wants distinct single, packet, stream, block separated by commas, got", v);
 			} else if (!strcmp(a, "--view")) {
 				o->view = v;
 			} else if (!strcmp(a, "--rays")) {
@@ -279,6 +279,8 @@ static uint32_t job_chunks(const struct bench_job *j)
 	return (j->n + BENCH_CHUNK - 1) / BENCH_CHUNK;
 }
 
+static enum accel_mode stream_mode(int mode) { return mode == MODE_BLOCK ? ACCEL_MODE_BLOCK : ACCEL_MODE_AUTO; }
+
 static void run_chunk(const struct bench_job *j, uint32_t c)
 {
 	if (j->tiles) {   /* primary packets: the 4x2 pixel tiles of rows 2c, 2c+1 (as Embree's) */
@@ -304,9 +306,9 @@ static void run_chunk(const struct bench_job *j, uint32_t c)
 			trace_packet(j, idx, (int)k);
 		}
 	} else if (j->occluded) {
-		accel_occluded_stream_mode(j->acc, j->rays + lo, j->occ + lo, (int)(hi - lo), ACCEL_MODE_AUTO);
+		accel_occluded_stream_mode(j->acc, j->rays + lo, j->occ + lo, (int)(hi - lo), stream_mode(j->mode));
 	} else {
-		accel_intersect_stream_mode(j->acc, j->rays + lo, j->hits + lo, (int)(hi - lo), ACCEL_MODE_AUTO);
+		accel_intersect_stream_mode(j->acc, j->rays + lo, j->hits + lo, (int)(hi - lo), stream_mode(j->mode));
 		for (uint32_t i = lo; i < hi; i++)
 			fix_miss(&j->hits[i]);
 	}

@@ -220,9 +220,10 @@ static void run_kernels(const char *name, const struct accel *acc, const struct 
 	snprintf(what, sizeof what, "%s packet", set);
 	report(what, name, acc, &k, n);
 
-	static const enum accel_mode modes[3] = { ACCEL_MODE_AUTO, ACCEL_MODE_SINGLE, ACCEL_MODE_PACKET };
-	static const char *mname[3] = { "stream-auto", "stream-single", "stream-packet" };
-	for (int m = 0; m < 3; m++) {
+	static const enum accel_mode modes[4] = { ACCEL_MODE_AUTO, ACCEL_MODE_SINGLE, ACCEL_MODE_PACKET,
+						  ACCEL_MODE_BLOCK };
+	static const char *mname[4] = { "stream-auto", "stream-single", "stream-packet", "stream-block" };
+	for (int m = 0; m < 4; m++) {
 		memset(&k, 0, sizeof k);
 		memset(got, 0xAB, (size_t)n * sizeof *got);
 		accel_intersect_stream_mode(acc, rays, got, n, modes[m]);

@@ -1,0 +1,312 @@
+/* accel_stream.c - large incoherent ray streams through the 4-wide BVH,
+ * breadth of rays rather than of boxes: a block of up to STREAM_BLOCK rays
+ * goes down the tree together, depth first, each node decoded once for all
+ * the rays that reached it and tested against them one by one (one ray
+ * against the 4 child boxes on the SIMD lanes), each ray's id appended to
+ * the lists of the children it hits. A leaf is loaded and transposed once
+ * for its whole list. Lists thinner than STREAM_THIN go on with the
+ * single-ray kernel (accel_trav.c).
+ *
+ * The idea is ray stream traversal in the line of Wald, Gribble, Boulos,
+ * Kensler 2007 ("SIMD ray stream tracing", SCI tech. report), Tsakok 2009
+ * ("Faster incoherent rays: multi-BVH ray stream tracing", HPG) and
+ * Barringer, Akenine-Möller 2014 ("Dynamic ray stream traversal", ACM TOG
+ * 33(4)): what the single-ray walk pays in dependent loads along the node
+ * chain is here paid once per node for many rays, whose tests are
+ * independent of each other and so overlap in the pipeline. Children are
+ * visited in the node's order for the block's most common octant; a ray of
+ * another octant may then meet a far child first, which costs it culling
+ * but not correctness (every test uses the ray's current nearest hit).
+ *
+ * Hits are the single-ray kernel's, bit for bit: the same plane decode, the
+ * same slab arithmetic per ray, the same triangle test lane by lane, the
+ * same tie rule. */
+#include "accel_trav.h"
+
+#define STREAM_BLOCK ACCEL_STREAM_BLOCK  /* rays traced together (ids are 16-bit) */
+#ifndef STREAM_THIN
+#define STREAM_THIN 2      /* shorter lists go on singly */
+#endif
+#define STREAM_IDS (16 * STREAM_BLOCK)  /* pending lists; a list that does not fit goes on singly */
+_Static_assert(STREAM_BLOCK <= 65536 && STREAM_THIN >= 1, "stream ids are 16-bit");
+
+/* A ray of the block, as the tests want it (48 B). */
+struct sray {
+	float ox, oy, oz, tmin;
+	float dx, dy, dz, tmax;    /* tmax: the culling distance, the nearest hit so far */
+	float ix, iy, iz;          /* 1/d, as accel_rayx_init */
+	uint8_t nx, ny, nz;        /* byte offset of the near row in struct planes6's pair: 0 or 16 */
+	uint8_t live;              /* 15 while the ray is traced (any hit: 0 once it is found) */
+};
+
+_Static_assert(offsetof(struct planes6, hx) == 16 && offsetof(struct planes6, ly) == 32 &&
+	       offsetof(struct planes6, lz) == 64, "planes6 rows");
+
+struct sentry { uint32_t ref, cnt, off, len; };
+
+/* A block's state: ~88 B per ray, per thread (static, so that neither
+ * the call nor a thread's stack pays for it; nothing is allocated). Ray id i
+ * of the block is rays[map[i]], its result hits[map[i]] or occ[map[i]]. */
+struct stream {
+	const struct accel *acc;
+	const struct ray *rays;
+	const uint32_t *map;
+	struct hit *hits;
+	uint8_t *occ;
+	struct sentry st[ACCEL_STACK];
+	int oct;                       /* the block's most common octant */
+	struct sray R[STREAM_BLOCK];
+	uint16_t ids[STREAM_IDS];
+	uint16_t tmp[4][STREAM_BLOCK];
+};
+static _Thread_local struct stream stream_state;
+
+/* The block's rays; the ids of those that meet the scene's bounds start the
+ * root's list. Returns that list's length. */
+static uint32_t stream_init(struct stream *s, const struct accel *acc, const struct ray *rays,
+			    const uint32_t *map, int n)
+{
+	int hist[8] = { 0 };
+	uint32_t len = 0;
+	s->acc = acc;
+	s->rays = rays;
+	s->map = map;
+	for (int i = 0; i < n; i++) {
+		const struct ray *r = &rays[map[i]];
+		struct accel_rayx x;
+		float tn;
+		accel_rayx_init(&x, r);
+		struct sray *R = &s->R[i];
+		R->ox = r->o.x; R->oy = r->o.y; R->oz = r->o.z; R->tmin = r->tmin;
+		R->dx = r->d.x; R->dy = r->d.y; R->dz = r->d.z; R->tmax = r->tmax;
+		R->ix = x.inv.x; R->iy = x.inv.y; R->iz = x.inv.z;
+		R->nx = (uint8_t)(16 * x.neg[0]); R->ny = (uint8_t)(16 * x.neg[1]); R->nz = (uint8_t)(16 * x.neg[2]);
+		R->live = 15;
+		hist[x.oct]++;
+		if (acc->nqnodes && accel_box(&acc->bounds, &x, r->tmin, r->tmax, &tn))
+			s->ids[len++] = (uint16_t)i;
+	}
+	s->oct = 0;
+	for (int o = 1; o < 8; o++)
+		if (hist[o] > hist[s->oct])
+			s->oct = o;
+	return len;
+}
+
+/* Ray id as the single-ray kernel wants it, from the block's copy (no
+ * division again). */
+static inline void stream_ray1(const struct stream *s, int id, struct ray1 *x)
+{
+	const struct sray *R = &s->R[id];
+	int neg[3] = { R->nx != 0, R->ny != 0, R->nz != 0 };
+	ray1_set(x, v3_make(R->ox, R->oy, R->oz), v3_make(R->ix, R->iy, R->iz), v3_make(R->dx, R->dy, R->dz), neg);
+}
+
+/* accel_box on the 4 decoded child boxes of p for ray R (node_hit1's
+ * arithmetic, with the rows picked by R's octant). */
+static inline int sray_hit4(const struct planes6 *p, const struct sray *R)
+{
+	const uint8_t *b = (const uint8_t *)(const void *)p;
+	vf4 ox = vf4_set1(R->ox), oy = vf4_set1(R->oy), oz = vf4_set1(R->oz);
+	vf4 ix = vf4_set1(R->ix), iy = vf4_set1(R->iy), iz = vf4_set1(R->iz);
+	vf4 x0 = vf4_mul(vf4_sub(vf4_loadu((const float *)(const void *)(b + R->nx)), ox), ix);
+	vf4 x1 = vf4_mul(vf4_sub(vf4_loadu((const float *)(const void *)(b + 16 - R->nx)), ox), ix);
+	vf4 y0 = vf4_mul(vf4_sub(vf4_loadu((const float *)(const void *)(b + 32 + R->ny)), oy), iy);
+	vf4 y1 = vf4_mul(vf4_sub(vf4_loadu((const float *)(const void *)(b + 48 - R->ny)), oy), iy);
+	vf4 z0 = vf4_mul(vf4_sub(vf4_loadu((const float *)(const void *)(b + 64 + R->nz)), oz), iz);
+	vf4 z1 = vf4_mul(vf4_sub(vf4_loadu((const float *)(const void *)(b + 80 - R->nz)), oz), iz);
+	vf4 t0 = vf4_max(x0, vf4_max(y0, vf4_max(z0, vf4_set1(R->tmin))));
+	vf4 t1 = vf4_min(x1, vf4_min(y1, vf4_min(z1, vf4_set1(R->tmax))));
+	return vm4_movemask(vf4_le(t0, t1));
+}
+
+/* Inner node e->ref for the rays of its list: their ids go to the lists of
+ * the children they hit, which are pushed (far first, so the nearest for the
+ * block's octant is on top) in place of the node's own list. A child list
+ * with no room left is traced singly (single(s, ...)). */
+static inline int stream_node(struct stream *s, const struct sentry *e, int sp,
+			      void (*single)(struct stream *, int, uint32_t, uint32_t))
+{
+	const struct bvh_qnode *n = &s->acc->qnodes[e->ref];
+	struct planes6 p;
+	planes_all(n, &p);
+	int valid = child_mask(n);
+	uint32_t c0 = 0, c1 = 0, c2 = 0, c3 = 0;
+	const uint16_t *ids = s->ids + e->off;
+	STAT(nodes, e->len);
+	for (uint32_t k = 0; k < e->len; k++) {
+		uint16_t id = ids[k];
+		const struct sray *R = &s->R[id];
+		int m = sray_hit4(&p, R) & valid & R->live;
+		s->tmp[0][c0] = id; c0 += (uint32_t)m & 1u;
+		s->tmp[1][c1] = id; c1 += ((uint32_t)m >> 1) & 1u;
+		s->tmp[2][c2] = id; c2 += ((uint32_t)m >> 2) & 1u;
+		s->tmp[3][c3] = id; c3 += ((uint32_t)m >> 3) & 1u;
+	}
+	uint32_t cn[4] = { c0, c1, c2, c3 };
+	unsigned ord = n->order[s->oct];
+	uint32_t pos = e->off;
+	for (int i = 3; i >= 0; i--) {
+		int c = (int)((ord >> (2 * i)) & 3u);
+		if (!cn[c])
+			continue;
+		if (pos + cn[c] > STREAM_IDS) {
+			for (uint32_t k = 0; k < cn[c]; k++)
+				single(s, s->tmp[c][k], n->child[c], bvh_qcount(n, c));
+			continue;
+		}
+		memcpy(s->ids + pos, s->tmp[c], cn[c] * sizeof *s->ids);
+		s->st[sp].ref = n->child[c];
+		s->st[sp].cnt = bvh_qcount(n, c);
+		s->st[sp].off = pos;
+		s->st[sp].len = cn[c];
+		sp++;
+		pos += cn[c];
+	}
+	return sp;
+}
+
+/* ---- closest hit --------------------------------------------------------- */
+
+static void closest_single(struct stream *s, int id, uint32_t ref, uint32_t cnt)
+{
+	struct ray1 x;
+	struct hit *h = &s->hits[s->map[id]];
+	stream_ray1(s, id, &x);
+	accel_closest1x(s->acc, &s->rays[s->map[id]], &x, h, ref, cnt);
+	s->R[id].tmax = h->prim == PRIM_NONE ? s->R[id].tmax : h->t;
+}
+
+/* Splats of ray R for the triangle test. */
+#define SRAY_TRI(R) vf4_set1((R)->ox), vf4_set1((R)->oy), vf4_set1((R)->oz), \
+	vf4_set1((R)->dx), vf4_set1((R)->dy), vf4_set1((R)->dz), vf4_set1((R)->tmin), vf4_set1((R)->tmax)
+
+/* The 4 triangles of f (SoA, lanes gl, ids from prim_index[first..])
+ * against the rays of a list. */
+static inline void leaf_rays_closest(struct stream *s, const vf4 f[9], int gl, uint32_t first,
+				     const uint16_t *ids, uint32_t len)
+{
+	for (uint32_t k = 0; k < len; k++) {
+		struct sray *R = &s->R[ids[k]];
+		vf4 t, u, v;
+		int m = tri4_mt(f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8], SRAY_TRI(R), &t, &u, &v) & gl;
+		if (m) {
+			struct hit *h = &s->hits[s->map[ids[k]]];
+			take_hits(s->acc, first, m, t, u, v, h);
+			R->tmax = h->t;
+		}
+	}
+}
+
+static inline void leaf_rays_any(struct stream *s, const vf4 f[9], int gl, uint32_t first,
+				 const uint16_t *ids, uint32_t len)
+{
+	(void)first;
+	for (uint32_t k = 0; k < len; k++) {
+		struct sray *R = &s->R[ids[k]];
+		if (!R->live)
+			continue;
+		vf4 t, u, v;
+		if (tri4_mt(f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8], SRAY_TRI(R), &t, &u, &v) & gl) {
+			s->occ[s->map[ids[k]]] = 1;
+			R->live = 0;
+		}
+	}
+}
+
+/* Leaf e->ref against the rays of its list, group by group: each group
+ * loaded and transposed once (fast) or gathered once (compact). */
+static inline void stream_leaf(struct stream *s, const struct sentry *e,
+			       void (*rays)(struct stream *, const vf4 *, int, uint32_t, const uint16_t *, uint32_t))
+{
+	const struct accel *acc = s->acc;
+	const uint16_t *ids = s->ids + e->off;
+	STAT(leaves, e->len);
+	vf4 f[9];
+	if (acc->leaf) {
+		const struct bvh_fleaf *l = fleaf(acc, e->ref);
+		STAT(tris, (uint64_t)l->count * e->len);
+		for (uint32_t g = 0; 4 * g < l->count; g++) {
+			fleaf_group(l, g, f);
+			rays(s, f, group_lanes(l->count, g), l->first + 4 * g, ids, e->len);
+		}
+		return;
+	}
+	float buf[36];
+	uint32_t first = e->ref & ~BVH_LEAF;
+	STAT(tris, (uint64_t)e->cnt * e->len);
+	leaf_gather(acc, first, e->cnt, buf);
+	for (int i = 0; i < 9; i++)
+		f[i] = vf4_loadu(buf + 4 * i);
+	rays(s, f, (1 << e->cnt) - 1, first, ids, e->len);
+}
+
+static void any_single(struct stream *s, int id, uint32_t ref, uint32_t cnt)
+{
+	if (!s->R[id].live)
+		return;
+	struct ray1 x;
+	stream_ray1(s, id, &x);
+	if (accel_any1x(s->acc, &s->rays[s->map[id]], &x, ref, cnt)) {
+		s->occ[s->map[id]] = 1;
+		s->R[id].live = 0;
+	}
+}
+
+/* The block's walk: lists thinner than STREAM_THIN go on singly, leaves
+ * test their list, inner nodes split theirs among their children. */
+static inline void stream_walk(struct stream *s, uint32_t len, int any)
+{
+	int sp = 0;
+	if (len) {
+		s->st[0].ref = 0; s->st[0].cnt = 0; s->st[0].off = 0; s->st[0].len = len;
+		sp = 1;
+	}
+	while (sp) {
+		struct sentry e = s->st[--sp];
+		if (e.len < STREAM_THIN) {
+			for (uint32_t k = 0; k < e.len; k++)
+				(any ? any_single : closest_single)(s, s->ids[e.off + k], e.ref, e.cnt);
+		} else if (e.ref & BVH_LEAF) {
+			stream_leaf(s, &e, any ? leaf_rays_any : leaf_rays_closest);
+		} else {
+			sp = stream_node(s, &e, sp, any ? any_single : closest_single);
+		}
+	}
+}
+
+void accel_stream_closest(const struct accel *acc, const struct ray *rays, const uint32_t *map,
+			  struct hit *hits, int n)
+{
+	struct stream *s = &stream_state;
+	STAT(rays, n);
+	s->hits = hits;
+	for (int base = 0; base < n; base += STREAM_BLOCK) {
+		int m = n - base < STREAM_BLOCK ? n - base : STREAM_BLOCK;
+		for (int i = 0; i < m; i++) {
+			struct hit *h = &hits[map[base + i]];
+			h->prim = PRIM_NONE;
+			h->t = rays[map[base + i]].tmax;
+			h->u = h->v = 0.0f;
+		}
+		stream_walk(s, stream_init(s, acc, rays, map + base, m), 0);
+		for (int i = 0; i < m; i++)
+			accel_shapes_intersect(acc->scene, &rays[map[base + i]], &hits[map[base + i]]);
+	}
+}
+
+void accel_stream_any(const struct accel *acc, const struct ray *rays, const uint32_t *map, uint8_t *occ, int n)
+{
+	struct stream *s = &stream_state;
+	STAT(rays, n);
+	s->occ = occ;
+	for (int base = 0; base < n; base += STREAM_BLOCK) {
+		int m = n - base < STREAM_BLOCK ? n - base : STREAM_BLOCK;
+		for (int i = 0; i < m; i++)
+			occ[map[base + i]] = 0;
+		stream_walk(s, stream_init(s, acc, rays, map + base, m), 1);
+		for (int i = 0; i < m; i++)
+			if (!occ[map[base + i]])
+				occ[map[base + i]] = (uint8_t)accel_shapes_occluded(acc->scene, &rays[map[base + i]]);
+	}
+}
