@@ -27,8 +27,19 @@
 #ifndef STREAM_THIN
 #define STREAM_THIN 2      /* shorter lists go on singly */
 #endif
+#ifndef STREAM_IDS
 #define STREAM_IDS (16 * STREAM_BLOCK)  /* pending lists; a list that does not fit goes on singly */
-_Static_assert(STREAM_BLOCK <= 65536 && STREAM_THIN >= 1, "stream ids are 16-bit");
+#endif
+_Static_assert(STREAM_BLOCK <= 65536 && STREAM_IDS >= STREAM_BLOCK && STREAM_THIN >= 1,
+	       "16-bit ids; room for the root's list");
+/* tests/test_accel_stream.c builds this file with a tiny STREAM_IDS and
+ * counts the lists that go on singly for want of room */
+#ifdef STREAM_COUNT_SPILLS
+static long stream_spills;
+#define SPILL() (stream_spills++)
+#else
+#define SPILL() ((void)0)
+#endif
 
 /* A ray of the block, as the tests want it (48 B). */
 struct sray {
@@ -151,6 +162,7 @@ static inline int stream_node(struct stream *s, const struct sentry *e, int sp,
 		if (!cn[c])
 			continue;
 		if (pos + cn[c] > STREAM_IDS) {
+			SPILL();
 			for (uint32_t k = 0; k < cn[c]; k++)
 				single(s, s->tmp[c][k], n->child[c], bvh_qcount(n, c));
 			continue;
