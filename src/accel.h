@@ -6,8 +6,9 @@
  *   if (accel_occluded(&acc, &ray)) ...        // any hit with tmin <= t <= tmax
  *
  * The stream entry points take a batch of rays, may trace them in any order
- * (packets for coherent rays, single rays otherwise) and return results in
- * input order. Integrators call these; geom_brute_* is the reference.
+ * (packets for coherent rays, the rest together in blocks) and return
+ * results in input order. Integrators call these; geom_brute_* is the
+ * reference.
  *
  * Structure (bvh.h has the build): a binned-SAH binary tree is built in
  * scratch, collapsed to 4-wide nodes with 8-bit quantized child boxes (64 B),
@@ -38,8 +39,17 @@
  *   accel_*_stream                           ACCEL_MODE_AUTO: reorders a batch by
  *                                            direction octant and traces groups of
  *                                            3 to 8 coherent rays as packets, the rest
- *                                            singly; accel_*_stream_mode forces
- *                                            ACCEL_MODE_SINGLE or ACCEL_MODE_PACKET
+ *                                            by block traversal; accel_*_stream_mode
+ *                                            forces ACCEL_MODE_SINGLE, ACCEL_MODE_PACKET
+ *                                            (groups that are not coherent go singly)
+ *                                            or ACCEL_MODE_BLOCK
+ *   ACCEL_MODE_BLOCK                         block traversal (accel_stream.c): up to
+ *                                            1024 rays go down the tree together, each
+ *                                            node and leaf loaded and decoded once for
+ *                                            all rays that reach it, which are then
+ *                                            tested one by one (best for incoherent
+ *                                            rays: diffuse bounces, scattered shadow
+ *                                            rays); ~88 B per ray of per-thread state
  *   accel_ref_*                              the binary tree, scalar, pbrt style:
  *                                            the simple reference for tests (needs
  *                                            accel_build_ref, which keeps the tree)

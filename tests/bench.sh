@@ -125,23 +125,24 @@ function best(tr, me, set, t, modes,   i, m, b, x) {
 	return b
 }
 function f(x) { return x == "" ? "-" : x }
+BEGIN { gmodes = "single packet stream block" }
 function ratio(a, b) { return (a + 0 > 0 && b + 0 > 0) ? sprintf("%.2f", a / b) : "-" }
 END {
 	printf "\nMrays/s, 1 thread (ratio = glint / Embree; best = fastest mode of each)\n"
-	printf "%-18s %-7s %7s %7s %7s | %7s %7s | %6s %6s\n", "mesh", "set", "single", "packet", "stream", "e.single", "e.pack8", "single", "best"
+	printf "%-18s %-7s %7s %7s %7s %7s | %7s %7s | %6s %6s\n", "mesh", "set", "single", "packet", "stream", "block", "e.single", "e.pack8", "single", "best"
 	for (i = 1; i <= nk; i++) {
 		split(order[i], k, SUBSEP); me = k[1]; set = k[2]
 		gs = r["glint", me, set, "single", 1]; ge = r["embree", me, set, "single", 1]
-		printf "%-18s %-7s %7s %7s %7s | %7s %7s | %6s %6s\n", me, set, f(gs), f(r["glint", me, set, "packet", 1]),
-			f(r["glint", me, set, "stream", 1]), f(ge), f(r["embree", me, set, "packet", 1]), ratio(gs, ge),
-			ratio(best("glint", me, set, 1, "single packet stream"), best("embree", me, set, 1, "single packet"))
+		printf "%-18s %-7s %7s %7s %7s %7s | %7s %7s | %6s %6s\n", me, set, f(gs), f(r["glint", me, set, "packet", 1]),
+			f(r["glint", me, set, "stream", 1]), f(r["glint", me, set, "block", 1]), f(ge), f(r["embree", me, set, "packet", 1]),
+			ratio(gs, ge), ratio(best("glint", me, set, 1, gmodes), best("embree", me, set, 1, "single packet"))
 	}
 	if (threads > 1) {
 		printf "\nMrays/s, %d threads, best mode of each\n", threads
 		printf "%-18s %-7s %8s %8s %6s\n", "mesh", "set", "glint", "embree", "ratio"
 		for (i = 1; i <= nk; i++) {
 			split(order[i], k, SUBSEP); me = k[1]; set = k[2]
-			g = best("glint", me, set, threads, "single packet stream"); e = best("embree", me, set, threads, "single packet")
+			g = best("glint", me, set, threads, gmodes); e = best("embree", me, set, threads, "single packet")
 			printf "%-18s %-7s %8.2f %8.2f %6s\n", me, set, g, e, ratio(g, e)
 		}
 	}
@@ -185,7 +186,7 @@ if [ "${BENCH_CALLGRIND:-1}" != 0 ] && command -v valgrind > /dev/null && comman
 		printf "%-7s %-7s %9s %9s %9s\n" build mode primary bounce shadow
 		for b in $bins; do
 			name=${b%%:*} bin=${b#*:}
-			for mode in single packet stream; do
+			for mode in single packet stream block; do
 				cg="$out/callgrind.$name.$mode.out"
 				valgrind --tool=callgrind --callgrind-out-file="$cg" "$bin" bench "$shared/meshes/teapot.obj" \
 					--size "$isize" --reps 1 --threads 1 --modes "$mode" > "$cg.txt" 2> /dev/null
@@ -213,15 +214,15 @@ if [ "${BENCH_STATS:-1}" != 0 ]; then
 	if (cd "$root" && make -s -j2 BUILD="$sb" CFLAGS=-DGLINT_TRAV_STATS=1 "$sb/glint" > "$out/stats.build.log" 2>&1); then
 		echo
 		echo "Per ray (GLINT_TRAV_STATS build, ${size}x$size, fast layout): 4-wide node tests / leaf visits / triangles in those leaves"
-		printf "%-16s %-8s %-19s %-19s %-19s\n" mesh set single packet stream
+		printf "%-16s %-8s %-19s %-19s %-19s %-19s\n" mesh set single packet stream block
 		for m in $meshes; do
 			mesh_args "$m" || continue
 			"$sb/glint" bench "${args[@]}" --size "$size" --reps 1 --threads 1 | grep '^STATS' | awk -v m="$m" '
 			{ for (i = 2; i <= NF; i++) { split($i, kv, "="); f[kv[1]] = kv[2] }
 			  v[f["set"], f["mode"]] = sprintf("%.1f/%.2f/%.1f", f["nodes_per_ray"], f["leaves_per_ray"], f["tris_per_ray"]) }
 			END { n = split("primary bounce shadow", sets, " ")
-			      for (i = 1; i <= n; i++) printf "%-16s %-8s %-19s %-19s %-19s\n", m, sets[i],
-				      v[sets[i], "single"], v[sets[i], "packet"], v[sets[i], "stream"] }'
+			      for (i = 1; i <= n; i++) printf "%-16s %-8s %-19s %-19s %-19s %-19s\n", m, sets[i],
+				      v[sets[i], "single"], v[sets[i], "packet"], v[sets[i], "stream"], v[sets[i], "block"] }'
 		done
 	else
 		echo "bench.sh: the GLINT_TRAV_STATS build failed (see $out/stats.build.log)"
@@ -254,7 +255,7 @@ if [ "${BENCH_QEMU_ICOUNT:-1}" != 0 ] && command -v python3 > /dev/null; then
 				printf "%-14s %-7s %9s %9s %9s\n" build mode primary bounce shadow
 				printed=1
 			fi
-			for mode in single packet stream; do
+			for mode in single packet stream block; do
 				$emu -cpu "$cpu" -d in_asm,exec,nochain -dfilter "$ranges" -D "$b/q.log" "$b/glint" bench \
 					"$shared/meshes/teapot.obj" --size "$isize" --reps 1 --threads 1 --modes $mode > "$b/q.$mode.txt" 2>&1
 				counts=$(python3 "$here/qemu_icount.py" "$b/q.log" "$b/q.$mode.txt" | awk '{ print $2 }')
