@@ -165,6 +165,16 @@
 #define GLINT_SIMD_FTZ 0
 #endif
 
+/* 1 where vf8 is one register (AVX2), so that an 8-lane form of a 4-lane
+ * loop halves its instructions; 0 where vf8 is two vf4, which would only
+ * add the transposes (the block traversal's node test, accel_stream.c:
+ * measured 1.1-1.3x faster with AVX2 and 0.85-0.95x with SSE). */
+#if defined(GLINT_SIMD_AVX2)
+#define GLINT_SIMD_NATIVE8 1
+#else
+#define GLINT_SIMD_NATIVE8 0
+#endif
+
 /* The 8-wide types: native on AVX2, two 4-wide halves everywhere else. */
 #if defined(GLINT_SIMD_AVX2)
 #include "simd_avx2.h"

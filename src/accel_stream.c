@@ -2,8 +2,9 @@
  * breadth of rays rather than of boxes: a block of up to STREAM_BLOCK rays
  * goes down the tree together, depth first, each node decoded once for all
  * the rays that reached it and tested against them one by one (one ray
- * against the 4 child boxes on the SIMD lanes), each ray's id appended to
- * the lists of the children it hits. A leaf is loaded and transposed once
+ * against the 4 child boxes on the SIMD lanes; with native 8-wide vectors,
+ * 8 rays at a time against each child box), each ray's id appended to the
+ * lists of the children it hits. A leaf is loaded and transposed once
  * for its whole list. Lists thinner than STREAM_THIN go on with the
  * single-ray kernel (accel_trav.c).
  *
@@ -27,6 +28,9 @@
 #ifndef STREAM_THIN
 #define STREAM_THIN 2      /* shorter lists go on singly */
 #endif
+#ifndef STREAM_GROUP8
+#define STREAM_GROUP8 GLINT_SIMD_NATIVE8  /* node test 8 rays at a time (simd.h says when) */
+#endif
 #ifndef STREAM_IDS
 #define STREAM_IDS (16 * STREAM_BLOCK)  /* pending lists; a list that does not fit goes on singly */
 #endif
@@ -41,14 +45,17 @@ static long stream_spills;
 #define SPILL() ((void)0)
 #endif
 
-/* A ray of the block, as the tests want it (48 B). */
+/* A ray of the block, as the tests want it (48 B): the box test's 8 floats
+ * first, so that 8 rays are two 4x4 transposes away from SoA form. */
 struct sray {
 	float ox, oy, oz, tmin;
-	float dx, dy, dz, tmax;    /* tmax: the culling distance, the nearest hit so far */
 	float ix, iy, iz;          /* 1/d, as accel_rayx_init */
+	float tmax;                /* the culling distance: the nearest hit so far (any hit: -inf once found) */
+	float dx, dy, dz;
 	uint8_t nx, ny, nz;        /* byte offset of the near row in struct planes6's pair: 0 or 16 */
 	uint8_t live;              /* 15 while the ray is traced (any hit: 0 once it is found) */
 };
+_Static_assert(sizeof(struct sray) == 48 && offsetof(struct sray, ix) == 16, "sray layout");
 
 _Static_assert(offsetof(struct planes6, hx) == 16 && offsetof(struct planes6, ly) == 32 &&
 	       offsetof(struct planes6, lz) == 64, "planes6 rows");
@@ -145,7 +152,50 @@ static inline int stream_node(struct stream *s, const struct sentry *e, int sp,
 	uint32_t c0 = 0, c1 = 0, c2 = 0, c3 = 0;
 	const uint16_t *ids = s->ids + e->off;
 	STAT(nodes, e->len);
-	for (uint32_t k = 0; k < e->len; k++) {
+	uint32_t k = 0;
+#if STREAM_GROUP8
+	struct { vf8 lx, hx, ly, hy, lz, hz; } cb[4];
+	for (int c = 0; c < 4; c++) {
+		cb[c].lx = vf8_set1(p.lx[c]); cb[c].hx = vf8_set1(p.hx[c]);
+		cb[c].ly = vf8_set1(p.ly[c]); cb[c].hy = vf8_set1(p.hy[c]);
+		cb[c].lz = vf8_set1(p.lz[c]); cb[c].hz = vf8_set1(p.hz[c]);
+	}
+	for (; k + 8 <= e->len; k += 8) {
+		vf4 a[8], b[8];
+		for (int i = 0; i < 8; i++) {
+			const float *f = &s->R[ids[k + i]].ox;
+			a[i] = vf4_loadu(f);
+			b[i] = vf4_loadu(f + 4);
+		}
+		vf4_transpose(&a[0], &a[1], &a[2], &a[3]); vf4_transpose(&a[4], &a[5], &a[6], &a[7]);
+		vf4_transpose(&b[0], &b[1], &b[2], &b[3]); vf4_transpose(&b[4], &b[5], &b[6], &b[7]);
+		vf8 ox = vf8_from4(a[0], a[4]), oy = vf8_from4(a[1], a[5]), oz = vf8_from4(a[2], a[6]);
+		vf8 tmin = vf8_from4(a[3], a[7]);
+		vf8 ix = vf8_from4(b[0], b[4]), iy = vf8_from4(b[1], b[5]), iz = vf8_from4(b[2], b[6]);
+		vf8 tmax = vf8_from4(b[3], b[7]);
+		vm8 nx = vf8_signmask(ix), ny = vf8_signmask(iy), nz = vf8_signmask(iz);
+		int m[4];
+		for (int c = 0; c < 4; c++) {
+			vf8 x0 = vf8_mul(vf8_sub(vf8_select(nx, cb[c].hx, cb[c].lx), ox), ix);
+			vf8 x1 = vf8_mul(vf8_sub(vf8_select(nx, cb[c].lx, cb[c].hx), ox), ix);
+			vf8 y0 = vf8_mul(vf8_sub(vf8_select(ny, cb[c].hy, cb[c].ly), oy), iy);
+			vf8 y1 = vf8_mul(vf8_sub(vf8_select(ny, cb[c].ly, cb[c].hy), oy), iy);
+			vf8 z0 = vf8_mul(vf8_sub(vf8_select(nz, cb[c].hz, cb[c].lz), oz), iz);
+			vf8 z1 = vf8_mul(vf8_sub(vf8_select(nz, cb[c].lz, cb[c].hz), oz), iz);
+			vf8 t0 = vf8_max(x0, vf8_max(y0, vf8_max(z0, tmin)));
+			vf8 t1 = vf8_min(x1, vf8_min(y1, vf8_min(z1, tmax)));
+			m[c] = vm8_movemask(vf8_le(t0, t1)) & -((valid >> c) & 1);
+		}
+		for (int i = 0; i < 8; i++) {
+			uint16_t id = ids[k + i];
+			s->tmp[0][c0] = id; c0 += ((uint32_t)m[0] >> i) & 1u;
+			s->tmp[1][c1] = id; c1 += ((uint32_t)m[1] >> i) & 1u;
+			s->tmp[2][c2] = id; c2 += ((uint32_t)m[2] >> i) & 1u;
+			s->tmp[3][c3] = id; c3 += ((uint32_t)m[3] >> i) & 1u;
+		}
+	}
+#endif
+	for (; k < e->len; k++) {
 		uint16_t id = ids[k];
 		const struct sray *R = &s->R[id];
 		int m = sray_hit4(&p, R) & valid & R->live;
@@ -222,6 +272,7 @@ static inline void leaf_rays_any(struct stream *s, const vf4 f[9], int gl, uint3
 		if (tri4_mt(f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8], SRAY_TRI(R), &t, &u, &v) & gl) {
 			s->occ[s->map[ids[k]]] = 1;
 			R->live = 0;
+			R->tmax = -GL_INF;
 		}
 	}
 }
@@ -262,6 +313,7 @@ static void any_single(struct stream *s, int id, uint32_t ref, uint32_t cnt)
 	if (accel_any1x(s->acc, &s->rays[s->map[id]], &x, ref, cnt)) {
 		s->occ[s->map[id]] = 1;
 		s->R[id].live = 0;
+		s->R[id].tmax = -GL_INF;
 	}
 }
 
