@@ -17,7 +17,10 @@ int main(void)
 	ts_synthetic(&ts, 1, em ? 400 : 3000, 1);
 	run_scene("synthetic", &ts.s, em ? 3000 : 30000, em ? 16 : 48, em ? 200 : 1000, 31);
 	ts_free(&ts);
-	T_CHECK(stream_spills > 0, "no list went on singly for want of room (%ld)", stream_spills);
+	if (WATERTIGHT)
+		T_SKIP("spill path: a watertight build traces streams as single rays");
+	else
+		T_CHECK(stream_spills > 0, "no list went on singly for want of room");
 	run_mesh("meshes/teapot.obj", em ? 2000 : 30000, em ? 16 : 48, em ? 100 : 500, 32);
 	return t_done();
 }
