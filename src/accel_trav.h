@@ -17,32 +17,12 @@ extern _Thread_local struct accel_stats accel_tstats;
 #define STAT(field, n) (accel_tstats.field += (uint64_t)(n))
 #else
 #define STAT(field, n) ((void)0)
-/* Ray streams (accel_stream.c): rays[map[0..n)] in blocks of up to
- * ACCEL_STREAM_BLOCK down the tree together; results to hits[map[i]] or
- * occ[map[i]]. */
-#ifndef ACCEL_STREAM_BLOCK
-#define ACCEL_STREAM_BLOCK 1024
-#endif
-void accel_stream_closest(const struct accel *acc, const struct ray *rays, const uint32_t *map,
-			  struct hit *hits, int n);
-void accel_stream_any(const struct accel *acc, const struct ray *rays, const uint32_t *map, uint8_t *occ, int n);
-
 #endif
 
 #if GLINT_WATERTIGHT
 #define WATERTIGHT 1
 #else
 #define WATERTIGHT 0
-/* Ray streams (accel_stream.c): rays[map[0..n)] in blocks of up to
- * ACCEL_STREAM_BLOCK down the tree together; results to hits[map[i]] or
- * occ[map[i]]. */
-#ifndef ACCEL_STREAM_BLOCK
-#define ACCEL_STREAM_BLOCK 1024
-#endif
-void accel_stream_closest(const struct accel *acc, const struct ray *rays, const uint32_t *map,
-			  struct hit *hits, int n);
-void accel_stream_any(const struct accel *acc, const struct ray *rays, const uint32_t *map, uint8_t *occ, int n);
-
 #endif
 
 /* ---- one ray, as the node test wants it ------------------------------------ */
@@ -159,22 +139,6 @@ static inline const struct bvh_fleaf *fleaf(const struct accel *acc, uint32_t re
 {
 	return (const struct bvh_fleaf *)(const void *)(acc->leaf + (ref & ~BVH_LEAF));
 }
-
-#if GLINT_WATERTIGHT
-#define WATERTIGHT 1
-#else
-#define WATERTIGHT 0
-/* Ray streams (accel_stream.c): rays[map[0..n)] in blocks of up to
- * ACCEL_STREAM_BLOCK down the tree together; results to hits[map[i]] or
- * occ[map[i]]. */
-#ifndef ACCEL_STREAM_BLOCK
-#define ACCEL_STREAM_BLOCK 1024
-#endif
-void accel_stream_closest(const struct accel *acc, const struct ray *rays, const uint32_t *map,
-			  struct hit *hits, int n);
-void accel_stream_any(const struct accel *acc, const struct ray *rays, const uint32_t *map, uint8_t *occ, int n);
-
-#endif
 
 /* The leaf's triangle range in prim_index: (first, count). */
 static inline void leaf_range(const struct accel *acc, uint32_t ref, uint32_t cnt, uint32_t *first, uint32_t *count)
