@@ -128,9 +128,7 @@ static inline int root_hit8(const struct accel *acc, const struct ray8 *x, vf8 t
 
 /* Lane-mask helpers by table (called once per packet stack pop). */
 static const int8_t popcount_tab[16] = { 0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4 };
-static const int8_t lowest_tab[16] = { 3, 0, 1, 0, 2, 0, 1, 0, 3, 0, 1, 0, 2, 0, 1, 0 };
 static inline int popcount8(int m) { return popcount_tab[m & 15] + popcount_tab[(m >> 4) & 15]; }
-static inline int lowest(int m) { return m & 15 ? lowest_tab[m & 15] : 4 + lowest_tab[(m >> 4) & 15]; }
 
 /* Pushes the children of n hit by some lane, in the node's order for the
  * octant so that the next nearest is on top, all but the nearest: that one

@@ -277,6 +277,34 @@ static inline void leaf_rays_any(struct stream *s, const vf4 f[9], int gl, uint3
 	}
 }
 
+/* Splats of ray R on 8 lanes. */
+#define SRAY_TRI8(R) vf8_set1((R)->ox), vf8_set1((R)->oy), vf8_set1((R)->oz), \
+	vf8_set1((R)->dx), vf8_set1((R)->dy), vf8_set1((R)->dz), vf8_set1((R)->tmin), vf8_set1((R)->tmax)
+
+/* A fast leaf of 5 to 8 triangles in one go (fleaf_both: native 8-wide). */
+static inline void leaf8_rays(struct stream *s, const vf8 f[9], int gl, uint32_t first, const uint16_t *ids,
+			      uint32_t len, int any)
+{
+	for (uint32_t k = 0; k < len; k++) {
+		struct sray *R = &s->R[ids[k]];
+		if (any && !R->live)
+			continue;
+		vf8 t, u, v;
+		int m = tri8_mt(f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8], SRAY_TRI8(R), &t, &u, &v) & gl;
+		if (!m)
+			continue;
+		if (any) {
+			s->occ[s->map[ids[k]]] = 1;
+			R->live = 0;
+			R->tmax = -GL_INF;
+		} else {
+			struct hit *h = &s->hits[s->map[ids[k]]];
+			take_hits8(s->acc, first, m, t, u, v, h);
+			R->tmax = h->t;
+		}
+	}
+}
+
 /* Leaf e->ref against the rays of its list, group by group: each group
  * loaded and transposed once (fast) or gathered once (compact). */
 static inline void stream_leaf(struct stream *s, const struct sentry *e,
@@ -289,6 +317,12 @@ static inline void stream_leaf(struct stream *s, const struct sentry *e,
 	if (acc->leaf) {
 		const struct bvh_fleaf *l = fleaf(acc, e->ref);
 		STAT(tris, (uint64_t)l->count * e->len);
+		if (GLINT_SIMD_NATIVE8 && l->count > 4) {
+			vf8 f8[9];
+			fleaf_both(l, f8);
+			leaf8_rays(s, f8, (1 << l->count) - 1, l->first, ids, e->len, rays == leaf_rays_any);
+			return;
+		}
 		for (uint32_t g = 0; 4 * g < l->count; g++) {
 			fleaf_group(l, g, f);
 			rays(s, f, group_lanes(l->count, g), l->first + 4 * g, ids, e->len);

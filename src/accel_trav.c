@@ -63,6 +63,10 @@ static inline int leaf_soa1(const float *base, uint32_t c, const struct ray1 *x,
 	return m & ((1 << c) - 1);
 }
 
+/* The ray's origin and direction as 8-lane splats. */
+#define RAY1_TRI8(x) vf8_from4((x)->ox, (x)->ox), vf8_from4((x)->oy, (x)->oy), vf8_from4((x)->oz, (x)->oz), \
+	vf8_from4((x)->dx, (x)->dx), vf8_from4((x)->dy, (x)->dy), vf8_from4((x)->dz, (x)->dz)
+
 /* Group g of a fast leaf against one ray. */
 static inline int fleaf_group1(const struct bvh_fleaf *l, uint32_t g, const struct ray1 *x, vf4 tmin, vf4 tmax,
 			       vf4 *t, vf4 *u, vf4 *v)
@@ -83,6 +87,16 @@ static inline void leaf_closest1(const struct accel *acc, uint32_t ref, uint32_t
 		vf4 t, u, v, tmin = vf4_set1(r->tmin);
 		if (acc->leaf) {
 			const struct bvh_fleaf *l = fleaf(acc, ref);
+			if (GLINT_SIMD_NATIVE8 && l->count > 4) {
+				vf8 f[9], t8, u8, v8;
+				fleaf_both(l, f);
+				int m = tri8_mt(f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8], RAY1_TRI8(x),
+						vf8_set1(r->tmin), vf8_set1(h->prim == PRIM_NONE ? r->tmax : h->t),
+						&t8, &u8, &v8) & ((1 << l->count) - 1);
+				if (m)
+					take_hits8(acc, l->first, m, t8, u8, v8, h);
+				return;
+			}
 			for (uint32_t g = 0; 4 * g < l->count; g++) {
 				vf4 tb = vf4_set1(h->prim == PRIM_NONE ? r->tmax : h->t);
 				int m = fleaf_group1(l, g, x, tmin, tb, &t, &u, &v) & group_lanes(l->count, g);
@@ -126,6 +140,12 @@ static inline int leaf_any1(const struct accel *acc, uint32_t ref, uint32_t c, c
 		vf4 t, u, v, tmin = vf4_set1(r->tmin), tmax = vf4_set1(r->tmax);
 		if (acc->leaf) {
 			const struct bvh_fleaf *l = fleaf(acc, ref);
+			if (GLINT_SIMD_NATIVE8 && l->count > 4) {
+				vf8 f[9], t8, u8, v8;
+				fleaf_both(l, f);
+				return (tri8_mt(f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8], RAY1_TRI8(x),
+						vf8_set1(r->tmin), vf8_set1(r->tmax), &t8, &u8, &v8) & ((1 << l->count) - 1)) != 0;
+			}
 			for (uint32_t g = 0; 4 * g < l->count; g++)
 				if (fleaf_group1(l, g, x, tmin, tmax, &t, &u, &v) & group_lanes(l->count, g))
 					return 1;

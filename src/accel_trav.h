@@ -227,18 +227,47 @@ static inline int group_lanes(uint32_t c, uint32_t g)
 	return k >= 4 ? 15 : (1 << k) - 1;
 }
 
-/* Keeps the lanes of m (results t, u, v for triangles first + j) that beat h. */
-static inline void take_hits(const struct accel *acc, uint32_t first, int m, vf4 t, vf4 u, vf4 v, struct hit *h)
+/* Lowest set bit of an 8-bit lane mask m != 0. */
+static const int8_t lowest_tab[16] = { 3, 0, 1, 0, 2, 0, 1, 0, 3, 0, 1, 0, 2, 0, 1, 0 };
+static inline int lowest(int m) { return m & 15 ? lowest_tab[m & 15] : 4 + lowest_tab[(m >> 4) & 15]; }
+
+/* Keeps the lanes j of m (results ta, ua, va[j] for triangle prim_index[first
+ * + j]) that beat h. */
+static inline void take_lanes(const struct accel *acc, uint32_t first, int m, const float *ta, const float *ua,
+			      const float *va, struct hit *h)
 {
-	float ta[4], ua[4], va[4];
-	vf4_storeu(ta, t); vf4_storeu(ua, u); vf4_storeu(va, v);
 	for (; m; m &= m - 1) {
-		int j = m & 1 ? 0 : m & 2 ? 1 : m & 4 ? 2 : 3;
+		int j = lowest(m);
 		uint32_t k = acc->prim_index[first + (uint32_t)j];
 		if (accel_better(ta[j], k, h)) {
 			h->t = ta[j]; h->u = ua[j]; h->v = va[j]; h->prim = k;
 		}
 	}
+}
+
+static inline void take_hits(const struct accel *acc, uint32_t first, int m, vf4 t, vf4 u, vf4 v, struct hit *h)
+{
+	float ta[4], ua[4], va[4];
+	vf4_storeu(ta, t); vf4_storeu(ua, u); vf4_storeu(va, v);
+	take_lanes(acc, first, m, ta, ua, va, h);
+}
+
+/* With native 8-wide vectors (simd.h) a fast leaf of 5 to 8 triangles is
+ * tested in one go: its two groups side by side, lane j = triangle first + j. */
+static inline void fleaf_both(const struct bvh_fleaf *l, vf8 f[9])
+{
+	vf4 a[9], b[9];
+	fleaf_group(l, 0, a);
+	fleaf_group(l, 1, b);
+	for (int k = 0; k < 9; k++)
+		f[k] = vf8_from4(a[k], b[k]);
+}
+
+static inline void take_hits8(const struct accel *acc, uint32_t first, int m, vf8 t, vf8 u, vf8 v, struct hit *h)
+{
+	float ta[8], ua[8], va[8];
+	vf8_storeu(ta, t); vf8_storeu(ua, u); vf8_storeu(va, v);
+	take_lanes(acc, first, m, ta, ua, va, h);
 }
 
 /* The single-ray kernels (accel_trav.c) from subtree `start` (count cnt
