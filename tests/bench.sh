@@ -190,7 +190,7 @@ if [ "${BENCH_CALLGRIND:-1}" != 0 ] && command -v valgrind > /dev/null && comman
 				cg="$out/callgrind.$name.$mode.out"
 				valgrind --tool=callgrind --callgrind-out-file="$cg" "$bin" bench "$shared/meshes/teapot.obj" \
 					--size "$isize" --reps 1 --threads 1 --modes "$mode" > "$cg.txt" 2> /dev/null
-				callgrind_annotate --inclusive=yes "$cg" 2> /dev/null > "$cg.annot"
+				callgrind_annotate --inclusive=yes --threshold=100 "$cg" 2> /dev/null > "$cg.annot"
 				line="$name $mode"
 				for set in primary bounce shadow; do
 					ir=$(grep -E "bench_worker_$set \[" "$cg.annot" | head -n 1 | awk '{ gsub(",", "", $1); print $1 }')
