@@ -101,11 +101,37 @@ static inline int box_hit8u(vf8 nx, vf8 fx, vf8 ny, vf8 fy, vf8 nz, vf8 fz, cons
 	return vm8_movemask(vf8_le(t0, t1));
 }
 
-static inline int tri_vs8(const float f[9], const struct ray8 *x, vf8 tmax, vf8 *t, vf8 *u, vf8 *v)
+/* A leaf's triangles in SoA form, F[k][j] = component k (v0 xyz, e1 xyz, e2
+ * xyz) of triangle j: fleaf_group per group of a fast leaf, leaf_gather
+ * for a compact one; made once per leaf visit so that each triangle is
+ * then 9 broadcast loads per packet. */
+struct leaf_soa { float F[9][BVH_LEAF_MAX]; };
+
+static inline void leaf_soa_fill(const struct accel *acc, uint32_t ref, uint32_t cnt, struct leaf_soa *L)
 {
-	return tri8_mt(vf8_set1(f[0]), vf8_set1(f[1]), vf8_set1(f[2]), vf8_set1(f[3]), vf8_set1(f[4]),
-		       vf8_set1(f[5]), vf8_set1(f[6]), vf8_set1(f[7]), vf8_set1(f[8]),
-		       x->ox, x->oy, x->oz, x->dx, x->dy, x->dz, x->tmin, tmax, t, u, v);
+	if (acc->leaf) {
+		const struct bvh_fleaf *l = fleaf(acc, ref);
+		for (uint32_t g = 0; 4 * g < l->count; g++) {
+			vf4 f[9];
+			fleaf_group(l, g, f);
+			for (int k = 0; k < 9; k++)
+				vf4_storeu(&L->F[k][4 * g], f[k]);
+		}
+		return;
+	}
+	float buf[36];
+	leaf_gather(acc, ref & ~BVH_LEAF, cnt, buf);
+	for (int k = 0; k < 9; k++)
+		memcpy(L->F[k], buf + 4 * k, 4 * sizeof(float));
+}
+
+/* Triangle j of L against the 8 rays. */
+static inline int tri_vs8(const struct leaf_soa *L, uint32_t j, const struct ray8 *x, vf8 tmax,
+			  vf8 *t, vf8 *u, vf8 *v)
+{
+	return tri8_mt(vf8_set1(L->F[0][j]), vf8_set1(L->F[1][j]), vf8_set1(L->F[2][j]), vf8_set1(L->F[3][j]),
+		       vf8_set1(L->F[4][j]), vf8_set1(L->F[5][j]), vf8_set1(L->F[6][j]), vf8_set1(L->F[7][j]),
+		       vf8_set1(L->F[8][j]), x->ox, x->oy, x->oz, x->dx, x->dy, x->dz, x->tmin, tmax, t, u, v);
 }
 
 /* Packets hand a subtree to the single-ray kernel, lane by lane, when one
@@ -270,11 +296,11 @@ static void intersect8(const struct accel *acc, const struct ray r[ACCEL_PACKET]
 			STAT(leaves, 1);
 			STAT(tris, count);
 			vm8 act = vm8_from_bits(active);
+			struct leaf_soa L;
+			leaf_soa_fill(acc, ref, cnt, &L);
 			for (uint32_t j = 0; j < count; j++) {
-				float f[9];
-				leaf_tri(acc, ref, first, j, f);
 				vf8 t, u, v;
-				int m = tri_vs8(f, &x, bt, &t, &u, &v);
+				int m = tri_vs8(&L, j, &x, bt, &t, &u, &v);
 				if (!(m & active))
 					continue;
 				vi8 k = vi8_set1((int32_t)acc->prim_index[first + j]);
@@ -343,11 +369,11 @@ static void occluded8(const struct accel *acc, const struct ray r[ACCEL_PACKET],
 			leaf_range(acc, ref, cnt, &first, &count);
 			STAT(leaves, 1);
 			STAT(tris, count);
+			struct leaf_soa L;
+			leaf_soa_fill(acc, ref, cnt, &L);
 			for (uint32_t j = 0; j < count && (active & ~done); j++) {
-				float f[9];
-				leaf_tri(acc, ref, first, j, f);
 				vf8 t, u, v;
-				done |= tri_vs8(f, &x, tmax, &t, &u, &v) & active;
+				done |= tri_vs8(&L, j, &x, tmax, &t, &u, &v) & active;
 			}
 			active = 0;
 			continue;

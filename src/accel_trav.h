@@ -159,28 +159,6 @@ static inline int child_mask(const struct bvh_qnode *n)
 	return vm4_movemask(vm4_not(vi4_eq(vi4_loadu((const int32_t *)(const void *)n->child), vi4_set1(-1))));
 }
 
-/* Triangle j of a leaf (range first.., count c) as 9 scalars: v0, e1, e2
- * (geom_tri's subtractions). */
-static inline void leaf_tri(const struct accel *acc, uint32_t ref, uint32_t first, uint32_t j, float f[9])
-{
-	v3 p0, p1, p2;
-	if (acc->leaf) {
-		const struct bvh_fleaf *l = fleaf(acc, ref);
-		const uint8_t *ix = bvh_fleaf_idx(l) + 12 * (j / 4) + j % 4;
-		const float *V = bvh_fleaf_verts(l);
-		p0 = v3_make(V[3 * ix[0]], V[3 * ix[0] + 1], V[3 * ix[0] + 2]);
-		p1 = v3_make(V[3 * ix[4]], V[3 * ix[4] + 1], V[3 * ix[4] + 2]);
-		p2 = v3_make(V[3 * ix[8]], V[3 * ix[8] + 1], V[3 * ix[8] + 2]);
-	} else {
-		const struct scene *s = acc->scene;
-		const uint32_t *ti = s->tri + 3 * acc->prim_index[first + j];
-		p0 = s->pos[ti[0]]; p1 = s->pos[ti[1]]; p2 = s->pos[ti[2]];
-	}
-	v3 e1 = v3_sub(p1, p0), e2 = v3_sub(p2, p0);
-	f[0] = p0.x; f[1] = p0.y; f[2] = p0.z; f[3] = e1.x; f[4] = e1.y; f[5] = e1.z;
-	f[6] = e2.x; f[7] = e2.y; f[8] = e2.z;
-}
-
 /* ---- leaves in SoA form, for one ray or many ---------------------------- */
 
 /* Compact leaf: v0, e1, e2 from the indexed mesh (geom_tri's subtractions)
