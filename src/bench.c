@@ -654,6 +654,13 @@ int bench_main(int argc, char **argv, struct rt_err *e)
 		rt_fail_rt(e, "glint bench: internal: memory plan of %.1f MiB too small", mib(plan));
 		goto out;
 	}
+	/* the result arrays are written before any timing starts: otherwise the
+	 * first mode's first runs (which fill ref, then hits) would time the
+	 * page faults of fresh memory (1.5-2x slower primary rays at 1024^2) */
+	memset(ref, 0, n * sizeof *ref);
+	memset(hits, 0, n * sizeof *hits);
+	memset(occ_ref, 0, n ? n : 1);
+	memset(occ, 0, n ? n : 1);
 	if (o.rays_path) {
 		rc = bench_file(&o, &s, &acc, file, file_bytes, rays, ref, occ_ref, e);
 		goto out;

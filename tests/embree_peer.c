@@ -277,6 +277,10 @@ int main(int argc, char **argv)
 	float *rays = malloc(32 * n), *t = malloc(4 * n), *pt = malloc(4 * n);
 	uint32_t *prim = malloc(4 * n), *pp = malloc(4 * n);
 	uint8_t *occ = malloc(n);
+	if (!rays || !t || !pt || !prim || !pp || !occ)
+		return fprintf(stderr, "embree_peer: out of memory\n"), 2;
+	/* written before timing, as glint bench does: no run times fresh pages */
+	memset(t, 0, 4 * n); memset(pt, 0, 4 * n); memset(prim, 0, 4 * n); memset(pp, 0, 4 * n); memset(occ, 0, n);
 	for (uint32_t i = 0; i < n; i++)
 		bench_rays_primary(&br, i, rays + 8 * (size_t)i);
 	uint32_t count = (uint32_t)n;
