@@ -12,7 +12,10 @@
  *   vf8_add sub mul div min max, vf8_lt le gt ge eq ne -> vm8, vf8_select,
  *   vf8_signmask(a) (lanes whose sign bit is set, -0 and -NaN included),
  *   vm8_and or andnot(a, b) = a AND NOT b, vm8_movemask (bit i = lane i),
- *   vm8_from_bits, vi8_set1, vi8_loadu, vi8_storeu, vi8_select, vi8_lt. */
+ *   vm8_from_bits, vi8_set1, vi8_loadu, vi8_storeu, vi8_select, vi8_lt,
+ *   u16x8_compact(src, mask, dst): src[i] for the set bits i of mask (8
+ *   bits), in order, to dst[0..n); returns n; dst needs room for 8 (slots
+ *   past n may be overwritten with any value). */
 #ifndef GLINT_SIMD8_H
 #define GLINT_SIMD8_H
 
@@ -78,5 +81,16 @@ static inline vi8 vi8_select(vm8 m, vi8 a, vi8 b)
 static inline vm8 vi8_lt(vi8 a, vi8 b) { vm8 r = { vi4_lt(a.lo, b.lo), vi4_lt(a.hi, b.hi) }; return r; }
 static inline void vi8_storeu(int32_t *p, vi8 a) { vi4_storeu(p, a.lo); vi4_storeu(p + 4, a.hi); }
 static inline vi8 vi8_loadu(const int32_t *p) { vi8 r = { vi4_loadu(p), vi4_loadu(p + 4) }; return r; }
+
+/* Branch-free: every src[i] is stored, and the count moves on past the kept. */
+static inline int u16x8_compact(const uint16_t *src, int mask, uint16_t *dst)
+{
+	int n = 0;
+	for (int i = 0; i < 8; i++) {
+		dst[n] = src[i];
+		n += (mask >> i) & 1;
+	}
+	return n;
+}
 
 #endif

@@ -60,4 +60,23 @@ static inline vm8 vi8_lt(vi8 a, vi8 b) { return _mm256_castsi256_ps(_mm256_cmpgt
 static inline void vi8_storeu(int32_t *p, vi8 a) { _mm256_storeu_si256((__m256i *)(void *)p, a); }
 static inline vi8 vi8_loadu(const int32_t *p) { return _mm256_loadu_si256((const __m256i *)(const void *)p); }
 
+/* One byte shuffle (pshufb) of the 8 values: the lane list of each 4-bit half
+ * of the mask from a 16-entry table (byte j = the j-th set lane), the high
+ * half's list shifted past the low half's count, then widened to the byte
+ * pairs of 16-bit lanes (2i, 2i + 1). */
+static inline int u16x8_compact(const uint16_t *src, int mask, uint16_t *dst)
+{
+	static const uint32_t lanes4[16] = {
+		0x00000000, 0x00000000, 0x00000001, 0x00000100, 0x00000002, 0x00000200, 0x00000201, 0x00020100,
+		0x00000003, 0x00000300, 0x00000301, 0x00030100, 0x00000302, 0x00030200, 0x00030201, 0x03020100 };
+	static const uint8_t count4[16] = { 0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4 };
+	unsigned lo = (unsigned)mask & 15u, hi = ((unsigned)mask >> 4) & 15u;
+	uint64_t idx = lanes4[lo] | (uint64_t)(lanes4[hi] + 0x04040404u) << (8 * count4[lo]);
+	__m128i x = _mm_cvtepu8_epi16(_mm_loadl_epi64((const __m128i *)(const void *)&idx));
+	__m128i sh = _mm_add_epi16(_mm_mullo_epi16(x, _mm_set1_epi16(0x0202)), _mm_set1_epi16(0x0100));
+	__m128i v = _mm_shuffle_epi8(_mm_loadu_si128((const __m128i *)(const void *)src), sh);
+	_mm_storeu_si128((__m128i *)(void *)dst, v);
+	return count4[lo] + count4[hi];
+}
+
 #endif

@@ -75,7 +75,7 @@ struct stream {
 	int oct;                       /* the block's most common octant */
 	struct sray R[STREAM_BLOCK];
 	uint16_t ids[STREAM_IDS];
-	uint16_t tmp[4][STREAM_BLOCK];
+	uint16_t tmp[4][STREAM_BLOCK + 8];   /* + 8: u16x8_compact writes 8 slots */
 };
 static _Thread_local struct stream stream_state;
 
@@ -186,13 +186,10 @@ static inline int stream_node(struct stream *s, const struct sentry *e, int sp,
 			vf8 t1 = vf8_min(x1, vf8_min(y1, vf8_min(z1, tmax)));
 			m[c] = vm8_movemask(vf8_le(t0, t1)) & -((valid >> c) & 1);
 		}
-		for (int i = 0; i < 8; i++) {
-			uint16_t id = ids[k + i];
-			s->tmp[0][c0] = id; c0 += ((uint32_t)m[0] >> i) & 1u;
-			s->tmp[1][c1] = id; c1 += ((uint32_t)m[1] >> i) & 1u;
-			s->tmp[2][c2] = id; c2 += ((uint32_t)m[2] >> i) & 1u;
-			s->tmp[3][c3] = id; c3 += ((uint32_t)m[3] >> i) & 1u;
-		}
+		c0 += (uint32_t)u16x8_compact(ids + k, m[0], s->tmp[0] + c0);
+		c1 += (uint32_t)u16x8_compact(ids + k, m[1], s->tmp[1] + c1);
+		c2 += (uint32_t)u16x8_compact(ids + k, m[2], s->tmp[2] + c2);
+		c3 += (uint32_t)u16x8_compact(ids + k, m[3], s->tmp[3] + c3);
 	}
 #endif
 	for (; k < e->len; k++) {

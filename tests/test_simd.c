@@ -573,6 +573,20 @@ static void check_wide8(void)
 	T_CHECK(bad_m == 0, "vm8 masks and vf8_select: %d differ", bad_m);
 	T_CHECK(bad_i == 0, "vi8 select and lt: %d differ", bad_i);
 	T_CHECK(bad_x == 0, "vf8 halves, splat4, set1: %d lanes differ", bad_x);
+	/* u16x8_compact: every mask against the plain loop */
+	int bad_k = 0;
+	for (int mask = 0; mask < 256; mask++) {
+		uint16_t src[8], dst[8], want[8];
+		int n = 0;
+		for (int i = 0; i < 8; i++) {
+			src[i] = (uint16_t)rnd32();
+			if ((mask >> i) & 1)
+				want[n++] = src[i];
+		}
+		int got = u16x8_compact(src, mask, dst);
+		bad_k += got != n || memcmp(dst, want, (size_t)n * sizeof *dst) != 0;
+	}
+	T_CHECK(bad_k == 0, "u16x8_compact: %d of 256 masks wrong", bad_k);
 }
 
 int main(void)
