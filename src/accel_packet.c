@@ -417,14 +417,19 @@ void accel_occluded_packet(const struct accel *acc, const struct ray *r, int n, 
 
 #define CHUNK 64
 
-/* Rays are worth a packet when their directions lie within ~25 degrees of
- * the first one's (they then mostly visit the same nodes). */
+/* Rays are worth a packet when they leave one point (a pinhole camera's
+ * rays) with directions within ~25 degrees of the first one's: they then
+ * mostly visit the same nodes. Rays from many points (bounces, shadow rays)
+ * measured faster by block traversal even when their directions agree
+ * (README's bench table: shadow rays to one light on the bunny 1.5x). */
 static int coherent(const struct ray *r, int n)
 {
 	v3 d0 = r[0].d;
 	float l0 = v3_dot(d0, d0);
 	for (int i = 1; i < n; i++) {
 		v3 d = r[i].d;
+		if (r[i].o.x != r[0].o.x || r[i].o.y != r[0].o.y || r[i].o.z != r[0].o.z)
+			return 0;
 		float c = v3_dot(d0, d);
 		if (!(c > 0.0f) || c * c < 0.81f * l0 * v3_dot(d, d))
 			return 0;
@@ -517,13 +522,15 @@ static void stream_batch(const struct accel *acc, const struct ray *rays, struct
 		const struct ray *cr = rays + base;
 		uint8_t idx[CHUNK];
 		int end[8];
+		uint8_t left[CHUNK];   /* AUTO: rays no packet took, for the block traversal in input order */
+		memset(left, 0, sizeof left);
 		chunk_sort(cr, m, idx, end);
 		for (int o = 0, i = 0; o < 8; o++)
 			while (i < end[o]) {
 				struct ray p[ACCEL_PACKET];
 				int k = stream_group(cr, idx, i, end[o], mode, p);
 				if (!k && mode == ACCEL_MODE_AUTO) {
-					pending_add(&q, (uint32_t)(base + idx[i++]), acc, rays, hits, occ);
+					left[idx[i++]] = 1;
 				} else if (!k && hits) {
 					accel_intersect(acc, &cr[idx[i]], &hits[base + idx[i]]);
 					i++;
@@ -544,6 +551,9 @@ static void stream_batch(const struct accel *acc, const struct ray *rays, struct
 					i += k;
 				}
 			}
+		for (int i = 0; i < m; i++)
+			if (left[i])
+				pending_add(&q, (uint32_t)(base + i), acc, rays, hits, occ);
 	}
 	pending_flush(&q, acc, rays, hits, occ);
 }
