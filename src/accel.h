@@ -6,7 +6,7 @@
  *   if (accel_occluded(&acc, &ray)) ...        // any hit with tmin <= t <= tmax
  *
  * The stream entry points take a batch of rays, may trace them in any order
- * (packets for coherent rays, the rest together in blocks) and return
+ * (packets for camera rays, the rest together in blocks) and return
  * results in input order. Integrators call these; geom_brute_* is the
  * reference.
  *
@@ -38,8 +38,9 @@
  *                                            fewer lanes are left
  *   accel_*_stream                           ACCEL_MODE_AUTO: reorders a batch by
  *                                            direction octant and traces groups of
- *                                            3 to 8 coherent rays as packets, the rest
- *                                            by block traversal; accel_*_stream_mode
+ *                                            3 to 8 coherent rays from one point
+ *                                            (camera rays) as packets, the rest by
+ *                                            block traversal; accel_*_stream_mode
  *                                            forces ACCEL_MODE_SINGLE, ACCEL_MODE_PACKET
  *                                            (groups that are not coherent go singly)
  *                                            or ACCEL_MODE_BLOCK

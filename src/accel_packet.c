@@ -7,9 +7,10 @@
  *    fewer are left active at a node the subtree is finished by the
  *    single-ray kernel (accel_trav.c), lane by lane.
  *  - streams: a batch is cut into chunks, bucketed by direction octant and
- *    traced as packets of 3 to 8 coherent rays; the other rays (all of them
- *    on an ISA where packets do not pay, simd.h: armv7 NEON) are gathered
- *    for the block traversal (accel_stream.c), ACCEL_STREAM_BLOCK at a time.
+ *    traced as packets of 3 to 8 coherent rays from one point; the other
+ *    rays (all of them on an ISA where packets do not pay, simd.h: armv7
+ *    NEON) are gathered for the block traversal (accel_stream.c),
+ *    ACCEL_STREAM_BLOCK at a time.
  * Hits are the single-ray kernel's, bit for bit (the same triangle test,
  * lane by lane, and the same tie rule). */
 #include "accel_trav.h"
