@@ -229,7 +229,7 @@ static inline int packet_begin(const struct accel *acc, const struct ray r[ACCEL
 /* Inner node *ref for the lanes in *active: the children they hit, the
  * nearest next (*ref, *cnt, *active; no lane left: *active = 0), the others
  * pushed. Returns the new stack depth. */
-static inline int descend8(const struct accel *acc, const struct ray8 *x, vf8 tmax, struct entry8 *st, int sp,
+ACCEL_INLINE int descend8(const struct accel *acc, const struct ray8 *x, vf8 tmax, struct entry8 *st, int sp,
 			   uint32_t *ref, uint32_t *cnt, int *active)
 {
 	const struct bvh_qnode *n = &acc->qnodes[*ref];

@@ -19,6 +19,17 @@ extern _Thread_local struct accel_stats accel_tstats;
 #define STAT(field, n) ((void)0)
 #endif
 
+/* For the few kernel steps gcc keeps out of line (big, with several
+ * callers), where the call and the reloads of the ray state cost: the
+ * packet node step (descend8, packets 1.04-1.19x faster inlined) and a fast
+ * leaf group's load (fleaf_group, single rays 1.01-1.17x); glint bench,
+ * bunny and sponza-interior, alternating binaries. */
+#if defined(__GNUC__)
+#define ACCEL_INLINE static inline __attribute__((always_inline))
+#else
+#define ACCEL_INLINE static inline
+#endif
+
 #if GLINT_WATERTIGHT
 #define WATERTIGHT 1
 #else
@@ -182,7 +193,7 @@ static inline const float *leaf_gather(const struct accel *acc, uint32_t first, 
  * word, and is dropped by the transposes), e1 = v1 - v0 and e2 = v2 - v0
  * lane-wise (geom_tri's subtractions), then 3 transposes. Lanes past the
  * count are masked off by the caller (group_lanes). */
-static inline void fleaf_group(const struct bvh_fleaf *l, uint32_t g, vf4 f[9])
+ACCEL_INLINE void fleaf_group(const struct bvh_fleaf *l, uint32_t g, vf4 f[9])
 {
 	const uint8_t *ix = bvh_fleaf_idx(l) + 12 * g;
 	const float *V = bvh_fleaf_verts(l);
