@@ -480,19 +480,6 @@ static int stream_group(const struct ray *cr, const uint8_t *idx, int i, int end
 /* Rays of a batch waiting for the block traversal (accel_stream.c). */
 struct pending { uint32_t map[ACCEL_STREAM_BLOCK]; int n; };
 
-static inline void pending_add(struct pending *q, uint32_t i, const struct accel *acc, const struct ray *rays,
-			       struct hit *hits, uint8_t *occ)
-{
-	q->map[q->n++] = i;
-	if (q->n == ACCEL_STREAM_BLOCK) {
-		if (hits)
-			accel_stream_closest(acc, rays, q->map, hits, q->n);
-		else
-			accel_stream_any(acc, rays, q->map, occ, q->n);
-		q->n = 0;
-	}
-}
-
 static inline void pending_flush(struct pending *q, const struct accel *acc, const struct ray *rays,
 				 struct hit *hits, uint8_t *occ)
 {
@@ -501,6 +488,14 @@ static inline void pending_flush(struct pending *q, const struct accel *acc, con
 	else if (q->n)
 		accel_stream_any(acc, rays, q->map, occ, q->n);
 	q->n = 0;
+}
+
+static inline void pending_add(struct pending *q, uint32_t i, const struct accel *acc, const struct ray *rays,
+			       struct hit *hits, uint8_t *occ)
+{
+	q->map[q->n++] = i;
+	if (q->n == ACCEL_STREAM_BLOCK)
+		pending_flush(q, acc, rays, hits, occ);
 }
 
 /* One batch for either query (hits or occ is NULL): ACCEL_MODE_BLOCK sends

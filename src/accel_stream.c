@@ -138,12 +138,13 @@ static inline int sray_hit4(const struct planes6 *p, const struct sray *R)
 	return vm4_movemask(vf4_le(t0, t1));
 }
 
+static void ray_single(struct stream *s, int id, uint32_t ref, uint32_t cnt, int any);
+
 /* Inner node e->ref for the rays of its list: their ids go to the lists of
  * the children they hit, which are pushed (far first, so the nearest for the
  * block's octant is on top) in place of the node's own list. A child list
- * with no room left is traced singly (single(s, ...)). */
-static inline int stream_node(struct stream *s, const struct sentry *e, int sp,
-			      void (*single)(struct stream *, int, uint32_t, uint32_t))
+ * with no room left is traced singly (ray_single). */
+static inline int stream_node(struct stream *s, const struct sentry *e, int sp, int any)
 {
 	const struct bvh_qnode *n = &s->acc->qnodes[e->ref];
 	struct planes6 p;
@@ -211,7 +212,7 @@ static inline int stream_node(struct stream *s, const struct sentry *e, int sp,
 		if (pos + cn[c] > STREAM_IDS) {
 			SPILL();
 			for (uint32_t k = 0; k < cn[c]; k++)
-				single(s, s->tmp[c][k], n->child[c], bvh_qcount(n, c));
+				ray_single(s, s->tmp[c][k], n->child[c], bvh_qcount(n, c), any);
 			continue;
 		}
 		memcpy(s->ids + pos, s->tmp[c], cn[c] * sizeof *s->ids);
@@ -225,58 +226,65 @@ static inline int stream_node(struct stream *s, const struct sentry *e, int sp,
 	return sp;
 }
 
-/* ---- closest hit --------------------------------------------------------- */
+/* ---- leaves and hand-overs, closest or any hit ---------------------------- */
 
-static void closest_single(struct stream *s, int id, uint32_t ref, uint32_t cnt)
+/* Any hit: ray id is occluded; it leaves every later test (live 0, and
+ * tmax -inf for the 8-ray box test, which does not read live). */
+static inline void sray_occluded(struct stream *s, int id)
 {
-	struct ray1 x;
-	struct hit *h = &s->hits[s->map[id]];
-	stream_ray1(s, id, &x);
-	accel_closest1x(s->acc, &s->rays[s->map[id]], &x, h, ref, cnt);
-	s->R[id].tmax = h->prim == PRIM_NONE ? s->R[id].tmax : h->t;
+	s->occ[s->map[id]] = 1;
+	s->R[id].live = 0;
+	s->R[id].tmax = -GL_INF;
 }
 
-/* Splats of ray R for the triangle test. */
+/* Ray id from subtree ref (count cnt when a compact leaf) on with the
+ * single-ray kernel. */
+static void ray_single(struct stream *s, int id, uint32_t ref, uint32_t cnt, int any)
+{
+	struct ray1 x;
+	const struct ray *r = &s->rays[s->map[id]];
+	if (any) {
+		if (!s->R[id].live)
+			return;
+		stream_ray1(s, id, &x);
+		if (accel_any1x(s->acc, r, &x, ref, cnt))
+			sray_occluded(s, id);
+		return;
+	}
+	struct hit *h = &s->hits[s->map[id]];
+	stream_ray1(s, id, &x);
+	accel_closest1x(s->acc, r, &x, h, ref, cnt);
+	s->R[id].tmax = h->t;   /* still the ray's tmax when nothing was hit */
+}
+
+/* Splats of ray R for the triangle test, on 4 and on 8 lanes. */
 #define SRAY_TRI(R) vf4_set1((R)->ox), vf4_set1((R)->oy), vf4_set1((R)->oz), \
 	vf4_set1((R)->dx), vf4_set1((R)->dy), vf4_set1((R)->dz), vf4_set1((R)->tmin), vf4_set1((R)->tmax)
+#define SRAY_TRI8(R) vf8_set1((R)->ox), vf8_set1((R)->oy), vf8_set1((R)->oz), \
+	vf8_set1((R)->dx), vf8_set1((R)->dy), vf8_set1((R)->dz), vf8_set1((R)->tmin), vf8_set1((R)->tmax)
 
 /* The 4 triangles of f (SoA, lanes gl, ids from prim_index[first..])
  * against the rays of a list. */
-static inline void leaf_rays_closest(struct stream *s, const vf4 f[9], int gl, uint32_t first,
-				     const uint16_t *ids, uint32_t len)
+static inline void leaf4_rays(struct stream *s, const vf4 f[9], int gl, uint32_t first, const uint16_t *ids,
+			      uint32_t len, int any)
 {
 	for (uint32_t k = 0; k < len; k++) {
 		struct sray *R = &s->R[ids[k]];
+		if (any && !R->live)
+			continue;
 		vf4 t, u, v;
 		int m = tri4_mt(f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8], SRAY_TRI(R), &t, &u, &v) & gl;
-		if (m) {
+		if (!m)
+			continue;
+		if (any) {
+			sray_occluded(s, ids[k]);
+		} else {
 			struct hit *h = &s->hits[s->map[ids[k]]];
 			take_hits(s->acc, first, m, t, u, v, h);
 			R->tmax = h->t;
 		}
 	}
 }
-
-static inline void leaf_rays_any(struct stream *s, const vf4 f[9], int gl, uint32_t first,
-				 const uint16_t *ids, uint32_t len)
-{
-	(void)first;
-	for (uint32_t k = 0; k < len; k++) {
-		struct sray *R = &s->R[ids[k]];
-		if (!R->live)
-			continue;
-		vf4 t, u, v;
-		if (tri4_mt(f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8], SRAY_TRI(R), &t, &u, &v) & gl) {
-			s->occ[s->map[ids[k]]] = 1;
-			R->live = 0;
-			R->tmax = -GL_INF;
-		}
-	}
-}
-
-/* Splats of ray R on 8 lanes. */
-#define SRAY_TRI8(R) vf8_set1((R)->ox), vf8_set1((R)->oy), vf8_set1((R)->oz), \
-	vf8_set1((R)->dx), vf8_set1((R)->dy), vf8_set1((R)->dz), vf8_set1((R)->tmin), vf8_set1((R)->tmax)
 
 /* A fast leaf of 5 to 8 triangles in one go (fleaf_both: native 8-wide). */
 static inline void leaf8_rays(struct stream *s, const vf8 f[9], int gl, uint32_t first, const uint16_t *ids,
@@ -291,9 +299,7 @@ static inline void leaf8_rays(struct stream *s, const vf8 f[9], int gl, uint32_t
 		if (!m)
 			continue;
 		if (any) {
-			s->occ[s->map[ids[k]]] = 1;
-			R->live = 0;
-			R->tmax = -GL_INF;
+			sray_occluded(s, ids[k]);
 		} else {
 			struct hit *h = &s->hits[s->map[ids[k]]];
 			take_hits8(s->acc, first, m, t, u, v, h);
@@ -304,8 +310,7 @@ static inline void leaf8_rays(struct stream *s, const vf8 f[9], int gl, uint32_t
 
 /* Leaf e->ref against the rays of its list, group by group: each group
  * loaded and transposed once (fast) or gathered once (compact). */
-static inline void stream_leaf(struct stream *s, const struct sentry *e,
-			       void (*rays)(struct stream *, const vf4 *, int, uint32_t, const uint16_t *, uint32_t))
+static inline void stream_leaf(struct stream *s, const struct sentry *e, int any)
 {
 	const struct accel *acc = s->acc;
 	const uint16_t *ids = s->ids + e->off;
@@ -317,12 +322,12 @@ static inline void stream_leaf(struct stream *s, const struct sentry *e,
 		if (GLINT_SIMD_NATIVE8 && l->count > 4) {
 			vf8 f8[9];
 			fleaf_both(l, f8);
-			leaf8_rays(s, f8, (1 << l->count) - 1, l->first, ids, e->len, rays == leaf_rays_any);
+			leaf8_rays(s, f8, (1 << l->count) - 1, l->first, ids, e->len, any);
 			return;
 		}
 		for (uint32_t g = 0; 4 * g < l->count; g++) {
 			fleaf_group(l, g, f);
-			rays(s, f, group_lanes(l->count, g), l->first + 4 * g, ids, e->len);
+			leaf4_rays(s, f, group_lanes(l->count, g), l->first + 4 * g, ids, e->len, any);
 		}
 		return;
 	}
@@ -332,20 +337,7 @@ static inline void stream_leaf(struct stream *s, const struct sentry *e,
 	leaf_gather(acc, first, e->cnt, buf);
 	for (int i = 0; i < 9; i++)
 		f[i] = vf4_loadu(buf + 4 * i);
-	rays(s, f, (1 << e->cnt) - 1, first, ids, e->len);
-}
-
-static void any_single(struct stream *s, int id, uint32_t ref, uint32_t cnt)
-{
-	if (!s->R[id].live)
-		return;
-	struct ray1 x;
-	stream_ray1(s, id, &x);
-	if (accel_any1x(s->acc, &s->rays[s->map[id]], &x, ref, cnt)) {
-		s->occ[s->map[id]] = 1;
-		s->R[id].live = 0;
-		s->R[id].tmax = -GL_INF;
-	}
+	leaf4_rays(s, f, (1 << e->cnt) - 1, first, ids, e->len, any);
 }
 
 /* The block's walk: lists thinner than STREAM_THIN go on singly, leaves
@@ -361,11 +353,11 @@ static inline void stream_walk(struct stream *s, uint32_t len, int any)
 		struct sentry e = s->st[--sp];
 		if (e.len < STREAM_THIN) {
 			for (uint32_t k = 0; k < e.len; k++)
-				(any ? any_single : closest_single)(s, s->ids[e.off + k], e.ref, e.cnt);
+				ray_single(s, s->ids[e.off + k], e.ref, e.cnt, any);
 		} else if (e.ref & BVH_LEAF) {
-			stream_leaf(s, &e, any ? leaf_rays_any : leaf_rays_closest);
+			stream_leaf(s, &e, any);
 		} else {
-			sp = stream_node(s, &e, sp, any ? any_single : closest_single);
+			sp = stream_node(s, &e, sp, any);
 		}
 	}
 }
