@@ -5,7 +5,7 @@
 #   make CROSS_COMPILE=arm-linux-gnueabihf-   armv7-a, NEON, hard float
 #   make SIMD=scalar                          the portable path on any target
 #   make SIMD=sse | SIMD=avx2                 x86: SSE4.1 4-wide, or the same with native 8-wide
-#                                             packets (the default when this CPU has AVX2)
+#                                             vectors and FMA (the default when this CPU has both)
 #   make SAN=address,undefined                sanitizer build
 #   make PNG=1                                PNG through libpng (pkg-config)
 #   make run | test | check | bench | install PREFIX=/usr/local DESTDIR=
@@ -22,8 +22,9 @@ $(error cannot run '$(CC)': install it or set CC / CROSS_COMPILE)
 endif
 
 ifneq ($(filter x86_64% i686% i386%,$(MACHINE)),)
-# AVX2 only for a native build on a CPU that has it: the binary runs here
-SIMD_DEFAULT := $(if $(CROSS_COMPILE),sse,$(if $(shell grep -qw avx2 /proc/cpuinfo 2>/dev/null && echo y),avx2,sse))
+# AVX2 (with FMA, which every AVX2 CPU has but the flag is separate) only
+# for a native build on a CPU that has it: the binary runs here
+SIMD_DEFAULT := $(if $(CROSS_COMPILE),sse,$(if $(shell grep -qw avx2 /proc/cpuinfo 2>/dev/null && grep -qw fma /proc/cpuinfo 2>/dev/null && echo y),avx2,sse))
 else ifneq ($(filter aarch64% arm%,$(MACHINE)),)
 SIMD_DEFAULT := neon
 else
@@ -45,7 +46,7 @@ ARCH_FLAGS += $(SSE_FLAGS)
 endif
 endif
 ifeq ($(SIMD),avx2)
-ARCH_FLAGS += -mavx2
+ARCH_FLAGS += -mavx2 -mfma
 endif
 
 OPT ?= -O2

@@ -28,6 +28,15 @@
  *                  the same bits as the scalar C the tree compiles with
  *                  -ffp-contract=off. There is no fused op in this API.
  *                  vf4_msub(a,b,c) = a*b - c, vf4_nmadd(a,b,c) = c - a*b, likewise.
+ *   fused, fast    vf4_fmadd_fast(a,b,c) = a*b + c and vf4_fmsub_fast(a,b,c) =
+ *                  a*b - c: one rounding where the build has a fused
+ *                  multiply-add (GLINT_SIMD_FUSED: AVX2 with FMA, aarch64
+ *                  NEON), a multiply then an add elsewhere. So NOT bit-exact
+ *                  across ISAs; the tests check each lane against the one
+ *                  or the other. For culling only (the traversal's slab
+ *                  test, whose boxes are padded well beyond a rounding, see
+ *                  src/bvh.h), or where the product is exact and both forms
+ *                  agree (the node plane decode). vf8_* likewise.
  *   min / max      vf4_min(a,b) = a < b ? a : b, vf4_max(a,b) = a > b ? a : b,
  *                  exactly SSE's minps/maxps: when either input is NaN, or both
  *                  are zeros of any sign, the result is b. NEON's vminq/vmaxq
@@ -113,6 +122,14 @@
 #endif
 #if defined(GLINT_SIMD_AVX2) && !defined(__AVX2__)
 #error "simd.h: SIMD=avx2 requested but the compiler does not target AVX2 (no __AVX2__); pass -mavx2 or use SIMD=sse"
+#endif
+
+/* A fused multiply-add in this build (the *_fast fused ops): x86 with FMA3
+ * (the Makefile passes -mfma with SIMD=avx2), aarch64. */
+#if (defined(GLINT_SIMD_SSE) && defined(__FMA__)) || (defined(GLINT_SIMD_NEON) && defined(__aarch64__))
+#define GLINT_SIMD_FUSED 1
+#else
+#define GLINT_SIMD_FUSED 0
 #endif
 
 #if defined(GLINT_SIMD_SSE)

@@ -44,6 +44,16 @@ GLINT_V8_OP2(vf8_div, vf4_div)
 GLINT_V8_OP2(vf8_min, vf4_min)
 GLINT_V8_OP2(vf8_max, vf4_max)
 #undef GLINT_V8_OP2
+static inline vf8 vf8_fmadd_fast(vf8 a, vf8 b, vf8 c)
+{
+	vf8 r = { vf4_fmadd_fast(a.lo, b.lo, c.lo), vf4_fmadd_fast(a.hi, b.hi, c.hi) };
+	return r;
+}
+static inline vf8 vf8_fmsub_fast(vf8 a, vf8 b, vf8 c)
+{
+	vf8 r = { vf4_fmsub_fast(a.lo, b.lo, c.lo), vf4_fmsub_fast(a.hi, b.hi, c.hi) };
+	return r;
+}
 
 #define GLINT_V8_CMP(name, op4)                                               \
 	static inline vm8 name(vf8 a, vf8 b) { vm8 r = { op4(a.lo, b.lo), op4(a.hi, b.hi) }; return r; }

@@ -1,8 +1,8 @@
 /* simd_avx2.h - the 8-wide part of simd.h on AVX2 (one 256-bit register per
  * vf8); the 4-wide part stays simd_sse.h, VEX-encoded under -mavx2. The API
  * and its contract are those of simd8.h, bit for bit: vminps/vmaxps keep
- * SSE's NaN rule, blendv looks at the sign bit of a proper mask. No FMA is
- * used (madd stays a multiply then an add, see simd.h). */
+ * SSE's NaN rule, blendv looks at the sign bit of a proper mask. FMA only
+ * in the *_fast fused ops (madd stays a multiply then an add, see simd.h). */
 #ifndef GLINT_SIMD_AVX2_H
 #define GLINT_SIMD_AVX2_H
 
@@ -30,6 +30,13 @@ static inline vf8 vf8_mul(vf8 a, vf8 b) { return _mm256_mul_ps(a, b); }
 static inline vf8 vf8_div(vf8 a, vf8 b) { return _mm256_div_ps(a, b); }
 static inline vf8 vf8_min(vf8 a, vf8 b) { return _mm256_min_ps(a, b); }
 static inline vf8 vf8_max(vf8 a, vf8 b) { return _mm256_max_ps(a, b); }
+#if GLINT_SIMD_FUSED
+static inline vf8 vf8_fmadd_fast(vf8 a, vf8 b, vf8 c) { return _mm256_fmadd_ps(a, b, c); }
+static inline vf8 vf8_fmsub_fast(vf8 a, vf8 b, vf8 c) { return _mm256_fmsub_ps(a, b, c); }
+#else
+static inline vf8 vf8_fmadd_fast(vf8 a, vf8 b, vf8 c) { return _mm256_add_ps(_mm256_mul_ps(a, b), c); }
+static inline vf8 vf8_fmsub_fast(vf8 a, vf8 b, vf8 c) { return _mm256_sub_ps(_mm256_mul_ps(a, b), c); }
+#endif
 
 static inline vm8 vf8_lt(vf8 a, vf8 b) { return _mm256_cmp_ps(a, b, _CMP_LT_OQ); }
 static inline vm8 vf8_le(vf8 a, vf8 b) { return _mm256_cmp_ps(a, b, _CMP_LE_OQ); }

@@ -12,6 +12,9 @@
 #if GLINT_SIMD_SSE41
 #include <smmintrin.h>
 #endif
+#if GLINT_SIMD_FUSED
+#include <immintrin.h>   /* the FMA3 intrinsics */
+#endif
 
 typedef __m128 vf4;
 typedef __m128i vi4;
@@ -60,6 +63,13 @@ static inline vf4 vf4_sub(vf4 a, vf4 b) { return _mm_sub_ps(a, b); }
 static inline vf4 vf4_mul(vf4 a, vf4 b) { return _mm_mul_ps(a, b); }
 static inline vf4 vf4_div(vf4 a, vf4 b) { return _mm_div_ps(a, b); }
 static inline vf4 vf4_madd(vf4 a, vf4 b, vf4 c) { return _mm_add_ps(_mm_mul_ps(a, b), c); }
+#if GLINT_SIMD_FUSED
+static inline vf4 vf4_fmadd_fast(vf4 a, vf4 b, vf4 c) { return _mm_fmadd_ps(a, b, c); }
+static inline vf4 vf4_fmsub_fast(vf4 a, vf4 b, vf4 c) { return _mm_fmsub_ps(a, b, c); }
+#else
+static inline vf4 vf4_fmadd_fast(vf4 a, vf4 b, vf4 c) { return _mm_add_ps(_mm_mul_ps(a, b), c); }
+static inline vf4 vf4_fmsub_fast(vf4 a, vf4 b, vf4 c) { return _mm_sub_ps(_mm_mul_ps(a, b), c); }
+#endif
 /* minps/maxps are the reference semantics: a < b ? a : b, a > b ? a : b. */
 static inline vf4 vf4_min(vf4 a, vf4 b) { return _mm_min_ps(a, b); }
 static inline vf4 vf4_max(vf4 a, vf4 b) { return _mm_max_ps(a, b); }

@@ -34,6 +34,7 @@ static inline const struct ray1 *lane1(struct lanes1 *L, const struct ray r[ACCE
  * halves elsewhere (which still decode each node's planes once for 8 rays). */
 struct ray8 {
 	vf8 ox, oy, oz, dx, dy, dz, ix, iy, iz, tmin;
+	vf8 qx, qy, qz;        /* o * (1/d): the slab test (accel_trav.h) */
 	vm8 nx, ny, nz;        /* lanes whose 1/d is negative on the axis */
 	int oct[ACCEL_PACKET];
 	int uni;               /* all in one octant (oct[0]): no per-lane plane select */
@@ -64,6 +65,7 @@ static inline void ray8_init(struct ray8 *x, const struct ray r[ACCEL_PACKET])
 	/* 1/d as accel_rayx_init computes it (IEEE division), signs from the sign bit */
 	vf8 one = vf8_set1(1.0f);
 	x->ix = vf8_div(one, x->dx); x->iy = vf8_div(one, x->dy); x->iz = vf8_div(one, x->dz);
+	x->qx = vf8_mul(x->ox, x->ix); x->qy = vf8_mul(x->oy, x->iy); x->qz = vf8_mul(x->oz, x->iz);
 	x->nx = vf8_signmask(x->ix); x->ny = vf8_signmask(x->iy); x->nz = vf8_signmask(x->iz);
 	int bx = vm8_movemask(x->nx), by = vm8_movemask(x->ny), bz = vm8_movemask(x->nz);
 	x->uni = 1;
@@ -77,12 +79,12 @@ static inline void ray8_init(struct ray8 *x, const struct ray r[ACCEL_PACKET])
  * lane, near and far planes picked per lane by the sign of 1/d. */
 static inline int box_hit8(vf8 lx, vf8 hx, vf8 ly, vf8 hy, vf8 lz, vf8 hz, const struct ray8 *x, vf8 tmax, vf8 *tnear)
 {
-	vf8 x0 = vf8_mul(vf8_sub(vf8_select(x->nx, hx, lx), x->ox), x->ix);
-	vf8 x1 = vf8_mul(vf8_sub(vf8_select(x->nx, lx, hx), x->ox), x->ix);
-	vf8 y0 = vf8_mul(vf8_sub(vf8_select(x->ny, hy, ly), x->oy), x->iy);
-	vf8 y1 = vf8_mul(vf8_sub(vf8_select(x->ny, ly, hy), x->oy), x->iy);
-	vf8 z0 = vf8_mul(vf8_sub(vf8_select(x->nz, hz, lz), x->oz), x->iz);
-	vf8 z1 = vf8_mul(vf8_sub(vf8_select(x->nz, lz, hz), x->oz), x->iz);
+	vf8 x0 = vf8_fmsub_fast(vf8_select(x->nx, hx, lx), x->ix, x->qx);
+	vf8 x1 = vf8_fmsub_fast(vf8_select(x->nx, lx, hx), x->ix, x->qx);
+	vf8 y0 = vf8_fmsub_fast(vf8_select(x->ny, hy, ly), x->iy, x->qy);
+	vf8 y1 = vf8_fmsub_fast(vf8_select(x->ny, ly, hy), x->iy, x->qy);
+	vf8 z0 = vf8_fmsub_fast(vf8_select(x->nz, hz, lz), x->iz, x->qz);
+	vf8 z1 = vf8_fmsub_fast(vf8_select(x->nz, lz, hz), x->iz, x->qz);
 	vf8 t0 = vf8_max(x0, vf8_max(y0, vf8_max(z0, x->tmin)));
 	vf8 t1 = vf8_min(x1, vf8_min(y1, vf8_min(z1, tmax)));
 	*tnear = t0;
@@ -93,9 +95,9 @@ static inline int box_hit8(vf8 lx, vf8 hx, vf8 ly, vf8 hy, vf8 lz, vf8 hz, const
  * chosen once per node, the arithmetic per lane is unchanged. */
 static inline int box_hit8u(vf8 nx, vf8 fx, vf8 ny, vf8 fy, vf8 nz, vf8 fz, const struct ray8 *x, vf8 tmax, vf8 *tnear)
 {
-	vf8 x0 = vf8_mul(vf8_sub(nx, x->ox), x->ix), x1 = vf8_mul(vf8_sub(fx, x->ox), x->ix);
-	vf8 y0 = vf8_mul(vf8_sub(ny, x->oy), x->iy), y1 = vf8_mul(vf8_sub(fy, x->oy), x->iy);
-	vf8 z0 = vf8_mul(vf8_sub(nz, x->oz), x->iz), z1 = vf8_mul(vf8_sub(fz, x->oz), x->iz);
+	vf8 x0 = vf8_fmsub_fast(nx, x->ix, x->qx), x1 = vf8_fmsub_fast(fx, x->ix, x->qx);
+	vf8 y0 = vf8_fmsub_fast(ny, x->iy, x->qy), y1 = vf8_fmsub_fast(fy, x->iy, x->qy);
+	vf8 z0 = vf8_fmsub_fast(nz, x->iz, x->qz), z1 = vf8_fmsub_fast(fz, x->iz, x->qz);
 	vf8 t0 = vf8_max(x0, vf8_max(y0, vf8_max(z0, x->tmin)));
 	vf8 t1 = vf8_min(x1, vf8_min(y1, vf8_min(z1, tmax)));
 	*tnear = t0;

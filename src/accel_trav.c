@@ -39,12 +39,12 @@ static inline int node_hit1(const struct bvh_qnode *n, const struct ray1 *x, vf4
 	vf4 ox = vf4_set1(n->origin[0]), oy = vf4_set1(n->origin[1]), oz = vf4_set1(n->origin[2]);
 	vf4 vsx = vf4_set1(sx), vsy = vf4_set1(sy), vsz = vf4_set1(sz);
 	const uint8_t *b = (const uint8_t *)(const void *)n;
-	vf4 x0 = vf4_mul(vf4_sub(planes(b + x->near[0], ox, vsx), x->ox), x->ix);
-	vf4 x1 = vf4_mul(vf4_sub(planes(b + x->far[0], ox, vsx), x->ox), x->ix);
-	vf4 y0 = vf4_mul(vf4_sub(planes(b + x->near[1], oy, vsy), x->oy), x->iy);
-	vf4 y1 = vf4_mul(vf4_sub(planes(b + x->far[1], oy, vsy), x->oy), x->iy);
-	vf4 z0 = vf4_mul(vf4_sub(planes(b + x->near[2], oz, vsz), x->oz), x->iz);
-	vf4 z1 = vf4_mul(vf4_sub(planes(b + x->far[2], oz, vsz), x->oz), x->iz);
+	vf4 x0 = vf4_fmsub_fast(planes(b + x->near[0], ox, vsx), x->ix, x->qx);
+	vf4 x1 = vf4_fmsub_fast(planes(b + x->far[0], ox, vsx), x->ix, x->qx);
+	vf4 y0 = vf4_fmsub_fast(planes(b + x->near[1], oy, vsy), x->iy, x->qy);
+	vf4 y1 = vf4_fmsub_fast(planes(b + x->far[1], oy, vsy), x->iy, x->qy);
+	vf4 z0 = vf4_fmsub_fast(planes(b + x->near[2], oz, vsz), x->iz, x->qz);
+	vf4 z1 = vf4_fmsub_fast(planes(b + x->far[2], oz, vsz), x->iz, x->qz);
 	vf4 t0 = vf4_max(x0, vf4_max(y0, vf4_max(z0, tmin)));
 	vf4 t1 = vf4_min(x1, vf4_min(y1, vf4_min(z1, tmax)));
 	*tnear = t0;

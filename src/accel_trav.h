@@ -38,9 +38,20 @@ extern _Thread_local struct accel_stats accel_tstats;
 
 /* ---- one ray, as the node test wants it ------------------------------------ */
 
+/* The slab test, in every kernel: t = p * (1/d) - o * (1/d) with the product
+ * o * (1/d) made once per ray, one fused multiply-subtract per plane where
+ * the build has one (simd.h: vf4_fmsub_fast), instead of (p - o) * (1/d).
+ * The two differ by a rounding of o * (1/d): a shift along the ray of
+ * |o| 2^-24 on the axis, far inside the padding of every box (bvh_pad:
+ * 2^-16 of the scene's largest coordinate), so no box that holds a hit is
+ * culled and the hits stay those of brute force, bit for bit. Where 1/d is
+ * infinite (d = 0 on an axis), inf - inf makes a NaN, which min/max then
+ * pass over (simd.h: the NaN goes first): that axis does not cull, which
+ * only costs visits. */
 struct ray1 {
 	vf4 ox, oy, oz;        /* origin, splat */
 	vf4 ix, iy, iz;        /* 1/d, splat */
+	vf4 qx, qy, qz;        /* o * (1/d), splat (the slab test above) */
 	vf4 dx, dy, dz;        /* d, splat (triangle tests) */
 	int oct;               /* sign of 1/d per axis, bit k for axis k */
 	/* byte offsets in struct bvh_qnode of the near and far plane rows per
@@ -62,6 +73,7 @@ static inline void ray1_set(struct ray1 *x, v3 o, v3 inv, v3 d, const int neg[3]
 {
 	x->ox = vf4_set1(o.x); x->oy = vf4_set1(o.y); x->oz = vf4_set1(o.z);
 	x->ix = vf4_set1(inv.x); x->iy = vf4_set1(inv.y); x->iz = vf4_set1(inv.z);
+	x->qx = vf4_set1(o.x * inv.x); x->qy = vf4_set1(o.y * inv.y); x->qz = vf4_set1(o.z * inv.z);
 	x->dx = vf4_set1(d.x); x->dy = vf4_set1(d.y); x->dz = vf4_set1(d.z);
 	x->oct = neg[0] | neg[1] << 1 | neg[2] << 2;
 	for (int k = 0; k < 3; k++) {
@@ -78,10 +90,11 @@ static inline void ray1_init(struct ray1 *x, const struct ray *r)
 }
 
 /* Planes of the 4 children on one axis: origin + q * scale (bvh_qplane),
- * origin and scale as splats. */
+ * origin and scale as splats. q * 2^e is exact, so the fused form rounds
+ * where bvh_qplane does and gives its bits. */
 static inline vf4 planes(const uint8_t *q, vf4 origin, vf4 scale)
 {
-	return vf4_madd(vf4_from_vi4(vi4_load_u8(q)), scale, origin);
+	return vf4_fmadd_fast(vf4_from_vi4(vi4_load_u8(q)), scale, origin);
 }
 
 /* A node's frame as splats: origin[k] and 2^exp[k] (bvh_qscale's bits: the

@@ -91,6 +91,9 @@ OP2(max, vf4_max(a, b), F(a) > F(b) ? a : b)
 OP3(madd, vf4_madd(a, b, c), F(F(F(a) * F(b)) + F(c)))
 OP3(msub, vf4_msub(a, b, c), F(F(F(a) * F(b)) - F(c)))
 OP3(nmadd, vf4_nmadd(a, b, c), F(F(c) - F(F(a) * F(b))))
+/* the fused ops: one rounding (fmaf) where the build fuses, two elsewhere */
+OP3(fmadd_fast, vf4_fmadd_fast(a, b, c), GLINT_SIMD_FUSED ? F(fmaf(F(a), F(b), F(c))) : F(F(F(a) * F(b)) + F(c)))
+OP3(fmsub_fast, vf4_fmsub_fast(a, b, c), GLINT_SIMD_FUSED ? F(fmaf(F(a), F(b), -F(c))) : F(F(F(a) * F(b)) - F(c)))
 OP2(sqrt, vf4_sqrt(a), F(sqrtf(F(a))))
 OP2(rcp, vf4_rcp(a), F(1.0f / F(a)))
 OP2(abs, vf4_abs(a), bitsf(fbits(a) & 0x7fffffffu))
@@ -524,6 +527,18 @@ static void check_wide8(void)
 		F8(vf8_add, vf4_add) F8(vf8_sub, vf4_sub) F8(vf8_mul, vf4_mul)
 		F8(vf8_div, vf4_div) F8(vf8_min, vf4_min) F8(vf8_max, vf4_max)
 #undef F8
+		/* the fused ops, with a third operand (b reversed) */
+		float c[8];
+		for (int i = 0; i < 8; i++)
+			c[i] = b[7 - i];
+		vf8 C = vf8_loadu(c);
+		vf4 cl = vf4_loadu(c), ch = vf4_loadu(c + 4);
+		vf8_storeu(r8, vf8_fmadd_fast(A, B, C));
+		vf4_storeu(r4, vf4_fmadd_fast(al, bl, cl)); vf4_storeu(r4 + 4, vf4_fmadd_fast(ah, bh, ch));
+		bad_f += same_lanes(r8, r4, 8);
+		vf8_storeu(r8, vf8_fmsub_fast(A, B, C));
+		vf4_storeu(r4, vf4_fmsub_fast(al, bl, cl)); vf4_storeu(r4 + 4, vf4_fmsub_fast(ah, bh, ch));
+		bad_f += same_lanes(r8, r4, 8);
 #define C8(op8, op4) bad_c += vm8_movemask(op8(A, B)) != (vm4_movemask(op4(al, bl)) | vm4_movemask(op4(ah, bh)) << 4);
 		C8(vf8_lt, vf4_lt) C8(vf8_le, vf4_le) C8(vf8_gt, vf4_gt)
 		C8(vf8_ge, vf4_ge) C8(vf8_eq, vf4_eq) C8(vf8_ne, vf4_ne)
@@ -601,6 +616,8 @@ int main(void)
 	check_fop("madd", v_madd, s_madd);
 	check_fop("msub", v_msub, s_msub);
 	check_fop("nmadd", v_nmadd, s_nmadd);
+	check_fop("fmadd_fast", v_fmadd_fast, s_fmadd_fast);
+	check_fop("fmsub_fast", v_fmsub_fast, s_fmsub_fast);
 	check_fop("sqrt", v_sqrt, s_sqrt);
 	check_fop("rcp", v_rcp, s_rcp);
 	check_fop("abs", v_abs, s_abs);
@@ -624,6 +641,11 @@ int main(void)
 	float x = 1.0f + ldexpf(1.0f, -12);
 	float r = vf4_x(vf4_madd(vf4_set1(x), vf4_set1(x), vf4_set1(-(1.0f + ldexpf(1.0f, -11)))));
 	T_CHECK(r == 0.0f, "vf4_madd must round the product (unfused): got %a, fused gives 2^-24", r);
+	/* the same expression through the fused op: 2^-24 exactly where the build fuses */
+	r = vf4_x(vf4_fmadd_fast(vf4_set1(x), vf4_set1(x), vf4_set1(-(1.0f + ldexpf(1.0f, -11)))));
+	T_CHECK(r == (GLINT_SIMD_FUSED ? ldexpf(1.0f, -24) : 0.0f), "vf4_fmadd_fast: got %a, want %a (fused: %d)",
+		r, GLINT_SIMD_FUSED ? ldexpf(1.0f, -24) : 0.0f, GLINT_SIMD_FUSED);
+	printf("# %s: fused multiply-add %s\n", GLINT_SIMD_NAME, GLINT_SIMD_FUSED ? "yes" : "no");
 	/* min/max pick b on NaN and on zeros of either sign (SSE order) */
 	float nan = bitsf(0x7fc00000u);
 	T_CHECK(vf4_x(vf4_min(vf4_set1(nan), vf4_set1(2.0f))) == 2.0f, "min(NaN, 2) = 2");
