@@ -9,9 +9,7 @@
  *
  *   vf8_set1, vf8_from4(lo, hi), vf8_lo, vf8_hi, vf8_loadu, vf8_storeu,
  *   vf8_splat4(a, I) (lane I of the vf4 a in all 8 lanes; I a constant),
- *   vf8_add sub mul div min max, vf8_fmadd_fast, vf8_fmsub_fast (simd.h),
- *   vf8_from_u8(p) (8 bytes zero-extended, as floats: exact),
- *   vf8_lt le gt ge eq ne -> vm8, vf8_select,
+ *   vf8_add sub mul div min max, vf8_lt le gt ge eq ne -> vm8, vf8_select,
  *   vf8_signmask(a) (lanes whose sign bit is set, -0 and -NaN included),
  *   vm8_and or andnot(a, b) = a AND NOT b, vm8_movemask (bit i = lane i),
  *   vm8_from_bits, vi8_set1, vi8_loadu, vi8_storeu, vi8_select, vi8_lt,
@@ -46,10 +44,6 @@ GLINT_V8_OP2(vf8_div, vf4_div)
 GLINT_V8_OP2(vf8_min, vf4_min)
 GLINT_V8_OP2(vf8_max, vf4_max)
 #undef GLINT_V8_OP2
-static inline vf8 vf8_from_u8(const uint8_t *p)
-{
-	return vf8_from4(vf4_from_vi4(vi4_load_u8(p)), vf4_from_vi4(vi4_load_u8(p + 4)));
-}
 static inline vf8 vf8_fmadd_fast(vf8 a, vf8 b, vf8 c)
 {
 	vf8 r = { vf4_fmadd_fast(a.lo, b.lo, c.lo), vf4_fmadd_fast(a.hi, b.hi, c.hi) };

@@ -30,12 +30,6 @@ static inline vf8 vf8_mul(vf8 a, vf8 b) { return _mm256_mul_ps(a, b); }
 static inline vf8 vf8_div(vf8 a, vf8 b) { return _mm256_div_ps(a, b); }
 static inline vf8 vf8_min(vf8 a, vf8 b) { return _mm256_min_ps(a, b); }
 static inline vf8 vf8_max(vf8 a, vf8 b) { return _mm256_max_ps(a, b); }
-static inline vf8 vf8_from_u8(const uint8_t *p)
-{
-	uint64_t b;
-	memcpy(&b, p, sizeof b);
-	return _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(_mm_cvtsi64_si128((long long)b)));
-}
 #if GLINT_SIMD_FUSED
 static inline vf8 vf8_fmadd_fast(vf8 a, vf8 b, vf8 c) { return _mm256_fmadd_ps(a, b, c); }
 static inline vf8 vf8_fmsub_fast(vf8 a, vf8 b, vf8 c) { return _mm256_fmsub_ps(a, b, c); }

@@ -2,15 +2,7 @@
  * queries. The traversal kernels are in accel_trav.c (4-wide) and
  * accel_ref.c (binary reference). */
 #include "accel_int.h"
-#include "../simd/simd.h"
 #include <string.h>
-
-/* The 8-wide traversal layout where the vectors have 8 lanes (bvh.h). */
-#if GLINT_SIMD_NATIVE8 && !GLINT_WATERTIGHT
-#define WIDE8 1
-#else
-#define WIDE8 0
-#endif
 
 #define ALIGN 64
 
@@ -23,8 +15,6 @@ size_t accel_bytes(const struct scene_counts *c)
 	size_t m = n ? n : 1;
 	size_t wide = up64(bvh_qnodes_max(n) * sizeof(struct bvh_qnode)) +
 		      up64(bvh_fleaf_words_max(n) * sizeof(uint32_t)) + up64(m * sizeof(uint32_t));
-	if (WIDE8)
-		wide += up64(bvh_onodes_max(n) * sizeof(struct bvh_onode));
 	size_t ref = up64(2 * m * sizeof(struct bvh_node2)) + up64(m * sizeof(uint32_t));
 	return (wide > ref ? wide : ref) + 4 * ALIGN;
 }
@@ -34,9 +24,7 @@ size_t accel_scratch_bytes(const struct scene_counts *c)
 	uint32_t n = c->ntris;
 	/* the build's own scratch, then the collapse's, then a copy of the
 	 * final arrays (they are moved down over the scratch at the end) */
-	size_t wide8 = WIDE8 ? arena_need(2 * ((size_t)n + 1) * sizeof(uint32_t), 16) +      /* leaf_at */
-				       arena_need(bvh_onodes_max(n) * sizeof(uint32_t), 16) : 0;  /* its collapse */
-	return bvh_build2_bytes(n) + bvh_collapse_scratch_bytes(n) + wide8 + accel_bytes(c) + ALIGN;
+	return bvh_build2_bytes(n) + bvh_collapse_scratch_bytes(n) + accel_bytes(c) + ALIGN;
 }
 
 int accel_layout_parse(const char *name)
@@ -131,16 +119,8 @@ int accel_build_layout(struct accel *acc, const struct scene *s, enum accel_layo
 		return too_small(e, a, s, mark);
 	}
 	memcpy(pi, b.prim_index, pbytes);
-	uint32_t no = leaf && WIDE8 ? bvh_ocollapse_count(&b) : 0;
-	size_t obytes = no * sizeof(struct bvh_onode);
-	struct bvh_onode *o = no ? arena_alloc(a, up64(obytes), ALIGN) : NULL;
-	uint32_t *leaf_at = no ? arena_alloc(a, b.nnodes * sizeof *leaf_at, 16) : NULL;
-	if (no && (!o || !leaf_at)) {
-		arena_reset(a, mark);
-		return too_small(e, a, s, mark);
-	}
 	size_t words;
-	if (bvh_collapse(&b, s, q, leaf, &words, leaf_at, a, e) || (no && bvh_ocollapse(&b, leaf_at, o, a, e))) {
+	if (bvh_collapse(&b, s, q, leaf, &words, a, e)) {
 		arena_reset(a, mark);
 		return too_small(e, a, s, mark);
 	}
@@ -153,14 +133,11 @@ int accel_build_layout(struct accel *acc, const struct scene *s, enum accel_layo
 	acc->nqnodes = nq;
 	acc->leaf = leaf;
 	acc->prim_index = pi;
-	acc->onodes = o;
-	acc->nonodes = no;
-	struct moved m[4] = { { (void **)&acc->qnodes, qbytes },
+	struct moved m[3] = { { (void **)&acc->qnodes, qbytes },
 			      { (void **)&acc->leaf, tbytes },
-			      { (void **)&acc->prim_index, pbytes },
-			      { (void **)&acc->onodes, obytes } };
-	move_down(a, mark, m, 4);
-	acc->bytes = qbytes + tbytes + pbytes + obytes;
+			      { (void **)&acc->prim_index, pbytes } };
+	move_down(a, mark, m, 3);
+	acc->bytes = qbytes + tbytes + pbytes;
 	return 0;
 }
 

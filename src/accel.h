@@ -76,7 +76,6 @@
 
 struct bvh_node2;
 struct bvh_qnode;
-struct bvh_onode;
 
 enum accel_layout { ACCEL_FAST, ACCEL_COMPACT, ACCEL_REF };
 enum accel_mode { ACCEL_MODE_AUTO, ACCEL_MODE_SINGLE, ACCEL_MODE_PACKET, ACCEL_MODE_BLOCK };
@@ -88,9 +87,6 @@ struct accel {
 	uint32_t *prim_index;      /* leaf order -> triangle id */
 	struct bvh_qnode *qnodes;  /* 4-wide quantized nodes, [0] = root (NULL for ACCEL_REF) */
 	uint32_t nqnodes;
-	struct bvh_onode *onodes;  /* 8-wide nodes over the same leaves: ACCEL_FAST on 8-lane SIMD
-	                            * (simd.h GLINT_SIMD_NATIVE8), which every query then walks; else NULL */
-	uint32_t nonodes;
 	uint32_t *leaf;            /* ACCEL_FAST leaf records (struct bvh_fleaf, bvh.h), else NULL */
 	int layout;                /* enum accel_layout */
 	uint32_t nleaves, depth;   /* leaves and depth of the binary tree */

@@ -267,143 +267,10 @@ int accel_any1x(const struct accel *acc, const struct ray *r, const struct ray1 
 	}
 }
 
-/* ---- one ray, 8-wide nodes ------------------------------------------------ */
-
-/* With 8-lane vectors the walk uses the 8-wide nodes (bvh.h: struct
- * bvh_onode): the same slab test, one ray against 8 boxes per step, half
- * the dependent node loads; leaves and the tie rule are the 4-wide walk's. */
-#define OROW_LO(k) ((uint32_t)offsetof(struct bvh_onode, lo_x) + 16u * (uint32_t)(k))
-
-static inline void ray1o_set(struct ray1o *w, const struct ray1 *x)
-{
-	w->ix = vf8_from4(x->ix, x->ix); w->iy = vf8_from4(x->iy, x->iy); w->iz = vf8_from4(x->iz, x->iz);
-	w->qx = vf8_from4(x->qx, x->qx); w->qy = vf8_from4(x->qy, x->qy); w->qz = vf8_from4(x->qz, x->qz);
-	for (int k = 0; k < 3; k++) {
-		uint32_t neg = (uint32_t)(x->oct >> k) & 1u;
-		w->near[k] = OROW_LO(k) + 8u * neg;
-		w->far[k] = OROW_LO(k) + 8u - 8u * neg;
-	}
-}
-
-/* One plane row of n (8 children) decoded: origin + q * 2^exp (exact product). */
-static inline vf8 orow(const struct bvh_onode *n, uint32_t off, vf8 origin, vf8 scale)
-{
-	return vf8_fmadd_fast(vf8_from_u8((const uint8_t *)(const void *)n + off), scale, origin);
-}
-
-/* The ray against the 8 child boxes of n: lanes hit (slots past nchild
- * hold inverted boxes, which the test misses; the mask drops them anyway). */
-static inline int onode_hit1(const struct bvh_onode *n, const struct ray1o *w, vf8 tmin, vf8 tmax, vf8 *tnear)
-{
-	vf8 ox = vf8_set1(n->origin[0]), oy = vf8_set1(n->origin[1]), oz = vf8_set1(n->origin[2]);
-	vf8 sx = vf8_set1(bvh_qscale(n->exp[0])), sy = vf8_set1(bvh_qscale(n->exp[1])), sz = vf8_set1(bvh_qscale(n->exp[2]));
-	vf8 x0 = vf8_fmsub_fast(orow(n, w->near[0], ox, sx), w->ix, w->qx);
-	vf8 x1 = vf8_fmsub_fast(orow(n, w->far[0], ox, sx), w->ix, w->qx);
-	vf8 y0 = vf8_fmsub_fast(orow(n, w->near[1], oy, sy), w->iy, w->qy);
-	vf8 y1 = vf8_fmsub_fast(orow(n, w->far[1], oy, sy), w->iy, w->qy);
-	vf8 z0 = vf8_fmsub_fast(orow(n, w->near[2], oz, sz), w->iz, w->qz);
-	vf8 z1 = vf8_fmsub_fast(orow(n, w->far[2], oz, sz), w->iz, w->qz);
-	vf8 t0 = vf8_max(x0, vf8_max(y0, vf8_max(z0, tmin)));
-	vf8 t1 = vf8_min(x1, vf8_min(y1, vf8_min(z1, tmax)));
-	*tnear = t0;
-	return vm8_movemask(vf8_le(t0, t1)) & ((1 << n->nchild) - 1);
-}
-
-/* descend's order for 8 children (3 bits per slot). */
-static inline int odescend(const struct bvh_onode *n, int m, vf8 tn, int oct, uint32_t *ref, struct entry *st, int sp)
-{
-	if (!(m & (m - 1))) {
-		*ref = n->child[lowest(m)];
-		return sp;
-	}
-	float ta[8];
-	vf8_storeu(ta, tn);
-	uint32_t ord = n->order[oct];
-	int list[8], k = 0;
-	for (int i = 0; i < 8; i++) {
-		int c = (int)((ord >> (3 * i)) & 7u);
-		list[k] = c;
-		k += (m >> c) & 1;
-	}
-	for (int i = k - 1; i > 0; i--) {
-		int c = list[i];
-		st[sp].ref = n->child[c];
-		st[sp].cnt = 0;
-		st[sp].t = ta[c];
-		sp++;
-	}
-	*ref = n->child[list[0]];
-	return sp;
-}
-
-void accel_closest8x(const struct accel *acc, const struct ray *r, const struct ray1 *x, const struct ray1o *w,
-		     struct hit *h, uint32_t start)
-{
-	struct entry st[7 * BVH_DEPTH_MAX + 8];
-	int sp = 0;
-	uint32_t ref = start;
-	vf8 tmin = vf8_set1(r->tmin);
-	vf8 tmax = vf8_set1(h->prim == PRIM_NONE ? r->tmax : h->t);
-	for (;;) {
-		if (ref & BVH_LEAF) {
-			leaf_closest1(acc, ref, 0, x, r, h);
-			tmax = vf8_set1(h->prim == PRIM_NONE ? r->tmax : h->t);
-		} else {
-			const struct bvh_onode *n = &acc->onodes[ref];
-			vf8 tn;
-			STAT(nodes, 1);
-			int m = onode_hit1(n, w, tmin, tmax, &tn);
-			if (m) {
-				sp = odescend(n, m, tn, x->oct, &ref, st, sp);
-				continue;
-			}
-		}
-		do {
-			if (!sp)
-				return;
-			--sp;
-		} while (h->prim != PRIM_NONE && st[sp].t > h->t);
-		ref = st[sp].ref;
-	}
-}
-
-int accel_any8x(const struct accel *acc, const struct ray *r, const struct ray1 *x, const struct ray1o *w,
-		uint32_t start)
-{
-	struct entry st[7 * BVH_DEPTH_MAX + 8];
-	int sp = 0;
-	uint32_t ref = start;
-	vf8 tmin = vf8_set1(r->tmin), tmax = vf8_set1(r->tmax);
-	for (;;) {
-		if (ref & BVH_LEAF) {
-			if (leaf_any1(acc, ref, 0, x, r))
-				return 1;
-		} else {
-			const struct bvh_onode *n = &acc->onodes[ref];
-			vf8 tn;
-			STAT(nodes, 1);
-			int m = onode_hit1(n, w, tmin, tmax, &tn);
-			if (m) {
-				sp = odescend(n, m, tn, x->oct, &ref, st, sp);
-				continue;
-			}
-		}
-		if (!sp)
-			return 0;
-		ref = st[--sp].ref;
-	}
-}
-
 static void closest1(const struct accel *acc, const struct ray *r, struct hit *h, uint32_t start, uint32_t cnt)
 {
 	struct ray1 x;
 	ray1_init(&x, r);
-	if (acc->onodes) {
-		struct ray1o w;
-		ray1o_set(&w, &x);
-		accel_closest8x(acc, r, &x, &w, h, start);
-		return;
-	}
 	accel_closest1x(acc, r, &x, h, start, cnt);
 }
 
@@ -411,11 +278,6 @@ static int any1(const struct accel *acc, const struct ray *r, uint32_t start, ui
 {
 	struct ray1 x;
 	ray1_init(&x, r);
-	if (acc->onodes) {
-		struct ray1o w;
-		ray1o_set(&w, &x);
-		return accel_any8x(acc, r, &x, &w, start);
-	}
 	return accel_any1x(acc, r, &x, start, cnt);
 }
 

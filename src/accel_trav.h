@@ -272,21 +272,6 @@ static inline void take_hits8(const struct accel *acc, uint32_t first, int m, vf
 	take_lanes(acc, first, m, ta, ua, va, h);
 }
 
-/* One ray as the 8-wide node test wants it (accel_trav.c): ray1's splats on
- * 8 lanes, and the byte offsets of its near / far plane rows in struct
- * bvh_onode. */
-struct ray1o {
-	vf8 ix, iy, iz, qx, qy, qz;
-	uint32_t near[3], far[3];
-};
-
-/* The single-ray kernels over the 8-wide nodes (acc->onodes), from subtree
- * start; x is the same ray for the leaves. */
-void accel_closest8x(const struct accel *acc, const struct ray *r, const struct ray1 *x, const struct ray1o *w,
-		     struct hit *h, uint32_t start);
-int accel_any8x(const struct accel *acc, const struct ray *r, const struct ray1 *x, const struct ray1o *w,
-		uint32_t start);
-
 /* The single-ray kernels (accel_trav.c) from subtree `start` (count cnt
  * when a compact leaf): the closest hit improving h, which may already hold
  * one, and any hit. */

@@ -457,7 +457,7 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
  * two children and keep opening the inner child of largest surface area
  * (its children tend to be the ones a ray would visit next) until there are
  * four or only leaves remain. Returns the count. */
-static int gather_w(const struct bvh2 *b, uint32_t node, uint32_t *out, int w)
+static int gather(const struct bvh2 *b, uint32_t node, uint32_t out[4])
 {
 	const struct bvh_node2 *nd = &b->nodes[node];
 	if (nd->count) {            /* a leaf root */
@@ -467,7 +467,7 @@ static int gather_w(const struct bvh2 *b, uint32_t node, uint32_t *out, int w)
 	int n = 2;
 	out[0] = nd->first;
 	out[1] = nd->first + 1;
-	while (n < w) {
+	while (n < 4) {
 		int best = -1;
 		float ba = -1.0f;
 		for (int i = 0; i < n; i++) {
@@ -487,28 +487,23 @@ static int gather_w(const struct bvh2 *b, uint32_t node, uint32_t *out, int w)
 	return n;
 }
 
-static int gather(const struct bvh2 *b, uint32_t node, uint32_t out[4]) { return gather_w(b, node, out, 4); }
-
-static uint32_t collapse_count(const struct bvh2 *b, int w)
+uint32_t bvh_collapse_count(const struct bvh2 *b)
 {
 	if (!b->nnodes)
 		return 0;
-	uint32_t stack[7 * BVH_DEPTH_MAX + 8], nq = 0;   /* w - 1 per level + 1 */
+	uint32_t stack[3 * BVH_DEPTH_MAX + 4], nq = 0;
 	int sp = 0;
 	stack[sp++] = 0;
 	while (sp > 0) {
-		uint32_t node = stack[--sp], ch[BVH_OWIDE];
+		uint32_t node = stack[--sp], ch[4];
 		nq++;
-		int n = gather_w(b, node, ch, w);
+		int n = gather(b, node, ch);
 		for (int i = 0; i < n; i++)
 			if (!b->nodes[ch[i]].count)
 				stack[sp++] = ch[i];
 	}
 	return nq;
 }
-
-uint32_t bvh_collapse_count(const struct bvh2 *b) { return collapse_count(b, 4); }
-uint32_t bvh_ocollapse_count(const struct bvh2 *b) { return collapse_count(b, 8); }
 
 size_t bvh_collapse_scratch_bytes(uint32_t ntris)
 {
@@ -564,64 +559,38 @@ static uint8_t qhi(float origin, float scale, float v)
 	return (uint8_t)q;
 }
 
-/* The frame (origin, exp) and the 6 plane rows (lo_x, hi_x, lo_y, hi_y,
- * lo_z, hi_z, w bytes each) of a node of width w over child boxes cb[0..n);
- * slots past n get an inverted box, which no ray meets. */
-static void quantize_rows(const box3 *cb, int n, int w, float origin[3], int8_t exp[3], uint8_t *rows)
+static void quantize(struct bvh_qnode *q, const box3 *cb, int n)
 {
 	box3 nb = box3_empty();
 	for (int i = 0; i < n; i++)
 		nb = bx_union(nb, &cb[i]);
-	origin[0] = nb.lo.x; origin[1] = nb.lo.y; origin[2] = nb.lo.z;
-	exp[0] = qexp(nb.lo.x, nb.hi.x);
-	exp[1] = qexp(nb.lo.y, nb.hi.y);
-	exp[2] = qexp(nb.lo.z, nb.hi.z);
-	for (int k = 0; k < 3; k++) {
-		float o = origin[k], sc = bvh_qscale(exp[k]);
-		uint8_t *lo = rows + 2 * k * w, *hi = lo + w;
-		for (int i = 0; i < w; i++) {
-			lo[i] = i < n ? qlo(o, sc, v3_get(cb[i].lo, k)) : 255;
-			hi[i] = i < n ? qhi(o, sc, v3_get(cb[i].hi, k)) : 0;
+	q->origin[0] = nb.lo.x; q->origin[1] = nb.lo.y; q->origin[2] = nb.lo.z;
+	q->exp[0] = qexp(nb.lo.x, nb.hi.x);
+	q->exp[1] = qexp(nb.lo.y, nb.hi.y);
+	q->exp[2] = qexp(nb.lo.z, nb.hi.z);
+	float sx = bvh_qscale(q->exp[0]), sy = bvh_qscale(q->exp[1]), sz = bvh_qscale(q->exp[2]);
+	for (int i = 0; i < 4; i++) {
+		if (i >= n) {   /* empty: an inverted box, and never looked at (child ref) */
+			q->lo_x[i] = q->lo_y[i] = q->lo_z[i] = 255;
+			q->hi_x[i] = q->hi_y[i] = q->hi_z[i] = 0;
+			continue;
 		}
+		q->lo_x[i] = qlo(nb.lo.x, sx, cb[i].lo.x); q->hi_x[i] = qhi(nb.lo.x, sx, cb[i].hi.x);
+		q->lo_y[i] = qlo(nb.lo.y, sy, cb[i].lo.y); q->hi_y[i] = qhi(nb.lo.y, sy, cb[i].hi.y);
+		q->lo_z[i] = qlo(nb.lo.z, sz, cb[i].lo.z); q->hi_z[i] = qhi(nb.lo.z, sz, cb[i].hi.z);
 	}
-}
-
-/* Per octant o, the w child slots nearest first: children by their centre
- * along the octant's diagonal (a stable sort), empty slots last. */
-static void child_order(const box3 *cb, int n, int w, int ord[8][BVH_OWIDE])
-{
+	/* per octant, children by their centre along the octant's diagonal */
 	for (int o = 0; o < 8; o++) {
-		float key[BVH_OWIDE];
+		float key[4];
+		int ord[4] = { 0, 1, 2, 3 };
 		v3 dir = v3_make(o & 1 ? -1.0f : 1.0f, o & 2 ? -1.0f : 1.0f, o & 4 ? -1.0f : 1.0f);
-		for (int i = 0; i < w; i++) {
+		for (int i = 0; i < 4; i++)
 			key[i] = i < n ? v3_dot(box3_centre(cb[i]), dir) : GL_INF;
-			ord[o][i] = i;
-		}
-		for (int i = 1; i < w; i++)   /* insertion sort; stable */
-			for (int j = i; j > 0 && key[ord[o][j]] < key[ord[o][j - 1]]; j--) {
-				int t = ord[o][j]; ord[o][j] = ord[o][j - 1]; ord[o][j - 1] = t;
+		for (int i = 1; i < 4; i++)   /* insertion sort; stable */
+			for (int j = i; j > 0 && key[ord[j]] < key[ord[j - 1]]; j--) {
+				int t = ord[j]; ord[j] = ord[j - 1]; ord[j - 1] = t;
 			}
-	}
-}
-
-static void quantize(struct bvh_qnode *q, const box3 *cb, int n)
-{
-	quantize_rows(cb, n, 4, q->origin, q->exp, q->lo_x);
-	int ord[8][BVH_OWIDE];
-	child_order(cb, n, 4, ord);
-	for (int o = 0; o < 8; o++)
-		q->order[o] = (uint8_t)(ord[o][0] | ord[o][1] << 2 | ord[o][2] << 4 | ord[o][3] << 6);
-}
-
-static void quantize8(struct bvh_onode *q, const box3 *cb, int n)
-{
-	quantize_rows(cb, n, 8, q->origin, q->exp, q->lo_x);
-	int ord[8][BVH_OWIDE];
-	child_order(cb, n, 8, ord);
-	for (int o = 0; o < 8; o++) {
-		q->order[o] = 0;
-		for (int i = 0; i < 8; i++)
-			q->order[o] |= (uint32_t)ord[o][i] << (3 * i);
+		q->order[o] = (uint8_t)(ord[0] | ord[1] << 2 | ord[2] << 4 | ord[3] << 6);
 	}
 }
 
@@ -658,7 +627,7 @@ static uint32_t fleaf_write(const struct bvh2 *b, const struct bvh_node2 *bn, co
 }
 
 int bvh_collapse(const struct bvh2 *b, const struct scene *s, struct bvh_qnode *q,
-		 uint32_t *leaf, size_t *leaf_words, uint32_t *leaf_at, struct arena *scratch, struct rt_err *e)
+		 uint32_t *leaf, size_t *leaf_words, struct arena *scratch, struct rt_err *e)
 {
 	*leaf_words = 0;
 	uint32_t nq = bvh_collapse_count(b);
@@ -688,8 +657,6 @@ int bvh_collapse(const struct bvh2 *b, const struct scene *s, struct bvh_qnode *
 			cb[c] = bn->box;
 			if (bn->count && leaf) {
 				qn->child[c] = BVH_LEAF | (uint32_t)words;
-				if (leaf_at)
-					leaf_at[ch[c]] = (uint32_t)words;
 				words += fleaf_write(b, bn, s, leaf + words);
 			} else if (bn->count) {
 				qn->child[c] = BVH_LEAF | bn->first;
@@ -702,55 +669,5 @@ int bvh_collapse(const struct bvh2 *b, const struct scene *s, struct bvh_qnode *
 		quantize(qn, cb, n);
 	}
 	*leaf_words = words;
-	return 0;
-}
-
-/* ---- collapse to 8-wide ---------------------------------------------- */
-
-box3 bvh_odecode(const struct bvh_onode *n, int c)
-{
-	float sx = bvh_qscale(n->exp[0]), sy = bvh_qscale(n->exp[1]), sz = bvh_qscale(n->exp[2]);
-	box3 b;
-	b.lo = v3_make(bvh_qplane(n->origin[0], sx, n->lo_x[c]), bvh_qplane(n->origin[1], sy, n->lo_y[c]),
-		       bvh_qplane(n->origin[2], sz, n->lo_z[c]));
-	b.hi = v3_make(bvh_qplane(n->origin[0], sx, n->hi_x[c]), bvh_qplane(n->origin[1], sy, n->hi_y[c]),
-		       bvh_qplane(n->origin[2], sz, n->hi_z[c]));
-	return b;
-}
-
-int bvh_ocollapse(const struct bvh2 *b, const uint32_t *leaf_at, struct bvh_onode *q, struct arena *scratch,
-		  struct rt_err *e)
-{
-	uint32_t nq = bvh_ocollapse_count(b);
-	if (!nq)
-		return 0;
-	uint32_t *src = arena_alloc(scratch, nq * sizeof *src, 16);
-	if (!src)
-		return rt_fail_rt(e, "BVH collapse: out of memory");
-	uint32_t next = 1;
-	src[0] = 0;
-	for (uint32_t i = 0; i < nq; i++) {
-		uint32_t ch[BVH_OWIDE];
-		int n = gather_w(b, src[i], ch, 8);
-		box3 cb[BVH_OWIDE];
-		struct bvh_onode *qn = &q[i];
-		memset(qn, 0, sizeof *qn);
-		for (int c = 0; c < 8; c++) {
-			if (c >= n) {
-				qn->child[c] = BVH_EMPTY;
-				continue;
-			}
-			const struct bvh_node2 *bn = &b->nodes[ch[c]];
-			cb[c] = bn->box;
-			if (bn->count) {
-				qn->child[c] = BVH_LEAF | leaf_at[ch[c]];
-			} else {
-				qn->child[c] = next;
-				src[next++] = ch[c];
-			}
-		}
-		quantize8(qn, cb, n);
-		qn->nchild = (uint8_t)n;
-	}
 	return 0;
 }

@@ -84,23 +84,6 @@ struct bvh_qnode {
 };
 _Static_assert(sizeof(struct bvh_qnode) == 64, "bvh_qnode is one 64-byte cache line");
 
-/* 8-wide quantized node, two cache lines: the traversal layout of builds
- * whose vectors have 8 lanes (simd.h: GLINT_SIMD_NATIVE8), so that one ray
- * tests 8 boxes with one instruction per step and a walk takes half the
- * dependent node loads of the 4-wide tree. Converted from the same binary
- * tree, with the same frame, the same conservative rounding and the same
- * fast leaf records (child refs BVH_LEAF | leaf word offset). */
-#define BVH_OWIDE 8
-struct bvh_onode {
-	float origin[3];       /* 12 B: lower corner of the node box */
-	int8_t exp[3];         /*  3 B: per-axis power-of-two plane scale */
-	uint8_t nchild;        /*  1 B: children, in slots 0..nchild-1 */
-	uint8_t lo_x[8], hi_x[8], lo_y[8], hi_y[8], lo_z[8], hi_z[8]; /* 48 B: planes */
-	uint32_t child[8];     /* 32 B: node index, BVH_LEAF|leaf word offset, or BVH_EMPTY */
-	uint32_t order[8];     /* 32 B: per ray octant, 8 child slots 3 bits each, nearest first */
-};
-_Static_assert(sizeof(struct bvh_onode) == 128, "bvh_onode is two 64-byte cache lines");
-
 /* Fast leaf record, 4-byte aligned, at a word offset of the leaf array:
  *   struct bvh_fleaf   8 B
  *   uint8_t idx[g][3][4]   12 B per group g of 4 triangles: table index of
@@ -180,19 +163,6 @@ size_t bvh_collapse_scratch_bytes(uint32_t ntris);
  * compact layout) receives the fast leaf records, at most
  * bvh_fleaf_words_max(ntris) words; *leaf_words is set to the words used. */
 int bvh_collapse(const struct bvh2 *b, const struct scene *s, struct bvh_qnode *q,
-		 uint32_t *leaf, size_t *leaf_words, uint32_t *leaf_at, struct arena *scratch, struct rt_err *e);
-/* leaf_at (b->nnodes entries, or NULL): the leaf word offset bvh_collapse
- * gave each binary leaf, for bvh_ocollapse. */
-
-/* The 8-wide form (struct bvh_onode) of the same tree, over the fast leaf
- * records bvh_collapse wrote (leaf_at): bvh_ocollapse_count(b) nodes, at
- * most bvh_onodes_max(ntris); q[0] is the root. A node with fewer than 8
- * children has only leaves below it, so with U nodes of 8 children and B
- * others over L <= n leaves, 7U + B <= L - 1 and B <= L/2: U + B <= (4L - 1)/7. */
-uint32_t bvh_ocollapse_count(const struct bvh2 *b);
-static inline uint32_t bvh_onodes_max(uint32_t ntris) { return ntris > 1 ? (4 * ntris) / 7 + 1 : 1; }
-int bvh_ocollapse(const struct bvh2 *b, const uint32_t *leaf_at, struct bvh_onode *q, struct arena *scratch,
-		  struct rt_err *e);
-box3 bvh_odecode(const struct bvh_onode *n, int c);
+		 uint32_t *leaf, size_t *leaf_words, struct arena *scratch, struct rt_err *e);
 
 #endif

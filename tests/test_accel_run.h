@@ -45,65 +45,15 @@ static inline int wt_ok(const struct ray *r, const struct hit *got, const struct
 	return hit_on_edge(got) || hit_on_edge(want);
 }
 
-/* The exact box of leaf child ref of a node (padded triangle boxes; count
- * cnt when compact), counting each triangle it holds in seen; *bad counts
- * malformed records and fast vertex tables that differ from the mesh. */
-static box3 leaf_exact(const struct accel *acc, const struct scene *s, uint32_t ref, uint32_t cnt, uint8_t *seen,
-		       long *bad)
-{
-	box3 cb = box3_empty();
-	v3 pad = v3_splat(bvh_pad(s));
-	uint32_t f = ref & ~BVH_LEAF;
-	const struct bvh_fleaf *fl = NULL;
-	if (acc->leaf) {   /* fast: the record's range and vertex table */
-		fl = (const struct bvh_fleaf *)(const void *)(acc->leaf + f);
-		f = fl->first;
-		cnt = fl->count;
-		if (cnt < 1 || cnt > BVH_LEAF_MAX || fl->nverts > 3 * cnt) {
-			(*bad)++;
-			return cb;
-		}
-		const float *V = bvh_fleaf_verts(fl);
-		if (V[3 * fl->nverts] != 0.0f)
-			(*bad)++;
-	}
-	for (uint32_t j = f; j < f + cnt; j++) {
-		if (j >= s->ntris) { (*bad)++; continue; }
-		uint32_t k = acc->prim_index[j];
-		if (k >= s->ntris || seen[k]++) { (*bad)++; continue; }
-		for (int v = 0; v < 3; v++) {
-			v3 p = s->pos[s->tri[3 * k + v]];
-			cb = box3_grow(cb, p);
-			if (fl) {   /* the table holds this very vertex, bit for bit */
-				uint32_t jj = j - f;
-				uint8_t ix = bvh_fleaf_idx(fl)[12 * (jj / 4) + 4 * (uint32_t)v + jj % 4];
-				const float *q = bvh_fleaf_verts(fl) + 3 * ix;
-				if (ix >= fl->nverts || memcmp(q, &p, sizeof p))
-					(*bad)++;
-			}
-		}
-	}
-	cb.lo = v3_sub(cb.lo, pad);
-	cb.hi = v3_add(cb.hi, pad);
-	return cb;
-}
-
-/* Planes of d that cut into the exact box cb. */
-static long cut_planes(box3 d, box3 cb)
-{
-	return (d.lo.x > cb.lo.x) + (d.lo.y > cb.lo.y) + (d.lo.z > cb.lo.z) +
-	       (d.hi.x < cb.hi.x) + (d.hi.y < cb.hi.y) + (d.hi.z < cb.hi.z);
-}
-
 /* Decoded child boxes contain the exact boxes (union of the padded triangle
  * boxes below); every triangle in exactly one leaf (1..4 compact, 1..8 fast),
- * whose fast vertex table holds its exact vertices; the same for the 8-wide
- * nodes where they are built (over the same leaves). */
+ * whose fast vertex table holds its exact vertices. */
 static void check_qtree(const char *name, const struct accel *acc, const struct scene *s)
 {
-	uint32_t nq = acc->nqnodes, no = acc->nonodes, nmax = nq > no ? nq : no;
-	box3 *exact = malloc((nmax ? nmax : 1) * sizeof *exact);
+	uint32_t nq = acc->nqnodes;
+	box3 *exact = malloc((nq ? nq : 1) * sizeof *exact);
 	uint8_t *seen = calloc(s->ntris ? s->ntris : 1, 1);
+	v3 pad = v3_splat(bvh_pad(s));
 	long bad_box = 0, bad_leaf = 0, bad_ref = 0, planes = 0;
 	/* children have larger indices (breadth-first): go backwards */
 	for (uint32_t i = nq; i-- > 0;) {
@@ -111,56 +61,57 @@ static void check_qtree(const char *name, const struct accel *acc, const struct 
 		box3 nb = box3_empty();
 		for (int c = 0; c < 4; c++) {
 			uint32_t ref = n->child[c];
-			box3 cb;
 			if (ref == BVH_EMPTY)
 				continue;
+			box3 cb = box3_empty();
 			if (ref & BVH_LEAF) {
-				cb = leaf_exact(acc, s, ref, bvh_qcount(n, c), seen, &bad_leaf);
+				uint32_t f = ref & ~BVH_LEAF, cnt = bvh_qcount(n, c);
+				const struct bvh_fleaf *fl = NULL;
+				if (acc->leaf) {   /* fast: the record's range and vertex table */
+					fl = (const struct bvh_fleaf *)(const void *)(acc->leaf + f);
+					f = fl->first;
+					cnt = fl->count;
+					if (cnt < 1 || cnt > BVH_LEAF_MAX || fl->nverts > 3 * cnt) { bad_leaf++; continue; }
+					const float *V = bvh_fleaf_verts(fl);
+					if (V[3 * fl->nverts] != 0.0f)
+						bad_leaf++;
+				}
+				for (uint32_t j = f; j < f + cnt; j++) {
+					if (j >= s->ntris) { bad_leaf++; continue; }
+					uint32_t k = acc->prim_index[j];
+					if (k >= s->ntris || seen[k]++) { bad_leaf++; continue; }
+					for (int v = 0; v < 3; v++) {
+						v3 p = s->pos[s->tri[3 * k + v]];
+						cb = box3_grow(cb, p);
+						if (fl) {   /* the table holds this very vertex, bit for bit */
+							uint32_t jj = j - f;
+							uint8_t ix = bvh_fleaf_idx(fl)[12 * (jj / 4) + 4 * (uint32_t)v + jj % 4];
+							const float *q = bvh_fleaf_verts(fl) + 3 * ix;
+							if (ix >= fl->nverts || memcmp(q, &p, sizeof p))
+								bad_leaf++;
+						}
+					}
+				}
+				cb.lo = v3_sub(cb.lo, pad);
+				cb.hi = v3_add(cb.hi, pad);
 			} else if (ref <= i || ref >= nq) {
 				bad_ref++;
 				continue;
 			} else {
 				cb = exact[ref];
 			}
+			box3 d = bvh_qdecode(n, c);
 			planes += 6;
-			bad_box += cut_planes(bvh_qdecode(n, c), cb);
+			bad_box += (d.lo.x > cb.lo.x) + (d.lo.y > cb.lo.y) + (d.lo.z > cb.lo.z) +
+				   (d.hi.x < cb.hi.x) + (d.hi.y < cb.hi.y) + (d.hi.z < cb.hi.z);
 			nb = box3_union(nb, cb);
 		}
 		exact[i] = nb;
 	}
 	for (uint32_t k = 0; k < s->ntris; k++)
 		bad_leaf += seen[k] != 1;
-	if (no) {
-		memset(seen, 0, s->ntris ? s->ntris : 1);
-		for (uint32_t i = no; i-- > 0;) {
-			const struct bvh_onode *n = &acc->onodes[i];
-			box3 nb = box3_empty();
-			bad_ref += n->nchild < 1 || n->nchild > 8 || (i > 0 && n->nchild < 2);
-			for (int c = 0; c < 8; c++) {
-				uint32_t ref = n->child[c];
-				box3 cb;
-				bad_ref += (ref == BVH_EMPTY) != (c >= n->nchild);
-				if (ref == BVH_EMPTY)
-					continue;
-				if (ref & BVH_LEAF) {
-					cb = leaf_exact(acc, s, ref, 0, seen, &bad_leaf);
-				} else if (ref <= i || ref >= no) {
-					bad_ref++;
-					continue;
-				} else {
-					cb = exact[ref];
-				}
-				planes += 6;
-				bad_box += cut_planes(bvh_odecode(n, c), cb);
-				nb = box3_union(nb, cb);
-			}
-			exact[i] = nb;
-		}
-		for (uint32_t k = 0; k < s->ntris; k++)
-			bad_leaf += seen[k] != 1;
-	}
-	T_CHECK(bad_box == 0, "%s/%s: %ld of %ld decoded planes cut into the exact box (%u 8-wide nodes)", name,
-		accel_layout_name(acc->layout), bad_box, planes, no);
+	T_CHECK(bad_box == 0, "%s/%s: %ld of %ld decoded planes cut into the exact box", name,
+		accel_layout_name(acc->layout), bad_box, planes);
 	T_CHECK(bad_leaf == 0 && bad_ref == 0, "%s/%s: leaves cover each triangle once (%ld bad), refs (%ld bad)",
 		name, accel_layout_name(acc->layout), bad_leaf, bad_ref);
 	free(exact);

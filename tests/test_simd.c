@@ -569,14 +569,6 @@ static void check_wide8(void)
 		}
 		bad_i += memcmp(i8, i4, sizeof i8) != 0;
 		bad_i += vm8_movemask(vi8_lt(IA, IB)) != lt;
-		/* 8 bytes to floats */
-		uint8_t u8[8];
-		for (int i = 0; i < 8; i++) {
-			u8[i] = (uint8_t)rnd32();
-			r4[i] = (float)u8[i];
-		}
-		vf8_storeu(r8, vf8_from_u8(u8));
-		bad_x += same_lanes(r8, r4, 8);
 		/* halves, splats, set1 */
 		vf4_storeu(r8, vf8_lo(A)); vf4_storeu(r8 + 4, vf8_hi(A));
 		bad_x += same_lanes(r8, a, 8);
