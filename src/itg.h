@@ -82,6 +82,19 @@ void itg_light_particle(struct itg_ctx *c, struct film *f);
  * traces particles instead), indexed by enum itg_method. */
 typedef v3 (*itg_radiance_fn)(struct itg_ctx *c, const struct ray *r);
 extern const itg_radiance_fn itg_radiance[ITG_COUNT];
+
+/* The same for n <= ITG_BATCH samples at once, where a method has it (path
+ * tracing): sample i has context c[i] (pixel, index, dim at the integrator's
+ * first dimension), camera ray r[i] and its hit h[i] (already traced; or h
+ * NULL); its radiance goes to L[i], the per-sample function's to the bit.
+ * The batch traces its bounce and shadow rays as streams (accel.h). */
+#ifndef ITG_BATCH
+#define ITG_BATCH 1024   /* samples shaded together (ACCEL_STREAM_BLOCK: one block of rays) */
+#endif
+typedef void (*itg_batch_fn)(struct itg_ctx *c, const struct ray *r, const struct hit *h, int n, v3 *L);
+void itg_path_batch(struct itg_ctx *c, const struct ray *r, const struct hit *h, int n, v3 *L);
+void itg_path_bsdf_batch(struct itg_ctx *c, const struct ray *r, const struct hit *h, int n, v3 *L);
+extern const itg_batch_fn itg_radiance_batch[ITG_COUNT];
 typedef void (*itg_particle_fn)(struct itg_ctx *c, struct film *f);
 extern const itg_particle_fn itg_particle;   /* ITG_LIGHT's entry point */
 

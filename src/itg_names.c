@@ -37,4 +37,9 @@ const itg_radiance_fn itg_radiance[ITG_COUNT] = {
 	[ITG_PATH_BSDF] = itg_path_bsdf,
 };
 
+const itg_batch_fn itg_radiance_batch[ITG_COUNT] = {
+	[ITG_PATH] = itg_path_batch,
+	[ITG_PATH_BSDF] = itg_path_bsdf_batch,
+};
+
 const itg_particle_fn itg_particle = itg_light_particle;

@@ -23,21 +23,60 @@
 
 /* LSEL_ALL: sample pairs per vertex; lights past this many reuse them (k % NEE_PAIRS) */
 #define NEE_PAIRS 64
+/* shadow rays queued before they are traced as one stream */
+#ifndef SHADOW_QUEUE
+#define SHADOW_QUEUE 1024
+#endif
 
-/* NEE at sf with the sample numbers u[0] (pick), u[1..2] (point) or, for
- * LSEL_ALL, u[1+2k..2+2k] per light. */
-static v3 nee(struct itg_ctx *c, const struct surf *sf, const struct material *m, v3 wo, float time,
-	      const float *u)
+/* One path of a batch: its state between bounces. */
+struct path {
+	struct ray ray;        /* the ray to trace next */
+	v3 L, beta;            /* radiance so far, throughput */
+	v3 beta_nee, nee;      /* this vertex's throughput and its unoccluded NEE terms */
+	v3 x_prev;             /* the previous vertex (MIS of an emitter hit) */
+	float pdf_prev;        /* the BSDF sample that led here */
+	int specular, alive, did_nee;
+};
+
+/* Shadow rays of a batch's vertices, each with the term it adds to its
+ * path's NEE sum when unoccluded, traced as one stream. */
+struct shadow_queue {
+	struct ray r[SHADOW_QUEUE];
+	v3 term[SHADOW_QUEUE];
+	uint16_t path[SHADOW_QUEUE];
+	uint8_t occ[SHADOW_QUEUE];
+	int n;
+};
+
+/* The queued rays traced; each path's NEE sum takes its unoccluded terms in
+ * the order they were queued, which is the order of its lights. */
+static void shadow_flush(struct itg_ctx *c, struct path *p, struct shadow_queue *q)
 {
-	const struct scene *s = c->scene;
-	v3 L = v3_splat(0.0f);
+	if (!q->n)
+		return;
+	accel_occluded_stream(c[0].accel, q->r, q->occ, q->n);
+	for (int i = 0; i < q->n; i++) {
+		c[q->path[i]].rays++;
+		if (!q->occ[i])
+			p[q->path[i]].nee = v3_add(p[q->path[i]].nee, q->term[i]);
+	}
+	q->n = 0;
+}
+
+/* NEE at sf for path i with the sample numbers u[0] (pick), u[1..2] (point)
+ * or, for LSEL_ALL, u[1+2k..2+2k] per light: a shadow ray per light
+ * sample that can contribute, queued with its term. */
+static void nee(struct itg_ctx *c, struct path *p, int i, struct shadow_queue *q, const struct surf *sf,
+		const struct material *m, v3 wo, float time, const float *u)
+{
+	const struct scene *s = c[i].scene;
 	uint32_t n = s->nlights;
-	if (n == 0 || !c->lights)
-		return L;
-	int all = c->light_select == LSEL_ALL;
+	if (n == 0 || !c[i].lights)
+		return;
+	int all = c[i].light_select == LSEL_ALL;
 	uint32_t k0, k1;
 	float pmf;
-	itg_light_range(c, u[0], &k0, &k1, &pmf);
+	itg_light_range(&c[i], u[0], &k0, &k1, &pmf);
 	for (uint32_t k = k0; k < k1; k++) {
 		const struct light *l = &s->lights[k];
 		const float *uu = all ? u + 1 + 2 * (k % NEE_PAIRS) : u + 1;
@@ -50,91 +89,169 @@ static v3 nee(struct itg_ctx *c, const struct surf *sf, const struct material *m
 		v3 f = mat_eval(m, wo, ls.wi, sf->ns);
 		if (v3_is_zero(f))
 			continue;
-		struct ray sh = ray_spawn_to(sf, ls.p, time);
-		if (itg_occluded(c, &sh))
-			continue;
 		float pl = ls.pdf * pmf;
 		float w = ls.delta ? 1.0f : itg_power(pl, mat_pdf(m, wo, ls.wi, sf->ns));
-		L = v3_add(L, v3_scale(v3_mul(f, ls.L), cs * w / pl));
+		if (q->n == SHADOW_QUEUE)
+			shadow_flush(c, p, q);
+		q->r[q->n] = ray_spawn_to(sf, ls.p, time);
+		q->term[q->n] = v3_scale(v3_mul(f, ls.L), cs * w / pl);
+		q->path[q->n] = (uint16_t)i;
+		q->n++;
 	}
-	return L;
 }
 
-static v3 trace(struct itg_ctx *c, const struct ray *r0, int use_nee)
+/* Path i at the vertex its ray found (h): emission, the end of the path or
+ * its NEE (queued) and the next ray. */
+static void vertex(struct itg_ctx *c, struct path *p, int i, const struct hit *h, struct shadow_queue *q,
+		   int depth, int use_nee)
 {
-	const struct scene *s = c->scene;
-	int cap = itg_depth_cap(c);
-	uint32_t nl = s->nlights;
-	uint32_t nee_dims = c->light_select == LSEL_ALL ? 1 + 2 * (nl < NEE_PAIRS ? nl : NEE_PAIRS) : 3;
-	v3 L = v3_splat(0.0f), beta = v3_splat(1.0f);
-	struct ray ray = *r0;
-	int specular = 1;
-	float pdf_prev = 0.0f;
-	v3 x_prev = ray.o;
-	for (int depth = 0;; depth++) {
-		struct hit h;
-		if (!itg_intersect(c, &ray, &h)) {
-			L = v3_add(L, v3_mul(beta, s->env));
-			break;
-		}
-		struct surf sf;
-		geom_surface(s, &ray, &h, &sf);
-		const struct material *m = &s->mats[sf.mat];
-		v3 wo = v3_neg(ray.d);
-		v3 le = itg_emitted(m, &sf);
-		if (!v3_is_zero(le)) {
-			float w = 1.0f;
-			if (use_nee && !specular && c->lights) {
-				uint32_t li = light_table_find(c->lights, sf.prim);
-				if (li != UINT32_MAX) {
-					float pl = light_table_pmf(c->lights, c->light_select, li) *
-						   light_pdf(s, &s->lights[li], x_prev, sf.p, sf.ng, ray.time);
-					w = itg_power(pdf_prev, pl);
-				}
-			}
-			L = v3_add(L, v3_scale(v3_mul(beta, le), w));
-		}
-		if (depth >= cap)
-			break;
-		/* this vertex's sample numbers, drawn whatever is used */
-		float u[1 + 2 * NEE_PAIRS + 4];
-		uint32_t nd = use_nee ? nee_dims : 0;
-		for (uint32_t k = 0; k < nd + 4; k++)
-			u[k] = itg_next(c);
-		int lobes = mat_lobes(m);
-		if (use_nee && (lobes & (MAT_LOBE_DIFFUSE | MAT_LOBE_GLOSSY))) {
-			L = v3_add(L, v3_mul(beta, nee(c, &sf, m, wo, ray.time, u)));
-		}
-		struct bsdf_sample bs;
-		if (!mat_sample(m, wo, sf.ns, sf.front, MAT_RADIANCE, u[nd], u[nd + 1], u[nd + 2], &bs))
-			break;
-		/* a sample through the geometric surface from the wrong side leaks light */
-		float gn = v3_dot(bs.wi, sf.ng);
-		if ((bs.lobe == MAT_LOBE_REFRACT) ? gn >= 0.0f : gn <= 0.0f)
-			break;
-		beta = v3_mul(beta, bs.weight);
-		specular = bs.delta;
-		pdf_prev = bs.pdf;
-		x_prev = sf.p;
-		float q = itg_survive(beta, depth + 1);
-		if (q < 1.0f) {
-			if (u[nd + 3] >= q)
-				break;
-			beta = v3_scale(beta, 1.0f / q);
-		}
-		if (v3_is_zero(beta))
-			break;
-		ray = ray_spawn(&sf, bs.wi, ray.time);
+	struct path *pt = &p[i];
+	const struct scene *s = c[i].scene;
+	pt->did_nee = 0;
+	if (h->prim == PRIM_NONE) {
+		pt->L = v3_add(pt->L, v3_mul(pt->beta, s->env));
+		pt->alive = 0;
+		return;
 	}
-	return L;
+	struct surf sf;
+	geom_surface(s, &pt->ray, h, &sf);
+	const struct material *m = &s->mats[sf.mat];
+	v3 wo = v3_neg(pt->ray.d);
+	v3 le = itg_emitted(m, &sf);
+	if (!v3_is_zero(le)) {
+		float w = 1.0f;
+		if (use_nee && !pt->specular && c[i].lights) {
+			uint32_t li = light_table_find(c[i].lights, sf.prim);
+			if (li != UINT32_MAX) {
+				float pl = light_table_pmf(c[i].lights, c[i].light_select, li) *
+					   light_pdf(s, &s->lights[li], pt->x_prev, sf.p, sf.ng, pt->ray.time);
+				w = itg_power(pt->pdf_prev, pl);
+			}
+		}
+		pt->L = v3_add(pt->L, v3_scale(v3_mul(pt->beta, le), w));
+	}
+	if (depth >= itg_depth_cap(&c[i])) {
+		pt->alive = 0;
+		return;
+	}
+	/* this vertex's sample numbers, drawn whatever is used */
+	uint32_t nl = s->nlights;
+	uint32_t nee_dims = c[i].light_select == LSEL_ALL ? 1 + 2 * (nl < NEE_PAIRS ? nl : NEE_PAIRS) : 3;
+	float u[1 + 2 * NEE_PAIRS + 4];
+	uint32_t nd = use_nee ? nee_dims : 0;
+	for (uint32_t k = 0; k < nd + 4; k++)
+		u[k] = itg_next(&c[i]);
+	int lobes = mat_lobes(m);
+	if (use_nee && (lobes & (MAT_LOBE_DIFFUSE | MAT_LOBE_GLOSSY))) {
+		pt->did_nee = 1;
+		pt->beta_nee = pt->beta;
+		pt->nee = v3_splat(0.0f);
+		nee(c, p, i, q, &sf, m, wo, pt->ray.time, u);
+	}
+	pt->alive = 0;
+	struct bsdf_sample bs;
+	if (!mat_sample(m, wo, sf.ns, sf.front, MAT_RADIANCE, u[nd], u[nd + 1], u[nd + 2], &bs))
+		return;
+	/* a sample through the geometric surface from the wrong side leaks light */
+	float gn = v3_dot(bs.wi, sf.ng);
+	if ((bs.lobe == MAT_LOBE_REFRACT) ? gn >= 0.0f : gn <= 0.0f)
+		return;
+	pt->beta = v3_mul(pt->beta, bs.weight);
+	pt->specular = bs.delta;
+	pt->pdf_prev = bs.pdf;
+	pt->x_prev = sf.p;
+	float qs = itg_survive(pt->beta, depth + 1);
+	if (qs < 1.0f) {
+		if (u[nd + 3] >= qs)
+			return;
+		pt->beta = v3_scale(pt->beta, 1.0f / qs);
+	}
+	if (v3_is_zero(pt->beta))
+		return;
+	pt->ray = ray_spawn(&sf, bs.wi, pt->ray.time);
+	pt->alive = 1;
+}
+
+/* The batch's paths in lock step (a wavefront: Laine, Karras, Aila 2013,
+ * "Megakernels Considered Harmful", HPG): each bounce traces the rays of
+ * the live paths as one stream, then their shadow rays as another, so that
+ * the accelerator's stream kernels (accel.h) take them together. Every
+ * path does what a path traced alone does, in the same order (emission,
+ * then the NEE sum, then the BSDF sample), so the result is the same to the
+ * bit. h0: the camera rays' hits, or NULL to trace them here. */
+struct wavefront {
+	struct path p[ITG_BATCH];
+	struct ray rb[ITG_BATCH];
+	struct hit hb[ITG_BATCH];
+	int live[ITG_BATCH];
+	struct shadow_queue q;
+};
+
+static void trace(struct itg_ctx *c, const struct ray *r0, const struct hit *h0, int n, v3 *out, int use_nee)
+{
+	static _Thread_local struct wavefront wf;   /* ~60 KB per thread, off the stack */
+	struct path *p = wf.p;
+	struct ray *rb = wf.rb;
+	struct hit *hb = wf.hb;
+	int *live = wf.live;
+	struct shadow_queue *qp = &wf.q;
+	for (int i = 0; i < n; i++) {
+		p[i] = (struct path){ .ray = r0[i], .L = v3_splat(0.0f), .beta = v3_splat(1.0f), .x_prev = r0[i].o,
+				      .specular = 1, .alive = 1 };
+	}
+	for (int depth = 0;; depth++) {
+		int k = 0;
+		for (int i = 0; i < n; i++)
+			if (p[i].alive)
+				live[k++] = i;
+		if (!k)
+			break;
+		if (depth == 0 && h0) {
+			for (int j = 0; j < k; j++)
+				hb[j] = h0[live[j]];
+		} else {
+			for (int j = 0; j < k; j++)
+				rb[j] = p[live[j]].ray;
+			accel_intersect_stream(c[0].accel, rb, hb, k);
+		}
+		qp->n = 0;
+		for (int j = 0; j < k; j++) {
+			c[live[j]].rays++;
+			vertex(c, p, live[j], &hb[j], qp, depth, use_nee);
+		}
+		shadow_flush(c, p, qp);
+		for (int j = 0; j < k; j++) {
+			struct path *pt = &p[live[j]];
+			if (pt->did_nee)
+				pt->L = v3_add(pt->L, v3_mul(pt->beta_nee, pt->nee));
+		}
+	}
+	for (int i = 0; i < n; i++)
+		out[i] = p[i].L;
+}
+
+void itg_path_batch(struct itg_ctx *c, const struct ray *r, const struct hit *h, int n, v3 *L)
+{
+	trace(c, r, h, n, L, 1);
+}
+
+void itg_path_bsdf_batch(struct itg_ctx *c, const struct ray *r, const struct hit *h, int n, v3 *L)
+{
+	trace(c, r, h, n, L, 0);
 }
 
 v3 itg_path(struct itg_ctx *c, const struct ray *r)
 {
-	return trace(c, r, 1);
+	v3 L;
+	trace(c, r, c->primary, 1, &L, 1);
+	c->primary = NULL;
+	return L;
 }
 
 v3 itg_path_bsdf(struct itg_ctx *c, const struct ray *r)
 {
-	return trace(c, r, 0);
+	v3 L;
+	trace(c, r, c->primary, 1, &L, 0);
+	c->primary = NULL;
+	return L;
 }

@@ -34,6 +34,7 @@ struct job {
 	int tiles_x, ntiles;
 	int s0, s1;              /* this pass's sample range [s0, s1) */
 	itg_radiance_fn li;      /* the camera-ray integrator */
+	itg_batch_fn li_batch;   /* its batch form, or NULL */
 	atomic_int next;         /* next tile to take */
 	atomic_int stop;
 	atomic_int tiles_done;
@@ -69,65 +70,76 @@ static struct ray camera_ray(struct itg_ctx *c, int filter, int x, int y, int le
 	return cam_ray(c->cam, px, py, lu, lv, t);
 }
 
-#define BATCH 64   /* primary rays traced together as a stream */
+/* A tile's samples in batches: the camera rays of up to ITG_BATCH (pixel,
+ * sample) pairs, taken in (row, pixel, sample) order, go to the
+ * accelerator as one stream (coherent, so it traces them as packets); the
+ * samples are then shaded from their precomputed first hits, together where
+ * the method has a batch form (its bounce and shadow rays then go as
+ * streams too), else one by one, and added to the film in the same order.
+ * The batch lives per thread (static), off the stack. */
+struct tile_batch {
+	struct ray ray[ITG_BATCH];
+	struct hit hit[ITG_BATCH];
+	struct itg_ctx ctx[ITG_BATCH];
+	v3 L[ITG_BATCH];
+	int x[ITG_BATCH], y[ITG_BATCH];
+};
 
-/* One tile row at a time: the camera rays of its pixels' samples go to the
- * accelerator as one stream (coherent, so it traces them as packets); each
- * sample is then shaded from its precomputed first hit, pixel by pixel in
- * sample order. */
+static void shade_batch(struct job *j, struct tile_batch *tb, int k, uint64_t *rays)
+{
+	accel_intersect_stream(j->ctx->accel, tb->ray, tb->hit, k);
+	if (j->li_batch) {
+		j->li_batch(tb->ctx, tb->ray, tb->hit, k, tb->L);
+	} else {
+		for (int b = 0; b < k; b++) {
+			tb->ctx[b].primary = &tb->hit[b];
+			tb->L[b] = j->li(&tb->ctx[b], &tb->ray[b]);
+			tb->ctx[b].primary = NULL;
+		}
+	}
+	for (int b = 0; b < k; b++) {
+		v3 L = tb->L[b];
+		/* a NaN or infinite sample would poison the pixel for good */
+		if (!(isfinite(L.x) && isfinite(L.y) && isfinite(L.z)))
+			L = v3_splat(0.0f);
+		film_add(j->f, tb->x[b], tb->y[b], L);
+		*rays += tb->ctx[b].rays;
+	}
+}
+
 static uint64_t render_tile(struct job *j, int x0, int y0, int x1, int y1, uint64_t *rays)
 {
+	static _Thread_local struct tile_batch tb;
 	const struct itg_ctx *tc = j->ctx;
 	struct film *f = j->f;
 	int lens = tc->scene->cam.aperture > 0.0f, motion = tc->scene->cam.shutter > 0.0f;
 	uint32_t cam_dims = render_camera_dims(tc->scene);
-	struct ray batch[BATCH];
-	struct hit hits[BATCH];
 	uint64_t n = 0;
-	for (int y = y0; y < y1; y++) {
-		int x = x0, s = j->s0;
-		while (x < x1) {
-			/* gather up to BATCH (pixel, sample) pairs in order */
-			int xs = x, ss = s, k = 0;
-			struct itg_ctx c = *tc;
-			while (k < BATCH && x < x1) {
-				c.pixel = (uint32_t)((size_t)y * (size_t)f->width + (size_t)x);
-				if (s == j->s0 && pixel_done(j->o, f, c.pixel)) {
-					x++;
-					continue;
+	int k = 0;
+	for (int y = y0; y < y1; y++)
+		for (int x = x0; x < x1; x++) {
+			uint32_t pixel = (uint32_t)((size_t)y * (size_t)f->width + (size_t)x);
+			if (pixel_done(j->o, f, pixel))
+				continue;
+			for (int s = j->s0; s < j->s1; s++) {
+				struct itg_ctx *c = &tb.ctx[k];
+				*c = *tc;
+				c->pixel = pixel;
+				c->index = (uint32_t)s;
+				tb.ray[k] = camera_ray(c, j->o->filter, x, y, lens, motion);
+				c->dim = cam_dims;   /* the ray is tb.ray[k]; the integrator's dimensions follow */
+				tb.x[k] = x;
+				tb.y[k] = y;
+				if (++k == ITG_BATCH) {
+					shade_batch(j, &tb, k, rays);
+					n += (uint64_t)k;
+					k = 0;
 				}
-				c.index = (uint32_t)s;
-				batch[k++] = camera_ray(&c, j->o->filter, x, y, lens, motion);
-				if (++s == j->s1)
-					s = j->s0, x++;
 			}
-			if (k == 0)
-				break;
-			accel_intersect_stream(tc->accel, batch, hits, k);
-			/* shade them in the same order */
-			x = xs, s = ss;
-			for (int b = 0; b < k;) {
-				c.pixel = (uint32_t)((size_t)y * (size_t)f->width + (size_t)x);
-				if (s == j->s0 && pixel_done(j->o, f, c.pixel)) {
-					x++;
-					continue;
-				}
-				c.index = (uint32_t)s;
-				c.dim = cam_dims;   /* the ray is batch[b]; the integrator's dimensions follow */
-				c.primary = &hits[b];
-				v3 L = j->li(&c, &batch[b]);
-				c.primary = NULL;
-				/* a NaN or infinite sample would poison the pixel for good */
-				if (!(isfinite(L.x) && isfinite(L.y) && isfinite(L.z)))
-					L = v3_splat(0.0f);
-				film_add(f, x, y, L);
-				n++;
-				b++;
-				if (++s == j->s1)
-					s = j->s0, x++;
-			}
-			*rays += c.rays;
 		}
+	if (k) {
+		shade_batch(j, &tb, k, rays);
+		n += (uint64_t)k;
 	}
 	return n;
 }
@@ -198,6 +210,7 @@ int render_run(const struct itg_ctx *ctx, const struct render_opts *o, struct fi
 	*st = (struct render_stats){ 0 };
 	struct job j;
 	j.li = o->method >= 0 && o->method < ITG_COUNT ? itg_radiance[o->method] : NULL;
+	j.li_batch = o->method >= 0 && o->method < ITG_COUNT ? itg_radiance_batch[o->method] : NULL;
 	if (o->method == ITG_LIGHT ? !itg_particle : !j.li)
 		return rt_fail(e, "method '%s' is not built into this glint", itg_method_name(o->method));
 	j.ctx = ctx;

@@ -432,9 +432,68 @@ static void reproducible(void)
 	T_CHECK(diff == 0, "same seed: %d samples differ", diff);
 }
 
+/* Path tracing in batches (the wavefront the render loop uses, its bounce
+ * and shadow rays traced as streams) gives each sample the bits of the
+ * sample traced alone, and counts the same rays: area and point lights,
+ * glossy, mirror and diffuse surfaces, every light selection, with and
+ * without NEE, more shadow rays than one queue holds. */
+static void batch_matches_single(void)
+{
+	enum { N = 1500 };
+	static struct itg_ctx cs[N];
+	static struct ray rs[N];
+	static v3 lb[N];
+	struct itg_ctx c;
+	tsc_begin();
+	tsc_floor(tsc_mat(MAT_DIFFUSE, V(0.7f, 0.7f, 0.7f), Z, Z), 50.0f);
+	int e = tsc_mat(MAT_DIFFUSE, Z, Z, V(4, 4, 4));
+	tsc_quad(V(-1, -1, 3), V(-1, 1, 3), V(1, 1, 3), V(1, -1, 3), e);
+	tsc_shape(SHAPE_SPHERE, V(1.5f, 0, 0.6f), 0.6f, Z, tsc_mat(MAT_MIRROR, V(0.9f, 0.9f, 0.9f), Z, Z));
+	tsc_shape(SHAPE_SPHERE, V(-1.2f, 0.5f, 0.5f), 0.5f, Z, tsc_mat(MAT_GLOSSY, V(0.3f, 0.3f, 0.3f), V(0.5f, 0.5f, 0.5f), Z));
+	tsc.mats[3].roughness = 0.3f;
+	tsc_shape(SHAPE_SPHERE, V(0, 2, 2), 0.2f, Z, tsc_mat(MAT_DIFFUSE, Z, Z, V(20, 18, 15)));
+	tsc_end(&c, SMP_SOBOL, 9);
+	const int sel[3] = { LSEL_ALL, LSEL_POWER, LSEL_UNIFORM };
+	int diff = 0, rays_differ = 0;
+	uint64_t shadowless = 0;
+	for (int k = 0; k < 4; k++) {
+		itg_fn one = k == 3 ? itg_path_bsdf : itg_path;
+		itg_batch_fn many = k == 3 ? itg_path_bsdf_batch : itg_path_batch;
+		for (int i = 0; i < N; i++) {
+			cs[i] = c;
+			cs[i].light_select = sel[k % 3];
+			cs[i].max_depth = 8;
+			cs[i].pixel = (uint32_t)(i / 7);
+			cs[i].index = (uint32_t)(i % 7);
+			cs[i].dim = 2;
+			float a = 0.37f * (float)i, rr = 0.2f + 2.5f * (float)(i % 97) / 97.0f;
+			rs[i] = tsc_ray(V(0.3f, -4.0f, 2.5f), V(rr * cosf(a), rr * sinf(a), 0.0f));
+		}
+		for (int b = 0; b < N; b += ITG_BATCH)
+			many(cs + b, rs + b, NULL, N - b < ITG_BATCH ? N - b : ITG_BATCH, lb + b);
+		for (int i = 0; i < N; i++) {
+			struct itg_ctx one_c = c;
+			one_c.light_select = sel[k % 3];
+			one_c.max_depth = 8;
+			one_c.pixel = (uint32_t)(i / 7);
+			one_c.index = (uint32_t)(i % 7);
+			one_c.dim = 2;
+			v3 l1 = one(&one_c, &rs[i]);
+			diff += memcmp(&l1, &lb[i], sizeof l1) != 0;
+			rays_differ += one_c.rays != cs[i].rays || one_c.dim != cs[i].dim;
+			shadowless += cs[i].rays;
+		}
+	}
+	T_CHECK(diff == 0, "batched path tracing: %d of %d samples differ from the sample traced alone", diff, 4 * N);
+	T_CHECK(rays_differ == 0, "batched path tracing: %d samples count other rays or dimensions", rays_differ);
+	T_CHECK(shadowless > 8u * N, "the batches traced %llu rays: too few to have tested much",
+		(unsigned long long)shadowless);
+}
+
 int main(void)
 {
 	emu = t_emulated();
+	batch_matches_single();
 	sphere_light();
 	disk_light();
 	rect_light();
