@@ -116,6 +116,8 @@ void accel_intersect_packet(const struct accel *acc, const struct ray *r, int n,
 void accel_occluded_packet(const struct accel *acc, const struct ray *r, int n, uint8_t *occ);
 
 void accel_intersect_stream(const struct accel *acc, const struct ray *rays, struct hit *hits, int n);
+/* The block traversal's per-thread state (static, thread-local): bytes. */
+size_t accel_thread_bytes(void);
 void accel_occluded_stream(const struct accel *acc, const struct ray *rays, uint8_t *occluded, int n);
 void accel_intersect_stream_mode(const struct accel *acc, const struct ray *rays, struct hit *hits,
 				 int n, enum accel_mode mode);

@@ -79,6 +79,8 @@ struct stream {
 };
 static _Thread_local struct stream stream_state;
 
+size_t accel_thread_bytes(void) { return sizeof(struct stream); }
+
 /* The block's rays; the ids of those that meet the scene's bounds start the
  * root's list. Returns that list's length. */
 static uint32_t stream_init(struct stream *s, const struct accel *acc, const struct ray *rays,

@@ -95,6 +95,8 @@ typedef void (*itg_batch_fn)(struct itg_ctx *c, const struct ray *r, const struc
 void itg_path_batch(struct itg_ctx *c, const struct ray *r, const struct hit *h, int n, v3 *L);
 void itg_path_bsdf_batch(struct itg_ctx *c, const struct ray *r, const struct hit *h, int n, v3 *L);
 extern const itg_batch_fn itg_radiance_batch[ITG_COUNT];
+/* The batch state each thread keeps (static, thread-local). */
+size_t itg_thread_bytes(void);
 typedef void (*itg_particle_fn)(struct itg_ctx *c, struct film *f);
 extern const itg_particle_fn itg_particle;   /* ITG_LIGHT's entry point */
 

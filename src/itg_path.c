@@ -25,8 +25,9 @@
 #define NEE_PAIRS 64
 /* shadow rays queued before they are traced as one stream */
 #ifndef SHADOW_QUEUE
-#define SHADOW_QUEUE 1024
+#define SHADOW_QUEUE ITG_BATCH
 #endif
+_Static_assert(ITG_BATCH <= 65536 && SHADOW_QUEUE >= 1, "16-bit path numbers in the shadow queue");
 
 /* One path of a batch: its state between bounces. */
 struct path {
@@ -187,9 +188,11 @@ struct wavefront {
 	struct shadow_queue q;
 };
 
+size_t itg_thread_bytes(void) { return sizeof(struct wavefront); }
+
 static void trace(struct itg_ctx *c, const struct ray *r0, const struct hit *h0, int n, v3 *out, int use_nee)
 {
-	static _Thread_local struct wavefront wf;   /* ~60 KB per thread, off the stack */
+	static _Thread_local struct wavefront wf;   /* 219 KiB per thread (ITG_BATCH 1024), off the stack */
 	struct path *p = wf.p;
 	struct ray *rb = wf.rb;
 	struct hit *hb = wf.hb;

@@ -428,6 +428,8 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 			     "bvh %s %.2f MiB (%.1f bytes/triangle)\n",
 			     mib(arena.peak), mib(budget), mib(arena.used), accel_layout_name(acc.layout),
 			     mib(acc.bytes), s.ntris ? (double)acc.bytes / s.ntris : 0.0);
+		plat_eprintf("per thread: %.2f MiB of ray batches, static (outside the budget)\n",
+			     mib(render_thread_bytes()));
 		plat_eprintf("render: %s, %dx%d, %d spp in %d passes, %.3f s (bvh build %.3f s), "
 			     "%.2f Mrays/s, %d threads\n",
 			     itg_method_name(o.method), s.width, s.height, st.spp_done, st.passes, st.seconds,

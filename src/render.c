@@ -107,6 +107,11 @@ static void shade_batch(struct job *j, struct tile_batch *tb, int k, uint64_t *r
 	}
 }
 
+size_t render_thread_bytes(void)
+{
+	return sizeof(struct tile_batch) + itg_thread_bytes() + accel_thread_bytes();
+}
+
 static uint64_t render_tile(struct job *j, int x0, int y0, int x1, int y1, uint64_t *rays)
 {
 	static _Thread_local struct tile_batch tb;

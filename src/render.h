@@ -55,5 +55,9 @@ int render_run(const struct itg_ctx *ctx, const struct render_opts *o, struct fi
 /* Sample dimensions the camera takes before the integrator: 2 for the pixel,
  * 2 more with a lens aperture, 1 more with motion (only what the scene uses). */
 uint32_t render_camera_dims(const struct scene *s);
+/* Bytes each rendering thread keeps in static thread-local storage, outside
+ * the memory block: its batch of samples, the path tracer's wavefront and
+ * the block traversal's rays (about 0.45 MiB with the default ITG_BATCH). */
+size_t render_thread_bytes(void);
 
 #endif
