@@ -437,6 +437,17 @@ static void reproducible(void)
  * sample traced alone, and counts the same rays: area and point lights,
  * glossy, mirror and diffuse surfaces, every light selection, with and
  * without NEE, more shadow rays than one queue holds. */
+static struct itg_ctx sample_ctx(const struct itg_ctx *c, int light_select, int i)
+{
+	struct itg_ctx x = *c;
+	x.light_select = light_select;
+	x.max_depth = 8;
+	x.pixel = (uint32_t)(i / 7);
+	x.index = (uint32_t)(i % 7);
+	x.dim = 2;
+	return x;
+}
+
 static void batch_matches_single(void)
 {
 	enum { N = 1500 };
@@ -455,39 +466,29 @@ static void batch_matches_single(void)
 	tsc_end(&c, SMP_SOBOL, 9);
 	const int sel[3] = { LSEL_ALL, LSEL_POWER, LSEL_UNIFORM };
 	int diff = 0, rays_differ = 0;
-	uint64_t shadowless = 0;
+	uint64_t traced = 0;
 	for (int k = 0; k < 4; k++) {
 		itg_fn one = k == 3 ? itg_path_bsdf : itg_path;
 		itg_batch_fn many = k == 3 ? itg_path_bsdf_batch : itg_path_batch;
 		for (int i = 0; i < N; i++) {
-			cs[i] = c;
-			cs[i].light_select = sel[k % 3];
-			cs[i].max_depth = 8;
-			cs[i].pixel = (uint32_t)(i / 7);
-			cs[i].index = (uint32_t)(i % 7);
-			cs[i].dim = 2;
+			cs[i] = sample_ctx(&c, sel[k % 3], i);
 			float a = 0.37f * (float)i, rr = 0.2f + 2.5f * (float)(i % 97) / 97.0f;
 			rs[i] = tsc_ray(V(0.3f, -4.0f, 2.5f), V(rr * cosf(a), rr * sinf(a), 0.0f));
 		}
 		for (int b = 0; b < N; b += ITG_BATCH)
 			many(cs + b, rs + b, NULL, N - b < ITG_BATCH ? N - b : ITG_BATCH, lb + b);
 		for (int i = 0; i < N; i++) {
-			struct itg_ctx one_c = c;
-			one_c.light_select = sel[k % 3];
-			one_c.max_depth = 8;
-			one_c.pixel = (uint32_t)(i / 7);
-			one_c.index = (uint32_t)(i % 7);
-			one_c.dim = 2;
+			struct itg_ctx one_c = sample_ctx(&c, sel[k % 3], i);
 			v3 l1 = one(&one_c, &rs[i]);
 			diff += memcmp(&l1, &lb[i], sizeof l1) != 0;
 			rays_differ += one_c.rays != cs[i].rays || one_c.dim != cs[i].dim;
-			shadowless += cs[i].rays;
+			traced += cs[i].rays;
 		}
 	}
 	T_CHECK(diff == 0, "batched path tracing: %d of %d samples differ from the sample traced alone", diff, 4 * N);
 	T_CHECK(rays_differ == 0, "batched path tracing: %d samples count other rays or dimensions", rays_differ);
-	T_CHECK(shadowless > 8u * N, "the batches traced %llu rays: too few to have tested much",
-		(unsigned long long)shadowless);
+	T_CHECK(traced > 8u * N, "the batches traced %llu rays: too few to have tested much",
+		(unsigned long long)traced);
 }
 
 int main(void)
