@@ -22,7 +22,13 @@
  * largest coordinate) so that rounding in the slab test or in Möller-Trumbore
  * cannot put a reported hit outside the boxes above it, and so that a ray
  * lying exactly in a box face plane (0 * inf in the slab test) is always at
- * least the padding away from the geometry in that box.
+ * least the padding away from the geometry in that box. The guarantee holds
+ * for ray origins within about a hundred scene radii: from farther away
+ * Möller-Trumbore's own rounding (relative to |o - v0|) outgrows the padding,
+ * and brute force and the kernels may then disagree on near-grazing hits
+ * (the bunny from 1000 radii: 5 rays in 20000, the binary reference tree
+ * with exact boxes alike; scaling the slab exits as Ize 2013 does changed
+ * nothing there and cost 4-14% of speed).
  *
  * Leaf references (struct bvh_qnode.child with BVH_LEAF set), by layout:
  *   compact  BVH_COMPACT: the low bits give the first entry of the leaf in
