@@ -192,6 +192,13 @@
 #define GLINT_SIMD_NATIVE8 0
 #endif
 
+/* The fused ops where the build has no fused multiply-add: madd and msub,
+ * once for every ISA (the ISA files define only their fused forms). */
+#if !GLINT_SIMD_FUSED
+static inline vf4 vf4_fmadd_fast(vf4 a, vf4 b, vf4 c) { return vf4_madd(a, b, c); }
+static inline vf4 vf4_fmsub_fast(vf4 a, vf4 b, vf4 c) { return vf4_sub(vf4_mul(a, b), c); }
+#endif
+
 /* The 8-wide types: native on AVX2, two 4-wide halves everywhere else. */
 #if defined(GLINT_SIMD_AVX2)
 #include "simd_avx2.h"

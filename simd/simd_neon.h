@@ -64,13 +64,10 @@ static inline vf4 vf4_add(vf4 a, vf4 b) { return vaddq_f32(a, b); }
 static inline vf4 vf4_sub(vf4 a, vf4 b) { return vsubq_f32(a, b); }
 static inline vf4 vf4_mul(vf4 a, vf4 b) { return vmulq_f32(a, b); }
 static inline vf4 vf4_madd(vf4 a, vf4 b, vf4 c) { return vaddq_f32(vmulq_f32(a, b), c); }
-#if GLINT_SIMD_FUSED
+#if GLINT_SIMD_FUSED   /* aarch64; armv7 takes simd.h's madd / msub */
 /* vfmaq_f32(c, a, b) = c + a*b, one rounding; -c + a*b the same way */
 static inline vf4 vf4_fmadd_fast(vf4 a, vf4 b, vf4 c) { return vfmaq_f32(c, a, b); }
 static inline vf4 vf4_fmsub_fast(vf4 a, vf4 b, vf4 c) { return vfmaq_f32(vnegq_f32(c), a, b); }
-#else
-static inline vf4 vf4_fmadd_fast(vf4 a, vf4 b, vf4 c) { return vaddq_f32(vmulq_f32(a, b), c); }
-static inline vf4 vf4_fmsub_fast(vf4 a, vf4 b, vf4 c) { return vsubq_f32(vmulq_f32(a, b), c); }
 #endif
 #if defined(__aarch64__)
 static inline vf4 vf4_div(vf4 a, vf4 b) { return vdivq_f32(a, b); }

@@ -66,9 +66,6 @@ static inline vf4 vf4_madd(vf4 a, vf4 b, vf4 c)
 	}
 	return a;
 }
-/* no fused op on the scalar target (GLINT_SIMD_FUSED 0): multiply, then add */
-static inline vf4 vf4_fmadd_fast(vf4 a, vf4 b, vf4 c) { return vf4_madd(a, b, c); }
-static inline vf4 vf4_fmsub_fast(vf4 a, vf4 b, vf4 c) { return vf4_sub(vf4_mul(a, b), c); }
 static inline vf4 vf4_min(vf4 a, vf4 b) { GLINT_SC_LOOP a.f[k_] = a.f[k_] < b.f[k_] ? a.f[k_] : b.f[k_]; return a; }
 static inline vf4 vf4_max(vf4 a, vf4 b) { GLINT_SC_LOOP a.f[k_] = a.f[k_] > b.f[k_] ? a.f[k_] : b.f[k_]; return a; }
 static inline vf4 vf4_sqrt(vf4 a) { GLINT_SC_LOOP a.f[k_] = sqrtf(a.f[k_]); return a; }

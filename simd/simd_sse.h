@@ -63,12 +63,9 @@ static inline vf4 vf4_sub(vf4 a, vf4 b) { return _mm_sub_ps(a, b); }
 static inline vf4 vf4_mul(vf4 a, vf4 b) { return _mm_mul_ps(a, b); }
 static inline vf4 vf4_div(vf4 a, vf4 b) { return _mm_div_ps(a, b); }
 static inline vf4 vf4_madd(vf4 a, vf4 b, vf4 c) { return _mm_add_ps(_mm_mul_ps(a, b), c); }
-#if GLINT_SIMD_FUSED
+#if GLINT_SIMD_FUSED   /* else simd.h gives them as madd / msub */
 static inline vf4 vf4_fmadd_fast(vf4 a, vf4 b, vf4 c) { return _mm_fmadd_ps(a, b, c); }
 static inline vf4 vf4_fmsub_fast(vf4 a, vf4 b, vf4 c) { return _mm_fmsub_ps(a, b, c); }
-#else
-static inline vf4 vf4_fmadd_fast(vf4 a, vf4 b, vf4 c) { return _mm_add_ps(_mm_mul_ps(a, b), c); }
-static inline vf4 vf4_fmsub_fast(vf4 a, vf4 b, vf4 c) { return _mm_sub_ps(_mm_mul_ps(a, b), c); }
 #endif
 /* minps/maxps are the reference semantics: a < b ? a : b, a > b ? a : b. */
 static inline vf4 vf4_min(vf4 a, vf4 b) { return _mm_min_ps(a, b); }
