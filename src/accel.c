@@ -11,10 +11,10 @@ static size_t up64(size_t n) { return (n + ALIGN - 1) & ~(size_t)(ALIGN - 1); }
 
 size_t accel_bytes(const struct scene_counts *c)
 {
-	uint32_t n = c->ntris;
+	uint32_t n = c->ntris, refs = bvh_split_refs(n);
 	size_t m = n ? n : 1;
-	size_t wide = up64(bvh_qnodes_max(n) * sizeof(struct bvh_qnode)) +
-		      up64(bvh_fleaf_words_max(n) * sizeof(uint32_t)) + up64(m * sizeof(uint32_t));
+	size_t wide = up64(bvh_qnodes_max(refs) * sizeof(struct bvh_qnode)) +
+		      up64(bvh_fleaf_words_max(refs) * sizeof(uint32_t)) + up64((refs ? refs : 1) * sizeof(uint32_t));
 	size_t ref = up64(2 * m * sizeof(struct bvh_node2)) + up64(m * sizeof(uint32_t));
 	return (wide > ref ? wide : ref) + 4 * ALIGN;
 }
@@ -24,7 +24,8 @@ size_t accel_scratch_bytes(const struct scene_counts *c)
 	uint32_t n = c->ntris;
 	/* the build's own scratch, then the collapse's, then a copy of the
 	 * final arrays (they are moved down over the scratch at the end) */
-	return bvh_build2_bytes(n) + bvh_collapse_scratch_bytes(n) + accel_bytes(c) + ALIGN;
+	return bvh_build2_bytes(n, bvh_split_refs(n)) + bvh_collapse_scratch_bytes(bvh_split_refs(n)) +
+	       accel_bytes(c) + ALIGN;
 }
 
 int accel_layout_parse(const char *name)
@@ -39,6 +40,15 @@ const char *accel_layout_name(int layout)
 {
 	return layout == ACCEL_FAST ? "fast" : layout == ACCEL_COMPACT ? "compact" : "ref";
 }
+
+int accel_quality_parse(const char *name)
+{
+	if (!strcmp(name, "high")) return ACCEL_QUALITY_HIGH;
+	if (!strcmp(name, "medium")) return ACCEL_QUALITY_MEDIUM;
+	return -1;
+}
+
+const char *accel_quality_name(int quality) { return quality == ACCEL_QUALITY_HIGH ? "high" : "medium"; }
 
 static int too_small(struct rt_err *e, const struct arena *a, const struct scene *s, size_t mark)
 {
@@ -69,19 +79,23 @@ static void move_down(struct arena *a, size_t mark, struct moved *m, int n)
 }
 
 int accel_build_layout(struct accel *acc, const struct scene *s, enum accel_layout layout,
-		       struct arena *a, struct rt_err *e)
+		       enum accel_quality quality, struct arena *a, struct rt_err *e)
 {
 	memset(acc, 0, sizeof *acc);
 	acc->scene = s;
 	acc->layout = layout;
+	acc->quality = layout == ACCEL_REF ? ACCEL_QUALITY_MEDIUM : quality;
 	size_t mark = arena_mark(a);
 	struct bvh2 b;
-	int rc = bvh_build2(&b, s, layout == ACCEL_FAST ? BVH_LEAF_MAX : BVH_LEAF_MAX4, a, e);
+	/* the reference tree keeps each triangle in one leaf: an independent check */
+	uint32_t max_refs = acc->quality == ACCEL_QUALITY_HIGH ? bvh_split_refs(s->ntris) : s->ntris;
+	int rc = bvh_build2(&b, s, layout == ACCEL_FAST ? BVH_LEAF_MAX : BVH_LEAF_MAX4, max_refs, a, e);
 	if (rc) {
 		arena_reset(a, mark);
 		return rc == -1 ? too_small(e, a, s, mark) : -1;
 	}
 	acc->nleaves = b.nleaves;
+	acc->nrefs = b.nrefs;
 	acc->depth = b.depth;
 	acc->bounds = b.nnodes ? b.nodes[0].box : box3_empty();
 	uint32_t n = s->ntris;
@@ -109,8 +123,8 @@ int accel_build_layout(struct accel *acc, const struct scene *s, enum accel_layo
 	}
 	uint32_t nq = bvh_collapse_count(&b);
 	size_t qbytes = nq * sizeof(struct bvh_qnode);
-	size_t lmax = layout == ACCEL_FAST ? bvh_fleaf_words_max(n) * sizeof(uint32_t) : 0;
-	size_t pbytes = n * sizeof(uint32_t);
+	size_t lmax = layout == ACCEL_FAST ? bvh_fleaf_words_max(b.nrefs) * sizeof(uint32_t) : 0;
+	size_t pbytes = b.nrefs * sizeof(uint32_t);
 	struct bvh_qnode *q = arena_alloc(a, up64(qbytes), ALIGN);
 	uint32_t *leaf = lmax ? arena_alloc(a, up64(lmax), ALIGN) : NULL;
 	uint32_t *pi = arena_alloc(a, up64(pbytes), ALIGN);
@@ -143,12 +157,12 @@ int accel_build_layout(struct accel *acc, const struct scene *s, enum accel_layo
 
 int accel_build(struct accel *acc, const struct scene *s, struct arena *a, struct rt_err *e)
 {
-	return accel_build_layout(acc, s, ACCEL_FAST, a, e);
+	return accel_build_layout(acc, s, ACCEL_FAST, ACCEL_QUALITY_HIGH, a, e);
 }
 
 int accel_build_ref(struct accel *acc, const struct scene *s, struct arena *a, struct rt_err *e)
 {
-	return accel_build_layout(acc, s, ACCEL_REF, a, e);
+	return accel_build_layout(acc, s, ACCEL_REF, ACCEL_QUALITY_MEDIUM, a, e);
 }
 
 /* ---- queries ---------------------------------------------------------- */

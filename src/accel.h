@@ -24,7 +24,13 @@
  *                  scene's indexed mesh and are gathered into the same SoA
  *                  form per leaf visit. About 12 B/triangle (4 id + ~8 nodes).
  *   ACCEL_REF      the binary tree only (accel_build_ref), 32 B per node.
- * accel_build uses ACCEL_FAST. accel_bytes covers any layout (an upper bound:
+ * Quality (the CLI's --bvh-quality high|medium, Embree's names for its own
+ * two builders of this kind): ACCEL_QUALITY_HIGH (the default) is the binned
+ * SAH with spatial splits (bvh.h), ACCEL_QUALITY_MEDIUM the binned SAH
+ * alone, about half the build time and up to 25% less memory where splits
+ * would add references. ACCEL_REF is always unsplit: the tests' independent
+ * reference.
+ * accel_build uses ACCEL_FAST, high quality. accel_bytes covers any layout (an upper bound:
  * the exact figure after the build is acc.bytes); scratch is returned before
  * accel_build* returns, and an arena too small fails with an "out of memory"
  * rt_fail_rt message, leaving the arena as it was.
@@ -78,6 +84,9 @@ struct bvh_node2;
 struct bvh_qnode;
 
 enum accel_layout { ACCEL_FAST, ACCEL_COMPACT, ACCEL_REF };
+/* Build quality, after Embree's: high adds spatial splits to the binned SAH
+ * (bvh.h), medium is the binned SAH alone (about half the build time). */
+enum accel_quality { ACCEL_QUALITY_HIGH, ACCEL_QUALITY_MEDIUM };
 enum accel_mode { ACCEL_MODE_AUTO, ACCEL_MODE_SINGLE, ACCEL_MODE_PACKET, ACCEL_MODE_BLOCK };
 
 struct accel {
@@ -89,7 +98,9 @@ struct accel {
 	uint32_t nqnodes;
 	uint32_t *leaf;            /* ACCEL_FAST leaf records (struct bvh_fleaf, bvh.h), else NULL */
 	int layout;                /* enum accel_layout */
+	int quality;               /* enum accel_quality (ACCEL_REF: always medium) */
 	uint32_t nleaves, depth;   /* leaves and depth of the binary tree */
+	uint32_t nrefs;            /* leaf references: ntris plus the spatial splits' extra */
 	size_t bytes;              /* BVH memory: nodes + leaf data + prim_index */
 	box3 bounds;               /* padded box of all triangles: rays missing it skip the tree */
 };
@@ -98,13 +109,16 @@ size_t accel_bytes(const struct scene_counts *c);
 size_t accel_scratch_bytes(const struct scene_counts *c);
 int accel_build(struct accel *acc, const struct scene *s, struct arena *a, struct rt_err *e);
 int accel_build_layout(struct accel *acc, const struct scene *s, enum accel_layout layout,
-		       struct arena *a, struct rt_err *e);
+		       enum accel_quality quality, struct arena *a, struct rt_err *e);
 /* Keeps the binary tree only (layout ACCEL_REF); every query then runs the
  * reference traversal. */
 int accel_build_ref(struct accel *acc, const struct scene *s, struct arena *a, struct rt_err *e);
 /* "fast", "compact", "ref" -> layout; -1 when unknown. */
 int accel_layout_parse(const char *name);
 const char *accel_layout_name(int layout);
+/* "high", "medium" -> quality; -1 when unknown. */
+int accel_quality_parse(const char *name);
+const char *accel_quality_name(int quality);
 
 int accel_intersect(const struct accel *acc, const struct ray *r, struct hit *h);
 int accel_occluded(const struct accel *acc, const struct ray *r);

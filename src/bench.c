@@ -20,7 +20,7 @@ static const char *const set_names[] = { "primary", "bounce", "shadow" };
 
 struct bench_opts {
 	const char *mesh, *view, *rays_path, *hits_path, *save_path;
-	int threads, layout, size, reps, occluded;
+	int threads, layout, quality, size, reps, occluded;
 	int modes[BENCH_MODES_MAX], nmodes;
 	double camera[7], light[3];
 	int has_camera, has_light;
@@ -36,6 +36,8 @@ static const char usage_text[] =
 	"  --size N            N x N primary rays (default 1024)\n"
 	"  --threads N         threads for the multi-threaded runs (default: online CPUs)\n"
 	"  --bvh L             fast | compact | ref (default fast)\n"
+	"  --bvh-quality Q     high (spatial splits) | medium (binned SAH only) for the\n"
+	"                      traced BVH (default high; the BVH lines show both)\n"
 	"  --modes LIST        comma-separated single,packet,stream,block (default all; the first\n"
 	"                      gives the CHECK lines and the secondary rays)\n"
 	"  --reps N            timed runs per figure, the median is printed (default 3)\n"
@@ -136,6 +138,7 @@ static int parse_args(int argc, char **argv, struct bench_opts *o, struct rt_err
 	if (o->threads < 1)
 		o->threads = 1;
 	o->layout = ACCEL_FAST;
+	o->quality = ACCEL_QUALITY_HIGH;
 	o->size = 1024;
 	o->reps = 3;
 	o->nmodes = 4;
@@ -166,7 +169,7 @@ static int parse_args(int argc, char **argv, struct bench_opts *o, struct rt_err
 			}
 			i += n;
 		} else if (a[0] == '-' && a[1]) {
-			static const char *const valued[] = { "--threads", "-j", "--size", "--reps", "--bvh", "--modes",
+			static const char *const valued[] = { "--threads", "-j", "--size", "--reps", "--bvh", "--bvh-quality", "--modes",
 							      "--view", "--rays", "--hits", "--save-rays" };
 			int known = 0;
 			for (size_t k = 0; k < sizeof valued / sizeof valued[0]; k++)
@@ -188,6 +191,9 @@ static int parse_args(int argc, char **argv, struct bench_opts *o, struct rt_err
 			} else if (!strcmp(a, "--bvh")) {
 				if ((o->layout = accel_layout_parse(v)) < 0)
 					return usage_err(e, "--bvh wants fast, compact or ref, got", v);
+			} else if (!strcmp(a, "--bvh-quality")) {
+				if ((o->quality = accel_quality_parse(v)) < 0)
+					return usage_err(e, "--bvh-quality wants high or medium, got", v);
 			} else if (!strcmp(a, "--modes")) {
 				if (parse_modes(v, o))
 					return usage_err(e, "--modes wants distinct single, packet, stream, block separated by commas, got", v);
@@ -554,11 +560,12 @@ static int write_primary(struct plat_out *out, void *ctx)
 
 /* ---- main ---- */
 
-static int build_timed(struct accel *acc, const struct scene *s, int layout, struct arena *a, double *ms,
-		       struct rt_err *e)
+static int build_timed(struct accel *acc, const struct scene *s, int layout, int quality, struct arena *a,
+		       double *ms, struct rt_err *e)
 {
 	double t0 = plat_now();
-	int rc = layout == ACCEL_REF ? accel_build_ref(acc, s, a, e) : accel_build_layout(acc, s, layout, a, e);
+	int rc = layout == ACCEL_REF ? accel_build_ref(acc, s, a, e)
+				     : accel_build_layout(acc, s, (enum accel_layout)layout, (enum accel_quality)quality, a, e);
 	*ms = (plat_now() - t0) * 1e3;
 	return rc;
 }
@@ -611,31 +618,34 @@ int bench_main(int argc, char **argv, struct rt_err *e)
 		goto out;
 	const char *mesh = base_name(o.mesh);
 
-	if (!o.rays_path) {   /* BVH lines: the two 4-wide layouts, median build time */
-		static const int layouts[2] = { ACCEL_FAST, ACCEL_COMPACT };
+	if (!o.rays_path) {   /* BVH lines: the two 4-wide layouts in both qualities, median build time */
+		static const int layouts[4] = { ACCEL_FAST, ACCEL_COMPACT, ACCEL_FAST, ACCEL_COMPACT };
+		static const int quality[4] = { ACCEL_QUALITY_HIGH, ACCEL_QUALITY_HIGH, ACCEL_QUALITY_MEDIUM,
+						ACCEL_QUALITY_MEDIUM };
 		/* one untimed build first: the arena's pages are then mapped, so a
 		 * single timed build (--reps 1) measures the build, not the kernel
 		 * mapping a fresh block page by page */
 		size_t warm = arena_mark(&arena);
-		if (accel_build_layout(&acc, &s, ACCEL_FAST, &arena, e))
+		if (accel_build_layout(&acc, &s, ACCEL_FAST, ACCEL_QUALITY_HIGH, &arena, e))
 			goto out;
 		arena_reset(&arena, warm);
-		for (int li = 0; li < 2; li++) {
+		for (int li = 0; li < 4; li++) {
 			double ms[BENCH_REPS_MAX];
 			size_t mark = arena_mark(&arena);
 			for (int rep = 0; rep < o.reps; rep++) {
 				arena_reset(&arena, mark);
-				if (build_timed(&acc, &s, layouts[li], &arena, &ms[rep], e))
+				if (build_timed(&acc, &s, layouts[li], quality[li], &arena, &ms[rep], e))
 					goto out;
 			}
-			plat_printf("BVH mesh=%s layout=%s build_threads=1 build_ms=%.1f nodes=%u bytes=%zu "
-				    "bytes_per_tri=%.1f\n", mesh, accel_layout_name(layouts[li]), median(ms, o.reps),
-				    acc.nqnodes, acc.bytes, (double)acc.bytes / (double)s.ntris);
+			plat_printf("BVH mesh=%s layout=%s quality=%s build_threads=1 build_ms=%.1f nodes=%u bytes=%zu "
+				    "bytes_per_tri=%.1f refs_per_tri=%.3f\n", mesh, accel_layout_name(layouts[li]),
+				    accel_quality_name(quality[li]), median(ms, o.reps), acc.nqnodes, acc.bytes,
+				    (double)acc.bytes / (double)s.ntris, (double)acc.nrefs / (double)s.ntris);
 			arena_reset(&arena, mark);
 		}
 	}
 	double build_ms;
-	if (build_timed(&acc, &s, o.layout, &arena, &build_ms, e))
+	if (build_timed(&acc, &s, o.layout, o.quality, &arena, &build_ms, e))
 		goto out;
 	if (o.layout == ACCEL_REF && !o.rays_path)
 		plat_printf("BVH mesh=%s layout=ref build_threads=1 build_ms=%.1f nodes=%u bytes=%zu "

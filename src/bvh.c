@@ -23,7 +23,9 @@ float bvh_pad(const struct scene *s)
 /* A range of prim_index still to be split, with its box and centroid box
  * (found by the parent's partition pass, so each node costs two passes over
  * its triangles: binning and partition). */
-struct range { uint32_t node, begin, end, depth; box3 bb, cb; };
+struct range { uint32_t node, begin, end, cap, depth; box3 bb, cb; };
+/* [begin, end) holds the range's references; [end, cap) is free, for the
+ * references that spatial splits below it add (shared out by the splits). */
 
 /* A triangle box as two rows of 4 floats (lane 3 is 0), so that one vector
  * min and one max grow a bin by it. The build keeps them in prim_index
@@ -31,14 +33,16 @@ struct range { uint32_t node, begin, end, depth; box3 bb, cb; };
  * memory instead of gathering. */
 struct tbox { float lo[4], hi[4]; };
 
-size_t bvh_build2_bytes(uint32_t n)
+size_t bvh_build2_bytes(uint32_t n, uint32_t max_refs)
 {
-	size_t m = (size_t)n + 1;
-	return arena_need(m * sizeof(struct tbox), 16) +   /* triangle boxes */
+	size_t m = (size_t)(max_refs > n ? max_refs : n) + 1;
+	size_t split = max_refs > n ? arena_need(m * sizeof(struct tbox), 16) + arena_need(m * sizeof(uint32_t), 16) : 0;
+	return arena_need(m * sizeof(struct tbox), 16) +   /* reference boxes */
 	       arena_need(m * sizeof(uint32_t), 64) +      /* prim_index */
 	       arena_need(m * sizeof(uint32_t), 16) +      /* packed bins */
 	       arena_need(2 * m * sizeof(struct bvh_node2), 64) +
-	       arena_need((BVH_DEPTH_MAX + 1) * sizeof(struct range), 16);
+	       arena_need((BVH_DEPTH_MAX + 1) * sizeof(struct range), 16) +
+	       split;                                      /* spatial partition's copy */
 }
 
 /* min/max without libm's NaN rules (build data has no NaN): inlined. */
@@ -196,7 +200,258 @@ static inline void binset_add(struct binset *s, const struct tbox *t, f4 vlo, f4
  * leaves fill their lanes, and there are fewer of them and of nodes. */
 static inline uint32_t simd_tests(uint32_t n) { return (n + 3) / 4; }
 
-int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct arena *a, struct rt_err *e)
+/* ---- spatial splits ---------------------------------------------------- */
+
+/* Stich, Friedrich, Dietrich 2009, "Spatial Splits in Bounding Volume
+ * Hierarchies" (HPG'09): where the two sides of a node's best object split
+ * overlap, a plane may also cut the triangles it crosses, each side keeping
+ * a reference to the triangle whose box is clipped to that side. Long thin
+ * triangles (a floor, a wall) then no longer stretch boxes that rays cross
+ * for nothing. A node tries when its object split's sides overlap by more
+ * than BVH_SPLIT_ALPHA of the root's area (the paper's criterion), it has
+ * at least BVH_SPLIT_MIN references and its range has free slots (the
+ * reference budget, shared out to the sides as they split). All of it is
+ * scalar IEEE arithmetic in a fixed order, so the tree is the same on every
+ * target.
+ *
+ * BVH_SPLIT_MIN: on sponza-interior (traversal counters, 512^2 rays, single
+ * rays) trying at every node of 5 or more cut bounce node tests from 18.2
+ * to 13.1 per ray and shadow from 12.9 to 8.8, with 17% more references and
+ * 12x the build time; from 1024 up the same 13.0 and 8.6, 2x the build time,
+ * and fewer triangle tests (17.4 against 18.7 per bounce ray): the budget
+ * goes where the big triangles are. */
+#define BVH_SPATIAL_BINS 16
+#ifndef BVH_SPLIT_ALPHA
+#define BVH_SPLIT_ALPHA 1e-5f
+#endif
+#ifndef BVH_SPLIT_MIN
+#define BVH_SPLIT_MIN 1024
+#endif
+
+static inline void tbox_empty(struct tbox *b)
+{
+	for (int k = 0; k < 3; k++)
+		b->lo[k] = GL_INF, b->hi[k] = -GL_INF;
+	b->lo[3] = b->hi[3] = 0.0f;
+}
+static inline int tbox_is_empty(const struct tbox *b)
+{
+	return !(b->lo[0] <= b->hi[0] && b->lo[1] <= b->hi[1] && b->lo[2] <= b->hi[2]);
+}
+static inline void tbox_grow(struct tbox *b, const float p[3])
+{
+	for (int k = 0; k < 3; k++)
+		b->lo[k] = mn(b->lo[k], p[k]), b->hi[k] = mx(b->hi[k], p[k]);
+}
+static inline void tbox_union(struct tbox *a, const struct tbox *b)
+{
+	for (int k = 0; k < 3; k++)
+		a->lo[k] = mn(a->lo[k], b->lo[k]), a->hi[k] = mx(a->hi[k], b->hi[k]);
+}
+static inline float tbox_area(const struct tbox *b)
+{
+	if (tbox_is_empty(b))
+		return 0.0f;
+	float dx = b->hi[0] - b->lo[0], dy = b->hi[1] - b->lo[1], dz = b->hi[2] - b->lo[2];
+	return 2.0f * (dx * dy + dy * dz + dz * dx);
+}
+
+/* The parts of reference (tri, b) on either side of the plane x_k = p: the
+ * box of the triangle's points on that side, padded like every triangle
+ * box, then clipped to b. A part comes out empty when nothing of the
+ * triangle inside b lies on its side. */
+static void split_ref(const struct scene *s, uint32_t tri, const struct tbox *b, int k, float p, float pad,
+		      struct tbox *l, struct tbox *r)
+{
+	const uint32_t *t = s->tri + 3 * (size_t)tri;
+	float v[3][3];
+	for (int i = 0; i < 3; i++) {
+		v3 q = s->pos[t[i]];
+		v[i][0] = q.x, v[i][1] = q.y, v[i][2] = q.z;
+	}
+	struct tbox L, R;
+	tbox_empty(&L);
+	tbox_empty(&R);
+	for (int i = 0; i < 3; i++) {
+		const float *a = v[i], *c = v[i == 2 ? 0 : i + 1];
+		if (a[k] <= p)
+			tbox_grow(&L, a);
+		if (a[k] >= p)
+			tbox_grow(&R, a);
+		if ((a[k] < p && c[k] > p) || (a[k] > p && c[k] < p)) {   /* the edge crosses */
+			float u = (p - a[k]) / (c[k] - a[k]), q[3];
+			for (int j = 0; j < 3; j++)
+				q[j] = a[j] + (c[j] - a[j]) * u;
+			q[k] = p;
+			tbox_grow(&L, q);
+			tbox_grow(&R, q);
+		}
+	}
+	for (int j = 0; j < 3; j++) {
+		l->lo[j] = mx(L.lo[j] - pad, b->lo[j]), l->hi[j] = mn(L.hi[j] + pad, b->hi[j]);
+		r->lo[j] = mx(R.lo[j] - pad, b->lo[j]), r->hi[j] = mn(R.hi[j] + pad, b->hi[j]);
+	}
+	l->lo[3] = l->hi[3] = r->lo[3] = r->hi[3] = 0.0f;
+}
+
+/* Area of the overlap of the two sides of an object split. */
+static float overlap_area(const struct bounds *sb)
+{
+	struct tbox o;
+	f4_st(o.lo, f4_mx(sb->bl, sb->cl));
+	f4_st(o.hi, f4_mn(sb->bh, sb->ch));
+	return tbox_area(&o);
+}
+
+struct spatial { int axis; float plane, cost; };
+
+/* The cheapest spatial split of refs [begin, end) in box bb, by the SAH of
+ * BVH_SPATIAL_BINS bins per axis over bb: each reference's box is cut at
+ * the planes it spans, its pieces grow the bins they fall in, and it
+ * enters the count of its first bin and leaves at its last (the paper's
+ * chopped-reference binning). */
+static struct spatial spatial_find(const struct tbox *tb, uint32_t begin, uint32_t end, box3 bb, float pad)
+{
+	struct spatial best = { -1, 0.0f, GL_INF };
+	for (int k = 0; k < 3; k++) {
+		float lo = v3_get(bb.lo, k), ext = v3_get(bb.hi, k) - lo;
+		if (!(ext > 0.0f))
+			continue;
+		float w = ext / (float)BVH_SPATIAL_BINS, inv = (float)BVH_SPATIAL_BINS * (1.0f - 1e-6f) / ext;
+		struct tbox bin[BVH_SPATIAL_BINS], acc, right[BVH_SPATIAL_BINS];
+		uint32_t enter[BVH_SPATIAL_BINS] = { 0 }, leave[BVH_SPATIAL_BINS] = { 0 }, nright[BVH_SPATIAL_BINS];
+		for (int j = 0; j < BVH_SPATIAL_BINS; j++)
+			tbox_empty(&bin[j]);
+		for (uint32_t i = begin; i < end; i++) {
+			float f0 = (tb[i].lo[k] - lo) * inv, f1 = (tb[i].hi[k] - lo) * inv;
+			int j0 = f0 < 0.0f ? 0 : f0 >= (float)BVH_SPATIAL_BINS ? BVH_SPATIAL_BINS - 1 : (int)f0;
+			int j1 = f1 < 0.0f ? 0 : f1 >= (float)BVH_SPATIAL_BINS ? BVH_SPATIAL_BINS - 1 : (int)f1;
+			/* a reference across planes: its box cut at them (the
+			 * triangle is clipped exactly only at the plane chosen,
+			 * spatial_partition; clipping it here too found the same
+			 * trees on sponza at 3-5x the build time) */
+			for (int j = j0; j <= j1; j++) {
+				struct tbox c = tb[i];
+				if (j > j0)
+					c.lo[k] = mx(c.lo[k], lo + (float)j * w - pad);
+				if (j < j1)
+					c.hi[k] = mn(c.hi[k], lo + (float)(j + 1) * w + pad);
+				tbox_union(&bin[j], &c);
+			}
+			enter[j0]++;
+			leave[j1]++;
+		}
+		uint32_t c = 0;
+		tbox_empty(&acc);
+		for (int j = BVH_SPATIAL_BINS - 1; j > 0; j--) {
+			tbox_union(&acc, &bin[j]);
+			c += leave[j];
+			right[j] = acc;
+			nright[j] = c;
+		}
+		c = 0;
+		tbox_empty(&acc);
+		for (int j = 0; j < BVH_SPATIAL_BINS - 1; j++) {
+			tbox_union(&acc, &bin[j]);
+			c += enter[j];
+			if (c == 0 || nright[j + 1] == 0)
+				continue;
+			float cost = tbox_area(&acc) * (float)simd_tests(c) +
+				     tbox_area(&right[j + 1]) * (float)simd_tests(nright[j + 1]);
+			if (cost < best.cost)
+				best = (struct spatial){ k, lo + (float)(j + 1) * w, cost };
+		}
+	}
+	return best;
+}
+
+/* Where each reference of a spatial split goes (kept in the bins' scratch) */
+enum { GO_LEFT, GO_RIGHT, GO_BOTH, GO_LEFT_PART, GO_RIGHT_PART };
+
+/* Splits refs [begin, end) at x_k = p into [begin, *lend) and [*rbegin,
+ * *rend), the free slots of [end, cap) shared out in proportion to the
+ * sides' sizes. A reference the plane crosses is split in two unless
+ * moving it whole to one side is estimated cheaper (the paper's reference
+ * unsplitting, costs per reference). Returns -1 (nothing moved) when the
+ * split would leave a side empty or does not fit. */
+static int spatial_partition(const struct scene *s, struct tbox *tb, uint32_t *idx, uint32_t *go,
+			     struct tbox *ctb, uint32_t *cidx, uint32_t begin, uint32_t end, uint32_t cap,
+			     int k, float p, float pad, uint32_t *lend, uint32_t *rbegin, uint32_t *rend)
+{
+	struct tbox bl, br, l, r;
+	tbox_empty(&bl);
+	tbox_empty(&br);
+	uint32_t nl = 0, nr = 0;
+	for (uint32_t i = begin; i < end; i++) {
+		if (tb[i].hi[k] <= p) {
+			go[i] = GO_LEFT, tbox_union(&bl, &tb[i]), nl++;
+		} else if (tb[i].lo[k] >= p) {
+			go[i] = GO_RIGHT, tbox_union(&br, &tb[i]), nr++;
+		} else {
+			split_ref(s, idx[i], &tb[i], k, p, pad, &l, &r);
+			int le = tbox_is_empty(&l), re = tbox_is_empty(&r);
+			go[i] = le ? GO_RIGHT_PART : re ? GO_LEFT_PART : GO_BOTH;
+			if (!le)
+				tbox_union(&bl, &l), nl++;
+			if (!re)
+				tbox_union(&br, &r), nr++;
+		}
+	}
+	float al = tbox_area(&bl), ar = tbox_area(&br), both = al * (float)nl + ar * (float)nr;
+	uint32_t ml = 0, mr = 0;
+	for (uint32_t i = begin; i < end; i++) {
+		if (go[i] == GO_BOTH) {
+			struct tbox ul = bl, ur = br;
+			tbox_union(&ul, &tb[i]);
+			tbox_union(&ur, &tb[i]);
+			float to_left = tbox_area(&ul) * (float)nl + ar * (float)(nr - 1);
+			float to_right = al * (float)(nl - 1) + tbox_area(&ur) * (float)nr;
+			if (to_left < both && to_left <= to_right)
+				go[i] = GO_LEFT;
+			else if (to_right < both)
+				go[i] = GO_RIGHT;
+		}
+		ml += go[i] != GO_RIGHT && go[i] != GO_RIGHT_PART;
+		mr += go[i] != GO_LEFT && go[i] != GO_LEFT_PART;
+	}
+	if (ml == 0 || mr == 0 || ml + mr > cap - begin)
+		return -1;
+	uint32_t slack = cap - begin - ml - mr;
+	uint32_t sl = (uint32_t)((uint64_t)slack * ml / (ml + mr));
+	memcpy(ctb, tb + begin, (end - begin) * sizeof *tb);
+	memcpy(cidx, idx + begin, (end - begin) * sizeof *idx);
+	uint32_t li = begin, ri = begin + ml + sl;
+	*lend = li + ml;
+	*rbegin = ri;
+	*rend = ri + mr;
+	for (uint32_t i = begin; i < end; i++) {
+		const struct tbox *b = &ctb[i - begin];
+		uint32_t id = cidx[i - begin], g = go[i];
+		if (g >= GO_BOTH)
+			split_ref(s, id, b, k, p, pad, &l, &r);
+		if (g == GO_LEFT || g == GO_BOTH || g == GO_LEFT_PART)
+			tb[li] = g == GO_LEFT ? *b : l, idx[li++] = id;
+		if (g == GO_RIGHT || g == GO_BOTH || g == GO_RIGHT_PART)
+			tb[ri] = g == GO_RIGHT ? *b : r, idx[ri++] = id;
+	}
+	return 0;
+}
+
+/* After an object split of [begin, end) at mid: the left side's share of
+ * the free slots [end, cap), made by moving the right side up. Returns the
+ * right side's new begin. */
+static uint32_t share_slack(struct tbox *tb, uint32_t *idx, uint32_t begin, uint32_t mid, uint32_t end, uint32_t cap)
+{
+	uint32_t sl = (uint32_t)((uint64_t)(cap - end) * (mid - begin) / (end - begin));
+	if (sl) {
+		memmove(tb + mid + sl, tb + mid, (end - mid) * sizeof *tb);
+		memmove(idx + mid + sl, idx + mid, (end - mid) * sizeof *idx);
+	}
+	return mid + sl;
+}
+
+int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, uint32_t max_refs, struct arena *a,
+	       struct rt_err *e)
 {
 	uint32_t n = s->ntris;
 	memset(b, 0, sizeof *b);
@@ -205,16 +460,20 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 	/* one entry past the end, which the partition may read (not use);
 	 * pk: the bins of each triangle from binning (the side from the
 	 * partition's first pass) */
-	struct tbox *tb = arena_alloc(a, ((size_t)n + 1) * sizeof *tb, 16);
-	uint32_t *idx = arena_alloc(a, ((size_t)n + 1) * sizeof *idx, 64);
-	uint32_t *pk = arena_alloc(a, ((size_t)n + 1) * sizeof *pk, 16);
-	struct bvh_node2 *nodes = arena_alloc(a, 2 * (size_t)n * sizeof *nodes, 64);
+	uint32_t cap = max_refs > n ? max_refs : n;
+	struct tbox *tb = arena_alloc(a, ((size_t)cap + 1) * sizeof *tb, 16);
+	uint32_t *idx = arena_alloc(a, ((size_t)cap + 1) * sizeof *idx, 64);
+	uint32_t *pk = arena_alloc(a, ((size_t)cap + 1) * sizeof *pk, 16);
+	struct bvh_node2 *nodes = arena_alloc(a, 2 * (size_t)cap * sizeof *nodes, 64);
 	/* one entry per level: each split pushes one side and goes on with the other */
 	struct range *stack = arena_alloc(a, (BVH_DEPTH_MAX + 1) * sizeof *stack, 16);
-	if (!tb || !idx || !pk || !nodes || !stack)
+	/* the spatial partition's copy of the range it splits */
+	struct tbox *ctb = cap > n ? arena_alloc(a, ((size_t)cap + 1) * sizeof *ctb, 16) : NULL;
+	uint32_t *cidx = cap > n ? arena_alloc(a, ((size_t)cap + 1) * sizeof *cidx, 16) : NULL;
+	if (!tb || !idx || !pk || !nodes || !stack || (cap > n && (!ctb || !cidx)))
 		return rt_fail_rt(e, "BVH build: arena of %zu bytes is too small for %u triangles "
 				  "(the build needs up to %zu bytes of scratch)",
-				  a->size, n, bvh_build2_bytes(n));
+				  a->size, n, bvh_build2_bytes(n, max_refs));
 	memset(&tb[n], 0, sizeof tb[n]);
 	idx[n] = pk[n] = 0;
 	float pad = bvh_pad(s);
@@ -241,6 +500,10 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 	v3 fz = v3_f4(fin);
 	int any_order = pad > 0.0f && fz.x == 0.0f && fz.y == 0.0f && fz.z == 0.0f;
 	box3 ab = box3_f4(all.bl, all.bh);
+	/* spatial splits keep the bins' any-order folding exact (their boxes
+	 * are padded too) */
+	int splits = cap > n && any_order;
+	float split_area = BVH_SPLIT_ALPHA * box3_area(ab);
 
 	/* kept empty between nodes (each node empties what it used) */
 	struct binset bs[2];
@@ -248,7 +511,7 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 	binset_clear(&bs[1]);
 	uint32_t nnodes = 1, nleaves = 0, depth = 0;
 	int sp = 0;
-	stack[sp++] = (struct range){ 0, 0, n, 1, ab, box3_f4(all.cl, all.ch) };
+	stack[sp++] = (struct range){ 0, 0, n, splits ? cap : n, 1, ab, box3_f4(all.cl, all.ch) };
 	while (sp > 0) {
 		struct range r = stack[--sp];
 		for (;;) {
@@ -364,14 +627,38 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 			 * triangle tests (simd_tests), one node test costs one, and a
 			 * leaf is taken unless splitting is estimated to pay twice
 			 * over. */
+			struct spatial spl = { -1, 0.0f, GL_INF };
+			if (r.cap > r.end && cnt >= BVH_SPLIT_MIN && r.depth < BVH_SAH_DEPTH &&
+			    (best_axis < 0 || overlap_area(&split_b) > split_area)) {
+				spl = spatial_find(tb, r.begin, r.end, bb, pad);
+				if (spl.cost < best)
+					best = spl.cost;
+				else
+					spl.axis = -1;
+			}
 			float area = box3_area(bb);
 			float split_cost = area > 0.0f ? 1.0f + best / area : (float)simd_tests(cnt);
-			if (cnt <= leaf_max && (best_axis < 0 || (float)simd_tests(cnt) <= 2.0f * split_cost)) {
+			if (cnt <= leaf_max && ((best_axis < 0 && spl.axis < 0) || (float)simd_tests(cnt) <= 2.0f * split_cost)) {
 				nd->first = r.begin;
 				nd->count = (uint16_t)cnt;
 				nd->axis = 0;
 				nleaves++;
 				break;
+			}
+			uint32_t lend, rbegin, rend;
+			if (spl.axis >= 0 && !spatial_partition(s, tb, idx, pk, ctb, cidx, r.begin, r.end, r.cap, spl.axis,
+							      spl.plane, pad, &lend, &rbegin, &rend)) {
+				struct bounds lb = bounds_of(tb, r.begin, lend, 0), rb = bounds_of(tb, rbegin, rend, 0);
+				nd->first = nnodes;
+				nd->count = 0;
+				nd->axis = (uint16_t)spl.axis;
+				uint32_t left = nnodes;
+				nnodes += 2;
+				stack[sp++] = (struct range){ left + 1, rbegin, rend, r.cap, r.depth + 1,
+							      box3_f4(rb.bl, rb.bh), box3_f4(rb.cl, rb.ch) };
+				r = (struct range){ left, r.begin, lend, rbegin, r.depth + 1, box3_f4(lb.bl, lb.bh),
+						    box3_f4(lb.cl, lb.ch) };
+				continue;
 			}
 			uint32_t mid = r.begin + cnt / 2;
 			int sah = best_axis >= 0 && r.depth < BVH_SAH_DEPTH;
@@ -438,13 +725,27 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, struct 
 			nnodes += 2;
 			if (sp > BVH_DEPTH_MAX)   /* cannot happen: depth is capped above */
 				return rt_fail_rt(e, "BVH build: tree deeper than %d levels", BVH_DEPTH_MAX) - 1;
-			stack[sp++] = (struct range){ left + 1, mid, r.end, r.depth + 1, box3_f4(rb.bl, rb.bh),
-						      box3_f4(rb.cl, rb.ch) };
-			r = (struct range){ left, r.begin, mid, r.depth + 1, box3_f4(lb.bl, lb.bh), box3_f4(lb.cl, lb.ch) };
+			uint32_t rb_begin = r.cap > r.end ? share_slack(tb, idx, r.begin, mid, r.end, r.cap) : mid;
+			stack[sp++] = (struct range){ left + 1, rb_begin, r.end + (rb_begin - mid), r.cap, r.depth + 1,
+						      box3_f4(rb.bl, rb.bh), box3_f4(rb.cl, rb.ch) };
+			r = (struct range){ left, r.begin, mid, rb_begin, r.depth + 1, box3_f4(lb.bl, lb.bh),
+					    box3_f4(lb.cl, lb.ch) };
 		}
 	}
+	/* the leaves' references, gaps of unused slots closed */
+	uint32_t nrefs = 0;
+	for (uint32_t i = 0; i < nnodes; i++) {
+		struct bvh_node2 *nd = &nodes[i];
+		if (!nd->count)
+			continue;
+		memcpy(pk + nrefs, idx + nd->first, nd->count * sizeof *idx);
+		nd->first = nrefs;
+		nrefs += nd->count;
+	}
+	memcpy(idx, pk, nrefs * sizeof *idx);
 	b->nodes = nodes;
 	b->nnodes = nnodes;
+	b->nrefs = nrefs;
 	b->prim_index = idx;
 	b->nleaves = nleaves;
 	b->depth = depth;

@@ -52,6 +52,8 @@ static const char usage_text[] =
 	"  --mem SIZE          memory budget, e.g. 64M (default: what the scene needs)\n"
 	"  --bvh L             BVH leaf layout: fast (precomputed triangles), compact\n"
 	"                      (indices into the mesh), ref (binary tree, the reference)\n"
+	"  --bvh-quality Q     high (binned SAH with spatial splits, default) or medium\n"
+	"                      (binned SAH only: about half the build time)\n"
 	"  --stats             print the memory plan and use, and render statistics\n"
 	"  --quiet             no progress output\n"
 	"  --tile K/N          render band K of N (1-based) to a part file for glint merge\n"
@@ -69,7 +71,7 @@ struct options {
 	double time_budget;
 	float adaptive;
 	size_t mem;
-	int stats, quiet, layout, fb_console, filter;
+	int stats, quiet, layout, quality, fb_console, filter;
 	const char *fb, *fb_geometry;
 	const char *tile, *region;   /* farm rendering: checked once the image size is known */
 	int out_given;
@@ -122,6 +124,7 @@ static int parse_args(int argc, char **argv, struct options *o, struct rt_err *e
 	o->sampler = -1;
 	o->light_select = LSEL_POWER;
 	o->layout = ACCEL_FAST;
+	o->quality = ACCEL_QUALITY_HIGH;
 	o->threads = plat_ncpu();
 	o->seed = 1;
 	for (int i = 1; i < argc; i++) {
@@ -152,6 +155,9 @@ static int parse_args(int argc, char **argv, struct options *o, struct rt_err *e
 			} else if (!strcmp(a, "--bvh")) {
 				if ((o->layout = accel_layout_parse(v)) < 0)
 					return usage_err(e, "--bvh wants fast, compact or ref, got", v);
+			} else if (!strcmp(a, "--bvh-quality")) {
+				if ((o->quality = accel_quality_parse(v)) < 0)
+					return usage_err(e, "--bvh-quality wants high or medium, got", v);
 			} else if (!strcmp(a, "--tile")) {
 				o->tile = v;
 			} else if (!strcmp(a, "--region")) {
@@ -344,7 +350,7 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 		goto out;
 	}
 	double t_build = plat_now();
-	if (accel_build_layout(&acc, &s, (enum accel_layout)o.layout, &arena, e))
+	if (accel_build_layout(&acc, &s, (enum accel_layout)o.layout, (enum accel_quality)o.quality, &arena, e))
 		goto out;
 	t_build = plat_now() - t_build;
 	struct light_table lights;

@@ -115,7 +115,7 @@ function kv(line, key,   i, n, w, a) {
 }
 /^BVH/ {
 	tr = kv($0, "tracer"); if (tr == "") tr = "glint"
-	me = kv($0, "mesh"); sub(/\.obj$/, "", me); ly = tr " " kv($0, "layout")
+	me = kv($0, "mesh"); sub(/\.obj$/, "", me); ly = tr " " kv($0, "layout"); q = kv($0, "quality"); if (q != "") ly = ly "/" q
 	if (!((me, ly) in bb)) { bo[me] = bo[me] SUBSEP ly; bb[me, ly] = kv($0, "bytes_per_tri"); bm[me, ly] = kv($0, "build_ms") }
 	else if (kv($0, "build_ms") + 0 < bm[me, ly] + 0) bm[me, ly] = kv($0, "build_ms")
 }

@@ -19,9 +19,9 @@ if [ -f "$teapot" ]; then
 	check "bench teapot: exit 0 (got $rc: $(head -c 300 "$tmp/err"))" [ "$rc" = 0 ]
 	check "bench teapot: nothing on stderr" [ ! -s "$tmp/err" ]
 	num='[0-9]+(\.[0-9]+)?'
-	bad=$(grep -vcE "^(BVH mesh=teapot\.obj layout=(fast|compact) build_threads=1 build_ms=$num nodes=[0-9]+ bytes=[0-9]+ bytes_per_tri=$num|CHECK mesh=teapot\.obj view=default set=(primary|bounce|shadow)( mode=(single|packet|stream|block))?( threads=all)? rays=[0-9]+( hits=[0-9]+ sum_t=$num| occluded=[0-9]+)?( differ=[0-9]+)?|RESULT mesh=teapot\.obj view=default test=(primary|bounce|shadow)_(single|packet|stream|block) threads=[12] rays=[0-9]+ mrays=$num)\$" "$tmp/out")
+	bad=$(grep -vcE "^(BVH mesh=teapot\.obj layout=(fast|compact) quality=(high|medium) build_threads=1 build_ms=$num nodes=[0-9]+ bytes=[0-9]+ bytes_per_tri=$num refs_per_tri=$num|CHECK mesh=teapot\.obj view=default set=(primary|bounce|shadow)( mode=(single|packet|stream|block))?( threads=all)? rays=[0-9]+( hits=[0-9]+ sum_t=$num| occluded=[0-9]+)?( differ=[0-9]+)?|RESULT mesh=teapot\.obj view=default test=(primary|bounce|shadow)_(single|packet|stream|block) threads=[12] rays=[0-9]+ mrays=$num)\$" "$tmp/out")
 	check "bench teapot: every line well-formed ($bad are not)" [ "$bad" = 0 ]
-	check "bench teapot: 2 BVH lines" [ "$(grep -c '^BVH' "$tmp/out")" = 2 ]
+	check "bench teapot: 4 BVH lines (2 layouts x 2 qualities)" [ "$(grep -c '^BVH' "$tmp/out")" = 4 ]
 	check "bench teapot: 24 RESULT lines (3 sets x 4 modes x 1, 2 threads)" [ "$(grep -c '^RESULT' "$tmp/out")" = 24 ]
 	check "bench teapot: every mode and thread count finds the same primitives" \
 		[ -z "$(grep -E 'differ=[1-9]' "$tmp/out")" ]

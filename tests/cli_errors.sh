@@ -39,6 +39,7 @@ expect_fail "bad flag" 2 "unknown option: --frobnicate" --frobnicate "$tmp/ok.sc
 expect_fail "bad --spp" 2 "--spp" --spp zero "$tmp/ok.scn" -o "$tmp/out.ppm"
 expect_fail "bad --size" 2 "--size" --size 10by10 "$tmp/ok.scn" -o "$tmp/out.ppm"
 expect_fail "bad --method" 2 "unknown --method" --method magic "$tmp/ok.scn" -o "$tmp/out.ppm"
+expect_fail "bad --bvh-quality" 2 "--bvh-quality wants high or medium, got: best" --bvh-quality best "$tmp/ok.scn" -o "$tmp/out.ppm"
 expect_fail "no scene" 2 "no scene given" -o "$tmp/out.ppm"
 expect_fail "too small --mem" 2 "needs [0-9.]+ MiB, budget is 0\.0 MiB" --mem 1K "$tmp/ok.scn" -o "$tmp/out.ppm"
 expect_fail "unwritable output" 2 "nodir/out\.ppm: cannot write" "$tmp/ok.scn" -o "$tmp/nodir/out.ppm"

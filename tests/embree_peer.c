@@ -7,13 +7,14 @@
  *   cc -O2 -I src tests/embree_peer.c BUILD/libglint.a -lembree3 -lm -lpthread
  *
  *   embree_peer MESH.obj [--camera EX EY EZ LX LY LZ VFOV --light X Y Z]
- *               [--view NAME] [--size N] [--threads N] [--reps N]
+ *               [--view NAME] [--size N] [--threads N] [--reps N] [--quality high|medium]
  *
  * It prints glint bench's line shapes (BVH / CHECK / RESULT) with tracer=embree:
  * layouts high, medium and compact (RTC_SCENE_FLAG_COMPACT, medium quality)
  * built on one thread (device config threads=1; bytes = what the device
  * holds after the commit, from the memory monitor, excluding our vertex and
- * index buffers), then each set traced with the high-quality BVH in mode
+ * index buffers), then each set traced with the high-quality BVH (--quality
+ * medium: the medium one, for a like-for-like run beside glint's medium) in mode
  * single (rtcIntersect1 / rtcOccluded1) and packet (rtcIntersect8 /
  * rtcOccluded8: 4x2 pixel tiles for primary rays, 8 consecutive rays
  * otherwise), on 1 and N threads, median of --reps runs. Secondary rays come
@@ -199,7 +200,7 @@ int main(int argc, char **argv)
 {
 	const char *mesh = NULL, *view = NULL;
 	double cam[7], light[3];
-	int has_cam = 0, has_light = 0, size = 1024, threads = plat_ncpu(), reps = 3;
+	int has_cam = 0, has_light = 0, size = 1024, threads = plat_ncpu(), reps = 3, traced = 0;
 	for (int i = 1; i < argc; i++) {
 		const char *a = argv[i];
 		if (!strcmp(a, "--camera") && i + 7 < argc) {
@@ -218,13 +219,16 @@ int main(int argc, char **argv)
 			threads = atoi(argv[++i]);
 		} else if (!strcmp(a, "--reps") && i + 1 < argc) {
 			reps = atoi(argv[++i]);
+		} else if (!strcmp(a, "--quality") && i + 1 < argc) {
+			i++;
+			traced = !strcmp(argv[i], "high") ? 0 : !strcmp(argv[i], "medium") ? 1 : -1;
 		} else if (a[0] != '-' && !mesh) {
 			mesh = a;
 		} else {
 			goto usage;
 		}
 	}
-	if (!mesh || size < 1 || threads < 1 || reps < 1 || reps > 15)
+	if (!mesh || size < 1 || threads < 1 || reps < 1 || reps > 15 || traced < 0)
 		goto usage;
 	if (!view)
 		view = has_cam ? "custom" : "default";
@@ -260,7 +264,7 @@ int main(int argc, char **argv)
 		size_t bytes = 0;
 		for (int r = 0; r < reps; r++) {
 			RTCScene sc = build(dev, verts, s.npos, s.tri, s.ntris, lay[l].q, lay[l].compact, &ms[r], &bytes);
-			if (l == 0 && r == reps - 1)
+			if (l == traced && r == reps - 1)
 				scene = sc;
 			else
 				rtcReleaseScene(sc);
@@ -345,6 +349,6 @@ int main(int argc, char **argv)
 	return 0;
 usage:
 	fprintf(stderr, "usage: embree_peer MESH.obj [--camera EX EY EZ LX LY LZ VFOV --light X Y Z] "
-			"[--view NAME] [--size N] [--threads N] [--reps N]\n");
+			"[--view NAME] [--size N] [--threads N] [--reps N] [--quality high|medium]\n");
 	return 2;
 }

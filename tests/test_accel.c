@@ -8,7 +8,7 @@ int main(void)
 	int em = t_emulated();
 	struct tscene ts;
 	ts_synthetic(&ts, 1, em ? 400 : 3000, 1);
-	run_scene("synthetic", &ts.s, em ? 3000 : 30000, em ? 16 : 48, em ? 200 : 1000, 21);
+	(void)run_scene("synthetic", &ts.s, em ? 3000 : 30000, em ? 16 : 48, em ? 200 : 1000, 21);
 	ts_free(&ts);
 	/* far from the origin: padding and quantization are relative */
 	ts_synthetic(&ts, 3, em ? 200 : 1000, 0);
@@ -17,14 +17,20 @@ int main(void)
 		ts.s.pos[i] = v3_add(v3_scale(ts.s.pos[i], 3.0f), v3_make(3000.0f, -1500.0f, 700.0f));
 		ts.s.bounds = box3_grow(ts.s.bounds, ts.s.pos[i]);
 	}
-	run_scene("far", &ts.s, em ? 2000 : 20000, em ? 8 : 32, em ? 100 : 500, 29);
+	(void)run_scene("far", &ts.s, em ? 2000 : 20000, em ? 8 : 32, em ? 100 : 500, 29);
+	ts_free(&ts);
+	/* long thin triangles across small ones: the high quality must cut
+	 * them (more references than triangles), every kernel still agree */
+	ts_slivers(&ts, 5, 1100, 64);
+	double refs = run_scene("slivers", &ts.s, em ? 2000 : 20000, em ? 8 : 32, em ? 100 : 500, 30);
+	T_CHECK(refs > 1.01, "slivers: spatial splits cut the long triangles (%.3f references per triangle)", refs);
 	ts_free(&ts);
 	ts_synthetic(&ts, 2, 1, 1);
-	run_scene("tiny", &ts.s, 2000, 8, 500, 22);
+	(void)run_scene("tiny", &ts.s, 2000, 8, 500, 22);
 	ts.s.ntris = 1;
-	run_scene("one triangle", &ts.s, 2000, 8, 500, 23);
+	(void)run_scene("one triangle", &ts.s, 2000, 8, 500, 23);
 	ts.s.ntris = 0;
-	run_scene("shapes only", &ts.s, 2000, 8, 500, 24);
+	(void)run_scene("shapes only", &ts.s, 2000, 8, 500, 24);
 	ts_free(&ts);
 	run_mesh("meshes/CornellBox-Original.obj", em ? 3000 : 100000, em ? 16 : 64, em ? 200 : 2000, 26);
 	return t_done();

@@ -45,14 +45,55 @@ static inline int wt_ok(const struct ray *r, const struct hit *got, const struct
 	return hit_on_edge(got) || hit_on_edge(want);
 }
 
-/* Decoded child boxes contain the exact boxes (union of the padded triangle
- * boxes below); every triangle in exactly one leaf (1..4 compact, 1..8 fast),
- * whose fast vertex table holds its exact vertices. */
+/* Whether point p is in a leaf referencing triangle tri that is reached
+ * through decoded boxes that all contain p: what a ray hitting tri at p
+ * needs of the tree. */
+static int point_found(const struct accel *acc, v3 p, uint32_t tri)
+{
+	uint32_t stack[4 * BVH_DEPTH_MAX + 4];
+	int sp = 0;
+	stack[sp++] = 0;
+	while (sp > 0) {
+		const struct bvh_qnode *n = &acc->qnodes[stack[--sp]];
+		for (int c = 0; c < 4; c++) {
+			uint32_t ref = n->child[c];
+			if (ref == BVH_EMPTY)
+				continue;
+			box3 d = bvh_qdecode(n, c);
+			if (p.x < d.lo.x || p.y < d.lo.y || p.z < d.lo.z || p.x > d.hi.x || p.y > d.hi.y || p.z > d.hi.z)
+				continue;
+			if (!(ref & BVH_LEAF)) {
+				stack[sp++] = ref;
+				continue;
+			}
+			uint32_t f = ref & ~BVH_LEAF, cnt = bvh_qcount(n, c);
+			if (acc->leaf) {
+				const struct bvh_fleaf *fl = (const struct bvh_fleaf *)(const void *)(acc->leaf + f);
+				f = fl->first;
+				cnt = fl->count;
+			}
+			for (uint32_t j = f; j < f + cnt; j++)
+				if (acc->prim_index[j] == tri)
+					return 1;
+		}
+	}
+	return 0;
+}
+
+/* The tree over the leaves: every triangle in at least one leaf (exactly
+ * one without spatial splits), never twice in one, acc.nrefs references in
+ * all, leaves of 1..4 (compact) or 1..8 (fast) whose fast vertex table
+ * holds their exact vertices; decoded child boxes contain the exact boxes
+ * (union of the padded triangle boxes below) when no triangle is split,
+ * and with splits too every point sampled on a triangle is found in one of
+ * its leaves through boxes that contain it (point_found). */
 static void check_qtree(const char *name, const struct accel *acc, const struct scene *s)
 {
 	uint32_t nq = acc->nqnodes;
+	int split = acc->nrefs != s->ntris;
 	box3 *exact = malloc((nq ? nq : 1) * sizeof *exact);
-	uint8_t *seen = calloc(s->ntris ? s->ntris : 1, 1);
+	uint32_t *seen = calloc(s->ntris ? s->ntris : 1, sizeof *seen);
+	long refs = 0, lost = 0, points = 0;
 	v3 pad = v3_splat(bvh_pad(s));
 	long bad_box = 0, bad_leaf = 0, bad_ref = 0, planes = 0;
 	/* children have larger indices (breadth-first): go backwards */
@@ -77,9 +118,12 @@ static void check_qtree(const char *name, const struct accel *acc, const struct 
 						bad_leaf++;
 				}
 				for (uint32_t j = f; j < f + cnt; j++) {
-					if (j >= s->ntris) { bad_leaf++; continue; }
+					if (j >= acc->nrefs) { bad_leaf++; continue; }
 					uint32_t k = acc->prim_index[j];
-					if (k >= s->ntris || seen[k]++) { bad_leaf++; continue; }
+					if (k >= s->ntris) { bad_leaf++; continue; }
+					seen[k]++, refs++;
+					for (uint32_t jj = f; jj < j; jj++)
+						bad_leaf += acc->prim_index[jj] == k;
 					for (int v = 0; v < 3; v++) {
 						v3 p = s->pos[s->tri[3 * k + v]];
 						cb = box3_grow(cb, p);
@@ -102,6 +146,8 @@ static void check_qtree(const char *name, const struct accel *acc, const struct 
 			}
 			box3 d = bvh_qdecode(n, c);
 			planes += 6;
+			if (split)   /* the exact boxes are the clipped ones: points below */
+				continue;
 			bad_box += (d.lo.x > cb.lo.x) + (d.lo.y > cb.lo.y) + (d.lo.z > cb.lo.z) +
 				   (d.hi.x < cb.hi.x) + (d.hi.y < cb.hi.y) + (d.hi.z < cb.hi.z);
 			nb = box3_union(nb, cb);
@@ -109,11 +155,25 @@ static void check_qtree(const char *name, const struct accel *acc, const struct 
 		exact[i] = nb;
 	}
 	for (uint32_t k = 0; k < s->ntris; k++)
-		bad_leaf += seen[k] != 1;
-	T_CHECK(bad_box == 0, "%s/%s: %ld of %ld decoded planes cut into the exact box", name,
-		accel_layout_name(acc->layout), bad_box, planes);
-	T_CHECK(bad_leaf == 0 && bad_ref == 0, "%s/%s: leaves cover each triangle once (%ld bad), refs (%ld bad)",
-		name, accel_layout_name(acc->layout), bad_leaf, bad_ref);
+		bad_leaf += split ? seen[k] < 1 : seen[k] != 1;
+	bad_leaf += refs != (long)acc->nrefs;
+	/* vertices, edge midpoints, centroid and three inner points */
+	static const float bary[10][3] = { { 1, 0, 0 }, { 0, 1, 0 }, { 0, 0, 1 }, { .5f, .5f, 0 }, { 0, .5f, .5f },
+					   { .5f, 0, .5f }, { 1 / 3.f, 1 / 3.f, 1 / 3.f }, { .8f, .1f, .1f },
+					   { .1f, .8f, .1f }, { .1f, .1f, .8f } };
+	for (uint32_t k = 0; k < s->ntris && nq; k++) {
+		v3 a = s->pos[s->tri[3 * k]], b = s->pos[s->tri[3 * k + 1]], c = s->pos[s->tri[3 * k + 2]];
+		for (int j = 0; j < 10; j++, points++)
+			lost += !point_found(acc, v3_add(v3_add(v3_scale(a, bary[j][0]), v3_scale(b, bary[j][1])),
+							 v3_scale(c, bary[j][2])), k);
+	}
+	T_CHECK(lost == 0, "%s/%s/%s: %ld of %ld points on triangles not found in their leaves", name,
+		accel_layout_name(acc->layout), accel_quality_name(acc->quality), lost, points);
+	T_CHECK(bad_box == 0, "%s/%s/%s: %ld of %ld decoded planes cut into the exact box", name,
+		accel_layout_name(acc->layout), accel_quality_name(acc->quality), bad_box, planes);
+	T_CHECK(bad_leaf == 0 && bad_ref == 0, "%s/%s/%s: leaves hold each triangle %s (%ld bad), refs (%ld bad)",
+		name, accel_layout_name(acc->layout), accel_quality_name(acc->quality), split ? "once or more" : "once",
+		bad_leaf, bad_ref);
 	free(exact);
 	free(seen);
 }
@@ -176,13 +236,13 @@ static void report(const char *what, const char *name, const struct accel *acc, 
 {
 	/* watertight build: a few grazing rays, ill-conditioned for both tests */
 	long allow = GLINT_WATERTIGHT ? n / 5000 + 1 : 0;
-	T_CHECK(k->close <= allow, "%s/%s %s: %ld of %d nearest hits differ beyond 1e-6", name,
-		accel_layout_name(acc->layout), what, k->close, n);
+	const char *ly = accel_layout_name(acc->layout), *q = accel_quality_name(acc->quality);
+	T_CHECK(k->close <= allow, "%s/%s/%s %s: %ld of %d nearest hits differ beyond 1e-6", name, ly, q, what,
+		k->close, n);
 	if (T_EXACT)
-		T_CHECK(k->exact == 0, "%s/%s %s: %ld of %d nearest hits not bit-identical", name,
-			accel_layout_name(acc->layout), what, k->exact, n);
-	T_CHECK(k->occ <= allow, "%s/%s %s: %ld of %d occlusion answers differ", name,
-		accel_layout_name(acc->layout), what, k->occ, n);
+		T_CHECK(k->exact == 0, "%s/%s/%s %s: %ld of %d nearest hits not bit-identical", name, ly, q, what,
+			k->exact, n);
+	T_CHECK(k->occ <= allow, "%s/%s/%s %s: %ld of %d occlusion answers differ", name, ly, q, what, k->occ, n);
 }
 
 /* All kernels of one layout on rays[0..n) against the reference answers. */
@@ -237,24 +297,39 @@ static void run_kernels(const char *name, const struct accel *acc, const struct 
 	free(occ);
 }
 
-/* One scene: ref, fast, compact; nrand random-family rays + a w x w camera
- * (and its shadow rays); nbrute of them also against brute force. */
-static void run_scene(const char *name, const struct scene *s, int nrand, int w, int nbrute, uint32_t seed)
+/* One scene: ref, then fast and compact in both qualities; nrand
+ * random-family rays + a w x w camera (and its shadow rays); nbrute of them
+ * also against brute force. Returns the high-quality fast tree's
+ * references per triangle (spatial splits), 0 when a build failed. */
+#define RUN_TREES 4
+static double run_scene(const char *name, const struct scene *s, int nrand, int w, int nbrute, uint32_t seed)
 {
-	struct tacc tr, tf, tc;
+	static const int lay[RUN_TREES] = { ACCEL_FAST, ACCEL_COMPACT, ACCEL_FAST, ACCEL_COMPACT };
+	static const int qual[RUN_TREES] = { ACCEL_QUALITY_HIGH, ACCEL_QUALITY_HIGH, ACCEL_QUALITY_MEDIUM,
+					     ACCEL_QUALITY_MEDIUM };
+	struct tacc tr, tq[RUN_TREES];
 	struct rt_err e;
 	int ok = ta_build(&tr, s, ACCEL_REF, &e) == 0;
 	T_CHECK(ok, "%s: ref build: %s", name, ok ? "" : e.msg);
-	int okf = ok && ta_build(&tf, s, ACCEL_FAST, &e) == 0;
-	T_CHECK(okf, "%s: fast build: %s", name, okf ? "" : e.msg);
-	int okc = okf && ta_build(&tc, s, ACCEL_COMPACT, &e) == 0;
-	T_CHECK(okc, "%s: compact build: %s", name, okc ? "" : e.msg);
-	if (!okc)
-		return;
-	const struct accel *accs[2] = { &tf.acc, &tc.acc };
-	for (int l = 0; l < 2; l++)
+	int built = 0;
+	for (; ok && built < RUN_TREES; built++) {
+		ok = ta_build_q(&tq[built], s, lay[built], qual[built], &e) == 0;
+		T_CHECK(ok, "%s: %s/%s build: %s", name, accel_layout_name(lay[built]), accel_quality_name(qual[built]),
+			ok ? "" : e.msg);
+	}
+	if (!ok) {
+		while (built-- > 0)
+			ta_free(&tq[built]);
+		return 0.0;
+	}
+	const struct accel *accs[RUN_TREES];
+	for (int l = 0; l < RUN_TREES; l++) {
+		accs[l] = &tq[l].acc;
 		if (s->ntris)
 			check_qtree(name, accs[l], s);
+		if (qual[l] == ACCEL_QUALITY_MEDIUM)
+			T_CHECK(accs[l]->nrefs == s->ntris, "%s: medium quality splits no triangle", name);
+	}
 
 	box3 bb = s->bounds;
 	for (uint32_t k = 0; k < s->nshapes; k++) {
@@ -285,16 +360,25 @@ static void run_scene(const char *name, const struct scene *s, int nrand, int w,
 			bad++;
 	}
 	T_CHECK(bad == 0, "%s: reference vs brute force: %ld of %d differ", name, bad, nbrute);
-	for (int l = 0; l < 2; l++) {
-		run_kernels(name, accs[l], s, rays, want, wocc, nrand, "random");
+	for (int l = 0; l < RUN_TREES; l++) {
+		/* the kernels are the same code on both trees: the medium ones take a
+		 * quarter of the random rays (the tests' time) */
+		run_kernels(name, accs[l], s, rays, want, wocc, qual[l] == ACCEL_QUALITY_MEDIUM ? nrand / 4 : nrand,
+			    "random");
 		run_kernels(name, accs[l], s, rays + nrand, want + nrand, wocc + nrand, ncam, "primary");
 		run_kernels(name, accs[l], s, rays + nrand + ncam, want + nrand + ncam, wocc + nrand + ncam, ncam, "shadow");
 	}
-	printf("# %s: %u tris, %d rays; fast %u nodes %.1f B/tri, compact %.1f B/tri\n", name, s->ntris, n,
-	       tf.acc.nqnodes, s->ntris ? (double)tf.acc.bytes / s->ntris : 0.0,
-	       s->ntris ? (double)tc.acc.bytes / s->ntris : 0.0);
+	double refs = s->ntris ? (double)accs[0]->nrefs / s->ntris : 1.0;
+	printf("# %s: %u tris, %d rays; high: fast %u nodes %.1f B/tri, compact %.1f B/tri, %.3f refs/tri; "
+	       "medium: fast %.1f B/tri, compact %.1f B/tri\n", name, s->ntris, n, accs[0]->nqnodes,
+	       s->ntris ? (double)accs[0]->bytes / s->ntris : 0.0, s->ntris ? (double)accs[1]->bytes / s->ntris : 0.0,
+	       refs, s->ntris ? (double)accs[2]->bytes / s->ntris : 0.0,
+	       s->ntris ? (double)accs[3]->bytes / s->ntris : 0.0);
 	free(rays); free(want); free(wocc);
-	ta_free(&tr); ta_free(&tf); ta_free(&tc);
+	ta_free(&tr);
+	for (int l = 0; l < RUN_TREES; l++)
+		ta_free(&tq[l]);
+	return refs;
 }
 
 static void run_mesh(const char *rel, int nrand, int w, int nbrute, uint32_t seed)
@@ -309,7 +393,7 @@ static void run_mesh(const char *rel, int nrand, int w, int nbrute, uint32_t see
 		T_CHECK(0, "cannot read %s", path);
 		return;
 	}
-	run_scene(rel, &ts.s, nrand, w, nbrute, seed);
+	(void)run_scene(rel, &ts.s, nrand, w, nbrute, seed);
 	ts_free(&ts);
 }
 

@@ -149,6 +149,22 @@ static inline void ts_synthetic(struct tscene *t, uint32_t seed, uint32_t nrand,
 	}
 }
 
+/* ts_synthetic's scene with nlong more triangles a little wider than a
+ * hair, each across the whole box in its own direction: what spatial splits
+ * are for. */
+static inline void ts_slivers(struct tscene *t, uint32_t seed, uint32_t nrand, uint32_t nlong)
+{
+	ts_synthetic(t, seed, nrand, 0);
+	struct rng r = { 0x51u ^ seed };
+	for (uint32_t i = 0; i < nlong; i++) {
+		v3 d = rng_dir(&r), o = v3_scale(v3_make(rng_range(&r, -1, 1), rng_range(&r, -1, 1), rng_range(&r, -1, 1)), 0.3f);
+		v3 side = v3_scale(rng_dir(&r), 0.01f);
+		uint32_t a = ts_v(t, v3_sub(o, v3_scale(d, 1.6f))), b = ts_v(t, v3_add(o, v3_scale(d, 1.6f)));
+		uint32_t c = ts_v(t, v3_add(v3_add(o, v3_scale(d, 1.5f)), side));
+		ts_tri(t, a, b, c);
+	}
+}
+
 /* Private OBJ reader: v and f (v, v/t, v//n, v/t/n, negative indices), fans. */
 static inline int ts_obj(struct tscene *t, const char *path)
 {
@@ -189,7 +205,7 @@ struct tacc {
 	void *block;
 };
 
-static inline int ta_build(struct tacc *ta, const struct scene *s, int layout, struct rt_err *e)
+static inline int ta_build_q(struct tacc *ta, const struct scene *s, int layout, int quality, struct rt_err *e)
 {
 	struct scene_counts c;
 	memset(&c, 0, sizeof c);
@@ -197,7 +213,12 @@ static inline int ta_build(struct tacc *ta, const struct scene *s, int layout, s
 	size_t need = accel_bytes(&c) + accel_scratch_bytes(&c);
 	ta->block = malloc(need);
 	arena_init(&ta->ar, ta->block, need);
-	return accel_build_layout(&ta->acc, s, (enum accel_layout)layout, &ta->ar, e);
+	return accel_build_layout(&ta->acc, s, (enum accel_layout)layout, (enum accel_quality)quality, &ta->ar, e);
+}
+
+static inline int ta_build(struct tacc *ta, const struct scene *s, int layout, struct rt_err *e)
+{
+	return ta_build_q(ta, s, layout, ACCEL_QUALITY_HIGH, e);
 }
 
 static inline void ta_free(struct tacc *ta) { free(ta->block); ta->block = NULL; }

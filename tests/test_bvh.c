@@ -114,10 +114,12 @@ static void test_memory(const struct scene *s)
 	struct scene_counts c;
 	memset(&c, 0, sizeof c);
 	c.ntris = s->ntris;
-	const int layouts[3] = { ACCEL_REF, ACCEL_FAST, ACCEL_COMPACT };
+	const int layouts[5] = { ACCEL_REF, ACCEL_FAST, ACCEL_COMPACT, ACCEL_FAST, ACCEL_COMPACT };
+	const int quality[5] = { ACCEL_QUALITY_MEDIUM, ACCEL_QUALITY_HIGH, ACCEL_QUALITY_HIGH, ACCEL_QUALITY_MEDIUM,
+				 ACCEL_QUALITY_MEDIUM };
 	size_t plan = accel_bytes(&c) + accel_scratch_bytes(&c);
 	unsigned char *block = malloc(plan + 64);
-	for (int li = 0; li < 3; li++) {
+	for (int li = 0; li < 5; li++) {
 		struct arena a;
 		struct accel acc;
 		struct rt_err e;
@@ -127,7 +129,7 @@ static void test_memory(const struct scene *s)
 		size_t mark = arena_mark(&a);
 		arena_init(&a, block + 3, plan + mark);
 		arena_alloc(&a, 5, 1);
-		int rc = accel_build_layout(&acc, s, (enum accel_layout)layouts[li], &a, &e);
+		int rc = accel_build_layout(&acc, s, (enum accel_layout)layouts[li], (enum accel_quality)quality[li], &a, &e);
 		T_CHECK(rc == 0, "%s: plan of %zu bytes suffices: %s", accel_layout_name(layouts[li]),
 			plan, rc ? e.msg : "");
 		T_CHECK(a.used - mark <= accel_bytes(&c), "%s: kept %zu <= accel_bytes %zu",
@@ -143,7 +145,8 @@ static void test_memory(const struct scene *s)
 			struct arena b;
 			arena_init(&b, block, sizes[k]);
 			memset(&e, 0, sizeof e);
-			rc = accel_build_layout(&acc, s, (enum accel_layout)layouts[li], &b, &e);
+			rc = accel_build_layout(&acc, s, (enum accel_layout)layouts[li], (enum accel_quality)quality[li], &b,
+						&e);
 			clean += rc != 0 && e.code == 1 && strstr(e.msg, "out of memory") && b.used == 0;
 		}
 		T_CHECK(clean == 4, "%s: arenas too small fail with a clear message (%d of 4): %s",
