@@ -9,9 +9,15 @@
 static size_t up64(size_t n) { return (n + ALIGN - 1) & ~(size_t)(ALIGN - 1); }
 
 
-size_t accel_bytes(const struct scene_counts *c)
+/* Most leaf references a build of quality q may make. */
+static uint32_t max_refs(uint32_t ntris, enum accel_quality q)
 {
-	uint32_t n = c->ntris, refs = bvh_split_refs(n);
+	return q == ACCEL_QUALITY_HIGH ? bvh_split_refs(ntris) : ntris;
+}
+
+size_t accel_bytes(const struct scene_counts *c, enum accel_quality q)
+{
+	uint32_t n = c->ntris, refs = max_refs(n, q);
 	size_t m = n ? n : 1;
 	size_t wide = up64(bvh_qnodes_max(refs) * sizeof(struct bvh_qnode)) +
 		      up64(bvh_fleaf_words_max(refs) * sizeof(uint32_t)) + up64((refs ? refs : 1) * sizeof(uint32_t));
@@ -19,13 +25,13 @@ size_t accel_bytes(const struct scene_counts *c)
 	return (wide > ref ? wide : ref) + 4 * ALIGN;
 }
 
-size_t accel_scratch_bytes(const struct scene_counts *c)
+size_t accel_scratch_bytes(const struct scene_counts *c, enum accel_quality q)
 {
 	uint32_t n = c->ntris;
 	/* the build's own scratch, then the collapse's, then a copy of the
 	 * final arrays (they are moved down over the scratch at the end) */
-	return bvh_build2_bytes(n, bvh_split_refs(n)) + bvh_collapse_scratch_bytes(bvh_split_refs(n)) +
-	       accel_bytes(c) + ALIGN;
+	return bvh_build2_bytes(n, max_refs(n, q)) + bvh_collapse_scratch_bytes(max_refs(n, q)) +
+	       accel_bytes(c, q) + ALIGN;
 }
 
 int accel_layout_parse(const char *name)
@@ -50,15 +56,16 @@ int accel_quality_parse(const char *name)
 
 const char *accel_quality_name(int quality) { return quality == ACCEL_QUALITY_HIGH ? "high" : "medium"; }
 
-static int too_small(struct rt_err *e, const struct arena *a, const struct scene *s, size_t mark)
+static int too_small(struct rt_err *e, const struct arena *a, const struct scene *s, enum accel_quality q,
+		     size_t mark)
 {
 	struct scene_counts c;
 	memset(&c, 0, sizeof c);
 	c.ntris = s->ntris;
 	return rt_fail_rt(e, "BVH build: out of memory: %u triangles need up to %zu bytes "
 			  "(%zu kept, %zu scratch) but the arena has %zu of %zu bytes free",
-			  s->ntris, accel_bytes(&c) + accel_scratch_bytes(&c), accel_bytes(&c),
-			  accel_scratch_bytes(&c), a->size - mark, a->size);
+			  s->ntris, accel_bytes(&c, q) + accel_scratch_bytes(&c, q), accel_bytes(&c, q),
+			  accel_scratch_bytes(&c, q), a->size - mark, a->size);
 }
 
 /* The final arrays are built as the last scratch blocks, then moved down to
@@ -88,11 +95,11 @@ int accel_build_layout(struct accel *acc, const struct scene *s, enum accel_layo
 	size_t mark = arena_mark(a);
 	struct bvh2 b;
 	/* the reference tree keeps each triangle in one leaf: an independent check */
-	uint32_t max_refs = acc->quality == ACCEL_QUALITY_HIGH ? bvh_split_refs(s->ntris) : s->ntris;
-	int rc = bvh_build2(&b, s, layout == ACCEL_FAST ? BVH_LEAF_MAX : BVH_LEAF_MAX4, max_refs, a, e);
+	enum accel_quality qual = (enum accel_quality)acc->quality;
+	int rc = bvh_build2(&b, s, layout == ACCEL_FAST ? BVH_LEAF_MAX : BVH_LEAF_MAX4, max_refs(s->ntris, qual), a, e);
 	if (rc) {
 		arena_reset(a, mark);
-		return rc == -1 ? too_small(e, a, s, mark) : -1;
+		return rc == -1 ? too_small(e, a, s, qual, mark) : -1;
 	}
 	acc->nleaves = b.nleaves;
 	acc->nrefs = b.nrefs;
@@ -108,7 +115,7 @@ int accel_build_layout(struct accel *acc, const struct scene *s, enum accel_layo
 		uint32_t *pi = arena_alloc(a, up64(n * sizeof *pi), ALIGN);
 		if (!nodes || !pi) {
 			arena_reset(a, mark);
-			return too_small(e, a, s, mark);
+			return too_small(e, a, s, qual, mark);
 		}
 		memcpy(nodes, b.nodes, b.nnodes * sizeof *nodes);
 		memcpy(pi, b.prim_index, n * sizeof *pi);
@@ -130,13 +137,13 @@ int accel_build_layout(struct accel *acc, const struct scene *s, enum accel_layo
 	uint32_t *pi = arena_alloc(a, up64(pbytes), ALIGN);
 	if (!q || !pi || (lmax && !leaf)) {
 		arena_reset(a, mark);
-		return too_small(e, a, s, mark);
+		return too_small(e, a, s, qual, mark);
 	}
 	memcpy(pi, b.prim_index, pbytes);
 	size_t words;
 	if (bvh_collapse(&b, s, q, leaf, &words, a, e)) {
 		arena_reset(a, mark);
-		return too_small(e, a, s, mark);
+		return too_small(e, a, s, qual, mark);
 	}
 	/* 3 words of slack: a 16-byte load at the last record's zero word
 	 * stays inside the array */

@@ -1,6 +1,6 @@
 /* accel.h - ray queries against the scene: closest hit and any hit.
  *
- *   size_t need = accel_bytes(&counts) + accel_scratch_bytes(&counts);  // memory plan
+ *   size_t need = accel_bytes(&counts, q) + accel_scratch_bytes(&counts, q);  // memory plan
  *   accel_build(&acc, &scene, &arena, &err);   // BVH; scratch is released before it returns
  *   if (accel_intersect(&acc, &ray, &hit)) ... // nearest hit with tmin <= t <= tmax
  *   if (accel_occluded(&acc, &ray)) ...        // any hit with tmin <= t <= tmax
@@ -105,8 +105,9 @@ struct accel {
 	box3 bounds;               /* padded box of all triangles: rays missing it skip the tree */
 };
 
-size_t accel_bytes(const struct scene_counts *c);
-size_t accel_scratch_bytes(const struct scene_counts *c);
+/* The memory plan of a build of quality q (enum accel_quality), any layout. */
+size_t accel_bytes(const struct scene_counts *c, enum accel_quality q);
+size_t accel_scratch_bytes(const struct scene_counts *c, enum accel_quality q);
 int accel_build(struct accel *acc, const struct scene *s, struct arena *a, struct rt_err *e);
 int accel_build_layout(struct accel *acc, const struct scene *s, enum accel_layout layout,
 		       enum accel_quality quality, struct arena *a, struct rt_err *e);

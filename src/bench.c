@@ -603,7 +603,8 @@ int bench_main(int argc, char **argv, struct rt_err *e)
 	}
 	size_t n = (size_t)nrays;
 	/* memory plan: scene, the largest BVH with its build scratch, the rays and results */
-	size_t plan = scene_bytes(&counts) + accel_bytes(&counts) + accel_scratch_bytes(&counts) +
+	size_t plan = scene_bytes(&counts) + accel_bytes(&counts, ACCEL_QUALITY_HIGH) +
+		      accel_scratch_bytes(&counts, ACCEL_QUALITY_HIGH) +
 		      arena_need(n * sizeof(struct ray), 64) + 2 * arena_need(n * sizeof(struct hit), 64) +
 		      2 * arena_need(n, 64) + arena_need(file_bytes, 64) + 2 * arena_need(4 * n, 64) + 4096;
 	void *block = plat_mem_alloc(plan);

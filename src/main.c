@@ -242,11 +242,11 @@ struct plan {
 	size_t scene, accel, scratch, lights, film, image, total;
 };
 
-static void make_plan(struct plan *p, const struct scene_counts *c, int w, int h, int method)
+static void make_plan(struct plan *p, const struct scene_counts *c, int w, int h, int method, int quality)
 {
 	p->scene = scene_bytes(c);
-	p->accel = accel_bytes(c);
-	p->scratch = accel_scratch_bytes(c);
+	p->accel = accel_bytes(c, (enum accel_quality)quality);
+	p->scratch = accel_scratch_bytes(c, (enum accel_quality)quality);
 	p->lights = light_table_bytes(c->npoints + c->nemit_tris + c->nemit_shapes);
 	p->film = film_bytes(w, h, method == ITG_LIGHT);
 	p->image = arena_need((size_t)w * (size_t)h * 3 * sizeof(float), 16);
@@ -314,7 +314,7 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	/* the command line's method, else the scene's, else what the scene needs */
 	if (o.method == ITG_AUTO && counts.has_method)
 		o.method = counts.method;
-	make_plan(&plan, &counts, w, h, o.method);
+	make_plan(&plan, &counts, w, h, o.method, o.quality);
 	size_t budget = o.mem ? o.mem : plan.total;
 	if (o.stats)
 		plat_eprintf("memory plan: scene %.2f MiB, bvh %.2f MiB, then %.2f MiB of build scratch reused "

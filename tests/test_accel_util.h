@@ -210,7 +210,7 @@ static inline int ta_build_q(struct tacc *ta, const struct scene *s, int layout,
 	struct scene_counts c;
 	memset(&c, 0, sizeof c);
 	c.ntris = s->ntris;
-	size_t need = accel_bytes(&c) + accel_scratch_bytes(&c);
+	size_t need = accel_bytes(&c, (enum accel_quality)quality) + accel_scratch_bytes(&c, (enum accel_quality)quality);
 	ta->block = malloc(need);
 	arena_init(&ta->ar, ta->block, need);
 	return accel_build_layout(&ta->acc, s, (enum accel_layout)layout, (enum accel_quality)quality, &ta->ar, e);

@@ -117,9 +117,13 @@ static void test_memory(const struct scene *s)
 	const int layouts[5] = { ACCEL_REF, ACCEL_FAST, ACCEL_COMPACT, ACCEL_FAST, ACCEL_COMPACT };
 	const int quality[5] = { ACCEL_QUALITY_MEDIUM, ACCEL_QUALITY_HIGH, ACCEL_QUALITY_HIGH, ACCEL_QUALITY_MEDIUM,
 				 ACCEL_QUALITY_MEDIUM };
-	size_t plan = accel_bytes(&c) + accel_scratch_bytes(&c);
-	unsigned char *block = malloc(plan + 64);
+	size_t high = accel_bytes(&c, ACCEL_QUALITY_HIGH) + accel_scratch_bytes(&c, ACCEL_QUALITY_HIGH);
+	size_t medium = accel_bytes(&c, ACCEL_QUALITY_MEDIUM) + accel_scratch_bytes(&c, ACCEL_QUALITY_MEDIUM);
+	T_CHECK(medium <= high, "the medium quality plans no more than the high one (%zu, %zu)", medium, high);
+	unsigned char *block = malloc(high + 64);
 	for (int li = 0; li < 5; li++) {
+		enum accel_quality q = (enum accel_quality)quality[li];
+		size_t plan = accel_bytes(&c, q) + accel_scratch_bytes(&c, q);
 		struct arena a;
 		struct accel acc;
 		struct rt_err e;
@@ -132,8 +136,8 @@ static void test_memory(const struct scene *s)
 		int rc = accel_build_layout(&acc, s, (enum accel_layout)layouts[li], (enum accel_quality)quality[li], &a, &e);
 		T_CHECK(rc == 0, "%s: plan of %zu bytes suffices: %s", accel_layout_name(layouts[li]),
 			plan, rc ? e.msg : "");
-		T_CHECK(a.used - mark <= accel_bytes(&c), "%s: kept %zu <= accel_bytes %zu",
-			accel_layout_name(layouts[li]), a.used - mark, accel_bytes(&c));
+		T_CHECK(a.used - mark <= accel_bytes(&c, q), "%s/%s: kept %zu <= accel_bytes %zu",
+			accel_layout_name(layouts[li]), accel_quality_name(q), a.used - mark, accel_bytes(&c, q));
 		T_CHECK(a.peak - mark <= plan, "%s: peak %zu <= plan %zu",
 			accel_layout_name(layouts[li]), a.peak - mark, plan);
 		T_CHECK(a.used - mark >= acc.bytes && acc.bytes > 0, "%s: bytes %zu accounted",
@@ -162,6 +166,9 @@ int main(void)
 
 	ts_synthetic(&ts, 1, em ? 300 : 3000, 1);
 	compare_ref("synthetic", &ts.s, em ? 2000 : 10000, 11);
+	test_memory(&ts.s);
+	ts_free(&ts);
+	ts_slivers(&ts, 5, 1100, 64);   /* spatial splits add references: the plan still holds */
 	test_memory(&ts.s);
 	ts_free(&ts);
 
