@@ -44,8 +44,10 @@
  *                                            fewer lanes are left
  *   accel_*_stream                           ACCEL_MODE_AUTO: reorders a batch by
  *                                            direction octant and traces groups of
- *                                            3 to 8 coherent rays from one point
- *                                            (camera rays) as packets, the rest by
+ *                                            3 to 8 coherent rays (camera rays from
+ *                                            one point; rays from nearby points
+ *                                            within ~4 degrees, such as shadow rays
+ *                                            to one light) as packets, the rest by
  *                                            block traversal; accel_*_stream_mode
  *                                            forces ACCEL_MODE_SINGLE, ACCEL_MODE_PACKET
  *                                            (groups that are not coherent go singly)

@@ -7,7 +7,8 @@
  *    fewer are left active at a node the subtree is finished by the
  *    single-ray kernel (accel_trav.c), lane by lane.
  *  - streams: a batch is cut into chunks, bucketed by direction octant and
- *    traced as packets of 3 to 8 coherent rays from one point; the other
+ *    traced as packets of 3 to 8 coherent rays (coherent(): from one point,
+ *    or from several points in nearly one direction); the other
  *    rays (all of them on an ISA where packets do not pay, simd.h: armv7
  *    NEON) are gathered for the block traversal (accel_stream.c),
  *    ACCEL_STREAM_BLOCK at a time.
@@ -421,20 +422,28 @@ void accel_occluded_packet(const struct accel *acc, const struct ray *r, int n, 
 #define CHUNK 64
 
 /* Rays are worth a packet when they leave one point (a pinhole camera's
- * rays) with directions within ~25 degrees of the first one's: they then
- * mostly visit the same nodes. Rays from many points (bounces, shadow rays)
- * measured faster by block traversal even when their directions agree
- * (README's bench table: shadow rays to one light on the bunny 1.5x). */
+ * rays) with directions within ~25 degrees of the first one's, or leave
+ * several points (neighbouring pixels' shadow rays to one light) within ~4
+ * degrees: they then mostly visit the same nodes. Measured with spatial
+ * splits (stream mode, one thread, alternating runs): shadow rays 1.29x on
+ * sponza-interior, 1.66x on sponza, 1.13x on the teapot, 0.92x on the bunny,
+ * whose dense triangles part the rays at once; diffuse bounces, which seldom
+ * agree within 4 degrees, stayed at the block traversal (0.94-1.0x).
+ * Without spatial splits the block traversal had won even for the shadow
+ * rays. Criteria on squared cosines (no square roots). */
+#define PACKET_CONE_ONE_POINT 0.81f    /* cos^2 of ~25 degrees */
+#define PACKET_CONE_MANY_POINTS 0.995f /* cos^2 of ~4 degrees */
 static int coherent(const struct ray *r, int n)
 {
 	v3 d0 = r[0].d;
-	float l0 = v3_dot(d0, d0);
+	float l0 = v3_dot(d0, d0), cone = PACKET_CONE_ONE_POINT;
+	for (int i = 1; i < n; i++)
+		if (r[i].o.x != r[0].o.x || r[i].o.y != r[0].o.y || r[i].o.z != r[0].o.z)
+			cone = PACKET_CONE_MANY_POINTS;
 	for (int i = 1; i < n; i++) {
 		v3 d = r[i].d;
-		if (r[i].o.x != r[0].o.x || r[i].o.y != r[0].o.y || r[i].o.z != r[0].o.z)
-			return 0;
 		float c = v3_dot(d0, d);
-		if (!(c > 0.0f) || c * c < 0.81f * l0 * v3_dot(d, d))
+		if (!(c > 0.0f) || c * c < cone * l0 * v3_dot(d, d))
 			return 0;
 	}
 	return 1;
