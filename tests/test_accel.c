@@ -25,6 +25,19 @@ int main(void)
 	double refs = run_scene("slivers", &ts.s, em ? 2000 : 20000, em ? 8 : 32, em ? 100 : 500, 30);
 	T_CHECK(refs > 1.01, "slivers: spatial splits cut the long triangles (%.3f references per triangle)", refs);
 	ts_free(&ts);
+	/* a stack of 1200 sheets across the whole box, each box overlapping
+	 * hundreds of others: every spatial plane would cut every reference;
+	 * the references stay within the budget, the kernels agree */
+	ts_init(&ts, 4000, 1300);
+	for (int i = 0; i < 1200; i++) {
+		float z = -0.6f + 0.001f * (float)i;
+		uint32_t a = ts_v(&ts, v3_make(-1, -1, z)), b = ts_v(&ts, v3_make(1, -1, z + 0.2f));
+		uint32_t c = ts_v(&ts, v3_make(-1, 1, z + 0.1f));
+		ts_tri(&ts, a, b, c);
+	}
+	refs = run_scene("sheets", &ts.s, em ? 2000 : 20000, em ? 8 : 32, em ? 100 : 500, 31);
+	T_CHECK(refs >= 1.0 && refs <= 1.25 + 1e-9, "sheets: references within the budget (%.3f per triangle)", refs);
+	ts_free(&ts);
 	ts_synthetic(&ts, 2, 1, 1);
 	(void)run_scene("tiny", &ts.s, 2000, 8, 500, 22);
 	ts.s.ntris = 1;
