@@ -58,7 +58,11 @@
  *                                            all rays that reach it, which are then
  *                                            tested one by one (best for incoherent
  *                                            rays: diffuse bounces, scattered shadow
- *                                            rays); ~88 B per ray of per-thread state
+ *                                            rays); ~88 B per ray of per-thread state;
+ *                                            the rays of a stream go to it sorted by
+ *                                            octant, ACCEL_STREAM_SORT (16384) at a
+ *                                            time, so that a block's rays mostly want
+ *                                            the same child order (5 B per ray)
  *   accel_ref_*                              the binary tree, scalar, pbrt style:
  *                                            the simple reference for tests (needs
  *                                            accel_build_ref, which keeps the tree)

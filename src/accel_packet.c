@@ -433,15 +433,18 @@ void accel_occluded_packet(const struct accel *acc, const struct ray *r, int n, 
  * rays. Criteria on squared cosines (no square roots). */
 #define PACKET_CONE_ONE_POINT 0.81f    /* cos^2 of ~25 degrees */
 #define PACKET_CONE_MANY_POINTS 0.995f /* cos^2 of ~4 degrees */
-static int coherent(const struct ray *r, int n)
+static int coherent(const struct ray *cr, const uint8_t *idx, int n)
 {
-	v3 d0 = r[0].d;
+	const struct ray *r0 = &cr[idx[0]];
+	v3 d0 = r0->d;
 	float l0 = v3_dot(d0, d0), cone = PACKET_CONE_ONE_POINT;
-	for (int i = 1; i < n; i++)
-		if (r[i].o.x != r[0].o.x || r[i].o.y != r[0].o.y || r[i].o.z != r[0].o.z)
-			cone = PACKET_CONE_MANY_POINTS;
 	for (int i = 1; i < n; i++) {
-		v3 d = r[i].d;
+		const struct ray *r = &cr[idx[i]];
+		if (r->o.x != r0->o.x || r->o.y != r0->o.y || r->o.z != r0->o.z)
+			cone = PACKET_CONE_MANY_POINTS;
+	}
+	for (int i = 1; i < n; i++) {
+		v3 d = cr[idx[i]].d;
 		float c = v3_dot(d0, d);
 		if (!(c > 0.0f) || c * c < cone * l0 * v3_dot(d, d))
 			return 0;
@@ -483,9 +486,11 @@ static int stream_group(const struct ray *cr, const uint8_t *idx, int i, int end
 	int k = end - i < ACCEL_PACKET ? end - i : ACCEL_PACKET;
 	if (k < PACKET_MIN || (mode == ACCEL_MODE_AUTO && !GLINT_SIMD_PACKETS_PAY))
 		return 0;
+	if (mode != ACCEL_MODE_PACKET && !coherent(cr, idx + i, k))
+		return 0;
 	for (int j = 0; j < k; j++)
 		p[j] = cr[idx[i + j]];
-	return mode == ACCEL_MODE_PACKET || coherent(p, k) ? k : 0;
+	return k;
 }
 
 /* Rays of a batch waiting for the block traversal (accel_stream.c). */
@@ -509,6 +514,42 @@ static inline void pending_add(struct pending *q, uint32_t i, const struct accel
 		pending_flush(q, acc, rays, hits, occ);
 }
 
+/* Rays for the block traversal, gathered from up to ACCEL_STREAM_SORT rays
+ * of a batch and handed over in octant order (stable), so that a block's
+ * rays mostly share their octant and with it the order in which they want
+ * a node's children: the block goes down in one order for all of them.
+ * Measured on sponza-interior (block mode, one thread, against blocks in
+ * input order): diffuse bounces 1.48x, shadow rays 1.10x. */
+#ifndef ACCEL_STREAM_SORT
+#define ACCEL_STREAM_SORT 16384
+#endif
+struct block_sort { uint32_t id[ACCEL_STREAM_SORT]; uint8_t oct[ACCEL_STREAM_SORT]; int n; };
+static _Thread_local struct block_sort block_sort_state;
+
+size_t accel_sort_bytes(void) { return sizeof(struct block_sort); }
+
+static void sort_flush(struct block_sort *b, struct pending *q, const struct accel *acc, const struct ray *rays,
+		       struct hit *hits, uint8_t *occ)
+{
+	int cnt[8] = { 0 };
+	for (int i = 0; i < b->n; i++)
+		cnt[b->oct[i]]++;
+	for (int o = 0; o < 8; o++)
+		for (int i = 0; cnt[o] && i < b->n; i++)
+			if (b->oct[i] == o)
+				pending_add(q, b->id[i], acc, rays, hits, occ);
+	b->n = 0;
+}
+
+static inline void sort_add(struct block_sort *b, struct pending *q, uint32_t i, const struct accel *acc,
+			    const struct ray *rays, struct hit *hits, uint8_t *occ)
+{
+	b->id[b->n] = i;
+	b->oct[b->n++] = (uint8_t)octant(&rays[i]);
+	if (b->n == ACCEL_STREAM_SORT)
+		sort_flush(b, q, acc, rays, hits, occ);
+}
+
 /* One batch for either query (hits or occ is NULL): ACCEL_MODE_BLOCK sends
  * every ray to the block traversal; AUTO and PACKET trace the coherent
  * groups of each octant-sorted chunk as packets and the rest (AUTO: by
@@ -517,10 +558,13 @@ static void stream_batch(const struct accel *acc, const struct ray *rays, struct
 			 int n, enum accel_mode mode)
 {
 	struct pending q;
+	struct block_sort *bs = &block_sort_state;
 	q.n = 0;
+	bs->n = 0;
 	if (mode == ACCEL_MODE_BLOCK) {
 		for (int i = 0; i < n; i++)
-			pending_add(&q, (uint32_t)i, acc, rays, hits, occ);
+			sort_add(bs, &q, (uint32_t)i, acc, rays, hits, occ);
+		sort_flush(bs, &q, acc, rays, hits, occ);
 		pending_flush(&q, acc, rays, hits, occ);
 		return;
 	}
@@ -560,8 +604,9 @@ static void stream_batch(const struct accel *acc, const struct ray *rays, struct
 			}
 		for (int i = 0; i < m; i++)
 			if (left[i])
-				pending_add(&q, (uint32_t)(base + i), acc, rays, hits, occ);
+				sort_add(bs, &q, (uint32_t)(base + i), acc, rays, hits, occ);
 	}
+	sort_flush(bs, &q, acc, rays, hits, occ);
 	pending_flush(&q, acc, rays, hits, occ);
 }
 

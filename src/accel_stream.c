@@ -79,7 +79,7 @@ struct stream {
 };
 static _Thread_local struct stream stream_state;
 
-size_t accel_thread_bytes(void) { return sizeof(struct stream); }
+size_t accel_thread_bytes(void) { return sizeof(struct stream) + accel_sort_bytes(); }
 
 /* The block's rays; the ids of those that meet the scene's bounds start the
  * root's list. Returns that list's length. */

@@ -282,6 +282,8 @@ int accel_any1x(const struct accel *acc, const struct ray *r, const struct ray1 
 /* Ray streams (accel_stream.c): rays[map[0..n)] in blocks of up to
  * ACCEL_STREAM_BLOCK down the tree together; results to hits[map[i]] or
  * occ[map[i]]. */
+/* The octant sort's per-thread state before the block traversal (accel_packet.c). */
+size_t accel_sort_bytes(void);
 #ifndef ACCEL_STREAM_BLOCK
 #define ACCEL_STREAM_BLOCK 1024
 #endif

@@ -9,7 +9,9 @@
 #include "accel.h"
 #include "bench_rays.h"
 
-#define BENCH_CHUNK 1024       /* rays per work item (single/stream, secondary packets) */
+#define BENCH_CHUNK 1024       /* rays per work item (single rays, secondary packets) */
+#define BENCH_STREAM_CHUNK 16384  /* rays per stream call (stream, block): the stream sorts them
+				   * by octant before its blocks of ACCEL_STREAM_BLOCK (accel.h) */
 #define BENCH_MODES_MAX 4
 #define BENCH_REPS_MAX 15
 
@@ -278,11 +280,16 @@ static void trace_packet(const struct bench_job *j, const uint32_t *idx, int n)
 	}
 }
 
+static uint32_t job_chunk_rays(const struct bench_job *j)
+{
+	return j->mode == MODE_STREAM || j->mode == MODE_BLOCK ? BENCH_STREAM_CHUNK : BENCH_CHUNK;
+}
+
 static uint32_t job_chunks(const struct bench_job *j)
 {
 	if (j->tiles)
 		return (uint32_t)(j->h + 1) / 2;
-	return (j->n + BENCH_CHUNK - 1) / BENCH_CHUNK;
+	return (j->n + job_chunk_rays(j) - 1) / job_chunk_rays(j);
 }
 
 static enum accel_mode stream_mode(int mode) { return mode == MODE_BLOCK ? ACCEL_MODE_BLOCK : ACCEL_MODE_AUTO; }
@@ -300,7 +307,7 @@ static void run_chunk(const struct bench_job *j, uint32_t c)
 		}
 		return;
 	}
-	uint32_t lo = c * BENCH_CHUNK, hi = lo + BENCH_CHUNK < j->n ? lo + BENCH_CHUNK : j->n;
+	uint32_t k = job_chunk_rays(j), lo = c * k, hi = lo + k < j->n ? lo + k : j->n;
 	if (j->mode == MODE_SINGLE) {
 		for (uint32_t i = lo; i < hi; i++)
 			trace_single(j, i);

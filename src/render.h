@@ -57,7 +57,7 @@ int render_run(const struct itg_ctx *ctx, const struct render_opts *o, struct fi
 uint32_t render_camera_dims(const struct scene *s);
 /* Bytes each rendering thread keeps in static thread-local storage, outside
  * the memory block: its batch of samples, the path tracer's wavefront and
- * the block traversal's rays (about 0.45 MiB with the default ITG_BATCH). */
+ * the block traversal's rays and its octant sort (about 0.53 MiB by default). */
 size_t render_thread_bytes(void);
 
 #endif
