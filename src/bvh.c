@@ -31,7 +31,8 @@ struct range { uint32_t node, begin, end, cap, depth; box3 bb, cb; };
  * min and one max grow a bin by it. The build keeps them in prim_index
  * order (partition moves a box with its id), so both passes stream through
  * memory instead of gathering. */
-struct tbox { float lo[4], hi[4]; };
+struct tbox { _Alignas(16) float lo[4]; float hi[4]; };   /* 32 B; aligned for the f4 loads */
+_Static_assert(sizeof(struct tbox) == 32 && _Alignof(struct tbox) == 16, "tbox: two aligned rows");
 
 size_t bvh_build2_bytes(uint32_t n, uint32_t max_refs)
 {
@@ -243,10 +244,11 @@ static inline void tbox_grow(struct tbox *b, const float p[3])
 	for (int k = 0; k < 3; k++)
 		b->lo[k] = mn(b->lo[k], p[k]), b->hi[k] = mx(b->hi[k], p[k]);
 }
+/* the bins' growth (binset_grow): one min and one max of the rows */
 static inline void tbox_union(struct tbox *a, const struct tbox *b)
 {
-	for (int k = 0; k < 3; k++)
-		a->lo[k] = mn(a->lo[k], b->lo[k]), a->hi[k] = mx(a->hi[k], b->hi[k]);
+	f4_st(a->lo, f4_mn(f4_ld(a->lo), f4_ld(b->lo)));
+	f4_st(a->hi, f4_mx(f4_ld(a->hi), f4_ld(b->hi)));
 }
 static inline float tbox_area(const struct tbox *b)
 {
@@ -305,6 +307,12 @@ static float overlap_area(const struct bounds *sb)
 
 struct spatial { int axis; float plane, cost; };
 
+/* Bin of a scaled coordinate f, clamped to [0, BVH_SPATIAL_BINS). */
+static inline int spatial_bin(float f)
+{
+	return f < 0.0f ? 0 : f >= (float)BVH_SPATIAL_BINS ? BVH_SPATIAL_BINS - 1 : (int)f;
+}
+
 /* The cheapest spatial split of refs [begin, end) in box bb, by the SAH of
  * BVH_SPATIAL_BINS bins per axis over bb: each reference's box is cut at
  * the planes it spans, its pieces grow the bins they fall in, and it
@@ -323,9 +331,7 @@ static struct spatial spatial_find(const struct tbox *tb, uint32_t begin, uint32
 		for (int j = 0; j < BVH_SPATIAL_BINS; j++)
 			tbox_empty(&bin[j]);
 		for (uint32_t i = begin; i < end; i++) {
-			float f0 = (tb[i].lo[k] - lo) * inv, f1 = (tb[i].hi[k] - lo) * inv;
-			int j0 = f0 < 0.0f ? 0 : f0 >= (float)BVH_SPATIAL_BINS ? BVH_SPATIAL_BINS - 1 : (int)f0;
-			int j1 = f1 < 0.0f ? 0 : f1 >= (float)BVH_SPATIAL_BINS ? BVH_SPATIAL_BINS - 1 : (int)f1;
+			int j0 = spatial_bin((tb[i].lo[k] - lo) * inv), j1 = spatial_bin((tb[i].hi[k] - lo) * inv);
 			/* a reference across planes: its box cut at them (the
 			 * triangle is clipped exactly only at the plane chosen,
 			 * spatial_partition; clipping it here too found the same
