@@ -195,52 +195,65 @@ static float halton_get(const struct smp *s, uint32_t pixel, uint32_t index, uin
 
 /* ---- Sobol ---- */
 
-static uint32_t rev32(uint32_t x)
+static inline uint32_t rev32(uint32_t x)
 {
-	x = (x << 16) | (x >> 16);
-	x = ((x & 0x00ff00ffU) << 8) | ((x & 0xff00ff00U) >> 8);
+	x = (x << 24) | ((x & 0xff00U) << 8) | ((x >> 8) & 0xff00U) | (x >> 24);   /* a byte swap, one instruction where there is one */
 	x = ((x & 0x0f0f0f0fU) << 4) | ((x & 0xf0f0f0f0U) >> 4);
 	x = ((x & 0x33333333U) << 2) | ((x & 0xccccccccU) >> 2);
 	x = ((x & 0x55555555U) << 1) | ((x & 0xaaaaaaaaU) >> 1);
 	return x;
 }
 
-/* Nested uniform (Owen) scramble of the bits of x, most significant first:
- * in bit-reversed order, a hash whose every output bit depends only on the
- * input bits below it (additions and multiplications carry upwards only)
- * flips bit j by a function of the bits above j in x (Laine & Karras 2011;
- * the constants of Burley 2020). */
-static uint32_t owen32(uint32_t x, uint32_t seed)
+/* Nested uniform (Owen) scramble of the bits of a fraction, most
+ * significant first, done on its bit reversal r: a hash whose every output
+ * bit depends only on the input bits below it (additions and
+ * multiplications carry upwards only) flips bit j by a function of the bits
+ * above j in the fraction (Laine & Karras 2011; the constants of Burley
+ * 2020). Takes and returns bit-reversed fractions, so that a chain of
+ * scrambles and Sobol dimensions reverses bits only at its two ends. */
+static uint32_t owen_rev(uint32_t r, uint32_t seed)
 {
-	x = rev32(x);
-	x ^= x * 0x3d20adeaU;
-	x += seed;
-	x *= (seed >> 16) | 1U;
-	x ^= x * 0x05526c56U;
-	x ^= x * 0x53a22864U;
-	return rev32(x);
+	r ^= r * 0x3d20adeaU;
+	r += seed;
+	r *= (seed >> 16) | 1U;
+	r ^= r * 0x05526c56U;
+	r ^= r * 0x53a22864U;
+	return r;
 }
 
-/* The first two Sobol dimensions as 32-bit fractions: dimension 0 is the
- * bit reversal (van der Corput); dimension 1 multiplies by the Pascal
- * matrix mod 2, whose columns are v_0 = 2^31, v_{j+1} = v_j ^ (v_j >> 1). */
-static uint32_t sobol2(uint32_t i, int d)
+/* The first two Sobol dimensions of index i, bit-reversed (bit j = the
+ * fraction's bit 2^-(j+1)). Dimension 0 is the van der Corput sequence: i
+ * itself. Dimension 1 multiplies by the Pascal matrix mod 2, whose column k
+ * has bit j set when j is a submask of k (Lucas' theorem): bit j of the
+ * result is the XOR of the bits k of i that are supermasks of j, which five
+ * shift-and-XOR steps give (one per bit of j), where the textbook loop over
+ * generator columns takes one unpredictable branch per bit of i. test_smp
+ * checks both against that loop. */
+static uint32_t sobol2_rev(uint32_t i, int d)
 {
 	if (d == 0)
-		return rev32(i);
-	uint32_t x = 0, v = 0x80000000U;
-	for (; i; i >>= 1, v ^= v >> 1)
-		if (i & 1)
-			x ^= v;
-	return x;
+		return i;
+	i ^= (i >> 1) & 0x55555555U;
+	i ^= (i >> 2) & 0x33333333U;
+	i ^= (i >> 4) & 0x0f0f0f0fU;
+	i ^= (i >> 8) & 0x00ff00ffU;
+	i ^= (i >> 16) & 0x0000ffffU;
+	return i;
+}
+
+/* Sample `index` of a 2-D Owen-scrambled Sobol pair (the dimensions dim and
+ * dim ^ 1 share the scrambled index), as a 32-bit fraction. */
+static uint32_t sobol_owen(uint32_t index, uint32_t dim, uint32_t index_seed, uint32_t seed)
+{
+	uint32_t si = rev32(owen_rev(rev32(index), index_seed));
+	return rev32(owen_rev(sobol2_rev(si, (int)(dim & 1)), seed));
 }
 
 static float sobol_get(uint32_t seed, uint32_t pixel, uint32_t index, uint32_t dim)
 {
 	uint32_t pair = dim >> 1;
-	uint32_t si = owen32(index, mix3(seed, pixel, pair * 2 + 0x1000U));
-	uint32_t x = owen32(sobol2(si, (int)(dim & 1)), mix3(seed ^ 0xa511e9b3U, pixel, dim));
-	return smp_to_float(x);
+	return smp_to_float(sobol_owen(index, dim, mix3(seed, pixel, pair * 2 + 0x1000U),
+				       mix3(seed ^ 0xa511e9b3U, pixel, dim)));
 }
 
 /* ---- blue noise ---- */
@@ -263,8 +276,8 @@ static uint32_t blue_dither(const struct smp *s, uint32_t pixel, uint32_t dim)
 static float blue_get(const struct smp *s, uint32_t pixel, uint32_t index, uint32_t dim)
 {
 	uint32_t pair = dim >> 1;
-	uint32_t si = owen32(index, mix3(s->seed, 0x7fffffffU, pair * 2 + 0x1000U));
-	uint32_t x = owen32(sobol2(si, (int)(dim & 1)), mix3(s->seed ^ 0xa511e9b3U, 0x7fffffffU, dim));
+	uint32_t x = sobol_owen(index, dim, mix3(s->seed, 0x7fffffffU, pair * 2 + 0x1000U),
+				mix3(s->seed ^ 0xa511e9b3U, 0x7fffffffU, dim));
 	return smp_to_float(x + blue_dither(s, pixel, dim));
 }
 

@@ -75,6 +75,22 @@ static void sobol_nets(int kind)
 						bad += cnt[c] != 1;
 				}
 			}
+	/* one pixel's first pair up to 4096 samples: the Sobol dimension's high
+	 * index bits (smp.c computes it by a transform, not the column loop) */
+	static int cnt[4096];
+	for (int k = 9; k <= 12; k++) {
+		uint32_t n = 1u << k;
+		for (int a = 0; a <= k; a++) {
+			memset(cnt, 0, sizeof cnt);
+			for (uint32_t i = 0; i < n; i++) {
+				uint32_t x = (uint32_t)(smp_get(&s, 5, i, 0) * (float)(1u << a));
+				uint32_t y = (uint32_t)(smp_get(&s, 5, i, 1) * (float)(1u << (k - a)));
+				cnt[y * (1u << a) + x]++;
+			}
+			for (uint32_t c = 0; c < n; c++)
+				bad += cnt[c] != 1;
+		}
+	}
 	T_CHECK(bad == 0, "%s: %d empty or doubled elementary intervals in the first 2^k samples",
 		smp_kind_name(kind), bad);
 }
