@@ -70,6 +70,13 @@ static inline float itg_next(struct itg_ctx *c)
 	return smp_get(c->smp, c->pixel, c->index, c->dim++);
 }
 
+/* The next n sample dimensions at once (smp_fill: pairs share work). */
+static inline void itg_next_n(struct itg_ctx *c, uint32_t n, float *u)
+{
+	smp_fill(c->smp, c->pixel, c->index, c->dim, n, u);
+	c->dim += n;
+}
+
 v3 itg_whitted(struct itg_ctx *c, const struct ray *r);
 v3 itg_distrib(struct itg_ctx *c, const struct ray *r);
 v3 itg_path(struct itg_ctx *c, const struct ray *r);

@@ -140,8 +140,7 @@ static void vertex(struct itg_ctx *c, struct path *p, int i, const struct hit *h
 	uint32_t nee_dims = c[i].light_select == LSEL_ALL ? 1 + 2 * (nl < NEE_PAIRS ? nl : NEE_PAIRS) : 3;
 	float u[1 + 2 * NEE_PAIRS + 4];
 	uint32_t nd = use_nee ? nee_dims : 0;
-	for (uint32_t k = 0; k < nd + 4; k++)
-		u[k] = itg_next(&c[i]);
+	itg_next_n(&c[i], nd + 4, u);
 	int lobes = mat_lobes(m);
 	if (use_nee && (lobes & (MAT_LOBE_DIFFUSE | MAT_LOBE_GLOSSY))) {
 		pt->did_nee = 1;

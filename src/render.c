@@ -55,19 +55,15 @@ static int pixel_done(const struct render_opts *o, const struct film *f, size_t 
  * integrator's first dimension. */
 static struct ray camera_ray(struct itg_ctx *c, int filter, int x, int y, int lens, int motion)
 {
-	float dx, dy;
-	filter_offset(filter, smp_get(c->smp, c->pixel, c->index, 0), smp_get(c->smp, c->pixel, c->index, 1),
-		      &dx, &dy);
-	float px = (float)x + 0.5f + dx, py = (float)y + 0.5f + dy;
-	float lu = 0.5f, lv = 0.5f, t = 0.0f;
-	c->dim = 2;
-	if (lens) {
-		lu = itg_next(c);
-		lv = itg_next(c);
-	}
+	float dx, dy, u[5] = { 0.0f, 0.0f, 0.5f, 0.5f, 0.0f };   /* pixel area, lens, time */
+	uint32_t n = lens ? 4 : 2;
+	smp_fill(c->smp, c->pixel, c->index, 0, n, u);
 	if (motion)
-		t = itg_next(c);
-	return cam_ray(c->cam, px, py, lu, lv, t);
+		u[4] = smp_get(c->smp, c->pixel, c->index, n++);
+	c->dim = n;
+	filter_offset(filter, u[0], u[1], &dx, &dy);
+	float px = (float)x + 0.5f + dx, py = (float)y + 0.5f + dy;
+	return cam_ray(c->cam, px, py, u[2], u[3], u[4]);
 }
 
 /* A tile's samples in batches: the camera rays of up to ITG_BATCH (pixel,

@@ -241,19 +241,32 @@ static uint32_t sobol2_rev(uint32_t i, int d)
 	return i;
 }
 
-/* Sample `index` of a 2-D Owen-scrambled Sobol pair (the dimensions dim and
- * dim ^ 1 share the scrambled index), as a 32-bit fraction. */
-static uint32_t sobol_owen(uint32_t index, uint32_t dim, uint32_t index_seed, uint32_t seed)
+/* The Owen-scrambled index that the two dimensions of a pair share. */
+static uint32_t sobol_index(uint32_t index, uint32_t index_seed)
 {
-	uint32_t si = rev32(owen_rev(rev32(index), index_seed));
+	return rev32(owen_rev(rev32(index), index_seed));
+}
+
+/* Dimension dim (its pair's scrambled index si) as a scrambled 32-bit fraction. */
+static uint32_t sobol_dim(uint32_t si, uint32_t dim, uint32_t seed)
+{
 	return rev32(owen_rev(sobol2_rev(si, (int)(dim & 1)), seed));
+}
+
+static uint32_t pair_seed(uint32_t seed, uint32_t pixel, uint32_t dim)
+{
+	return mix3(seed, pixel, (dim >> 1) * 2 + 0x1000U);
+}
+
+static uint32_t dim_seed(uint32_t seed, uint32_t pixel, uint32_t dim)
+{
+	return mix3(seed ^ 0xa511e9b3U, pixel, dim);
 }
 
 static float sobol_get(uint32_t seed, uint32_t pixel, uint32_t index, uint32_t dim)
 {
-	uint32_t pair = dim >> 1;
-	return smp_to_float(sobol_owen(index, dim, mix3(seed, pixel, pair * 2 + 0x1000U),
-				       mix3(seed ^ 0xa511e9b3U, pixel, dim)));
+	uint32_t si = sobol_index(index, pair_seed(seed, pixel, dim));
+	return smp_to_float(sobol_dim(si, dim, dim_seed(seed, pixel, dim)));
 }
 
 /* ---- blue noise ---- */
@@ -273,11 +286,13 @@ static uint32_t blue_dither(const struct smp *s, uint32_t pixel, uint32_t dim)
 	return x * 0xc13fa9a9U + y * 0x91e10da6U + (sh & 0xffff0000U);
 }
 
+/* Blue noise: one Sobol sequence for all pixels, shifted per pixel. */
+#define BLUE_PIXEL 0x7fffffffU
+
 static float blue_get(const struct smp *s, uint32_t pixel, uint32_t index, uint32_t dim)
 {
-	uint32_t pair = dim >> 1;
-	uint32_t x = sobol_owen(index, dim, mix3(s->seed, 0x7fffffffU, pair * 2 + 0x1000U),
-				mix3(s->seed ^ 0xa511e9b3U, 0x7fffffffU, dim));
+	uint32_t si = sobol_index(index, pair_seed(s->seed, BLUE_PIXEL, dim));
+	uint32_t x = sobol_dim(si, dim, dim_seed(s->seed, BLUE_PIXEL, dim));
 	return smp_to_float(x + blue_dither(s, pixel, dim));
 }
 
@@ -295,5 +310,25 @@ float smp_get(const struct smp *s, uint32_t pixel, uint32_t index, uint32_t dim)
 		return blue_get(s, pixel, index, dim);
 	default:
 		return smp_to_float(rnd(s, pixel, index, dim));
+	}
+}
+
+void smp_fill(const struct smp *s, uint32_t pixel, uint32_t index, uint32_t dim, uint32_t n, float *out)
+{
+	if (s->kind != SMP_SOBOL && s->kind != SMP_BLUE) {
+		for (uint32_t k = 0; k < n; k++)
+			out[k] = smp_get(s, pixel, index, dim + k);
+		return;
+	}
+	/* Sobol and blue noise: a pair's scrambled index once for its two dimensions */
+	uint32_t spix = s->kind == SMP_SOBOL ? pixel : BLUE_PIXEL, si = 0, pair = UINT32_MAX;
+	for (uint32_t k = 0; k < n; k++) {
+		uint32_t d = dim + k;
+		if (d >> 1 != pair) {
+			pair = d >> 1;
+			si = sobol_index(index, pair_seed(s->seed, spix, d));
+		}
+		uint32_t x = sobol_dim(si, d, dim_seed(s->seed, spix, d));
+		out[k] = smp_to_float(s->kind == SMP_SOBOL ? x : x + blue_dither(s, pixel, d));
 	}
 }

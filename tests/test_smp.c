@@ -22,6 +22,18 @@ static void range_and_determinism(int kind)
 			}
 	T_CHECK(bad == 0, "%s: %d values outside [0,1)", smp_kind_name(kind), bad);
 	T_CHECK(diff == 0, "%s: %d values differ between two identical samplers", smp_kind_name(kind), diff);
+	/* smp_fill: the values of smp_get, bit for bit, from odd and even first dimensions */
+	int fill_diff = 0;
+	for (uint32_t p = 0; p < 20; p++)
+		for (uint32_t i = 0; i < 20; i++)
+			for (uint32_t d0 = 0; d0 < 9; d0++)
+				for (uint32_t n = 0; n <= 7; n++) {
+					float u[7];
+					smp_fill(&s, p * 7919u, i, d0, n, u);
+					for (uint32_t k = 0; k < n; k++)
+						fill_diff += u[k] != smp_get(&s, p * 7919u, i, d0 + k);
+				}
+	T_CHECK(fill_diff == 0, "%s: %d smp_fill values differ from smp_get", smp_kind_name(kind), fill_diff);
 	/* a different seed changes the values (regular grids excepted: dims 0,1 are fixed) */
 	struct smp s3;
 	smp_init(&s3, kind, 8, 16);
