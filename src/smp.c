@@ -68,10 +68,11 @@ const char *smp_kind_name(int kind)
 	return kind >= 0 && kind < SMP_COUNT ? names[kind] : "?";
 }
 
-static uint32_t mix3(uint32_t a, uint32_t b, uint32_t c)
-{
-	return smp_hash(smp_hash(a ^ (b * 0x9e3779b9U)) ^ (c * 0x85ebca6bU + 0x68e31da4U));
-}
+/* mix3(a, b, c) = mix_tail(mix_head(a, b), c): callers that hash many c
+ * for one (a, b) keep the head. */
+static uint32_t mix_head(uint32_t a, uint32_t b) { return smp_hash(a ^ (b * 0x9e3779b9U)); }
+static uint32_t mix_tail(uint32_t h, uint32_t c) { return smp_hash(h ^ (c * 0x85ebca6bU + 0x68e31da4U)); }
+static uint32_t mix3(uint32_t a, uint32_t b, uint32_t c) { return mix_tail(mix_head(a, b), c); }
 
 static uint32_t rnd(const struct smp *s, uint32_t pixel, uint32_t index, uint32_t dim)
 {
@@ -209,8 +210,9 @@ static inline uint32_t rev32(uint32_t x)
  * bit depends only on the input bits below it (additions and
  * multiplications carry upwards only) flips bit j by a function of the bits
  * above j in the fraction (Laine & Karras 2011; the constants of Burley
- * 2020). Takes and returns bit-reversed fractions, so that a chain of
- * scrambles and Sobol dimensions reverses bits only at its two ends. */
+ * 2020). Takes and returns bit-reversed fractions, which is the order the
+ * Sobol dimensions come in (sobol2_rev): a sample reverses its bits three
+ * times, not four. */
 static uint32_t owen_rev(uint32_t r, uint32_t seed)
 {
 	r ^= r * 0x3d20adeaU;
@@ -227,8 +229,9 @@ static uint32_t owen_rev(uint32_t r, uint32_t seed)
  * has bit j set when j is a submask of k (Lucas' theorem): bit j of the
  * result is the XOR of the bits k of i that are supermasks of j, which five
  * shift-and-XOR steps give (one per bit of j), where the textbook loop over
- * generator columns takes one unpredictable branch per bit of i. test_smp
- * checks both against that loop. */
+ * generator columns takes one unpredictable branch per bit of i. The two
+ * gave the same values for 5e7 random indices when this replaced the loop;
+ * test_smp checks the (0,2)-sequence property up to 4096 samples. */
 static uint32_t sobol2_rev(uint32_t i, int d)
 {
 	if (d == 0)
@@ -253,20 +256,17 @@ static uint32_t sobol_dim(uint32_t si, uint32_t dim, uint32_t seed)
 	return rev32(owen_rev(sobol2_rev(si, (int)(dim & 1)), seed));
 }
 
-static uint32_t pair_seed(uint32_t seed, uint32_t pixel, uint32_t dim)
-{
-	return mix3(seed, pixel, (dim >> 1) * 2 + 0x1000U);
-}
-
-static uint32_t dim_seed(uint32_t seed, uint32_t pixel, uint32_t dim)
-{
-	return mix3(seed ^ 0xa511e9b3U, pixel, dim);
-}
+/* The scramble seeds of a pair's index and of a dimension, from the heads
+ * pair_head / dim_head of (seed, pixel). */
+static uint32_t pair_head(uint32_t seed, uint32_t pixel) { return mix_head(seed, pixel); }
+static uint32_t dim_head(uint32_t seed, uint32_t pixel) { return mix_head(seed ^ 0xa511e9b3U, pixel); }
+static uint32_t pair_seed(uint32_t head, uint32_t dim) { return mix_tail(head, (dim >> 1) * 2 + 0x1000U); }
+static uint32_t dim_seed(uint32_t head, uint32_t dim) { return mix_tail(head, dim); }
 
 static float sobol_get(uint32_t seed, uint32_t pixel, uint32_t index, uint32_t dim)
 {
-	uint32_t si = sobol_index(index, pair_seed(seed, pixel, dim));
-	return smp_to_float(sobol_dim(si, dim, dim_seed(seed, pixel, dim)));
+	uint32_t si = sobol_index(index, pair_seed(pair_head(seed, pixel), dim));
+	return smp_to_float(sobol_dim(si, dim, dim_seed(dim_head(seed, pixel), dim)));
 }
 
 /* ---- blue noise ---- */
@@ -291,8 +291,8 @@ static uint32_t blue_dither(const struct smp *s, uint32_t pixel, uint32_t dim)
 
 static float blue_get(const struct smp *s, uint32_t pixel, uint32_t index, uint32_t dim)
 {
-	uint32_t si = sobol_index(index, pair_seed(s->seed, BLUE_PIXEL, dim));
-	uint32_t x = sobol_dim(si, dim, dim_seed(s->seed, BLUE_PIXEL, dim));
+	uint32_t si = sobol_index(index, pair_seed(pair_head(s->seed, BLUE_PIXEL), dim));
+	uint32_t x = sobol_dim(si, dim, dim_seed(dim_head(s->seed, BLUE_PIXEL), dim));
 	return smp_to_float(x + blue_dither(s, pixel, dim));
 }
 
@@ -322,13 +322,14 @@ void smp_fill(const struct smp *s, uint32_t pixel, uint32_t index, uint32_t dim,
 	}
 	/* Sobol and blue noise: a pair's scrambled index once for its two dimensions */
 	uint32_t spix = s->kind == SMP_SOBOL ? pixel : BLUE_PIXEL, si = 0, pair = UINT32_MAX;
+	uint32_t ph = pair_head(s->seed, spix), dh = dim_head(s->seed, spix);
 	for (uint32_t k = 0; k < n; k++) {
 		uint32_t d = dim + k;
 		if (d >> 1 != pair) {
 			pair = d >> 1;
-			si = sobol_index(index, pair_seed(s->seed, spix, d));
+			si = sobol_index(index, pair_seed(ph, d));
 		}
-		uint32_t x = sobol_dim(si, d, dim_seed(s->seed, spix, d));
+		uint32_t x = sobol_dim(si, d, dim_seed(dh, d));
 		out[k] = smp_to_float(s->kind == SMP_SOBOL ? x : x + blue_dither(s, pixel, d));
 	}
 }
