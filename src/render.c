@@ -56,11 +56,10 @@ static int pixel_done(const struct render_opts *o, const struct film *f, size_t 
 static struct ray camera_ray(struct itg_ctx *c, int filter, int x, int y, int lens, int motion)
 {
 	float dx, dy, u[5] = { 0.0f, 0.0f, 0.5f, 0.5f, 0.0f };   /* pixel area, lens, time */
-	uint32_t n = lens ? 4 : 2;
-	smp_fill(c->smp, c->pixel, c->index, 0, n, u);
+	c->dim = 0;
+	itg_next_n(c, lens ? 4 : 2, u);
 	if (motion)
-		u[4] = smp_get(c->smp, c->pixel, c->index, n++);
-	c->dim = n;
+		u[4] = itg_next(c);
 	filter_offset(filter, u[0], u[1], &dx, &dy);
 	float px = (float)x + 0.5f + dx, py = (float)y + 0.5f + dy;
 	return cam_ray(c->cam, px, py, u[2], u[3], u[4]);
