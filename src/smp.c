@@ -263,12 +263,6 @@ static uint32_t dim_head(uint32_t seed, uint32_t pixel) { return mix_head(seed ^
 static uint32_t pair_seed(uint32_t head, uint32_t dim) { return mix_tail(head, (dim >> 1) * 2 + 0x1000U); }
 static uint32_t dim_seed(uint32_t head, uint32_t dim) { return mix_tail(head, dim); }
 
-static float sobol_get(uint32_t seed, uint32_t pixel, uint32_t index, uint32_t dim)
-{
-	uint32_t si = sobol_index(index, pair_seed(pair_head(seed, pixel), dim));
-	return smp_to_float(sobol_dim(si, dim, dim_seed(dim_head(seed, pixel), dim)));
-}
-
 /* ---- blue noise ---- */
 
 /* R2 dither of pixel (x, y), shifted per dimension: 32-bit fixed point of
@@ -289,38 +283,11 @@ static uint32_t blue_dither(const struct smp *s, uint32_t pixel, uint32_t dim)
 /* Blue noise: one Sobol sequence for all pixels, shifted per pixel. */
 #define BLUE_PIXEL 0x7fffffffU
 
-static float blue_get(const struct smp *s, uint32_t pixel, uint32_t index, uint32_t dim)
+/* Dimensions dim .. dim + n - 1 of Sobol or blue noise: each pair's
+ * scrambled index once for its two dimensions, the (seed, pixel) hashes
+ * once per call. */
+static void sobol_fill(const struct smp *s, uint32_t pixel, uint32_t index, uint32_t dim, uint32_t n, float *out)
 {
-	uint32_t si = sobol_index(index, pair_seed(pair_head(s->seed, BLUE_PIXEL), dim));
-	uint32_t x = sobol_dim(si, dim, dim_seed(dim_head(s->seed, BLUE_PIXEL), dim));
-	return smp_to_float(x + blue_dither(s, pixel, dim));
-}
-
-float smp_get(const struct smp *s, uint32_t pixel, uint32_t index, uint32_t dim)
-{
-	switch (s->kind) {
-	case SMP_REGULAR:
-	case SMP_JITTER:
-		return grid_get(s, pixel, index, dim);
-	case SMP_HALTON:
-		return halton_get(s, pixel, index, dim);
-	case SMP_SOBOL:
-		return sobol_get(s->seed, pixel, index, dim);
-	case SMP_BLUE:
-		return blue_get(s, pixel, index, dim);
-	default:
-		return smp_to_float(rnd(s, pixel, index, dim));
-	}
-}
-
-void smp_fill(const struct smp *s, uint32_t pixel, uint32_t index, uint32_t dim, uint32_t n, float *out)
-{
-	if (s->kind != SMP_SOBOL && s->kind != SMP_BLUE) {
-		for (uint32_t k = 0; k < n; k++)
-			out[k] = smp_get(s, pixel, index, dim + k);
-		return;
-	}
-	/* Sobol and blue noise: a pair's scrambled index once for its two dimensions */
 	uint32_t spix = s->kind == SMP_SOBOL ? pixel : BLUE_PIXEL, si = 0, pair = UINT32_MAX;
 	uint32_t ph = pair_head(s->seed, spix), dh = dim_head(s->seed, spix);
 	for (uint32_t k = 0; k < n; k++) {
@@ -332,4 +299,33 @@ void smp_fill(const struct smp *s, uint32_t pixel, uint32_t index, uint32_t dim,
 		uint32_t x = sobol_dim(si, d, dim_seed(dh, d));
 		out[k] = smp_to_float(s->kind == SMP_SOBOL ? x : x + blue_dither(s, pixel, d));
 	}
+}
+
+float smp_get(const struct smp *s, uint32_t pixel, uint32_t index, uint32_t dim)
+{
+	switch (s->kind) {
+	case SMP_REGULAR:
+	case SMP_JITTER:
+		return grid_get(s, pixel, index, dim);
+	case SMP_HALTON:
+		return halton_get(s, pixel, index, dim);
+	case SMP_SOBOL:
+	case SMP_BLUE: {
+		float u;
+		sobol_fill(s, pixel, index, dim, 1, &u);
+		return u;
+	}
+	default:
+		return smp_to_float(rnd(s, pixel, index, dim));
+	}
+}
+
+void smp_fill(const struct smp *s, uint32_t pixel, uint32_t index, uint32_t dim, uint32_t n, float *out)
+{
+	if (s->kind == SMP_SOBOL || s->kind == SMP_BLUE) {
+		sobol_fill(s, pixel, index, dim, n, out);
+		return;
+	}
+	for (uint32_t k = 0; k < n; k++)
+		out[k] = smp_get(s, pixel, index, dim + k);
 }
