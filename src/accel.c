@@ -85,6 +85,37 @@ static void move_down(struct arena *a, size_t mark, struct moved *m, int n)
 	}
 }
 
+/* The fast layout's decoded top (accel.h): a quarter of the nodes, 96 B
+ * each, so 24 B per node of the tree (about 2 B per triangle). It is laid
+ * in the room accel_bytes plans for the BVH, whose node bound (2n/3 nodes
+ * for n references) is far above what builds make (about n/12), so the plan
+ * does not grow; where that room is short (never seen) fewer nodes are kept
+ * decoded. Measured with occluded8's loop (accel_packet.c) on
+ * sponza-interior shadow rays, one thread, old and new build at once on the
+ * two cores, medians of 6 runs: without a decoded top 0.92x of the loop
+ * before it, with 1536 nodes (a quarter) 1.15x, with all of them 1.04x more
+ * than with a quarter; the plane decode's latency sits in the chain from
+ * one node to the next. */
+#define DECODED_SHARE 4   /* one node in DECODED_SHARE */
+static void decode_top(struct accel *acc, struct arena *a, size_t mark, enum accel_quality q)
+{
+	struct scene_counts c;
+	memset(&c, 0, sizeof c);
+	c.ntris = acc->scene->ntris;
+	size_t used = arena_mark(a) - mark, plan = accel_bytes(&c, q);
+	size_t room = plan > used + 2 * ALIGN ? plan - used - 2 * ALIGN : 0;
+	uint32_t n = acc->nqnodes / DECODED_SHARE;
+	if ((size_t)n * 24 * sizeof(float) > room)
+		n = (uint32_t)(room / (24 * sizeof(float)));
+	float *pl = n ? arena_alloc(a, up64((size_t)n * 24 * sizeof(float)), ALIGN) : NULL;
+	if (!pl)
+		return;
+	accel_planes_decode(acc, pl, n);
+	acc->qplanes = pl;
+	acc->nqplanes = n;
+	acc->bytes += (size_t)n * 24 * sizeof(float);
+}
+
 int accel_build_layout(struct accel *acc, const struct scene *s, enum accel_layout layout,
 		       enum accel_quality quality, struct arena *a, struct rt_err *e)
 {
@@ -159,6 +190,8 @@ int accel_build_layout(struct accel *acc, const struct scene *s, enum accel_layo
 			      { (void **)&acc->prim_index, pbytes } };
 	move_down(a, mark, m, 3);
 	acc->bytes = qbytes + tbytes + pbytes;
+	if (layout == ACCEL_FAST)
+		decode_top(acc, a, mark, qual);
 	return 0;
 }
 

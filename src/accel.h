@@ -72,9 +72,15 @@
  * (armv7 NEON, which flushes denormals, to 1e-6), except for Möller-Trumbore
  * "ghost" hits of rays lying in a triangle's plane, whose t is noise.
  *
+ * The fast layout also keeps the top quarter of its nodes (the first in
+ * breadth-first order: the levels nearly every ray passes) decoded, as the
+ * 6 x 4 float planes the 8-bit ones stand for, bit for bit: a packet's visit
+ * to such a node starts with its box tests instead of waiting on the decode
+ * (acc.qplanes, 24 B per node of the tree, inside the plan of accel_bytes).
+ *
  * Numbers for reports: acc.nqnodes (4-wide nodes), acc.bytes (nodes + leaf
- * data + prim_index, the BVH's own memory, excluding the scene's mesh),
- * acc.nleaves, acc.depth.
+ * data + prim_index + decoded planes, the BVH's own memory, excluding the
+ * scene's mesh), acc.nleaves, acc.depth.
  *
  * Build option: -DGLINT_WATERTIGHT=1 switches the triangle test of the 4-wide
  * traversal (not of the reference or brute force) to the watertight test of
@@ -103,11 +109,13 @@ struct accel {
 	struct bvh_qnode *qnodes;  /* 4-wide quantized nodes, [0] = root (NULL for ACCEL_REF) */
 	uint32_t nqnodes;
 	uint32_t *leaf;            /* ACCEL_FAST leaf records (struct bvh_fleaf, bvh.h), else NULL */
+	float *qplanes;            /* ACCEL_FAST: nodes [0, nqplanes) decoded, 24 floats each (below) */
+	uint32_t nqplanes;
 	int layout;                /* enum accel_layout */
 	int quality;               /* enum accel_quality (ACCEL_REF: always medium) */
 	uint32_t nleaves, depth;   /* leaves and depth of the binary tree */
 	uint32_t nrefs;            /* leaf references: ntris plus the spatial splits' extra */
-	size_t bytes;              /* BVH memory: nodes + leaf data + prim_index */
+	size_t bytes;              /* BVH memory: nodes + leaf data + prim_index + qplanes */
 	box3 bounds;               /* padded box of all triangles: rays missing it skip the tree */
 };
 

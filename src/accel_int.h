@@ -13,6 +13,10 @@
 #include "accel.h"
 #include "bvh.h"
 
+/* Writes the decoded planes of nodes [0, n) of acc (accel_trav.c: the
+ * traversal's own decode, 24 floats per node) to out. */
+void accel_planes_decode(const struct accel *acc, float *out, uint32_t n);
+
 /* A ray prepared for box tests. */
 struct accel_rayx {
 	v3 o, inv;

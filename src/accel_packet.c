@@ -188,24 +188,26 @@ static inline int push8n(const struct bvh_qnode *n, const int *m, const vf8 *tn,
 	return sp;
 }
 
-static inline int children8(const struct bvh_qnode *n, const struct ray8 *x, int active, vf8 tmax, int *m, vf8 *tn)
+static inline int children8(const struct accel *acc, uint32_t ref, const struct ray8 *x, int active, vf8 tmax,
+			    int *m, vf8 *tn)
 {
 	STAT(nodes, 1);
-	struct planes6 p;
-	planes_all(n, &p);
+	const struct bvh_qnode *n = &acc->qnodes[ref];
+	struct planes6 tmp;
+	const struct planes6 *p = node_planes(acc, ref, &tmp);
 	int valid = child_mask(n);
 	if (x->uni) {
 		int o = x->oct[0];
-		const float *nx = o & 1 ? p.hx : p.lx, *fx = o & 1 ? p.lx : p.hx;
-		const float *ny = o & 2 ? p.hy : p.ly, *fy = o & 2 ? p.ly : p.hy;
-		const float *nz = o & 4 ? p.hz : p.lz, *fz = o & 4 ? p.lz : p.hz;
+		const float *nx = o & 1 ? p->hx : p->lx, *fx = o & 1 ? p->lx : p->hx;
+		const float *ny = o & 2 ? p->hy : p->ly, *fy = o & 2 ? p->ly : p->hy;
+		const float *nz = o & 4 ? p->hz : p->lz, *fz = o & 4 ? p->lz : p->hz;
 		for (int c = 0; c < 4; c++)
 			m[c] = box_hit8u(vf8_set1(nx[c]), vf8_set1(fx[c]), vf8_set1(ny[c]), vf8_set1(fy[c]),
 					 vf8_set1(nz[c]), vf8_set1(fz[c]), x, tmax, &tn[c]);
 	} else {
 		for (int c = 0; c < 4; c++)
-			m[c] = box_hit8(vf8_set1(p.lx[c]), vf8_set1(p.hx[c]), vf8_set1(p.ly[c]), vf8_set1(p.hy[c]),
-					vf8_set1(p.lz[c]), vf8_set1(p.hz[c]), x, tmax, &tn[c]);
+			m[c] = box_hit8(vf8_set1(p->lx[c]), vf8_set1(p->hx[c]), vf8_set1(p->ly[c]), vf8_set1(p->hy[c]),
+					vf8_set1(p->lz[c]), vf8_set1(p->hz[c]), x, tmax, &tn[c]);
 	}
 	/* branch-free: a child slot that is empty gets no lane */
 	m[0] &= active & -(valid & 1);
@@ -238,7 +240,7 @@ ACCEL_INLINE int descend8(const struct accel *acc, const struct ray8 *x, vf8 tma
 	const struct bvh_qnode *n = &acc->qnodes[*ref];
 	int m[4];
 	vf8 tn[4];
-	if (children8(n, x, *active, tmax, m, tn))
+	if (children8(acc, *ref, x, *active, tmax, m, tn))
 		return push8n(n, m, tn, x->oct[lowest(*active)], st, sp, ref, cnt, active);
 	*active = 0;
 	return sp;
@@ -334,6 +336,32 @@ static void intersect8(const struct accel *acc, const struct ray r[ACCEL_PACKET]
 	}
 }
 
+/* Triangle j of fast leaf l against the 8 rays, its vertices splat straight
+ * from the leaf's table (e1, e2 as geom_tri subtracts them). For any hit,
+ * where a leaf is often left after its first triangles, this beat
+ * leaf_soa_fill's transpose of the whole leaf (sponza-interior shadow
+ * rays, best of 10 alternating runs: 19.66 against 18.53 Mrays/s). */
+static inline int fleaf_tri_vs8(const struct bvh_fleaf *l, uint32_t j, const struct ray8 *x, vf8 tmax)
+{
+	const uint8_t *g = (const uint8_t *)(l + 1) + 12 * (j >> 2) + (j & 3);
+	const float *vt = bvh_fleaf_verts(l);
+	const float *a = vt + 3 * g[0], *b = vt + 3 * g[4], *c = vt + 3 * g[8];
+	vf8 ax = vf8_set1(a[0]), ay = vf8_set1(a[1]), az = vf8_set1(a[2]);
+	vf8 t, u, v;
+	return tri8_mt(ax, ay, az, vf8_sub(vf8_set1(b[0]), ax), vf8_sub(vf8_set1(b[1]), ay), vf8_sub(vf8_set1(b[2]), az),
+		       vf8_sub(vf8_set1(c[0]), ax), vf8_sub(vf8_set1(c[1]), ay), vf8_sub(vf8_set1(c[2]), az),
+		       x->ox, x->oy, x->oz, x->dx, x->dy, x->dz, x->tmin, tmax, &t, &u, &v);
+}
+
+/* Any hit for a packet. Leaner than intersect8: a stack entry is a child
+ * and its lanes, without entry distances (nothing culls by them), children
+ * go in slot order, and each node's planes are read where the build keeps
+ * them decoded (node_planes); the last lanes go to the single-ray kernel as
+ * in intersect8. Callgrind, the first 131072 sponza-interior shadow rays:
+ * 3931 instructions per packet against 4805 with intersect8's scheme (entry
+ * distances, octant order, planes decoded at every visit); the bunny's
+ * shadow packets 1.3% more. Without the hand-overs the bunny's, which part
+ * at once, took 16% more. */
 static void occluded8(const struct accel *acc, const struct ray r[ACCEL_PACKET], int lanes, uint8_t occ[ACCEL_PACKET])
 {
 	STAT(rays, popcount8(lanes));
@@ -343,21 +371,19 @@ static void occluded8(const struct accel *acc, const struct ray r[ACCEL_PACKET],
 	int done = ~lanes & 255;   /* lanes past the packet's count count as done */
 	struct lanes1 L1;
 	L1.made = 0;
-	struct entry8 st[ACCEL_STACK];
+	struct { uint32_t ref, cnt; int mask; } st[ACCEL_STACK];
 	int sp = 0;
 	uint32_t ref = 0, cnt = 0;
-	while (done != 255) {
+	for (;;) {
 		active &= ~done;
-		if (!active) {
-			while (sp > 0 && !active) {
-				const struct entry8 *en = &st[--sp];
-				active = en->mask & ~done;
-				ref = en->ref;
-				cnt = en->cnt;
-			}
-			if (!active)
-				break;
+		while (!active && sp > 0) {
+			sp--;
+			active = st[sp].mask & ~done;
+			ref = st[sp].ref;
+			cnt = st[sp].cnt;
 		}
+		if (!active)
+			break;
 		int lanes_left = popcount8(active);
 		if (lanes_left == 1 || (lanes_left <= HANDOVER_LANES && !(ref & BVH_LEAF))) {
 			for (int a = active; a; a &= a - 1) {
@@ -373,16 +399,51 @@ static void occluded8(const struct accel *acc, const struct ray r[ACCEL_PACKET],
 			leaf_range(acc, ref, cnt, &first, &count);
 			STAT(leaves, 1);
 			STAT(tris, count);
-			struct leaf_soa L;
-			leaf_soa_fill(acc, ref, cnt, &L);
-			for (uint32_t j = 0; j < count && (active & ~done); j++) {
-				vf8 t, u, v;
-				done |= tri_vs8(&L, j, &x, tmax, &t, &u, &v) & active;
+			if (acc->leaf) {
+				const struct bvh_fleaf *l = fleaf(acc, ref);
+				for (uint32_t j = 0; j < count && (active & ~done); j++)
+					done |= fleaf_tri_vs8(l, j, &x, tmax) & active;
+			} else {
+				struct leaf_soa L;
+				leaf_soa_fill(acc, ref, cnt, &L);
+				for (uint32_t j = 0; j < count && (active & ~done); j++) {
+					vf8 t, u, v;
+					done |= tri_vs8(&L, j, &x, tmax, &t, &u, &v) & active;
+				}
 			}
 			active = 0;
 			continue;
 		}
-		sp = descend8(acc, &x, tmax, st, sp, &ref, &cnt, &active);
+		const struct bvh_qnode *n = &acc->qnodes[ref];
+		struct planes6 tmp;
+		const struct planes6 *p = node_planes(acc, ref, &tmp);
+		int m[4], any = 0, valid = child_mask(n);
+		STAT(nodes, 1);
+		for (int c = 0; c < 4; c++) {
+			vf8 tn;
+			m[c] = box_hit8(vf8_set1(p->lx[c]), vf8_set1(p->hx[c]), vf8_set1(p->ly[c]), vf8_set1(p->hy[c]),
+					vf8_set1(p->lz[c]), vf8_set1(p->hz[c]), &x, tmax, &tn) & active & -((valid >> c) & 1);
+			any |= m[c];
+		}
+		if (!any) {
+			active = 0;
+			continue;
+		}
+		int next = -1;   /* the lowest slot hit goes next, the others are pushed */
+		for (int c = 3; c >= 0; c--) {
+			if (!m[c])
+				continue;
+			if (next >= 0) {
+				st[sp].ref = n->child[next];
+				st[sp].cnt = bvh_qcount(n, next);
+				st[sp].mask = m[next];
+				sp++;
+			}
+			next = c;
+		}
+		ref = n->child[next];
+		cnt = bvh_qcount(n, next);
+		active = m[next];
 	}
 	for (int i = 0; i < ACCEL_PACKET; i++)
 		if ((lanes >> i) & 1)

@@ -29,6 +29,12 @@ int accel_stats_take(struct accel_stats *out)
 #endif
 
 
+void accel_planes_decode(const struct accel *acc, float *out, uint32_t n)
+{
+	for (uint32_t i = 0; i < n; i++)
+		planes_all(&acc->qnodes[i], (struct planes6 *)(void *)(out + 24 * (size_t)i));
+}
+
 /* ---- one ray ----------------------------------------------------------- */
 
 /* The slab test of accel_box on the 4 decoded child boxes; NaN (0*inf) in a

@@ -129,6 +129,17 @@ static inline void planes_all(const struct bvh_qnode *n, struct planes6 *p)
 	vf4_storeu(p->lz, planes(n->lo_z, f.oz, f.sz)); vf4_storeu(p->hz, planes(n->hi_z, f.oz, f.sz));
 }
 
+/* The planes of inner node ref: the build's decoded copy for the top of the
+ * tree (acc.qplanes, filled by planes_all), else decoded into *tmp. */
+_Static_assert(sizeof(struct planes6) == 24 * sizeof(float), "planes6: 24 floats, acc.qplanes' record");
+static inline const struct planes6 *node_planes(const struct accel *acc, uint32_t ref, struct planes6 *tmp)
+{
+	if (ref < acc->nqplanes)
+		return (const struct planes6 *)(const void *)(acc->qplanes + 24 * (size_t)ref);
+	planes_all(&acc->qnodes[ref], tmp);
+	return tmp;
+}
+
 /* Möller-Trumbore on 4 (vf4) or 8 (vf8) lanes: up to 4 triangles against
  * one ray, or one triangle against a packet. geom_tri's operations in
  * geom_tri's order, so each lane gives its bits; the rejections are written

@@ -7,6 +7,7 @@
 
 #include "test_accel_util.h"
 #include "../simd/simd.h"   /* GLINT_SIMD_FTZ */
+#include <float.h>
 
 #ifndef GLINT_WATERTIGHT
 #define GLINT_WATERTIGHT 0
@@ -174,6 +175,23 @@ static void check_qtree(const char *name, const struct accel *acc, const struct 
 	T_CHECK(bad_leaf == 0 && bad_ref == 0, "%s/%s/%s: leaves hold each triangle %s (%ld bad), refs (%ld bad)",
 		name, accel_layout_name(acc->layout), accel_quality_name(acc->quality), split ? "once or more" : "once",
 		bad_leaf, bad_ref);
+	/* the fast layout's decoded top: a quarter of the nodes (the plan has the
+	 * room), each the 8-bit planes' decode, bit for bit (armv7 NEON: but for
+	 * values it flushes to 0); none for the compact layout */
+	long bad_top = 0;
+	for (uint32_t i = 0; i < acc->nqplanes; i++)
+		for (int c = 0; c < 4; c++) {
+			box3 d = bvh_qdecode(&acc->qnodes[i], c);
+			const float want[6] = { d.lo.x, d.hi.x, d.lo.y, d.hi.y, d.lo.z, d.hi.z };
+			for (int k = 0; k < 6; k++) {
+				float got = acc->qplanes[24 * (size_t)i + 4 * (size_t)k + (size_t)c];
+				bad_top += !(got == want[k] || (fabsf(got) < FLT_MIN && fabsf(want[k]) < FLT_MIN));
+			}
+		}
+	uint32_t want_top = acc->layout == ACCEL_FAST ? nq / 4 : 0;
+	T_CHECK(acc->nqplanes == want_top && bad_top == 0, "%s/%s/%s: %u decoded nodes of %u (want %u), %ld planes differ",
+		name, accel_layout_name(acc->layout), accel_quality_name(acc->quality), acc->nqplanes, nq, want_top,
+		bad_top);
 	free(exact);
 	free(seen);
 }
