@@ -343,7 +343,7 @@ static void intersect8(const struct accel *acc, const struct ray r[ACCEL_PACKET]
  * rays, best of 10 alternating runs: 19.66 against 18.53 Mrays/s). */
 static inline int fleaf_tri_vs8(const struct bvh_fleaf *l, uint32_t j, const struct ray8 *x, vf8 tmax)
 {
-	const uint8_t *g = (const uint8_t *)(l + 1) + 12 * (j >> 2) + (j & 3);
+	const uint8_t *g = bvh_fleaf_idx(l) + 12 * (j >> 2) + (j & 3);
 	const float *vt = bvh_fleaf_verts(l);
 	const float *a = vt + 3 * g[0], *b = vt + 3 * g[4], *c = vt + 3 * g[8];
 	vf8 ax = vf8_set1(a[0]), ay = vf8_set1(a[1]), az = vf8_set1(a[2]);
