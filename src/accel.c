@@ -90,12 +90,13 @@ static void move_down(struct arena *a, size_t mark, struct moved *m, int n)
  * in the room accel_bytes plans for the BVH, whose node bound (2n/3 nodes
  * for n references) is far above what builds make (about n/13), so the plan
  * does not grow; where that room is short (never seen) fewer nodes are kept
- * decoded. Measured with occluded8's loop (accel_packet.c) on
- * sponza-interior shadow rays, one thread, old and new build at once on the
- * two cores, medians of 6 runs: without a decoded top 0.92x of the loop
- * before it, with the top 1440-1536 of its 5760 nodes 1.15-1.25x, with all
- * of them 1.04x more than with a quarter. The decode lies on the chain from
- * one node to the next, which the top levels share with every ray. */
+ * decoded. Measured with occluded8's loop (accel_packet.c), before its
+ * hand-overs were put back, on sponza-interior shadow rays, one thread, old
+ * and new build at once on the two cores, medians of 6 runs: without a
+ * decoded top 0.92x of the loop before it, with the top 1440-1536 of its
+ * 5760 nodes 1.15-1.25x, with all of them 1.04x more than with a quarter.
+ * The decode lies on the chain from one node to the next, which the top
+ * levels share with every ray. */
 #define DECODED_SHARE 4   /* one node in DECODED_SHARE */
 static void decode_top(struct accel *acc, struct arena *a, size_t mark, enum accel_quality q)
 {

@@ -361,11 +361,13 @@ static inline int fleaf_tri_vs8(const struct bvh_fleaf *l, uint32_t j, const str
  * 3931 instructions per packet against 4805 with intersect8's scheme (entry
  * distances, octant order, planes decoded at every visit); the bunny's
  * shadow packets 1.3% more. Without the hand-overs the bunny's, which part
- * at once, took 16% more. The node test is box_hit8 for every packet, not
- * children8 with its one-octant branch, and the push is not push8n: both
- * measured slower in this loop (children8: 0.86x, the two builds at once
- * on the two cores, median of 6 runs; push8n's octant order: 0.94x, best
- * of 10 alternating runs). */
+ * at once, took 16% more. In time the gain is within this machine's noise
+ * (sponza-interior shadow rays, best of 8 alternating runs: 18.52 against
+ * 18.13 Mrays/s). The node test is box_hit8 for every packet, not children8
+ * with its one-octant branch, and the push is not push8n: both measured
+ * slower in this loop before its hand-overs were put back (children8:
+ * 0.86x, the two builds at once on the two cores, median of 6 runs;
+ * push8n's octant order: 0.94x, best of 10 alternating runs). */
 static void occluded8(const struct accel *acc, const struct ray r[ACCEL_PACKET], int lanes, uint8_t occ[ACCEL_PACKET])
 {
 	STAT(rays, popcount8(lanes));
