@@ -150,8 +150,8 @@ static void ray_single(struct stream *s, int id, uint32_t ref, uint32_t cnt, int
 static inline int stream_node(struct stream *s, const struct sentry *e, int sp, int any)
 {
 	const struct bvh_qnode *n = &s->acc->qnodes[e->ref];
-	struct planes6 p;
-	planes_all(n, &p);
+	struct planes6 tmp;
+	const struct planes6 *p = node_planes(s->acc, e->ref, &tmp);
 	int valid = child_mask(n);
 	uint32_t c0 = 0, c1 = 0, c2 = 0, c3 = 0;
 	const uint16_t *ids = s->ids + e->off;
@@ -160,9 +160,9 @@ static inline int stream_node(struct stream *s, const struct sentry *e, int sp, 
 #if STREAM_GROUP8
 	struct { vf8 lx, hx, ly, hy, lz, hz; } cb[4];
 	for (int c = 0; c < 4; c++) {
-		cb[c].lx = vf8_set1(p.lx[c]); cb[c].hx = vf8_set1(p.hx[c]);
-		cb[c].ly = vf8_set1(p.ly[c]); cb[c].hy = vf8_set1(p.hy[c]);
-		cb[c].lz = vf8_set1(p.lz[c]); cb[c].hz = vf8_set1(p.hz[c]);
+		cb[c].lx = vf8_set1(p->lx[c]); cb[c].hx = vf8_set1(p->hx[c]);
+		cb[c].ly = vf8_set1(p->ly[c]); cb[c].hy = vf8_set1(p->hy[c]);
+		cb[c].lz = vf8_set1(p->lz[c]); cb[c].hz = vf8_set1(p->hz[c]);
 	}
 	for (; k + 8 <= e->len; k += 8) {
 		vf4 a[8], b[8];
@@ -200,7 +200,7 @@ static inline int stream_node(struct stream *s, const struct sentry *e, int sp, 
 	for (; k < e->len; k++) {
 		uint16_t id = ids[k];
 		const struct sray *R = &s->R[id];
-		int m = sray_hit4(&p, R) & valid & R->live;
+		int m = sray_hit4(p, R) & valid & R->live;
 		s->tmp[0][c0] = id; c0 += (uint32_t)m & 1u;
 		s->tmp[1][c1] = id; c1 += ((uint32_t)m >> 1) & 1u;
 		s->tmp[2][c2] = id; c2 += ((uint32_t)m >> 2) & 1u;

@@ -58,6 +58,9 @@ struct ray1 {
 	 * axis (lo_* / hi_* by the sign of 1/d): chosen once per ray, so the
 	 * node test has no per-node select */
 	uint32_t near[3], far[3];
+	/* the same rows of a node the build keeps decoded (struct planes6 in
+	 * acc.qplanes): offsets in floats */
+	uint32_t nearf[3], farf[3];
 };
 
 /* Plane rows of struct bvh_qnode: lo_k then hi_k, 4 bytes each, per axis. */
@@ -79,6 +82,8 @@ static inline void ray1_set(struct ray1 *x, v3 o, v3 inv, v3 d, const int neg[3]
 	for (int k = 0; k < 3; k++) {
 		x->near[k] = QROW_LO(k) + 4u * (uint32_t)neg[k];
 		x->far[k] = QROW_LO(k) + 4u - 4u * (uint32_t)neg[k];
+		x->nearf[k] = 8u * (uint32_t)k + 4u * (uint32_t)neg[k];
+		x->farf[k] = 8u * (uint32_t)k + 4u - 4u * (uint32_t)neg[k];
 	}
 }
 
@@ -119,6 +124,8 @@ static inline void node_frame(const struct bvh_qnode *n, struct frame *f)
  * as floats: each child's plane is then one broadcast load per packet, or
  * a row one load per ray of a stream. */
 struct planes6 { float lx[4], hx[4], ly[4], hy[4], lz[4], hz[4]; };
+_Static_assert(offsetof(struct planes6, hx) == 4 * sizeof(float) && offsetof(struct planes6, ly) == 8 * sizeof(float) &&
+	       offsetof(struct planes6, lz) == 16 * sizeof(float), "planes6 rows: lo_k at 8k floats, hi_k 4 after (ray1.nearf)");
 
 static inline void planes_all(const struct bvh_qnode *n, struct planes6 *p)
 {
