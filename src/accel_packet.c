@@ -463,6 +463,10 @@ void accel_intersect_packet(const struct accel *acc, const struct ray *r, int n,
 			accel_intersect(acc, &r[i], &h[i]);
 		return;
 	}
+	if (n == ACCEL_PACKET) {   /* a full packet is traced in place */
+		intersect8(acc, r, (1 << n) - 1, h);
+		return;
+	}
 	struct ray p[ACCEL_PACKET];
 	struct hit ph[ACCEL_PACKET];
 	packet_fill(r, n, p);
@@ -475,6 +479,10 @@ void accel_occluded_packet(const struct accel *acc, const struct ray *r, int n, 
 	if (!acc->qnodes || WATERTIGHT || n < 2) {
 		for (int i = 0; i < n; i++)
 			occ[i] = (uint8_t)accel_occluded(acc, &r[i]);
+		return;
+	}
+	if (n == ACCEL_PACKET) {   /* a full packet is traced in place */
+		occluded8(acc, r, (1 << n) - 1, occ);
 		return;
 	}
 	struct ray p[ACCEL_PACKET];

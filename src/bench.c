@@ -259,9 +259,28 @@ static void trace_single(const struct bench_job *j, uint32_t i)
 	}
 }
 
-/* A packet of rays by index (n <= ACCEL_PACKET). */
+/* A packet of rays by index (n <= ACCEL_PACKET). A full packet of
+ * consecutive rays (packet mode) is traced where it lies, as an application
+ * holding its rays in an array would call the kernels; others are gathered. */
 static void trace_packet(const struct bench_job *j, const uint32_t *idx, int n)
 {
+	int run = n == ACCEL_PACKET;
+	for (int k = 1; run && k < n; k++)
+		run = idx[k] == idx[0] + (uint32_t)k;
+	if (run) {
+		uint32_t i = idx[0];
+		if (j->occluded) {
+			uint8_t o[ACCEL_PACKET];
+			accel_occluded_packet(j->acc, j->rays + i, n, o);
+			for (int k = 0; k < n; k++)
+				j->occ[i + k] = (uint8_t)(o[k] != 0);
+		} else {
+			accel_intersect_packet(j->acc, j->rays + i, n, j->hits + i);
+			for (int k = 0; k < n; k++)
+				fix_miss(&j->hits[i + k]);
+		}
+		return;
+	}
 	struct ray r[ACCEL_PACKET];
 	for (int k = 0; k < ACCEL_PACKET; k++)   /* lanes past n repeat ray 0 (unused) */
 		r[k] = j->rays[idx[k < n ? k : 0]];
