@@ -3,9 +3,10 @@
  *  - packets: up to 8 rays on the lanes of vf8 (simd.h: one instruction per
  *    8 rays on AVX2, two 4-wide halves elsewhere), each child box tested
  *    against all of them (Wald, Slusallek, Benthin, Wagner 2001,
- *    "Interactive Rendering with Coherent Ray Tracing"). When two lanes or
- *    fewer are left active at a node the subtree is finished by the
- *    single-ray kernel (accel_trav.c), lane by lane.
+ *    "Interactive Rendering with Coherent Ray Tracing"). For the closest
+ *    hit, when two lanes or fewer are left active at a node the subtree is
+ *    finished by the single-ray kernel (accel_trav.c), lane by lane; any-hit
+ *    packets go on as packets to the end (occluded8 says why).
  *  - streams: a batch is cut into chunks, bucketed by direction octant and
  *    traced as packets of 3 to 8 coherent rays (coherent(): from one point,
  *    or from several points in nearly one direction); the other
@@ -138,10 +139,11 @@ static inline int tri_vs8(const struct leaf_soa *L, uint32_t j, const struct ray
 		       vf8_set1(L->F[8][j]), x->ox, x->oy, x->oz, x->dx, x->dy, x->dz, x->tmin, tmax, t, u, v);
 }
 
-/* Packets hand a subtree to the single-ray kernel, lane by lane, when one
- * lane is left, or at an inner node when at most HANDOVER_LANES are: the
- * single-ray node test with its nearest-first order does better on them
- * than a packet test that works for all 8 lanes. */
+/* Closest-hit packets hand a subtree to the single-ray kernel, lane by
+ * lane, when one lane is left, or at an inner node when at most
+ * HANDOVER_LANES are: the single-ray node test with its nearest-first order
+ * and its culling by the lane's own nearest hit does better on them than a
+ * packet test that works for all 8 lanes. (Any-hit packets do not: occluded8.) */
 #ifndef HANDOVER_LANES
 #define HANDOVER_LANES 2
 #endif
@@ -356,18 +358,27 @@ static inline int fleaf_tri_vs8(const struct bvh_fleaf *l, uint32_t j, const str
 /* Any hit for a packet. Leaner than intersect8: a stack entry is a child
  * and its lanes, without entry distances (nothing culls by them), children
  * go in slot order, and each node's planes are read where the build keeps
- * them decoded (node_planes); the last lanes go to the single-ray kernel as
- * in intersect8. Callgrind, the first 131072 sponza-interior shadow rays:
- * 3931 instructions per packet against 4805 with intersect8's scheme (entry
- * distances, octant order, planes decoded at every visit); the bunny's
- * shadow packets 1.3% more. Without the hand-overs the bunny's, which part
- * at once, took 16% more. In time the gain is within this machine's noise
- * (sponza-interior shadow rays, best of 8 alternating runs: 18.52 against
- * 18.13 Mrays/s). The node test is box_hit8 for every packet, not children8
- * with its one-octant branch, and the push is not push8n: both measured
- * slower in this loop before its hand-overs were put back (children8:
- * 0.86x, the two builds at once on the two cores, median of 6 runs;
- * push8n's octant order: 0.94x, best of 10 alternating runs). */
+ * them decoded (node_planes). Callgrind, the first 131072 sponza-interior
+ * shadow rays: 3931 instructions per packet against 4805 with intersect8's
+ * scheme (entry distances, octant order, planes decoded at every visit).
+ *
+ * Unlike intersect8 it never hands lanes to the single-ray kernel: a packet
+ * with one lane left goes on as a packet. That takes more instructions
+ * where packets part at once (the bunny's shadow packets, 256x256: 24.9M
+ * against 21.9M; sponza-interior's first 131072 shadow rays 2.5% fewer), but
+ * less time on both: the two builds at once on the two cores, each run then
+ * swapped, sponza-interior shadow ray file 1.08x (median of 10 runs, 0.96 to
+ * 1.12), the bunny's bench shadow packets 1.02x at 512x512 and 1.13x at
+ * 1024x1024 (medians of 6 and 4). The packet loop's branches follow the
+ * packet, where a hand-over starts a second traversal whose branches the
+ * predictor has not seen for this subtree.
+ *
+ * The node test is box_hit8 for every packet, not children8 with its
+ * one-octant branch, and the push is not push8n: both measured slower in
+ * this loop (children8: 0.86x, the two builds at once on the two cores,
+ * median of 6 runs; push8n's octant order: 0.94x, best of 10 alternating
+ * runs); a copy of the loop for one-octant packets (near and far planes by
+ * offset, no selects) took 7% more instructions as gcc compiled it. */
 static void occluded8(const struct accel *acc, const struct ray r[ACCEL_PACKET], int lanes, uint8_t occ[ACCEL_PACKET])
 {
 	STAT(rays, popcount8(lanes));
@@ -375,8 +386,6 @@ static void occluded8(const struct accel *acc, const struct ray r[ACCEL_PACKET],
 	vf8 tmax;
 	int active = packet_begin(acc, r, lanes, &x, &tmax);
 	int done = ~lanes & 255;   /* lanes past the packet's count count as done */
-	struct lanes1 L1;
-	L1.made = 0;
 	struct { uint32_t ref, cnt; int mask; } st[ACCEL_STACK];
 	int sp = 0;
 	uint32_t ref = 0, cnt = 0;
@@ -390,16 +399,6 @@ static void occluded8(const struct accel *acc, const struct ray r[ACCEL_PACKET],
 		}
 		if (!active)
 			break;
-		int lanes_left = popcount8(active);
-		if (lanes_left == 1 || (lanes_left <= HANDOVER_LANES && !(ref & BVH_LEAF))) {
-			for (int a = active; a; a &= a - 1) {
-				int l = lowest(a);
-				if (accel_any1x(acc, &r[l], lane1(&L1, r, l), ref, cnt))
-					done |= 1 << l;
-			}
-			active = 0;
-			continue;
-		}
 		if (ref & BVH_LEAF) {
 			uint32_t first, count;
 			leaf_range(acc, ref, cnt, &first, &count);
