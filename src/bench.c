@@ -267,31 +267,21 @@ static void trace_packet(const struct bench_job *j, const uint32_t *idx, int n)
 	int run = n == ACCEL_PACKET;
 	for (int k = 1; run && k < n; k++)
 		run = idx[k] == idx[0] + (uint32_t)k;
-	if (run) {
-		uint32_t i = idx[0];
-		if (j->occluded) {
-			uint8_t o[ACCEL_PACKET];
-			accel_occluded_packet(j->acc, j->rays + i, n, o);
-			for (int k = 0; k < n; k++)
-				j->occ[i + k] = (uint8_t)(o[k] != 0);
-		} else {
-			accel_intersect_packet(j->acc, j->rays + i, n, j->hits + i);
-			for (int k = 0; k < n; k++)
-				fix_miss(&j->hits[i + k]);
-		}
-		return;
-	}
 	struct ray r[ACCEL_PACKET];
-	for (int k = 0; k < ACCEL_PACKET; k++)   /* lanes past n repeat ray 0 (unused) */
-		r[k] = j->rays[idx[k < n ? k : 0]];
+	const struct ray *p = j->rays + idx[0];
+	if (!run) {
+		for (int k = 0; k < ACCEL_PACKET; k++)   /* lanes past n repeat ray 0 (unused) */
+			r[k] = j->rays[idx[k < n ? k : 0]];
+		p = r;
+	}
 	if (j->occluded) {
 		uint8_t o[ACCEL_PACKET];
-		accel_occluded_packet(j->acc, r, n, o);
+		accel_occluded_packet(j->acc, p, n, o);
 		for (int k = 0; k < n; k++)
 			j->occ[idx[k]] = (uint8_t)(o[k] != 0);
 	} else {
 		struct hit h[ACCEL_PACKET];
-		accel_intersect_packet(j->acc, r, n, h);
+		accel_intersect_packet(j->acc, p, n, h);
 		for (int k = 0; k < n; k++) {
 			fix_miss(&h[k]);
 			j->hits[idx[k]] = h[k];
