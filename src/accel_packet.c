@@ -3,10 +3,11 @@
  *  - packets: up to 8 rays on the lanes of vf8 (simd.h: one instruction per
  *    8 rays on AVX2, two 4-wide halves elsewhere), each child box tested
  *    against all of them (Wald, Slusallek, Benthin, Wagner 2001,
- *    "Interactive Rendering with Coherent Ray Tracing"). For the closest
- *    hit, when two lanes or fewer are left active at a node the subtree is
- *    finished by the single-ray kernel (accel_trav.c), lane by lane; any-hit
- *    packets go on as packets to the end (occluded8 says why).
+ *    "Interactive Rendering with Coherent Ray Tracing"). Where vf8 is two
+ *    4-wide halves, the subtree is finished by the single-ray kernel
+ *    (accel_trav.c), lane by lane, when two lanes or fewer are left active
+ *    at a node; with native 8-wide vectors a packet goes on to the end
+ *    (PACKET_HANDOVER says why).
  *  - streams: a batch is cut into chunks, bucketed by direction octant and
  *    traced as packets of 3 to 8 coherent rays (coherent(): from one point,
  *    or from several points in nearly one direction); the other
@@ -139,14 +140,39 @@ static inline int tri_vs8(const struct leaf_soa *L, uint32_t j, const struct ray
 		       vf8_set1(L->F[8][j]), x->ox, x->oy, x->oz, x->dx, x->dy, x->dz, x->tmin, tmax, t, u, v);
 }
 
-/* Closest-hit packets hand a subtree to the single-ray kernel, lane by
- * lane, when one lane is left, or at an inner node when at most
- * HANDOVER_LANES are: the single-ray node test with its nearest-first order
- * and its culling by the lane's own nearest hit does better on them than a
- * packet test that works for all 8 lanes. (Any-hit packets do not: occluded8.) */
+/* Where vf8 is two 4-wide halves (SSE, NEON: simd.h), packets hand a
+ * subtree to the single-ray kernel, lane by lane, when one lane is left, or
+ * at an inner node when at most HANDOVER_LANES are: a packet step then
+ * costs two vector operations per plane and child for the lanes left, the
+ * single-ray step one for all 4 children. aarch64 NEON, qemu instruction
+ * counts at 64x64 (glint bench --modes packet): shadow packets without the
+ * hand-overs took 1.46x the instructions on the teapot (2798 per ray against
+ * 1911) and 1.49x on sponza-interior (2253 against 1510).
+ *
+ * With native 8-wide vectors (AVX2) a packet goes on to the end, however
+ * few lanes are left. That takes more instructions where packets part at
+ * once (the bunny's shadow packets, 256x256: 24.9M against 21.9M; its
+ * primary packets 2.6% more; sponza-interior's first 131072 shadow rays
+ * 2.5% and its primary ray file 3.5% fewer), but less time on both meshes:
+ * the two builds at once on the two cores, each run then swapped,
+ * sponza-interior shadow ray file 1.08x (median of 10 runs, 0.96 to 1.12),
+ * the bunny's bench shadow packets 1.02x at 512x512 and 1.13x at 1024x1024
+ * (medians of 6 and 4), primary packets 1.05x on both (sponza-interior's
+ * ray file and the bunny's bench, medians of 6). The packet loop's branches
+ * follow the packet, where a hand-over starts a second traversal whose
+ * branches the predictor has not seen for this subtree. (The SSE build's
+ * shadow packets measured 1.04x without hand-overs on the same machine, with
+ * as many instructions; it keeps them with NEON, whose in-order cores pay
+ * for instructions.) */
 #ifndef HANDOVER_LANES
 #define HANDOVER_LANES 2
 #endif
+#ifndef PACKET_HANDOVER
+#define PACKET_HANDOVER (!GLINT_SIMD_NATIVE8)
+#endif
+/* Whether `left` lanes at ref go to the single-ray kernel. A macro: as an
+ * inline function it cost intersect8 2% more instructions on aarch64 (gcc 12). */
+#define HANDOVER(left, ref) (PACKET_HANDOVER && ((left) == 1 || ((left) <= HANDOVER_LANES && !((ref) & BVH_LEAF))))
 
 struct entry8 { uint32_t ref, cnt; int mask; float t[ACCEL_PACKET]; };
 
@@ -283,7 +309,7 @@ static void intersect8(const struct accel *acc, const struct ray r[ACCEL_PACKET]
 				break;
 		}
 		int lanes_left = popcount8(active);
-		if (lanes_left == 1 || (lanes_left <= HANDOVER_LANES && !(ref & BVH_LEAF))) {
+		if (HANDOVER(lanes_left, ref)) {
 			/* few lanes left: the single-ray kernel finishes this subtree */
 			vf8_storeu(ta, bt); vf8_storeu(ua, bu); vf8_storeu(va, bv); vi8_storeu(pa, bp);
 			for (int a = active; a; a &= a - 1) {
@@ -362,16 +388,8 @@ static inline int fleaf_tri_vs8(const struct bvh_fleaf *l, uint32_t j, const str
  * shadow rays: 3931 instructions per packet against 4805 with intersect8's
  * scheme (entry distances, octant order, planes decoded at every visit).
  *
- * Unlike intersect8 it never hands lanes to the single-ray kernel: a packet
- * with one lane left goes on as a packet. That takes more instructions
- * where packets part at once (the bunny's shadow packets, 256x256: 24.9M
- * against 21.9M; sponza-interior's first 131072 shadow rays 2.5% fewer), but
- * less time on both: the two builds at once on the two cores, each run then
- * swapped, sponza-interior shadow ray file 1.08x (median of 10 runs, 0.96 to
- * 1.12), the bunny's bench shadow packets 1.02x at 512x512 and 1.13x at
- * 1024x1024 (medians of 6 and 4). The packet loop's branches follow the
- * packet, where a hand-over starts a second traversal whose branches the
- * predictor has not seen for this subtree.
+ * Its last lanes go to the single-ray kernel as intersect8's do, where
+ * hand-overs pay (PACKET_HANDOVER).
  *
  * The node test is box_hit8 for every packet, not children8 with its
  * one-octant branch, and the push is not push8n: both measured slower in
@@ -386,6 +404,8 @@ static void occluded8(const struct accel *acc, const struct ray r[ACCEL_PACKET],
 	vf8 tmax;
 	int active = packet_begin(acc, r, lanes, &x, &tmax);
 	int done = ~lanes & 255;   /* lanes past the packet's count count as done */
+	struct lanes1 L1;
+	L1.made = 0;
 	struct { uint32_t ref, cnt; int mask; } st[ACCEL_STACK];
 	int sp = 0;
 	uint32_t ref = 0, cnt = 0;
@@ -399,6 +419,16 @@ static void occluded8(const struct accel *acc, const struct ray r[ACCEL_PACKET],
 		}
 		if (!active)
 			break;
+		int lanes_left = popcount8(active);
+		if (HANDOVER(lanes_left, ref)) {
+			for (int a = active; a; a &= a - 1) {
+				int l = lowest(a);
+				if (accel_any1x(acc, &r[l], lane1(&L1, r, l), ref, cnt))
+					done |= 1 << l;
+			}
+			active = 0;
+			continue;
+		}
 		if (ref & BVH_LEAF) {
 			uint32_t first, count;
 			leaf_range(acc, ref, cnt, &first, &count);
