@@ -57,8 +57,7 @@ struct sray {
 };
 _Static_assert(sizeof(struct sray) == 48 && offsetof(struct sray, ix) == 16, "sray layout");
 
-_Static_assert(offsetof(struct planes6, hx) == 16 && offsetof(struct planes6, ly) == 32 &&
-	       offsetof(struct planes6, lz) == 64, "planes6 rows");
+/* struct planes6's row layout, which sray.nx..nz index by bytes, is asserted in accel_trav.h. */
 
 struct sentry { uint32_t ref, cnt, off, len; };
 

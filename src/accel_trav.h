@@ -125,7 +125,7 @@ static inline void node_frame(const struct bvh_qnode *n, struct frame *f)
  * a row one load per ray of a stream. */
 struct planes6 { float lx[4], hx[4], ly[4], hy[4], lz[4], hz[4]; };
 _Static_assert(offsetof(struct planes6, hx) == 4 * sizeof(float) && offsetof(struct planes6, ly) == 8 * sizeof(float) &&
-	       offsetof(struct planes6, lz) == 16 * sizeof(float), "planes6 rows: lo_k at 8k floats, hi_k 4 after (ray1.nearf)");
+	       offsetof(struct planes6, lz) == 16 * sizeof(float), "planes6 rows: lo_k at 8k floats, hi_k 4 after (ray1.nearf; accel_stream.c's sray.nx in bytes)");
 
 static inline void planes_all(const struct bvh_qnode *n, struct planes6 *p)
 {
