@@ -48,13 +48,12 @@ struct ray8 {
 _Static_assert(offsetof(struct ray, tmin) == 12 && offsetof(struct ray, d) == 16 &&
 	       offsetof(struct ray, tmax) == 28, "struct ray layout");
 
-static inline void ray8_init(struct ray8 *x, const struct ray r[ACCEL_PACKET])
+static inline void ray8_init(struct ray8 *x, vf8 *tmax, const struct ray r[ACCEL_PACKET])
 {
 	vf4 o[2][4], d[2][4];
 	for (int h = 0; h < 2; h++) {
 		for (int i = 0; i < 4; i++) {
-			float b[8];
-			memcpy(b, &r[4 * h + i], sizeof b);
+			const float *b = (const float *)(const void *)&r[4 * h + i];
 			o[h][i] = vf4_loadu(b);
 			d[h][i] = vf4_loadu(b + 4);
 		}
@@ -64,7 +63,7 @@ static inline void ray8_init(struct ray8 *x, const struct ray r[ACCEL_PACKET])
 	x->ox = vf8_from4(o[0][0], o[1][0]); x->oy = vf8_from4(o[0][1], o[1][1]);
 	x->oz = vf8_from4(o[0][2], o[1][2]); x->tmin = vf8_from4(o[0][3], o[1][3]);
 	x->dx = vf8_from4(d[0][0], d[1][0]); x->dy = vf8_from4(d[0][1], d[1][1]);
-	x->dz = vf8_from4(d[0][2], d[1][2]);
+	x->dz = vf8_from4(d[0][2], d[1][2]); *tmax = vf8_from4(d[0][3], d[1][3]);
 	/* 1/d as accel_rayx_init computes it (IEEE division), signs from the sign bit */
 	vf8 one = vf8_set1(1.0f);
 	x->ix = vf8_div(one, x->dx); x->iy = vf8_div(one, x->dy); x->iz = vf8_div(one, x->dz);
@@ -250,11 +249,7 @@ static inline int children8(const struct accel *acc, uint32_t ref, const struct 
 static inline int packet_begin(const struct accel *acc, const struct ray r[ACCEL_PACKET], int lanes,
 			       struct ray8 *x, vf8 *tmax)
 {
-	ray8_init(x, r);
-	float tb[ACCEL_PACKET];
-	for (int i = 0; i < ACCEL_PACKET; i++)
-		tb[i] = r[i].tmax;
-	*tmax = vf8_loadu(tb);
+	ray8_init(x, tmax, r);
 	vf8 tn;
 	return acc->nqnodes ? root_hit8(acc, x, *tmax, &tn) & lanes : 0;
 }
@@ -479,6 +474,12 @@ static void occluded8(const struct accel *acc, const struct ray r[ACCEL_PACKET],
 		ref = n->child[next];
 		cnt = bvh_qcount(n, next);
 		active = m[next];
+	}
+	if (!acc->scene->nshapes) {
+		for (int i = 0; i < ACCEL_PACKET; i++)
+			if ((lanes >> i) & 1)
+				occ[i] = (uint8_t)((done >> i) & 1);
+		return;
 	}
 	for (int i = 0; i < ACCEL_PACKET; i++)
 		if ((lanes >> i) & 1)
