@@ -22,7 +22,8 @@ static inline vf4 vf8_hi(vf8 a) { return _mm256_extractf128_ps(a, 1); }
 static inline vf8 vf8_set1(float x) { return _mm256_set1_ps(x); }
 static inline vf8 vf8_loadu(const float *p) { return _mm256_loadu_ps(p); }
 static inline void vf8_storeu(float *p, vf8 a) { _mm256_storeu_ps(p, a); }
-#define vf8_splat4(a, I) _mm256_broadcastss_ps(vf4_bcast(a, I))
+#define vf8_splat4(a, I) ((I) == 0 ? _mm256_broadcastss_ps(a) \
+	: _mm256_permutevar8x32_ps(_mm256_castps128_ps256(a), _mm256_set1_epi32(I)))
 
 static inline vf8 vf8_add(vf8 a, vf8 b) { return _mm256_add_ps(a, b); }
 static inline vf8 vf8_sub(vf8 a, vf8 b) { return _mm256_sub_ps(a, b); }

@@ -359,8 +359,12 @@ static void intersect8(const struct accel *acc, const struct ray r[ACCEL_PACKET]
 	}
 }
 
-/* Triangle j of fast leaf l against the 8 rays, its vertices splat straight
- * from the leaf's table (e1, e2 as geom_tri subtracts them). For any hit,
+/* Triangle j of fast leaf l against the 8 rays, straight from the leaf's
+ * table: each vertex one 4-wide load (the table's trailing zero covers the
+ * last), e1 and e2 subtracted 4-wide (geom_tri's subtractions, lane by
+ * lane), then splat. Scalar loads and subtractions, as gcc made of 8-wide
+ * splats, took 2% more instructions (callgrind, sponza-interior shadow
+ * rays: 425.8 against 412.8 per ray with AVX2's one-permute splat4). For any hit,
  * where a leaf is often left after its first triangles, this beat
  * leaf_soa_fill's transpose of the whole leaf (sponza-interior shadow
  * rays, best of 10 alternating runs: 19.66 against 18.53 Mrays/s). */
@@ -368,11 +372,11 @@ static inline int fleaf_tri_vs8(const struct bvh_fleaf *l, uint32_t j, const str
 {
 	const uint8_t *g = bvh_fleaf_idx(l) + 12 * (j >> 2) + (j & 3);
 	const float *vt = bvh_fleaf_verts(l);
-	const float *a = vt + 3 * g[0], *b = vt + 3 * g[4], *c = vt + 3 * g[8];
-	vf8 ax = vf8_set1(a[0]), ay = vf8_set1(a[1]), az = vf8_set1(a[2]);
+	vf4 a = vf4_loadu(vt + 3 * g[0]), e1 = vf4_sub(vf4_loadu(vt + 3 * g[4]), a), e2 = vf4_sub(vf4_loadu(vt + 3 * g[8]), a);
 	vf8 t, u, v;
-	return tri8_mt(ax, ay, az, vf8_sub(vf8_set1(b[0]), ax), vf8_sub(vf8_set1(b[1]), ay), vf8_sub(vf8_set1(b[2]), az),
-		       vf8_sub(vf8_set1(c[0]), ax), vf8_sub(vf8_set1(c[1]), ay), vf8_sub(vf8_set1(c[2]), az),
+	return tri8_mt(vf8_splat4(a, 0), vf8_splat4(a, 1), vf8_splat4(a, 2),
+		       vf8_splat4(e1, 0), vf8_splat4(e1, 1), vf8_splat4(e1, 2),
+		       vf8_splat4(e2, 0), vf8_splat4(e2, 1), vf8_splat4(e2, 2),
 		       x->ox, x->oy, x->oz, x->dx, x->dy, x->dz, x->tmin, tmax, &t, &u, &v);
 }
 

@@ -574,10 +574,14 @@ static void check_wide8(void)
 		bad_x += same_lanes(r8, a, 8);
 		vf8_storeu(r8, vf8_from4(bl, bh));
 		bad_x += same_lanes(r8, b, 8);
-		vf8_storeu(r8, vf8_splat4(al, 2));
-		for (int i = 0; i < 8; i++)
-			r4[i] = a[2];
-		bad_x += same_lanes(r8, r4, 8);
+		/* every lane: AVX2 takes lane 0 by a broadcast, the others by a permute */
+		vf8 s4[4] = { vf8_splat4(al, 0), vf8_splat4(al, 1), vf8_splat4(al, 2), vf8_splat4(al, 3) };
+		for (int l = 0; l < 4; l++) {
+			vf8_storeu(r8, s4[l]);
+			for (int i = 0; i < 8; i++)
+				r4[i] = a[l];
+			bad_x += same_lanes(r8, r4, 8);
+		}
 		vf8_storeu(r8, vf8_set1(b[5]));
 		for (int i = 0; i < 8; i++)
 			r4[i] = b[5];
