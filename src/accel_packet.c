@@ -368,11 +368,10 @@ static void intersect8(const struct accel *acc, const struct ray r[ACCEL_PACKET]
  * where a leaf is often left after its first triangles, this beat
  * leaf_soa_fill's transpose of the whole leaf (sponza-interior shadow
  * rays, best of 10 alternating runs: 19.66 against 18.53 Mrays/s). */
-static inline int fleaf_tri_vs8(const struct bvh_fleaf *l, uint32_t j, const struct ray8 *x, vf8 tmax)
+static inline int fleaf_tri_vs8(const uint8_t *g, const float *vt, const struct ray8 *x, vf8 tmax)
 {
-	const uint8_t *g = bvh_fleaf_idx(l) + 12 * (j >> 2) + (j & 3);
-	const float *vt = bvh_fleaf_verts(l);
-	vf4 a = vf4_loadu(vt + 3 * g[0]), e1 = vf4_sub(vf4_loadu(vt + 3 * g[4]), a), e2 = vf4_sub(vf4_loadu(vt + 3 * g[8]), a);
+	vf4 a = vf4_loadu(vt + 3 * (size_t)g[0]);
+	vf4 e1 = vf4_sub(vf4_loadu(vt + 3 * (size_t)g[4]), a), e2 = vf4_sub(vf4_loadu(vt + 3 * (size_t)g[8]), a);
 	vf8 t, u, v;
 	return tri8_mt(vf8_splat4(a, 0), vf8_splat4(a, 1), vf8_splat4(a, 2),
 		       vf8_splat4(e1, 0), vf8_splat4(e1, 1), vf8_splat4(e1, 2),
@@ -435,8 +434,10 @@ static void occluded8(const struct accel *acc, const struct ray r[ACCEL_PACKET],
 			STAT(tris, count);
 			if (acc->leaf) {
 				const struct bvh_fleaf *l = fleaf(acc, ref);
-				for (uint32_t j = 0; j < count && (active & ~done); j++)
-					done |= fleaf_tri_vs8(l, j, &x, tmax) & active;
+				const uint8_t *g = bvh_fleaf_idx(l);   /* triangle j's v0 index: lane j & 3 of group j >> 2 */
+				const float *vt = bvh_fleaf_verts(l);
+				for (uint32_t j = 0; j < count && (active & ~done); j++, g += (j & 3) ? 1 : 9)
+					done |= fleaf_tri_vs8(g, vt, &x, tmax) & active;
 			} else {
 				struct leaf_soa L;
 				leaf_soa_fill(acc, ref, cnt, &L);
