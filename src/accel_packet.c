@@ -77,6 +77,23 @@ static inline void ray8_init(struct ray8 *x, vf8 *tmax, const struct ray r[ACCEL
 	}
 }
 
+/* Lanes that miss every inverted infinite box (an empty child slot, see
+ * planes_all): origin and direction finite, and o * (1/d) finite on some
+ * axis k (x - x is 0 only for finite x). On that axis 1/d is finite and not
+ * 0, so the near plane is +inf and the far one -inf, and t0 <= t1 fails
+ * whatever the other axes give (NaN is passed over, or is tmin or tmax's
+ * own, which fails the test too). */
+static inline int ray8_tame(const struct ray8 *x)
+{
+	vf8 z = vf8_set1(0.0f);
+#define FINITE8(v) vf8_eq(vf8_sub((v), (v)), z)
+	vm8 f = vm8_and(vm8_and(FINITE8(x->ox), vm8_and(FINITE8(x->oy), FINITE8(x->oz))),
+			vm8_and(FINITE8(x->dx), vm8_and(FINITE8(x->dy), FINITE8(x->dz))));
+	vm8 q = vm8_or(FINITE8(x->qx), vm8_or(FINITE8(x->qy), FINITE8(x->qz)));
+#undef FINITE8
+	return vm8_movemask(vm8_and(f, q));
+}
+
 /* One child box (its planes as splats) against the 8 rays: accel_box per
  * lane, near and far planes picked per lane by the sign of 1/d. */
 static inline int box_hit8(vf8 lx, vf8 hx, vf8 ly, vf8 hy, vf8 lz, vf8 hz, const struct ray8 *x, vf8 tmax, vf8 *tnear)
@@ -404,6 +421,18 @@ static void occluded8(const struct accel *acc, const struct ray r[ACCEL_PACKET],
 	int done = ~lanes & 255;   /* lanes past the packet's count count as done */
 	struct lanes1 L1;
 	L1.made = 0;
+	/* The node test below does not mask empty child slots (3% of the
+	 * instructions on sponza-interior's shadow rays): their boxes are
+	 * inverted and infinite, which every lane of ray8_tame misses. Another
+	 * lane (a non-finite ray, or a direction so short that o * (1/d)
+	 * overflows on every axis; none in rendering) is answered by
+	 * accel_occluded. */
+	for (int odd = lanes & ~ray8_tame(&x); odd; odd &= odd - 1) {
+		int l = lowest(odd);
+		if (accel_occluded(acc, &r[l]))
+			done |= 1 << l;
+		active &= ~(1 << l);
+	}
 	struct { uint32_t ref, cnt; int mask; } st[ACCEL_STACK];
 	int sp = 0;
 	uint32_t ref = 0, cnt = 0;
@@ -452,12 +481,12 @@ static void occluded8(const struct accel *acc, const struct ray r[ACCEL_PACKET],
 		const struct bvh_qnode *n = &acc->qnodes[ref];
 		struct planes6 tmp;
 		const struct planes6 *p = node_planes(acc, ref, &tmp);
-		int m[4], any = 0, valid = child_mask(n);
+		int m[4], any = 0;
 		STAT(nodes, 1);
 		for (int c = 0; c < 4; c++) {
 			vf8 tn;
 			m[c] = box_hit8(vf8_set1(p->lx[c]), vf8_set1(p->hx[c]), vf8_set1(p->ly[c]), vf8_set1(p->hy[c]),
-					vf8_set1(p->lz[c]), vf8_set1(p->hz[c]), &x, tmax, &tn) & active & -((valid >> c) & 1);
+					vf8_set1(p->lz[c]), vf8_set1(p->hz[c]), &x, tmax, &tn) & active;
 			any |= m[c];
 		}
 		if (!any) {

@@ -127,13 +127,20 @@ struct planes6 { float lx[4], hx[4], ly[4], hy[4], lz[4], hz[4]; };
 _Static_assert(offsetof(struct planes6, hx) == 4 * sizeof(float) && offsetof(struct planes6, ly) == 8 * sizeof(float) &&
 	       offsetof(struct planes6, lz) == 16 * sizeof(float), "planes6 rows: lo_k at 8k floats, hi_k 4 after (ray1.nearf; accel_stream.c's sray.nx in bytes)");
 
+/* An empty child slot gets the inverted infinite box (lo +inf, hi -inf),
+ * which the any-hit packets rely on instead of a slot mask (occluded8). */
 static inline void planes_all(const struct bvh_qnode *n, struct planes6 *p)
 {
 	struct frame f;
 	node_frame(n, &f);
-	vf4_storeu(p->lx, planes(n->lo_x, f.ox, f.sx)); vf4_storeu(p->hx, planes(n->hi_x, f.ox, f.sx));
-	vf4_storeu(p->ly, planes(n->lo_y, f.oy, f.sy)); vf4_storeu(p->hy, planes(n->hi_y, f.oy, f.sy));
-	vf4_storeu(p->lz, planes(n->lo_z, f.oz, f.sz)); vf4_storeu(p->hz, planes(n->hi_z, f.oz, f.sz));
+	vm4 e = vi4_eq(vi4_loadu((const int32_t *)(const void *)n->child), vi4_set1(-1));
+	vf4 lo = vf4_set1(GL_INF), hi = vf4_set1(-GL_INF);
+	vf4_storeu(p->lx, vf4_select(e, lo, planes(n->lo_x, f.ox, f.sx)));
+	vf4_storeu(p->hx, vf4_select(e, hi, planes(n->hi_x, f.ox, f.sx)));
+	vf4_storeu(p->ly, vf4_select(e, lo, planes(n->lo_y, f.oy, f.sy)));
+	vf4_storeu(p->hy, vf4_select(e, hi, planes(n->hi_y, f.oy, f.sy)));
+	vf4_storeu(p->lz, vf4_select(e, lo, planes(n->lo_z, f.oz, f.sz)));
+	vf4_storeu(p->hz, vf4_select(e, hi, planes(n->hi_z, f.oz, f.sz)));
 }
 
 /* The planes of inner node ref: the build's decoded copy for the top of the

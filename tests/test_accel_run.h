@@ -177,11 +177,14 @@ static void check_qtree(const char *name, const struct accel *acc, const struct 
 		bad_leaf, bad_ref);
 	/* the fast layout's decoded top: a quarter of the nodes (the plan has the
 	 * room), each the 8-bit planes' decode, bit for bit (armv7 NEON: but for
-	 * values it flushes to 0); none for the compact layout */
+	 * values it flushes to 0), an empty slot's box inverted and infinite;
+	 * none for the compact layout */
 	long bad_top = 0;
 	for (uint32_t i = 0; i < acc->nqplanes; i++)
 		for (int c = 0; c < 4; c++) {
 			box3 d = bvh_qdecode(&acc->qnodes[i], c);
+			if (acc->qnodes[i].child[c] == BVH_EMPTY)
+				d = box3_empty();
 			const float want[6] = { d.lo.x, d.hi.x, d.lo.y, d.hi.y, d.lo.z, d.hi.z };
 			for (int k = 0; k < 6; k++) {
 				float got = acc->qplanes[24 * (size_t)i + 4 * (size_t)k + (size_t)c];
