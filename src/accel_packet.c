@@ -633,7 +633,7 @@ static int stream_group(const struct ray *cr, const uint8_t *idx, int i, int end
 }
 
 /* Rays of a batch waiting for the block traversal (accel_stream.c). */
-struct pending { uint32_t map[ACCEL_STREAM_BLOCK]; int n; };
+struct pending { uint32_t map[ACCEL_STREAM_BLOCK]; int n, oct; };
 
 static inline void pending_flush(struct pending *q, const struct accel *acc, const struct ray *rays,
 				 struct hit *hits, uint8_t *occ)
@@ -645,9 +645,14 @@ static inline void pending_flush(struct pending *q, const struct accel *acc, con
 	q->n = 0;
 }
 
-static inline void pending_add(struct pending *q, uint32_t i, const struct accel *acc, const struct ray *rays,
+/* Ray i, of octant oct, for the block traversal: a block holds one octant
+ * (accel_stream.c then picks each node's near and far planes once for it). */
+static inline void pending_add(struct pending *q, uint32_t i, int oct, const struct accel *acc, const struct ray *rays,
 			       struct hit *hits, uint8_t *occ)
 {
+	if (q->n && oct != q->oct)
+		pending_flush(q, acc, rays, hits, occ);
+	q->oct = oct;
 	q->map[q->n++] = i;
 	if (q->n == ACCEL_STREAM_BLOCK)
 		pending_flush(q, acc, rays, hits, occ);
@@ -676,7 +681,7 @@ static void sort_flush(struct block_sort *b, struct pending *q, const struct acc
 	for (int o = 0; o < 8; o++)
 		for (int i = 0; cnt[o] && i < b->n; i++)
 			if (b->oct[i] == o)
-				pending_add(q, b->id[i], acc, rays, hits, occ);
+				pending_add(q, b->id[i], o, acc, rays, hits, occ);
 	b->n = 0;
 }
 

@@ -72,6 +72,7 @@ struct stream {
 	uint8_t *occ;
 	struct sentry st[ACCEL_STACK];
 	int oct;                       /* the block's most common octant */
+	int uni;                       /* every ray of the block is of octant oct */
 	struct sray R[STREAM_BLOCK];
 	uint16_t ids[STREAM_IDS];
 	uint16_t tmp[4][STREAM_BLOCK + 8];   /* + 8: u16x8_compact writes 8 slots */
@@ -109,6 +110,7 @@ static uint32_t stream_init(struct stream *s, const struct accel *acc, const str
 	for (int o = 1; o < 8; o++)
 		if (hist[o] > hist[s->oct])
 			s->oct = o;
+	s->uni = hist[s->oct] == n;
 	return len;
 }
 
@@ -142,6 +144,71 @@ static inline int sray_hit4(const struct planes6 *p, const struct sray *R)
 
 static void ray_single(struct stream *s, int id, uint32_t ref, uint32_t cnt, int any);
 
+#if STREAM_GROUP8
+/* The node test 8 rays at a time, for the ids [0, k) of the list, k the
+ * largest multiple of 8 in len: each ray's id appended to the lists
+ * (s->tmp, counts *c0..*c3) of the children it hits. Returns k. In a block
+ * of one octant (uni, a constant here: two copies of the loop), each
+ * child's near and far planes are picked once per node; otherwise per lane
+ * by the sign of 1/d, which costs 24 selects per 8 rays. */
+ACCEL_INLINE uint32_t stream_group8(struct stream *s, const struct planes6 *p, const uint16_t *ids, uint32_t len,
+				    int valid, const int uni, uint32_t *pc0, uint32_t *pc1, uint32_t *pc2, uint32_t *pc3)
+{
+	uint32_t c0 = *pc0, c1 = *pc1, c2 = *pc2, c3 = *pc3, k = 0;
+	struct { vf8 lx, hx, ly, hy, lz, hz; } cb[4];   /* uni: near planes in l*, far in h* */
+	int o = uni ? s->oct : 0;
+	const float *nx = o & 1 ? p->hx : p->lx, *fx = o & 1 ? p->lx : p->hx;
+	const float *ny = o & 2 ? p->hy : p->ly, *fy = o & 2 ? p->ly : p->hy;
+	const float *nz = o & 4 ? p->hz : p->lz, *fz = o & 4 ? p->lz : p->hz;
+	for (int c = 0; c < 4; c++) {
+		cb[c].lx = vf8_set1(nx[c]); cb[c].hx = vf8_set1(fx[c]);
+		cb[c].ly = vf8_set1(ny[c]); cb[c].hy = vf8_set1(fy[c]);
+		cb[c].lz = vf8_set1(nz[c]); cb[c].hz = vf8_set1(fz[c]);
+	}
+	for (; k + 8 <= len; k += 8) {
+		vf4 a[8], b[8];
+		for (int i = 0; i < 8; i++) {
+			const float *f = &s->R[ids[k + i]].ox;
+			a[i] = vf4_loadu(f);
+			b[i] = vf4_loadu(f + 4);
+		}
+		vf4_transpose(&a[0], &a[1], &a[2], &a[3]); vf4_transpose(&a[4], &a[5], &a[6], &a[7]);
+		vf4_transpose(&b[0], &b[1], &b[2], &b[3]); vf4_transpose(&b[4], &b[5], &b[6], &b[7]);
+		vf8 ox = vf8_from4(a[0], a[4]), oy = vf8_from4(a[1], a[5]), oz = vf8_from4(a[2], a[6]);
+		vf8 tmin = vf8_from4(a[3], a[7]);
+		vf8 ix = vf8_from4(b[0], b[4]), iy = vf8_from4(b[1], b[5]), iz = vf8_from4(b[2], b[6]);
+		vf8 tmax = vf8_from4(b[3], b[7]);
+		vf8 qx = vf8_mul(ox, ix), qy = vf8_mul(oy, iy), qz = vf8_mul(oz, iz);
+		int m[4];
+		for (int c = 0; c < 4; c++) {
+			vf8 x0, x1, y0, y1, z0, z1;
+			if (uni) {
+				x0 = vf8_fmsub_fast(cb[c].lx, ix, qx); x1 = vf8_fmsub_fast(cb[c].hx, ix, qx);
+				y0 = vf8_fmsub_fast(cb[c].ly, iy, qy); y1 = vf8_fmsub_fast(cb[c].hy, iy, qy);
+				z0 = vf8_fmsub_fast(cb[c].lz, iz, qz); z1 = vf8_fmsub_fast(cb[c].hz, iz, qz);
+			} else {
+				vm8 sx = vf8_signmask(ix), sy = vf8_signmask(iy), sz = vf8_signmask(iz);
+				x0 = vf8_fmsub_fast(vf8_select(sx, cb[c].hx, cb[c].lx), ix, qx);
+				x1 = vf8_fmsub_fast(vf8_select(sx, cb[c].lx, cb[c].hx), ix, qx);
+				y0 = vf8_fmsub_fast(vf8_select(sy, cb[c].hy, cb[c].ly), iy, qy);
+				y1 = vf8_fmsub_fast(vf8_select(sy, cb[c].ly, cb[c].hy), iy, qy);
+				z0 = vf8_fmsub_fast(vf8_select(sz, cb[c].hz, cb[c].lz), iz, qz);
+				z1 = vf8_fmsub_fast(vf8_select(sz, cb[c].lz, cb[c].hz), iz, qz);
+			}
+			vf8 t0 = vf8_max(x0, vf8_max(y0, vf8_max(z0, tmin)));
+			vf8 t1 = vf8_min(x1, vf8_min(y1, vf8_min(z1, tmax)));
+			m[c] = vm8_movemask(vf8_le(t0, t1)) & -((valid >> c) & 1);
+		}
+		c0 += (uint32_t)u16x8_compact(ids + k, m[0], s->tmp[0] + c0);
+		c1 += (uint32_t)u16x8_compact(ids + k, m[1], s->tmp[1] + c1);
+		c2 += (uint32_t)u16x8_compact(ids + k, m[2], s->tmp[2] + c2);
+		c3 += (uint32_t)u16x8_compact(ids + k, m[3], s->tmp[3] + c3);
+	}
+	*pc0 = c0; *pc1 = c1; *pc2 = c2; *pc3 = c3;
+	return k;
+}
+#endif
+
 /* Inner node e->ref for the rays of its list: their ids go to the lists of
  * the children they hit, which are pushed (far first, so the nearest for the
  * block's octant is on top) in place of the node's own list. A child list
@@ -157,44 +224,10 @@ static inline int stream_node(struct stream *s, const struct sentry *e, int sp, 
 	STAT(nodes, e->len);
 	uint32_t k = 0;
 #if STREAM_GROUP8
-	struct { vf8 lx, hx, ly, hy, lz, hz; } cb[4];
-	for (int c = 0; c < 4; c++) {
-		cb[c].lx = vf8_set1(p->lx[c]); cb[c].hx = vf8_set1(p->hx[c]);
-		cb[c].ly = vf8_set1(p->ly[c]); cb[c].hy = vf8_set1(p->hy[c]);
-		cb[c].lz = vf8_set1(p->lz[c]); cb[c].hz = vf8_set1(p->hz[c]);
-	}
-	for (; k + 8 <= e->len; k += 8) {
-		vf4 a[8], b[8];
-		for (int i = 0; i < 8; i++) {
-			const float *f = &s->R[ids[k + i]].ox;
-			a[i] = vf4_loadu(f);
-			b[i] = vf4_loadu(f + 4);
-		}
-		vf4_transpose(&a[0], &a[1], &a[2], &a[3]); vf4_transpose(&a[4], &a[5], &a[6], &a[7]);
-		vf4_transpose(&b[0], &b[1], &b[2], &b[3]); vf4_transpose(&b[4], &b[5], &b[6], &b[7]);
-		vf8 ox = vf8_from4(a[0], a[4]), oy = vf8_from4(a[1], a[5]), oz = vf8_from4(a[2], a[6]);
-		vf8 tmin = vf8_from4(a[3], a[7]);
-		vf8 ix = vf8_from4(b[0], b[4]), iy = vf8_from4(b[1], b[5]), iz = vf8_from4(b[2], b[6]);
-		vf8 tmax = vf8_from4(b[3], b[7]);
-		vm8 nx = vf8_signmask(ix), ny = vf8_signmask(iy), nz = vf8_signmask(iz);
-		vf8 qx = vf8_mul(ox, ix), qy = vf8_mul(oy, iy), qz = vf8_mul(oz, iz);
-		int m[4];
-		for (int c = 0; c < 4; c++) {
-			vf8 x0 = vf8_fmsub_fast(vf8_select(nx, cb[c].hx, cb[c].lx), ix, qx);
-			vf8 x1 = vf8_fmsub_fast(vf8_select(nx, cb[c].lx, cb[c].hx), ix, qx);
-			vf8 y0 = vf8_fmsub_fast(vf8_select(ny, cb[c].hy, cb[c].ly), iy, qy);
-			vf8 y1 = vf8_fmsub_fast(vf8_select(ny, cb[c].ly, cb[c].hy), iy, qy);
-			vf8 z0 = vf8_fmsub_fast(vf8_select(nz, cb[c].hz, cb[c].lz), iz, qz);
-			vf8 z1 = vf8_fmsub_fast(vf8_select(nz, cb[c].lz, cb[c].hz), iz, qz);
-			vf8 t0 = vf8_max(x0, vf8_max(y0, vf8_max(z0, tmin)));
-			vf8 t1 = vf8_min(x1, vf8_min(y1, vf8_min(z1, tmax)));
-			m[c] = vm8_movemask(vf8_le(t0, t1)) & -((valid >> c) & 1);
-		}
-		c0 += (uint32_t)u16x8_compact(ids + k, m[0], s->tmp[0] + c0);
-		c1 += (uint32_t)u16x8_compact(ids + k, m[1], s->tmp[1] + c1);
-		c2 += (uint32_t)u16x8_compact(ids + k, m[2], s->tmp[2] + c2);
-		c3 += (uint32_t)u16x8_compact(ids + k, m[3], s->tmp[3] + c3);
-	}
+	if (s->uni)
+		k = stream_group8(s, p, ids, e->len, valid, 1, &c0, &c1, &c2, &c3);
+	else
+		k = stream_group8(s, p, ids, e->len, valid, 0, &c0, &c1, &c2, &c3);
 #endif
 	for (; k < e->len; k++) {
 		uint16_t id = ids[k];
