@@ -659,15 +659,22 @@ static inline void pending_add(struct pending *q, uint32_t i, int oct, const str
 }
 
 /* Rays for the block traversal, gathered from up to ACCEL_STREAM_SORT rays
- * of a batch and handed over in octant order (stable), so that a block's
- * rays mostly share their octant and with it the order in which they want
- * a node's children: the block goes down in one order for all of them.
+ * of a batch and handed over in octant order (stable), a block to each
+ * octant (pending_add), so that a block's rays share the order in which
+ * they want a node's children and their near planes: the block goes down
+ * in one order for all of them.
  * Measured on sponza-interior (block mode, one thread, against blocks in
  * input order): diffuse bounces 1.48x, shadow rays 1.10x. */
 #ifndef ACCEL_STREAM_SORT
 #define ACCEL_STREAM_SORT 16384
 #endif
-struct block_sort { uint32_t id[ACCEL_STREAM_SORT]; uint8_t oct[ACCEL_STREAM_SORT]; int n; };
+struct block_sort {
+	uint32_t id[ACCEL_STREAM_SORT];   /* the rays, in input order */
+	uint8_t oct[ACCEL_STREAM_SORT];   /* and their octants */
+	uint16_t ord[ACCEL_STREAM_SORT];  /* sort_flush: indices of id by octant, stable */
+	int n;
+};
+_Static_assert(ACCEL_STREAM_SORT <= 65536, "block_sort.ord holds 16-bit indices");
 static _Thread_local struct block_sort block_sort_state;
 
 size_t accel_sort_bytes(void) { return sizeof(struct block_sort); }
@@ -675,13 +682,20 @@ size_t accel_sort_bytes(void) { return sizeof(struct block_sort); }
 static void sort_flush(struct block_sort *b, struct pending *q, const struct accel *acc, const struct ray *rays,
 		       struct hit *hits, uint8_t *occ)
 {
-	int cnt[8] = { 0 };
+	/* a counting sort (eight passes over the rays, one per octant, took
+	 * 59 instructions per ray on sponza-interior's bounces) */
+	int at[9] = { 0 };
 	for (int i = 0; i < b->n; i++)
-		cnt[b->oct[i]]++;
+		at[b->oct[i] + 1]++;
 	for (int o = 0; o < 8; o++)
-		for (int i = 0; cnt[o] && i < b->n; i++)
-			if (b->oct[i] == o)
-				pending_add(q, b->id[i], o, acc, rays, hits, occ);
+		at[o + 1] += at[o];
+	int pos[8];
+	memcpy(pos, at, sizeof pos);
+	for (int i = 0; i < b->n; i++)
+		b->ord[pos[b->oct[i]]++] = (uint16_t)i;
+	for (int o = 0; o < 8; o++)
+		for (int i = at[o]; i < at[o + 1]; i++)
+			pending_add(q, b->id[b->ord[i]], o, acc, rays, hits, occ);
 	b->n = 0;
 }
 

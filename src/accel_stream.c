@@ -165,10 +165,12 @@ ACCEL_INLINE uint32_t stream_group8(struct stream *s, const struct planes6 *p, c
 		cb[c].ly = vf8_set1(ny[c]); cb[c].hy = vf8_set1(fy[c]);
 		cb[c].lz = vf8_set1(nz[c]); cb[c].hz = vf8_set1(fz[c]);
 	}
+	const struct sray *R = s->R;
 	for (; k + 8 <= len; k += 8) {
 		vf4 a[8], b[8];
+		const uint16_t *g = ids + k;   /* (not ids[k + i]: gcc then redoes the 32-bit index per ray) */
 		for (int i = 0; i < 8; i++) {
-			const float *f = &s->R[ids[k + i]].ox;
+			const float *f = &R[g[i]].ox;
 			a[i] = vf4_loadu(f);
 			b[i] = vf4_loadu(f + 4);
 		}
