@@ -39,7 +39,7 @@ struct ray8 {
 	vf8 ox, oy, oz, dx, dy, dz, ix, iy, iz, tmin;
 	vf8 qx, qy, qz;        /* o * (1/d): the slab test (accel_trav.h) */
 	vm8 nx, ny, nz;        /* lanes whose 1/d is negative on the axis */
-	int oct[ACCEL_PACKET];
+	int oct[ACCEL_PACKET]; /* ray8_octants: each lane's octant (closest hit only) */
 	int uni;               /* all in one octant (oct[0]): no per-lane plane select */
 };
 
@@ -69,6 +69,12 @@ static inline void ray8_init(struct ray8 *x, vf8 *tmax, const struct ray r[ACCEL
 	x->ix = vf8_div(one, x->dx); x->iy = vf8_div(one, x->dy); x->iz = vf8_div(one, x->dz);
 	x->qx = vf8_mul(x->ox, x->ix); x->qy = vf8_mul(x->oy, x->iy); x->qz = vf8_mul(x->oz, x->iz);
 	x->nx = vf8_signmask(x->ix); x->ny = vf8_signmask(x->iy); x->nz = vf8_signmask(x->iz);
+}
+
+/* Each lane's octant, and whether they share one: closest hit orders a
+ * node's children by them (any hit does not need them). */
+static inline void ray8_octants(struct ray8 *x)
+{
 	int bx = vm8_movemask(x->nx), by = vm8_movemask(x->ny), bz = vm8_movemask(x->nz);
 	x->uni = 1;
 	for (int i = 0; i < ACCEL_PACKET; i++) {
@@ -299,6 +305,7 @@ static void intersect8(const struct accel *acc, const struct ray r[ACCEL_PACKET]
 	struct ray8 x;
 	vf8 bt;   /* lane state; no hit yet = prim INT32_MAX at t = tmax */
 	int active = packet_begin(acc, r, lanes, &x, &bt);
+	ray8_octants(&x);
 	vf8 bu = vf8_set1(0.0f), bv = vf8_set1(0.0f);
 	vi8 bp = vi8_set1(INT32_MAX);
 	float ta[ACCEL_PACKET], ua[ACCEL_PACKET], va[ACCEL_PACKET];

@@ -147,23 +147,25 @@ static void ray_single(struct stream *s, int id, uint32_t ref, uint32_t cnt, int
 #if STREAM_GROUP8
 /* The node test 8 rays at a time, for the ids [0, k) of the list, k the
  * largest multiple of 8 in len: each ray's id appended to the lists
- * (s->tmp, counts *c0..*c3) of the children it hits. Returns k. In a block
+ * (s->tmp, counts cn[0..3]) of the children it hits. Returns k. In a block
  * of one octant (uni, a constant here: two copies of the loop), each
  * child's near and far planes are picked once per node; otherwise per lane
  * by the sign of 1/d, which costs 24 selects per 8 rays. */
 ACCEL_INLINE uint32_t stream_group8(struct stream *s, const struct planes6 *p, const uint16_t *ids, uint32_t len,
-				    int valid, const int uni, uint32_t *pc0, uint32_t *pc1, uint32_t *pc2, uint32_t *pc3)
+				    int valid, const int uni, uint32_t cn[4])
 {
-	uint32_t c0 = *pc0, c1 = *pc1, c2 = *pc2, c3 = *pc3, k = 0;
-	struct { vf8 lx, hx, ly, hy, lz, hz; } cb[4];   /* uni: near planes in l*, far in h* */
+	uint32_t c0 = cn[0], c1 = cn[1], c2 = cn[2], c3 = cn[3], k = 0;
+	/* each child's near and far planes for octant o (uni: the block's;
+	 * otherwise octant 0, swapped below per lane whose 1/d is negative) */
+	struct { vf8 nx, fx, ny, fy, nz, fz; } cb[4];
 	int o = uni ? s->oct : 0;
 	const float *nx = o & 1 ? p->hx : p->lx, *fx = o & 1 ? p->lx : p->hx;
 	const float *ny = o & 2 ? p->hy : p->ly, *fy = o & 2 ? p->ly : p->hy;
 	const float *nz = o & 4 ? p->hz : p->lz, *fz = o & 4 ? p->lz : p->hz;
 	for (int c = 0; c < 4; c++) {
-		cb[c].lx = vf8_set1(nx[c]); cb[c].hx = vf8_set1(fx[c]);
-		cb[c].ly = vf8_set1(ny[c]); cb[c].hy = vf8_set1(fy[c]);
-		cb[c].lz = vf8_set1(nz[c]); cb[c].hz = vf8_set1(fz[c]);
+		cb[c].nx = vf8_set1(nx[c]); cb[c].fx = vf8_set1(fx[c]);
+		cb[c].ny = vf8_set1(ny[c]); cb[c].fy = vf8_set1(fy[c]);
+		cb[c].nz = vf8_set1(nz[c]); cb[c].fz = vf8_set1(fz[c]);
 	}
 	const struct sray *R = s->R;
 	for (; k + 8 <= len; k += 8) {
@@ -181,21 +183,21 @@ ACCEL_INLINE uint32_t stream_group8(struct stream *s, const struct planes6 *p, c
 		vf8 ix = vf8_from4(b[0], b[4]), iy = vf8_from4(b[1], b[5]), iz = vf8_from4(b[2], b[6]);
 		vf8 tmax = vf8_from4(b[3], b[7]);
 		vf8 qx = vf8_mul(ox, ix), qy = vf8_mul(oy, iy), qz = vf8_mul(oz, iz);
+		vm8 sx = vf8_signmask(ix), sy = vf8_signmask(iy), sz = vf8_signmask(iz);   /* mixed blocks only */
 		int m[4];
 		for (int c = 0; c < 4; c++) {
 			vf8 x0, x1, y0, y1, z0, z1;
 			if (uni) {
-				x0 = vf8_fmsub_fast(cb[c].lx, ix, qx); x1 = vf8_fmsub_fast(cb[c].hx, ix, qx);
-				y0 = vf8_fmsub_fast(cb[c].ly, iy, qy); y1 = vf8_fmsub_fast(cb[c].hy, iy, qy);
-				z0 = vf8_fmsub_fast(cb[c].lz, iz, qz); z1 = vf8_fmsub_fast(cb[c].hz, iz, qz);
+				x0 = vf8_fmsub_fast(cb[c].nx, ix, qx); x1 = vf8_fmsub_fast(cb[c].fx, ix, qx);
+				y0 = vf8_fmsub_fast(cb[c].ny, iy, qy); y1 = vf8_fmsub_fast(cb[c].fy, iy, qy);
+				z0 = vf8_fmsub_fast(cb[c].nz, iz, qz); z1 = vf8_fmsub_fast(cb[c].fz, iz, qz);
 			} else {
-				vm8 sx = vf8_signmask(ix), sy = vf8_signmask(iy), sz = vf8_signmask(iz);
-				x0 = vf8_fmsub_fast(vf8_select(sx, cb[c].hx, cb[c].lx), ix, qx);
-				x1 = vf8_fmsub_fast(vf8_select(sx, cb[c].lx, cb[c].hx), ix, qx);
-				y0 = vf8_fmsub_fast(vf8_select(sy, cb[c].hy, cb[c].ly), iy, qy);
-				y1 = vf8_fmsub_fast(vf8_select(sy, cb[c].ly, cb[c].hy), iy, qy);
-				z0 = vf8_fmsub_fast(vf8_select(sz, cb[c].hz, cb[c].lz), iz, qz);
-				z1 = vf8_fmsub_fast(vf8_select(sz, cb[c].lz, cb[c].hz), iz, qz);
+				x0 = vf8_fmsub_fast(vf8_select(sx, cb[c].fx, cb[c].nx), ix, qx);
+				x1 = vf8_fmsub_fast(vf8_select(sx, cb[c].nx, cb[c].fx), ix, qx);
+				y0 = vf8_fmsub_fast(vf8_select(sy, cb[c].fy, cb[c].ny), iy, qy);
+				y1 = vf8_fmsub_fast(vf8_select(sy, cb[c].ny, cb[c].fy), iy, qy);
+				z0 = vf8_fmsub_fast(vf8_select(sz, cb[c].fz, cb[c].nz), iz, qz);
+				z1 = vf8_fmsub_fast(vf8_select(sz, cb[c].nz, cb[c].fz), iz, qz);
 			}
 			vf8 t0 = vf8_max(x0, vf8_max(y0, vf8_max(z0, tmin)));
 			vf8 t1 = vf8_min(x1, vf8_min(y1, vf8_min(z1, tmax)));
@@ -206,7 +208,7 @@ ACCEL_INLINE uint32_t stream_group8(struct stream *s, const struct planes6 *p, c
 		c2 += (uint32_t)u16x8_compact(ids + k, m[2], s->tmp[2] + c2);
 		c3 += (uint32_t)u16x8_compact(ids + k, m[3], s->tmp[3] + c3);
 	}
-	*pc0 = c0; *pc1 = c1; *pc2 = c2; *pc3 = c3;
+	cn[0] = c0; cn[1] = c1; cn[2] = c2; cn[3] = c3;
 	return k;
 }
 #endif
@@ -226,10 +228,9 @@ static inline int stream_node(struct stream *s, const struct sentry *e, int sp, 
 	STAT(nodes, e->len);
 	uint32_t k = 0;
 #if STREAM_GROUP8
-	if (s->uni)
-		k = stream_group8(s, p, ids, e->len, valid, 1, &c0, &c1, &c2, &c3);
-	else
-		k = stream_group8(s, p, ids, e->len, valid, 0, &c0, &c1, &c2, &c3);
+	uint32_t cg[4] = { 0, 0, 0, 0 };
+	k = s->uni ? stream_group8(s, p, ids, e->len, valid, 1, cg) : stream_group8(s, p, ids, e->len, valid, 0, cg);
+	c0 = cg[0]; c1 = cg[1]; c2 = cg[2]; c3 = cg[3];
 #endif
 	for (; k < e->len; k++) {
 		uint16_t id = ids[k];

@@ -127,13 +127,19 @@ struct planes6 { float lx[4], hx[4], ly[4], hy[4], lz[4], hz[4]; };
 _Static_assert(offsetof(struct planes6, hx) == 4 * sizeof(float) && offsetof(struct planes6, ly) == 8 * sizeof(float) &&
 	       offsetof(struct planes6, lz) == 16 * sizeof(float), "planes6 rows: lo_k at 8k floats, hi_k 4 after (ray1.nearf; accel_stream.c's sray.nx in bytes)");
 
+/* The child slots of n that are empty (BVH_EMPTY), as a lane mask. */
+static inline vm4 child_empty(const struct bvh_qnode *n)
+{
+	return vi4_eq(vi4_loadu((const int32_t *)(const void *)n->child), vi4_set1(-1));   /* BVH_EMPTY as int32 */
+}
+
 /* An empty child slot gets the inverted infinite box (lo +inf, hi -inf),
  * which the any-hit packets rely on instead of a slot mask (occluded8). */
 static inline void planes_all(const struct bvh_qnode *n, struct planes6 *p)
 {
 	struct frame f;
 	node_frame(n, &f);
-	vm4 e = vi4_eq(vi4_loadu((const int32_t *)(const void *)n->child), vi4_set1(-1));
+	vm4 e = child_empty(n);
 	vf4 lo = vf4_set1(GL_INF), hi = vf4_set1(-GL_INF);
 	vf4_storeu(p->lx, vf4_select(e, lo, planes(n->lo_x, f.ox, f.sx)));
 	vf4_storeu(p->hx, vf4_select(e, hi, planes(n->hi_x, f.ox, f.sx)));
@@ -203,10 +209,7 @@ static inline void leaf_range(const struct accel *acc, uint32_t ref, uint32_t cn
 }
 
 /* Lanes of n that hold a child. */
-static inline int child_mask(const struct bvh_qnode *n)
-{
-	return vm4_movemask(vm4_not(vi4_eq(vi4_loadu((const int32_t *)(const void *)n->child), vi4_set1(-1))));
-}
+static inline int child_mask(const struct bvh_qnode *n) { return vm4_movemask(vm4_not(child_empty(n))); }
 
 /* ---- leaves in SoA form, for one ray or many ---------------------------- */
 
