@@ -41,7 +41,10 @@
  *                                            for coherent rays: primary, shadow
  *                                            rays to one point); drops to
  *                                            single-ray traversal when two or
- *                                            fewer lanes are left
+ *                                            fewer lanes are left; any hit first
+ *                                            tests the triangle that last
+ *                                            occluded one of the thread's packets
+ *                                            (a shadow cache: 4 B per thread)
  *   accel_*_stream                           ACCEL_MODE_AUTO: reorders a batch by
  *                                            direction octant and traces groups of
  *                                            3 to 8 coherent rays (camera rays from

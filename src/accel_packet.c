@@ -403,6 +403,34 @@ static inline int fleaf_tri_vs8(const uint8_t *g, const float *vt, const struct 
 		       x->ox, x->oy, x->oz, x->dx, x->dy, x->dz, x->tmin, tmax, &t, &u, &v);
 }
 
+/* The shadow cache (Haines and Greenberg 1986, "The Light Buffer: A
+ * Shadow-Testing Accelerator", IEEE CG&A 6(9)): neighbouring shadow rays
+ * are mostly blocked by the same triangle, so each thread keeps the last
+ * triangle that occluded a lane of one of its packets, and tests it on a
+ * packet's lanes before the traversal starts. Exact: it is a triangle of
+ * the scene (any id below ntris is one; the first packet tests triangle 0),
+ * tested as the leaves test it, and occlusion is a hit on any triangle. On
+ * sponza-interior's bench shadow rays it answers 228729 of the 446796
+ * occluded rays and all lanes of 21551 of the 130414 packets; callgrind,
+ * the first 131072 of those rays: 381.0 instructions per ray against 395.2;
+ * the shadow ray file 1.045x (two builds at once, median of 10 runs).
+ * Two triangles (least recently used out) answered 250248 rays for 388.2
+ * instructions, with the same time. */
+static _Thread_local uint32_t last_occluder;
+
+static inline int cached_occluder8(const struct scene *s, const struct ray8 *x, vf8 tmax)
+{
+	uint32_t id = last_occluder;
+	if (id >= s->ntris)
+		return 0;
+	const uint32_t *ti = s->tri + 3 * (size_t)id;
+	v3 p0 = s->pos[ti[0]], e1 = v3_sub(s->pos[ti[1]], p0), e2 = v3_sub(s->pos[ti[2]], p0);
+	vf8 t, u, v;
+	return tri8_mt(vf8_set1(p0.x), vf8_set1(p0.y), vf8_set1(p0.z), vf8_set1(e1.x), vf8_set1(e1.y),
+		       vf8_set1(e1.z), vf8_set1(e2.x), vf8_set1(e2.y), vf8_set1(e2.z),
+		       x->ox, x->oy, x->oz, x->dx, x->dy, x->dz, x->tmin, tmax, &t, &u, &v);
+}
+
 /* Any hit for a packet. Leaner than intersect8: a stack entry is a child
  * and its lanes, without entry distances (nothing culls by them), children
  * go in slot order, and each node's planes are read where the build keeps
@@ -440,6 +468,8 @@ static void occluded8(const struct accel *acc, const struct ray r[ACCEL_PACKET],
 			done |= 1 << l;
 		active &= ~(1 << l);
 	}
+	if (active)
+		done |= cached_occluder8(acc->scene, &x, tmax) & active;
 	struct { uint32_t ref, cnt; int mask; } st[ACCEL_STACK];
 	int sp = 0;
 	uint32_t ref = 0, cnt = 0;
@@ -472,14 +502,23 @@ static void occluded8(const struct accel *acc, const struct ray r[ACCEL_PACKET],
 				const struct bvh_fleaf *l = fleaf(acc, ref);
 				const uint8_t *g = bvh_fleaf_idx(l);   /* triangle j's v0 index: lane j & 3 of group j >> 2 */
 				const float *vt = bvh_fleaf_verts(l);
-				for (uint32_t j = 0; j < count && (active & ~done); j++, g += (j & 3) ? 1 : 9)
-					done |= fleaf_tri_vs8(g, vt, &x, tmax) & active;
+				for (uint32_t j = 0; j < count && (active & ~done); j++, g += (j & 3) ? 1 : 9) {
+					int hit = fleaf_tri_vs8(g, vt, &x, tmax) & active;
+					if (hit) {
+						done |= hit;
+						last_occluder = acc->prim_index[first + j];
+					}
+				}
 			} else {
 				struct leaf_soa L;
 				leaf_soa_fill(acc, ref, cnt, &L);
 				for (uint32_t j = 0; j < count && (active & ~done); j++) {
 					vf8 t, u, v;
-					done |= tri_vs8(&L, j, &x, tmax, &t, &u, &v) & active;
+					int hit = tri_vs8(&L, j, &x, tmax, &t, &u, &v) & active;
+					if (hit) {
+						done |= hit;
+						last_occluder = acc->prim_index[first + j];
+					}
 				}
 			}
 			active = 0;

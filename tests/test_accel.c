@@ -61,12 +61,97 @@ static void odd_rays(const struct scene *s)
 	}
 }
 
+/* The any-hit packets' shadow cache (accel_packet.c: the thread's last
+ * occluding triangle, tested before the traversal) must never change an
+ * answer. After a packet that the front sheet occludes (so that one of its
+ * triangles is cached), packets whose rays stop short of it, start past it,
+ * start behind it, point away from it or skip it by tmin agree with brute
+ * force lane by lane; so do packets of a scene with fewer triangles than
+ * the cached id (the id is not read past its triangles: ASan builds would
+ * see it). */
+static void shadow_cache_case(const struct accel *acc, const char *what, v3 o0, v3 d, float tmin, float tmax,
+			      const char *layout)
+{
+	struct rng g = { 91 };
+	struct ray prime[8], r[8];
+	uint8_t po[8], got[8];
+	for (int i = 0; i < 8; i++) {
+		v3 jit = v3_make(rng_f(&g) - 0.5f, rng_f(&g) - 0.5f, 0.0f);
+		prime[i].o = v3_add(v3_make(0, 0, 0), jit);
+		prime[i].d = v3_make(0, 0, 1);
+		prime[i].tmin = 0.0f;
+		prime[i].tmax = 10.0f;
+		r[i].o = v3_add(o0, jit);
+		r[i].d = d;
+		r[i].tmin = tmin;
+		r[i].tmax = (i & 1) ? tmax : 10.0f * tmax;   /* two lengths in one packet */
+	}
+	accel_occluded_packet(acc, prime, 8, po);
+	int bad = 0;
+	for (int i = 0; i < 8; i++)
+		bad += (po[i] != 0) != (geom_brute_occluded(acc->scene, &prime[i]) != 0);
+	accel_occluded_packet(acc, r, 8, got);
+	for (int i = 0; i < 8; i++)
+		bad += (got[i] != 0) != (geom_brute_occluded(acc->scene, &r[i]) != 0);
+	T_CHECK(bad == 0, "shadow cache, %s, %s: %d of 16 lanes differ from brute force", layout, what, bad);
+}
+
+static void shadow_cache(void)
+{
+	static const int lay[2] = { ACCEL_FAST, ACCEL_COMPACT };
+	struct tscene big, small;
+	struct rng g = { 5 };
+	ts_init(&big, 3 * 300 + 8, 304);
+	for (int i = 0; i < 300; i++) {   /* ids 0-299 away from the rays, the sheets last */
+		v3 c = v3_add(v3_make(0, 0, -20), v3_scale(rng_dir(&g), 5.0f));
+		ts_tri(&big, ts_v(&big, c), ts_v(&big, v3_add(c, v3_make(0.3f, 0, 0))),
+		       ts_v(&big, v3_add(c, v3_make(0, 0.3f, 0))));
+	}
+	for (int z = 1; z <= 2; z++) {    /* the front sheet at z = 1, the back one at z = 2 */
+		uint32_t a = ts_v(&big, v3_make(-1, -1, (float)z)), b = ts_v(&big, v3_make(1, -1, (float)z));
+		uint32_t c = ts_v(&big, v3_make(1, 1, (float)z)), d = ts_v(&big, v3_make(-1, 1, (float)z));
+		ts_tri(&big, a, b, c);
+		ts_tri(&big, a, c, d);
+	}
+	ts_init(&small, 3, 1);
+	ts_tri(&small, ts_v(&small, v3_make(-1, -1, 1)), ts_v(&small, v3_make(1, -1, 1)),
+	       ts_v(&small, v3_make(0, 1, 1)));
+	for (int l = 0; l < 2; l++) {
+		const char *name = accel_layout_name(lay[l]);
+		struct tacc ta, tb;
+		struct rt_err e;
+		int ok = ta_build(&ta, &big.s, lay[l], &e) == 0;
+		T_CHECK(ok, "shadow cache: %s build: %s", name, ok ? "" : e.msg);
+		if (!ok)
+			continue;
+		v3 fwd = v3_make(0, 0, 1), back = v3_make(0, 0, -1);
+		shadow_cache_case(&ta.acc, "stopping short of it", v3_make(0, 0, 0), fwd, 0.0f, 0.09f, name);
+		shadow_cache_case(&ta.acc, "starting past it", v3_make(0, 0, 1.5f), fwd, 0.0f, 0.03f, name);
+		shadow_cache_case(&ta.acc, "starting behind it, reaching the back sheet", v3_make(0, 0, 1.5f), fwd,
+				  0.0f, 0.6f, name);
+		shadow_cache_case(&ta.acc, "pointing away", v3_make(0, 0, 0.5f), back, 0.0f, 1.0f, name);
+		shadow_cache_case(&ta.acc, "past it by tmin", v3_make(0, 0, 0), fwd, 1.5f, 1.8f, name);
+		shadow_cache_case(&ta.acc, "past it by tmin, reaching the back sheet", v3_make(0, 0, 0), fwd, 1.5f,
+				  2.5f, name);
+		ok = ta_build(&tb, &small.s, lay[l], &e) == 0;
+		T_CHECK(ok, "shadow cache: %s build of one triangle: %s", name, ok ? "" : e.msg);
+		if (ok) {
+			shadow_cache_case(&tb.acc, "after a larger scene", v3_make(0, 0, 0), fwd, 0.0f, 0.5f, name);
+			ta_free(&tb);
+		}
+		ta_free(&ta);
+	}
+	ts_free(&big);
+	ts_free(&small);
+}
+
 int main(void)
 {
 	int em = t_emulated();
 	struct tscene ts;
 	ts_synthetic(&ts, 1, em ? 400 : 3000, 1);
 	odd_rays(&ts.s);
+	shadow_cache();
 	(void)run_scene("synthetic", &ts.s, em ? 3000 : 30000, em ? 16 : 48, em ? 200 : 1000, 21);
 	ts_free(&ts);
 	/* far from the origin: padding and quantization are relative */
