@@ -461,9 +461,10 @@ static void occluded8(const struct accel *acc, const struct ray r[ACCEL_PACKET],
 	 * inverted and infinite, which every lane of ray8_tame misses. Another
 	 * lane (a non-finite ray, or a direction so short that o * (1/d)
 	 * overflows on every axis; none in rendering) is answered by
-	 * accel_occluded. */
-	for (int odd = lanes & ~ray8_tame(&x); odd; odd &= odd - 1) {
-		int l = lowest(odd);
+	 * accel_occluded, shapes included. */
+	int odd = lanes & ~ray8_tame(&x);
+	for (int a = odd; a; a &= a - 1) {
+		int l = lowest(a);
 		if (accel_occluded(acc, &r[l]))
 			done |= 1 << l;
 		active &= ~(1 << l);
@@ -563,7 +564,8 @@ static void occluded8(const struct accel *acc, const struct ray r[ACCEL_PACKET],
 	}
 	for (int i = 0; i < ACCEL_PACKET; i++)
 		if ((lanes >> i) & 1)
-			occ[i] = (uint8_t)(((done >> i) & 1) || accel_shapes_occluded(acc->scene, &r[i]));
+			occ[i] = (uint8_t)(((done >> i) & 1) ||
+					   (!((odd >> i) & 1) && accel_shapes_occluded(acc->scene, &r[i])));
 }
 
 void accel_intersect_packet(const struct accel *acc, const struct ray *r, int n, struct hit *h)

@@ -57,6 +57,22 @@ static void odd_rays(const struct scene *s)
 			bad += (got[i] != 0) != want[i];
 		T_CHECK(bad == 0, "odd rays, %s stream packets: %d of %d differ from accel_occluded",
 			accel_layout_name(lay[l]), bad, N);
+		memset(got, 0xAB, sizeof got);
+		accel_occluded_stream_mode(&ta.acc, rays, got, N, ACCEL_MODE_BLOCK);
+		bad = 0;
+		for (int i = 0; i < N; i++)
+			bad += (got[i] != 0) != want[i];
+		T_CHECK(bad == 0, "odd rays, %s block traversal, any hit: %d of %d differ from accel_occluded",
+			accel_layout_name(lay[l]), bad, N);
+		static struct hit hw[N], hg[N];
+		for (int i = 0; i < N; i++)
+			accel_intersect(&ta.acc, &rays[i], &hw[i]);
+		accel_intersect_stream_mode(&ta.acc, rays, hg, N, ACCEL_MODE_BLOCK);
+		bad = 0;
+		for (int i = 0; i < N; i++)
+			bad += !hit_same(&hw[i], &hg[i]);
+		T_CHECK(bad == 0, "odd rays, %s block traversal, closest hit: %d of %d differ from accel_intersect",
+			accel_layout_name(lay[l]), bad, N);
 		ta_free(&ta);
 	}
 }
