@@ -56,7 +56,8 @@
  *                                            (groups that are not coherent go singly)
  *                                            or ACCEL_MODE_BLOCK
  *   ACCEL_MODE_BLOCK                         block traversal (accel_stream.c): up to
- *                                            1024 rays go down the tree together, each
+ *                                            ACCEL_STREAM_BLOCK (4096) rays of one
+ *                                            octant go down the tree together, each
  *                                            node and leaf loaded and decoded once for
  *                                            all rays that reach it, which are then
  *                                            tested one by one (best for incoherent
@@ -64,8 +65,8 @@
  *                                            rays); ~88 B per ray of per-thread state;
  *                                            the rays of a stream go to it sorted by
  *                                            octant, ACCEL_STREAM_SORT (16384) at a
- *                                            time, so that a block's rays mostly want
- *                                            the same child order (5 B per ray)
+ *                                            time, so that a block's rays want the
+ *                                            same child order (7 B per ray)
  *   accel_ref_*                              the binary tree, scalar, pbrt style:
  *                                            the simple reference for tests (needs
  *                                            accel_build_ref, which keeps the tree)

@@ -713,14 +713,12 @@ static inline void pending_add(struct pending *q, uint32_t i, int oct, const str
  * in one order for all of them.
  * Measured on sponza-interior (block mode, one thread, against blocks in
  * input order): diffuse bounces 1.48x, shadow rays 1.10x. */
-#ifndef ACCEL_STREAM_SORT
-#define ACCEL_STREAM_SORT 16384
-#endif
 struct block_sort {
 	uint32_t id[ACCEL_STREAM_SORT];   /* the rays, in input order */
 	uint8_t oct[ACCEL_STREAM_SORT];   /* and their octants */
 	uint16_t ord[ACCEL_STREAM_SORT];  /* sort_flush: indices of id by octant, stable */
 	int n;
+	struct pending q;                 /* the block being gathered (off the stack) */
 };
 _Static_assert(ACCEL_STREAM_SORT <= 65536, "block_sort.ord holds 16-bit indices");
 static _Thread_local struct block_sort block_sort_state;
@@ -763,15 +761,15 @@ static inline void sort_add(struct block_sort *b, struct pending *q, uint32_t i,
 static void stream_batch(const struct accel *acc, const struct ray *rays, struct hit *hits, uint8_t *occ,
 			 int n, enum accel_mode mode)
 {
-	struct pending q;
 	struct block_sort *bs = &block_sort_state;
-	q.n = 0;
+	struct pending *q = &bs->q;
+	q->n = 0;
 	bs->n = 0;
 	if (mode == ACCEL_MODE_BLOCK) {
 		for (int i = 0; i < n; i++)
-			sort_add(bs, &q, (uint32_t)i, acc, rays, hits, occ);
-		sort_flush(bs, &q, acc, rays, hits, occ);
-		pending_flush(&q, acc, rays, hits, occ);
+			sort_add(bs, q, (uint32_t)i, acc, rays, hits, occ);
+		sort_flush(bs, q, acc, rays, hits, occ);
+		pending_flush(q, acc, rays, hits, occ);
 		return;
 	}
 	for (int base = 0; base < n; base += CHUNK) {
@@ -810,10 +808,10 @@ static void stream_batch(const struct accel *acc, const struct ray *rays, struct
 			}
 		for (int i = 0; i < m; i++)
 			if (left[i])
-				sort_add(bs, &q, (uint32_t)(base + i), acc, rays, hits, occ);
+				sort_add(bs, q, (uint32_t)(base + i), acc, rays, hits, occ);
 	}
-	sort_flush(bs, &q, acc, rays, hits, occ);
-	pending_flush(&q, acc, rays, hits, occ);
+	sort_flush(bs, q, acc, rays, hits, occ);
+	pending_flush(q, acc, rays, hits, occ);
 }
 
 void accel_intersect_stream_mode(const struct accel *acc, const struct ray *rays, struct hit *hits,

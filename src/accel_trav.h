@@ -312,8 +312,24 @@ int accel_any1x(const struct accel *acc, const struct ray *r, const struct ray1 
  * occ[map[i]]. */
 /* The octant sort's per-thread state before the block traversal (accel_packet.c). */
 size_t accel_sort_bytes(void);
+/* The stream's octant sort takes ACCEL_STREAM_SORT rays at a time
+ * (accel_packet.c), and hands the block traversal blocks of up to
+ * ACCEL_STREAM_BLOCK rays of one octant: by default a quarter of the sort,
+ * as one octant's share of diffuse bounces is about an eighth (larger
+ * blocks were cut there: 8192 took the instructions of 4096). A node's
+ * decode and the pushes of its children are paid once per block, so
+ * larger blocks pay them for more rays: sponza-interior's bounces in block
+ * mode, callgrind at 512x512, 1413.3 instructions per ray with 1024,
+ * 1301.4 with 2048 and 1225.0 with 4096; in time, one build at a time on
+ * one core, alternating, 1024x1024, 4096 against 1024: bounce block 1.22x,
+ * bounce stream 1.21x, the bunny's bounce block 1.12x, shadow block 1.04x
+ * (best of 4-6 runs each). It costs 0.29 MiB more per thread, for rays
+ * that integrators, whose batches are ITG_BATCH (1024) rays, never send. */
+#ifndef ACCEL_STREAM_SORT
+#define ACCEL_STREAM_SORT 16384
+#endif
 #ifndef ACCEL_STREAM_BLOCK
-#define ACCEL_STREAM_BLOCK 1024
+#define ACCEL_STREAM_BLOCK (ACCEL_STREAM_SORT / 4)
 #endif
 void accel_stream_closest(const struct accel *acc, const struct ray *rays, const uint32_t *map,
 			  struct hit *hits, int n);

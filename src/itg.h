@@ -96,7 +96,7 @@ extern const itg_radiance_fn itg_radiance[ITG_COUNT];
  * NULL); its radiance goes to L[i], the per-sample function's to the bit.
  * The batch traces its bounce and shadow rays as streams (accel.h). */
 #ifndef ITG_BATCH
-#define ITG_BATCH 1024   /* samples shaded together (ACCEL_STREAM_BLOCK: one block of rays) */
+#define ITG_BATCH 1024   /* samples shaded together (a stream of rays to the accelerator) */
 #endif
 typedef void (*itg_batch_fn)(struct itg_ctx *c, const struct ray *r, const struct hit *h, int n, v3 *L);
 void itg_path_batch(struct itg_ctx *c, const struct ray *r, const struct hit *h, int n, v3 *L);
