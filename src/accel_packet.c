@@ -415,7 +415,8 @@ static inline int fleaf_tri_vs8(const uint8_t *g, const float *vt, const struct 
  * the first 131072 of those rays: 381.0 instructions per ray against 395.2;
  * the shadow ray file 1.045x (two builds at once, median of 10 runs).
  * Two triangles (least recently used out) answered 250248 rays for 388.2
- * instructions, with the same time. */
+ * instructions, with the same time. Lanes handed to the single-ray kernel
+ * (PACKET_HANDOVER: SSE, NEON) do not update it. */
 static _Thread_local uint32_t last_occluder;
 
 static inline int cached_occluder8(const struct scene *s, const struct ray8 *x, vf8 tmax)

@@ -93,8 +93,9 @@ static uint32_t stream_init(struct stream *s, const struct accel *acc, const str
 	s->map = map;
 	/* accel_rayx_init and accel_box on the scene's bounds, 4-wide: the
 	 * same divisions, signs and slab arithmetic per lane, without the
-	 * branches gcc made of the per-axis plane picks (whose signs are the
-	 * ray's, and unpredictable for diffuse bounces) */
+	 * branches gcc made of the per-axis plane picks (35 instructions
+	 * fewer per ray; the rays come sorted by octant, so the branches had
+	 * been predictable and the time stayed the same) */
 	const box3 *bb = &acc->bounds;
 	vf4 blo = vf4_setr(bb->lo.x, bb->lo.y, bb->lo.z, 0.0f), bhi = vf4_setr(bb->hi.x, bb->hi.y, bb->hi.z, 0.0f);
 	vm4 lane3 = vm4_from_bits(8);

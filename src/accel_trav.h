@@ -323,8 +323,11 @@ size_t accel_sort_bytes(void);
  * 1301.4 with 2048 and 1225.0 with 4096; in time, one build at a time on
  * one core, alternating, 1024x1024, 4096 against 1024: bounce block 1.22x,
  * bounce stream 1.21x, the bunny's bounce block 1.12x, shadow block 1.04x
- * (best of 4-6 runs each). It costs 0.29 MiB more per thread, for rays
- * that integrators, whose batches are ITG_BATCH (1024) rays, never send. */
+ * (best of 4-6 runs each). It costs 0.29 MiB more per thread. The
+ * integrators' streams are ITG_BATCH (1024) rays; a batch of 4096, which
+ * would fill the blocks, rendered sponza-interior no faster (path, one
+ * thread, 320x200 at 8 spp, best of 3: 1.64 s against 1.67) for 1.1 MiB more per
+ * thread, and is not taken. */
 #ifndef ACCEL_STREAM_SORT
 #define ACCEL_STREAM_SORT 16384
 #endif

@@ -9,6 +9,15 @@
  * o * (1/d) is infinite on every axis, the zero direction; mixed into packets of
  * ordinary rays at every lane. Each lane must answer as accel_occluded
  * does, in packets and in streams. */
+/* Lanes where got (nonzero: occluded) and want disagree. */
+static int occ_differ(const uint8_t *got, const uint8_t *want, int n)
+{
+	int bad = 0;
+	for (int i = 0; i < n; i++)
+		bad += (got[i] != 0) != (want[i] != 0);
+	return bad;
+}
+
 static void odd_rays(const struct scene *s)
 {
 	static const int lay[2] = { ACCEL_FAST, ACCEL_COMPACT };
@@ -45,23 +54,17 @@ static void odd_rays(const struct scene *s)
 		}
 		for (int i = 0; i < N; i += 8)
 			accel_occluded_packet(&ta.acc, &rays[i], 8, &got[i]);
-		int bad = 0;
-		for (int i = 0; i < N; i++)
-			bad += (got[i] != 0) != want[i];
+		int bad = occ_differ(got, want, N);
 		T_CHECK(bad == 0, "odd rays, %s packets: %d of %d lanes differ from accel_occluded",
 			accel_layout_name(lay[l]), bad, N);
 		memset(got, 0xAB, sizeof got);
 		accel_occluded_stream_mode(&ta.acc, rays, got, N, ACCEL_MODE_PACKET);
-		bad = 0;
-		for (int i = 0; i < N; i++)
-			bad += (got[i] != 0) != want[i];
+		bad = occ_differ(got, want, N);
 		T_CHECK(bad == 0, "odd rays, %s stream packets: %d of %d differ from accel_occluded",
 			accel_layout_name(lay[l]), bad, N);
 		memset(got, 0xAB, sizeof got);
 		accel_occluded_stream_mode(&ta.acc, rays, got, N, ACCEL_MODE_BLOCK);
-		bad = 0;
-		for (int i = 0; i < N; i++)
-			bad += (got[i] != 0) != want[i];
+		bad = occ_differ(got, want, N);
 		T_CHECK(bad == 0, "odd rays, %s block traversal, any hit: %d of %d differ from accel_occluded",
 			accel_layout_name(lay[l]), bad, N);
 		static struct hit hw[N], hg[N];
