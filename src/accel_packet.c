@@ -726,7 +726,7 @@ static _Thread_local struct block_sort block_sort_state;
 
 size_t accel_sort_bytes(void) { return sizeof(struct block_sort); }
 
-static void sort_flush(struct block_sort *b, struct pending *q, const struct accel *acc, const struct ray *rays,
+static void sort_flush(struct block_sort *b, const struct accel *acc, const struct ray *rays,
 		       struct hit *hits, uint8_t *occ)
 {
 	/* a counting sort (eight passes over the rays, one per octant, took
@@ -742,17 +742,17 @@ static void sort_flush(struct block_sort *b, struct pending *q, const struct acc
 		b->ord[pos[b->oct[i]]++] = (uint16_t)i;
 	for (int o = 0; o < 8; o++)
 		for (int i = at[o]; i < at[o + 1]; i++)
-			pending_add(q, b->id[b->ord[i]], o, acc, rays, hits, occ);
+			pending_add(&b->q, b->id[b->ord[i]], o, acc, rays, hits, occ);
 	b->n = 0;
 }
 
-static inline void sort_add(struct block_sort *b, struct pending *q, uint32_t i, const struct accel *acc,
+static inline void sort_add(struct block_sort *b, uint32_t i, const struct accel *acc,
 			    const struct ray *rays, struct hit *hits, uint8_t *occ)
 {
 	b->id[b->n] = i;
 	b->oct[b->n++] = (uint8_t)octant(&rays[i]);
 	if (b->n == ACCEL_STREAM_SORT)
-		sort_flush(b, q, acc, rays, hits, occ);
+		sort_flush(b, acc, rays, hits, occ);
 }
 
 /* One batch for either query (hits or occ is NULL): ACCEL_MODE_BLOCK sends
@@ -763,14 +763,13 @@ static void stream_batch(const struct accel *acc, const struct ray *rays, struct
 			 int n, enum accel_mode mode)
 {
 	struct block_sort *bs = &block_sort_state;
-	struct pending *q = &bs->q;
-	q->n = 0;
+	bs->q.n = 0;
 	bs->n = 0;
 	if (mode == ACCEL_MODE_BLOCK) {
 		for (int i = 0; i < n; i++)
-			sort_add(bs, q, (uint32_t)i, acc, rays, hits, occ);
-		sort_flush(bs, q, acc, rays, hits, occ);
-		pending_flush(q, acc, rays, hits, occ);
+			sort_add(bs, (uint32_t)i, acc, rays, hits, occ);
+		sort_flush(bs, acc, rays, hits, occ);
+		pending_flush(&bs->q, acc, rays, hits, occ);
 		return;
 	}
 	for (int base = 0; base < n; base += CHUNK) {
@@ -809,10 +808,10 @@ static void stream_batch(const struct accel *acc, const struct ray *rays, struct
 			}
 		for (int i = 0; i < m; i++)
 			if (left[i])
-				sort_add(bs, q, (uint32_t)(base + i), acc, rays, hits, occ);
+				sort_add(bs, (uint32_t)(base + i), acc, rays, hits, occ);
 	}
-	sort_flush(bs, q, acc, rays, hits, occ);
-	pending_flush(q, acc, rays, hits, occ);
+	sort_flush(bs, acc, rays, hits, occ);
+	pending_flush(&bs->q, acc, rays, hits, occ);
 }
 
 void accel_intersect_stream_mode(const struct accel *acc, const struct ray *rays, struct hit *hits,

@@ -91,33 +91,26 @@ static uint32_t stream_init(struct stream *s, const struct accel *acc, const str
 	s->acc = acc;
 	s->rays = rays;
 	s->map = map;
-	/* accel_rayx_init and accel_box on the scene's bounds, 4-wide: the
-	 * same divisions, signs and slab arithmetic per lane, without the
-	 * branches gcc made of the per-axis plane picks (35 instructions
-	 * fewer per ray; the rays come sorted by octant, so the branches had
-	 * been predictable and the time stayed the same) */
-	const box3 *bb = &acc->bounds;
-	vf4 blo = vf4_setr(bb->lo.x, bb->lo.y, bb->lo.z, 0.0f), bhi = vf4_setr(bb->hi.x, bb->hi.y, bb->hi.z, 0.0f);
+	/* The ray's 16-byte halves straight into the block's copy, 1/d from
+	 * one 4-wide division (accel_rayx_init's, lane by lane); the root
+	 * test is accel_box's */
 	vm4 lane3 = vm4_from_bits(8);
-	int tree = acc->nqnodes != 0;
 	for (int i = 0; i < n; i++) {
 		/* struct ray: o.x o.y o.z tmin d.x d.y d.z tmax (asserted in accel_packet.c) */
-		const float *f = (const float *)(const void *)&rays[map[i]];
-		vf4 o = vf4_loadu(f), d = vf4_loadu(f + 4), inv = vf4_rcp(d);
-		vm4 neg = vi4_as_vm4(vi4_sra(vf4_as_vi4(inv), 31));
-		int oct = vm4_movemask(neg) & 7;
+		const struct ray *r = &rays[map[i]];
+		const float *f = (const float *)(const void *)r;
+		vf4 d = vf4_loadu(f + 4), inv = vf4_rcp(d);
+		int oct = vm4_movemask(vi4_as_vm4(vi4_sra(vf4_as_vi4(inv), 31))) & 7;
 		struct sray *R = &s->R[i];
-		vf4_storeu(&R->ox, o);
+		vf4_storeu(&R->ox, vf4_loadu(f));
 		vf4_storeu(&R->ix, vf4_select(lane3, d, inv));   /* 1/d and tmax */
-		R->dx = f[4]; R->dy = f[5]; R->dz = f[6];
+		R->dx = r->d.x; R->dy = r->d.y; R->dz = r->d.z;
 		R->nx = (uint8_t)((oct & 1) << 4); R->ny = (uint8_t)((oct & 2) << 3); R->nz = (uint8_t)((oct & 4) << 2);
 		R->live = 15;
 		hist[oct]++;
-		vf4 n0 = vf4_mul(vf4_sub(vf4_select(neg, bhi, blo), o), inv);
-		vf4 f0 = vf4_mul(vf4_sub(vf4_select(neg, blo, bhi), o), inv);
-		float t0 = accel_max(vf4_get(n0, 0), accel_max(vf4_get(n0, 1), accel_max(vf4_get(n0, 2), f[3])));
-		float t1 = accel_min(vf4_get(f0, 0), accel_min(vf4_get(f0, 1), accel_min(vf4_get(f0, 2), f[7])));
-		if (tree && t0 <= t1)
+		struct accel_rayx x = { r->o, v3_make(R->ix, R->iy, R->iz), { oct & 1, (oct >> 1) & 1, oct >> 2 }, oct };
+		float tn;
+		if (acc->nqnodes && accel_box(&acc->bounds, &x, r->tmin, r->tmax, &tn))
 			s->ids[len++] = (uint16_t)i;
 	}
 	s->oct = 0;

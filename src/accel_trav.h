@@ -320,7 +320,8 @@ size_t accel_sort_bytes(void);
  * decode and the pushes of its children are paid once per block, so
  * larger blocks pay them for more rays: sponza-interior's bounces in block
  * mode, callgrind at 512x512, 1413.3 instructions per ray with 1024,
- * 1301.4 with 2048 and 1225.0 with 4096; in time, one build at a time on
+ * 1301.4 with 2048 and 1225.0 with 4096 (measured with a 4-wide root test
+ * in stream_init, since taken back: 1246.0 with 4096 now); in time, one build at a time on
  * one core, alternating, 1024x1024, 4096 against 1024: bounce block 1.22x,
  * bounce stream 1.21x, the bunny's bounce block 1.12x, shadow block 1.04x
  * (best of 4-6 runs each). It costs 0.29 MiB more per thread. The
