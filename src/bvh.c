@@ -527,9 +527,10 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, uint32_
 			nd->box = bb;
 			if (r.depth > depth)
 				depth = r.depth;
-			if (cnt <= 4 && cnt <= leaf_max) {
-				/* the test below always takes these: one SIMD test,
-				 * 1 <= 2 (1 + best / area) */
+			if (simd_tests(cnt) <= 2 && cnt <= leaf_max) {
+				/* the test below always takes these, unbinned: at
+				 * most two SIMD tests, 2 <= 2 (1 + best / area) since
+				 * best >= 0 (and with no area, 2 <= 2 simd_tests) */
 				nd->first = r.begin;
 				nd->count = (uint16_t)cnt;
 				nd->axis = 0;
