@@ -23,9 +23,13 @@ float bvh_pad(const struct scene *s)
 /* A range of prim_index still to be split, with its box and centroid box
  * (found by the parent's partition pass, so each node costs two passes over
  * its triangles: binning and partition). */
-struct range { uint32_t node, begin, end, cap, depth; box3 bb, cb; };
+struct range { uint32_t node, begin, end, cap, depth, buf; box3 bb, cb; };
 /* [begin, end) holds the range's references; [end, cap) is free, for the
- * references that spatial splits below it add (shared out by the splits). */
+ * references that spatial splits below it add (shared out by the splits).
+ * buf: which of the build's two copies of the references holds them. A
+ * split reads its range from one copy and writes the sides to the other,
+ * at the same places: ranges of one level are disjoint, so the two
+ * copies serve every level, and the partition has no loop-carried load. */
 
 /* A triangle box as two rows of 4 floats (lane 3 is 0), so that one vector
  * min and one max grow a bin by it. The build keeps them in prim_index
@@ -36,14 +40,14 @@ _Static_assert(sizeof(struct tbox) == 32 && _Alignof(struct tbox) == 16, "tbox: 
 
 size_t bvh_build2_bytes(uint32_t n, uint32_t max_refs)
 {
-	size_t m = (size_t)(max_refs > n ? max_refs : n) + 1;
-	size_t split = max_refs > n ? arena_need(m * sizeof(struct tbox), 16) + arena_need(m * sizeof(uint32_t), 16) : 0;
-	return arena_need(m * sizeof(struct tbox), 16) +   /* reference boxes */
-	       arena_need(m * sizeof(uint32_t), 64) +      /* prim_index */
-	       arena_need(m * sizeof(uint32_t), 16) +      /* packed bins */
+	size_t m = max_refs > n ? max_refs : n;
+	return 2 * arena_need(m * sizeof(struct tbox), 16) +   /* reference boxes, two copies */
+	       arena_need(m * sizeof(uint32_t), 64) +          /* prim_index */
+	       arena_need(m * sizeof(uint32_t), 16) +          /* its second copy */
+	       arena_need(m * sizeof(uint32_t), 16) +          /* packed bins */
+	       (max_refs > n ? arena_need(m, 16) : 0) +        /* spatial splits' go */
 	       arena_need(2 * m * sizeof(struct bvh_node2), 64) +
-	       arena_need((BVH_DEPTH_MAX + 1) * sizeof(struct range), 16) +
-	       split;                                      /* spatial partition's copy */
+	       arena_need((BVH_DEPTH_MAX + 1) * sizeof(struct range), 16);
 }
 
 /* min/max without libm's NaN rules (build data has no NaN): inlined. */
@@ -136,10 +140,9 @@ static inline float area_f4(f4 lo, f4 hi)
 	return 2.0f * (d[0] * d[1] + d[1] * d[2] + d[2] * d[0]);
 }
 
-/* Bounds of boxes tb[from..to) and of their centroids, folded upwards or
- * downwards: the partition below meets its right side from the top, and
- * folding in the order the triangles are met keeps even -0 and NaN (which
- * make mn/mx depend on order) as they were. */
+/* Bounds of boxes tb[from..to) and of their centroids, folded in index
+ * order, which is the order the partition below meets them: that keeps
+ * even -0 and NaN (which make mn/mx depend on order) as they were. */
 struct bounds { f4 bl, bh, cl, ch; };
 static inline void bounds_fold(struct bounds *r, const struct tbox *t)
 {
@@ -147,15 +150,11 @@ static inline void bounds_fold(struct bounds *r, const struct tbox *t)
 	r->bl = f4_mn(r->bl, l); r->bh = f4_mx(r->bh, h);
 	r->cl = f4_mn(r->cl, c); r->ch = f4_mx(r->ch, c);
 }
-static struct bounds bounds_of(const struct tbox *tb, uint32_t from, uint32_t to, int down)
+static struct bounds bounds_of(const struct tbox *tb, uint32_t from, uint32_t to)
 {
 	struct bounds r = { f4_inf(), f4_ninf(), f4_inf(), f4_ninf() };
-	if (down)
-		for (uint32_t i = to; i > from; i--)
-			bounds_fold(&r, &tb[i - 1]);
-	else
-		for (uint32_t i = from; i < to; i++)
-			bounds_fold(&r, &tb[i]);
+	for (uint32_t i = from; i < to; i++)
+		bounds_fold(&r, &tb[i]);
 	return r;
 }
 
@@ -371,17 +370,20 @@ static struct spatial spatial_find(const struct tbox *tb, uint32_t begin, uint32
 	return best;
 }
 
-/* Where each reference of a spatial split goes (kept in the bins' scratch) */
+/* Where each reference of a spatial split goes (its own scratch: a split
+ * that does not fit falls back to the object split, which still needs the
+ * bins of binning) */
 enum { GO_LEFT, GO_RIGHT, GO_BOTH, GO_LEFT_PART, GO_RIGHT_PART };
 
-/* Splits refs [begin, end) at x_k = p into [begin, *lend) and [*rbegin,
- * *rend), the free slots of [end, cap) shared out in proportion to the
- * sides' sizes. A reference the plane crosses is split in two unless
- * moving it whole to one side is estimated cheaper (the paper's reference
- * unsplitting, costs per reference). Returns -1 (nothing moved) when the
- * split would leave a side empty or does not fit. */
-static int spatial_partition(const struct scene *s, struct tbox *tb, uint32_t *idx, uint32_t *go,
-			     struct tbox *ctb, uint32_t *cidx, uint32_t begin, uint32_t end, uint32_t cap,
+/* Splits refs [begin, end) of tb, idx at x_k = p into [begin, *lend) and
+ * [*rbegin, *rend) of the other copy dtb, didx, the free slots of [end,
+ * cap) shared out in proportion to the sides' sizes. A reference the plane
+ * crosses is split in two unless moving it whole to one side is estimated
+ * cheaper (the paper's reference unsplitting, costs per reference).
+ * Returns -1 (nothing written) when the split would leave a side empty or
+ * does not fit. */
+static int spatial_partition(const struct scene *s, const struct tbox *tb, const uint32_t *idx, uint8_t *go,
+			     struct tbox *dtb, uint32_t *didx, uint32_t begin, uint32_t end, uint32_t cap,
 			     int k, float p, float pad, uint32_t *lend, uint32_t *rbegin, uint32_t *rend)
 {
 	struct tbox bl, br, l, r;
@@ -424,36 +426,41 @@ static int spatial_partition(const struct scene *s, struct tbox *tb, uint32_t *i
 		return -1;
 	uint32_t slack = cap - begin - ml - mr;
 	uint32_t sl = (uint32_t)((uint64_t)slack * ml / (ml + mr));
-	memcpy(ctb, tb + begin, (end - begin) * sizeof *tb);
-	memcpy(cidx, idx + begin, (end - begin) * sizeof *idx);
 	uint32_t li = begin, ri = begin + ml + sl;
 	*lend = li + ml;
 	*rbegin = ri;
 	*rend = ri + mr;
 	for (uint32_t i = begin; i < end; i++) {
-		const struct tbox *b = &ctb[i - begin];
-		uint32_t id = cidx[i - begin], g = go[i];
+		const struct tbox *b = &tb[i];
+		uint32_t id = idx[i], g = go[i];
 		if (g >= GO_BOTH)
 			split_ref(s, id, b, k, p, pad, &l, &r);
 		if (g == GO_LEFT || g == GO_BOTH || g == GO_LEFT_PART)
-			tb[li] = g == GO_LEFT ? *b : l, idx[li++] = id;
+			dtb[li] = g == GO_LEFT ? *b : l, didx[li++] = id;
 		if (g == GO_RIGHT || g == GO_BOTH || g == GO_RIGHT_PART)
-			tb[ri] = g == GO_RIGHT ? *b : r, idx[ri++] = id;
+			dtb[ri] = g == GO_RIGHT ? *b : r, didx[ri++] = id;
 	}
 	return 0;
 }
 
 /* After an object split of [begin, end) at mid: the left side's share of
- * the free slots [end, cap), made by moving the right side up. Returns the
- * right side's new begin. */
-static uint32_t share_slack(struct tbox *tb, uint32_t *idx, uint32_t begin, uint32_t mid, uint32_t end, uint32_t cap)
+ * the free slots [end, cap), in proportion to its size. The right side is
+ * written that many slots past mid. */
+static uint32_t slack_left(uint32_t begin, uint32_t mid, uint32_t end, uint32_t cap)
 {
-	uint32_t sl = (uint32_t)((uint64_t)(cap - end) * (mid - begin) / (end - begin));
-	if (sl) {
-		memmove(tb + mid + sl, tb + mid, (end - mid) * sizeof *tb);
-		memmove(idx + mid + sl, idx + mid, (end - mid) * sizeof *idx);
-	}
-	return mid + sl;
+	return (uint32_t)((uint64_t)(cap - end) * (mid - begin) / (end - begin));
+}
+
+/* A leaf of range r. Its references go to copy 0, where the tree's
+ * prim_index is gathered from: the same places there are free (r's
+ * subtree owns [begin, cap) in both copies). */
+static void leaf_of(struct bvh_node2 *nd, const struct range *r, uint32_t *const idx[2])
+{
+	nd->first = r->begin;
+	nd->count = (uint16_t)(r->end - r->begin);
+	nd->axis = 0;
+	if (r->buf)
+		memcpy(idx[0] + r->begin, idx[1] + r->begin, (r->end - r->begin) * sizeof *idx[0]);
 }
 
 int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, uint32_t max_refs, struct arena *a,
@@ -463,25 +470,26 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, uint32_
 	memset(b, 0, sizeof *b);
 	if (n == 0)
 		return 0;
-	/* one entry past the end, which the partition may read (not use);
-	 * pk: the bins of each triangle from binning (the side from the
-	 * partition's first pass) */
+	/* two copies of the references (struct range's buf); pk: the bins of
+	 * each triangle from binning */
 	uint32_t cap = max_refs > n ? max_refs : n;
-	struct tbox *tb = arena_alloc(a, ((size_t)cap + 1) * sizeof *tb, 16);
-	uint32_t *idx = arena_alloc(a, ((size_t)cap + 1) * sizeof *idx, 64);
-	uint32_t *pk = arena_alloc(a, ((size_t)cap + 1) * sizeof *pk, 16);
+	struct tbox *tbs[2];
+	uint32_t *idxs[2];
+	tbs[0] = arena_alloc(a, (size_t)cap * sizeof *tbs[0], 16);
+	tbs[1] = arena_alloc(a, (size_t)cap * sizeof *tbs[1], 16);
+	idxs[0] = arena_alloc(a, (size_t)cap * sizeof *idxs[0], 64);
+	idxs[1] = arena_alloc(a, (size_t)cap * sizeof *idxs[1], 16);
+	uint32_t *pk = arena_alloc(a, (size_t)cap * sizeof *pk, 16);
+	uint8_t *go = cap > n ? arena_alloc(a, cap, 16) : NULL;
 	struct bvh_node2 *nodes = arena_alloc(a, 2 * (size_t)cap * sizeof *nodes, 64);
 	/* one entry per level: each split pushes one side and goes on with the other */
 	struct range *stack = arena_alloc(a, (BVH_DEPTH_MAX + 1) * sizeof *stack, 16);
-	/* the spatial partition's copy of the range it splits */
-	struct tbox *ctb = cap > n ? arena_alloc(a, ((size_t)cap + 1) * sizeof *ctb, 16) : NULL;
-	uint32_t *cidx = cap > n ? arena_alloc(a, ((size_t)cap + 1) * sizeof *cidx, 16) : NULL;
-	if (!tb || !idx || !pk || !nodes || !stack || (cap > n && (!ctb || !cidx)))
+	if (!tbs[0] || !tbs[1] || !idxs[0] || !idxs[1] || !pk || (cap > n && !go) || !nodes || !stack)
 		return rt_fail_rt(e, "BVH build: arena of %zu bytes is too small for %u triangles "
 				  "(the build needs up to %zu bytes of scratch)",
 				  a->size, n, bvh_build2_bytes(n, max_refs));
-	memset(&tb[n], 0, sizeof tb[n]);
-	idx[n] = pk[n] = 0;
+	struct tbox *tb = tbs[0];   /* the references' first places */
+	uint32_t *idx = idxs[0];
 	float pad = bvh_pad(s);
 	f4 pv = f4_set(pad, pad, pad);
 	struct bounds all = { f4_inf(), f4_ninf(), f4_inf(), f4_ninf() };
@@ -517,12 +525,17 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, uint32_
 	binset_clear(&bs[1]);
 	uint32_t nnodes = 1, nleaves = 0, depth = 0;
 	int sp = 0;
-	stack[sp++] = (struct range){ 0, 0, n, splits ? cap : n, 1, ab, box3_f4(all.cl, all.ch) };
+	stack[sp++] = (struct range){ 0, 0, n, splits ? cap : n, 1, 0, ab, box3_f4(all.cl, all.ch) };
 	while (sp > 0) {
 		struct range r = stack[--sp];
 		for (;;) {
 			struct bvh_node2 *nd = &nodes[r.node];
 			uint32_t cnt = r.end - r.begin;
+			/* the range's copy, and the other one, which its sides go to */
+			const struct tbox *rtb = tbs[r.buf];
+			const uint32_t *ridx = idxs[r.buf];
+			struct tbox *dtb = tbs[r.buf ^ 1];
+			uint32_t *didx = idxs[r.buf ^ 1];
 			box3 bb = r.bb, cb = r.cb;
 			nd->box = bb;
 			if (r.depth > depth)
@@ -531,9 +544,7 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, uint32_
 				/* the test below always takes these, unbinned: at
 				 * most two SIMD tests, 2 <= 2 (1 + best / area) since
 				 * best >= 0 (and with no area, 2 <= 2 simd_tests) */
-				nd->first = r.begin;
-				nd->count = (uint16_t)cnt;
-				nd->axis = 0;
+				leaf_of(nd, &r, idxs);
 				nleaves++;
 				break;
 			}
@@ -542,6 +553,7 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, uint32_
 			 * one pass; costs in SIMD triangle tests (simd_tests). */
 			float best = GL_INF;
 			int best_axis = -1, best_split = 0;
+			uint32_t best_left = 0;   /* triangles on its left */
 			/* boxes of the best split's sides from the bins: left in bl,
 			 * bh, right in cl, ch */
 			struct bounds split_b = { f4_inf(), f4_ninf(), f4_inf(), f4_ninf() };
@@ -557,12 +569,12 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, uint32_
 				uint32_t i = r.begin;
 				if (two) {
 					for (; i + 1 < r.end; i += 2) {
-						binset_add(&bs[0], &tb[i], vlo, vsc, &pk[i]);
-						binset_add(&bs[1], &tb[i + 1], vlo, vsc, &pk[i + 1]);
+						binset_add(&bs[0], &rtb[i], vlo, vsc, &pk[i]);
+						binset_add(&bs[1], &rtb[i + 1], vlo, vsc, &pk[i + 1]);
 					}
 				}
 				for (; i < r.end; i++)
-					binset_add(&bs[0], &tb[i], vlo, vsc, &pk[i]);
+					binset_add(&bs[0], &rtb[i], vlo, vsc, &pk[i]);
 				if (two) {
 					for (uint32_t q = 0; q < BVH_SLOTS; q++) {
 						bs[0].b[q].lo = f4_mn(bs[0].b[q].lo, bs[1].b[q].lo);
@@ -616,6 +628,7 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, uint32_
 							best = cost;
 							best_axis = k;
 							best_split = j;
+							best_left = c;
 							split_b.bl = qlo; split_b.bh = qhi;
 							split_b.cl = rlo[t + 1]; split_b.ch = rhi[t + 1];
 						}
@@ -637,7 +650,7 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, uint32_
 			struct spatial spl = { -1, 0.0f, GL_INF };
 			if (r.cap > r.end && cnt >= BVH_SPLIT_MIN && r.depth < BVH_SAH_DEPTH &&
 			    (best_axis < 0 || overlap_area(&split_b) > split_area)) {
-				spl = spatial_find(tb, r.begin, r.end, bb, pad);
+				spl = spatial_find(rtb, r.begin, r.end, bb, pad);
 				if (spl.cost < best)
 					best = spl.cost;
 				else
@@ -646,84 +659,73 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, uint32_
 			float area = box3_area(bb);
 			float split_cost = area > 0.0f ? 1.0f + best / area : (float)simd_tests(cnt);
 			if (cnt <= leaf_max && ((best_axis < 0 && spl.axis < 0) || (float)simd_tests(cnt) <= 2.0f * split_cost)) {
-				nd->first = r.begin;
-				nd->count = (uint16_t)cnt;
-				nd->axis = 0;
+				leaf_of(nd, &r, idxs);
 				nleaves++;
 				break;
 			}
 			uint32_t lend, rbegin, rend;
-			if (spl.axis >= 0 && !spatial_partition(s, tb, idx, pk, ctb, cidx, r.begin, r.end, r.cap, spl.axis,
+			if (spl.axis >= 0 && !spatial_partition(s, rtb, ridx, go, dtb, didx, r.begin, r.end, r.cap, spl.axis,
 							      spl.plane, pad, &lend, &rbegin, &rend)) {
-				struct bounds lb = bounds_of(tb, r.begin, lend, 0), rb = bounds_of(tb, rbegin, rend, 0);
+				struct bounds lb = bounds_of(dtb, r.begin, lend), rb = bounds_of(dtb, rbegin, rend);
 				nd->first = nnodes;
 				nd->count = 0;
 				nd->axis = (uint16_t)spl.axis;
 				uint32_t left = nnodes;
 				nnodes += 2;
-				stack[sp++] = (struct range){ left + 1, rbegin, rend, r.cap, r.depth + 1,
+				stack[sp++] = (struct range){ left + 1, rbegin, rend, r.cap, r.depth + 1, r.buf ^ 1,
 							      box3_f4(rb.bl, rb.bh), box3_f4(rb.cl, rb.ch) };
-				r = (struct range){ left, r.begin, lend, rbegin, r.depth + 1, box3_f4(lb.bl, lb.bh),
-						    box3_f4(lb.cl, lb.ch) };
+				r = (struct range){ left, r.begin, lend, rbegin, r.depth + 1, r.buf ^ 1,
+						    box3_f4(lb.bl, lb.bh), box3_f4(lb.cl, lb.ch) };
 				continue;
 			}
-			uint32_t mid = r.begin + cnt / 2;
+			/* all centroids coincide, or the tree is already deep (a
+			 * pathological scene): halve by index order, which bounds
+			 * the depth at BVH_SAH_DEPTH + 32 */
 			int sah = best_axis >= 0 && r.depth < BVH_SAH_DEPTH;
+			uint32_t mid = r.begin + (sah ? best_left : cnt / 2);
+			uint32_t rb_begin = mid + (r.cap > r.end ? slack_left(r.begin, mid, r.end, r.cap) : 0);
+			uint32_t rb_end = rb_begin + (r.end - mid);
 			struct bounds lb, rb;
 			if (sah) {
-				/* The reference partition: scanning up from i, a
-				 * triangle on the left stays at i; one on the right
-				 * goes to the top (j - 1), and the triangle from there
-				 * is looked at next. The one looked at is held in
-				 * registers and stored once, where it ends; the next
-				 * one is read from i + 1 or j - 1, neither written yet,
-				 * and their sides were found beforehand (pk), so the
-				 * loop has no branch but its end. */
+				/* Lefts to [begin, mid) and rights to [rb_begin,
+				 * rb_end) of the other copy, each in the order met
+				 * (the bins counted the lefts). Nothing read depends
+				 * on what the loop wrote, so there is no branch but
+				 * the loop's and no chain of loads from one triangle
+				 * to the next. */
 				unsigned sh = 8u * (unsigned)best_axis;
-				uint32_t split = (uint32_t)(best_axis * BVH_BINS + best_split), i = r.begin, j = r.end;
-				for (uint32_t t = r.begin; t < r.end; t++)
-					pk[t] = ((pk[t] >> sh) & 0xffu) > split;
-				f4 cl = f4_ld(tb[i].lo), ch = f4_ld(tb[i].hi);
-				uint32_t cid = idx[i], cright = pk[i];
+				uint32_t split = (uint32_t)(best_axis * BVH_BINS + best_split), i = r.begin, j = rb_begin;
 				f4 inf = f4_inf(), ninf = f4_ninf();
 				lb = rb = (struct bounds){ inf, ninf, inf, ninf };
-				while (i < j) {
-					uint32_t m = 0u - cright;
-					uint32_t src = (i + 1) ^ (((i + 1) ^ (j - 1)) & m);
-					uint32_t dst = i ^ ((i ^ (j - 1)) & m);
-					f4 nl = f4_ld(tb[src].lo), nh = f4_ld(tb[src].hi);
-					uint32_t nid = idx[src], nright = pk[src];
-					f4_st(tb[dst].lo, cl);
-					f4_st(tb[dst].hi, ch);
-					idx[dst] = cid;
-					/* centroid bounds of the sides, each folded in
-					 * the order the triangles end there (lefts up,
-					 * rights down from the top): the reference's order */
-					f4 c = f4_cen(cl, ch);
-					lb.cl = f4_mn(lb.cl, f4_sel(cright, inf, c));
-					lb.ch = f4_mx(lb.ch, f4_sel(cright, ninf, c));
-					rb.cl = f4_mn(rb.cl, f4_sel(cright, c, inf));
-					rb.ch = f4_mx(rb.ch, f4_sel(cright, c, ninf));
-					i += 1u - cright;
-					j -= cright;
-					cl = nl; ch = nh; cid = nid; cright = nright;
+				for (uint32_t t = r.begin; t < r.end; t++) {
+					f4 l = f4_ld(rtb[t].lo), h = f4_ld(rtb[t].hi);
+					uint32_t right = ((pk[t] >> sh) & 0xffu) > split;
+					uint32_t dst = i ^ ((i ^ j) & (0u - right));
+					f4_st(dtb[dst].lo, l);
+					f4_st(dtb[dst].hi, h);
+					didx[dst] = ridx[t];
+					/* centroid bounds of the sides */
+					f4 c = f4_cen(l, h);
+					lb.cl = f4_mn(lb.cl, f4_sel(right, inf, c));
+					lb.ch = f4_mx(lb.ch, f4_sel(right, ninf, c));
+					rb.cl = f4_mn(rb.cl, f4_sel(right, c, inf));
+					rb.ch = f4_mx(rb.ch, f4_sel(right, c, ninf));
+					i += 1u - right;
+					j += right;
 				}
-				mid = i;
 				/* their boxes from the bins (exact by any_order) */
 				lb.bl = split_b.bl; lb.bh = split_b.bh;
 				rb.bl = split_b.cl; rb.bh = split_b.ch;
+			} else {
+				memcpy(dtb + r.begin, rtb + r.begin, (mid - r.begin) * sizeof *rtb);
+				memcpy(didx + r.begin, ridx + r.begin, (mid - r.begin) * sizeof *ridx);
+				memcpy(dtb + rb_begin, rtb + mid, (r.end - mid) * sizeof *rtb);
+				memcpy(didx + rb_begin, ridx + mid, (r.end - mid) * sizeof *ridx);
 			}
-			if (!sah || mid == r.begin || mid == r.end) {
-				/* all centroids coincide, or the tree is already deep
-				 * (a pathological scene): halve by index order, which
-				 * bounds the depth at BVH_SAH_DEPTH + 32 */
-				mid = r.begin + cnt / 2;
-				lb = bounds_of(tb, r.begin, mid, 0);
-				rb = bounds_of(tb, mid, r.end, 0);
-			} else if (!any_order) {
-				/* -0 or NaN about: every box folded in the reference's order */
-				lb = bounds_of(tb, r.begin, mid, 0);
-				rb = bounds_of(tb, mid, r.end, 1);
+			if (!sah || !any_order) {
+				/* halved, or -0 or NaN about: every box folded in order */
+				lb = bounds_of(dtb, r.begin, mid);
+				rb = bounds_of(dtb, rb_begin, rb_end);
 			}
 			nd->first = nnodes;
 			nd->count = 0;
@@ -732,10 +734,9 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, uint32_
 			nnodes += 2;
 			if (sp > BVH_DEPTH_MAX)   /* cannot happen: depth is capped above */
 				return rt_fail_rt(e, "BVH build: tree deeper than %d levels", BVH_DEPTH_MAX) - 1;
-			uint32_t rb_begin = r.cap > r.end ? share_slack(tb, idx, r.begin, mid, r.end, r.cap) : mid;
-			stack[sp++] = (struct range){ left + 1, rb_begin, r.end + (rb_begin - mid), r.cap, r.depth + 1,
+			stack[sp++] = (struct range){ left + 1, rb_begin, rb_end, r.cap, r.depth + 1, r.buf ^ 1,
 						      box3_f4(rb.bl, rb.bh), box3_f4(rb.cl, rb.ch) };
-			r = (struct range){ left, r.begin, mid, rb_begin, r.depth + 1, box3_f4(lb.bl, lb.bh),
+			r = (struct range){ left, r.begin, mid, rb_begin, r.depth + 1, r.buf ^ 1, box3_f4(lb.bl, lb.bh),
 					    box3_f4(lb.cl, lb.ch) };
 		}
 	}

@@ -150,14 +150,14 @@ static inline void ts_synthetic(struct tscene *t, uint32_t seed, uint32_t nrand,
 }
 
 /* ts_synthetic's scene with nlong more triangles a little wider than a
- * hair, each across the whole box in its own direction: what spatial splits
- * are for. */
-static inline void ts_slivers(struct tscene *t, uint32_t seed, uint32_t nrand, uint32_t nlong)
+ * hair, each across the whole box in its own direction, through a point
+ * within spread of the centre: what spatial splits are for. */
+static inline void ts_slivers(struct tscene *t, uint32_t seed, uint32_t nrand, uint32_t nlong, float spread)
 {
 	ts_synthetic(t, seed, nrand, 0);
 	struct rng r = { 0x51u ^ seed };
 	for (uint32_t i = 0; i < nlong; i++) {
-		v3 d = rng_dir(&r), o = v3_scale(v3_make(rng_range(&r, -1, 1), rng_range(&r, -1, 1), rng_range(&r, -1, 1)), 0.3f);
+		v3 d = rng_dir(&r), o = v3_scale(v3_make(rng_range(&r, -1, 1), rng_range(&r, -1, 1), rng_range(&r, -1, 1)), spread);
 		v3 side = v3_scale(rng_dir(&r), 0.01f);
 		uint32_t a = ts_v(t, v3_sub(o, v3_scale(d, 1.6f))), b = ts_v(t, v3_add(o, v3_scale(d, 1.6f)));
 		uint32_t c = ts_v(t, v3_add(v3_add(o, v3_scale(d, 1.5f)), side));

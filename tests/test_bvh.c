@@ -168,7 +168,7 @@ int main(void)
 	compare_ref("synthetic", &ts.s, em ? 2000 : 10000, 11);
 	test_memory(&ts.s);
 	ts_free(&ts);
-	ts_slivers(&ts, 5, 1100, 64);   /* spatial splits add references: the plan still holds */
+	ts_slivers(&ts, 5, 1100, 64, 0.3f);   /* spatial splits add references: the plan still holds */
 	test_memory(&ts.s);
 	ts_free(&ts);
 
