@@ -44,7 +44,7 @@ size_t bvh_build2_bytes(uint32_t n, uint32_t max_refs)
 	return 2 * arena_need(m * sizeof(struct tbox), 16) +   /* reference boxes, two copies */
 	       arena_need(m * sizeof(uint32_t), 64) +          /* prim_index */
 	       arena_need(m * sizeof(uint32_t), 16) +          /* its second copy */
-	       arena_need(m * sizeof(uint32_t), 16) +          /* packed bins */
+	       arena_need(4 * m * sizeof(uint32_t), 16) +      /* slots of binning */
 	       (max_refs > n ? arena_need(m, 16) : 0) +        /* spatial splits' go */
 	       arena_need(2 * m * sizeof(struct bvh_node2), 64) +
 	       arena_need((BVH_DEPTH_MAX + 1) * sizeof(struct range), 16);
@@ -80,13 +80,14 @@ static inline f4 f4_mul(f4 a, f4 b) { for (int k = 0; k < 4; k++) a.f[k] = a.f[k
 static inline f4 f4_sel(uint32_t side, f4 a, f4 b) { return side ? a : b; }
 static inline f4 f4_cen(f4 lo, f4 hi) { for (int k = 0; k < 4; k++) lo.f[k] = (lo.f[k] + hi.f[k]) * 0.5f; return lo; }
 /* Bins of centroid c on the three axes, (int)((c - lo) * scale) clamped
- * to [0, BVH_BINS), as slots k * BVH_BINS + bin of the binset. */
-static inline void f4_slots(f4 c, f4 lo, f4 sc, uint32_t q[3])
+ * to [0, BVH_BINS), as slots k * BVH_BINS + bin of the binset (q[3] = 0). */
+static inline void f4_slots(f4 c, f4 lo, f4 sc, uint32_t q[4])
 {
 	for (int k = 0; k < 3; k++) {
 		int b = (int)((c.f[k] - lo.f[k]) * sc.f[k]);
 		q[k] = (uint32_t)(b < 0 ? 0 : b >= BVH_BINS ? BVH_BINS - 1 : b) + (uint32_t)(k * BVH_BINS);
 	}
+	q[3] = 0;
 }
 #else
 typedef vf4 f4;
@@ -104,14 +105,11 @@ static inline f4 f4_sel(uint32_t side, f4 a, f4 b)
 }
 static inline f4 f4_cen(f4 lo, f4 hi) { return vf4_mul(vf4_add(lo, hi), vf4_set1(0.5f)); }
 /* The same in every lane: truncation toward zero is the C cast (simd.h). */
-static inline void f4_slots(f4 c, f4 lo, f4 sc, uint32_t q[3])
+static inline void f4_slots(f4 c, f4 lo, f4 sc, uint32_t q[4])
 {
 	vi4 b = vi4_from_vf4_trunc(vf4_mul(vf4_sub(c, lo), sc));
 	b = vi4_min(vi4_max(b, vi4_zero()), vi4_set1(BVH_BINS - 1));
-	b = vi4_add(b, vi4_setr(0, BVH_BINS, 2 * BVH_BINS, 0));
-	q[0] = (uint32_t)vi4_get(b, 0);
-	q[1] = (uint32_t)vi4_get(b, 1);
-	q[2] = (uint32_t)vi4_get(b, 2);
+	vi4_store((int32_t *)(void *)q, vi4_add(b, vi4_setr(0, BVH_BINS, 2 * BVH_BINS, 0)));
 }
 #endif
 
@@ -176,19 +174,20 @@ static inline void binset_clear(struct binset *s)
 	for (uint32_t q = 0; q < BVH_SLOTS; q++)
 		binset_empty(s, q);
 }
+/* The bin is mn's and mx's second operand, which minps and maxps may read
+ * from memory (a < b ? a : b is not symmetric, so the compiler may not swap
+ * them): a load fewer per update. */
 static inline void binset_grow(struct binset *s, uint32_t q, f4 l, f4 h)
 {
 	s->n[q]++;
-	s->b[q].lo = f4_mn(s->b[q].lo, l);
-	s->b[q].hi = f4_mx(s->b[q].hi, h);
+	s->b[q].lo = f4_mn(l, s->b[q].lo);
+	s->b[q].hi = f4_mx(h, s->b[q].hi);
 }
-/* Bins triangle t, and keeps its slots in *packed (8 bits per axis). */
-static inline void binset_add(struct binset *s, const struct tbox *t, f4 vlo, f4 vsc, uint32_t *packed)
+/* Bins triangle t, and keeps its slots in q (16-byte aligned). */
+static inline void binset_add(struct binset *s, const struct tbox *t, f4 vlo, f4 vsc, uint32_t q[4])
 {
 	f4 l = f4_ld(t->lo), h = f4_ld(t->hi);
-	uint32_t q[3];
 	f4_slots(f4_cen(l, h), vlo, vsc, q);
-	*packed = q[0] | q[1] << 8 | q[2] << 16;
 	binset_grow(s, q[0], l, h);
 	binset_grow(s, q[1], l, h);
 	binset_grow(s, q[2], l, h);
@@ -470,8 +469,8 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, uint32_
 	memset(b, 0, sizeof *b);
 	if (n == 0)
 		return 0;
-	/* two copies of the references (struct range's buf); pk: the bins of
-	 * each triangle from binning */
+	/* two copies of the references (struct range's buf); pk: the slots of
+	 * each reference from binning, 4 words (the fourth 0) */
 	uint32_t cap = max_refs > n ? max_refs : n;
 	struct tbox *tbs[2];
 	uint32_t *idxs[2];
@@ -479,7 +478,7 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, uint32_
 	tbs[1] = arena_alloc(a, (size_t)cap * sizeof *tbs[1], 16);
 	idxs[0] = arena_alloc(a, (size_t)cap * sizeof *idxs[0], 64);
 	idxs[1] = arena_alloc(a, (size_t)cap * sizeof *idxs[1], 16);
-	uint32_t *pk = arena_alloc(a, (size_t)cap * sizeof *pk, 16);
+	uint32_t *pk = arena_alloc(a, 4 * (size_t)cap * sizeof *pk, 16);
 	uint8_t *go = cap > n ? arena_alloc(a, cap, 16) : NULL;
 	struct bvh_node2 *nodes = arena_alloc(a, 2 * (size_t)cap * sizeof *nodes, 64);
 	/* one entry per level: each split pushes one side and goes on with the other */
@@ -505,7 +504,6 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, uint32_
 		f4_st(tb[k].hi, hi);
 		fin = f4_add(fin, f4_add(f4_mul(lo, zero), f4_mul(hi, zero)));
 		idx[k] = k;
-		pk[k] = 0;
 		bounds_fold(&all, &tb[k]);
 	}
 	/* v - pad and v + pad are never -0 when pad > 0, and never NaN when
@@ -569,12 +567,12 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, uint32_
 				uint32_t i = r.begin;
 				if (two) {
 					for (; i + 1 < r.end; i += 2) {
-						binset_add(&bs[0], &rtb[i], vlo, vsc, &pk[i]);
-						binset_add(&bs[1], &rtb[i + 1], vlo, vsc, &pk[i + 1]);
+						binset_add(&bs[0], &rtb[i], vlo, vsc, &pk[4 * i]);
+						binset_add(&bs[1], &rtb[i + 1], vlo, vsc, &pk[4 * i + 4]);
 					}
 				}
 				for (; i < r.end; i++)
-					binset_add(&bs[0], &rtb[i], vlo, vsc, &pk[i]);
+					binset_add(&bs[0], &rtb[i], vlo, vsc, &pk[4 * i]);
 				if (two) {
 					for (uint32_t q = 0; q < BVH_SLOTS; q++) {
 						bs[0].b[q].lo = f4_mn(bs[0].b[q].lo, bs[1].b[q].lo);
@@ -639,7 +637,7 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, uint32_
 				if (cnt < BVH_BINS)
 					for (i = r.begin; i < r.end; i++)
 						for (int k = 0; k < 3; k++)
-							binset_empty(&bs[0], (pk[i] >> (8 * k)) & 0xffu);
+							binset_empty(&bs[0], pk[4 * i + (uint32_t)k]);
 				else
 					binset_clear(&bs[0]);
 			}
@@ -693,13 +691,12 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, uint32_
 				 * on what the loop wrote, so there is no branch but
 				 * the loop's and no chain of loads from one triangle
 				 * to the next. */
-				unsigned sh = 8u * (unsigned)best_axis;
 				uint32_t split = (uint32_t)(best_axis * BVH_BINS + best_split), i = r.begin, j = rb_begin;
 				f4 inf = f4_inf(), ninf = f4_ninf();
 				lb = rb = (struct bounds){ inf, ninf, inf, ninf };
 				for (uint32_t t = r.begin; t < r.end; t++) {
 					f4 l = f4_ld(rtb[t].lo), h = f4_ld(rtb[t].hi);
-					uint32_t right = ((pk[t] >> sh) & 0xffu) > split;
+					uint32_t right = pk[4 * t + (uint32_t)best_axis] > split;
 					uint32_t dst = i ^ ((i ^ j) & (0u - right));
 					f4_st(dtb[dst].lo, l);
 					f4_st(dtb[dst].hi, h);
