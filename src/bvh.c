@@ -11,7 +11,11 @@ float bvh_pad(const struct scene *s)
 	float m = 0.0f;
 	for (uint32_t i = 0; i < s->npos; i++) {
 		v3 p = s->pos[i];
-		m = fmaxf(m, fmaxf(fabsf(p.x), fmaxf(fabsf(p.y), fabsf(p.z))));
+		float ax = fabsf(p.x), ay = fabsf(p.y), az = fabsf(p.z);
+		/* fmaxf's rule, NaN ignored, without the libm call */
+		m = ax > m ? ax : m;
+		m = ay > m ? ay : m;
+		m = az > m ? az : m;
 	}
 	if (!(m > 0.0f))
 		m = 1.0f;
@@ -886,12 +890,15 @@ static void quantize(struct bvh_qnode *q, const box3 *cb, int n)
 		q->lo_z[i] = qlo(nb.lo.z, sz, cb[i].lo.z); q->hi_z[i] = qhi(nb.lo.z, sz, cb[i].hi.z);
 	}
 	/* per octant, children by their centre along the octant's diagonal */
+	v3 centre[4];
+	for (int i = 0; i < n; i++)
+		centre[i] = box3_centre(cb[i]);
 	for (int o = 0; o < 8; o++) {
 		float key[4];
 		int ord[4] = { 0, 1, 2, 3 };
 		v3 dir = v3_make(o & 1 ? -1.0f : 1.0f, o & 2 ? -1.0f : 1.0f, o & 4 ? -1.0f : 1.0f);
 		for (int i = 0; i < 4; i++)
-			key[i] = i < n ? v3_dot(box3_centre(cb[i]), dir) : GL_INF;
+			key[i] = i < n ? v3_dot(centre[i], dir) : GL_INF;
 		for (int i = 1; i < 4; i++)   /* insertion sort; stable */
 			for (int j = i; j > 0 && key[ord[j]] < key[ord[j - 1]]; j--) {
 				int t = ord[j]; ord[j] = ord[j - 1]; ord[j - 1] = t;
