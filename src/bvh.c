@@ -446,6 +446,39 @@ static int spatial_partition(const struct scene *s, const struct tbox *tb, const
 	return 0;
 }
 
+/* The object split of refs [begin, end) of tb, idx: those whose slot (of
+ * binning, at slots[4 * i]) is at most split to [begin, ...) of the other
+ * copy dtb, didx, the others to [rbegin, ...), each side in the order met
+ * (the bins counted the sides). Nothing read depends on what the loop
+ * wrote, so there is no branch but the loop's and no chain of loads from
+ * one reference to the next. Also the sides' centroid bounds (cl, ch of
+ * l and r). */
+static void part_object(const struct tbox *tb, const uint32_t *idx, const uint32_t *slots, struct tbox *dtb,
+			uint32_t *didx, uint32_t begin, uint32_t end, uint32_t rbegin, uint32_t split,
+			struct bounds *l, struct bounds *r)
+{
+	f4 inf = f4_inf(), ninf = f4_ninf();
+	f4 lcl = inf, lch = ninf, rcl = inf, rch = ninf;
+	uint32_t i = begin, j = rbegin;
+	for (uint32_t t = begin; t < end; t++) {
+		f4 lo = f4_ld(tb[t].lo), hi = f4_ld(tb[t].hi);
+		uint32_t right = slots[4 * t] > split;
+		uint32_t dst = right ? j : i;
+		f4_st(dtb[dst].lo, lo);
+		f4_st(dtb[dst].hi, hi);
+		didx[dst] = idx[t];
+		f4 c = f4_cen(lo, hi);
+		lcl = f4_mn(lcl, f4_sel(right, inf, c));
+		lch = f4_mx(lch, f4_sel(right, ninf, c));
+		rcl = f4_mn(rcl, f4_sel(right, c, inf));
+		rch = f4_mx(rch, f4_sel(right, c, ninf));
+		i += 1u - right;
+		j += right;
+	}
+	l->cl = lcl; l->ch = lch;
+	r->cl = rcl; r->ch = rch;
+}
+
 /* After an object split of [begin, end) at mid: the left side's share of
  * the free slots [end, cap), in proportion to its size. The right side is
  * written that many slots past mid. */
@@ -689,31 +722,8 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, uint32_
 			uint32_t rb_end = rb_begin + (r.end - mid);
 			struct bounds lb, rb;
 			if (sah) {
-				/* Lefts to [begin, mid) and rights to [rb_begin,
-				 * rb_end) of the other copy, each in the order met
-				 * (the bins counted the lefts). Nothing read depends
-				 * on what the loop wrote, so there is no branch but
-				 * the loop's and no chain of loads from one triangle
-				 * to the next. */
-				uint32_t split = (uint32_t)(best_axis * BVH_BINS + best_split), i = r.begin, j = rb_begin;
-				f4 inf = f4_inf(), ninf = f4_ninf();
-				lb = rb = (struct bounds){ inf, ninf, inf, ninf };
-				for (uint32_t t = r.begin; t < r.end; t++) {
-					f4 l = f4_ld(rtb[t].lo), h = f4_ld(rtb[t].hi);
-					uint32_t right = pk[4 * t + (uint32_t)best_axis] > split;
-					uint32_t dst = i ^ ((i ^ j) & (0u - right));
-					f4_st(dtb[dst].lo, l);
-					f4_st(dtb[dst].hi, h);
-					didx[dst] = ridx[t];
-					/* centroid bounds of the sides */
-					f4 c = f4_cen(l, h);
-					lb.cl = f4_mn(lb.cl, f4_sel(right, inf, c));
-					lb.ch = f4_mx(lb.ch, f4_sel(right, ninf, c));
-					rb.cl = f4_mn(rb.cl, f4_sel(right, c, inf));
-					rb.ch = f4_mx(rb.ch, f4_sel(right, c, ninf));
-					i += 1u - right;
-					j += right;
-				}
+				part_object(rtb, ridx, pk + (uint32_t)best_axis, dtb, didx, r.begin, r.end, rb_begin,
+					    (uint32_t)(best_axis * BVH_BINS + best_split), &lb, &rb);
 				/* their boxes from the bins (exact by any_order) */
 				lb.bl = split_b.bl; lb.bh = split_b.bh;
 				rb.bl = split_b.cl; rb.bh = split_b.ch;
