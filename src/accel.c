@@ -30,7 +30,7 @@ size_t accel_scratch_bytes(const struct scene_counts *c, enum accel_quality q)
 	uint32_t n = c->ntris;
 	/* the build's own scratch, then the collapse's, then a copy of the
 	 * final arrays (they are moved down over the scratch at the end) */
-	return bvh_build2_bytes(n, max_refs(n, q)) + bvh_collapse_scratch_bytes(max_refs(n, q)) +
+	return bvh_build2_bytes(n, max_refs(n, q)) + bvh_collapse_scratch_bytes(max_refs(n, q), c->npos) +
 	       accel_bytes(c, q) + ALIGN;
 }
 

@@ -825,9 +825,10 @@ uint32_t bvh_collapse_count(const struct bvh2 *b)
 	return nq;
 }
 
-size_t bvh_collapse_scratch_bytes(uint32_t ntris)
+size_t bvh_collapse_scratch_bytes(uint32_t ntris, uint32_t npos)
 {
-	return arena_need(bvh_qnodes_max(ntris) * sizeof(uint32_t), 16);
+	return arena_need(bvh_qnodes_max(ntris) * sizeof(uint32_t), 16) +
+	       arena_need(npos * sizeof(uint32_t), 16) + arena_need(npos, 16);   /* struct vtable */
 }
 
 box3 bvh_qdecode(const struct bvh_qnode *n, int c)
@@ -901,25 +902,44 @@ static void quantize(struct bvh_qnode *q, const box3 *cb, int n)
 	}
 	/* per octant, children by their centre along the octant's diagonal */
 	v3 centre[4];
-	for (int i = 0; i < n; i++)
-		centre[i] = box3_centre(cb[i]);
+	for (int i = 0; i < 4; i++)
+		centre[i] = i < n ? box3_centre(cb[i]) : v3_make(0.0f, 0.0f, 0.0f);
+	static const float sign[2] = { 1.0f, -1.0f };
 	for (int o = 0; o < 8; o++) {
 		float key[4];
-		int ord[4] = { 0, 1, 2, 3 };
-		v3 dir = v3_make(o & 1 ? -1.0f : 1.0f, o & 2 ? -1.0f : 1.0f, o & 4 ? -1.0f : 1.0f);
+		v3 dir = v3_make(sign[o & 1], sign[o >> 1 & 1], sign[o >> 2 & 1]);
+		for (int i = 0; i < 4; i++) {
+			float k = v3_dot(centre[i], dir);
+			key[i] = i < n && k == k ? k : GL_INF;   /* empty or a NaN centre (infinite box) last */
+		}
+		/* each child's place: the children before it, ties by index (a
+		 * stable sort, without the branches a sort takes on the keys,
+		 * which mispredicted for a twelfth of sponza's build time) */
+		uint32_t place[4] = { 0, 0, 0, 0 };
 		for (int i = 0; i < 4; i++)
-			key[i] = i < n ? v3_dot(centre[i], dir) : GL_INF;
-		for (int i = 1; i < 4; i++)   /* insertion sort; stable */
-			for (int j = i; j > 0 && key[ord[j]] < key[ord[j - 1]]; j--) {
-				int t = ord[j]; ord[j] = ord[j - 1]; ord[j - 1] = t;
+			for (int j = i + 1; j < 4; j++) {
+				uint32_t j_first = key[j] < key[i];
+				place[i] += j_first;
+				place[j] += 1u - j_first;
 			}
-		q->order[o] = (uint8_t)(ord[0] | ord[1] << 2 | ord[2] << 4 | ord[3] << 6);
+		uint32_t ord = 0;
+		for (uint32_t i = 0; i < 4; i++)
+			ord |= i << (2 * place[i]);
+		q->order[o] = (uint8_t)ord;
 	}
 }
 
-/* Writes the fast record of binary leaf bn at leaf (struct bvh_fleaf);
- * returns its words. */
-static uint32_t fleaf_write(const struct bvh2 *b, const struct bvh_node2 *bn, const struct scene *s, uint32_t *leaf)
+/* Where each scene vertex is in the leaf record being written: its table
+ * index at[v], valid while leaf[v] is that record's number. A vertex is
+ * then found in its leaf's table without a search, whose stop at the
+ * vertex mispredicted about once per vertex (on sponza 200 thousand
+ * times, 6% of the build's time). */
+struct vtable { uint32_t *leaf; uint8_t *at; };
+
+/* Writes the fast record of binary leaf bn at leaf (struct bvh_fleaf), the
+ * serial-th record (serial > 0); returns its words. */
+static uint32_t fleaf_write(const struct bvh2 *b, const struct bvh_node2 *bn, const struct scene *s, uint32_t *leaf,
+			    uint32_t serial, struct vtable *vt)
 {
 	struct bvh_fleaf *h = (struct bvh_fleaf *)(void *)leaf;
 	uint32_t c = bn->count, g = bvh_fleaf_groups(c), vid[3 * BVH_LEAF_MAX], nv = 0;
@@ -928,11 +948,12 @@ static uint32_t fleaf_write(const struct bvh2 *b, const struct bvh_node2 *bn, co
 		uint32_t jj = j < c ? j : j & ~3u;   /* unused lanes repeat the group's lane 0 */
 		const uint32_t *t = s->tri + 3 * b->prim_index[bn->first + jj];
 		for (int k = 0; k < 3; k++) {
-			uint32_t v = 0;
-			while (v < nv && vid[v] != t[k])
-				v++;
-			if (v == nv)
-				vid[nv++] = t[k];
+			uint32_t x = t[k], seen = vt->leaf[x] == serial, at = vt->at[x];
+			uint32_t v = seen ? at : nv;   /* new: the next index */
+			vt->leaf[x] = serial;
+			vt->at[x] = (uint8_t)v;
+			vid[v] = x;
+			nv += 1u - seen;
 			idx[12 * (j / 4) + 4 * (uint32_t)k + j % 4] = (uint8_t)v;
 		}
 	}
@@ -957,8 +978,16 @@ int bvh_collapse(const struct bvh2 *b, const struct scene *s, struct bvh_qnode *
 	if (!nq)
 		return 0;
 	uint32_t *src = arena_alloc(scratch, nq * sizeof *src, 16);
-	if (!src)
+	struct vtable vt = { NULL, NULL };
+	if (leaf) {
+		vt.leaf = arena_alloc(scratch, s->npos * sizeof *vt.leaf, 16);
+		vt.at = arena_alloc(scratch, s->npos, 16);
+	}
+	if (!src || (leaf && (!vt.leaf || !vt.at)))
 		return rt_fail_rt(e, "BVH collapse: out of memory");
+	if (leaf)
+		memset(vt.leaf, 0, s->npos * sizeof *vt.leaf);   /* no record is number 0 */
+	uint32_t serial = 0;
 	/* breadth first: siblings' nodes are adjacent, and so are the leaf
 	 * records of a node's leaf children */
 	uint32_t next = 1;
@@ -980,7 +1009,7 @@ int bvh_collapse(const struct bvh2 *b, const struct scene *s, struct bvh_qnode *
 			cb[c] = bn->box;
 			if (bn->count && leaf) {
 				qn->child[c] = BVH_LEAF | (uint32_t)words;
-				words += fleaf_write(b, bn, s, leaf + words);
+				words += fleaf_write(b, bn, s, leaf + words, ++serial, &vt);
 			} else if (bn->count) {
 				qn->child[c] = BVH_LEAF | bn->first;
 				qn->meta |= (uint8_t)((bn->count - 1u) << (2 * c));

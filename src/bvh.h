@@ -183,8 +183,9 @@ uint32_t bvh_collapse_count(const struct bvh2 *b);
  * over L <= n leaves: 4U + 2B <= U + B - 1 + L and B <= L/2, hence
  * U + B <= (2L - 1)/3. */
 static inline uint32_t bvh_qnodes_max(uint32_t ntris) { return ntris > 1 ? (2 * ntris) / 3 + 1 : 1; }
-/* Upper bound of the scratch bvh_collapse takes beside its output. */
-size_t bvh_collapse_scratch_bytes(uint32_t ntris);
+/* Upper bound of the scratch bvh_collapse takes beside its output, for
+ * ntris references over npos vertices. */
+size_t bvh_collapse_scratch_bytes(uint32_t ntris, uint32_t npos);
 /* Fills q[0..bvh_collapse_count(b)) (q[0] is the root). leaf (or NULL for the
  * compact layout) receives the fast leaf records, at most
  * bvh_fleaf_words_max(ntris) words; *leaf_words is set to the words used. */
