@@ -1,10 +1,12 @@
-/* file.c - line reading, whole-file reads and atomic writes. */
+/* file.c - line reading, whole-file reads and atomic writes; the arena's block. */
 #define _POSIX_C_SOURCE 200809L
+#define _DEFAULT_SOURCE   /* madvise */
 #include "plat.h"
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -127,8 +129,22 @@ int plat_check_writable(const char *path, struct rt_err *e)
 	return 0;
 }
 
+/* A block of 2 MiB or more is aligned to 2 MiB and offered to the kernel
+ * for transparent huge pages (Linux's madvise; elsewhere, or where THP is
+ * off, it stays a plain block): the BVH, the scene and the ray batches then
+ * take a few TLB entries in place of hundreds. */
 void *plat_mem_alloc(size_t size)
 {
+#ifdef MADV_HUGEPAGE
+	const size_t huge = (size_t)2 << 20;
+	if (size >= huge) {
+		void *p;
+		if (posix_memalign(&p, huge, size))
+			return NULL;
+		(void)madvise(p, size & ~(huge - 1), MADV_HUGEPAGE);   /* a hint: its failure changes nothing */
+		return p;
+	}
+#endif
 	return malloc(size ? size : 1);
 }
 
