@@ -487,6 +487,15 @@ static uint32_t slack_left(uint32_t begin, uint32_t mid, uint32_t end, uint32_t 
 	return (uint32_t)((uint64_t)(cap - end) * (mid - begin) / (end - begin));
 }
 
+/* n references (boxes and ids) from place from of one copy to place to of
+ * the other. */
+static void refs_copy(struct tbox *dtb, uint32_t *didx, uint32_t to, const struct tbox *tb, const uint32_t *idx,
+		      uint32_t from, uint32_t n)
+{
+	memcpy(dtb + to, tb + from, n * sizeof *tb);
+	memcpy(didx + to, idx + from, n * sizeof *idx);
+}
+
 /* A leaf of range r. Its references go to copy 0, where the tree's
  * prim_index is gathered from: the same places there are free (r's
  * subtree owns [begin, cap) in both copies). */
@@ -713,9 +722,6 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, uint32_
 						    box3_f4(lb.bl, lb.bh), box3_f4(lb.cl, lb.ch) };
 				continue;
 			}
-			/* all centroids coincide, or the tree is already deep (a
-			 * pathological scene): halve by index order, which bounds
-			 * the depth at BVH_SAH_DEPTH + 32 */
 			int sah = best_axis >= 0 && r.depth < BVH_SAH_DEPTH;
 			uint32_t mid = r.begin + (sah ? best_left : cnt / 2);
 			uint32_t rb_begin = mid + (r.cap > r.end ? slack_left(r.begin, mid, r.end, r.cap) : 0);
@@ -728,10 +734,11 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, uint32_
 				lb.bl = split_b.bl; lb.bh = split_b.bh;
 				rb.bl = split_b.cl; rb.bh = split_b.ch;
 			} else {
-				memcpy(dtb + r.begin, rtb + r.begin, (mid - r.begin) * sizeof *rtb);
-				memcpy(didx + r.begin, ridx + r.begin, (mid - r.begin) * sizeof *ridx);
-				memcpy(dtb + rb_begin, rtb + mid, (r.end - mid) * sizeof *rtb);
-				memcpy(didx + rb_begin, ridx + mid, (r.end - mid) * sizeof *ridx);
+				/* all centroids coincide, or the tree is already deep
+				 * (a pathological scene): halve by index order, which
+				 * bounds the depth at BVH_SAH_DEPTH + 32 */
+				refs_copy(dtb, didx, r.begin, rtb, ridx, r.begin, mid - r.begin);
+				refs_copy(dtb, didx, rb_begin, rtb, ridx, mid, r.end - mid);
 			}
 			if (!sah || !any_order) {
 				/* halved, or -0 or NaN about: every box folded in order */

@@ -190,8 +190,8 @@ int main(void)
 	ts_free(&ts);
 	/* 1500 of them through the centre: a plane there would cut more than
 	 * the references left in the budget, so spatial splits are priced but
-	 * do not fit (nodes of 1228 and 1212 references),
-	 * and those nodes take their object split after all */
+	 * do not fit (nodes of 1228 and 1212 references), and those nodes
+	 * take their object split after all */
 	ts_slivers(&ts, 6, 300, 1500, 0.02f);
 	refs = run_scene("crowded slivers", &ts.s, em ? 2000 : 20000, em ? 8 : 32, em ? 100 : 500, 32);
 	T_CHECK(refs > 1.01, "crowded slivers: spatial splits cut the long triangles (%.3f references per triangle)", refs);
