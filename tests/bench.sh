@@ -125,24 +125,24 @@ function best(tr, me, set, t, modes,   i, m, b, x) {
 	return b
 }
 function f(x) { return x == "" ? "-" : x }
-BEGIN { gmodes = "single packet stream block" }
+BEGIN { gmodes = "single packet stream block"; emodes = "single packet coherent" }
 function ratio(a, b) { return (a + 0 > 0 && b + 0 > 0) ? sprintf("%.2f", a / b) : "-" }
 END {
 	printf "\nMrays/s, 1 thread (ratio = glint / Embree; best = fastest mode of each)\n"
-	printf "%-18s %-7s %7s %7s %7s %7s | %7s %7s | %6s %6s\n", "mesh", "set", "single", "packet", "stream", "block", "e.single", "e.pack8", "single", "best"
+	printf "%-18s %-7s %7s %7s %7s %7s | %7s %7s %7s | %6s %6s\n", "mesh", "set", "single", "packet", "stream", "block", "e.single", "e.pack8", "e.coh8", "single", "best"
 	for (i = 1; i <= nk; i++) {
 		split(order[i], k, SUBSEP); me = k[1]; set = k[2]
 		gs = r["glint", me, set, "single", 1]; ge = r["embree", me, set, "single", 1]
-		printf "%-18s %-7s %7s %7s %7s %7s | %7s %7s | %6s %6s\n", me, set, f(gs), f(r["glint", me, set, "packet", 1]),
+		printf "%-18s %-7s %7s %7s %7s %7s | %7s %7s %7s | %6s %6s\n", me, set, f(gs), f(r["glint", me, set, "packet", 1]),
 			f(r["glint", me, set, "stream", 1]), f(r["glint", me, set, "block", 1]), f(ge), f(r["embree", me, set, "packet", 1]),
-			ratio(gs, ge), ratio(best("glint", me, set, 1, gmodes), best("embree", me, set, 1, "single packet"))
+			f(r["embree", me, set, "coherent", 1]), ratio(gs, ge), ratio(best("glint", me, set, 1, gmodes), best("embree", me, set, 1, emodes))
 	}
 	if (threads > 1) {
 		printf "\nMrays/s, %d threads, best mode of each\n", threads
 		printf "%-18s %-7s %8s %8s %6s\n", "mesh", "set", "glint", "embree", "ratio"
 		for (i = 1; i <= nk; i++) {
 			split(order[i], k, SUBSEP); me = k[1]; set = k[2]
-			g = best("glint", me, set, threads, gmodes); e = best("embree", me, set, threads, "single packet")
+			g = best("glint", me, set, threads, gmodes); e = best("embree", me, set, threads, emodes)
 			printf "%-18s %-7s %8.2f %8.2f %6s\n", me, set, g, e, ratio(g, e)
 		}
 	}

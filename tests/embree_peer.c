@@ -15,10 +15,13 @@
  * holds after the commit, from the memory monitor, excluding our vertex and
  * index buffers), then each set traced with the high-quality BVH (--quality
  * medium: the medium one, for a like-for-like run beside glint's medium) in mode
- * single (rtcIntersect1 / rtcOccluded1) and packet (rtcIntersect8 /
+ * single (rtcIntersect1 / rtcOccluded1), packet (rtcIntersect8 /
  * rtcOccluded8: 4x2 pixel tiles for primary rays, 8 consecutive rays
- * otherwise), on 1 and N threads, median of --reps runs. Secondary rays come
- * from Embree's own single-ray primary hits. */
+ * otherwise) and coherent (the same packets in a context flagged
+ * RTC_INTERSECT_CONTEXT_FLAG_COHERENT, which Embree's hybrid traversal takes
+ * as leave to keep the 8 rays together with a frustum per packet in place of
+ * its switch to single rays), on 1 and N threads, median of --reps runs.
+ * Secondary rays come from Embree's own single-ray primary hits. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -37,7 +40,8 @@ typedef struct RTCIntersectContext RTCIntersectContext;
 #define CHUNK 1024
 enum { SET_PRIMARY, SET_BOUNCE, SET_SHADOW };
 static const char *const set_names[] = { "primary", "bounce", "shadow" };
-static const char *const mode_names[] = { "single", "packet" };
+enum { MODE_SINGLE, MODE_PACKET, MODE_COHERENT, MODES };
+static const char *const mode_names[MODES] = { "single", "packet", "coherent" };
 
 static ssize_t mem_now;
 static bool monitor(void *ptr, ssize_t bytes, bool post)
@@ -118,6 +122,8 @@ static void worker(void *vp, int index)
 	const struct peer *p = vp;
 	RTCIntersectContext ctx;
 	rtcInitIntersectContext(&ctx);
+	if (p->mode == MODE_COHERENT)
+		ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
 	if (p->tiles) {   /* 4x2 tiles over row pairs */
 		for (int y0 = 2 * index; y0 < p->h; y0 += 2 * p->nthreads)
 			for (int x0 = 0; x0 < p->w; x0 += 4) {
@@ -134,7 +140,7 @@ static void worker(void *vp, int index)
 	uint32_t nc = (p->n + CHUNK - 1) / CHUNK;
 	for (uint32_t c = (uint32_t)index; c < nc; c += (uint32_t)p->nthreads) {
 		uint32_t lo = c * CHUNK, hi = lo + CHUNK < p->n ? lo + CHUNK : p->n;
-		if (p->mode == 0) {
+		if (p->mode == MODE_SINGLE) {
 			for (uint32_t i = lo; i < hi; i++)
 				one(p, i, &ctx);
 		} else {
@@ -307,15 +313,15 @@ int main(int argc, char **argv)
 				count++;
 			}
 		}
-		for (int mode = 0; mode < 2; mode++) {
+		for (int mode = 0; mode < MODES; mode++) {
 			for (int ti = 0; ti < (threads > 1 ? 2 : 1); ti++) {
 				int nt = ti ? threads : 1;
 				double tm[15];
 				for (int r = 0; r < reps; r++) {
 					struct peer p = { scene, rays, t, prim, occ, count, set == SET_SHADOW, mode,
-							  set == SET_PRIMARY && mode == 1, size, size, nt };
+							  set == SET_PRIMARY && mode != MODE_SINGLE, size, size, nt };
 					tm[r] = timed(&p);
-					if (mode == 0 && ti == 0 && r == 0) {
+					if (mode == MODE_SINGLE && ti == 0 && r == 0) {
 						uint32_t hits = 0;
 						double sum = 0.0;
 						for (uint32_t i = 0; i < count; i++) {
