@@ -203,6 +203,20 @@ static inline void binset_add(struct binset *s, const struct tbox *t, f4 vlo, f4
  * leaves fill their lanes, and there are fewer of them and of nodes. */
 static inline uint32_t simd_tests(uint32_t n) { return (n + 3) / 4; }
 
+/* A range of 5 to 8 triangles (a fast leaf of two SIMD tests) is split where
+ * its best split's children cost less than BVH_LEAF_SPLIT SIMD tests for a
+ * ray that enters it (their areas times their tests, over its own area):
+ * the single-ray kernel pays about that for one more node, and an 8-ray
+ * packet, which tests a leaf's triangles one by one, saves more. Sponza-
+ * interior, 512x512 (glint bench --modes packet, GLINT_TRAV_STATS): primary
+ * packets' triangles per ray 2.61 -> 1.61 and their node tests 2.05 ->
+ * 2.21, shadow packets 1.82 -> 1.66 and 1.26 -> 1.29, bounce packets 11.92
+ * -> 10.58 and 6.29 -> 6.53; the fast layout 36.4 -> 37.7 B per triangle
+ * (sponza), 31.1 -> 31.6 (the bunny). 1.0 split more (sponza 39.5 B per
+ * triangle, the bunny 34.2: over half of Embree's 79.1 and 66.9), 0.6
+ * almost nothing. */
+#define BVH_LEAF_SPLIT 0.9f
+
 /* ---- spatial splits ---------------------------------------------------- */
 
 /* Stich, Friedrich, Dietrich 2009, "Spatial Splits in Bounding Volume
@@ -584,10 +598,9 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, uint32_
 			nd->box = bb;
 			if (r.depth > depth)
 				depth = r.depth;
-			if (simd_tests(cnt) <= 2 && cnt <= leaf_max) {
-				/* the test below always takes these, unbinned: at
-				 * most two SIMD tests, 2 <= 2 (1 + best / area) since
-				 * best >= 0 (and with no area, 2 <= 2 simd_tests) */
+			if (simd_tests(cnt) <= 1 && cnt <= leaf_max) {
+				/* one SIMD test: the test below always takes these,
+				 * unbinned (a split costs a node test more) */
 				leaf_of(nd, &r, idxs);
 				nleaves++;
 				break;
@@ -689,8 +702,8 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, uint32_
 			}
 			/* Leaves are tested 4 triangles at a time: costs count SIMD
 			 * triangle tests (simd_tests), one node test costs one, and a
-			 * leaf is taken unless splitting is estimated to pay twice
-			 * over. */
+			 * range that fits a leaf is one unless its split's children
+			 * cost under BVH_LEAF_SPLIT of a test. */
 			struct spatial spl = { -1, 0.0f, GL_INF };
 			if (r.cap > r.end && cnt >= BVH_SPLIT_MIN && r.depth < BVH_SAH_DEPTH &&
 			    (best_axis < 0 || overlap_area(&split_b) > split_area)) {
@@ -701,8 +714,7 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, uint32_
 					spl.axis = -1;
 			}
 			float area = box3_area(bb);
-			float split_cost = area > 0.0f ? 1.0f + best / area : (float)simd_tests(cnt);
-			if (cnt <= leaf_max && ((best_axis < 0 && spl.axis < 0) || (float)simd_tests(cnt) <= 2.0f * split_cost)) {
+			if (cnt <= leaf_max && ((best_axis < 0 && spl.axis < 0) || !(best < BVH_LEAF_SPLIT * area))) {
 				leaf_of(nd, &r, idxs);
 				nleaves++;
 				break;
