@@ -7,7 +7,9 @@
  *    4-wide halves, the subtree is finished by the single-ray kernel
  *    (accel_trav.c), lane by lane, when two lanes or fewer are left active
  *    at a node; with native 8-wide vectors a packet goes on to the end
- *    (PACKET_HANDOVER says why).
+ *    (PACKET_HANDOVER says why). Closest-hit packets whose rays leave one
+ *    point in one octant (a pinhole camera's) are tested at inner nodes as
+ *    one frustum instead (frustum8_make).
  *  - streams: a batch is cut into chunks, bucketed by direction octant and
  *    traced as packets of 3 to 8 coherent rays (coherent(): from one point,
  *    or from several points in nearly one direction); the other
@@ -299,15 +301,223 @@ static inline void packet_fill(const struct ray *r, int n, struct ray p[ACCEL_PA
 		p[i] = r[i < n ? i : 0];
 }
 
+/* A packet's best hits so far, lane by lane: no hit yet = prim INT32_MAX at
+ * t = the ray's tmax. */
+struct best8 { vf8 t, u, v; vi8 p; };
+
+/* Leaf ref's triangles against the lanes in `active`, kept where nearer
+ * (ties: the lower triangle id, whatever the order the leaves come in).
+ * Returns whether some lane took a hit. */
+static inline int leaf_closest8(const struct accel *acc, uint32_t ref, uint32_t cnt, const struct ray8 *x, int active,
+				struct best8 *b)
+{
+	uint32_t first, count;
+	leaf_range(acc, ref, cnt, &first, &count);
+	STAT(leaves, 1);
+	STAT(tris, count);
+	vm8 act = vm8_from_bits(active);
+	struct leaf_soa L;
+	leaf_soa_fill(acc, ref, cnt, &L);
+	int took = 0;
+	for (uint32_t j = 0; j < count; j++) {
+		vf8 t, u, v;
+		int m = tri_vs8(&L, j, x, b->t, &t, &u, &v);
+		if (!(m & active))
+			continue;
+		vi8 k = vi8_set1((int32_t)acc->prim_index[first + j]);
+		vm8 better = vm8_or(vf8_lt(t, b->t), vm8_and(vf8_eq(t, b->t), vi8_lt(k, b->p)));
+		vm8 take = vm8_and(vm8_and(vm8_from_bits(m), act), better);
+		b->t = vf8_select(take, t, b->t);
+		b->u = vf8_select(take, u, b->u);
+		b->v = vf8_select(take, v, b->v);
+		b->p = vi8_select(take, k, b->p);
+		took = 1;
+	}
+	return took;
+}
+
+/* The lanes of `lanes` as hits (shapes tested after the triangles). */
+static inline void best8_store(const struct accel *acc, const struct ray r[ACCEL_PACKET], int lanes,
+			       const struct best8 *b, struct hit h[ACCEL_PACKET])
+{
+	float ta[ACCEL_PACKET], ua[ACCEL_PACKET], va[ACCEL_PACKET];
+	int32_t pa[ACCEL_PACKET];
+	vf8_storeu(ta, b->t); vf8_storeu(ua, b->u); vf8_storeu(va, b->v); vi8_storeu(pa, b->p);
+	for (int i = 0; i < ACCEL_PACKET; i++) {
+		if (!((lanes >> i) & 1))
+			continue;
+		h[i].t = ta[i];
+		h[i].prim = pa[i] == INT32_MAX ? PRIM_NONE : (uint32_t)pa[i];
+		h[i].u = pa[i] == INT32_MAX ? 0.0f : ua[i];
+		h[i].v = pa[i] == INT32_MAX ? 0.0f : va[i];
+		accel_shapes_intersect(acc->scene, &r[i], &h[i]);
+		if (h[i].prim == PRIM_NONE)
+			h[i].t = r[i].tmax;
+	}
+}
+
+/* ---- packets from one point: one box test for the packet ----------------
+ *
+ * Rays that leave one point in one octant (a pinhole camera's 4x2 pixel
+ * tiles) are tested at inner nodes as one frustum, not lane by lane
+ * (Reshetov, Soupikov, Hurley 2005, "Multi-Level Ray Tracing Algorithm",
+ * SIGGRAPH; Boulos et al. 2006, "Geometric and Arithmetic Culling Methods
+ * for Entire Ray Packets", Utah tech. report): on each axis the lanes' 1/d
+ * lie in [ilo, ihi], all of one sign, so at a plane p every lane's slab
+ * distance (p - o) / d lies between (p - o) ilo and (p - o) ihi. The box
+ * test takes the least of the two at the near planes and the greatest at
+ * the far ones: the four children in one 4-wide test, where the lanes' test
+ * takes one 8-wide test per child. Leaves test every lane of the packet
+ * (leaf_closest8, the lane-by-lane loop's own leaf test), so the hits are
+ * the lanes' own, bit for bit: a hit found in a leaf a lane's box test would
+ * have skipped is still a hit of that ray, and the tie rule does not
+ * depend on the order the leaves come in.
+ *
+ * Conservative: a lane that hits a triangle at t passes every box on the
+ * way, which holds the triangle's box grown by bvh_pad (2^-16 of the largest
+ * coordinate) on each side, so its slab distances clear t by pad / |d| at
+ * least; this test rounds three times (p - o, 1/d, their product), 2^-24 of
+ * |p - o| / |d| each, which stays below that while the origin is within 84
+ * times the scene's largest coordinate (3 * 2^-24 (M + |o|) <= 2^-16 M),
+ * the reach the lanes' own test (fl(p (1/d) - o (1/d))) needs as well. Empty child slots decode to inverted
+ * infinite boxes (planes_all): their near distance is +inf, their far one
+ * -inf, for any finite 1/d. */
+struct frustum8 {
+	vf4 ox, oy, oz;            /* the common origin, splat */
+	vf4 ilo[3], ihi[3];        /* each axis' least and greatest 1/d, splat */
+	vf4 tmin;                  /* the least tmin of the lanes */
+	int oct;
+};
+
+/* Whether the lanes of `active` (two or more) leave one point, in one
+ * octant, with finite 1/d; if so the frustum for them in *f. */
+static inline int frustum8_make(const struct ray8 *x, int active, struct frustum8 *f)
+{
+	if (!x->uni || (active & (active - 1)) == 0)
+		return 0;
+	int l = lowest(active);
+	float o[3][ACCEL_PACKET];
+	vf8_storeu(o[0], x->ox); vf8_storeu(o[1], x->oy); vf8_storeu(o[2], x->oz);
+	vf8 z = vf8_set1(0.0f);
+#define FINITE8(v) vf8_eq(vf8_sub((v), (v)), z)
+	vm8 ok = vm8_and(vm8_and(vf8_eq(x->ox, vf8_set1(o[0][l])), vf8_eq(x->oy, vf8_set1(o[1][l]))),
+			 vm8_and(vf8_eq(x->oz, vf8_set1(o[2][l])), FINITE8(x->ox)));
+	ok = vm8_and(ok, vm8_and(vm8_and(FINITE8(x->ix), FINITE8(x->iy)), vm8_and(FINITE8(x->iz), FINITE8(x->oy))));
+	ok = vm8_and(ok, FINITE8(x->oz));
+#undef FINITE8
+	if ((vm8_movemask(ok) & active) != active)
+		return 0;
+	vm8 act = vm8_from_bits(active);
+	const vf8 *inv[3] = { &x->ix, &x->iy, &x->iz };
+	vf8 big = vf8_set1(GL_INF), small = vf8_set1(-GL_INF);
+	for (int k = 0; k < 3; k++) {
+		vf8 lo = vf8_select(act, *inv[k], big), hi = vf8_select(act, *inv[k], small);
+		f->ilo[k] = vf4_hmin4(vf4_min(vf8_lo(lo), vf8_hi(lo)));
+		f->ihi[k] = vf4_hmax4(vf4_max(vf8_lo(hi), vf8_hi(hi)));
+	}
+	vf8 tm = vf8_select(act, x->tmin, big);
+	f->tmin = vf4_hmin4(vf4_min(vf8_lo(tm), vf8_hi(tm)));
+	f->ox = vf4_set1(o[0][l]); f->oy = vf4_set1(o[1][l]); f->oz = vf4_set1(o[2][l]);
+	f->oct = x->oct[l];
+	return 1;
+}
+
+/* The four children of a node (planes p) against the frustum, up to tmax:
+ * the mask of those it may meet, their near distances in *tn. */
+static inline int frustum_hit4(const struct planes6 *p, const struct frustum8 *f, vf4 tmax, vf4 *tn)
+{
+	int o = f->oct;
+	vf4 nx = vf4_sub(vf4_loadu(o & 1 ? p->hx : p->lx), f->ox), fx = vf4_sub(vf4_loadu(o & 1 ? p->lx : p->hx), f->ox);
+	vf4 ny = vf4_sub(vf4_loadu(o & 2 ? p->hy : p->ly), f->oy), fy = vf4_sub(vf4_loadu(o & 2 ? p->ly : p->hy), f->oy);
+	vf4 nz = vf4_sub(vf4_loadu(o & 4 ? p->hz : p->lz), f->oz), fz = vf4_sub(vf4_loadu(o & 4 ? p->lz : p->hz), f->oz);
+	vf4 t0x = vf4_min(vf4_mul(nx, f->ilo[0]), vf4_mul(nx, f->ihi[0]));
+	vf4 t0y = vf4_min(vf4_mul(ny, f->ilo[1]), vf4_mul(ny, f->ihi[1]));
+	vf4 t0z = vf4_min(vf4_mul(nz, f->ilo[2]), vf4_mul(nz, f->ihi[2]));
+	vf4 t1x = vf4_max(vf4_mul(fx, f->ilo[0]), vf4_mul(fx, f->ihi[0]));
+	vf4 t1y = vf4_max(vf4_mul(fy, f->ilo[1]), vf4_mul(fy, f->ihi[1]));
+	vf4 t1z = vf4_max(vf4_mul(fz, f->ilo[2]), vf4_mul(fz, f->ihi[2]));
+	vf4 t0 = vf4_max(t0x, vf4_max(t0y, vf4_max(t0z, f->tmin)));
+	vf4 t1 = vf4_min(t1x, vf4_min(t1y, vf4_min(t1z, tmax)));
+	*tn = t0;
+	return vm4_movemask(vf4_le(t0, t1));
+}
+
+/* The greatest best-so-far t of the lanes of act: the frustum's reach. */
+static inline vf4 frustum_reach(const struct best8 *b, vm8 act)
+{
+	vf8 t = vf8_select(act, b->t, vf8_set1(-GL_INF));
+	return vf4_hmax4(vf4_max(vf8_lo(t), vf8_hi(t)));
+}
+
+/* Closest hits for the lanes of `active`, which frustum8_make took: nodes
+ * by the frustum in the node's order for the octant, nearest first, an
+ * entry skipped once every lane has a hit nearer than its near distance. */
+static void frustum_closest8(const struct accel *acc, const struct ray8 *x, const struct frustum8 *f, int active,
+			     struct best8 *b)
+{
+	vm8 act = vm8_from_bits(active);
+	vf4 reach = frustum_reach(b, act);
+	struct { uint32_t ref, cnt; float t; } st[ACCEL_STACK];
+	int sp = 0;
+	uint32_t ref = 0, cnt = 0;
+	for (;;) {
+		if (ref & BVH_LEAF) {
+			if (leaf_closest8(acc, ref, cnt, x, active, b))
+				reach = frustum_reach(b, act);
+		} else {
+			STAT(nodes, 1);
+			const struct bvh_qnode *n = &acc->qnodes[ref];
+			struct planes6 tmp;
+			const struct planes6 *p = node_planes(acc, ref, &tmp);
+			vf4 tn;
+			int m = frustum_hit4(p, f, reach, &tn);
+			if (m) {
+				float t[4];
+				vf4_storeu(t, tn);
+				unsigned ord = n->order[f->oct];
+				int next = -1;
+				for (int i = 3; i >= 0; i--) {
+					int c = (int)((ord >> (2 * i)) & 3u);
+					if (!((m >> c) & 1))
+						continue;
+					if (next >= 0) {
+						st[sp].ref = n->child[next];
+						st[sp].cnt = bvh_qcount(n, next);
+						st[sp].t = t[next];
+						sp++;
+					}
+					next = c;
+				}
+				ref = n->child[next];
+				cnt = bvh_qcount(n, next);
+				continue;
+			}
+		}
+		float r0 = vf4_x(reach);
+		while (sp > 0 && st[sp - 1].t > r0)
+			sp--;
+		if (!sp)
+			break;
+		sp--;
+		ref = st[sp].ref;
+		cnt = st[sp].cnt;
+	}
+}
+
 static void intersect8(const struct accel *acc, const struct ray r[ACCEL_PACKET], int lanes, struct hit h[ACCEL_PACKET])
 {
 	STAT(rays, popcount8(lanes));
 	struct ray8 x;
-	vf8 bt;   /* lane state; no hit yet = prim INT32_MAX at t = tmax */
-	int active = packet_begin(acc, r, lanes, &x, &bt);
+	struct best8 b;
+	int active = packet_begin(acc, r, lanes, &x, &b.t);
 	ray8_octants(&x);
-	vf8 bu = vf8_set1(0.0f), bv = vf8_set1(0.0f);
-	vi8 bp = vi8_set1(INT32_MAX);
+	b.u = vf8_set1(0.0f); b.v = vf8_set1(0.0f); b.p = vi8_set1(INT32_MAX);
+	struct frustum8 f;
+	if (frustum8_make(&x, active, &f)) {
+		frustum_closest8(acc, &x, &f, active, &b);
+		best8_store(acc, r, lanes, &b, h);
+		return;
+	}
 	float ta[ACCEL_PACKET], ua[ACCEL_PACKET], va[ACCEL_PACKET];
 	int32_t pa[ACCEL_PACKET];
 	struct lanes1 L1;
@@ -320,7 +530,7 @@ static void intersect8(const struct accel *acc, const struct ray r[ACCEL_PACKET]
 			/* pop: lanes whose best hit is nearer than the entry are done with it */
 			while (sp > 0 && !active) {
 				const struct entry8 *en = &st[--sp];
-				active = en->mask & vm8_movemask(vf8_le(vf8_loadu(en->t), bt));
+				active = en->mask & vm8_movemask(vf8_le(vf8_loadu(en->t), b.t));
 				ref = en->ref;
 				cnt = en->cnt;
 			}
@@ -330,7 +540,7 @@ static void intersect8(const struct accel *acc, const struct ray r[ACCEL_PACKET]
 		int lanes_left = popcount8(active);
 		if (HANDOVER(lanes_left, ref)) {
 			/* few lanes left: the single-ray kernel finishes this subtree */
-			vf8_storeu(ta, bt); vf8_storeu(ua, bu); vf8_storeu(va, bv); vi8_storeu(pa, bp);
+			vf8_storeu(ta, b.t); vf8_storeu(ua, b.u); vf8_storeu(va, b.v); vi8_storeu(pa, b.p);
 			for (int a = active; a; a &= a - 1) {
 				int l = lowest(a);
 				struct hit hh = { ta[l], pa[l] == INT32_MAX ? PRIM_NONE : (uint32_t)pa[l], ua[l], va[l] };
@@ -339,48 +549,18 @@ static void intersect8(const struct accel *acc, const struct ray r[ACCEL_PACKET]
 					ta[l] = hh.t; ua[l] = hh.u; va[l] = hh.v; pa[l] = (int32_t)hh.prim;
 				}
 			}
-			bt = vf8_loadu(ta); bu = vf8_loadu(ua); bv = vf8_loadu(va); bp = vi8_loadu(pa);
+			b.t = vf8_loadu(ta); b.u = vf8_loadu(ua); b.v = vf8_loadu(va); b.p = vi8_loadu(pa);
 			active = 0;
 			continue;
 		}
 		if (ref & BVH_LEAF) {
-			uint32_t first, count;
-			leaf_range(acc, ref, cnt, &first, &count);
-			STAT(leaves, 1);
-			STAT(tris, count);
-			vm8 act = vm8_from_bits(active);
-			struct leaf_soa L;
-			leaf_soa_fill(acc, ref, cnt, &L);
-			for (uint32_t j = 0; j < count; j++) {
-				vf8 t, u, v;
-				int m = tri_vs8(&L, j, &x, bt, &t, &u, &v);
-				if (!(m & active))
-					continue;
-				vi8 k = vi8_set1((int32_t)acc->prim_index[first + j]);
-				vm8 better = vm8_or(vf8_lt(t, bt), vm8_and(vf8_eq(t, bt), vi8_lt(k, bp)));
-				vm8 take = vm8_and(vm8_and(vm8_from_bits(m), act), better);
-				bt = vf8_select(take, t, bt);
-				bu = vf8_select(take, u, bu);
-				bv = vf8_select(take, v, bv);
-				bp = vi8_select(take, k, bp);
-			}
+			leaf_closest8(acc, ref, cnt, &x, active, &b);
 			active = 0;
 			continue;
 		}
-		sp = descend8(acc, &x, bt, st, sp, &ref, &cnt, &active);
+		sp = descend8(acc, &x, b.t, st, sp, &ref, &cnt, &active);
 	}
-	vf8_storeu(ta, bt); vf8_storeu(ua, bu); vf8_storeu(va, bv); vi8_storeu(pa, bp);
-	for (int i = 0; i < ACCEL_PACKET; i++) {
-		if (!((lanes >> i) & 1))
-			continue;
-		h[i].t = ta[i];
-		h[i].prim = pa[i] == INT32_MAX ? PRIM_NONE : (uint32_t)pa[i];
-		h[i].u = pa[i] == INT32_MAX ? 0.0f : ua[i];
-		h[i].v = pa[i] == INT32_MAX ? 0.0f : va[i];
-		accel_shapes_intersect(acc->scene, &r[i], &h[i]);
-		if (h[i].prim == PRIM_NONE)
-			h[i].t = r[i].tmax;
-	}
+	best8_store(acc, r, lanes, &b, h);
 }
 
 /* Triangle j of fast leaf l against the 8 rays, straight from the leaf's

@@ -237,6 +237,40 @@ static void coherent_rays(const struct accel *ref, box3 bb, struct ray *rays, in
 			}
 }
 
+/* Groups of ACCEL_PACKET rays from one point, for intersect8's frustum
+ * test (accel_packet.c): each group shares an origin (inside the scene's
+ * bounds, around it, or up to 20 radii away) and one octant, with
+ * directions spread over most of the octant (a wide frustum) or within a
+ * few degrees (a camera's), tmax cut short on some lanes and tmin above 0
+ * on others; every fourth group mixes two octants (the lane-by-lane test).
+ * The kernels take them in packets of every size, so that packets hold
+ * one group, part of one or parts of two. */
+static void fan_rays(struct rng *g, box3 bb, struct ray *rays, int n)
+{
+	v3 c = box3_centre(bb);
+	float R = v3_len(v3_sub(bb.hi, bb.lo)) * 0.5f + 1e-6f;
+	for (int i0 = 0, grp = 0; i0 < n; i0 += ACCEL_PACKET, grp++) {
+		v3 o = grp % 3 == 0 ? v3_make(rng_range(g, bb.lo.x, bb.hi.x), rng_range(g, bb.lo.y, bb.hi.y),
+					      rng_range(g, bb.lo.z, bb.hi.z))
+				    : v3_add(c, v3_scale(rng_dir(g), (grp % 3 == 1 ? 1.5f : 20.0f) * R));
+		v3 axis = v3_norm(v3_sub(v3_add(c, v3_scale(rng_dir(g), 0.5f * R)), o));
+		float spread = grp & 1 ? 2.0f : 0.05f;
+		for (int k = 0; k < ACCEL_PACKET && i0 + k < n; k++) {
+			struct ray *r = &rays[i0 + k];
+			memset(r, 0, sizeof *r);
+			r->o = o;
+			v3 d = v3_add(axis, v3_scale(rng_dir(g), spread * rng_f(g)));
+			/* the axis' octant, 1/d finite; a mixed group flips x */
+			float sx = copysignf(1.0f, axis.x) * (grp % 4 == 3 && (k & 1) ? -1.0f : 1.0f);
+			d = v3_make(copysignf(fabsf(d.x) + 1e-3f, sx), copysignf(fabsf(d.y) + 1e-3f, axis.y),
+				    copysignf(fabsf(d.z) + 1e-3f, axis.z));
+			r->d = v3_norm(d);
+			r->tmin = k % 3 == 1 ? rng_range(g, 0.0f, 0.5f) * R : 0.0f;
+			r->tmax = k % 4 == 2 ? rng_range(g, 0.2f, 2.0f) * R : GL_INF;
+		}
+	}
+}
+
 struct kcount { long exact, close, occ; };
 
 /* got vs want (the reference) on ray r: counts bit-exact and 1e-6 misses,
@@ -357,7 +391,7 @@ static double run_scene(const char *name, const struct scene *s, int nrand, int 
 		bb = box3_grow(bb, v3_sub(s->shapes[k].c, v3_splat(s->shapes[k].r)));
 		bb = box3_grow(bb, v3_add(s->shapes[k].c, v3_splat(s->shapes[k].r)));
 	}
-	int ncam = w * w, n = nrand + 2 * ncam;
+	int ncam = w * w, nfan = nrand / 4 / ACCEL_PACKET * ACCEL_PACKET, n = nrand + 2 * ncam + nfan;
 	struct ray *rays = malloc((size_t)n * sizeof *rays);
 	struct hit *want = malloc((size_t)n * sizeof *want);
 	uint8_t *wocc = malloc((size_t)n);
@@ -365,6 +399,7 @@ static double run_scene(const char *name, const struct scene *s, int nrand, int 
 	for (int i = 0; i < nrand; i++)
 		rays[i] = ray_family(&g, s, bb, (uint32_t)i);
 	coherent_rays(&tr.acc, bb, rays + nrand, w, w, rays + nrand + ncam);
+	fan_rays(&g, bb, rays + nrand + 2 * ncam, nfan);
 	for (int i = 0; i < n; i++) {
 		accel_ref_intersect(&tr.acc, &rays[i], &want[i]);
 		wocc[i] = (uint8_t)accel_ref_occluded(&tr.acc, &rays[i]);
@@ -388,6 +423,8 @@ static double run_scene(const char *name, const struct scene *s, int nrand, int 
 			    "random");
 		run_kernels(name, accs[l], s, rays + nrand, want + nrand, wocc + nrand, ncam, "primary");
 		run_kernels(name, accs[l], s, rays + nrand + ncam, want + nrand + ncam, wocc + nrand + ncam, ncam, "shadow");
+		run_kernels(name, accs[l], s, rays + nrand + 2 * ncam, want + nrand + 2 * ncam, wocc + nrand + 2 * ncam,
+			    nfan, "fan");
 	}
 	double refs = s->ntris ? (double)accs[0]->nrefs / s->ntris : 1.0;
 	printf("# %s: %u tris, %d rays; high: fast %u nodes %.1f B/tri, compact %.1f B/tri, %.3f refs/tri; "
