@@ -64,6 +64,8 @@ static inline int accel_better(float t, uint32_t prim, const struct hit *h)
  * nearer shape, as in geom_brute_intersect. */
 static inline void accel_shapes_intersect(const struct scene *s, const struct ray *r, struct hit *h)
 {
+	if (!s->nshapes)   /* the ray's copy cost 8-ray packets 5% of their instructions */
+		return;
 	struct ray rr = *r;
 	if (h->prim != PRIM_NONE)
 		rr.tmax = h->t;

@@ -390,10 +390,15 @@ struct frustum8 {
 };
 
 /* Whether the lanes of `active` (two or more) leave one point, in one
- * octant, with finite 1/d; if so the frustum for them in *f. */
+ * octant (from the sign masks: ray8_octants' per-lane loop is left to the
+ * lane-by-lane traversal), with finite 1/d; if so the frustum for them in
+ * *f. */
 static inline int frustum8_make(const struct ray8 *x, int active, struct frustum8 *f)
 {
-	if (!x->uni || (active & (active - 1)) == 0)
+	if ((active & (active - 1)) == 0)
+		return 0;
+	int bx = vm8_movemask(x->nx) & active, by = vm8_movemask(x->ny) & active, bz = vm8_movemask(x->nz) & active;
+	if ((bx && bx != active) || (by && by != active) || (bz && bz != active))
 		return 0;
 	int l = lowest(active);
 	float o[3][ACCEL_PACKET];
@@ -418,7 +423,7 @@ static inline int frustum8_make(const struct ray8 *x, int active, struct frustum
 	vf8 tm = vf8_select(act, x->tmin, big);
 	f->tmin = vf4_hmin4(vf4_min(vf8_lo(tm), vf8_hi(tm)));
 	f->ox = vf4_set1(o[0][l]); f->oy = vf4_set1(o[1][l]); f->oz = vf4_set1(o[2][l]);
-	f->oct = x->oct[l];
+	f->oct = (bx != 0) | (by != 0) << 1 | (bz != 0) << 2;
 	return 1;
 }
 
@@ -510,7 +515,6 @@ static void intersect8(const struct accel *acc, const struct ray r[ACCEL_PACKET]
 	struct ray8 x;
 	struct best8 b;
 	int active = packet_begin(acc, r, lanes, &x, &b.t);
-	ray8_octants(&x);
 	b.u = vf8_set1(0.0f); b.v = vf8_set1(0.0f); b.p = vi8_set1(INT32_MAX);
 	struct frustum8 f;
 	if (frustum8_make(&x, active, &f)) {
@@ -518,6 +522,7 @@ static void intersect8(const struct accel *acc, const struct ray r[ACCEL_PACKET]
 		best8_store(acc, r, lanes, &b, h);
 		return;
 	}
+	ray8_octants(&x);
 	float ta[ACCEL_PACKET], ua[ACCEL_PACKET], va[ACCEL_PACKET];
 	int32_t pa[ACCEL_PACKET];
 	struct lanes1 L1;
