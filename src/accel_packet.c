@@ -391,8 +391,16 @@ struct frustum8 {
 
 /* Whether the lanes of `active` (two or more) leave one point, in one
  * octant (from the sign masks: ray8_octants' per-lane loop is left to the
- * lane-by-lane traversal), with finite 1/d; if so the frustum for them in
- * *f. */
+ * lane-by-lane traversal), with finite 1/d, and within FRUSTUM_CONE of the
+ * first one's direction; if so the frustum for them in *f.
+ *
+ * A wider packet's frustum takes in more of the tree than its rays do:
+ * sponza-interior's primary packets (4x2 pixel tiles, 60 degrees high)
+ * with every packet so tested took 1549 instructions per ray at 64x64
+ * against 1406 lane by lane (callgrind), where a tile spans about 3
+ * degrees; 1155 against 1289 at 96x96 (2 degrees), 698 against 1055 at
+ * 256x256. */
+#define FRUSTUM_CONE 0.99878f   /* cos^2 of 2 degrees */
 static inline int frustum8_make(const struct ray8 *x, int active, struct frustum8 *f)
 {
 	if ((active & (active - 1)) == 0)
@@ -410,6 +418,13 @@ static inline int frustum8_make(const struct ray8 *x, int active, struct frustum
 	ok = vm8_and(ok, vm8_and(vm8_and(FINITE8(x->ix), FINITE8(x->iy)), vm8_and(FINITE8(x->iz), FINITE8(x->oy))));
 	ok = vm8_and(ok, FINITE8(x->oz));
 #undef FINITE8
+	float d[3][ACCEL_PACKET];
+	vf8_storeu(d[0], x->dx); vf8_storeu(d[1], x->dy); vf8_storeu(d[2], x->dz);
+	vf8 c = vf8_add(vf8_add(vf8_mul(x->dx, vf8_set1(d[0][l])), vf8_mul(x->dy, vf8_set1(d[1][l]))),
+			vf8_mul(x->dz, vf8_set1(d[2][l])));
+	vf8 len = vf8_add(vf8_add(vf8_mul(x->dx, x->dx), vf8_mul(x->dy, x->dy)), vf8_mul(x->dz, x->dz));
+	float l0 = d[0][l] * d[0][l] + d[1][l] * d[1][l] + d[2][l] * d[2][l];
+	ok = vm8_and(ok, vm8_and(vf8_gt(c, z), vf8_ge(vf8_mul(c, c), vf8_mul(vf8_set1(FRUSTUM_CONE * l0), len))));
 	if ((vm8_movemask(ok) & active) != active)
 		return 0;
 	vm8 act = vm8_from_bits(active);

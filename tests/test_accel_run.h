@@ -240,9 +240,10 @@ static void coherent_rays(const struct accel *ref, box3 bb, struct ray *rays, in
 /* Groups of ACCEL_PACKET rays from one point, for intersect8's frustum
  * test (accel_packet.c): each group shares an origin (inside the scene's
  * bounds, around it, or up to 20 radii away) and one octant, with
- * directions spread over most of the octant (a wide frustum) or within a
- * few degrees (a camera's), tmax cut short on some lanes and tmin above 0
- * on others; every fourth group mixes two octants (the lane-by-lane test).
+ * directions within a degree of an axis (inside FRUSTUM_CONE: the frustum
+ * test) or spread over most of the octant (the lane-by-lane test), tmax
+ * cut short on some lanes and tmin above 0 on others; every fourth group
+ * mixes two octants (the lane-by-lane test).
  * The kernels take them in packets of every size, so that packets hold
  * one group, part of one or parts of two. */
 static void fan_rays(struct rng *g, box3 bb, struct ray *rays, int n)
@@ -254,7 +255,7 @@ static void fan_rays(struct rng *g, box3 bb, struct ray *rays, int n)
 					      rng_range(g, bb.lo.z, bb.hi.z))
 				    : v3_add(c, v3_scale(rng_dir(g), (grp % 3 == 1 ? 1.5f : 20.0f) * R));
 		v3 axis = v3_norm(v3_sub(v3_add(c, v3_scale(rng_dir(g), 0.5f * R)), o));
-		float spread = grp & 1 ? 2.0f : 0.05f;
+		float spread = grp & 1 ? 2.0f : 0.015f;
 		for (int k = 0; k < ACCEL_PACKET && i0 + k < n; k++) {
 			struct ray *r = &rays[i0 + k];
 			memset(r, 0, sizeof *r);
