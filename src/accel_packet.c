@@ -378,10 +378,10 @@ static inline void best8_store(const struct accel *acc, const struct ray r[ACCEL
  * coordinate) on each side, so its slab distances clear t by pad / |d| at
  * least; this test rounds three times (p - o, 1/d, their product), 2^-24 of
  * |p - o| / |d| each, which stays below that while the origin is within 84
- * times the scene's largest coordinate (3 * 2^-24 (M + |o|) <= 2^-16 M),
- * the reach the lanes' own test (fl(p (1/d) - o (1/d))) needs as well. Empty child slots decode to inverted
- * infinite boxes (planes_all): their near distance is +inf, their far one
- * -inf, for any finite 1/d. */
+ * times the scene's largest coordinate M (3 * 2^-24 (M + |o|) <= 2^-16 M),
+ * the reach the lanes' own test (fl(p (1/d) - o (1/d))) needs as well.
+ * Empty child slots decode to inverted infinite boxes (planes_all): their
+ * near distance is +inf, their far one -inf, for any finite nonzero 1/d. */
 struct frustum8 {
 	vf4 ox, oy, oz;            /* the common origin, splat */
 	vf4 ilo[3], ihi[3];        /* each axis' least and greatest 1/d, splat */
@@ -413,10 +413,14 @@ static inline int frustum8_make(const struct ray8 *x, int active, struct frustum
 	vf8_storeu(o[0], x->ox); vf8_storeu(o[1], x->oy); vf8_storeu(o[2], x->oz);
 	vf8 z = vf8_set1(0.0f);
 #define FINITE8(v) vf8_eq(vf8_sub((v), (v)), z)
+#define FINITE8X3(a, b, c) vm8_and(FINITE8(a), vm8_and(FINITE8(b), FINITE8(c)))
+	/* one point (NaN fails the compare); o, d and 1/d finite, so 1/d is
+	 * neither 0 nor infinite */
 	vm8 ok = vm8_and(vm8_and(vf8_eq(x->ox, vf8_set1(o[0][l])), vf8_eq(x->oy, vf8_set1(o[1][l]))),
-			 vm8_and(vf8_eq(x->oz, vf8_set1(o[2][l])), FINITE8(x->ox)));
-	ok = vm8_and(ok, vm8_and(vm8_and(FINITE8(x->ix), FINITE8(x->iy)), vm8_and(FINITE8(x->iz), FINITE8(x->oy))));
-	ok = vm8_and(ok, FINITE8(x->oz));
+			 vf8_eq(x->oz, vf8_set1(o[2][l])));
+	ok = vm8_and(ok, vm8_and(FINITE8X3(x->ox, x->oy, x->oz),
+				 vm8_and(FINITE8X3(x->dx, x->dy, x->dz), FINITE8X3(x->ix, x->iy, x->iz))));
+#undef FINITE8X3
 #undef FINITE8
 	float d[3][ACCEL_PACKET];
 	vf8_storeu(d[0], x->dx); vf8_storeu(d[1], x->dy); vf8_storeu(d[2], x->dz);
