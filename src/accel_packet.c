@@ -415,7 +415,9 @@ static inline int frustum8_make(const struct ray8 *x, int active, struct frustum
 #define FINITE8(v) vf8_eq(vf8_sub((v), (v)), z)
 #define FINITE8X3(a, b, c) vm8_and(FINITE8(a), vm8_and(FINITE8(b), FINITE8(c)))
 	/* one point (NaN fails the compare); o, d and 1/d finite, so 1/d is
-	 * neither 0 nor infinite */
+	 * neither infinite nor 0, which would make an empty slot's infinite
+	 * planes NaN (tmin and tmax need no test: a lane with either NaN
+	 * misses the scene's box, root_hit8, and is not active) */
 	vm8 ok = vm8_and(vm8_and(vf8_eq(x->ox, vf8_set1(o[0][l])), vf8_eq(x->oy, vf8_set1(o[1][l]))),
 			 vf8_eq(x->oz, vf8_set1(o[2][l])));
 	ok = vm8_and(ok, vm8_and(FINITE8X3(x->ox, x->oy, x->oz),

@@ -164,12 +164,76 @@ static void shadow_cache(void)
 	ts_free(&small);
 }
 
+/* Closest hit: packets of 8 rays from one point within a degree, which
+ * take the frustum test (accel_packet.c), with one odd lane each (tmax or
+ * tmin NaN, an infinite direction, an empty interval) or none: the odd
+ * lane must not reach the others through the frustum's shared bounds, so
+ * every other lane gets accel_intersect's hit bit for bit. */
+static void odd_camera_lanes(const struct scene *s)
+{
+	static const int lay[2] = { ACCEL_FAST, ACCEL_COMPACT };
+	enum { N = 8 * 40 };
+	struct ray rays[N];
+	struct hit want[N], got[N];
+	struct rng g = { 91 };
+	v3 c = box3_centre(s->bounds), ext = v3_sub(s->bounds.hi, s->bounds.lo);
+	float R = v3_len(ext) * 0.5f;
+	for (int l = 0; l < 4; l++) {
+		/* from outside the scene, then from its middle (where an odd lane
+		 * also meets the scene's box and stays active) */
+		v3 eye = l < 2 ? v3_add(c, v3_scale(v3_make(1.1f, 0.9f, 1.3f), 2.0f * R)) : c;
+		struct tacc ta;
+		struct rt_err e;
+		int ok = ta_build(&ta, s, lay[l % 2], &e) == 0;
+		T_CHECK(ok, "odd camera lanes: %s build: %s", accel_layout_name(lay[l % 2]), ok ? "" : e.msg);
+		if (!ok)
+			continue;
+		for (int i = 0; i < N; i++) {
+			struct ray *r = &rays[i];
+			memset(r, 0, sizeof *r);
+			r->o = eye;
+			v3 aim = v3_add(c, v3_scale(rng_dir(&g), 0.3f * R));
+			if (i % 8)   /* within a degree of the packet's first ray */
+				aim = v3_add(v3_add(rays[i - i % 8].o, rays[i - i % 8].d), v3_scale(rng_dir(&g), 0.005f));
+			r->d = v3_norm(v3_sub(aim, r->o));
+			r->tmin = 0.0f;
+			r->tmax = GL_INF;
+		}
+		for (int p = 0; p < N / 8; p++) {
+			struct ray *r = &rays[8 * p + p % 8];
+			switch (p % 5) {
+			case 0: r->tmax = NAN; break;
+			case 1: r->tmin = NAN; break;
+			case 2: r->d = v3_make(copysignf(GL_INF, r->d.x), r->d.y, r->d.z); break;
+			case 3: r->tmax = -1.0f; break;
+			default: break;
+			}
+		}
+		for (int i = 0; i < N; i++)
+			accel_intersect(&ta.acc, &rays[i], &want[i]);
+		for (int i = 0; i < N; i += 8)
+			accel_intersect_packet(&ta.acc, &rays[i], 8, &got[i]);
+		int bad = 0, hits = 0;
+		for (int i = 0; i < N; i++) {
+			int odd = i % 8 == (i / 8) % 8 && (i / 8) % 5 != 4;
+			if (odd)
+				continue;
+			bad += memcmp(&got[i], &want[i], sizeof got[i]) != 0;
+			hits += want[i].prim != PRIM_NONE;
+		}
+		T_CHECK(bad == 0 && hits > N / 4, "odd camera lanes from %s, %s packets: %d lanes differ from accel_intersect (%d hits)",
+			l < 2 ? "outside" : "inside", accel_layout_name(lay[l % 2]), bad, hits);
+		ta_free(&ta);
+	}
+}
+
 int main(void)
 {
 	int em = t_emulated();
 	struct tscene ts;
 	ts_synthetic(&ts, 1, em ? 400 : 3000, 1);
 	odd_rays(&ts.s);
+	odd_camera_lanes(&ts.s);
 	shadow_cache();
 	(void)run_scene("synthetic", &ts.s, em ? 3000 : 30000, em ? 16 : 48, em ? 200 : 1000, 21);
 	ts_free(&ts);
