@@ -1,8 +1,9 @@
-/* accel_trav.h - internal to accel_trav.c (single rays) and accel_packet.c
- * (8-ray packets, streams): the ray form, the node decode, the triangle
- * test and the leaf access the two share, and the single-ray kernels the
- * packets hand their last lanes to. accel_packet.c is compiled with -O3
- * (the Makefile says why); the single-ray file measured faster at -O2. */
+/* accel_trav.h - internal to accel_trav.c (single rays), accel_packet.c
+ * (8-ray packets) and accel_batch.c (streams): the ray form, the node
+ * decode, the triangle test and the leaf access they share, and the
+ * single-ray kernels the packets hand their last lanes to. The packet and
+ * stream files are compiled with -O3 (the Makefile says why); the
+ * single-ray file measured faster at -O2. */
 #ifndef GLINT_ACCEL_TRAV_H
 #define GLINT_ACCEL_TRAV_H
 
@@ -310,10 +311,10 @@ int accel_any1x(const struct accel *acc, const struct ray *r, const struct ray1 
 /* Ray streams (accel_stream.c): rays[map[0..n)] in blocks of up to
  * ACCEL_STREAM_BLOCK down the tree together; results to hits[map[i]] or
  * occ[map[i]]. */
-/* The octant sort's per-thread state before the block traversal (accel_packet.c). */
+/* The octant sort's per-thread state before the block traversal (accel_batch.c). */
 size_t accel_sort_bytes(void);
 /* The stream's octant sort takes ACCEL_STREAM_SORT rays at a time
- * (accel_packet.c), and hands the block traversal blocks of up to
+ * (accel_batch.c), and hands the block traversal blocks of up to
  * ACCEL_STREAM_BLOCK rays of one octant: by default a quarter of the sort,
  * as one octant's share of diffuse bounces is about an eighth (larger
  * blocks were cut there: 8192 took the instructions of 4096). A node's
