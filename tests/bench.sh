@@ -88,7 +88,7 @@ for m in $meshes; do
 	"$glint" bench "${args[@]}" --size "$size" --reps "$reps" --threads "$threads" | tee -a "$log" | grep -E '^(BVH|CHECK)' | grep -v 'mode='
 	if [ -n "$peer" ]; then
 		echo "== $m: embree" | tee -a "$log"
-		"$peer" "${args[@]}" --size "$size" --reps "$reps" --threads "$threads" | tee -a "$log" | grep -E '^(BVH|CHECK)'
+		"$peer" "${args[@]}" --size "$size" --reps "$reps" --threads "$threads" | tee -a "$log" | grep -E '^(BVH|CHECK)' | grep -v 'mode='
 	fi
 done
 done
@@ -125,17 +125,18 @@ function best(tr, me, set, t, modes,   i, m, b, x) {
 	return b
 }
 function f(x) { return x == "" ? "-" : x }
-BEGIN { gmodes = "single packet stream block"; emodes = "single packet coherent" }
+BEGIN { gmodes = "single packet stream block"; emodes = "single packet coherent coherent16" }
 function ratio(a, b) { return (a + 0 > 0 && b + 0 > 0) ? sprintf("%.2f", a / b) : "-" }
 END {
 	printf "\nMrays/s, 1 thread (ratio = glint / Embree; best = fastest mode of each)\n"
-	printf "%-18s %-7s %7s %7s %7s %7s | %7s %7s %7s | %6s %6s\n", "mesh", "set", "single", "packet", "stream", "block", "e.single", "e.pack8", "e.coh8", "single", "best"
+	printf "%-18s %-7s %7s %7s %7s %7s | %8s %8s %8s %8s | %6s %6s\n", "mesh", "set", "single", "packet", "stream", "block", "e.single", "e.pack8", "e.coh8", "e.coh16", "single", "best"
 	for (i = 1; i <= nk; i++) {
 		split(order[i], k, SUBSEP); me = k[1]; set = k[2]
 		gs = r["glint", me, set, "single", 1]; ge = r["embree", me, set, "single", 1]
-		printf "%-18s %-7s %7s %7s %7s %7s | %7s %7s %7s | %6s %6s\n", me, set, f(gs), f(r["glint", me, set, "packet", 1]),
+		printf "%-18s %-7s %7s %7s %7s %7s | %8s %8s %8s %8s | %6s %6s\n", me, set, f(gs), f(r["glint", me, set, "packet", 1]),
 			f(r["glint", me, set, "stream", 1]), f(r["glint", me, set, "block", 1]), f(ge), f(r["embree", me, set, "packet", 1]),
-			f(r["embree", me, set, "coherent", 1]), ratio(gs, ge), ratio(best("glint", me, set, 1, gmodes), best("embree", me, set, 1, emodes))
+			f(r["embree", me, set, "coherent", 1]), f(r["embree", me, set, "coherent16", 1]), ratio(gs, ge),
+			ratio(best("glint", me, set, 1, gmodes), best("embree", me, set, 1, emodes))
 	}
 	if (threads > 1) {
 		printf "\nMrays/s, %d threads, best mode of each\n", threads

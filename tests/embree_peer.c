@@ -17,11 +17,18 @@
  * medium: the medium one, for a like-for-like run beside glint's medium) in mode
  * single (rtcIntersect1 / rtcOccluded1), packet (rtcIntersect8 /
  * rtcOccluded8: 4x2 pixel tiles for primary rays, 8 consecutive rays
- * otherwise) and coherent (the same packets in a context flagged
+ * otherwise), coherent (the same packets in a context flagged
  * RTC_INTERSECT_CONTEXT_FLAG_COHERENT, which Embree's hybrid traversal takes
  * as leave to keep the 8 rays together with a frustum per packet in place of
- * its switch to single rays), on 1 and N threads, median of --reps runs.
- * Secondary rays come from Embree's own single-ray primary hits. */
+ * its switch to single rays) and coherent16 (rtcIntersect16 / rtcOccluded16
+ * in a coherent context: 4x4 pixel tiles for primary rays, 16 consecutive
+ * rays otherwise; on AVX-512 a field of the 16 rays is one register), on 1
+ * and N threads, median of --reps runs. Secondary rays come from Embree's
+ * own single-ray primary hits. Every run but the first single one is
+ * compared with it: a CHECK line with mode= and differ= (rays whose
+ * primitive or occlusion differs; t_differ: whose t differs by more than a
+ * rounding) per mode, as glint bench prints. */
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -35,13 +42,23 @@
 typedef struct RTCRay RTCRay;
 typedef struct RTCRayHit RTCRayHit;
 typedef struct RTCRayHit8 RTCRayHit8;
+typedef struct RTCRayHit16 RTCRayHit16;
 typedef struct RTCIntersectContext RTCIntersectContext;
 
 #define CHUNK 1024
 enum { SET_PRIMARY, SET_BOUNCE, SET_SHADOW };
 static const char *const set_names[] = { "primary", "bounce", "shadow" };
-enum { MODE_SINGLE, MODE_PACKET, MODE_COHERENT, MODES };
-static const char *const mode_names[MODES] = { "single", "packet", "coherent" };
+enum { MODE_SINGLE, MODE_PACKET, MODE_COHERENT, MODE_COHERENT16, MODES };
+static const char *const mode_names[MODES] = { "single", "packet", "coherent", "coherent16" };
+
+/* Embree's RTCRayHitN layout, the same at 8 and 16 lanes: field f of lane k
+ * at f * width + k (what the C++-only RTCRayN_* / RTCHitN_* accessors do),
+ * so one fill serves both packet widths */
+enum { F_ORG_X, F_ORG_Y, F_ORG_Z, F_TNEAR, F_DIR_X, F_DIR_Y, F_DIR_Z, F_TIME, F_TFAR, F_MASK, F_ID, F_FLAGS,
+       F_NG_X, F_NG_Y, F_NG_Z, F_U, F_V, F_PRIM, F_GEOM, F_INST };
+_Static_assert(offsetof(RTCRayHit8, hit.instID) == 4 * 8 * F_INST, "RTCRayHit8 layout");
+_Static_assert(offsetof(RTCRayHit16, hit.instID) == 4 * 16 * F_INST, "RTCRayHit16 layout");
+union packet { RTCRayHit8 p8; RTCRayHit16 p16; };
 
 static ssize_t mem_now;
 static bool monitor(void *ptr, ssize_t bytes, bool post)
@@ -89,30 +106,41 @@ static void one(const struct peer *p, uint32_t i, RTCIntersectContext *ctx)
 	}
 }
 
-static void eight(const struct peer *p, const uint32_t idx[8], int count, RTCIntersectContext *ctx)
+/* Traces count (<= width) rays idx[] as one packet of width 8 or 16; the
+ * unused lanes repeat the first ray and are masked off. */
+static void packet(const struct peer *p, const uint32_t *idx, int count, int width, RTCIntersectContext *ctx)
 {
-	int valid[8];
-	_Alignas(32) RTCRayHit8 rh;
-	for (int k = 0; k < 8; k++) {
+	_Alignas(64) int valid[16];
+	_Alignas(64) union packet rh;   /* rtcIntersect16 wants 64-byte alignment, 8 wants 32 */
+	float *f = (float *)&rh;
+	unsigned *u = (unsigned *)&rh;
+	size_t w = (size_t)width;
+	for (int k = 0; k < width; k++) {
 		valid[k] = k < count ? -1 : 0;
 		const float *rec = p->rays + 8 * (size_t)idx[k < count ? k : 0];
-		rh.ray.org_x[k] = rec[0], rh.ray.org_y[k] = rec[1], rh.ray.org_z[k] = rec[2];
-		rh.ray.dir_x[k] = rec[3], rh.ray.dir_y[k] = rec[4], rh.ray.dir_z[k] = rec[5];
-		rh.ray.tnear[k] = rec[6], rh.ray.tfar[k] = rec[7];
-		rh.ray.time[k] = 0.0f, rh.ray.mask[k] = 0xFFFFFFFFu, rh.ray.id[k] = 0, rh.ray.flags[k] = 0;
-		rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-		rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+		f[F_ORG_X * w + k] = rec[0], f[F_ORG_Y * w + k] = rec[1], f[F_ORG_Z * w + k] = rec[2];
+		f[F_DIR_X * w + k] = rec[3], f[F_DIR_Y * w + k] = rec[4], f[F_DIR_Z * w + k] = rec[5];
+		f[F_TNEAR * w + k] = rec[6], f[F_TFAR * w + k] = rec[7];
+		f[F_TIME * w + k] = 0.0f, u[F_MASK * w + k] = 0xFFFFFFFFu, u[F_ID * w + k] = 0, u[F_FLAGS * w + k] = 0;
+		u[F_GEOM * w + k] = RTC_INVALID_GEOMETRY_ID;
+		u[F_INST * w + k] = RTC_INVALID_GEOMETRY_ID;
 	}
 	if (p->occluded) {
-		rtcOccluded8(valid, p->scene, ctx, &rh.ray);
+		if (width == 16)
+			rtcOccluded16(valid, p->scene, ctx, &rh.p16.ray);
+		else
+			rtcOccluded8(valid, p->scene, ctx, &rh.p8.ray);
 		for (int k = 0; k < count; k++)
-			p->occ[idx[k]] = rh.ray.tfar[k] < 0.0f;
+			p->occ[idx[k]] = f[F_TFAR * w + k] < 0.0f;
 	} else {
-		rtcIntersect8(valid, p->scene, ctx, &rh);
+		if (width == 16)
+			rtcIntersect16(valid, p->scene, ctx, &rh.p16);
+		else
+			rtcIntersect8(valid, p->scene, ctx, &rh.p8);
 		for (int k = 0; k < count; k++) {
-			int hit = rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
-			p->t[idx[k]] = hit ? rh.ray.tfar[k] : INFINITY;
-			p->prim[idx[k]] = hit ? rh.hit.primID[k] : 0xFFFFFFFFu;
+			int hit = u[F_GEOM * w + k] != RTC_INVALID_GEOMETRY_ID;
+			p->t[idx[k]] = hit ? f[F_TFAR * w + k] : INFINITY;
+			p->prim[idx[k]] = hit ? u[F_PRIM * w + k] : 0xFFFFFFFFu;
 		}
 	}
 }
@@ -122,18 +150,20 @@ static void worker(void *vp, int index)
 	const struct peer *p = vp;
 	RTCIntersectContext ctx;
 	rtcInitIntersectContext(&ctx);
-	if (p->mode == MODE_COHERENT)
+	if (p->mode == MODE_COHERENT || p->mode == MODE_COHERENT16)
 		ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-	if (p->tiles) {   /* 4x2 tiles over row pairs */
-		for (int y0 = 2 * index; y0 < p->h; y0 += 2 * p->nthreads)
+	int width = p->mode == MODE_COHERENT16 ? 16 : 8;
+	if (p->tiles) {   /* 4x2 tiles over row pairs, 4x4 over row quadruples */
+		int th = width / 4;
+		for (int y0 = th * index; y0 < p->h; y0 += th * p->nthreads)
 			for (int x0 = 0; x0 < p->w; x0 += 4) {
-				uint32_t idx[8];
+				uint32_t idx[16];
 				int c = 0;
-				for (int dy = 0; dy < 2; dy++)
+				for (int dy = 0; dy < th; dy++)
 					for (int dx = 0; dx < 4; dx++)
 						if (y0 + dy < p->h && x0 + dx < p->w)
 							idx[c++] = (uint32_t)((y0 + dy) * p->w + x0 + dx);
-				eight(p, idx, c, &ctx);
+				packet(p, idx, c, width, &ctx);
 			}
 		return;
 	}
@@ -144,15 +174,48 @@ static void worker(void *vp, int index)
 			for (uint32_t i = lo; i < hi; i++)
 				one(p, i, &ctx);
 		} else {
-			for (uint32_t i = lo; i < hi; i += 8) {
-				uint32_t idx[8];
+			for (uint32_t i = lo; i < hi; i += (uint32_t)width) {
+				uint32_t idx[16];
 				int cnt = 0;
-				for (uint32_t k = i; k < hi && k < i + 8; k++)
+				for (uint32_t k = i; k < hi && k < i + (uint32_t)width; k++)
 					idx[cnt++] = k;
-				eight(p, idx, cnt, &ctx);
+				packet(p, idx, cnt, width, &ctx);
 			}
 		}
 	}
+}
+
+/* hits (or occluded rays) and the sum of their t, as the CHECK lines give them */
+static uint32_t tally(const struct peer *p, double *sum)
+{
+	uint32_t hits = 0;
+	*sum = 0.0;
+	for (uint32_t i = 0; i < p->n; i++) {
+		if (p->occluded)
+			hits += p->occ[i];
+		else if (p->prim[i] != 0xFFFFFFFFu)
+			hits++, *sum += p->t[i];
+	}
+	return hits;
+}
+
+/* Rays whose primitive (or occlusion) differs from the reference; *dt: whose
+ * t differs by more than a few ulps, a miss against a hit included, so a
+ * different triangle at the same t (a tie on a shared edge) counts in the
+ * first only. */
+static uint32_t differ(const struct peer *p, const float *rt, const uint32_t *rp, const uint8_t *ro, uint32_t *dt)
+{
+	uint32_t d = 0;
+	*dt = 0;
+	for (uint32_t i = 0; i < p->n; i++) {
+		if (p->occluded) {
+			d += p->occ[i] != ro[i];
+		} else {
+			d += p->prim[i] != rp[i];
+			*dt += p->t[i] != rt[i] && !(fabsf(p->t[i] - rt[i]) <= 1e-6f * fabsf(rt[i]));
+		}
+	}
+	return d;
 }
 
 static double timed(struct peer *p)
@@ -287,7 +350,11 @@ int main(int argc, char **argv)
 	float *rays = malloc(32 * n), *t = malloc(4 * n), *pt = malloc(4 * n);
 	uint32_t *prim = malloc(4 * n), *pp = malloc(4 * n);
 	uint8_t *occ = malloc(n);
-	if (!rays || !t || !pt || !prim || !pp || !occ)
+	/* the set's first single-ray run, which every other run is compared with */
+	float *rt = malloc(4 * n);
+	uint32_t *rp = malloc(4 * n);
+	uint8_t *ro = malloc(n);
+	if (!rays || !t || !pt || !prim || !pp || !occ || !rt || !rp || !ro)
 		return fprintf(stderr, "embree_peer: out of memory\n"), 2;
 	/* written before timing, as glint bench does: no run times fresh pages */
 	memset(t, 0, 4 * n); memset(pt, 0, 4 * n); memset(prim, 0, 4 * n); memset(pp, 0, 4 * n); memset(occ, 0, n);
@@ -314,40 +381,64 @@ int main(int argc, char **argv)
 			}
 		}
 		for (int mode = 0; mode < MODES; mode++) {
+			uint32_t dmax = 0, dtmax = 0;
+			int compared = 0;
+			struct peer p = { scene, rays, t, prim, occ, count, set == SET_SHADOW, mode,
+					  set == SET_PRIMARY && mode != MODE_SINGLE, size, size, 1 };
 			for (int ti = 0; ti < (threads > 1 ? 2 : 1); ti++) {
-				int nt = ti ? threads : 1;
+				p.nthreads = ti ? threads : 1;
 				double tm[15];
 				for (int r = 0; r < reps; r++) {
-					struct peer p = { scene, rays, t, prim, occ, count, set == SET_SHADOW, mode,
-							  set == SET_PRIMARY && mode != MODE_SINGLE, size, size, nt };
+					if (r == 0 && (mode != MODE_SINGLE || ti > 0)) {
+						/* a ray no packet traced would keep the last run's answer: poison */
+						memset(t, 0xAA, 4 * (size_t)count);
+						memset(prim, 0xAA, 4 * (size_t)count);
+						memset(occ, 0xAA, count);
+					}
 					tm[r] = timed(&p);
 					if (mode == MODE_SINGLE && ti == 0 && r == 0) {
-						uint32_t hits = 0;
-						double sum = 0.0;
-						for (uint32_t i = 0; i < count; i++) {
-							if (set == SET_SHADOW)
-								hits += occ[i];
-							else if (prim[i] != 0xFFFFFFFFu)
-								hits++, sum += t[i];
-						}
+						double sum;
+						uint32_t hits = tally(&p, &sum);
 						if (set == SET_SHADOW)
 							printf("CHECK mesh=%s tracer=embree view=%s set=%s rays=%u occluded=%u\n",
 							       base, view, set_names[set], count, hits);
 						else
 							printf("CHECK mesh=%s tracer=embree view=%s set=%s rays=%u hits=%u sum_t=%.4f\n",
 							       base, view, set_names[set], count, hits, sum);
+						memcpy(rt, t, 4 * (size_t)count);
+						memcpy(rp, prim, 4 * (size_t)count);
+						memcpy(ro, occ, count);
 						if (set == SET_PRIMARY) {
 							memcpy(pt, t, 4 * n);
 							memcpy(pp, prim, 4 * n);
 						}
+						continue;
 					}
+					/* outside the timing, as glint bench does: every other run against it */
+					uint32_t dt, d = differ(&p, rt, rp, ro, &dt);
+					dmax = d > dmax ? d : dmax;
+					dtmax = dt > dtmax ? dt : dtmax;
+					compared = 1;
 				}
 				qsort(tm, (size_t)reps, sizeof tm[0], cmpd);
 				double med = tm[reps / 2];
 				printf("RESULT mesh=%s tracer=embree view=%s test=%s_%s threads=%d rays=%u mrays=%.2f\n", base,
-				       view, set_names[set], mode_names[mode], nt, count, med > 0 ? count / med * 1e-6 : 0.0);
+				       view, set_names[set], mode_names[mode], p.nthreads, count,
+				       med > 0 ? count / med * 1e-6 : 0.0);
 				fflush(stdout);
 			}
+			if (!compared)
+				continue;
+			/* glint bench's per-mode line shape (single: its other runs, threads=all) */
+			double sum;
+			uint32_t hits = tally(&p, &sum);
+			char head[256];
+			snprintf(head, sizeof head, "CHECK mesh=%s tracer=embree view=%s set=%s mode=%s%s rays=%u", base,
+				 view, set_names[set], mode_names[mode], mode == MODE_SINGLE ? " threads=all" : "", count);
+			if (set == SET_SHADOW)
+				printf("%s occluded=%u differ=%u\n", head, hits, dmax);
+			else
+				printf("%s hits=%u sum_t=%.4f differ=%u t_differ=%u\n", head, hits, sum, dmax, dtmax);
 		}
 	}
 	rtcReleaseScene(scene);
