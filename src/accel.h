@@ -143,8 +143,13 @@ int accel_intersect(const struct accel *acc, const struct ray *r, struct hit *h)
 int accel_occluded(const struct accel *acc, const struct ray *r);
 
 /* A packet of n <= ACCEL_PACKET rays on the SIMD lanes (vf8: AVX2, or two
- * 4-wide halves); any rays are correct, coherent ones are fast. */
+ * 4-wide halves); any rays are correct, coherent ones are fast. Both take
+ * any n >= 0: each run of ACCEL_PACKET rays is a packet (the last may be
+ * short), and accel_intersect_packet sends up to ACCEL_GROUP rays from one
+ * point in a narrow cone (a tile of camera rays, 4x2 pixels to a packet)
+ * down the tree as one group. */
 #define ACCEL_PACKET 8
+#define ACCEL_GROUP 64
 void accel_intersect_packet(const struct accel *acc, const struct ray *r, int n, struct hit *h);
 void accel_occluded_packet(const struct accel *acc, const struct ray *r, int n, uint8_t *occ);
 

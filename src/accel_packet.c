@@ -300,8 +300,20 @@ static inline void packet_fill(const struct ray *r, int n, struct ray p[ACCEL_PA
  * t = the ray's tmax. */
 struct best8 { vf8 t, u, v; vi8 p; };
 
-/* Leaf ref's triangles against the lanes in `active`, kept where nearer
- * (ties: the lower triangle id, whatever the order the leaves come in).
+/* Triangle `prim`'s hits m (t, u, v) taken by the lanes of act where nearer
+ * (ties: the lower triangle id, whatever the order the leaves come in). */
+static inline void best8_take(struct best8 *b, int m, vm8 act, uint32_t prim, vf8 t, vf8 u, vf8 v)
+{
+	vi8 k = vi8_set1((int32_t)prim);
+	vm8 better = vm8_or(vf8_lt(t, b->t), vm8_and(vf8_eq(t, b->t), vi8_lt(k, b->p)));
+	vm8 take = vm8_and(vm8_and(vm8_from_bits(m), act), better);
+	b->t = vf8_select(take, t, b->t);
+	b->u = vf8_select(take, u, b->u);
+	b->v = vf8_select(take, v, b->v);
+	b->p = vi8_select(take, k, b->p);
+}
+
+/* Leaf ref's triangles against the lanes in `active`, kept where nearer.
  * Returns whether some lane hit one of them (its best t may then be
  * nearer). */
 static inline int leaf_closest8(const struct accel *acc, uint32_t ref, uint32_t cnt, const struct ray8 *x, int active,
@@ -318,16 +330,10 @@ static inline int leaf_closest8(const struct accel *acc, uint32_t ref, uint32_t 
 	for (uint32_t j = 0; j < count; j++) {
 		vf8 t, u, v;
 		int m = tri_vs8(&L, j, x, b->t, &t, &u, &v);
-		if (!(m & active))
-			continue;
-		vi8 k = vi8_set1((int32_t)acc->prim_index[first + j]);
-		vm8 better = vm8_or(vf8_lt(t, b->t), vm8_and(vf8_eq(t, b->t), vi8_lt(k, b->p)));
-		vm8 take = vm8_and(vm8_and(vm8_from_bits(m), act), better);
-		b->t = vf8_select(take, t, b->t);
-		b->u = vf8_select(take, u, b->u);
-		b->v = vf8_select(take, v, b->v);
-		b->p = vi8_select(take, k, b->p);
-		took = 1;
+		if (m & active) {
+			best8_take(b, m, act, acc->prim_index[first + j], t, u, v);
+			took = 1;
+		}
 	}
 	return took;
 }
@@ -360,35 +366,45 @@ static inline void best8_store(const struct accel *acc, const struct ray r[ACCEL
  * SIGGRAPH; Boulos et al. 2006, "Geometric and Arithmetic Culling Methods
  * for Entire Ray Packets", Utah tech. report): on each axis the lanes' 1/d
  * lie in [ilo, ihi], all of one sign, so at a plane p every lane's slab
- * distance (p - o) / d lies between (p - o) ilo and (p - o) ihi. The box
- * test takes the least of the two at the near planes and the greatest at
- * the far ones: the four children in one 4-wide test, where the lanes' test
- * takes one 8-wide test per child. Leaves test every lane of the packet
- * (leaf_closest8, the lane-by-lane loop's own leaf test), so the hits are
- * the lanes' own, bit for bit: a hit found in a leaf a lane's box test would
- * have skipped is still a hit of that ray, and the tie rule does not
- * depend on the order the leaves come in.
+ * distance (p - o) / d lies between (p - o) ilo and (p - o) ihi. At a near
+ * plane in front of o the least of the two is p - o times the 1/d of least
+ * magnitude (inear), at a far plane the greatest is p - o times the one of
+ * greatest magnitude (ifar); a plane behind o gives a distance of the wrong
+ * sign either way, which the test's tmin >= 0 (frustum8_make asks it) or
+ * its near distance >= 0 makes the same answer. So a child costs one fused
+ * p inear - o inear per plane, as the lanes' own test: the four children in
+ * one 4-wide test, where the lanes' test takes one 8-wide test per child.
+ * (min((p - o) ilo, (p - o) ihi) per plane, as first written, took 5% more
+ * time; picking the rows by branches on the octant, 5% more again.) Leaves
+ * test every lane of the packet (leaf_pt_closest8, tri8_mt's arithmetic),
+ * so the hits are the lanes' own, bit for bit: a hit found in a leaf a
+ * lane's box test would have skipped is still a hit of that ray, and the
+ * tie rule does not depend on the order the leaves come in.
  *
  * Conservative: a lane that hits a triangle at t passes every box on the
  * way, which holds the triangle's box grown by bvh_pad (2^-16 of the largest
  * coordinate) on each side, so its slab distances clear t by pad / |d| at
- * least; this test rounds three times (p - o, 1/d, their product), 2^-24 of
- * |p - o| / |d| each, which stays below that while the origin is within 84
- * times the scene's largest coordinate M (3 * 2^-24 (M + |o|) <= 2^-16 M),
- * the reach the lanes' own test (fl(p (1/d) - o (1/d))) needs as well.
+ * least; this test rounds three times (1/d, o (1/d), the fused step), 2^-24
+ * of (M + |o|) / |d| each at most, which stays below that while the origin
+ * is within 84 times the scene's largest coordinate M (3 * 2^-24 (M + |o|)
+ * <= 2^-16 M); without FMA p (1/d) rounds as well and the reach is 63 M.
+ * The lanes' own test (fl(p (1/d) - o (1/d))) needs the same reach.
  * Empty child slots decode to inverted infinite boxes (planes_all): their
  * near distance is +inf, their far one -inf, for any finite nonzero 1/d. */
 struct frustum8 {
-	vf4 ox, oy, oz;            /* the common origin, splat */
-	vf4 ilo[3], ihi[3];        /* each axis' least and greatest 1/d, splat */
+	vf4 inear[3], ifar[3];     /* each axis' 1/d of least and of greatest magnitude, splat */
+	vf4 onear[3], ofar[3];     /* the common origin times each */
+	vf4 org[3];                /* the common origin, splat */
 	vf4 tmin;                  /* the least tmin of the lanes */
+	uint32_t nearf[3], farf[3]; /* each axis' near and far plane row in planes6 (ray1.nearf) */
 	int oct;
 };
 
 /* Whether the lanes of `active` (two or more) leave one point, in one
  * octant (from the sign masks: ray8_octants' per-lane loop is left to the
- * lane-by-lane traversal), with finite 1/d, and within FRUSTUM_CONE of the
- * first one's direction; if so the frustum for them in *f.
+ * lane-by-lane traversal), with finite 1/d and tmin >= 0, and within
+ * FRUSTUM_CONE of the first one's direction; if so the frustum for them in
+ * *f.
  *
  * A wider packet's frustum takes in more of the tree than its rays do:
  * sponza-interior's primary packets (4x2 pixel tiles, 60 degrees high)
@@ -427,20 +443,29 @@ static inline int frustum8_make(const struct ray8 *x, int active, struct frustum
 	vf8 len = vf8_add(vf8_add(vf8_mul(x->dx, x->dx), vf8_mul(x->dy, x->dy)), vf8_mul(x->dz, x->dz));
 	float l0 = d[0][l] * d[0][l] + d[1][l] * d[1][l] + d[2][l] * d[2][l];
 	ok = vm8_and(ok, vm8_and(vf8_gt(c, z), vf8_ge(vf8_mul(c, c), vf8_mul(vf8_set1(FRUSTUM_CONE * l0), len))));
+	ok = vm8_and(ok, vf8_ge(x->tmin, z));
 	if ((vm8_movemask(ok) & active) != active)
 		return 0;
+	f->oct = (bx != 0) | (by != 0) << 1 | (bz != 0) << 2;
 	vm8 act = vm8_from_bits(active);
 	const vf8 *inv[3] = { &x->ix, &x->iy, &x->iz };
 	vf8 big = vf8_set1(GL_INF), small = vf8_set1(-GL_INF);
 	for (int k = 0; k < 3; k++) {
 		vf8 lo = vf8_select(act, *inv[k], big), hi = vf8_select(act, *inv[k], small);
-		f->ilo[k] = vf4_hmin4(vf4_min(vf8_lo(lo), vf8_hi(lo)));
-		f->ihi[k] = vf4_hmax4(vf4_max(vf8_lo(hi), vf8_hi(hi)));
+		vf4 ilo = vf4_hmin4(vf4_min(vf8_lo(lo), vf8_hi(lo)));
+		vf4 ihi = vf4_hmax4(vf4_max(vf8_lo(hi), vf8_hi(hi)));
+		int neg = (f->oct >> k) & 1;
+		f->nearf[k] = 8u * (uint32_t)k + 4u * (uint32_t)neg;
+		f->farf[k] = 8u * (uint32_t)k + 4u * (uint32_t)!neg;
+		vf4 ok4 = vf4_set1(o[k][l]);
+		f->inear[k] = neg ? ihi : ilo;
+		f->ifar[k] = neg ? ilo : ihi;
+		f->org[k] = ok4;
+		f->onear[k] = vf4_mul(ok4, f->inear[k]);
+		f->ofar[k] = vf4_mul(ok4, f->ifar[k]);
 	}
 	vf8 tm = vf8_select(act, x->tmin, big);
 	f->tmin = vf4_hmin4(vf4_min(vf8_lo(tm), vf8_hi(tm)));
-	f->ox = vf4_set1(o[0][l]); f->oy = vf4_set1(o[1][l]); f->oz = vf4_set1(o[2][l]);
-	f->oct = (bx != 0) | (by != 0) << 1 | (bz != 0) << 2;
 	return 1;
 }
 
@@ -448,44 +473,176 @@ static inline int frustum8_make(const struct ray8 *x, int active, struct frustum
  * the mask of those it may meet, their near distances in *tn. */
 static inline int frustum_hit4(const struct planes6 *p, const struct frustum8 *f, vf4 tmax, vf4 *tn)
 {
-	int o = f->oct;
-	vf4 nx = vf4_sub(vf4_loadu(o & 1 ? p->hx : p->lx), f->ox), fx = vf4_sub(vf4_loadu(o & 1 ? p->lx : p->hx), f->ox);
-	vf4 ny = vf4_sub(vf4_loadu(o & 2 ? p->hy : p->ly), f->oy), fy = vf4_sub(vf4_loadu(o & 2 ? p->ly : p->hy), f->oy);
-	vf4 nz = vf4_sub(vf4_loadu(o & 4 ? p->hz : p->lz), f->oz), fz = vf4_sub(vf4_loadu(o & 4 ? p->lz : p->hz), f->oz);
-	vf4 t0x = vf4_min(vf4_mul(nx, f->ilo[0]), vf4_mul(nx, f->ihi[0]));
-	vf4 t0y = vf4_min(vf4_mul(ny, f->ilo[1]), vf4_mul(ny, f->ihi[1]));
-	vf4 t0z = vf4_min(vf4_mul(nz, f->ilo[2]), vf4_mul(nz, f->ihi[2]));
-	vf4 t1x = vf4_max(vf4_mul(fx, f->ilo[0]), vf4_mul(fx, f->ihi[0]));
-	vf4 t1y = vf4_max(vf4_mul(fy, f->ilo[1]), vf4_mul(fy, f->ihi[1]));
-	vf4 t1z = vf4_max(vf4_mul(fz, f->ilo[2]), vf4_mul(fz, f->ihi[2]));
+	const float *q = p->lx;
+	vf4 t0x = vf4_fmsub_fast(vf4_loadu(q + f->nearf[0]), f->inear[0], f->onear[0]);
+	vf4 t0y = vf4_fmsub_fast(vf4_loadu(q + f->nearf[1]), f->inear[1], f->onear[1]);
+	vf4 t0z = vf4_fmsub_fast(vf4_loadu(q + f->nearf[2]), f->inear[2], f->onear[2]);
+	vf4 t1x = vf4_fmsub_fast(vf4_loadu(q + f->farf[0]), f->ifar[0], f->ofar[0]);
+	vf4 t1y = vf4_fmsub_fast(vf4_loadu(q + f->farf[1]), f->ifar[1], f->ofar[1]);
+	vf4 t1z = vf4_fmsub_fast(vf4_loadu(q + f->farf[2]), f->ifar[2], f->ofar[2]);
 	vf4 t0 = vf4_max(t0x, vf4_max(t0y, vf4_max(t0z, f->tmin)));
 	vf4 t1 = vf4_min(t1x, vf4_min(t1y, vf4_min(t1z, tmax)));
 	*tn = t0;
 	return vm4_movemask(vf4_le(t0, t1));
 }
 
-/* The greatest best-so-far t of the lanes of act: the frustum's reach. */
-static inline vf4 frustum_reach(const struct best8 *b, vm8 act)
+/* ---- one-point leaves ----
+ *
+ * For rays from one point o, tri8_mt's tvec = o - v0, qvec = tvec x e1 and
+ * e2 . qvec are the same in every lane, so a frustum packet's leaf makes
+ * them once, 4 triangles to a vector, with tri8_mt's operations in its order
+ * (each lane's own bits): F[k][j] = component k of triangle j, e1 xyz, e2
+ * xyz, tvec xyz, qvec xyz, e2 . qvec. 3% faster than leaf_closest8 in
+ * groups of 8 packets (sponza-interior, 1024x1024, alternating runs); the
+ * same speed for one packet. */
+struct leaf_pt { float F[13][BVH_LEAF_MAX]; };
+
+static inline void leaf_pt_fill(const struct accel *acc, uint32_t ref, uint32_t cnt, const struct frustum8 *f,
+				uint32_t count, struct leaf_pt *L)
 {
-	vf8 t = vf8_select(act, b->t, vf8_set1(-GL_INF));
-	return vf4_hmax4(vf4_max(vf8_lo(t), vf8_hi(t)));
+	struct leaf_soa S;
+	leaf_soa_fill(acc, ref, cnt, &S);
+	for (uint32_t g = 0; 4 * g < count; g++) {
+		vf4 v0x = vf4_loadu(&S.F[0][4 * g]), v0y = vf4_loadu(&S.F[1][4 * g]), v0z = vf4_loadu(&S.F[2][4 * g]);
+		vf4 e1x = vf4_loadu(&S.F[3][4 * g]), e1y = vf4_loadu(&S.F[4][4 * g]), e1z = vf4_loadu(&S.F[5][4 * g]);
+		vf4 e2x = vf4_loadu(&S.F[6][4 * g]), e2y = vf4_loadu(&S.F[7][4 * g]), e2z = vf4_loadu(&S.F[8][4 * g]);
+		vf4 tvx = vf4_sub(f->org[0], v0x), tvy = vf4_sub(f->org[1], v0y), tvz = vf4_sub(f->org[2], v0z);
+		vf4 qx = vf4_sub(vf4_mul(tvy, e1z), vf4_mul(tvz, e1y));
+		vf4 qy = vf4_sub(vf4_mul(tvz, e1x), vf4_mul(tvx, e1z));
+		vf4 qz = vf4_sub(vf4_mul(tvx, e1y), vf4_mul(tvy, e1x));
+		vf4 tq = vf4_add(vf4_add(vf4_mul(e2x, qx), vf4_mul(e2y, qy)), vf4_mul(e2z, qz));
+		vf4 row[13] = { e1x, e1y, e1z, e2x, e2y, e2z, tvx, tvy, tvz, qx, qy, qz, tq };
+		for (int k = 0; k < 13; k++)
+			vf4_storeu(&L->F[k][4 * g], row[k]);
+	}
 }
 
-/* Closest hits for the lanes of `active`, which frustum8_make took: nodes
- * by the frustum in the node's order for the octant, nearest first, an
- * entry skipped once every lane has a hit nearer than its near distance. */
-static void frustum_closest8(const struct accel *acc, const struct ray8 *x, const struct frustum8 *f, int active,
-			     struct best8 *b)
+/* Triangle j of L against the 8 rays: the rest of tri8_mt, lane by lane. */
+static inline int tri_pt_vs8(const struct leaf_pt *L, uint32_t j, const struct ray8 *x, vf8 tmax,
+			     vf8 *t, vf8 *u, vf8 *v)
 {
-	vm8 act = vm8_from_bits(active);
-	vf4 reach = frustum_reach(b, act);
-	struct { uint32_t ref, cnt; float t; } st[ACCEL_STACK];
-	int sp = 0;
+	vf8 e1x = vf8_set1(L->F[0][j]), e1y = vf8_set1(L->F[1][j]), e1z = vf8_set1(L->F[2][j]);
+	vf8 e2x = vf8_set1(L->F[3][j]), e2y = vf8_set1(L->F[4][j]), e2z = vf8_set1(L->F[5][j]);
+	vf8 pvx = vf8_sub(vf8_mul(x->dy, e2z), vf8_mul(x->dz, e2y));
+	vf8 pvy = vf8_sub(vf8_mul(x->dz, e2x), vf8_mul(x->dx, e2z));
+	vf8 pvz = vf8_sub(vf8_mul(x->dx, e2y), vf8_mul(x->dy, e2x));
+	vf8 det = vf8_add(vf8_add(vf8_mul(e1x, pvx), vf8_mul(e1y, pvy)), vf8_mul(e1z, pvz));
+	vf8 inv = vf8_div(vf8_set1(1.0f), det);
+	vf8 tvx = vf8_set1(L->F[6][j]), tvy = vf8_set1(L->F[7][j]), tvz = vf8_set1(L->F[8][j]);
+	vf8 uu = vf8_mul(vf8_add(vf8_add(vf8_mul(tvx, pvx), vf8_mul(tvy, pvy)), vf8_mul(tvz, pvz)), inv);
+	vf8 qx = vf8_set1(L->F[9][j]), qy = vf8_set1(L->F[10][j]), qz = vf8_set1(L->F[11][j]);
+	vf8 vv = vf8_mul(vf8_add(vf8_add(vf8_mul(x->dx, qx), vf8_mul(x->dy, qy)), vf8_mul(x->dz, qz)), inv);
+	vf8 tt = vf8_mul(vf8_set1(L->F[12][j]), inv);
+	vf8 zero = vf8_set1(0.0f), one = vf8_set1(1.0f);
+	vm8 rej = vm8_or(vm8_or(vf8_lt(uu, zero), vf8_gt(uu, one)), vm8_or(vf8_lt(vv, zero), vf8_gt(vf8_add(uu, vv), one)));
+	vm8 ok = vm8_and(vm8_and(vf8_ne(det, zero), vf8_ge(tt, x->tmin)), vf8_le(tt, tmax));
+	*t = tt; *u = uu; *v = vv;
+	return vm8_movemask(vm8_andnot(ok, rej));
+}
+
+/* ---- frustum traversal: one packet, or a group of them ----
+ *
+ * A group is up to ACCEL_GROUP / ACCEL_PACKET packets from one point (a
+ * tile's 4x2 packets) going down the tree together: inner nodes take one
+ * test, of the frustum around all of them (Reshetov et al. 2005's
+ * multi-level tracing keeps the large frustum for the upper tree in the same
+ * way), and where a hit child is a leaf each packet's own frustum picks
+ * which packets test it, so the leaf work stays what each packet would do
+ * alone. The node steps, the node's cache line and the child order are paid
+ * once for the group. Sponza-interior's 1024x1024 primary rays, alternating
+ * runs of one binary (4x2 packets one at a time = 1): tiles of 4x4 1.2x, 8x4
+ * 1.3x, 8x8 1.35-1.4x, with the packets' leaf pick; without it 8x8 took
+ * 1.05x longer, and a strip of 64x1 (packets of 8x1) 1.8x longer. */
+struct fpack {
+	struct ray8 x;
+	struct best8 b;
+	struct frustum8 f;
+	vf4 reach;      /* the greatest best t of the active lanes (-inf: none) */
+	int active;
+};
+
+static inline void fpack_reach(struct fpack *k)
+{
+	vf8 t = vf8_select(vm8_from_bits(k->active), k->b.t, vf8_set1(-GL_INF));
+	k->reach = vf4_hmax4(vf4_max(vf8_lo(t), vf8_hi(t)));
+}
+
+static inline vf4 group_reach(const struct fpack *pk, int np)
+{
+	vf4 r = pk[0].reach;
+	for (int k = 1; k < np; k++)
+		r = vf4_max(r, pk[k].reach);
+	return r;
+}
+
+/* Leaf ref against packet k (frustum8_make took its lanes). */
+static inline int leaf_pt_closest8(const struct accel *acc, uint32_t ref, uint32_t cnt, struct fpack *k)
+{
+	uint32_t first, count;
+	leaf_range(acc, ref, cnt, &first, &count);
+	STAT(leaves, 1);
+	STAT(tris, count);
+	vm8 act = vm8_from_bits(k->active);
+	struct leaf_pt L;
+	leaf_pt_fill(acc, ref, cnt, &k->f, count, &L);
+	int took = 0;
+	for (uint32_t j = 0; j < count; j++) {
+		vf8 t, u, v;
+		int m = tri_pt_vs8(&L, j, &k->x, k->b.t, &t, &u, &v);
+		if (m & k->active) {
+			best8_take(&k->b, m, act, acc->prim_index[first + j], t, u, v);
+			took = 1;
+		}
+	}
+	if (took)
+		fpack_reach(k);
+	return took;
+}
+
+/* A group's node p, whose hit children m include the leaves in `leaves`:
+ * the packets (of `on`) that meet each leaf by their own frustum, in
+ * on_child[c]; leaves none of them meets leave m. */
+static inline int group_leaves(const struct planes6 *p, const struct fpack *pk, int np, int on, int leaves, int m,
+			       int on_child[4])
+{
+	int meet[4] = { 0, 0, 0, 0 };
+	for (int k = 0; k < np; k++) {
+		if (!((on >> k) & 1))
+			continue;
+		vf4 tk;
+		int mk = frustum_hit4(p, &pk[k].f, pk[k].reach, &tk);
+		for (int c = 0; c < 4; c++)
+			meet[c] |= ((mk >> c) & 1) << k;
+	}
+	for (int c = 0; c < 4; c++) {
+		if (!((leaves >> c) & 1))
+			continue;
+		on_child[c] = meet[c];
+		if (!meet[c])
+			m &= ~(1 << c);
+	}
+	return m;
+}
+
+/* Closest hits for the np packets pk (np == 1: one packet), frustum f
+ * around them all: nodes in the node's order for the octant, nearest first,
+ * an entry skipped once every lane has a hit nearer than its near distance. */
+static void frustum_closest(const struct accel *acc, struct fpack *pk, int np, const struct frustum8 *f)
+{
+	vf4 reach = group_reach(pk, np);
+	struct { uint32_t ref, cnt; float t; int on; } st[ACCEL_STACK];
+	int sp = 0, on = 0;   /* on: the packets on the entry */
+	for (int k = 0; k < np; k++)
+		on |= (pk[k].active != 0) << k;
 	uint32_t ref = 0, cnt = 0;
 	for (;;) {
 		if (ref & BVH_LEAF) {
-			if (leaf_closest8(acc, ref, cnt, x, active, b))
-				reach = frustum_reach(b, act);
+			int took = 0;
+			for (int k = 0; k < np; k++)
+				if ((on >> k) & 1)
+					took |= leaf_pt_closest8(acc, ref, cnt, &pk[k]);
+			if (took)
+				reach = group_reach(pk, np);
 		} else {
 			STAT(nodes, 1);
 			const struct bvh_qnode *n = &acc->qnodes[ref];
@@ -493,6 +650,13 @@ static void frustum_closest8(const struct accel *acc, const struct ray8 *x, cons
 			const struct planes6 *p = node_planes(acc, ref, &tmp);
 			vf4 tn;
 			int m = frustum_hit4(p, f, reach, &tn);
+			int on_child[4] = { on, on, on, on };
+			if (np > 1 && m) {
+				int leaves = (int)(n->child[0] >> 31 | (n->child[1] >> 31) << 1 | (n->child[2] >> 31) << 2 |
+						   (n->child[3] >> 31) << 3);   /* BVH_LEAF is the top bit */
+				if (m & leaves)
+					m = group_leaves(p, pk, np, on, m & leaves, m, on_child);
+			}
 			if (m) {
 				float t[4];
 				vf4_storeu(t, tn);
@@ -506,12 +670,14 @@ static void frustum_closest8(const struct accel *acc, const struct ray8 *x, cons
 						st[sp].ref = n->child[next];
 						st[sp].cnt = bvh_qcount(n, next);
 						st[sp].t = t[next];
+						st[sp].on = on_child[next];
 						sp++;
 					}
 					next = c;
 				}
 				ref = n->child[next];
 				cnt = bvh_qcount(n, next);
+				on = on_child[next];
 				continue;
 			}
 		}
@@ -523,23 +689,24 @@ static void frustum_closest8(const struct accel *acc, const struct ray8 *x, cons
 		sp--;
 		ref = st[sp].ref;
 		cnt = st[sp].cnt;
+		on = st[sp].on;
 	}
 }
 
 static void intersect8(const struct accel *acc, const struct ray r[ACCEL_PACKET], int lanes, struct hit h[ACCEL_PACKET])
 {
 	STAT(rays, popcount8(lanes));
-	struct ray8 x;
-	struct best8 b;
-	int active = packet_begin(acc, r, lanes, &x, &b.t);
-	b.u = vf8_set1(0.0f); b.v = vf8_set1(0.0f); b.p = vi8_set1(INT32_MAX);
-	struct frustum8 f;
-	if (frustum8_make(&x, active, &f)) {
-		frustum_closest8(acc, &x, &f, active, &b);
-		best8_store(acc, r, lanes, &b, h);
+	struct fpack P;
+	int active = packet_begin(acc, r, lanes, &P.x, &P.b.t);
+	P.b.u = vf8_set1(0.0f); P.b.v = vf8_set1(0.0f); P.b.p = vi8_set1(INT32_MAX);
+	if (frustum8_make(&P.x, active, &P.f)) {
+		P.active = active;
+		fpack_reach(&P);
+		frustum_closest(acc, &P, 1, &P.f);
+		best8_store(acc, r, lanes, &P.b, h);
 		return;
 	}
-	ray8_octants(&x);
+	ray8_octants(&P.x);
 	float ta[ACCEL_PACKET], ua[ACCEL_PACKET], va[ACCEL_PACKET];
 	int32_t pa[ACCEL_PACKET];
 	struct lanes1 L1;
@@ -552,7 +719,7 @@ static void intersect8(const struct accel *acc, const struct ray r[ACCEL_PACKET]
 			/* pop: lanes whose best hit is nearer than the entry are done with it */
 			while (sp > 0 && !active) {
 				const struct entry8 *en = &st[--sp];
-				active = en->mask & vm8_movemask(vf8_le(vf8_loadu(en->t), b.t));
+				active = en->mask & vm8_movemask(vf8_le(vf8_loadu(en->t), P.b.t));
 				ref = en->ref;
 				cnt = en->cnt;
 			}
@@ -562,7 +729,7 @@ static void intersect8(const struct accel *acc, const struct ray r[ACCEL_PACKET]
 		int lanes_left = popcount8(active);
 		if (HANDOVER(lanes_left, ref)) {
 			/* few lanes left: the single-ray kernel finishes this subtree */
-			vf8_storeu(ta, b.t); vf8_storeu(ua, b.u); vf8_storeu(va, b.v); vi8_storeu(pa, b.p);
+			vf8_storeu(ta, P.b.t); vf8_storeu(ua, P.b.u); vf8_storeu(va, P.b.v); vi8_storeu(pa, P.b.p);
 			for (int a = active; a; a &= a - 1) {
 				int l = lowest(a);
 				struct hit hh = { ta[l], pa[l] == INT32_MAX ? PRIM_NONE : (uint32_t)pa[l], ua[l], va[l] };
@@ -571,18 +738,18 @@ static void intersect8(const struct accel *acc, const struct ray r[ACCEL_PACKET]
 					ta[l] = hh.t; ua[l] = hh.u; va[l] = hh.v; pa[l] = (int32_t)hh.prim;
 				}
 			}
-			b.t = vf8_loadu(ta); b.u = vf8_loadu(ua); b.v = vf8_loadu(va); b.p = vi8_loadu(pa);
+			P.b.t = vf8_loadu(ta); P.b.u = vf8_loadu(ua); P.b.v = vf8_loadu(va); P.b.p = vi8_loadu(pa);
 			active = 0;
 			continue;
 		}
 		if (ref & BVH_LEAF) {
-			leaf_closest8(acc, ref, cnt, &x, active, &b);
+			leaf_closest8(acc, ref, cnt, &P.x, active, &P.b);
 			active = 0;
 			continue;
 		}
-		sp = descend8(acc, &x, b.t, st, sp, &ref, &cnt, &active);
+		sp = descend8(acc, &P.x, P.b.t, st, sp, &ref, &cnt, &active);
 	}
-	best8_store(acc, r, lanes, &b, h);
+	best8_store(acc, r, lanes, &P.b, h);
 }
 
 /* Triangle j of fast leaf l against the 8 rays, straight from the leaf's
@@ -771,6 +938,60 @@ static void occluded8(const struct accel *acc, const struct ray r[ACCEL_PACKET],
 					   (!((odd >> i) & 1) && accel_shapes_occluded(acc->scene, &r[i])));
 }
 
+/* The packets of r[0..n) (runs of ACCEL_PACKET, the last one possibly
+ * short, its rays in tail) as a frustum group in pk and *f: every packet with
+ * a lane in the scene's box passes frustum8_make, from the same point, in the
+ * same octant, its first lane within FRUSTUM_CONE of the group's first.
+ * Returns the number of packets, 0 when they do not make a group. */
+static int group_make(const struct accel *acc, const struct ray *r, int n, const struct ray *tail, struct fpack *pk,
+		      struct frustum8 *f)
+{
+	int np = (n + ACCEL_PACKET - 1) / ACCEL_PACKET, lead = -1;
+	const struct ray *r0 = NULL;
+	for (int k = 0; k < np; k++) {
+		int left = n - ACCEL_PACKET * k, lanes = left >= ACCEL_PACKET ? 0xff : (1 << left) - 1;
+		const struct ray *q = left >= ACCEL_PACKET ? r + ACCEL_PACKET * k : tail;
+		struct fpack *P = &pk[k];
+		P->active = packet_begin(acc, q, lanes, &P->x, &P->b.t);
+		P->b.u = vf8_set1(0.0f); P->b.v = vf8_set1(0.0f); P->b.p = vi8_set1(INT32_MAX);
+		P->reach = vf4_set1(-GL_INF);
+		if (!P->active)
+			continue;
+		if (!frustum8_make(&P->x, P->active, &P->f))
+			return 0;
+		const struct ray *q0 = &q[lowest(P->active)];
+		if (lead < 0) {
+			lead = k;
+			r0 = q0;
+		} else {
+			float c = v3_dot(r0->d, q0->d);
+			if (P->f.oct != pk[lead].f.oct || q0->o.x != r0->o.x || q0->o.y != r0->o.y || q0->o.z != r0->o.z ||
+			    !(c > 0.0f) || c * c < FRUSTUM_CONE * v3_dot(r0->d, r0->d) * v3_dot(q0->d, q0->d))
+				return 0;
+		}
+		fpack_reach(P);
+	}
+	if (lead < 0)
+		return 0;
+	*f = pk[lead].f;
+	for (int k = lead + 1; k < np; k++) {
+		if (!pk[k].active)
+			continue;
+		for (int a = 0; a < 3; a++) {   /* the 1/d of least magnitude and of greatest, of all */
+			int neg = (f->oct >> a) & 1;
+			vf4 in = pk[k].f.inear[a], fa = pk[k].f.ifar[a];
+			f->inear[a] = neg ? vf4_max(f->inear[a], in) : vf4_min(f->inear[a], in);
+			f->ifar[a] = neg ? vf4_min(f->ifar[a], fa) : vf4_max(f->ifar[a], fa);
+		}
+		f->tmin = vf4_min(f->tmin, pk[k].f.tmin);
+	}
+	for (int a = 0; a < 3; a++) {
+		f->onear[a] = vf4_mul(f->org[a], f->inear[a]);
+		f->ofar[a] = vf4_mul(f->org[a], f->ifar[a]);
+	}
+	return np;
+}
+
 void accel_intersect_packet(const struct accel *acc, const struct ray *r, int n, struct hit *h)
 {
 	if (!acc->qnodes || WATERTIGHT || n < 2) {
@@ -778,15 +999,38 @@ void accel_intersect_packet(const struct accel *acc, const struct ray *r, int n,
 			accel_intersect(acc, &r[i], &h[i]);
 		return;
 	}
-	if (n == ACCEL_PACKET) {   /* a full packet is traced in place */
-		intersect8(acc, r, (1 << n) - 1, h);
-		return;
-	}
+	for (; n > ACCEL_GROUP; n -= ACCEL_GROUP, r += ACCEL_GROUP, h += ACCEL_GROUP)
+		accel_intersect_packet(acc, r, ACCEL_GROUP, h);
 	struct ray p[ACCEL_PACKET];
 	struct hit ph[ACCEL_PACKET];
-	packet_fill(r, n, p);
-	intersect8(acc, p, (1 << n) - 1, ph);
-	memcpy(h, ph, (size_t)n * sizeof *h);
+	int full = n / ACCEL_PACKET * ACCEL_PACKET, tail = n - full;
+	if (tail)
+		packet_fill(r + full, tail, p);
+	if (n > ACCEL_PACKET) {
+		struct fpack pk[ACCEL_GROUP / ACCEL_PACKET];
+		struct frustum8 f;
+		int np = group_make(acc, r, n, p, pk, &f);
+		if (np) {
+			STAT(rays, n);
+			frustum_closest(acc, pk, np, &f);
+			for (int k = 0; k < np; k++) {
+				int left = n - ACCEL_PACKET * k;
+				if (left >= ACCEL_PACKET) {
+					best8_store(acc, r + ACCEL_PACKET * k, 0xff, &pk[k].b, h + ACCEL_PACKET * k);
+				} else {
+					best8_store(acc, p, (1 << left) - 1, &pk[k].b, ph);
+					memcpy(h + full, ph, (size_t)left * sizeof *h);
+				}
+			}
+			return;
+		}
+	}
+	for (int k = 0; k < full; k += ACCEL_PACKET)   /* full packets are traced in place */
+		intersect8(acc, r + k, 0xff, h + k);
+	if (tail) {
+		intersect8(acc, p, (1 << tail) - 1, ph);
+		memcpy(h + full, ph, (size_t)tail * sizeof *h);
+	}
 }
 
 void accel_occluded_packet(const struct accel *acc, const struct ray *r, int n, uint8_t *occ)
@@ -796,6 +1040,8 @@ void accel_occluded_packet(const struct accel *acc, const struct ray *r, int n, 
 			occ[i] = (uint8_t)accel_occluded(acc, &r[i]);
 		return;
 	}
+	for (; n > ACCEL_PACKET; n -= ACCEL_PACKET, r += ACCEL_PACKET, occ += ACCEL_PACKET)
+		occluded8(acc, r, 0xff, occ);
 	if (n == ACCEL_PACKET) {   /* a full packet is traced in place */
 		occluded8(acc, r, (1 << n) - 1, occ);
 		return;

@@ -297,23 +297,48 @@ static uint32_t job_chunk_rays(const struct bench_job *j)
 static uint32_t job_chunks(const struct bench_job *j)
 {
 	if (j->tiles)
-		return (uint32_t)(j->h + 1) / 2;
+		return (uint32_t)(j->h + 7) / 8;
 	return (j->n + job_chunk_rays(j) - 1) / job_chunk_rays(j);
 }
 
 static enum accel_mode stream_mode(int mode) { return mode == MODE_BLOCK ? ACCEL_MODE_BLOCK : ACCEL_MODE_AUTO; }
 
+/* The 8x8 pixels at (x0, y0) as eight 4x2 tiles: one call of ACCEL_GROUP
+ * rays when the block is whole (a renderer's tile, its packets handed over
+ * together: accel.h), else tile by tile, clipped to the image. */
+static void trace_block(const struct bench_job *j, uint32_t x0, uint32_t y0, int whole)
+{
+	uint32_t w = (uint32_t)j->w, h = (uint32_t)j->h, idx[ACCEL_GROUP], k = 0;
+	for (uint32_t ty = y0; ty < y0 + 8 && ty < h; ty += 2)
+		for (uint32_t tx = x0; tx < x0 + 8 && tx < w; tx += 4) {
+			uint32_t first = k;
+			for (uint32_t y = ty; y < ty + 2 && y < h; y++)
+				for (uint32_t x = tx; x < tx + 4 && x < w; x++)
+					idx[k++] = y * w + x;
+			if (!whole) {
+				trace_packet(j, idx + first, (int)(k - first));
+				k = first;
+			}
+		}
+	if (!whole)
+		return;
+	struct ray r[ACCEL_GROUP];
+	struct hit hh[ACCEL_GROUP];
+	for (uint32_t q = 0; q < ACCEL_GROUP; q++)
+		r[q] = j->rays[idx[q]];
+	accel_intersect_packet(j->acc, r, ACCEL_GROUP, hh);
+	for (uint32_t q = 0; q < ACCEL_GROUP; q++) {
+		fix_miss(&hh[q]);
+		j->hits[idx[q]] = hh[q];
+	}
+}
+
 static void run_chunk(const struct bench_job *j, uint32_t c)
 {
-	if (j->tiles) {   /* primary packets: the 4x2 pixel tiles of rows 2c, 2c+1 (as Embree's) */
-		uint32_t w = (uint32_t)j->w, y0 = 2 * c, rows = y0 + 1 < (uint32_t)j->h ? 2 : 1;
-		for (uint32_t x = 0; x < w; x += 4) {
-			uint32_t idx[ACCEL_PACKET], k = 0;
-			for (uint32_t y = y0; y < y0 + rows; y++)
-				for (uint32_t xx = x; xx < x + 4 && xx < w; xx++)
-					idx[k++] = y * w + xx;
-			trace_packet(j, idx, (int)k);
-		}
+	if (j->tiles) {   /* primary packets: the 4x2 pixel tiles (as Embree's) of rows 8c to 8c + 7 */
+		uint32_t w = (uint32_t)j->w, h = (uint32_t)j->h;
+		for (uint32_t x = 0; x < w; x += 8)
+			trace_block(j, x, 8 * c, x + 8 <= w && 8 * c + 8 <= h);
 		return;
 	}
 	uint32_t k = job_chunk_rays(j), lo = c * k, hi = lo + k < j->n ? lo + k : j->n;

@@ -227,6 +227,72 @@ static void odd_camera_lanes(const struct scene *s)
 	}
 }
 
+/* Camera tiles as groups (accel_intersect_packet with more than a packet):
+ * 8 packets of rays from one point within a degree of the group's first,
+ * traced from outside the scene and from its middle, in calls of 64 rays,
+ * short ones (the last packet partial) and past ACCEL_GROUP; some groups
+ * graze the scene's silhouette (packets with no lane in its box), some
+ * packets carry an odd lane (tmax NaN, an infinite direction: frustum8_make
+ * then refuses the packet and the group goes packet by packet). Every
+ * other lane must get accel_intersect's hit bit for bit. */
+static void camera_groups(const struct scene *s)
+{
+	static const int lay[2] = { ACCEL_FAST, ACCEL_COMPACT };
+	static const int calls[4] = { ACCEL_GROUP, 41, 2 * ACCEL_GROUP + 5, 16 };
+	enum { N = 64 * 24 };
+	static struct ray rays[N];
+	static struct hit want[N], got[N];
+	struct rng g = { 57 };
+	v3 c = box3_centre(s->bounds), ext = v3_sub(s->bounds.hi, s->bounds.lo);
+	float R = v3_len(ext) * 0.5f;
+	for (int l = 0; l < 4; l++) {
+		v3 eye = l < 2 ? v3_add(c, v3_scale(v3_make(-1.2f, 0.8f, 1.1f), 2.0f * R)) : c;
+		struct tacc ta;
+		struct rt_err e;
+		int ok = ta_build(&ta, s, lay[l % 2], &e) == 0;
+		T_CHECK(ok, "camera groups: %s build: %s", accel_layout_name(lay[l % 2]), ok ? "" : e.msg);
+		if (!ok)
+			continue;
+		v3 aim0 = c;
+		for (int i = 0; i < N; i++) {
+			struct ray *r = &rays[i];
+			memset(r, 0, sizeof *r);
+			r->o = eye;
+			if (i % 64 == 0)   /* every third group aimed at the scene's edge */
+				aim0 = v3_add(c, v3_scale(rng_dir(&g), (i / 64) % 3 ? 0.3f * R : 0.98f * R));
+			r->d = v3_norm(v3_sub(v3_add(aim0, v3_scale(rng_dir(&g), 0.005f * R)), r->o));
+			r->tmin = (i / 64) % 4 == 1 ? 0.01f * R : 0.0f;
+			r->tmax = i % 7 == 3 ? R : GL_INF;
+		}
+		for (int p = 0; p < N / 8; p++) {   /* an odd lane in a few packets */
+			struct ray *r = &rays[8 * p + p % 8];
+			if (p % 11 == 0)
+				r->tmax = NAN;
+			else if (p % 13 == 0)
+				r->d = v3_make(copysignf(GL_INF, r->d.x), r->d.y, r->d.z);
+		}
+		for (int i = 0; i < N; i++)
+			accel_intersect(&ta.acc, &rays[i], &want[i]);
+		memset(got, 0xAB, sizeof got);
+		for (int i = 0, q = 0; i < N; q++) {
+			int n = calls[q % 4] < N - i ? calls[q % 4] : N - i;
+			accel_intersect_packet(&ta.acc, &rays[i], n, &got[i]);
+			i += n;
+		}
+		int bad = 0, hits = 0;
+		for (int i = 0; i < N; i++) {
+			int p = i / 8;
+			if (i % 8 == p % 8 && (p % 11 == 0 || p % 13 == 0))
+				continue;
+			bad += memcmp(&got[i], &want[i], sizeof got[i]) != 0;
+			hits += want[i].prim != PRIM_NONE;
+		}
+		T_CHECK(bad == 0 && hits > N / 4 && hits < N, "camera groups from %s, %s: %d lanes differ from accel_intersect (%d hits of %d)",
+			l < 2 ? "outside" : "inside", accel_layout_name(lay[l % 2]), bad, hits, N);
+		ta_free(&ta);
+	}
+}
+
 int main(void)
 {
 	int em = t_emulated();
@@ -234,6 +300,7 @@ int main(void)
 	ts_synthetic(&ts, 1, em ? 400 : 3000, 1);
 	odd_rays(&ts.s);
 	odd_camera_lanes(&ts.s);
+	camera_groups(&ts.s);
 	shadow_cache();
 	(void)run_scene("synthetic", &ts.s, em ? 3000 : 30000, em ? 16 : 48, em ? 200 : 1000, 21);
 	ts_free(&ts);

@@ -336,6 +336,23 @@ static void run_kernels(const char *name, const struct accel *acc, const struct 
 	snprintf(what, sizeof what, "%s packet", set);
 	report(what, name, acc, &k, n);
 
+	/* more than a packet at once (accel.h: runs of ACCEL_PACKET, grouped
+	 * where they leave one point): whole groups, short ones, and calls
+	 * past ACCEL_GROUP */
+	static const int gsz[4] = { ACCEL_GROUP, 23, 2 * ACCEL_GROUP + 3, 9 };
+	memset(&k, 0, sizeof k);
+	memset(got, 0xAB, (size_t)n * sizeof *got);
+	for (int i = 0, p = 0; i < n; p++) {
+		int sz = gsz[p % 4] < n - i ? gsz[p % 4] : n - i;
+		accel_intersect_packet(acc, &rays[i], sz, &got[i]);
+		accel_occluded_packet(acc, &rays[i], sz, &occ[i]);
+		i += sz;
+	}
+	for (int i = 0; i < n; i++)
+		tally(&k, s, &rays[i], &got[i], &want[i], occ[i], wocc[i]);
+	snprintf(what, sizeof what, "%s group", set);
+	report(what, name, acc, &k, n);
+
 	static const enum accel_mode modes[4] = { ACCEL_MODE_AUTO, ACCEL_MODE_SINGLE, ACCEL_MODE_PACKET,
 						  ACCEL_MODE_BLOCK };
 	static const char *mname[4] = { "stream-auto", "stream-single", "stream-packet", "stream-block" };
