@@ -42,6 +42,8 @@ struct ray8 {
 
 /* struct ray starts o.x o.y o.z tmin d.x d.y d.z tmax (checked below): two
  * 4-wide loads per ray and two transposes per 4 rays give the SoA packet. */
+_Static_assert(sizeof(struct hit) == 16 && offsetof(struct hit, prim) == 4 && offsetof(struct hit, u) == 8 &&
+	       offsetof(struct hit, v) == 12, "struct hit: t, prim, u, v (best8_store writes 4 records at once)");
 _Static_assert(offsetof(struct ray, tmin) == 12 && offsetof(struct ray, d) == 16 &&
 	       offsetof(struct ray, tmax) == 28, "struct ray layout");
 
@@ -344,6 +346,24 @@ static inline void best8_store(const struct accel *acc, const struct ray r[ACCEL
 {
 	float ta[ACCEL_PACKET], ua[ACCEL_PACKET], va[ACCEL_PACKET];
 	int32_t pa[ACCEL_PACKET];
+	if (lanes == 0xff && !acc->scene->nshapes) {
+		/* a full packet without shapes: the four rows transposed into the 8
+		 * records (a miss keeps the ray's tmax in b->t) */
+		vm8 hit = vi8_lt(b->p, vi8_set1(INT32_MAX));
+		vf8 z = vf8_set1(0.0f);
+		float pf[ACCEL_PACKET];
+		vi8_storeu(pa, vi8_select(hit, b->p, vi8_set1(-1)));   /* PRIM_NONE */
+		memcpy(pf, pa, sizeof pf);
+		vf8_storeu(ta, b->t); vf8_storeu(ua, vf8_select(hit, b->u, z)); vf8_storeu(va, vf8_select(hit, b->v, z));
+		for (int q = 0; q < ACCEL_PACKET; q += 4) {
+			vf4 c0 = vf4_loadu(ta + q), c1 = vf4_loadu(pf + q), c2 = vf4_loadu(ua + q), c3 = vf4_loadu(va + q);
+			vf4_transpose(&c0, &c1, &c2, &c3);
+			float rec[4][4];
+			vf4_storeu(rec[0], c0); vf4_storeu(rec[1], c1); vf4_storeu(rec[2], c2); vf4_storeu(rec[3], c3);
+			memcpy(&h[q], rec, sizeof rec);
+		}
+		return;
+	}
 	vf8_storeu(ta, b->t); vf8_storeu(ua, b->u); vf8_storeu(va, b->v); vi8_storeu(pa, b->p);
 	for (int i = 0; i < ACCEL_PACKET; i++) {
 		if (!((lanes >> i) & 1))
