@@ -512,9 +512,11 @@ static inline int frustum_hit4(const struct planes6 *p, const struct frustum8 *f
  * e2 . qvec are the same in every lane, so a frustum packet's leaf makes
  * them once, 4 triangles to a vector, with tri8_mt's operations in its order
  * (each lane's own bits): F[k][j] = component k of triangle j, e1 xyz, e2
- * xyz, tvec xyz, qvec xyz, e2 . qvec. 3% faster than leaf_closest8 in
- * groups of 8 packets (sponza-interior, 1024x1024, alternating runs); the
- * same speed for one packet. */
+ * xyz, tvec xyz, qvec xyz, e2 . qvec. A group makes them once for all its
+ * packets on the leaf: sponza-interior's 1024x1024 primary groups 1.08-1.12x
+ * against once per packet, the bunny's 1.04-1.06x (alternating runs); once
+ * per packet had been 3% faster than leaf_closest8 (the same speed for one
+ * packet alone). */
 struct leaf_pt { float F[13][BVH_LEAF_MAX]; };
 
 static inline void leaf_pt_fill(const struct accel *acc, uint32_t ref, uint32_t cnt, const struct frustum8 *f,
@@ -595,20 +597,18 @@ static inline vf4 group_reach(const struct fpack *pk, int np)
 	return r;
 }
 
-/* Leaf ref against packet k (frustum8_make took its lanes). */
-static inline int leaf_pt_closest8(const struct accel *acc, uint32_t ref, uint32_t cnt, struct fpack *k)
+/* Leaf L (triangles first.. of prim_index, count of them) against packet k
+ * (frustum8_make took its lanes). */
+static inline int leaf_pt_closest8(const struct accel *acc, const struct leaf_pt *L, uint32_t first, uint32_t count,
+				   struct fpack *k)
 {
-	uint32_t first, count;
-	leaf_range(acc, ref, cnt, &first, &count);
 	STAT(leaves, 1);
 	STAT(tris, count);
 	vm8 act = vm8_from_bits(k->active);
-	struct leaf_pt L;
-	leaf_pt_fill(acc, ref, cnt, &k->f, count, &L);
 	int took = 0;
 	for (uint32_t j = 0; j < count; j++) {
 		vf8 t, u, v;
-		int m = tri_pt_vs8(&L, j, &k->x, k->b.t, &t, &u, &v);
+		int m = tri_pt_vs8(L, j, &k->x, k->b.t, &t, &u, &v);
 		if (m & k->active) {
 			best8_take(&k->b, m, act, acc->prim_index[first + j], t, u, v);
 			took = 1;
@@ -657,10 +657,15 @@ static void frustum_closest(const struct accel *acc, struct fpack *pk, int np, c
 	uint32_t ref = 0, cnt = 0;
 	for (;;) {
 		if (ref & BVH_LEAF) {
+			/* made once for the packets on it: the terms hang on the common origin only */
+			uint32_t first, count;
+			leaf_range(acc, ref, cnt, &first, &count);
+			struct leaf_pt L;
+			leaf_pt_fill(acc, ref, cnt, f, count, &L);
 			int took = 0;
 			for (int k = 0; k < np; k++)
 				if ((on >> k) & 1)
-					took |= leaf_pt_closest8(acc, ref, cnt, &pk[k]);
+					took |= leaf_pt_closest8(acc, &L, first, count, &pk[k]);
 			if (took)
 				reach = group_reach(pk, np);
 		} else {
