@@ -39,7 +39,10 @@
  *   accel_intersect / accel_occluded         one ray, 4 child boxes at once
  *   accel_intersect_packet / occluded_       up to 8 rays on the SIMD lanes (best
  *                                            for coherent rays: primary, shadow
- *                                            rays to one point); drops to
+ *                                            rays to one point; more rays go as
+ *                                            runs of 8, and camera packets from
+ *                                            one point as frustum groups of up
+ *                                            to ACCEL_GROUP rays); drops to
  *                                            single-ray traversal when two or
  *                                            fewer lanes are left; any hit first
  *                                            tests the triangle that last
