@@ -573,8 +573,11 @@ static inline int tri_pt_vs8(const struct leaf_pt *L, uint32_t j, const struct r
  * alone. The node steps, the node's cache line and the child order are paid
  * once for the group. Sponza-interior's 1024x1024 primary rays, alternating
  * runs of one binary (4x2 packets one at a time = 1): tiles of 4x4 1.2x, 8x4
- * 1.3x, 8x8 1.35-1.4x, with the packets' leaf pick; without it 8x8 took
- * 1.05x longer, and a strip of 64x1 (packets of 8x1) 1.8x longer. */
+ * 1.3x, 8x8 1.35-1.4x. The packets' leaf pick is what keeps a wide group
+ * from testing every leaf with every packet: without it a strip of 64x1
+ * (packets of 8x1) took 1.8x longer; 8x8 blocks measured the same either
+ * way (35.2-36.7 Mrays/s against 35.5-36.0, once the leaf terms were
+ * shared). */
 struct fpack {
 	struct ray8 x;
 	struct best8 b;
