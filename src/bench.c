@@ -306,6 +306,7 @@ static enum accel_mode stream_mode(int mode) { return mode == MODE_BLOCK ? ACCEL
 /* The 8x8 pixels at (x0, y0) as eight 4x2 tiles: one call of ACCEL_GROUP
  * rays when the block is whole (a renderer's tile, its packets handed over
  * together: accel.h), else tile by tile, clipped to the image. */
+_Static_assert(ACCEL_GROUP == 8 * 8, "trace_block: an 8x8 block is one group");
 static void trace_block(const struct bench_job *j, uint32_t x0, uint32_t y0, int whole)
 {
 	uint32_t w = (uint32_t)j->w, h = (uint32_t)j->h, idx[ACCEL_GROUP], k = 0;
