@@ -90,7 +90,7 @@ static void move_down(struct arena *a, size_t mark, struct moved *m, int n)
  * in the room accel_bytes plans for the BVH, whose node bound (2n/3 nodes
  * for n references) is far above what builds make (about n/13), so the plan
  * does not grow; where that room is short (never seen) fewer nodes are kept
- * decoded. Measured with occluded8's loop (accel_packet.c), before its
+ * decoded. Measured with occluded8's loop (accel_any.c), before its
  * hand-overs were put back, on sponza-interior shadow rays, one thread, old
  * and new build at once on the two cores, medians of 6 runs: without a
  * decoded top 0.92x of the loop before it, with the top 1440-1536 of its

@@ -3,7 +3,7 @@
  *
  * A batch is cut into chunks, bucketed by direction octant and traced as
  * packets of 3 to 8 coherent rays (coherent(): from one point, or from
- * several points in nearly one direction; accel_packet.c traces them); the
+ * several points in nearly one direction; accel_packet.c and accel_any.c trace them); the
  * other rays (all of them on an ISA where packets do not pay, simd.h: armv7
  * NEON) are gathered for the block traversal (accel_stream.c),
  * ACCEL_STREAM_BLOCK at a time, in octant order. */

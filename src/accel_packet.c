@@ -1,4 +1,5 @@
-/* accel_packet.c - 8-ray packets and ray streams over the 4-wide BVH.
+/* accel_packet.c - closest hit for 8-ray packets over the 4-wide BVH (any
+ * hit is accel_any.c's; the 8-ray form they share, accel_packet.h).
  *
  *  - packets: up to 8 rays on the lanes of vf8 (simd.h: one instruction per
  *    8 rays on AVX2, two 4-wide halves elsewhere), each child box tested
@@ -9,66 +10,12 @@
  *    at a node; with native 8-wide vectors a packet goes on to the end
  *    (PACKET_HANDOVER says why). Closest-hit packets whose rays leave one
  *    point in one octant (a pinhole camera's) are tested at inner nodes as
- *    one frustum instead (frustum8_make).
+ *    one frustum instead (frustum8_make), and up to 8 such packets as one
+ *    frustum group (accel_intersect_packet with more than a packet).
  * Streams, which trace coherent groups of a batch as these packets, are in
  * accel_batch.c. Hits are the single-ray kernel's, bit for bit (the same
  * triangle test, lane by lane, and the same tie rule). */
-#include "accel_trav.h"
-
-/* Packet lanes handed to the single-ray kernels: each lane's struct ray1 is
- * made the first time it is needed and kept for the packet's later hand-overs. */
-struct lanes1 { struct ray1 x[ACCEL_PACKET]; int made; };
-
-static inline const struct ray1 *lane1(struct lanes1 *L, const struct ray r[ACCEL_PACKET], int l)
-{
-	if (!((L->made >> l) & 1)) {
-		ray1_init(&L->x[l], &r[l]);
-		L->made |= 1 << l;
-	}
-	return &L->x[l];
-}
-
-/* ---- packets of 8 rays --------------------------------------------------- */
-
-/* 8 rays on the lanes of vf8: one instruction per 8 rays on AVX2, two 4-wide
- * halves elsewhere (which still decode each node's planes once for 8 rays). */
-struct ray8 {
-	vf8 ox, oy, oz, dx, dy, dz, ix, iy, iz, tmin;
-	vf8 qx, qy, qz;        /* o * (1/d): the slab test (accel_trav.h) */
-	vm8 nx, ny, nz;        /* lanes whose 1/d is negative on the axis */
-	int oct[ACCEL_PACKET]; /* ray8_octants: each lane's octant (closest hit only) */
-	int uni;               /* all in one octant (oct[0]): no per-lane plane select */
-};
-
-/* struct ray starts o.x o.y o.z tmin d.x d.y d.z tmax (checked below): two
- * 4-wide loads per ray and two transposes per 4 rays give the SoA packet. */
-_Static_assert(sizeof(struct hit) == 16 && offsetof(struct hit, prim) == 4 && offsetof(struct hit, u) == 8 &&
-	       offsetof(struct hit, v) == 12, "struct hit: t, prim, u, v (best8_store writes 4 records at once)");
-_Static_assert(offsetof(struct ray, tmin) == 12 && offsetof(struct ray, d) == 16 &&
-	       offsetof(struct ray, tmax) == 28, "struct ray layout");
-
-static inline void ray8_init(struct ray8 *x, vf8 *tmax, const struct ray r[ACCEL_PACKET])
-{
-	vf4 o[2][4], d[2][4];
-	for (int h = 0; h < 2; h++) {
-		for (int i = 0; i < 4; i++) {
-			const float *b = (const float *)(const void *)&r[4 * h + i];
-			o[h][i] = vf4_loadu(b);
-			d[h][i] = vf4_loadu(b + 4);
-		}
-		vf4_transpose(&o[h][0], &o[h][1], &o[h][2], &o[h][3]);
-		vf4_transpose(&d[h][0], &d[h][1], &d[h][2], &d[h][3]);
-	}
-	x->ox = vf8_from4(o[0][0], o[1][0]); x->oy = vf8_from4(o[0][1], o[1][1]);
-	x->oz = vf8_from4(o[0][2], o[1][2]); x->tmin = vf8_from4(o[0][3], o[1][3]);
-	x->dx = vf8_from4(d[0][0], d[1][0]); x->dy = vf8_from4(d[0][1], d[1][1]);
-	x->dz = vf8_from4(d[0][2], d[1][2]); *tmax = vf8_from4(d[0][3], d[1][3]);
-	/* 1/d as accel_rayx_init computes it (IEEE division), signs from the sign bit */
-	vf8 one = vf8_set1(1.0f);
-	x->ix = vf8_div(one, x->dx); x->iy = vf8_div(one, x->dy); x->iz = vf8_div(one, x->dz);
-	x->qx = vf8_mul(x->ox, x->ix); x->qy = vf8_mul(x->oy, x->iy); x->qz = vf8_mul(x->oz, x->iz);
-	x->nx = vf8_signmask(x->ix); x->ny = vf8_signmask(x->iy); x->nz = vf8_signmask(x->iz);
-}
+#include "accel_packet.h"
 
 /* Each lane's octant, and whether they share one: closest hit orders a
  * node's children by them (any hit does not need them). */
@@ -80,39 +27,6 @@ static inline void ray8_octants(struct ray8 *x)
 		x->oct[i] = ((bx >> i) & 1) | ((by >> i) & 1) << 1 | ((bz >> i) & 1) << 2;
 		x->uni &= x->oct[i] == x->oct[0];
 	}
-}
-
-/* Lanes that miss every inverted infinite box (an empty child slot, see
- * planes_all): origin and direction finite, and o * (1/d) finite on some
- * axis k (x - x is 0 only for finite x). On that axis 1/d is finite and not
- * 0, so the near plane is +inf and the far one -inf, and t0 <= t1 fails
- * whatever the other axes give (NaN is passed over, or is tmin or tmax's
- * own, which fails the test too). */
-static inline int ray8_tame(const struct ray8 *x)
-{
-	vf8 z = vf8_set1(0.0f);
-#define FINITE8(v) vf8_eq(vf8_sub((v), (v)), z)
-	vm8 f = vm8_and(vm8_and(FINITE8(x->ox), vm8_and(FINITE8(x->oy), FINITE8(x->oz))),
-			vm8_and(FINITE8(x->dx), vm8_and(FINITE8(x->dy), FINITE8(x->dz))));
-	vm8 q = vm8_or(FINITE8(x->qx), vm8_or(FINITE8(x->qy), FINITE8(x->qz)));
-#undef FINITE8
-	return vm8_movemask(vm8_and(f, q));
-}
-
-/* One child box (its planes as splats) against the 8 rays: accel_box per
- * lane, near and far planes picked per lane by the sign of 1/d. */
-static inline int box_hit8(vf8 lx, vf8 hx, vf8 ly, vf8 hy, vf8 lz, vf8 hz, const struct ray8 *x, vf8 tmax, vf8 *tnear)
-{
-	vf8 x0 = vf8_fmsub_fast(vf8_select(x->nx, hx, lx), x->ix, x->qx);
-	vf8 x1 = vf8_fmsub_fast(vf8_select(x->nx, lx, hx), x->ix, x->qx);
-	vf8 y0 = vf8_fmsub_fast(vf8_select(x->ny, hy, ly), x->iy, x->qy);
-	vf8 y1 = vf8_fmsub_fast(vf8_select(x->ny, ly, hy), x->iy, x->qy);
-	vf8 z0 = vf8_fmsub_fast(vf8_select(x->nz, hz, lz), x->iz, x->qz);
-	vf8 z1 = vf8_fmsub_fast(vf8_select(x->nz, lz, hz), x->iz, x->qz);
-	vf8 t0 = vf8_max(x0, vf8_max(y0, vf8_max(z0, x->tmin)));
-	vf8 t1 = vf8_min(x1, vf8_min(y1, vf8_min(z1, tmax)));
-	*tnear = t0;
-	return vm8_movemask(vf8_le(t0, t1));
 }
 
 /* The same when all lanes share the octant: near / far planes (n*, f*) are
@@ -128,86 +42,7 @@ static inline int box_hit8u(vf8 nx, vf8 fx, vf8 ny, vf8 fy, vf8 nz, vf8 fz, cons
 	return vm8_movemask(vf8_le(t0, t1));
 }
 
-/* A leaf's triangles in SoA form, F[k][j] = component k (v0 xyz, e1 xyz, e2
- * xyz) of triangle j: fleaf_group per group of a fast leaf, leaf_gather
- * for a compact one; made once per leaf visit so that each triangle is
- * then 9 broadcast loads per packet. */
-struct leaf_soa { float F[9][BVH_LEAF_MAX]; };
-
-static inline void leaf_soa_fill(const struct accel *acc, uint32_t ref, uint32_t cnt, struct leaf_soa *L)
-{
-	if (acc->leaf) {
-		const struct bvh_fleaf *l = fleaf(acc, ref);
-		for (uint32_t g = 0; 4 * g < l->count; g++) {
-			vf4 f[9];
-			fleaf_group(l, g, f);
-			for (int k = 0; k < 9; k++)
-				vf4_storeu(&L->F[k][4 * g], f[k]);
-		}
-		return;
-	}
-	float buf[36];
-	leaf_gather(acc, ref & ~BVH_LEAF, cnt, buf);
-	for (int k = 0; k < 9; k++)
-		memcpy(L->F[k], buf + 4 * k, 4 * sizeof(float));
-}
-
-/* Triangle j of L against the 8 rays. */
-static inline int tri_vs8(const struct leaf_soa *L, uint32_t j, const struct ray8 *x, vf8 tmax,
-			  vf8 *t, vf8 *u, vf8 *v)
-{
-	return tri8_mt(vf8_set1(L->F[0][j]), vf8_set1(L->F[1][j]), vf8_set1(L->F[2][j]), vf8_set1(L->F[3][j]),
-		       vf8_set1(L->F[4][j]), vf8_set1(L->F[5][j]), vf8_set1(L->F[6][j]), vf8_set1(L->F[7][j]),
-		       vf8_set1(L->F[8][j]), x->ox, x->oy, x->oz, x->dx, x->dy, x->dz, x->tmin, tmax, t, u, v);
-}
-
-/* Where vf8 is two 4-wide halves (SSE, NEON: simd.h), packets hand a
- * subtree to the single-ray kernel, lane by lane, when one lane is left, or
- * at an inner node when at most HANDOVER_LANES are: a packet step then
- * costs two vector operations per plane and child for the lanes left, the
- * single-ray step one for all 4 children. aarch64 NEON, qemu instruction
- * counts at 64x64 (glint bench --modes packet): shadow packets without the
- * hand-overs took 1.46x the instructions on the teapot (2798 per ray against
- * 1911) and 1.49x on sponza-interior (2253 against 1510).
- *
- * With native 8-wide vectors (AVX2) a packet goes on to the end, however
- * few lanes are left. That takes more instructions where packets part at
- * once (the bunny's shadow packets, 256x256: 24.9M against 21.9M; its
- * primary packets 2.6% more; sponza-interior's first 131072 shadow rays
- * 2.5% and its primary ray file 3.5% fewer), but less time on both meshes:
- * the two builds at once on the two cores, each run then swapped,
- * sponza-interior shadow ray file 1.08x (median of 10 runs, 0.96 to 1.12),
- * the bunny's bench shadow packets 1.02x at 512x512 and 1.13x at 1024x1024
- * (medians of 6 and 4), primary packets 1.05x on both (sponza-interior's
- * ray file and the bunny's bench, medians of 6). The packet loop's branches
- * follow the packet, where a hand-over starts a second traversal whose
- * branches the predictor has not seen for this subtree. (The SSE build's
- * shadow packets measured 1.04x without hand-overs on the same machine, with
- * as many instructions; it keeps them with NEON, whose in-order cores pay
- * for instructions.) */
-#ifndef HANDOVER_LANES
-#define HANDOVER_LANES 2
-#endif
-#ifndef PACKET_HANDOVER
-#define PACKET_HANDOVER (!GLINT_SIMD_NATIVE8)
-#endif
-/* Whether `left` lanes at ref go to the single-ray kernel. A macro: as an
- * inline function it cost intersect8 2% more instructions on aarch64 (gcc 12). */
-#define HANDOVER(left, ref) (PACKET_HANDOVER && ((left) == 1 || ((left) <= HANDOVER_LANES && !((ref) & BVH_LEAF))))
-
 struct entry8 { uint32_t ref, cnt; int mask; float t[ACCEL_PACKET]; };
-
-/* Lanes whose ray meets the scene's (exact, padded) triangle bounds. */
-static inline int root_hit8(const struct accel *acc, const struct ray8 *x, vf8 tmax, vf8 *tn)
-{
-	box3 b = acc->bounds;
-	return box_hit8(vf8_set1(b.lo.x), vf8_set1(b.hi.x), vf8_set1(b.lo.y), vf8_set1(b.hi.y),
-			vf8_set1(b.lo.z), vf8_set1(b.hi.z), x, tmax, tn);
-}
-
-/* Lane-mask helpers by table (called once per packet stack pop). */
-static const int8_t popcount_tab[16] = { 0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4 };
-static inline int popcount8(int m) { return popcount_tab[m & 15] + popcount_tab[(m >> 4) & 15]; }
 
 /* Pushes the children of n hit by some lane, in the node's order for the
  * octant so that the next nearest is on top, all but the nearest: that one
@@ -266,16 +101,6 @@ static inline int children8(const struct accel *acc, uint32_t ref, const struct 
 	return m[0] | m[1] | m[2] | m[3];
 }
 
-/* The packet in SIMD form, its rays' tmax, and the lanes of `lanes` whose
- * ray meets the scene's bounds (the first active set). */
-static inline int packet_begin(const struct accel *acc, const struct ray r[ACCEL_PACKET], int lanes,
-			       struct ray8 *x, vf8 *tmax)
-{
-	ray8_init(x, tmax, r);
-	vf8 tn;
-	return acc->nqnodes ? root_hit8(acc, x, *tmax, &tn) & lanes : 0;
-}
-
 /* Inner node *ref for the lanes in *active: the children they hit, the
  * nearest next (*ref, *cnt, *active; no lane left: *active = 0), the others
  * pushed. Returns the new stack depth. */
@@ -289,13 +114,6 @@ ACCEL_INLINE int descend8(const struct accel *acc, const struct ray8 *x, vf8 tma
 		return push8n(n, m, tn, x->oct[lowest(*active)], st, sp, ref, cnt, active);
 	*active = 0;
 	return sp;
-}
-
-/* The packet's rays, lanes past n repeating r[0] (and never active). */
-static inline void packet_fill(const struct ray *r, int n, struct ray p[ACCEL_PACKET])
-{
-	for (int i = 0; i < ACCEL_PACKET; i++)
-		p[i] = r[i < n ? i : 0];
 }
 
 /* A packet's best hits so far, lane by lane: no hit yet = prim INT32_MAX at
@@ -528,12 +346,9 @@ static inline void leaf_pt_fill(const struct accel *acc, uint32_t ref, uint32_t 
 		vf4 v0x = vf4_loadu(&S.F[0][4 * g]), v0y = vf4_loadu(&S.F[1][4 * g]), v0z = vf4_loadu(&S.F[2][4 * g]);
 		vf4 e1x = vf4_loadu(&S.F[3][4 * g]), e1y = vf4_loadu(&S.F[4][4 * g]), e1z = vf4_loadu(&S.F[5][4 * g]);
 		vf4 e2x = vf4_loadu(&S.F[6][4 * g]), e2y = vf4_loadu(&S.F[7][4 * g]), e2z = vf4_loadu(&S.F[8][4 * g]);
-		vf4 tvx = vf4_sub(f->org[0], v0x), tvy = vf4_sub(f->org[1], v0y), tvz = vf4_sub(f->org[2], v0z);
-		vf4 qx = vf4_sub(vf4_mul(tvy, e1z), vf4_mul(tvz, e1y));
-		vf4 qy = vf4_sub(vf4_mul(tvz, e1x), vf4_mul(tvx, e1z));
-		vf4 qz = vf4_sub(vf4_mul(tvx, e1y), vf4_mul(tvy, e1x));
-		vf4 tq = vf4_add(vf4_add(vf4_mul(e2x, qx), vf4_mul(e2y, qy)), vf4_mul(e2z, qz));
-		vf4 row[13] = { e1x, e1y, e1z, e2x, e2y, e2z, tvx, tvy, tvz, qx, qy, qz, tq };
+		vf4 tv[3], q[3], tq;
+		tri4_mt_origin(v0x, v0y, v0z, e1x, e1y, e1z, e2x, e2y, e2z, f->org[0], f->org[1], f->org[2], tv, q, &tq);
+		vf4 row[13] = { e1x, e1y, e1z, e2x, e2y, e2z, tv[0], tv[1], tv[2], q[0], q[1], q[2], tq };
 		for (int k = 0; k < 13; k++)
 			vf4_storeu(&L->F[k][4 * g], row[k]);
 	}
@@ -543,23 +358,11 @@ static inline void leaf_pt_fill(const struct accel *acc, uint32_t ref, uint32_t 
 static inline int tri_pt_vs8(const struct leaf_pt *L, uint32_t j, const struct ray8 *x, vf8 tmax,
 			     vf8 *t, vf8 *u, vf8 *v)
 {
-	vf8 e1x = vf8_set1(L->F[0][j]), e1y = vf8_set1(L->F[1][j]), e1z = vf8_set1(L->F[2][j]);
-	vf8 e2x = vf8_set1(L->F[3][j]), e2y = vf8_set1(L->F[4][j]), e2z = vf8_set1(L->F[5][j]);
-	vf8 pvx = vf8_sub(vf8_mul(x->dy, e2z), vf8_mul(x->dz, e2y));
-	vf8 pvy = vf8_sub(vf8_mul(x->dz, e2x), vf8_mul(x->dx, e2z));
-	vf8 pvz = vf8_sub(vf8_mul(x->dx, e2y), vf8_mul(x->dy, e2x));
-	vf8 det = vf8_add(vf8_add(vf8_mul(e1x, pvx), vf8_mul(e1y, pvy)), vf8_mul(e1z, pvz));
-	vf8 inv = vf8_div(vf8_set1(1.0f), det);
-	vf8 tvx = vf8_set1(L->F[6][j]), tvy = vf8_set1(L->F[7][j]), tvz = vf8_set1(L->F[8][j]);
-	vf8 uu = vf8_mul(vf8_add(vf8_add(vf8_mul(tvx, pvx), vf8_mul(tvy, pvy)), vf8_mul(tvz, pvz)), inv);
-	vf8 qx = vf8_set1(L->F[9][j]), qy = vf8_set1(L->F[10][j]), qz = vf8_set1(L->F[11][j]);
-	vf8 vv = vf8_mul(vf8_add(vf8_add(vf8_mul(x->dx, qx), vf8_mul(x->dy, qy)), vf8_mul(x->dz, qz)), inv);
-	vf8 tt = vf8_mul(vf8_set1(L->F[12][j]), inv);
-	vf8 zero = vf8_set1(0.0f), one = vf8_set1(1.0f);
-	vm8 rej = vm8_or(vm8_or(vf8_lt(uu, zero), vf8_gt(uu, one)), vm8_or(vf8_lt(vv, zero), vf8_gt(vf8_add(uu, vv), one)));
-	vm8 ok = vm8_and(vm8_and(vf8_ne(det, zero), vf8_ge(tt, x->tmin)), vf8_le(tt, tmax));
-	*t = tt; *u = uu; *v = vv;
-	return vm8_movemask(vm8_andnot(ok, rej));
+	vf8 tv[3] = { vf8_set1(L->F[6][j]), vf8_set1(L->F[7][j]), vf8_set1(L->F[8][j]) };
+	vf8 q[3] = { vf8_set1(L->F[9][j]), vf8_set1(L->F[10][j]), vf8_set1(L->F[11][j]) };
+	return tri8_mt_dir(vf8_set1(L->F[0][j]), vf8_set1(L->F[1][j]), vf8_set1(L->F[2][j]), vf8_set1(L->F[3][j]),
+			   vf8_set1(L->F[4][j]), vf8_set1(L->F[5][j]), tv, q, vf8_set1(L->F[12][j]), x->dx, x->dy, x->dz,
+			   x->tmin, tmax, t, u, v);
 }
 
 /* ---- frustum traversal: one packet, or a group of them ----
@@ -780,192 +583,6 @@ static void intersect8(const struct accel *acc, const struct ray r[ACCEL_PACKET]
 	best8_store(acc, r, lanes, &P.b, h);
 }
 
-/* Triangle j of fast leaf l against the 8 rays, straight from the leaf's
- * table: each vertex one 4-wide load (the table's trailing zero covers the
- * last), e1 and e2 subtracted 4-wide (geom_tri's subtractions, lane by
- * lane), then splat. Scalar loads and subtractions, as gcc made of 8-wide
- * splats, took 2% more instructions (callgrind, sponza-interior shadow
- * rays: 425.8 against 412.8 per ray with AVX2's one-permute splat4). For any hit,
- * where a leaf is often left after its first triangles, this beat
- * leaf_soa_fill's transpose of the whole leaf (sponza-interior shadow
- * rays, best of 10 alternating runs: 19.66 against 18.53 Mrays/s). */
-static inline int fleaf_tri_vs8(const uint8_t *g, const float *vt, const struct ray8 *x, vf8 tmax)
-{
-	vf4 a = vf4_loadu(vt + 3 * (size_t)g[0]);
-	vf4 e1 = vf4_sub(vf4_loadu(vt + 3 * (size_t)g[4]), a), e2 = vf4_sub(vf4_loadu(vt + 3 * (size_t)g[8]), a);
-	vf8 t, u, v;
-	return tri8_mt(vf8_splat4(a, 0), vf8_splat4(a, 1), vf8_splat4(a, 2),
-		       vf8_splat4(e1, 0), vf8_splat4(e1, 1), vf8_splat4(e1, 2),
-		       vf8_splat4(e2, 0), vf8_splat4(e2, 1), vf8_splat4(e2, 2),
-		       x->ox, x->oy, x->oz, x->dx, x->dy, x->dz, x->tmin, tmax, &t, &u, &v);
-}
-
-/* The shadow cache (Haines and Greenberg 1986, "The Light Buffer: A
- * Shadow-Testing Accelerator", IEEE CG&A 6(9)): neighbouring shadow rays
- * are mostly blocked by the same triangle, so each thread keeps the last
- * triangle that occluded a lane of one of its packets, and tests it on a
- * packet's lanes before the traversal starts. Exact: it is a triangle of
- * the scene (any id below ntris is one; the first packet tests triangle 0),
- * tested as the leaves test it, and occlusion is a hit on any triangle. On
- * sponza-interior's bench shadow rays it answers 228729 of the 446796
- * occluded rays and all lanes of 21551 of the 130414 packets; callgrind,
- * the first 131072 of those rays: 381.0 instructions per ray against 395.2;
- * the shadow ray file 1.045x (two builds at once, median of 10 runs).
- * Two triangles (least recently used out) answered 250248 rays for 388.2
- * instructions, with the same time. Lanes handed to the single-ray kernel
- * (PACKET_HANDOVER: SSE, NEON) do not update it. */
-static _Thread_local uint32_t last_occluder;
-
-static inline int cached_occluder8(const struct scene *s, const struct ray8 *x, vf8 tmax)
-{
-	uint32_t id = last_occluder;
-	if (id >= s->ntris)
-		return 0;
-	const uint32_t *ti = s->tri + 3 * (size_t)id;
-	v3 p0 = s->pos[ti[0]], e1 = v3_sub(s->pos[ti[1]], p0), e2 = v3_sub(s->pos[ti[2]], p0);
-	vf8 t, u, v;
-	return tri8_mt(vf8_set1(p0.x), vf8_set1(p0.y), vf8_set1(p0.z), vf8_set1(e1.x), vf8_set1(e1.y),
-		       vf8_set1(e1.z), vf8_set1(e2.x), vf8_set1(e2.y), vf8_set1(e2.z),
-		       x->ox, x->oy, x->oz, x->dx, x->dy, x->dz, x->tmin, tmax, &t, &u, &v);
-}
-
-/* Any hit for a packet. Leaner than intersect8: a stack entry is a child
- * and its lanes, without entry distances (nothing culls by them), children
- * go in slot order, and each node's planes are read where the build keeps
- * them decoded (node_planes). Callgrind, the first 131072 sponza-interior
- * shadow rays: 3931 instructions per packet against 4805 with intersect8's
- * scheme (entry distances, octant order, planes decoded at every visit).
- *
- * Its last lanes go to the single-ray kernel as intersect8's do, where
- * hand-overs pay (PACKET_HANDOVER).
- *
- * The node test is box_hit8 for every packet, not children8 with its
- * one-octant branch, and the push is not push8n: both measured slower in
- * this loop (children8: 0.86x, the two builds at once on the two cores,
- * median of 6 runs; push8n's octant order: 0.94x, best of 10 alternating
- * runs); a copy of the loop for one-octant packets (near and far planes by
- * offset, no selects) took 7% more instructions as gcc compiled it. */
-static void occluded8(const struct accel *acc, const struct ray r[ACCEL_PACKET], int lanes, uint8_t occ[ACCEL_PACKET])
-{
-	STAT(rays, popcount8(lanes));
-	struct ray8 x;
-	vf8 tmax;
-	int active = packet_begin(acc, r, lanes, &x, &tmax);
-	int done = ~lanes & 255;   /* lanes past the packet's count count as done */
-	struct lanes1 L1;
-	L1.made = 0;
-	/* The node test below does not mask empty child slots (3% of the
-	 * instructions on sponza-interior's shadow rays): their boxes are
-	 * inverted and infinite, which every lane of ray8_tame misses. Another
-	 * lane (a non-finite ray, or a direction so short that o * (1/d)
-	 * overflows on every axis; none in rendering) is answered by
-	 * accel_occluded, shapes included. */
-	int odd = lanes & ~ray8_tame(&x);
-	for (int a = odd; a; a &= a - 1) {
-		int l = lowest(a);
-		if (accel_occluded(acc, &r[l]))
-			done |= 1 << l;
-		active &= ~(1 << l);
-	}
-	if (active)
-		done |= cached_occluder8(acc->scene, &x, tmax) & active;
-	struct { uint32_t ref, cnt; int mask; } st[ACCEL_STACK];
-	int sp = 0;
-	uint32_t ref = 0, cnt = 0;
-	for (;;) {
-		active &= ~done;
-		while (!active && sp > 0) {
-			sp--;
-			active = st[sp].mask & ~done;
-			ref = st[sp].ref;
-			cnt = st[sp].cnt;
-		}
-		if (!active)
-			break;
-		int lanes_left = popcount8(active);
-		if (HANDOVER(lanes_left, ref)) {
-			for (int a = active; a; a &= a - 1) {
-				int l = lowest(a);
-				if (accel_any1x(acc, &r[l], lane1(&L1, r, l), ref, cnt))
-					done |= 1 << l;
-			}
-			active = 0;
-			continue;
-		}
-		if (ref & BVH_LEAF) {
-			uint32_t first, count;
-			leaf_range(acc, ref, cnt, &first, &count);
-			STAT(leaves, 1);
-			STAT(tris, count);
-			if (acc->leaf) {
-				const struct bvh_fleaf *l = fleaf(acc, ref);
-				const uint8_t *g = bvh_fleaf_idx(l);   /* triangle j's v0 index: lane j & 3 of group j >> 2 */
-				const float *vt = bvh_fleaf_verts(l);
-				for (uint32_t j = 0; j < count && (active & ~done); j++, g += (j & 3) ? 1 : 9) {
-					int hit = fleaf_tri_vs8(g, vt, &x, tmax) & active;
-					if (hit) {
-						done |= hit;
-						last_occluder = acc->prim_index[first + j];
-					}
-				}
-			} else {
-				struct leaf_soa L;
-				leaf_soa_fill(acc, ref, cnt, &L);
-				for (uint32_t j = 0; j < count && (active & ~done); j++) {
-					vf8 t, u, v;
-					int hit = tri_vs8(&L, j, &x, tmax, &t, &u, &v) & active;
-					if (hit) {
-						done |= hit;
-						last_occluder = acc->prim_index[first + j];
-					}
-				}
-			}
-			active = 0;
-			continue;
-		}
-		const struct bvh_qnode *n = &acc->qnodes[ref];
-		struct planes6 tmp;
-		const struct planes6 *p = node_planes(acc, ref, &tmp);
-		int m[4], any = 0;
-		STAT(nodes, 1);
-		for (int c = 0; c < 4; c++) {
-			vf8 tn;
-			m[c] = box_hit8(vf8_set1(p->lx[c]), vf8_set1(p->hx[c]), vf8_set1(p->ly[c]), vf8_set1(p->hy[c]),
-					vf8_set1(p->lz[c]), vf8_set1(p->hz[c]), &x, tmax, &tn) & active;
-			any |= m[c];
-		}
-		if (!any) {
-			active = 0;
-			continue;
-		}
-		int next = -1;   /* the lowest slot hit goes next, the others are pushed */
-		for (int c = 3; c >= 0; c--) {
-			if (!m[c])
-				continue;
-			if (next >= 0) {
-				st[sp].ref = n->child[next];
-				st[sp].cnt = bvh_qcount(n, next);
-				st[sp].mask = m[next];
-				sp++;
-			}
-			next = c;
-		}
-		ref = n->child[next];
-		cnt = bvh_qcount(n, next);
-		active = m[next];
-	}
-	if (!acc->scene->nshapes) {
-		for (int i = 0; i < ACCEL_PACKET; i++)
-			if ((lanes >> i) & 1)
-				occ[i] = (uint8_t)((done >> i) & 1);
-		return;
-	}
-	for (int i = 0; i < ACCEL_PACKET; i++)
-		if ((lanes >> i) & 1)
-			occ[i] = (uint8_t)(((done >> i) & 1) ||
-					   (!((odd >> i) & 1) && accel_shapes_occluded(acc->scene, &r[i])));
-}
-
 /* The packets of r[0..n) (runs of ACCEL_PACKET, the last one possibly
  * short, its rays in tail) as a frustum group in pk and *f: every packet with
  * a lane in the scene's box passes frustum8_make, from the same point, in the
@@ -1059,24 +676,4 @@ void accel_intersect_packet(const struct accel *acc, const struct ray *r, int n,
 		intersect8(acc, p, (1 << tail) - 1, ph);
 		memcpy(h + full, ph, (size_t)tail * sizeof *h);
 	}
-}
-
-void accel_occluded_packet(const struct accel *acc, const struct ray *r, int n, uint8_t *occ)
-{
-	if (!acc->qnodes || WATERTIGHT || n < 2) {
-		for (int i = 0; i < n; i++)
-			occ[i] = (uint8_t)accel_occluded(acc, &r[i]);
-		return;
-	}
-	for (; n > ACCEL_PACKET; n -= ACCEL_PACKET, r += ACCEL_PACKET, occ += ACCEL_PACKET)
-		occluded8(acc, r, 0xff, occ);
-	if (n == ACCEL_PACKET) {   /* a full packet is traced in place */
-		occluded8(acc, r, (1 << n) - 1, occ);
-		return;
-	}
-	struct ray p[ACCEL_PACKET];
-	uint8_t po[ACCEL_PACKET];
-	packet_fill(r, n, p);
-	occluded8(acc, p, (1 << n) - 1, po);
-	memcpy(occ, po, (size_t)n);
 }

@@ -96,7 +96,7 @@ static uint32_t stream_init(struct stream *s, const struct accel *acc, const str
 	 * test is accel_box's */
 	vm4 lane3 = vm4_from_bits(8);
 	for (int i = 0; i < n; i++) {
-		/* struct ray: o.x o.y o.z tmin d.x d.y d.z tmax (asserted in accel_packet.c) */
+		/* struct ray: o.x o.y o.z tmin d.x d.y d.z tmax (asserted in accel_packet.h) */
 		const struct ray *r = &rays[map[i]];
 		const float *f = (const float *)(const void *)r;
 		vf4 d = vf4_loadu(f + 4), inv = vf4_rcp(d);

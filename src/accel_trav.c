@@ -2,7 +2,7 @@
  * SIMD layer: one ray against the 4 child boxes of a node at once, children
  * visited nearest first in the node's order for the ray octant, a stack of
  * (child, entry t) so that a nearer hit found later culls entries already
- * pushed. Packets are in accel_packet.c, streams in accel_batch.c.
+ * pushed. Packets are in accel_packet.c (closest hit) and accel_any.c (any hit), streams in accel_batch.c.
  *
  * Triangle tests repeat geom_tri's arithmetic operation by operation (e1,
  * e2 are geom_tri's very subtractions), so hits are the brute

@@ -1,5 +1,5 @@
-/* accel_trav.h - internal to accel_trav.c (single rays), accel_packet.c
- * (8-ray packets) and accel_batch.c (streams): the ray form, the node
+/* accel_trav.h - internal to accel_trav.c (single rays), accel_packet.c and
+ * accel_any.c (8-ray packets) and accel_batch.c (streams): the ray form, the node
  * decode, the triangle test and the leaf access they share, and the
  * single-ray kernels the packets hand their last lanes to. The packet and
  * stream files are compiled with -O3 (the Makefile says why); the
@@ -164,29 +164,45 @@ static inline const struct planes6 *node_planes(const struct accel *acc, uint32_
 /* Möller-Trumbore on 4 (vf4) or 8 (vf8) lanes: up to 4 triangles against
  * one ray, or one triangle against a packet. geom_tri's operations in
  * geom_tri's order, so each lane gives its bits; the rejections are written
- * as geom_tri's (NaN passes them, as there). Returns the lane mask. */
+ * as geom_tri's (NaN passes them, as there). Returns the lane mask.
+ * NAME_origin makes the terms that hang on the origin and the triangle
+ * only (tvec = o - v0, qvec = tvec x e1, e2 . qvec), NAME_dir the rest, so
+ * that rays from one point can make the first once per triangle
+ * (accel_packet.c's one-point leaves). */
 #define DEFINE_TRI_MT(NAME, V, M)                                                                   \
-static inline int NAME(V v0x, V v0y, V v0z, V e1x, V e1y, V e1z, V e2x, V e2y, V e2z,                \
-		       V ox, V oy, V oz, V dx, V dy, V dz, V tmin, V tmax, V *t, V *u, V *v)        \
+static inline void NAME##_origin(V v0x, V v0y, V v0z, V e1x, V e1y, V e1z, V e2x, V e2y, V e2z,     \
+				 V ox, V oy, V oz, V tv[3], V q[3], V *tq)                          \
+{                                                                                                   \
+	tv[0] = V##_sub(ox, v0x); tv[1] = V##_sub(oy, v0y); tv[2] = V##_sub(oz, v0z);               \
+	q[0] = V##_sub(V##_mul(tv[1], e1z), V##_mul(tv[2], e1y));                                   \
+	q[1] = V##_sub(V##_mul(tv[2], e1x), V##_mul(tv[0], e1z));                                   \
+	q[2] = V##_sub(V##_mul(tv[0], e1y), V##_mul(tv[1], e1x));                                   \
+	*tq = V##_add(V##_add(V##_mul(e2x, q[0]), V##_mul(e2y, q[1])), V##_mul(e2z, q[2]));         \
+}                                                                                                   \
+static inline int NAME##_dir(V e1x, V e1y, V e1z, V e2x, V e2y, V e2z, const V tv[3], const V q[3], \
+			     V tq, V dx, V dy, V dz, V tmin, V tmax, V *t, V *u, V *v)              \
 {                                                                                                   \
 	V pvx = V##_sub(V##_mul(dy, e2z), V##_mul(dz, e2y));                                        \
 	V pvy = V##_sub(V##_mul(dz, e2x), V##_mul(dx, e2z));                                        \
 	V pvz = V##_sub(V##_mul(dx, e2y), V##_mul(dy, e2x));                                        \
 	V det = V##_add(V##_add(V##_mul(e1x, pvx), V##_mul(e1y, pvy)), V##_mul(e1z, pvz));          \
 	V inv = V##_div(V##_set1(1.0f), det);                                                       \
-	V tvx = V##_sub(ox, v0x), tvy = V##_sub(oy, v0y), tvz = V##_sub(oz, v0z);                   \
-	V uu = V##_mul(V##_add(V##_add(V##_mul(tvx, pvx), V##_mul(tvy, pvy)), V##_mul(tvz, pvz)), inv); \
-	V qx = V##_sub(V##_mul(tvy, e1z), V##_mul(tvz, e1y));                                       \
-	V qy = V##_sub(V##_mul(tvz, e1x), V##_mul(tvx, e1z));                                       \
-	V qz = V##_sub(V##_mul(tvx, e1y), V##_mul(tvy, e1x));                                       \
-	V vv = V##_mul(V##_add(V##_add(V##_mul(dx, qx), V##_mul(dy, qy)), V##_mul(dz, qz)), inv);   \
-	V tt = V##_mul(V##_add(V##_add(V##_mul(e2x, qx), V##_mul(e2y, qy)), V##_mul(e2z, qz)), inv); \
+	V uu = V##_mul(V##_add(V##_add(V##_mul(tv[0], pvx), V##_mul(tv[1], pvy)), V##_mul(tv[2], pvz)), inv); \
+	V vv = V##_mul(V##_add(V##_add(V##_mul(dx, q[0]), V##_mul(dy, q[1])), V##_mul(dz, q[2])), inv); \
+	V tt = V##_mul(tq, inv);                                                                    \
 	V zero = V##_set1(0.0f), one = V##_set1(1.0f);                                              \
 	M rej = M##_or(M##_or(V##_lt(uu, zero), V##_gt(uu, one)),                                   \
 		       M##_or(V##_lt(vv, zero), V##_gt(V##_add(uu, vv), one)));                     \
 	M ok = M##_and(M##_and(V##_ne(det, zero), V##_ge(tt, tmin)), V##_le(tt, tmax));             \
 	*t = tt; *u = uu; *v = vv;                                                                  \
 	return M##_movemask(M##_andnot(ok, rej));                                                   \
+}                                                                                                   \
+static inline int NAME(V v0x, V v0y, V v0z, V e1x, V e1y, V e1z, V e2x, V e2y, V e2z,                \
+		       V ox, V oy, V oz, V dx, V dy, V dz, V tmin, V tmax, V *t, V *u, V *v)        \
+{                                                                                                   \
+	V tv[3], q[3], tq;                                                                          \
+	NAME##_origin(v0x, v0y, v0z, e1x, e1y, e1z, e2x, e2y, e2z, ox, oy, oz, tv, q, &tq);          \
+	return NAME##_dir(e1x, e1y, e1z, e2x, e2y, e2z, tv, q, tq, dx, dy, dz, tmin, tmax, t, u, v); \
 }
 DEFINE_TRI_MT(tri4_mt, vf4, vm4)
 DEFINE_TRI_MT(tri8_mt, vf8, vm8)
