@@ -301,6 +301,20 @@ static void report(const char *what, const char *name, const struct accel *acc, 
 	T_CHECK(k->occ <= allow, "%s/%s/%s %s: %ld of %d occlusion answers differ", name, ly, q, what, k->occ, n);
 }
 
+/* rays[0..n) through the packet entry points in consecutive calls of
+ * sz[0], sz[1], ... rays (cycling; the last call takes what is left). */
+static void packet_calls(const struct accel *acc, const struct ray *rays, int n, const int *sz, int nsz,
+			 struct hit *got, uint8_t *occ)
+{
+	memset(got, 0xAB, (size_t)n * sizeof *got);
+	for (int i = 0, p = 0; i < n; p++) {
+		int c = sz[p % nsz] < n - i ? sz[p % nsz] : n - i;
+		accel_intersect_packet(acc, &rays[i], c, &got[i]);
+		accel_occluded_packet(acc, &rays[i], c, &occ[i]);
+		i += c;
+	}
+}
+
 /* All kernels of one layout on rays[0..n) against the reference answers. */
 static void run_kernels(const char *name, const struct accel *acc, const struct scene *s, const struct ray *rays,
 			const struct hit *want, const uint8_t *wocc, int n, const char *set)
@@ -322,15 +336,9 @@ static void run_kernels(const char *name, const struct accel *acc, const struct 
 	/* packets of every size 1..ACCEL_PACKET in turn (partial packets mask
 	 * their unused lanes), over consecutive rays: coherent for the camera
 	 * and shadow sets, not for the random families */
+	static const int psz[ACCEL_PACKET] = { 8, 1, 2, 3, 4, 5, 6, 7 };
 	memset(&k, 0, sizeof k);
-	for (int i = 0, p = 0; i < n; p++) {
-		int sz = 1 + (p + (ACCEL_PACKET - 1)) % ACCEL_PACKET;
-		if (sz > n - i)
-			sz = n - i;
-		accel_intersect_packet(acc, &rays[i], sz, &got[i]);
-		accel_occluded_packet(acc, &rays[i], sz, &occ[i]);
-		i += sz;
-	}
+	packet_calls(acc, rays, n, psz, ACCEL_PACKET, got, occ);
 	for (int i = 0; i < n; i++)
 		tally(&k, s, &rays[i], &got[i], &want[i], occ[i], wocc[i]);
 	snprintf(what, sizeof what, "%s packet", set);
@@ -341,13 +349,7 @@ static void run_kernels(const char *name, const struct accel *acc, const struct 
 	 * past ACCEL_GROUP */
 	static const int gsz[4] = { ACCEL_GROUP, 23, 2 * ACCEL_GROUP + 3, 9 };
 	memset(&k, 0, sizeof k);
-	memset(got, 0xAB, (size_t)n * sizeof *got);
-	for (int i = 0, p = 0; i < n; p++) {
-		int sz = gsz[p % 4] < n - i ? gsz[p % 4] : n - i;
-		accel_intersect_packet(acc, &rays[i], sz, &got[i]);
-		accel_occluded_packet(acc, &rays[i], sz, &occ[i]);
-		i += sz;
-	}
+	packet_calls(acc, rays, n, gsz, 4, got, occ);
 	for (int i = 0; i < n; i++)
 		tally(&k, s, &rays[i], &got[i], &want[i], occ[i], wocc[i]);
 	snprintf(what, sizeof what, "%s group", set);
