@@ -86,8 +86,12 @@ static inline int cached_occluder8(const struct scene *s, const struct ray8 *x, 
  * one-octant branch, and the push is not push8n: both measured slower in
  * this loop (children8: 0.86x, the two builds at once on the two cores,
  * median of 6 runs; push8n's octant order: 0.94x, best of 10 alternating
- * runs); a copy of the loop for one-octant packets (near and far planes by
- * offset, no selects) took 7% more instructions as gcc compiled it. */
+ * runs). A packet in one octant (most shadow packets: their rays end at
+ * one point) reads each axis' near and far planes by row offset and skips
+ * box_hit8's six selects per child (box_near8), in the same loop: 1.03-1.06x
+ * on sponza-interior's shadow rays (AVX2, alternating runs on one core);
+ * a whole copy of the loop for such packets had taken 7% more instructions
+ * as gcc compiled it. */
 static void occluded8(const struct accel *acc, const struct ray r[ACCEL_PACKET], int lanes, uint8_t occ[ACCEL_PACKET])
 {
 	STAT(rays, popcount8(lanes));
@@ -112,6 +116,15 @@ static void occluded8(const struct accel *acc, const struct ray r[ACCEL_PACKET],
 	}
 	if (active)
 		done |= cached_occluder8(acc->scene, &x, tmax) & active;
+	/* one octant: near and far planes by row offset in struct planes6 */
+	int nm[3] = { vm8_movemask(x.nx), vm8_movemask(x.ny), vm8_movemask(x.nz) }, nearo[3], faro[3];
+	const int *near = nearo, *far = faro;
+	for (int k = 0; k < 3; k++) {
+		if (nm[k] != 0 && nm[k] != 255)
+			near = 0;
+		nearo[k] = 8 * k + (nm[k] ? 4 : 0);
+		faro[k] = 8 * k + (nm[k] ? 0 : 4);
+	}
 	struct { uint32_t ref, cnt; int mask; } st[ACCEL_STACK];
 	int sp = 0;
 	uint32_t ref = 0, cnt = 0;
@@ -171,11 +184,21 @@ static void occluded8(const struct accel *acc, const struct ray r[ACCEL_PACKET],
 		const struct planes6 *p = node_planes(acc, ref, &tmp);
 		int m[4], any = 0;
 		STAT(nodes, 1);
-		for (int c = 0; c < 4; c++) {
-			vf8 tn;
-			m[c] = box_hit8(vf8_set1(p->lx[c]), vf8_set1(p->hx[c]), vf8_set1(p->ly[c]), vf8_set1(p->hy[c]),
-					vf8_set1(p->lz[c]), vf8_set1(p->hz[c]), &x, tmax, &tn) & active;
-			any |= m[c];
+		if (near) {
+			const float *f = (const float *)(const void *)p;   /* rows by offset: planes6 is 24 floats */
+			for (int c = 0; c < 4; c++) {
+				m[c] = box_near8(vf8_set1(f[near[0] + c]), vf8_set1(f[far[0] + c]), vf8_set1(f[near[1] + c]),
+						 vf8_set1(f[far[1] + c]), vf8_set1(f[near[2] + c]), vf8_set1(f[far[2] + c]),
+						 &x, tmax) & active;
+				any |= m[c];
+			}
+		} else {
+			for (int c = 0; c < 4; c++) {
+				vf8 tn;
+				m[c] = box_hit8(vf8_set1(p->lx[c]), vf8_set1(p->hx[c]), vf8_set1(p->ly[c]), vf8_set1(p->hy[c]),
+						vf8_set1(p->lz[c]), vf8_set1(p->hz[c]), &x, tmax, &tn) & active;
+				any |= m[c];
+			}
 		}
 		if (!any) {
 			active = 0;

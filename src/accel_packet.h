@@ -78,6 +78,18 @@ static inline int box_hit8(vf8 lx, vf8 hx, vf8 ly, vf8 hy, vf8 lz, vf8 hz, const
 	return vm8_movemask(vf8_le(t0, t1));
 }
 
+/* box_hit8 for a packet in one octant: each axis' near and far plane
+ * already picked (the same planes box_hit8's selects give every lane). */
+static inline int box_near8(vf8 nx, vf8 fx, vf8 ny, vf8 fy, vf8 nz, vf8 fz, const struct ray8 *x, vf8 tmax)
+{
+	vf8 x0 = vf8_fmsub_fast(nx, x->ix, x->qx), x1 = vf8_fmsub_fast(fx, x->ix, x->qx);
+	vf8 y0 = vf8_fmsub_fast(ny, x->iy, x->qy), y1 = vf8_fmsub_fast(fy, x->iy, x->qy);
+	vf8 z0 = vf8_fmsub_fast(nz, x->iz, x->qz), z1 = vf8_fmsub_fast(fz, x->iz, x->qz);
+	vf8 t0 = vf8_max(x0, vf8_max(y0, vf8_max(z0, x->tmin)));
+	vf8 t1 = vf8_min(x1, vf8_min(y1, vf8_min(z1, tmax)));
+	return vm8_movemask(vf8_le(t0, t1));
+}
+
 /* A leaf's triangles in SoA form, F[k][j] = component k (v0 xyz, e1 xyz, e2
  * xyz) of triangle j: fleaf_group per group of a fast leaf, leaf_gather
  * for a compact one; made once per leaf visit so that each triangle is
