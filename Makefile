@@ -4,8 +4,10 @@
 #   make CROSS_COMPILE=aarch64-linux-gnu-     aarch64, NEON
 #   make CROSS_COMPILE=arm-linux-gnueabihf-   armv7-a, NEON, hard float
 #   make SIMD=scalar                          the portable path on any target
-#   make SIMD=sse | SIMD=avx2                 x86: SSE4.1 4-wide, or the same with native 8-wide
-#                                             vectors and FMA (the default when this CPU has both)
+#   make SIMD=sse | SIMD=avx2 | SIMD=avx512   x86: SSE4.1 4-wide; the same with native 8-wide
+#                                             vectors and FMA; that again for AVX-512 (F, VL, DQ,
+#                                             BW: 32 vector registers, EVEX forms). The default is
+#                                             the last of them this CPU runs
 #   make SAN=address,undefined                sanitizer build
 #   make PNG=1                                PNG through libpng (pkg-config)
 #   make run | test | check | bench | install PREFIX=/usr/local DESTDIR=
@@ -22,17 +24,21 @@ $(error cannot run '$(CC)': install it or set CC / CROSS_COMPILE)
 endif
 
 ifneq ($(filter x86_64% i686% i386%,$(MACHINE)),)
-# AVX2 (with FMA, which every AVX2 CPU has but the flag is separate) only
-# for a native build on a CPU that has it: the binary runs here
-SIMD_DEFAULT := $(if $(CROSS_COMPILE),sse,$(if $(shell grep -qw avx2 /proc/cpuinfo 2>/dev/null && grep -qw fma /proc/cpuinfo 2>/dev/null && echo y),avx2,sse))
+# AVX2 (with FMA, which every AVX2 CPU has but the flag is separate), and
+# AVX-512 beyond it, only for a native build on a CPU that has them: the
+# binary runs here
+cpu_has = $(shell grep -qw $(1) /proc/cpuinfo 2>/dev/null && echo y)
+X86_AVX2 := $(and $(call cpu_has,avx2),$(call cpu_has,fma))
+X86_AVX512 := $(and $(X86_AVX2),$(call cpu_has,avx512f),$(call cpu_has,avx512vl),$(call cpu_has,avx512dq),$(call cpu_has,avx512bw))
+SIMD_DEFAULT := $(if $(CROSS_COMPILE),sse,$(if $(X86_AVX512),avx512,$(if $(X86_AVX2),avx2,sse)))
 else ifneq ($(filter aarch64% arm%,$(MACHINE)),)
 SIMD_DEFAULT := neon
 else
 SIMD_DEFAULT := scalar
 endif
 SIMD ?= $(SIMD_DEFAULT)
-ifeq ($(filter $(SIMD),sse avx2 neon scalar),)
-$(error SIMD must be sse, avx2, neon or scalar, not '$(SIMD)')
+ifeq ($(filter $(SIMD),sse avx2 avx512 neon scalar),)
+$(error SIMD must be sse, avx2, avx512, neon or scalar, not '$(SIMD)')
 endif
 
 ARCH_FLAGS :=
@@ -48,10 +54,14 @@ endif
 ifeq ($(SIMD),avx2)
 ARCH_FLAGS += -mavx2 -mfma
 endif
+ifeq ($(SIMD),avx512)
+ARCH_FLAGS += -mavx2 -mfma -mavx512f -mavx512vl -mavx512dq -mavx512bw
+endif
 
 OPT ?= -O2
 CFLAGS_BASE := -std=c11 $(OPT) -g -Wall -Wextra -Wpedantic -ffp-contract=off -fno-math-errno
-SIMD_DEF := $(if $(filter avx2,$(SIMD)),-DGLINT_SIMD_SSE=1 -DGLINT_SIMD_AVX2=1,-DGLINT_SIMD_$(shell echo $(SIMD) | tr a-z A-Z)=1)
+SIMD_DEF := $(if $(filter avx2 avx512,$(SIMD)),-DGLINT_SIMD_SSE=1 -DGLINT_SIMD_AVX2=1,-DGLINT_SIMD_$(shell echo $(SIMD) | tr a-z A-Z)=1)
+SIMD_DEF += $(if $(filter avx512,$(SIMD)),-DGLINT_SIMD_AVX512=1)
 CFLAGS ?=
 CPPFLAGS ?=
 LDFLAGS ?=

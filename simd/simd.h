@@ -6,13 +6,15 @@
  *
  * Choosing the ISA. This header is the only place in glint that looks at the
  * target. The Makefile defines exactly one of GLINT_SIMD_SSE, GLINT_SIMD_NEON,
- * GLINT_SIMD_SCALAR (=1), and GLINT_SIMD_AVX2 beside SSE for SIMD=avx2;
+ * GLINT_SIMD_SCALAR (=1), GLINT_SIMD_AVX2 beside SSE for SIMD=avx2, and
+ * GLINT_SIMD_AVX512 beside both for SIMD=avx512 (the AVX2 code compiled for
+ * AVX-512 F, VL, DQ and BW: 32 vector registers and EVEX forms);
  * the request is checked against the compiler's own
  * macros (__SSE2__, __SSE4_1__, __ARM_NEON, __aarch64__) and a request the
  * target cannot honour is a compile error. With no request (a program built
  * outside the Makefile) the best available ISA is picked. GLINT_SIMD_NAME is a
- * string naming what was chosen ("sse4.1", "sse2", "neon-a64", "neon-a32",
- * "scalar"); GLINT_SIMD_SSE41 is 1 when the SSE4.1 paths are in use.
+ * string naming what was chosen ("avx512", "avx2", "sse4.1", "sse2",
+ * "neon-a64", "neon-a32", "scalar"); GLINT_SIMD_SSE41 is 1 when the SSE4.1 paths are in use.
  *
  * The contract (what the tests in tests/test_simd.c check on every target,
  * bit for bit against a scalar loop unless said otherwise):
@@ -123,6 +125,12 @@
 #if defined(GLINT_SIMD_AVX2) && !defined(__AVX2__)
 #error "simd.h: SIMD=avx2 requested but the compiler does not target AVX2 (no __AVX2__); pass -mavx2 or use SIMD=sse"
 #endif
+#if defined(GLINT_SIMD_AVX512) && !defined(GLINT_SIMD_AVX2)
+#error "simd.h: GLINT_SIMD_AVX512 is an addition to GLINT_SIMD_AVX2 (the Makefile's SIMD=avx512 sets all three)"
+#endif
+#if defined(GLINT_SIMD_AVX512) && !(defined(__AVX512F__) && defined(__AVX512VL__) && defined(__AVX512DQ__) && defined(__AVX512BW__))
+#error "simd.h: SIMD=avx512 requested but the compiler does not target AVX-512 F, VL, DQ and BW; pass -mavx512f -mavx512vl -mavx512dq -mavx512bw or use SIMD=avx2"
+#endif
 
 /* A fused multiply-add in this build (the *_fast fused ops): x86 with FMA3
  * (the Makefile passes -mfma with SIMD=avx2), aarch64. */
@@ -136,7 +144,10 @@
 #if !defined(__SSE2__)
 #error "simd.h: SIMD=sse requested but the compiler does not target SSE2 (no __SSE2__); use SIMD=scalar or an x86 compiler"
 #endif
-#if defined(GLINT_SIMD_AVX2)
+#if defined(GLINT_SIMD_AVX512)
+#define GLINT_SIMD_SSE41 1
+#define GLINT_SIMD_NAME "avx512"
+#elif defined(GLINT_SIMD_AVX2)
 #define GLINT_SIMD_SSE41 1
 #define GLINT_SIMD_NAME "avx2"
 #elif defined(__SSE4_1__)

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # all.sh - `make test`: builds and tests every configuration this machine can.
 #
-#   native (SIMD from the target; and SIMD=sse when that is avx2), native
+#   native (SIMD from the target; and SIMD=sse when that is avx2 or avx512,
+#   SIMD=avx2 when it is avx512), native
 #   scalar, native ASan+UBSan, a clang
 #   build, aarch64 NEON under qemu-aarch64 (cortex-a53), armv7 NEON under
 #   qemu-arm (cortex-a7). A configuration whose compiler or emulator is missing
@@ -42,8 +43,12 @@ skip_config() { echo "### $1: skipped: $2"; total_s=$((total_s + 1)); }
 W=${WERROR:-0}
 config "native" WERROR=$W
 config "native-scalar" WERROR=$W SIMD=scalar
-if [ "$(make -s print-build)" != "$(make -s SIMD=sse print-build)" ]; then
-	config "native-sse" WERROR=$W SIMD=sse   # the default is avx2 here: SSE4.1 alone too
+native_simd=$(make -s print-build); native_simd=${native_simd##*-}
+if [ "$native_simd" = avx512 ]; then
+	config "native-avx2" WERROR=$W SIMD=avx2   # the default is avx512 here: AVX2 alone too
+fi
+if [ "$native_simd" = avx2 ] || [ "$native_simd" = avx512 ]; then
+	config "native-sse" WERROR=$W SIMD=sse   # SSE4.1 alone too
 fi
 if echo 'int main(void){return 0;}' | ${CC:-gcc} -fsanitize=address,undefined -x c -o /tmp/glint-san-probe - 2>/dev/null; then
 	config "native-asan-ubsan" WERROR=$W SAN=address,undefined

@@ -170,10 +170,14 @@ END {
 if [ "${BENCH_CALLGRIND:-1}" != 0 ] && command -v valgrind > /dev/null && command -v callgrind_annotate > /dev/null; then
 	case $(basename "$build") in
 	x86_64*|i686*)
-		# the build given (its SIMD is the folder's last word: sse or avx2),
-		# and SIMD=sse and SIMD=scalar beside it
-		bins="$(basename "$build" | sed 's/.*-//'):$glint"
-		for simd in sse scalar; do
+		# the build given (its SIMD is the folder's last word: sse, avx2 or avx512),
+		# and SIMD=sse and SIMD=scalar beside it; valgrind 3.19 does not
+		# decode AVX-512, so an avx512 build is counted as SIMD=avx2 (the
+		# same source, 16 vector registers and VEX forms)
+		given=$(basename "$build" | sed 's/.*-//')
+		bins="$given:$glint" extra="sse scalar"
+		if [ "$given" = avx512 ]; then bins="" extra="avx2 sse scalar"; fi
+		for simd in $extra; do
 			case $bins in "$simd:"*) continue ;; esac
 			other=$(cd "$root" && make -s SIMD=$simd print-build)
 			if (cd "$root" && make -s -j2 SIMD=$simd all > "$out/$simd.build.log" 2>&1); then
