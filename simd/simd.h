@@ -86,6 +86,9 @@
  *                  8-ray packets, whose node and triangle tests then cost
  *                  one instruction per 8 rays on AVX2. GLINT_SIMD_PACKETS_PAY
  *                  says whether streams should form packets on this ISA.
+ *   16 lanes       vf16 / vm16 (simd16.h lists them): the same again, native
+ *                  on AVX-512 (SIMD=avx512: GLINT_SIMD_NATIVE16), two vf8
+ *                  halves elsewhere.
  *
  * Special values. NaN results are NaN on every ISA but the payload and sign
  * of a NaN are not specified (armv7 NEON returns the default NaN). Denormals
@@ -215,6 +218,18 @@ static inline vf4 vf4_fmsub_fast(vf4 a, vf4 b, vf4 c) { return vf4_sub(vf4_mul(a
 #include "simd_avx2.h"
 #else
 #include "simd8.h"
+#endif
+
+/* 1 where vf16 is one register (AVX-512), so that a kernel whose packets
+ * stay coherent over 16 rays (any-hit packets, accel_any.c) takes 16 lanes
+ * at a step; where vf16 is two vf8 that would only double the work of the
+ * lanes that part. */
+#if defined(GLINT_SIMD_AVX512)
+#define GLINT_SIMD_NATIVE16 1
+#include "simd_avx512.h"
+#else
+#define GLINT_SIMD_NATIVE16 0
+#include "simd16.h"
 #endif
 
 /* Derived operations, the same on every ISA. */

@@ -150,7 +150,9 @@ int accel_occluded(const struct accel *acc, const struct ray *r);
  * any n >= 0: each run of ACCEL_PACKET rays is a packet (the last may be
  * short), and accel_intersect_packet sends up to ACCEL_GROUP rays from one
  * point in a narrow cone (a tile of camera rays, 4x2 pixels to a packet)
- * down the tree as one group. */
+ * down the tree as one group. accel_occluded_packet's packets are 16 rays
+ * where the build has 16-wide vectors (SIMD=avx512), so hand it 16 or more
+ * coherent rays at a time (shadow rays of neighbouring pixels). */
 #define ACCEL_PACKET 8
 #define ACCEL_GROUP 64
 void accel_intersect_packet(const struct accel *acc, const struct ray *r, int n, struct hit *h);

@@ -1,4 +1,5 @@
-/* accel_any.c - any hit for 8-ray packets (shadow rays): each child box
+/* accel_any.c - any hit for packets of 8 rays, or 16 where vf16 is one
+ * register (shadow rays): each child box
  * tested against the packet's lanes (box_hit8), lanes dropped as they find
  * an occluder, a one-triangle shadow cache per thread, and the single-ray
  * kernel for the last lanes where hand-overs pay (accel_packet.h). The
@@ -6,21 +7,45 @@
  * lane). */
 #include "accel_packet.h"
 
+/* The packet width: 16 rays where vf16 is one register (AVX-512), where the
+ * node and triangle tests cost one instruction per 16 rays; 8 elsewhere. The
+ * shadow rays of 16 neighbouring pixels, which all end at the light, mostly
+ * visit the same nodes: 16-ray packets measured 1.15-1.21x against 8-ray
+ * ones on sponza-interior's bench shadow rays and 1.06-1.16x on the bunny's
+ * (SIMD=avx512 both, alternating runs on one core).
+ * ANY_(f, tail) names the width's form: ANY_(box_hit, u) is box_hit16u. */
+#if GLINT_SIMD_NATIVE16
+#define ANY_LANES 16
+#define ANY_(name, tail) name##16##tail
+#else
+#define ANY_LANES 8
+#define ANY_(name, tail) name##8##tail
+#endif
+#define ANY_ALL ((1 << ANY_LANES) - 1)
+typedef ANY_(vf, ) vfa;
+typedef ANY_(vm, ) vma;
+#define VA(op) ANY_(vf, _##op)
+_Static_assert(ANY_LANES == ACCEL_ANY_PACKET, "accel_any.c: the width streams form their packets to");
+/* hand-overs index lanes1 (ACCEL_PACKET lanes): off wherever packets are wider */
+_Static_assert(ANY_LANES == ACCEL_PACKET || !PACKET_HANDOVER, "accel_any.c: hand-overs need ANY_LANES == ACCEL_PACKET");
+
 /* Lanes that miss every inverted infinite box (an empty child slot, see
  * planes_all): origin and direction finite, and o * (1/d) finite on some
  * axis k (x - x is 0 only for finite x). On that axis 1/d is finite and not
  * 0, so the near plane is +inf and the far one -inf, and t0 <= t1 fails
  * whatever the other axes give (NaN is passed over, or is tmin or tmax's
  * own, which fails the test too). */
-static inline int ray8_tame(const struct ray8 *x)
+static inline int rays_tame(const struct ANY_(ray, ) *x)
 {
-	vf8 z = vf8_set1(0.0f);
-#define FINITE8(v) vf8_eq(vf8_sub((v), (v)), z)
-	vm8 f = vm8_and(vm8_and(FINITE8(x->ox), vm8_and(FINITE8(x->oy), FINITE8(x->oz))),
-			vm8_and(FINITE8(x->dx), vm8_and(FINITE8(x->dy), FINITE8(x->dz))));
-	vm8 q = vm8_or(FINITE8(x->qx), vm8_or(FINITE8(x->qy), FINITE8(x->qz)));
-#undef FINITE8
-	return vm8_movemask(vm8_and(f, q));
+	vfa z = VA(set1)(0.0f);
+#define FINITE(v) VA(eq)(VA(sub)((v), (v)), z)
+#define AND(a, b) ANY_(vm, _and)(a, b)
+	vma f = AND(AND(FINITE(x->ox), AND(FINITE(x->oy), FINITE(x->oz))),
+		    AND(FINITE(x->dx), AND(FINITE(x->dy), FINITE(x->dz))));
+	vma q = ANY_(vm, _or)(FINITE(x->qx), ANY_(vm, _or)(FINITE(x->qy), FINITE(x->qz)));
+#undef AND
+#undef FINITE
+	return ANY_(vm, _movemask)(ANY_(vm, _and)(f, q));
 }
 
 /* Triangle j of fast leaf l against the 8 rays, straight from the leaf's
@@ -32,15 +57,15 @@ static inline int ray8_tame(const struct ray8 *x)
  * where a leaf is often left after its first triangles, this beat
  * leaf_soa_fill's transpose of the whole leaf (sponza-interior shadow
  * rays, best of 10 alternating runs: 19.66 against 18.53 Mrays/s). */
-static inline int fleaf_tri_vs8(const uint8_t *g, const float *vt, const struct ray8 *x, vf8 tmax)
+static inline int fleaf_tri_vs(const uint8_t *g, const float *vt, const struct ANY_(ray, ) *x, vfa tmax)
 {
 	vf4 a = vf4_loadu(vt + 3 * (size_t)g[0]);
 	vf4 e1 = vf4_sub(vf4_loadu(vt + 3 * (size_t)g[4]), a), e2 = vf4_sub(vf4_loadu(vt + 3 * (size_t)g[8]), a);
-	vf8 t, u, v;
-	return tri8_mt(vf8_splat4(a, 0), vf8_splat4(a, 1), vf8_splat4(a, 2),
-		       vf8_splat4(e1, 0), vf8_splat4(e1, 1), vf8_splat4(e1, 2),
-		       vf8_splat4(e2, 0), vf8_splat4(e2, 1), vf8_splat4(e2, 2),
-		       x->ox, x->oy, x->oz, x->dx, x->dy, x->dz, x->tmin, tmax, &t, &u, &v);
+	vfa t, u, v;
+	return ANY_(tri, _mt)(VA(splat4)(a, 0), VA(splat4)(a, 1), VA(splat4)(a, 2),
+			      VA(splat4)(e1, 0), VA(splat4)(e1, 1), VA(splat4)(e1, 2),
+			      VA(splat4)(e2, 0), VA(splat4)(e2, 1), VA(splat4)(e2, 2),
+			      x->ox, x->oy, x->oz, x->dx, x->dy, x->dz, x->tmin, tmax, &t, &u, &v);
 }
 
 /* The shadow cache (Haines and Greenberg 1986, "The Light Buffer: A
@@ -59,17 +84,17 @@ static inline int fleaf_tri_vs8(const uint8_t *g, const float *vt, const struct 
  * (PACKET_HANDOVER: SSE, NEON) do not update it. */
 static _Thread_local uint32_t last_occluder;
 
-static inline int cached_occluder8(const struct scene *s, const struct ray8 *x, vf8 tmax)
+static inline int cached_occluder(const struct scene *s, const struct ANY_(ray, ) *x, vfa tmax)
 {
 	uint32_t id = last_occluder;
 	if (id >= s->ntris)
 		return 0;
 	const uint32_t *ti = s->tri + 3 * (size_t)id;
 	v3 p0 = s->pos[ti[0]], e1 = v3_sub(s->pos[ti[1]], p0), e2 = v3_sub(s->pos[ti[2]], p0);
-	vf8 t, u, v;
-	return tri8_mt(vf8_set1(p0.x), vf8_set1(p0.y), vf8_set1(p0.z), vf8_set1(e1.x), vf8_set1(e1.y),
-		       vf8_set1(e1.z), vf8_set1(e2.x), vf8_set1(e2.y), vf8_set1(e2.z),
-		       x->ox, x->oy, x->oz, x->dx, x->dy, x->dz, x->tmin, tmax, &t, &u, &v);
+	vfa t, u, v;
+	return ANY_(tri, _mt)(VA(set1)(p0.x), VA(set1)(p0.y), VA(set1)(p0.z), VA(set1)(e1.x), VA(set1)(e1.y),
+			      VA(set1)(e1.z), VA(set1)(e2.x), VA(set1)(e2.y), VA(set1)(e2.z),
+			      x->ox, x->oy, x->oz, x->dx, x->dy, x->dz, x->tmin, tmax, &t, &u, &v);
 }
 
 /* Any hit for a packet. Leaner than intersect8: a stack entry is a child
@@ -82,49 +107,44 @@ static inline int cached_occluder8(const struct scene *s, const struct ray8 *x, 
  * Its last lanes go to the single-ray kernel as intersect8's do, where
  * hand-overs pay (PACKET_HANDOVER).
  *
- * The node test is box_hit8 for every packet, not children8 with its
- * one-octant branch, and the push is not push8n: both measured slower in
- * this loop (children8: 0.86x, the two builds at once on the two cores,
- * median of 6 runs; push8n's octant order: 0.94x, best of 10 alternating
- * runs). A packet in one octant (most shadow packets: their rays end at
- * one point) reads each axis' near and far planes by row offset and skips
- * box_hit8's six selects per child (box_near8), in the same loop: 1.03-1.06x
- * on sponza-interior's shadow rays (AVX2, alternating runs on one core);
- * a whole copy of the loop for such packets had taken 7% more instructions
- * as gcc compiled it. */
-static void occluded8(const struct accel *acc, const struct ray r[ACCEL_PACKET], int lanes, uint8_t occ[ACCEL_PACKET])
+ * The node test is box_hit8 (box_hit16) for every packet, not children8
+ * with its entry distances, and the push is not push8n: both measured
+ * slower in this loop (children8: 0.86x, the two builds at once on the two
+ * cores, median of 6 runs; push8n's octant order: 0.94x, best of 10
+ * alternating runs). A packet in one octant (most shadow packets: their
+ * rays end at one point) picks each axis' near and far planes once per node
+ * and skips box_hit8's six selects per child (box_hit8u), in the same loop:
+ * 1.03-1.06x on sponza-interior's shadow rays (AVX2, alternating runs on
+ * one core); a whole copy of the loop for such packets had taken 7% more
+ * instructions as gcc compiled it. */
+static void occluded_lanes(const struct accel *acc, const struct ray r[ANY_LANES], int lanes, uint8_t occ[ANY_LANES])
 {
-	STAT(rays, popcount8(lanes));
-	struct ray8 x;
-	vf8 tmax;
-	int active = packet_begin(acc, r, lanes, &x, &tmax);
-	int done = ~lanes & 255;   /* lanes past the packet's count count as done */
+	STAT(rays, ANY_(popcount, )(lanes));
+	struct ANY_(ray, ) x;
+	vfa tmax;
+	int active = ANY_(packet_begin, )(acc, r, lanes, &x, &tmax);
+	int done = ~lanes & ANY_ALL;   /* lanes past the packet's count count as done */
 	struct lanes1 L1;
 	L1.made = 0;
 	/* The node test below does not mask empty child slots (3% of the
 	 * instructions on sponza-interior's shadow rays): their boxes are
-	 * inverted and infinite, which every lane of ray8_tame misses. Another
+	 * inverted and infinite, which every lane of rays_tame misses. Another
 	 * lane (a non-finite ray, or a direction so short that o * (1/d)
 	 * overflows on every axis; none in rendering) is answered by
 	 * accel_occluded, shapes included. */
-	int odd = lanes & ~ray8_tame(&x);
+	int odd = lanes & ~rays_tame(&x);
 	for (int a = odd; a; a &= a - 1) {
-		int l = lowest(a);
+		int l = lowest16(a);
 		if (accel_occluded(acc, &r[l]))
 			done |= 1 << l;
 		active &= ~(1 << l);
 	}
 	if (active)
-		done |= cached_occluder8(acc->scene, &x, tmax) & active;
-	/* one octant: near and far planes by row offset in struct planes6 */
-	int nm[3] = { vm8_movemask(x.nx), vm8_movemask(x.ny), vm8_movemask(x.nz) }, nearo[3], faro[3];
-	const int *near = nearo, *far = faro;
-	for (int k = 0; k < 3; k++) {
-		if (nm[k] != 0 && nm[k] != 255)
-			near = 0;
-		nearo[k] = 8 * k + (nm[k] ? 4 : 0);
-		faro[k] = 8 * k + (nm[k] ? 0 : 4);
-	}
+		done |= cached_occluder(acc->scene, &x, tmax) & active;
+	/* the octant when every lane is in one (bit k: 1/d negative on axis k), else -1 */
+	int nx = ANY_(vm, _movemask)(x.nx), ny = ANY_(vm, _movemask)(x.ny), nz = ANY_(vm, _movemask)(x.nz);
+	int oct = (nx == 0 || nx == ANY_ALL) && (ny == 0 || ny == ANY_ALL) && (nz == 0 || nz == ANY_ALL)
+			  ? (nx & 1) | (ny & 1) << 1 | (nz & 1) << 2 : -1;
 	struct { uint32_t ref, cnt; int mask; } st[ACCEL_STACK];
 	int sp = 0;
 	uint32_t ref = 0, cnt = 0;
@@ -138,10 +158,10 @@ static void occluded8(const struct accel *acc, const struct ray r[ACCEL_PACKET],
 		}
 		if (!active)
 			break;
-		int lanes_left = popcount8(active);
+		int lanes_left = ANY_(popcount, )(active);
 		if (HANDOVER(lanes_left, ref)) {
 			for (int a = active; a; a &= a - 1) {
-				int l = lowest(a);
+				int l = lowest16(a);
 				if (accel_any1x(acc, &r[l], lane1(&L1, r, l), ref, cnt))
 					done |= 1 << l;
 			}
@@ -158,7 +178,7 @@ static void occluded8(const struct accel *acc, const struct ray r[ACCEL_PACKET],
 				const uint8_t *g = bvh_fleaf_idx(l);   /* triangle j's v0 index: lane j & 3 of group j >> 2 */
 				const float *vt = bvh_fleaf_verts(l);
 				for (uint32_t j = 0; j < count && (active & ~done); j++, g += (j & 3) ? 1 : 9) {
-					int hit = fleaf_tri_vs8(g, vt, &x, tmax) & active;
+					int hit = fleaf_tri_vs(g, vt, &x, tmax) & active;
 					if (hit) {
 						done |= hit;
 						last_occluder = acc->prim_index[first + j];
@@ -168,8 +188,8 @@ static void occluded8(const struct accel *acc, const struct ray r[ACCEL_PACKET],
 				struct leaf_soa L;
 				leaf_soa_fill(acc, ref, cnt, &L);
 				for (uint32_t j = 0; j < count && (active & ~done); j++) {
-					vf8 t, u, v;
-					int hit = tri_vs8(&L, j, &x, tmax, &t, &u, &v) & active;
+					vfa t, u, v;
+					int hit = ANY_(tri_vs, )(&L, j, &x, tmax, &t, &u, &v) & active;
 					if (hit) {
 						done |= hit;
 						last_occluder = acc->prim_index[first + j];
@@ -184,19 +204,21 @@ static void occluded8(const struct accel *acc, const struct ray r[ACCEL_PACKET],
 		const struct planes6 *p = node_planes(acc, ref, &tmp);
 		int m[4], any = 0;
 		STAT(nodes, 1);
-		if (near) {
-			const float *f = (const float *)(const void *)p;   /* rows by offset: planes6 is 24 floats */
+		vfa tn;
+		if (oct >= 0) {
+			const float *nx = oct & 1 ? p->hx : p->lx, *fx = oct & 1 ? p->lx : p->hx;
+			const float *ny = oct & 2 ? p->hy : p->ly, *fy = oct & 2 ? p->ly : p->hy;
+			const float *nz = oct & 4 ? p->hz : p->lz, *fz = oct & 4 ? p->lz : p->hz;
 			for (int c = 0; c < 4; c++) {
-				m[c] = box_near8(vf8_set1(f[near[0] + c]), vf8_set1(f[far[0] + c]), vf8_set1(f[near[1] + c]),
-						 vf8_set1(f[far[1] + c]), vf8_set1(f[near[2] + c]), vf8_set1(f[far[2] + c]),
-						 &x, tmax) & active;
+				m[c] = ANY_(box_hit, u)(VA(set1)(nx[c]), VA(set1)(fx[c]), VA(set1)(ny[c]), VA(set1)(fy[c]),
+							VA(set1)(nz[c]), VA(set1)(fz[c]), &x, tmax, &tn) & active;
 				any |= m[c];
 			}
 		} else {
 			for (int c = 0; c < 4; c++) {
-				vf8 tn;
-				m[c] = box_hit8(vf8_set1(p->lx[c]), vf8_set1(p->hx[c]), vf8_set1(p->ly[c]), vf8_set1(p->hy[c]),
-						vf8_set1(p->lz[c]), vf8_set1(p->hz[c]), &x, tmax, &tn) & active;
+				m[c] = ANY_(box_hit, )(VA(set1)(p->lx[c]), VA(set1)(p->hx[c]), VA(set1)(p->ly[c]),
+						       VA(set1)(p->hy[c]), VA(set1)(p->lz[c]), VA(set1)(p->hz[c]), &x, tmax,
+						       &tn) & active;
 				any |= m[c];
 			}
 		}
@@ -221,12 +243,12 @@ static void occluded8(const struct accel *acc, const struct ray r[ACCEL_PACKET],
 		active = m[next];
 	}
 	if (!acc->scene->nshapes) {
-		for (int i = 0; i < ACCEL_PACKET; i++)
+		for (int i = 0; i < ANY_LANES; i++)
 			if ((lanes >> i) & 1)
 				occ[i] = (uint8_t)((done >> i) & 1);
 		return;
 	}
-	for (int i = 0; i < ACCEL_PACKET; i++)
+	for (int i = 0; i < ANY_LANES; i++)
 		if ((lanes >> i) & 1)
 			occ[i] = (uint8_t)(((done >> i) & 1) ||
 					   (!((odd >> i) & 1) && accel_shapes_occluded(acc->scene, &r[i])));
@@ -239,15 +261,15 @@ void accel_occluded_packet(const struct accel *acc, const struct ray *r, int n, 
 			occ[i] = (uint8_t)accel_occluded(acc, &r[i]);
 		return;
 	}
-	for (; n > ACCEL_PACKET; n -= ACCEL_PACKET, r += ACCEL_PACKET, occ += ACCEL_PACKET)
-		occluded8(acc, r, 0xff, occ);
-	if (n == ACCEL_PACKET) {   /* a full packet is traced in place */
-		occluded8(acc, r, (1 << n) - 1, occ);
+	for (; n > ANY_LANES; n -= ANY_LANES, r += ANY_LANES, occ += ANY_LANES)
+		occluded_lanes(acc, r, ANY_ALL, occ);
+	if (n == ANY_LANES) {   /* a full packet is traced in place */
+		occluded_lanes(acc, r, ANY_ALL, occ);
 		return;
 	}
-	struct ray p[ACCEL_PACKET];
-	uint8_t po[ACCEL_PACKET];
-	packet_fill(r, n, p);
-	occluded8(acc, p, (1 << n) - 1, po);
+	struct ray p[ANY_LANES];
+	uint8_t po[ANY_LANES];
+	packet_fill(r, n, p, ANY_LANES);
+	occluded_lanes(acc, p, (1 << n) - 1, po);
 	memcpy(occ, po, (size_t)n);
 }

@@ -2,7 +2,8 @@
  * and may reorder it.
  *
  * A batch is cut into chunks, bucketed by direction octant and traced as
- * packets of 3 to 8 coherent rays (coherent(): from one point, or from
+ * packets of 3 to 8 coherent rays (16 for any hit where vf16 is one
+ * register: ACCEL_ANY_PACKET; coherent(): from one point, or from
  * several points in nearly one direction; accel_packet.c and accel_any.c trace them); the
  * other rays (all of them on an ISA where packets do not pay, simd.h: armv7
  * NEON) are gathered for the block traversal (accel_stream.c),
@@ -67,17 +68,21 @@ static void chunk_sort(const struct ray *rays, int n, uint8_t *idx, int *bucket_
 		idx[pos[oc[i]]++] = (uint8_t)i;
 }
 
-/* The next group of a chunk sorted by octant: up to ACCEL_PACKET rays of
- * one octant from position i, gathered into p. Returns how many to trace
- * as a packet (0: trace rays[idx[i]] singly). */
+/* The next group of a chunk sorted by octant: up to `width` rays of one
+ * octant from position i, gathered into p; where the whole run is not
+ * coherent and width is over ACCEL_PACKET, the first ACCEL_PACKET may be.
+ * Returns how many to trace as a packet (0: trace rays[idx[i]] singly). */
 static int stream_group(const struct ray *cr, const uint8_t *idx, int i, int end, enum accel_mode mode,
-			struct ray p[ACCEL_PACKET])
+			int width, struct ray *p)
 {
-	int k = end - i < ACCEL_PACKET ? end - i : ACCEL_PACKET;
+	int k = end - i < width ? end - i : width;
 	if (k < PACKET_MIN || (mode == ACCEL_MODE_AUTO && !GLINT_SIMD_PACKETS_PAY))
 		return 0;
-	if (mode != ACCEL_MODE_PACKET && !coherent(cr, idx + i, k))
-		return 0;
+	if (mode != ACCEL_MODE_PACKET && !coherent(cr, idx + i, k)) {
+		if (k <= ACCEL_PACKET || !coherent(cr, idx + i, ACCEL_PACKET))
+			return 0;
+		k = ACCEL_PACKET;
+	}
 	for (int j = 0; j < k; j++)
 		p[j] = cr[idx[i + j]];
 	return k;
@@ -184,8 +189,8 @@ static void stream_batch(const struct accel *acc, const struct ray *rays, struct
 		chunk_sort(cr, m, idx, end);
 		for (int o = 0, i = 0; o < 8; o++)
 			while (i < end[o]) {
-				struct ray p[ACCEL_PACKET];
-				int k = stream_group(cr, idx, i, end[o], mode, p);
+				struct ray p[ACCEL_ANY_PACKET];
+				int k = stream_group(cr, idx, i, end[o], mode, hits ? ACCEL_PACKET : ACCEL_ANY_PACKET, p);
 				if (!k && mode == ACCEL_MODE_AUTO) {
 					left[idx[i++]] = 1;
 				} else if (!k && hits) {
@@ -201,7 +206,7 @@ static void stream_batch(const struct accel *acc, const struct ray *rays, struct
 						hits[base + idx[i + j]] = ph[j];
 					i += k;
 				} else {
-					uint8_t po[ACCEL_PACKET];
+					uint8_t po[ACCEL_ANY_PACKET];
 					accel_occluded_packet(acc, p, k, po);
 					for (int j = 0; j < k; j++)
 						occ[base + idx[i + j]] = po[j];

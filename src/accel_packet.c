@@ -29,19 +29,6 @@ static inline void ray8_octants(struct ray8 *x)
 	}
 }
 
-/* The same when all lanes share the octant: near / far planes (n*, f*) are
- * chosen once per node, the arithmetic per lane is unchanged. */
-static inline int box_hit8u(vf8 nx, vf8 fx, vf8 ny, vf8 fy, vf8 nz, vf8 fz, const struct ray8 *x, vf8 tmax, vf8 *tnear)
-{
-	vf8 x0 = vf8_fmsub_fast(nx, x->ix, x->qx), x1 = vf8_fmsub_fast(fx, x->ix, x->qx);
-	vf8 y0 = vf8_fmsub_fast(ny, x->iy, x->qy), y1 = vf8_fmsub_fast(fy, x->iy, x->qy);
-	vf8 z0 = vf8_fmsub_fast(nz, x->iz, x->qz), z1 = vf8_fmsub_fast(fz, x->iz, x->qz);
-	vf8 t0 = vf8_max(x0, vf8_max(y0, vf8_max(z0, x->tmin)));
-	vf8 t1 = vf8_min(x1, vf8_min(y1, vf8_min(z1, tmax)));
-	*tnear = t0;
-	return vm8_movemask(vf8_le(t0, t1));
-}
-
 struct entry8 { uint32_t ref, cnt; int mask; float t[ACCEL_PACKET]; };
 
 /* Pushes the children of n hit by some lane, in the node's order for the
@@ -528,7 +515,7 @@ static void intersect8(const struct accel *acc, const struct ray r[ACCEL_PACKET]
 {
 	STAT(rays, popcount8(lanes));
 	struct fpack P;
-	int active = packet_begin(acc, r, lanes, &P.x, &P.b.t);
+	int active = packet_begin8(acc, r, lanes, &P.x, &P.b.t);
 	P.b.u = vf8_set1(0.0f); P.b.v = vf8_set1(0.0f); P.b.p = vi8_set1(INT32_MAX);
 	if (frustum8_make(&P.x, active, &P.f)) {
 		P.active = active;
@@ -597,7 +584,7 @@ static int group_make(const struct accel *acc, const struct ray *r, int n, const
 		int left = n - ACCEL_PACKET * k, lanes = left >= ACCEL_PACKET ? 0xff : (1 << left) - 1;
 		const struct ray *q = left >= ACCEL_PACKET ? r + ACCEL_PACKET * k : tail;
 		struct fpack *P = &pk[k];
-		P->active = packet_begin(acc, q, lanes, &P->x, &P->b.t);
+		P->active = packet_begin8(acc, q, lanes, &P->x, &P->b.t);
 		P->b.u = vf8_set1(0.0f); P->b.v = vf8_set1(0.0f); P->b.p = vi8_set1(INT32_MAX);
 		P->reach = vf4_set1(-GL_INF);
 		if (!P->active)
@@ -650,7 +637,7 @@ void accel_intersect_packet(const struct accel *acc, const struct ray *r, int n,
 	struct hit ph[ACCEL_PACKET];
 	int full = n / ACCEL_PACKET * ACCEL_PACKET, tail = n - full;
 	if (tail)
-		packet_fill(r + full, tail, p);
+		packet_fill(r + full, tail, p, ACCEL_PACKET);
 	if (n > ACCEL_PACKET) {
 		struct fpack pk[ACCEL_GROUP / ACCEL_PACKET];
 		struct frustum8 f;

@@ -1,6 +1,7 @@
 /* accel_packet.h - internal to the packet kernels, accel_packet.c (closest
  * hit: lane by lane, frustum packets and groups) and accel_any.c (any hit):
- * the 8-ray form on the lanes of vf8, its box and leaf tests, and what both
+ * the 8-ray form on the lanes of vf8 and the 16-ray form on vf16 (one text
+ * for both, accel_packet_w.h), their box and leaf tests, and what both
  * loops share (hand-overs to the single-ray kernel, the scene's box, a
  * packet's start). */
 #ifndef GLINT_ACCEL_PACKET_H
@@ -20,75 +21,14 @@ static inline const struct ray1 *lane1(struct lanes1 *L, const struct ray r[ACCE
 	return &L->x[l];
 }
 
-/* ---- packets of 8 rays --------------------------------------------------- */
+/* ---- packets of 8 rays (and of 16 for AVX-512's any hit) ------------------ */
 
-/* 8 rays on the lanes of vf8: one instruction per 8 rays on AVX2, two 4-wide
- * halves elsewhere (which still decode each node's planes once for 8 rays). */
-struct ray8 {
-	vf8 ox, oy, oz, dx, dy, dz, ix, iy, iz, tmin;
-	vf8 qx, qy, qz;        /* o * (1/d): the slab test (accel_trav.h) */
-	vm8 nx, ny, nz;        /* lanes whose 1/d is negative on the axis */
-	int oct[ACCEL_PACKET]; /* ray8_octants: each lane's octant (closest hit only) */
-	int uni;               /* all in one octant (oct[0]): no per-lane plane select */
-};
-
-/* struct ray starts o.x o.y o.z tmin d.x d.y d.z tmax (checked below): two
- * 4-wide loads per ray and two transposes per 4 rays give the SoA packet. */
+/* struct ray starts o.x o.y o.z tmin d.x d.y d.z tmax: ray8_init / ray16_init
+ * load it as two 4-wide halves. */
 _Static_assert(sizeof(struct hit) == 16 && offsetof(struct hit, prim) == 4 && offsetof(struct hit, u) == 8 &&
 	       offsetof(struct hit, v) == 12, "struct hit: t, prim, u, v (best8_store writes 4 records at once)");
 _Static_assert(offsetof(struct ray, tmin) == 12 && offsetof(struct ray, d) == 16 &&
 	       offsetof(struct ray, tmax) == 28, "struct ray layout");
-
-static inline void ray8_init(struct ray8 *x, vf8 *tmax, const struct ray r[ACCEL_PACKET])
-{
-	vf4 o[2][4], d[2][4];
-	for (int h = 0; h < 2; h++) {
-		for (int i = 0; i < 4; i++) {
-			const float *b = (const float *)(const void *)&r[4 * h + i];
-			o[h][i] = vf4_loadu(b);
-			d[h][i] = vf4_loadu(b + 4);
-		}
-		vf4_transpose(&o[h][0], &o[h][1], &o[h][2], &o[h][3]);
-		vf4_transpose(&d[h][0], &d[h][1], &d[h][2], &d[h][3]);
-	}
-	x->ox = vf8_from4(o[0][0], o[1][0]); x->oy = vf8_from4(o[0][1], o[1][1]);
-	x->oz = vf8_from4(o[0][2], o[1][2]); x->tmin = vf8_from4(o[0][3], o[1][3]);
-	x->dx = vf8_from4(d[0][0], d[1][0]); x->dy = vf8_from4(d[0][1], d[1][1]);
-	x->dz = vf8_from4(d[0][2], d[1][2]); *tmax = vf8_from4(d[0][3], d[1][3]);
-	/* 1/d as accel_rayx_init computes it (IEEE division), signs from the sign bit */
-	vf8 one = vf8_set1(1.0f);
-	x->ix = vf8_div(one, x->dx); x->iy = vf8_div(one, x->dy); x->iz = vf8_div(one, x->dz);
-	x->qx = vf8_mul(x->ox, x->ix); x->qy = vf8_mul(x->oy, x->iy); x->qz = vf8_mul(x->oz, x->iz);
-	x->nx = vf8_signmask(x->ix); x->ny = vf8_signmask(x->iy); x->nz = vf8_signmask(x->iz);
-}
-
-/* One child box (its planes as splats) against the 8 rays: accel_box per
- * lane, near and far planes picked per lane by the sign of 1/d. */
-static inline int box_hit8(vf8 lx, vf8 hx, vf8 ly, vf8 hy, vf8 lz, vf8 hz, const struct ray8 *x, vf8 tmax, vf8 *tnear)
-{
-	vf8 x0 = vf8_fmsub_fast(vf8_select(x->nx, hx, lx), x->ix, x->qx);
-	vf8 x1 = vf8_fmsub_fast(vf8_select(x->nx, lx, hx), x->ix, x->qx);
-	vf8 y0 = vf8_fmsub_fast(vf8_select(x->ny, hy, ly), x->iy, x->qy);
-	vf8 y1 = vf8_fmsub_fast(vf8_select(x->ny, ly, hy), x->iy, x->qy);
-	vf8 z0 = vf8_fmsub_fast(vf8_select(x->nz, hz, lz), x->iz, x->qz);
-	vf8 z1 = vf8_fmsub_fast(vf8_select(x->nz, lz, hz), x->iz, x->qz);
-	vf8 t0 = vf8_max(x0, vf8_max(y0, vf8_max(z0, x->tmin)));
-	vf8 t1 = vf8_min(x1, vf8_min(y1, vf8_min(z1, tmax)));
-	*tnear = t0;
-	return vm8_movemask(vf8_le(t0, t1));
-}
-
-/* box_hit8 for a packet in one octant: each axis' near and far plane
- * already picked (the same planes box_hit8's selects give every lane). */
-static inline int box_near8(vf8 nx, vf8 fx, vf8 ny, vf8 fy, vf8 nz, vf8 fz, const struct ray8 *x, vf8 tmax)
-{
-	vf8 x0 = vf8_fmsub_fast(nx, x->ix, x->qx), x1 = vf8_fmsub_fast(fx, x->ix, x->qx);
-	vf8 y0 = vf8_fmsub_fast(ny, x->iy, x->qy), y1 = vf8_fmsub_fast(fy, x->iy, x->qy);
-	vf8 z0 = vf8_fmsub_fast(nz, x->iz, x->qz), z1 = vf8_fmsub_fast(fz, x->iz, x->qz);
-	vf8 t0 = vf8_max(x0, vf8_max(y0, vf8_max(z0, x->tmin)));
-	vf8 t1 = vf8_min(x1, vf8_min(y1, vf8_min(z1, tmax)));
-	return vm8_movemask(vf8_le(t0, t1));
-}
 
 /* A leaf's triangles in SoA form, F[k][j] = component k (v0 xyz, e1 xyz, e2
  * xyz) of triangle j: fleaf_group per group of a fast leaf, leaf_gather
@@ -114,14 +54,16 @@ static inline void leaf_soa_fill(const struct accel *acc, uint32_t ref, uint32_t
 		memcpy(L->F[k], buf + 4 * k, 4 * sizeof(float));
 }
 
-/* Triangle j of L against the 8 rays. */
-static inline int tri_vs8(const struct leaf_soa *L, uint32_t j, const struct ray8 *x, vf8 tmax,
-			  vf8 *t, vf8 *u, vf8 *v)
-{
-	return tri8_mt(vf8_set1(L->F[0][j]), vf8_set1(L->F[1][j]), vf8_set1(L->F[2][j]), vf8_set1(L->F[3][j]),
-		       vf8_set1(L->F[4][j]), vf8_set1(L->F[5][j]), vf8_set1(L->F[6][j]), vf8_set1(L->F[7][j]),
-		       vf8_set1(L->F[8][j]), x->ox, x->oy, x->oz, x->dx, x->dy, x->dz, x->tmin, tmax, t, u, v);
-}
+/* A vf8 / vf16 from consecutive vf4s (lane 0 of q[0] first). */
+static inline vf8 vf8_from4s(const vf4 q[2]) { return vf8_from4(q[0], q[1]); }
+static inline vf16 vf16_from4s(const vf4 q[4]) { return vf16_from8(vf8_from4(q[0], q[1]), vf8_from4(q[2], q[3])); }
+
+#define PW 8
+#include "accel_packet_w.h"
+#undef PW
+#define PW 16
+#include "accel_packet_w.h"
+#undef PW
 
 /* Where vf8 is two 4-wide halves (SSE, NEON: simd.h), packets hand a
  * subtree to the single-ray kernel, lane by lane, when one lane is left, or
@@ -157,32 +99,15 @@ static inline int tri_vs8(const struct leaf_soa *L, uint32_t j, const struct ray
  * inline function it cost intersect8 2% more instructions on aarch64 (gcc 12). */
 #define HANDOVER(left, ref) (PACKET_HANDOVER && ((left) == 1 || ((left) <= HANDOVER_LANES && !((ref) & BVH_LEAF))))
 
-/* Lanes whose ray meets the scene's (exact, padded) triangle bounds. */
-static inline int root_hit8(const struct accel *acc, const struct ray8 *x, vf8 tmax, vf8 *tn)
-{
-	box3 b = acc->bounds;
-	return box_hit8(vf8_set1(b.lo.x), vf8_set1(b.hi.x), vf8_set1(b.lo.y), vf8_set1(b.hi.y),
-			vf8_set1(b.lo.z), vf8_set1(b.hi.z), x, tmax, tn);
-}
-
 /* Lane-mask helpers by table (called once per packet stack pop). */
 static const int8_t popcount_tab[16] = { 0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4 };
 static inline int popcount8(int m) { return popcount_tab[m & 15] + popcount_tab[(m >> 4) & 15]; }
+static inline int popcount16(int m) { return popcount8(m) + popcount8(m >> 8); }
 
-/* The packet in SIMD form, its rays' tmax, and the lanes of `lanes` whose
- * ray meets the scene's bounds (the first active set). */
-static inline int packet_begin(const struct accel *acc, const struct ray r[ACCEL_PACKET], int lanes,
-			       struct ray8 *x, vf8 *tmax)
+/* A packet of w rays: r's n, lanes past n repeating r[0] (and never active). */
+static inline void packet_fill(const struct ray *r, int n, struct ray *p, int w)
 {
-	ray8_init(x, tmax, r);
-	vf8 tn;
-	return acc->nqnodes ? root_hit8(acc, x, *tmax, &tn) & lanes : 0;
-}
-
-/* The packet's rays, lanes past n repeating r[0] (and never active). */
-static inline void packet_fill(const struct ray *r, int n, struct ray p[ACCEL_PACKET])
-{
-	for (int i = 0; i < ACCEL_PACKET; i++)
+	for (int i = 0; i < w; i++)
 		p[i] = r[i < n ? i : 0];
 }
 

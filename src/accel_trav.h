@@ -37,6 +37,10 @@ extern _Thread_local struct accel_stats accel_tstats;
 #define WATERTIGHT 0
 #endif
 
+/* Rays in an any-hit packet (accel_any.c): 16 where vf16 is one register
+ * (AVX-512), else ACCEL_PACKET; streams form their shadow packets to it. */
+#define ACCEL_ANY_PACKET (GLINT_SIMD_NATIVE16 ? 16 : ACCEL_PACKET)
+
 /* ---- one ray, as the node test wants it ------------------------------------ */
 
 /* The slab test, in every kernel: t = p * (1/d) - o * (1/d) with the product
@@ -206,6 +210,7 @@ static inline int NAME(V v0x, V v0y, V v0z, V e1x, V e1y, V e1z, V e2x, V e2y, V
 }
 DEFINE_TRI_MT(tri4_mt, vf4, vm4)
 DEFINE_TRI_MT(tri8_mt, vf8, vm8)
+DEFINE_TRI_MT(tri16_mt, vf16, vm16)
 
 static inline const struct bvh_fleaf *fleaf(const struct accel *acc, uint32_t ref)
 {
@@ -274,9 +279,10 @@ static inline int group_lanes(uint32_t c, uint32_t g)
 	return k >= 4 ? 15 : (1 << k) - 1;
 }
 
-/* Lowest set bit of an 8-bit lane mask m != 0. */
+/* Lowest set bit of an 8-bit lane mask m != 0 (lowest16: of a 16-bit one). */
 static const int8_t lowest_tab[16] = { 3, 0, 1, 0, 2, 0, 1, 0, 3, 0, 1, 0, 2, 0, 1, 0 };
 static inline int lowest(int m) { return m & 15 ? lowest_tab[m & 15] : 4 + lowest_tab[(m >> 4) & 15]; }
+static inline int lowest16(int m) { return m & 255 ? lowest(m) : 8 + lowest(m >> 8); }
 
 /* Keeps the lanes j of m (results ta, ua, va[j] for triangle prim_index[first
  * + j]) that beat h. */

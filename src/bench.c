@@ -259,28 +259,28 @@ static void trace_single(const struct bench_job *j, uint32_t i)
 	}
 }
 
-/* A packet of rays by index (n <= ACCEL_PACKET). A full packet of
- * consecutive rays (packet mode) is traced where it lies, as an application
- * holding its rays in an array would call the kernels; others are gathered. */
+/* Rays by index (n <= ACCEL_GROUP) in one packet call. Consecutive rays
+ * (packet mode) are traced where they lie, as an application holding its
+ * rays in an array would call the kernels; others are gathered. */
 static void trace_packet(const struct bench_job *j, const uint32_t *idx, int n)
 {
-	int run = n == ACCEL_PACKET;
+	int run = 1;
 	for (int k = 1; run && k < n; k++)
 		run = idx[k] == idx[0] + (uint32_t)k;
-	struct ray r[ACCEL_PACKET];
+	struct ray r[ACCEL_GROUP];
 	const struct ray *p = j->rays + idx[0];
 	if (!run) {
-		for (int k = 0; k < ACCEL_PACKET; k++)   /* lanes past n repeat ray 0 (unused) */
-			r[k] = j->rays[idx[k < n ? k : 0]];
+		for (int k = 0; k < n; k++)
+			r[k] = j->rays[idx[k]];
 		p = r;
 	}
 	if (j->occluded) {
-		uint8_t o[ACCEL_PACKET];
+		uint8_t o[ACCEL_GROUP];
 		accel_occluded_packet(j->acc, p, n, o);
 		for (int k = 0; k < n; k++)
 			j->occ[idx[k]] = (uint8_t)(o[k] != 0);
 	} else {
-		struct hit h[ACCEL_PACKET];
+		struct hit h[ACCEL_GROUP];
 		accel_intersect_packet(j->acc, p, n, h);
 		for (int k = 0; k < n; k++) {
 			fix_miss(&h[k]);
@@ -346,10 +346,14 @@ static void run_chunk(const struct bench_job *j, uint32_t c)
 	if (j->mode == MODE_SINGLE) {
 		for (uint32_t i = lo; i < hi; i++)
 			trace_single(j, i);
-	} else if (j->mode == MODE_PACKET) {   /* consecutive rays, ACCEL_PACKET at a time */
-		for (uint32_t i = lo; i < hi; i += ACCEL_PACKET) {
-			uint32_t idx[ACCEL_PACKET], k = 0;
-			for (; k < ACCEL_PACKET && i + k < hi; k++)
+	} else if (j->mode == MODE_PACKET) {
+		/* consecutive rays: closest hit a packet (ACCEL_PACKET) at a time,
+		 * any hit ACCEL_GROUP at a time, which the kernel cuts into packets
+		 * of its own width (16 rays with AVX-512, else 8: accel.h) */
+		uint32_t step = j->occluded ? ACCEL_GROUP : ACCEL_PACKET;
+		for (uint32_t i = lo; i < hi; i += step) {
+			uint32_t idx[ACCEL_GROUP], k = 0;
+			for (; k < step && i + k < hi; k++)
 				idx[k] = i + k;
 			trace_packet(j, idx, (int)k);
 		}

@@ -52,11 +52,16 @@ static void odd_rays(const struct scene *s)
 				r->o = v3_make(1e5f, -1e5f, 1e5f);
 			want[i] = (uint8_t)(accel_occluded(&ta.acc, r) != 0);
 		}
-		for (int i = 0; i < N; i += 8)
-			accel_occluded_packet(&ta.acc, &rays[i], 8, &got[i]);
-		int bad = occ_differ(got, want, N);
-		T_CHECK(bad == 0, "odd rays, %s packets: %d of %d lanes differ from accel_occluded",
-			accel_layout_name(lay[l]), bad, N);
+		/* 8 rays a call, and 16 (a whole packet where vf16 is one register) */
+		for (int w = 8; w <= 16; w += 8) {
+			memset(got, 0xAB, sizeof got);
+			for (int i = 0; i < N; i += w)
+				accel_occluded_packet(&ta.acc, &rays[i], w, &got[i]);
+			int bad = occ_differ(got, want, N);
+			T_CHECK(bad == 0, "odd rays, %s packets of %d: %d of %d lanes differ from accel_occluded",
+				accel_layout_name(lay[l]), w, bad, N);
+		}
+		int bad;
 		memset(got, 0xAB, sizeof got);
 		accel_occluded_stream_mode(&ta.acc, rays, got, N, ACCEL_MODE_PACKET);
 		bad = occ_differ(got, want, N);

@@ -608,6 +608,82 @@ static void check_wide8(void)
 	T_CHECK(bad_k == 0, "u16x8_compact: %d of 256 masks wrong", bad_k);
 }
 
+/* --- 16 lanes: each vf16 op against its vf4 op on the four quarters -------- */
+
+/* op4 on the quarters q of x and y into r */
+#define QUARTERS(r, op4, x, y) \
+	for (int q_ = 0; q_ < 4; q_++) \
+		vf4_storeu((r) + 4 * q_, op4(vf4_loadu((x) + 4 * q_), vf4_loadu((y) + 4 * q_)))
+
+static void check_wide16(void)
+{
+	int bad_f = 0, bad_c = 0, bad_m = 0, bad_x = 0;
+	for (int it = 0; it < N_ITER; it++) {
+		float a[16], b[16], c[16], r16[16], r4[16];
+		for (int i = 0; i < 16; i++) {
+			a[i] = gen_float();
+			b[i] = (rnd32() & 3) == 0 ? a[i] : gen_float();
+		}
+		for (int i = 0; i < 16; i++)
+			c[i] = b[15 - i];
+		vf16 A = vf16_loadu(a), B = vf16_loadu(b), C = vf16_loadu(c);
+#define F16(op16, op4) vf16_storeu(r16, op16(A, B)); QUARTERS(r4, op4, a, b); bad_f += same_lanes(r16, r4, 16);
+		F16(vf16_add, vf4_add) F16(vf16_sub, vf4_sub) F16(vf16_mul, vf4_mul)
+		F16(vf16_div, vf4_div) F16(vf16_min, vf4_min) F16(vf16_max, vf4_max)
+#undef F16
+		vf16_storeu(r16, vf16_fmadd_fast(A, B, C));
+		for (int q = 0; q < 4; q++)
+			vf4_storeu(r4 + 4 * q, vf4_fmadd_fast(vf4_loadu(a + 4 * q), vf4_loadu(b + 4 * q), vf4_loadu(c + 4 * q)));
+		bad_f += same_lanes(r16, r4, 16);
+		vf16_storeu(r16, vf16_fmsub_fast(A, B, C));
+		for (int q = 0; q < 4; q++)
+			vf4_storeu(r4 + 4 * q, vf4_fmsub_fast(vf4_loadu(a + 4 * q), vf4_loadu(b + 4 * q), vf4_loadu(c + 4 * q)));
+		bad_f += same_lanes(r16, r4, 16);
+#define C16(op16, op4) { int w_ = 0; for (int q = 0; q < 4; q++) \
+			w_ |= vm4_movemask(op4(vf4_loadu(a + 4 * q), vf4_loadu(b + 4 * q))) << 4 * q; \
+		bad_c += vm16_movemask(op16(A, B)) != w_; }
+		C16(vf16_lt, vf4_lt) C16(vf16_le, vf4_le) C16(vf16_gt, vf4_gt)
+		C16(vf16_ge, vf4_ge) C16(vf16_eq, vf4_eq) C16(vf16_ne, vf4_ne)
+#undef C16
+		int sign = 0;
+		for (int i = 0; i < 16; i++)
+			sign |= (int)(fbits(a[i]) >> 31) << i;
+		bad_c += vm16_movemask(vf16_signmask(A)) != sign;
+		int x = (int)(rnd32() & 0xffff), y = (int)(rnd32() & 0xffff);
+		vm16 mx = vm16_from_bits(x), my = vm16_from_bits(y);
+		bad_m += vm16_movemask(mx) != x;
+		bad_m += vm16_movemask(vm16_and(mx, my)) != (x & y);
+		bad_m += vm16_movemask(vm16_or(mx, my)) != (x | y);
+		bad_m += vm16_movemask(vm16_andnot(mx, my)) != (x & ~y & 0xffff);
+		vf16_storeu(r16, vf16_select(mx, A, B));
+		for (int i = 0; i < 16; i++)
+			r4[i] = (x >> i) & 1 ? a[i] : b[i];
+		bad_m += same_lanes(r16, r4, 16);
+		/* halves, splats, set1 */
+		vf8_storeu(r16, vf16_lo(A)); vf8_storeu(r16 + 8, vf16_hi(A));
+		bad_x += same_lanes(r16, a, 16);
+		vf16_storeu(r16, vf16_from8(vf8_loadu(b), vf8_loadu(b + 8)));
+		bad_x += same_lanes(r16, b, 16);
+		vf4 al = vf4_loadu(a);
+		vf16 s4[4] = { vf16_splat4(al, 0), vf16_splat4(al, 1), vf16_splat4(al, 2), vf16_splat4(al, 3) };
+		for (int l = 0; l < 4; l++) {
+			vf16_storeu(r16, s4[l]);
+			for (int i = 0; i < 16; i++)
+				r4[i] = a[l];
+			bad_x += same_lanes(r16, r4, 16);
+		}
+		vf16_storeu(r16, vf16_set1(b[11]));
+		for (int i = 0; i < 16; i++)
+			r4[i] = b[11];
+		bad_x += same_lanes(r16, r4, 16);
+	}
+	T_CHECK(bad_f == 0, "vf16 arithmetic: %d lanes differ from vf4 on the quarters", bad_f);
+	T_CHECK(bad_c == 0, "vf16 compares and signmask: %d masks differ", bad_c);
+	T_CHECK(bad_m == 0, "vm16 masks and vf16_select: %d differ", bad_m);
+	T_CHECK(bad_x == 0, "vf16 halves, splat4, set1: %d lanes differ", bad_x);
+}
+#undef QUARTERS
+
 int main(void)
 {
 	printf("# simd backend: %s\n", GLINT_SIMD_NAME);
@@ -640,6 +716,7 @@ int main(void)
 	check_horizontal();
 	check_fast();
 	check_wide8();
+	check_wide16();
 
 	/* madd is not fused: (1+2^-12)^2 - (1+2^-11) rounds the product first. */
 	float x = 1.0f + ldexpf(1.0f, -12);
