@@ -309,28 +309,34 @@ static enum accel_mode stream_mode(int mode) { return mode == MODE_BLOCK ? ACCEL
 _Static_assert(ACCEL_GROUP == 8 * 8, "trace_block: an 8x8 block is one group");
 static void trace_block(const struct bench_job *j, uint32_t x0, uint32_t y0, int whole)
 {
-	uint32_t w = (uint32_t)j->w, h = (uint32_t)j->h, idx[ACCEL_GROUP], k = 0;
-	for (uint32_t ty = y0; ty < y0 + 8 && ty < h; ty += 2)
-		for (uint32_t tx = x0; tx < x0 + 8 && tx < w; tx += 4) {
-			uint32_t first = k;
-			for (uint32_t y = ty; y < ty + 2 && y < h; y++)
-				for (uint32_t x = tx; x < tx + 4 && x < w; x++)
-					idx[k++] = y * w + x;
-			if (!whole) {
-				trace_packet(j, idx + first, (int)(k - first));
-				k = first;
+	uint32_t w = (uint32_t)j->w, h = (uint32_t)j->h;
+	if (!whole) {
+		for (uint32_t ty = y0; ty < y0 + 8 && ty < h; ty += 2)
+			for (uint32_t tx = x0; tx < x0 + 8 && tx < w; tx += 4) {
+				uint32_t idx[ACCEL_PACKET], k = 0;
+				for (uint32_t y = ty; y < ty + 2 && y < h; y++)
+					for (uint32_t x = tx; x < tx + 4 && x < w; x++)
+						idx[k++] = y * w + x;
+				trace_packet(j, idx, (int)k);
 			}
-		}
-	if (!whole)
 		return;
+	}
+	/* tile t = 2 * (ty - y0) / 2 + (tx - x0) / 4 holds its two rows of 4 at
+	 * 8t and 8t + 4: each row one copy in, one copy out */
 	struct ray r[ACCEL_GROUP];
 	struct hit hh[ACCEL_GROUP];
-	for (uint32_t q = 0; q < ACCEL_GROUP; q++)
-		r[q] = j->rays[idx[q]];
+	for (uint32_t t = 0; t < 8; t++) {
+		size_t at = (size_t)(y0 + 2 * (t / 2)) * w + x0 + 4 * (t % 2);
+		memcpy(&r[8 * t], &j->rays[at], 4 * sizeof *r);
+		memcpy(&r[8 * t + 4], &j->rays[at + w], 4 * sizeof *r);
+	}
 	accel_intersect_packet(j->acc, r, ACCEL_GROUP, hh);
-	for (uint32_t q = 0; q < ACCEL_GROUP; q++) {
+	for (uint32_t q = 0; q < ACCEL_GROUP; q++)
 		fix_miss(&hh[q]);
-		j->hits[idx[q]] = hh[q];
+	for (uint32_t t = 0; t < 8; t++) {
+		size_t at = (size_t)(y0 + 2 * (t / 2)) * w + x0 + 4 * (t % 2);
+		memcpy(&j->hits[at], &hh[8 * t], 4 * sizeof *hh);
+		memcpy(&j->hits[at + w], &hh[8 * t + 4], 4 * sizeof *hh);
 	}
 }
 
