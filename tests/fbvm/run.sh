@@ -79,20 +79,23 @@ scene=scenes/default.scn
 size=320x200
 args=(--size $size --spp 2 --quiet -j 1)
 
-# prepare ARCH CROSS EMU: static glint and init, initramfs images, reference
+# prepare ARCH CROSS EMU SIMD: static glint and init, initramfs images,
+# reference. x86_64 builds SIMD=sse: the host's native build may use AVX-512,
+# which QEMU's emulated CPU (-cpu max under TCG) does not have.
 prepare() {
-	local arch=$1 cross=$2 emu=$3 dir=$cache/$1
+	local arch=$1 cross=$2 emu=$3 simd=$4 dir=$cache/$1
+	local bin=$dir/build${simd:+-$simd}   # its own folder: make does not track flags
 	mkdir -p "$dir"
-	make -s -j2 CROSS_COMPILE="$cross" BUILD="build/fbvm/$arch/build" LDFLAGS=-static \
-		"build/fbvm/$arch/build/glint" || { echo "static glint build"; return 1; }
+	make -s -j2 CROSS_COMPILE="$cross" ${simd:+SIMD=$simd} BUILD="$bin" LDFLAGS=-static "$bin/glint" ||
+		{ echo "static glint build"; return 1; }
 	"${cross}gcc" -std=c11 -O2 -Wall -static -o "$dir/init" tests/fbvm/init.c || { echo "init build"; return 1; }
 	printf '%s\n' "${args[@]}" -o /tmp/x.ppm > "$dir/args"
-	local base=(init="$dir/init:755" glint="$dir/build/glint:755" scene.scn="$scene" args="$dir/args")
+	local base=(init="$dir/init:755" glint="$bin/glint:755" scene.scn="$scene" args="$dir/args")
 	local mods=(modules="$kdir/bochs.list")
 	for m in "$kdir"/m*.ko; do mods+=("$(basename "$m")=$m"); done
 	python3 tests/fbvm/mkcpio.py "$dir/initrd.gz" "${base[@]}" &&
 		python3 tests/fbvm/mkcpio.py "$dir/initrd-bochs.gz" "${base[@]}" "${mods[@]}" || { echo "initramfs"; return 1; }
-	$emu "$dir/build/glint" $scene "${args[@]}" -o "$dir/ref.ppm" || { echo "host render"; return 1; }
+	$emu "$bin/glint" $scene "${args[@]}" -o "$dir/ref.ppm" || { echo "host render"; return 1; }
 }
 
 # boot ARCH MODE WHAT: one VM run and its checks
@@ -163,7 +166,7 @@ if need_qemu qemu-system-x86_64 qemu-system-x86; then
 	# a kernel that cannot be fetched is outside the project: skip, not fail
 	if ! msg=$(kernel amd64); then
 		skip "x86_64 VM: no kernel to boot: $msg"
-	elif kernel amd64 && msg=$(prepare amd64 "" ""); then
+	elif kernel amd64 && msg=$(prepare amd64 "" "" sse); then
 		echo "kernel: $(basename "$kdir")"
 		boot amd64 0x318 "x86_64 1024x768 24-bit VESA"
 		boot amd64 0x317 "x86_64 1024x768 RGB565 VESA"
@@ -179,7 +182,7 @@ if ! have aarch64-linux-gnu-gcc || ! have qemu-aarch64; then
 elif need_qemu qemu-system-aarch64 qemu-system-arm; then
 	if ! msg=$(kernel arm64); then
 		skip "aarch64 VM: no kernel to boot: $msg"
-	elif kernel arm64 && msg=$(prepare arm64 aarch64-linux-gnu- qemu-aarch64); then
+	elif kernel arm64 && msg=$(prepare arm64 aarch64-linux-gnu- qemu-aarch64 ""); then
 		echo "kernel: $(basename "$kdir")"
 		boot arm64 bochs "aarch64 virt bochs-display DRM fbdev, double-buffered"
 	else
