@@ -48,7 +48,7 @@ static inline int rays_tame(const struct ANY_(ray, ) *x)
 	return ANY_(vm, _movemask)(ANY_(vm, _and)(f, q));
 }
 
-/* Triangle j of fast leaf l against the 8 rays, straight from the leaf's
+/* Triangle j of fast leaf l against the packet's rays, straight from the leaf's
  * table: each vertex one 4-wide load (the table's trailing zero covers the
  * last), e1 and e2 subtracted 4-wide (geom_tri's subtractions, lane by
  * lane), then splat. Scalar loads and subtractions, as gcc made of 8-wide
