@@ -12,7 +12,8 @@
 #    test (Mrays/s; > 1 means glint is faster), the BVH sizes and build times,
 #    and the checksums of both against BENCH.md's published ones.
 # 3. Callgrind instructions per ray (x86 only; valgrind does not run ARM
-#    binaries here) of the build given (AVX2 or SSE), SIMD=sse and SIMD=scalar on the teapot
+#    binaries here) of the build given (AVX2 or SSE; SIMD=avx2 for an AVX-512 one, which valgrind
+#    cannot decode), SIMD=sse and SIMD=scalar on the teapot
 #    (BENCH_ICOUNT_SIZE squared rays), per set and mode, from the inclusive cost of the per-set
 #    worker functions bench_worker_primary/bounce/shadow.
 #
