@@ -204,23 +204,11 @@ static void occluded_lanes(const struct accel *acc, const struct ray r[ANY_LANES
 		const struct planes6 *p = node_planes(acc, ref, &tmp);
 		int m[4], any = 0;
 		STAT(nodes, 1);
-		vfa tn;
-		if (oct >= 0) {
-			const float *nx = oct & 1 ? p->hx : p->lx, *fx = oct & 1 ? p->lx : p->hx;
-			const float *ny = oct & 2 ? p->hy : p->ly, *fy = oct & 2 ? p->ly : p->hy;
-			const float *nz = oct & 4 ? p->hz : p->lz, *fz = oct & 4 ? p->lz : p->hz;
-			for (int c = 0; c < 4; c++) {
-				m[c] = ANY_(box_hit, u)(VA(set1)(nx[c]), VA(set1)(fx[c]), VA(set1)(ny[c]), VA(set1)(fy[c]),
-							VA(set1)(nz[c]), VA(set1)(fz[c]), &x, tmax, &tn) & active;
-				any |= m[c];
-			}
-		} else {
-			for (int c = 0; c < 4; c++) {
-				m[c] = ANY_(box_hit, )(VA(set1)(p->lx[c]), VA(set1)(p->hx[c]), VA(set1)(p->ly[c]),
-						       VA(set1)(p->hy[c]), VA(set1)(p->lz[c]), VA(set1)(p->hz[c]), &x, tmax,
-						       &tn) & active;
-				any |= m[c];
-			}
+		vfa tn[4];
+		ANY_(node_hit, )(p, oct, &x, tmax, m, tn);
+		for (int c = 0; c < 4; c++) {
+			m[c] &= active;
+			any |= m[c];
 		}
 		if (!any) {
 			active = 0;

@@ -67,19 +67,7 @@ static inline int children8(const struct accel *acc, uint32_t ref, const struct 
 	struct planes6 tmp;
 	const struct planes6 *p = node_planes(acc, ref, &tmp);
 	int valid = child_mask(n);
-	if (x->uni) {
-		int o = x->oct[0];
-		const float *nx = o & 1 ? p->hx : p->lx, *fx = o & 1 ? p->lx : p->hx;
-		const float *ny = o & 2 ? p->hy : p->ly, *fy = o & 2 ? p->ly : p->hy;
-		const float *nz = o & 4 ? p->hz : p->lz, *fz = o & 4 ? p->lz : p->hz;
-		for (int c = 0; c < 4; c++)
-			m[c] = box_hit8u(vf8_set1(nx[c]), vf8_set1(fx[c]), vf8_set1(ny[c]), vf8_set1(fy[c]),
-					 vf8_set1(nz[c]), vf8_set1(fz[c]), x, tmax, &tn[c]);
-	} else {
-		for (int c = 0; c < 4; c++)
-			m[c] = box_hit8(vf8_set1(p->lx[c]), vf8_set1(p->hx[c]), vf8_set1(p->ly[c]), vf8_set1(p->hy[c]),
-					vf8_set1(p->lz[c]), vf8_set1(p->hz[c]), x, tmax, &tn[c]);
-	}
+	node_hit8(p, x->uni ? x->oct[0] : -1, x, tmax, m, tn);
 	/* branch-free: a child slot that is empty gets no lane */
 	m[0] &= active & -(valid & 1);
 	m[1] &= active & -((valid >> 1) & 1);

@@ -54,25 +54,8 @@ static inline void PW_(ray, _init)(struct PW_(ray, ) *x, VT *tmax, const struct 
 	x->nx = VW(signmask)(x->ix); x->ny = VW(signmask)(x->iy); x->nz = VW(signmask)(x->iz);
 }
 
-/* One child box (its planes as splats) against the PW rays: accel_box per
- * lane, near and far planes picked per lane by the sign of 1/d. */
-static inline int PW_(box_hit, )(VT lx, VT hx, VT ly, VT hy, VT lz, VT hz, const struct PW_(ray, ) *x, VT tmax,
-				 VT *tnear)
-{
-	VT x0 = VW(fmsub_fast)(VW(select)(x->nx, hx, lx), x->ix, x->qx);
-	VT x1 = VW(fmsub_fast)(VW(select)(x->nx, lx, hx), x->ix, x->qx);
-	VT y0 = VW(fmsub_fast)(VW(select)(x->ny, hy, ly), x->iy, x->qy);
-	VT y1 = VW(fmsub_fast)(VW(select)(x->ny, ly, hy), x->iy, x->qy);
-	VT z0 = VW(fmsub_fast)(VW(select)(x->nz, hz, lz), x->iz, x->qz);
-	VT z1 = VW(fmsub_fast)(VW(select)(x->nz, lz, hz), x->iz, x->qz);
-	VT t0 = VW(max)(x0, VW(max)(y0, VW(max)(z0, x->tmin)));
-	VT t1 = VW(min)(x1, VW(min)(y1, VW(min)(z1, tmax)));
-	*tnear = t0;
-	return PW_(vm, _movemask)(VW(le)(t0, t1));
-}
-
-/* The same when all lanes share the octant: near / far planes (n*, f*) are
- * chosen once per node, the arithmetic per lane is unchanged. */
+/* One child box against the PW rays when all lanes share the octant: each
+ * axis' near and far planes (n*, f*, as splats) are picked once per node. */
 static inline int PW_(box_hit, u)(VT nx, VT fx, VT ny, VT fy, VT nz, VT fz, const struct PW_(ray, ) *x, VT tmax,
 				  VT *tnear)
 {
@@ -83,6 +66,38 @@ static inline int PW_(box_hit, u)(VT nx, VT fx, VT ny, VT fy, VT nz, VT fz, cons
 	VT t1 = VW(min)(x1, VW(min)(y1, VW(min)(z1, tmax)));
 	*tnear = t0;
 	return PW_(vm, _movemask)(VW(le)(t0, t1));
+}
+
+/* The same box for any lanes (accel_box per lane): near and far planes
+ * picked per lane by the sign of 1/d. */
+static inline int PW_(box_hit, )(VT lx, VT hx, VT ly, VT hy, VT lz, VT hz, const struct PW_(ray, ) *x, VT tmax,
+				 VT *tnear)
+{
+	return PW_(box_hit, u)(VW(select)(x->nx, hx, lx), VW(select)(x->nx, lx, hx), VW(select)(x->ny, hy, ly),
+			       VW(select)(x->ny, ly, hy), VW(select)(x->nz, hz, lz), VW(select)(x->nz, lz, hz), x,
+			       tmax, tnear);
+}
+
+/* A node's four children (planes p) against the PW rays: m[c] the lanes
+ * that hit child c, tn[c] their entry distances. oct >= 0: every lane is in
+ * octant oct (bit k: 1/d negative on axis k), whose planes are picked by
+ * row once for the node; -1: picked lane by lane. Empty slots are inverted
+ * infinite boxes (planes_all), left to the caller. */
+static inline void PW_(node_hit, )(const struct planes6 *p, int oct, const struct PW_(ray, ) *x, VT tmax, int m[4],
+				   VT tn[4])
+{
+	if (oct >= 0) {
+		const float *nx = oct & 1 ? p->hx : p->lx, *fx = oct & 1 ? p->lx : p->hx;
+		const float *ny = oct & 2 ? p->hy : p->ly, *fy = oct & 2 ? p->ly : p->hy;
+		const float *nz = oct & 4 ? p->hz : p->lz, *fz = oct & 4 ? p->lz : p->hz;
+		for (int c = 0; c < 4; c++)
+			m[c] = PW_(box_hit, u)(VW(set1)(nx[c]), VW(set1)(fx[c]), VW(set1)(ny[c]), VW(set1)(fy[c]),
+					       VW(set1)(nz[c]), VW(set1)(fz[c]), x, tmax, &tn[c]);
+	} else {
+		for (int c = 0; c < 4; c++)
+			m[c] = PW_(box_hit, )(VW(set1)(p->lx[c]), VW(set1)(p->hx[c]), VW(set1)(p->ly[c]),
+					      VW(set1)(p->hy[c]), VW(set1)(p->lz[c]), VW(set1)(p->hz[c]), x, tmax, &tn[c]);
+	}
 }
 
 /* Triangle j of L against the PW rays. */

@@ -325,18 +325,18 @@ static void trace_block(const struct bench_job *j, uint32_t x0, uint32_t y0, int
 	 * 8t and 8t + 4: each row one copy in, one copy out */
 	struct ray r[ACCEL_GROUP];
 	struct hit hh[ACCEL_GROUP];
+	size_t at[8];   /* tile t's first pixel */
 	for (uint32_t t = 0; t < 8; t++) {
-		size_t at = (size_t)(y0 + 2 * (t / 2)) * w + x0 + 4 * (t % 2);
-		memcpy(&r[8 * t], &j->rays[at], 4 * sizeof *r);
-		memcpy(&r[8 * t + 4], &j->rays[at + w], 4 * sizeof *r);
+		at[t] = (size_t)(y0 + 2 * (t / 2)) * w + x0 + 4 * (t % 2);
+		memcpy(&r[8 * t], &j->rays[at[t]], 4 * sizeof *r);
+		memcpy(&r[8 * t + 4], &j->rays[at[t] + w], 4 * sizeof *r);
 	}
 	accel_intersect_packet(j->acc, r, ACCEL_GROUP, hh);
 	for (uint32_t q = 0; q < ACCEL_GROUP; q++)
 		fix_miss(&hh[q]);
 	for (uint32_t t = 0; t < 8; t++) {
-		size_t at = (size_t)(y0 + 2 * (t / 2)) * w + x0 + 4 * (t % 2);
-		memcpy(&j->hits[at], &hh[8 * t], 4 * sizeof *hh);
-		memcpy(&j->hits[at + w], &hh[8 * t + 4], 4 * sizeof *hh);
+		memcpy(&j->hits[at[t]], &hh[8 * t], 4 * sizeof *hh);
+		memcpy(&j->hits[at[t] + w], &hh[8 * t + 4], 4 * sizeof *hh);
 	}
 }
 
