@@ -70,8 +70,8 @@ void plat_printf(const char *fmt, ...)
 	;
 int plat_stderr_is_tty(void);
 
-/* --- Added for issue 5 (platform helper): PNG, binary reads, signals,
- * progress. The framebuffer sink is in platform/fb.h. --- */
+/* --- Images, binary reads, signals, progress. The framebuffer sink is in
+ * platform/fb.h. --- */
 
 /* Linear radiance to 8-bit sRGB (IEC 61966-2-1), clamped; shared by PPM, PNG
  * and the framebuffer so every 8-bit sink agrees byte for byte. */

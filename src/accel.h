@@ -12,8 +12,9 @@
  *
  * Structure (bvh.h has the build): a binned-SAH binary tree is built in
  * scratch, collapsed to 4-wide nodes with 8-bit quantized child boxes (64 B),
- * leaves of up to 4 triangles. Analytic shapes (scene->shapes, a handful) are
- * not in the tree: every query tests them linearly after the triangles.
+ * leaves of up to 8 triangles (ACCEL_FAST) or 4 (ACCEL_COMPACT). Analytic
+ * shapes (scene->shapes, a handful) are not in the tree: every query tests
+ * them linearly after the triangles.
  *
  * Layouts (accel_build_layout; the CLI's --bvh fast|compact|ref):
  *   ACCEL_FAST     leaves of up to 8 triangles with a leaf-local table of

@@ -1,6 +1,6 @@
 /* accel_ref.c - the reference traversal: the binary tree, one ray, scalar,
  * near child first (as in pbrt's BVHAccel), kept simple on purpose. The
- * 4-wide traversal in accel.c is tested against it and against brute force. */
+ * 4-wide traversal in accel_trav.c is tested against it and against brute force. */
 #include "accel_int.h"
 
 int accel_ref_intersect(const struct accel *acc, const struct ray *r, struct hit *h)

@@ -7,7 +7,7 @@
  * every whole pass the image is resolved into `image`, so an interrupt or an
  * exhausted time budget leaves the last whole pass there.
  *
- *   struct render_opts o; render_opts_default(&o);
+ *   struct render_opts o; render_opts_default(&o, width, height);
  *   render_run(&ctx, &o, &film, image, &stats, &err);
  */
 #ifndef GLINT_RENDER_H
