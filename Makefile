@@ -10,7 +10,9 @@
 #                                             the last of them this CPU runs
 #   make SAN=address,undefined                sanitizer build
 #   make PNG=1                                PNG through libpng (pkg-config)
-#   make run | test | check | bench | install PREFIX=/usr/local DESTDIR=
+#   make STATIC=1                             a static binary, one file for a board
+#   make CROSS_COMPILE=riscv64-linux-gnu-     riscv64 (scalar: RVV is not used)
+#   make run | test | check | bench | install (stripped) | uninstall PREFIX=/usr/local DESTDIR=
 #
 # Each configuration builds into its own folder, build/<triplet>-<simd>[-san].
 
@@ -43,7 +45,14 @@ endif
 
 ARCH_FLAGS :=
 ifneq ($(filter arm%,$(MACHINE)),)
+# NEON builds need the NEON unit; the scalar build is for any armv7-a core
+# with the VFPv3-D16 floating point every hard-float board has (Cortex-A9
+# without NEON, Tegra 2, many Marvell parts): no NEON instruction in it
+ifeq ($(SIMD),neon)
 ARCH_FLAGS += -march=armv7-a -mfpu=neon -mfloat-abi=hard
+else
+ARCH_FLAGS += -march=armv7-a -mfpu=vfpv3-d16 -mfloat-abi=hard
+endif
 endif
 ifeq ($(SIMD),sse)
 ifneq ($(filter x86_64% i686% i386%,$(MACHINE)),)
@@ -77,6 +86,11 @@ SUFFIX := -san
 endif
 
 LDLIBS := -lm -lpthread
+# STATIC=1: one self-contained file to copy to a board
+ifeq ($(STATIC),1)
+LDFLAGS += -static
+SUFFIX := $(SUFFIX)-static
+endif
 ifeq ($(PNG),1)
 CPPFLAGS += -DGLINT_LIBPNG=1 $(shell pkg-config --cflags libpng)
 LDLIBS += $(shell pkg-config --libs libpng)
@@ -106,9 +120,9 @@ SHARED ?= $(abspath ../shared)
 SCENE ?= scenes/default.scn
 OUT ?= glint.ppm
 
-.PHONY: all run test check tests bench chart install clean print-build
+.PHONY: all run test check tests bench chart install install-strip uninstall clean print-build
 all: $(BUILD)/glint
-ifeq ($(CROSS_COMPILE)$(SAN)$(PNG),)
+ifeq ($(CROSS_COMPILE)$(SAN)$(PNG)$(STATIC),)
 ifeq ($(SIMD),$(SIMD_DEFAULT))
 all: glint
 glint: $(BUILD)/glint
@@ -173,11 +187,22 @@ bench: all
 chart: all
 	tests/chart.sh $(BUILD)/glint
 
+# install strips the binary (GNU's install-strip convention; its debug
+# information is 6x the code): INSTALL_STRIP=0 keeps it. STRIP follows
+# CROSS_COMPILE so a cross build strips with its own binutils.
+STRIP ?= $(CROSS_COMPILE)strip
+INSTALL_STRIP ?= 1
 install: all
 	install -d $(DESTDIR)$(PREFIX)/bin
 	install -m 755 $(BUILD)/glint $(DESTDIR)$(PREFIX)/bin/glint
+	$(if $(filter 1,$(INSTALL_STRIP)),$(STRIP) $(DESTDIR)$(PREFIX)/bin/glint)
 	install -d $(DESTDIR)$(PREFIX)/share/man/man1
 	install -m 644 src/glint.1 $(DESTDIR)$(PREFIX)/share/man/man1/glint.1
+
+install-strip: install
+
+uninstall:
+	rm -f $(DESTDIR)$(PREFIX)/bin/glint $(DESTDIR)$(PREFIX)/share/man/man1/glint.1
 
 clean:
 	rm -rf build glint
