@@ -27,6 +27,11 @@
 
 #define GLINT_VERSION "0.1.0"
 
+/* The most samples a pixel takes: the --spp limit, and the count a render
+ * with --time and no --spp aims at, so that the budget, not the scene's spp
+ * line, decides when it stops. */
+#define SPP_UNTIL_TIME (1 << 24)
+
 static const char usage_text[] =
 	"usage: glint [options] SCENE          render a .scn scene or an .obj model\n"
 	"       glint bench MESH.obj [options]  benchmark ray tracing (glint bench --help)\n"
@@ -48,7 +53,8 @@ static const char usage_text[] =
 	"  --filter F          pixel filter: box (default: a pixel is radiance), tent, gauss\n"
 	"  --seed N            sampler seed (default 1)\n"
 	"  -j N                worker threads (default: online CPUs)\n"
-	"  --time SECONDS      stop at a wall-clock budget (whole passes)\n"
+	"  --time SECONDS      render until a wall-clock budget is spent (whole passes);\n"
+	"                      with --spp, until either is reached\n"
 	"  --mem SIZE          memory budget, e.g. 64M (default: what the scene needs)\n"
 	"  --bvh L             BVH leaf layout: fast (precomputed triangles), compact\n"
 	"                      (indices into the mesh), ref (binary tree, the reference)\n"
@@ -175,7 +181,7 @@ static int parse_args(int argc, char **argv, struct options *o, struct rt_err *e
 					return usage_err(e, "--size wants WxH with 1..16384 each, got", v);
 				o->width = (int)w, o->height = (int)h;
 			} else if (!strcmp(a, "--spp")) {
-				if (parse_int(v, 1, 1 << 24, &o->spp))
+				if (parse_int(v, 1, SPP_UNTIL_TIME, &o->spp))
 					return usage_err(e, "--spp wants a count >= 1, got", v);
 			} else if (!strcmp(a, "--depth")) {
 				if (parse_int(v, 1, 1024, &o->depth))
@@ -342,6 +348,7 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 		goto out;
 	if (o.width) s.width = o.width, s.height = o.height;
 	if (o.spp) s.spp = o.spp;
+	else if (o.time_budget > 0.0) s.spp = SPP_UNTIL_TIME;   /* --time alone: the clock governs */
 	if (o.depth) s.max_depth = o.depth;
 	if (o.method == ITG_AUTO)
 		o.method = itg_method_auto(&s);   /* never light tracing, so the plan holds */

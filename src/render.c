@@ -41,6 +41,7 @@ struct job {
 	atomic_flag cb_lock;
 	atomic_ullong samples;
 	atomic_ullong rays;
+	double start, budget;    /* plat_now() at the start; the time budget (0: none) */
 };
 
 static int pixel_done(const struct render_opts *o, const struct film *f, size_t i)
@@ -186,6 +187,8 @@ static void worker(void *p, int index)
 		int tiles = atomic_fetch_add(&j->tiles_done, 1) + 1;
 		if (o->tile_done) {
 			double frac = ((double)j->s0 + (double)(j->s1 - j->s0) * tiles / j->ntiles) / o->spp;
+			if (j->budget > 0.0)   /* the clock may end it first */
+				frac = fmin(1.0, fmax(frac, (plat_now() - j->start) / j->budget));
 			while (atomic_flag_test_and_set(&j->cb_lock))
 				;
 			o->tile_done(o->cb_ctx, j->f, x0, y0, x1, y1, frac, all_rays);
@@ -215,6 +218,8 @@ int render_run(const struct itg_ctx *ctx, const struct render_opts *o, struct fi
 		return rt_fail(e, "method '%s' is not built into this glint", itg_method_name(o->method));
 	j.ctx = ctx;
 	j.o = &oo;
+	j.start = start;
+	j.budget = o->time_budget;
 	j.f = f;
 	j.tiles_x = (o->x1 - o->x0 + TILE - 1) / TILE;
 	j.ntiles = j.tiles_x * ((o->y1 - o->y0 + TILE - 1) / TILE);
