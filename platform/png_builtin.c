@@ -3,18 +3,72 @@
  *
  * The file is PNG 1.2 / ISO 15948: signature, IHDR (8-bit RGB, no
  * interlace), sRGB (the pixels are IEC 61966-2-1 encoded, perceptual
- * intent), IDAT chunks, IEND. The image data is one zlib stream (RFC 1950)
- * whose deflate blocks (RFC 1951) are all "stored": no compression, which
- * keeps the writer tiny, exact and fast; every decoder reads it. Each IDAT
- * chunk carries one stored block of up to PNG_BLOCK bytes of filtered
- * scanlines (filter type 0, None), the zlib header riding in the first chunk
- * and the Adler-32 in the last. Samples are encoded by plat_srgb_enc (the
- * PPM's bytes exactly). Memory: fixed buffers on the stack (about 50 KB). */
+ * intent), IDAT chunks, IEND. Samples are encoded by plat_srgb_enc (the
+ * PPM's bytes exactly).
+ *
+ * Each scanline takes the filter (None, Sub, Up, Average, Paeth) whose bytes,
+ * read as signed, have the least sum of magnitudes: the heuristic of the PNG
+ * specification's section 12.8, which libpng uses by default for truecolour.
+ * The filtered stream is one zlib stream (RFC 1950) of deflate blocks (RFC
+ * 1951): LZ77 over a 32 KiB window with hash chains and one-step lazy
+ * matching (the scheme of zlib's deflate_slow), then per block of up to
+ * DEFL_SYMS symbols whichever of the fixed and a dynamic Huffman code is
+ * smaller, the dynamic lengths limited to 15 bits by halving the counts until
+ * they fit. Compressed bytes go out as IDAT chunks of up to DEFL_OUT bytes.
+ *
+ * Memory: on the stack, about 420 KiB: the deflate state (the window 64
+ * KiB, hash heads 64, chain links 64, the block's symbols 64, the output
+ * 32) and two rows of the widest image (96 KiB); the encoder runs once, on
+ * the main thread, after the render. */
 #include "plat.h"
 #include "srgb.h"
 #include <string.h>
 
-#define PNG_BLOCK 32768 /* raw bytes per stored block (the format allows 65535) */
+enum {
+	WIN_BITS = 15,
+	WIN = 1 << WIN_BITS,            /* deflate's largest distance, 32 KiB */
+	BUF = 2 * WIN,                  /* the window ring: history plus lookahead */
+	HASH_BITS = 14,
+	MIN_MATCH = 3,
+	MAX_MATCH = 258,
+	LOOKAHEAD = MAX_MATCH + MIN_MATCH + 1, /* bytes a step may read ahead */
+	MAX_CHAIN = 128,                /* candidates tried per position (zlib -6) */
+	NICE_MATCH = 128,               /* a match this long ends the search */
+	LAZY_BELOW = 32,                /* a shorter match waits one byte for a longer */
+	DEFL_SYMS = 16384,              /* symbols per block */
+	DEFL_OUT = 32768,               /* bytes per IDAT chunk */
+	PNG_MAX_W = 16384               /* the CLI's largest width */
+};
+
+struct deflate {
+	unsigned char win[BUF];         /* 64 KiB: absolute position p at win[p % BUF] */
+	uint32_t head[1 << HASH_BITS];  /* 64 KiB: newest position + 1 with this hash, 0 none */
+	uint16_t link[WIN];             /* 64 KiB: distance back to the previous one, 0 none */
+	uint16_t sym[DEFL_SYMS];        /* 32 KiB: a byte, or 256 + length (259..514) */
+	uint16_t dist[DEFL_SYMS];       /* 32 KiB: its distance, 0 for a byte */
+	unsigned char out[DEFL_OUT + 8];
+	uint32_t filled, pos;           /* bytes in so far; next byte to code */
+	uint32_t adler;
+	int nsym, nout, nbits;
+	uint64_t bits;
+	struct plat_out *o;
+	int err;
+	unsigned char len_code[MAX_MATCH + 1]; /* length -> code - 257 */
+	unsigned char dist_code[512];          /* see dist_sym */
+};
+
+static const uint16_t len_base[29] = { 3, 4, 5, 6, 7, 8, 9, 10, 11, 13, 15, 17, 19, 23, 27, 31,
+				       35, 43, 51, 59, 67, 83, 99, 115, 131, 163, 195, 227, 258 };
+static const unsigned char len_extra[29] = { 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2,
+					     2, 3, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5, 5, 0 };
+static const uint16_t dist_base[30] = { 1, 2, 3, 4, 5, 7, 9, 13, 17, 25, 33, 49, 65, 97, 129,
+					193, 257, 385, 513, 769, 1025, 1537, 2049, 3073, 4097,
+					6145, 8193, 12289, 16385, 24577 };
+static const unsigned char dist_extra[30] = { 0, 0, 0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 5, 5, 6,
+					      6, 7, 7, 8, 8, 9, 9, 10, 10, 11, 11, 12, 12, 13, 13 };
+/* the order code-length code lengths are sent in (RFC 1951 3.2.7) */
+static const unsigned char clen_order[19] = { 16, 17, 18, 0, 8, 7, 9, 6, 10, 5,
+					      11, 4, 12, 3, 13, 2, 14, 1, 15 };
 
 static void put32(unsigned char *p, uint32_t v)
 {
@@ -38,44 +92,453 @@ static int chunk(struct plat_out *o, const char type[4], const unsigned char *da
 	return 0;
 }
 
-/* Scanline producer: the filtered byte stream, one row after another. */
-struct scan {
-	const struct plat_srgb *srgb;
-	const float *rgb;
-	int w, h;
-	int y;        /* current row */
-	long col;     /* next byte in the row: 0 is the filter byte, then 3*w samples */
-};
+/* ---- bits out, least significant first, into IDAT chunks ---- */
 
-static size_t scan_fill(struct scan *s, unsigned char *dst, size_t cap)
+static void out_flush(struct deflate *d)
 {
-	size_t n = 0;
-	long row_bytes = 1 + 3L * s->w;
-	while (n < cap && s->y < s->h) {
-		if (s->col == 0) {
-			dst[n++] = 0; /* filter: None */
-			s->col = 1;
-			continue;
+	if (d->nout && !d->err && chunk(d->o, "IDAT", d->out, (size_t)d->nout))
+		d->err = 1;
+	d->nout = 0;
+}
+
+static void out_byte(struct deflate *d, unsigned char b)
+{
+	d->out[d->nout++] = b;
+	if (d->nout == DEFL_OUT)
+		out_flush(d);
+}
+
+static void put_bits(struct deflate *d, uint32_t v, int n)
+{
+	d->bits |= (uint64_t)v << d->nbits;
+	d->nbits += n;
+	while (d->nbits >= 8) {
+		out_byte(d, (unsigned char)d->bits);
+		d->bits >>= 8;
+		d->nbits -= 8;
+	}
+}
+
+static void align_byte(struct deflate *d)
+{
+	if (d->nbits)
+		put_bits(d, 0, 8 - d->nbits);
+}
+
+/* ---- Huffman codes ---- */
+
+/* Code lengths for n symbols of the given counts, none longer than limit:
+ * Huffman's merge of the two least counts, repeated; where the tree comes out
+ * too deep, the counts are halved (kept non-zero) and it is built again. One
+ * used symbol gets a 1-bit code beside an unused partner, as decoders want a
+ * complete code. */
+static void huff_lengths(const uint32_t *count, int n, int limit, unsigned char *len)
+{
+	uint32_t w[2 * 288];
+	int16_t parent[2 * 288], live[288];
+	uint32_t c[288];
+	for (int i = 0; i < n; i++)
+		c[i] = count[i];
+	for (;;) {
+		int nlive = 0, nodes = n;
+		for (int i = 0; i < n; i++) {
+			len[i] = 0;
+			parent[i] = -1;
+			w[i] = c[i];
+			if (c[i])
+				live[nlive++] = (int16_t)i;
 		}
-		const float *src = s->rgb + (size_t)3 * s->w * s->y + (size_t)(s->col - 1);
-		long left = row_bytes - s->col;
-		size_t k = cap - n < (size_t)left ? cap - n : (size_t)left;
-		for (size_t i = 0; i < k; i++)
-			dst[n + i] = plat_srgb_enc(s->srgb, src[i]);
-		n += k;
-		s->col += (long)k;
-		if (s->col == row_bytes) {
-			s->col = 0;
-			s->y++;
+		if (nlive == 0)
+			return;
+		if (nlive == 1) {
+			len[live[0]] = 1;
+			len[live[0] == 0 ? 1 : 0] = 1;
+			return;
+		}
+		while (nlive > 1) {
+			int a = 0, b = 1;   /* the two least, a <= b */
+			if (w[live[b]] < w[live[a]])
+				a = 1, b = 0;
+			for (int k = 2; k < nlive; k++) {
+				if (w[live[k]] < w[live[a]])
+					b = a, a = k;
+				else if (w[live[k]] < w[live[b]])
+					b = k;
+			}
+			int node = nodes++;
+			w[node] = w[live[a]] + w[live[b]];
+			parent[node] = -1;
+			parent[live[a]] = parent[live[b]] = (int16_t)node;
+			int hi = a > b ? a : b, lo = a < b ? a : b;
+			live[lo] = (int16_t)node;
+			live[hi] = live[--nlive];
+		}
+		int deepest = 0;
+		for (int i = 0; i < n; i++) {
+			if (!c[i])
+				continue;
+			int depth = 0;
+			for (int p = parent[i]; p >= 0; p = parent[p])
+				depth++;
+			len[i] = (unsigned char)depth;
+			if (depth > deepest)
+				deepest = depth;
+		}
+		if (deepest <= limit)
+			return;
+		for (int i = 0; i < n; i++)
+			if (c[i])
+				c[i] = (c[i] >> 1) | 1;
+	}
+}
+
+/* Canonical codes (RFC 1951 3.2.2), bit-reversed for LSB-first output. */
+static void huff_codes(const unsigned char *len, int n, uint16_t *code)
+{
+	uint16_t count[16] = { 0 }, next[16];
+	for (int i = 0; i < n; i++)
+		count[len[i]]++;
+	count[0] = 0;
+	uint16_t c = 0;
+	for (int b = 1; b < 16; b++) {
+		c = (uint16_t)((c + count[b - 1]) << 1);
+		next[b] = c;
+	}
+	for (int i = 0; i < n; i++) {
+		if (!len[i])
+			continue;
+		uint16_t v = next[len[i]]++, r = 0;
+		for (int b = 0; b < len[i]; b++)
+			r = (uint16_t)((r << 1) | ((v >> b) & 1));
+		code[i] = r;
+	}
+}
+
+/* ---- symbols ---- */
+
+static int dist_sym(const struct deflate *d, unsigned dist)
+{
+	unsigned x = dist - 1;
+	return x < 256 ? d->dist_code[x] : d->dist_code[256 + (x >> 7)];
+}
+
+static void tables_init(struct deflate *d)
+{
+	for (int c = 0; c < 29; c++) {
+		/* 258 has code 285 of its own, though 227 + 31 would reach it */
+		int top = c == 28 ? MAX_MATCH : len_base[c + 1] - 1;
+		for (int l = len_base[c]; l <= top; l++)
+			d->len_code[l] = (unsigned char)c;
+	}
+	for (int c = 0; c < 30; c++) {
+		unsigned lo = dist_base[c] - 1u, hi = lo + (1u << dist_extra[c]);
+		for (unsigned x = lo; x < hi; x++) {
+			if (x < 256)
+				d->dist_code[x] = (unsigned char)c;
+			else
+				d->dist_code[256 + (x >> 7)] = (unsigned char)c;
 		}
 	}
+}
+
+/* The bits a block of the given lengths would take, header aside. */
+static uint64_t block_bits(const uint32_t *fl, const uint32_t *fd, const unsigned char *ll,
+			   const unsigned char *dl)
+{
+	uint64_t n = 0;
+	for (int i = 0; i < 286; i++)
+		n += (uint64_t)fl[i] * (ll[i] + (i >= 257 ? len_extra[i - 257] : 0));
+	for (int i = 0; i < 30; i++)
+		n += (uint64_t)fd[i] * (dl[i] + dist_extra[i]);
 	return n;
+}
+
+/* The run-length form of the code lengths (RFC 1951 3.2.7): symbols 0..18,
+ * extra bits in the high byte. Returns the count. */
+static int rle_lengths(const unsigned char *lens, int n, uint16_t *rle)
+{
+	int k = 0;
+	for (int i = 0; i < n;) {
+		int v = lens[i], run = 1;
+		while (i + run < n && lens[i + run] == v)
+			run++;
+		if (v == 0 && run >= 3) {
+			int r = run > 138 ? 138 : run;
+			rle[k++] = r >= 11 ? (uint16_t)(18 | (r - 11) << 8) : (uint16_t)(17 | (r - 3) << 8);
+			i += r;
+		} else if (v != 0 && run >= 4) {
+			rle[k++] = (uint16_t)v;
+			int r = run - 1 > 6 ? 6 : run - 1;
+			rle[k++] = (uint16_t)(16 | (r - 3) << 8);
+			i += 1 + r;
+		} else {
+			rle[k++] = (uint16_t)v;
+			i++;
+		}
+	}
+	return k;
+}
+
+static void emit_symbols(struct deflate *d, const uint16_t *lc, const unsigned char *ll,
+			 const uint16_t *dc, const unsigned char *dl)
+{
+	for (int i = 0; i < d->nsym; i++) {
+		unsigned s = d->sym[i];
+		if (s < 256) {
+			put_bits(d, lc[s], ll[s]);
+			continue;
+		}
+		unsigned len = s - 256, c = d->len_code[len];
+		put_bits(d, lc[257 + c], ll[257 + c]);
+		put_bits(d, len - len_base[c], len_extra[c]);
+		unsigned dist = d->dist[i];
+		int dcode = dist_sym(d, dist);
+		put_bits(d, dc[dcode], dl[dcode]);
+		put_bits(d, dist - dist_base[dcode], dist_extra[dcode]);
+	}
+	put_bits(d, lc[256], ll[256]);
+}
+
+/* Writes the pending symbols as one block, fixed or dynamic, whichever is
+ * smaller. */
+static void flush_block(struct deflate *d, int last)
+{
+	uint32_t fl[286] = { 0 }, fd[30] = { 0 };
+	for (int i = 0; i < d->nsym; i++) {
+		unsigned s = d->sym[i];
+		if (s < 256) {
+			fl[s]++;
+		} else {
+			fl[257 + d->len_code[s - 256]]++;
+			fd[dist_sym(d, d->dist[i])]++;
+		}
+	}
+	fl[256] = 1;
+	unsigned char fix_l[288], fix_d[30], dyn_l[286], dyn_d[30];
+	for (int i = 0; i < 288; i++)
+		fix_l[i] = i < 144 ? 8 : i < 256 ? 9 : i < 280 ? 7 : 8;
+	memset(fix_d, 5, sizeof fix_d);
+	huff_lengths(fl, 286, 15, dyn_l);
+	huff_lengths(fd, 30, 15, dyn_d);
+	int any_dist = 0;
+	for (int i = 0; i < 30; i++)
+		any_dist |= fd[i] != 0;
+	if (!any_dist)   /* no matches: a complete two-code tree all the same */
+		dyn_d[0] = dyn_d[1] = 1;
+
+	int hlit = 286, hdist = 30;
+	while (hlit > 257 && !dyn_l[hlit - 1])
+		hlit--;
+	while (hdist > 1 && !dyn_d[hdist - 1])
+		hdist--;
+	unsigned char all[286 + 30];
+	memcpy(all, dyn_l, (size_t)hlit);
+	memcpy(all + hlit, dyn_d, (size_t)hdist);
+	uint16_t rle[286 + 30];
+	int nrle = rle_lengths(all, hlit + hdist, rle);
+	uint32_t fc[19] = { 0 };
+	for (int i = 0; i < nrle; i++)
+		fc[rle[i] & 31]++;
+	unsigned char cl[19];
+	huff_lengths(fc, 19, 7, cl);
+	int hclen = 19;
+	while (hclen > 4 && !cl[clen_order[hclen - 1]])
+		hclen--;
+	uint64_t head = 5 + 5 + 4 + 3 * (uint64_t)hclen;
+	for (int i = 0; i < nrle; i++) {
+		int s = rle[i] & 31;
+		head += cl[s] + (s == 16 ? 2 : s == 17 ? 3 : s == 18 ? 7 : 0);
+	}
+	uint64_t dyn = head + block_bits(fl, fd, dyn_l, dyn_d);
+	uint64_t fix = block_bits(fl, fd, fix_l, fix_d);
+
+	uint16_t lc[288], dc[30];
+	if (fix <= dyn) {
+		put_bits(d, last ? 1u : 0u, 1);
+		put_bits(d, 1, 2);   /* BTYPE 01: fixed codes */
+		huff_codes(fix_l, 288, lc);
+		huff_codes(fix_d, 30, dc);
+		emit_symbols(d, lc, fix_l, dc, fix_d);
+	} else {
+		put_bits(d, last ? 1u : 0u, 1);
+		put_bits(d, 2, 2);   /* BTYPE 10: dynamic codes */
+		put_bits(d, (uint32_t)(hlit - 257), 5);
+		put_bits(d, (uint32_t)(hdist - 1), 5);
+		put_bits(d, (uint32_t)(hclen - 4), 4);
+		for (int i = 0; i < hclen; i++)
+			put_bits(d, cl[clen_order[i]], 3);
+		uint16_t cc[19];
+		huff_codes(cl, 19, cc);
+		for (int i = 0; i < nrle; i++) {
+			int s = rle[i] & 31, x = rle[i] >> 8;
+			put_bits(d, cc[s], cl[s]);
+			if (s >= 16)
+				put_bits(d, (uint32_t)x, s == 16 ? 2 : s == 17 ? 3 : 7);
+		}
+		huff_codes(dyn_l, 286, lc);
+		huff_codes(dyn_d, 30, dc);
+		emit_symbols(d, lc, dyn_l, dc, dyn_d);
+	}
+	d->nsym = 0;
+}
+
+static void add_sym(struct deflate *d, unsigned s, unsigned dist)
+{
+	d->sym[d->nsym] = (uint16_t)s;
+	d->dist[d->nsym] = (uint16_t)dist;
+	if (++d->nsym == DEFL_SYMS)
+		flush_block(d, 0);
+}
+
+/* ---- LZ77 ---- */
+
+static unsigned char at(const struct deflate *d, uint32_t p) { return d->win[p & (BUF - 1)]; }
+
+static uint32_t hash3(const struct deflate *d, uint32_t p)
+{
+	uint32_t v = at(d, p) | (uint32_t)at(d, p + 1) << 8 | (uint32_t)at(d, p + 2) << 16;
+	return (v * 2654435761u) >> (32 - HASH_BITS);   /* Knuth's multiplicative hash */
+}
+
+/* p goes at the head of its hash chain (it has 3 bytes after it). */
+static void insert(struct deflate *d, uint32_t p)
+{
+	uint32_t h = hash3(d, p), prev = d->head[h];
+	uint32_t back = prev ? p - (prev - 1) : 0;
+	d->link[p & (WIN - 1)] = (uint16_t)(back < WIN ? back : 0);
+	d->head[h] = p + 1;
+}
+
+/* The longest match for position p among its chain, no longer than max;
+ * returns its length (0 below MIN_MATCH) and sets *dist. */
+static int longest(const struct deflate *d, uint32_t p, int max, unsigned *dist)
+{
+	if (max < MIN_MATCH)
+		return 0;
+	uint32_t h = d->head[hash3(d, p)];
+	if (!h)
+		return 0;
+	uint32_t c = h - 1;
+	int best = 0, tries = MAX_CHAIN;
+	while (tries-- > 0 && c < p && p - c < WIN) {
+		if (at(d, c + (uint32_t)best) == at(d, p + (uint32_t)best)) {
+			int n = 0;
+			while (n < max && at(d, c + (uint32_t)n) == at(d, p + (uint32_t)n))
+				n++;
+			if (n > best) {
+				best = n;
+				*dist = p - c;
+				if (n >= NICE_MATCH || n == max)
+					break;
+			}
+		}
+		uint16_t back = d->link[c & (WIN - 1)];
+		if (!back || back > c)
+			break;
+		c -= back;
+	}
+	return best >= MIN_MATCH ? best : 0;
+}
+
+/* Codes the window up to LOOKAHEAD bytes from its end, or to the end when
+ * final. */
+static void compress(struct deflate *d, int final)
+{
+	uint32_t p = d->pos, end = d->filled;
+	while (final ? p < end : end - p > LOOKAHEAD) {
+		int room = (int)(end - p < MAX_MATCH ? end - p : MAX_MATCH);
+		unsigned dist = 0;
+		int len = room >= MIN_MATCH ? longest(d, p, room, &dist) : 0;
+		if (room >= MIN_MATCH)
+			insert(d, p);
+		if (len && len < LAZY_BELOW && room > MIN_MATCH) {
+			/* a longer match one byte on makes this byte a literal */
+			unsigned dist2 = 0;
+			uint32_t ahead = end - (p + 1);
+			int len2 = longest(d, p + 1, ahead < MAX_MATCH ? (int)ahead : MAX_MATCH, &dist2);
+			if (len2 > len) {
+				add_sym(d, at(d, p), 0);
+				p++;
+				continue;
+			}
+		}
+		if (len) {
+			add_sym(d, 256u + (unsigned)len, dist);
+			for (uint32_t q = p + 1; q < p + (uint32_t)len; q++)
+				if (end - q >= MIN_MATCH)
+					insert(d, q);
+			p += (uint32_t)len;
+		} else {
+			add_sym(d, at(d, p), 0);
+			p++;
+		}
+	}
+	d->pos = p;
+}
+
+/* Appends n bytes of the filtered stream, coding as the window fills. */
+static void feed(struct deflate *d, const unsigned char *src, size_t n)
+{
+	d->adler = plat_adler32(d->adler, src, n);
+	while (n) {
+		uint32_t room = d->pos + WIN - d->filled;   /* keeps WIN bytes of history */
+		if (room == 0) {
+			compress(d, 0);
+			continue;
+		}
+		size_t k = n < room ? n : room;
+		uint32_t w = d->filled & (BUF - 1);
+		size_t first = k < (size_t)(BUF - w) ? k : (size_t)(BUF - w);
+		memcpy(d->win + w, src, first);
+		memcpy(d->win, src + first, k - first);
+		d->filled += (uint32_t)k;
+		src += k;
+		n -= k;
+		compress(d, 0);
+	}
+}
+
+/* ---- scanline filters ---- */
+
+static int paeth(int a, int b, int c)
+{
+	int p = a + b - c, pa = p > a ? p - a : a - p, pb = p > b ? p - b : b - p, pc = p > c ? p - c : c - p;
+	return pa <= pb && pa <= pc ? a : pb <= pc ? b : c;
+}
+
+static unsigned char filt(int type, const unsigned char *cur, const unsigned char *up, long i)
+{
+	int a = i >= 3 ? cur[i - 3] : 0, b = up[i], c = i >= 3 ? up[i - 3] : 0, x = cur[i];
+	switch (type) {
+	case 1: return (unsigned char)(x - a);
+	case 2: return (unsigned char)(x - b);
+	case 3: return (unsigned char)(x - ((a + b) >> 1));
+	case 4: return (unsigned char)(x - paeth(a, b, c));
+	default: return (unsigned char)x;
+	}
+}
+
+/* The filter whose output has the least sum of |signed byte|. */
+static int pick_filter(const unsigned char *cur, const unsigned char *up, long n)
+{
+	int best = 0;
+	uint64_t best_sum = UINT64_MAX;
+	for (int t = 0; t < 5; t++) {
+		uint64_t sum = 0;
+		for (long i = 0; i < n && sum < best_sum; i++) {
+			unsigned v = filt(t, cur, up, i);
+			sum += v < 128 ? v : 256 - v;   /* |v| read as a signed byte */
+		}
+		if (sum < best_sum)
+			best_sum = sum, best = t;
+	}
+	return best;
 }
 
 int plat_png_encode(struct plat_out *o, const float *rgb, int w, int h)
 {
 	static const unsigned char sig[8] = { 0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n' };
-	if (w <= 0 || h <= 0 || plat_out_write(o, sig, 8))
+	if (w <= 0 || h <= 0 || w > PNG_MAX_W || plat_out_write(o, sig, 8))
 		return -1;
 	unsigned char ihdr[13];
 	put32(ihdr, (uint32_t)w);
@@ -83,49 +546,56 @@ int plat_png_encode(struct plat_out *o, const float *rgb, int w, int h)
 	ihdr[8] = 8;  /* bit depth */
 	ihdr[9] = 2;  /* colour type: truecolour RGB */
 	ihdr[10] = 0; /* deflate */
-	ihdr[11] = 0; /* adaptive filtering (we use None) */
+	ihdr[11] = 0; /* adaptive filtering, a filter type per row */
 	ihdr[12] = 0; /* no interlace */
 	const unsigned char intent[1] = { 0 }; /* sRGB rendering intent: perceptual */
 	if (chunk(o, "IHDR", ihdr, sizeof ihdr) || chunk(o, "sRGB", intent, 1))
 		return -1;
 
-	/* 2 (zlib header) + 5 (stored block header) + data + 4 (Adler-32) */
-	unsigned char buf[2 + 5 + PNG_BLOCK + 4];
-	uint64_t total = (uint64_t)h * (1 + 3 * (uint64_t)w), done = 0;
-	uint32_t adler = 1;
+	struct deflate d;
+	memset(d.head, 0, sizeof d.head);
+	d.filled = d.pos = 0;
+	d.adler = 1;
+	d.nsym = d.nout = d.nbits = 0;
+	d.bits = 0;
+	d.o = o;
+	d.err = 0;
+	tables_init(&d);
+	/* CMF 0x78: deflate, 32 KiB window; FLG 0x9C: the default level, no
+	 * dictionary, (CMF*256+FLG) % 31 == 0 */
+	out_byte(&d, 0x78);
+	out_byte(&d, 0x9C);
+
 	struct plat_srgb srgb; /* 17 KB: plat_srgb8's bytes without a powf each */
 	plat_srgb_init(&srgb);
-	struct scan s = { &srgb, rgb, w, h, 0, 0 };
-	int first = 1;
-	while (done < total) {
-		size_t at = 0;
-		if (first) {
-			/* CMF 0x78: deflate, 32 KB window; FLG 0x01: level 0, no
-			 * dictionary, (CMF*256+FLG) % 31 == 0. */
-			buf[at++] = 0x78;
-			buf[at++] = 0x01;
-			first = 0;
+	unsigned char rows[2][3 * PNG_MAX_W], part[4096];
+	long n = 3L * w;
+	memset(rows[1], 0, (size_t)n);   /* the row above the first is zeros */
+	for (int y = 0; y < h && !d.err; y++) {
+		unsigned char *cur = rows[y & 1], *up = rows[(y & 1) ^ 1];
+		const float *src = rgb + (size_t)n * (size_t)y;
+		for (long i = 0; i < n; i++)
+			cur[i] = plat_srgb_enc(&srgb, src[i]);
+		int t = pick_filter(cur, up, n);
+		part[0] = (unsigned char)t;
+		long k = 1;
+		for (long i = 0; i < n; i++) {
+			part[k++] = filt(t, cur, up, i);
+			if (k == (long)sizeof part || i == n - 1) {
+				feed(&d, part, (size_t)k);
+				k = 0;
+			}
 		}
-		uint64_t left = total - done;
-		size_t len = left < PNG_BLOCK ? (size_t)left : PNG_BLOCK;
-		int last = (uint64_t)len == left;
-		buf[at++] = (unsigned char)(last ? 1 : 0); /* BFINAL, BTYPE=00 stored */
-		buf[at++] = (unsigned char)(len & 0xFF);   /* LEN, little-endian */
-		buf[at++] = (unsigned char)(len >> 8);
-		buf[at++] = (unsigned char)(~len & 0xFF);  /* NLEN = ~LEN */
-		buf[at++] = (unsigned char)((~len >> 8) & 0xFF);
-		size_t got = scan_fill(&s, buf + at, len);
-		if (got != len)
-			return -1;
-		adler = plat_adler32(adler, buf + at, len);
-		at += len;
-		done += len;
-		if (last) {
-			put32(buf + at, adler);
-			at += 4;
-		}
-		if (chunk(o, "IDAT", buf, at))
-			return -1;
 	}
+	compress(&d, 1);
+	flush_block(&d, 1);
+	align_byte(&d);
+	unsigned char tail[4];
+	put32(tail, d.adler);
+	for (int i = 0; i < 4; i++)
+		out_byte(&d, tail[i]);
+	out_flush(&d);
+	if (d.err)
+		return -1;
 	return chunk(o, "IEND", NULL, 0);
 }

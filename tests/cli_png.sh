@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # cli_png.sh - `-o x.png` end to end, with whichever PNG writer this build has
-# (built-in stored deflate, or libpng with PNG=1): the file is decoded
+# (built-in deflate, or libpng with PNG=1): the file is decoded
 # independently (tests/png_decode.py: python3's zlib, CRCs, all filters) and
 # must equal the PPM of the same render pixel for pixel; written atomically.
 set -u
@@ -19,6 +19,26 @@ for size in 1x1 37x23 $big; do
 		if out=$($PY tests/png_decode.py "$tmp/$name.png" "$tmp/$name.ppm"); then pass; else fail "$name: $out"; fi
 	done
 done
+# real compression: the IDAT stream is within 15% of zlib's default level on
+# the same filtered bytes (zlib is independent of glint's deflate), and a
+# render compresses to well under its PPM
+g scenes/cornell.scn --size 96x96 --spp 4 --quiet -o "$tmp/c.png" && g scenes/cornell.scn --size 96x96 --spp 4 --quiet -o "$tmp/c.ppm"
+if out=$($PY - "$tmp/c.png" "$tmp/c.ppm" <<'PY'
+import os, struct, sys, zlib
+data = open(sys.argv[1], 'rb').read()
+pos, idat = 8, b''
+while pos < len(data):
+    n, typ = struct.unpack('>I4s', data[pos:pos + 8])
+    if typ == b'IDAT':
+        idat += data[pos + 8:pos + 8 + n]
+    pos += 12 + n
+raw = zlib.decompress(idat)
+ours, ref = len(idat), len(zlib.compress(raw, 6))
+ppm = os.path.getsize(sys.argv[2])
+print('deflate %d B, zlib -6 %d B (%.3fx), PPM %d B' % (ours, ref, ours / ref, ppm))
+sys.exit(0 if ours <= 1.15 * ref and len(data) < 0.8 * ppm else 1)
+PY
+); then pass; else fail "PNG compression: $out"; fi
 # the extension is case-insensitive, and the bytes do not depend on the name
 g scenes/default.scn --size 37x23 --spp 2 --quiet -o "$tmp/UP.PNG"
 check ".PNG works and equals .png" cmp -s "$tmp/UP.PNG" "$tmp/default-37x23.png"

@@ -2,10 +2,11 @@
  *
  * Checksums against their published check values; the file decoded
  * independently by tests/png_decode.py (python3's zlib, all five filters,
- * every CRC) and compared pixel for pixel with the PPM of the same image;
- * for the built-in writer also a C walk of the stored blocks (LEN/NLEN,
- * BFINAL, Adler-32) that needs no inflate; atomic write (no temporary left,
- * a bad directory fails cleanly). */
+ * every CRC) and compared pixel for pixel with the PPM of the same image,
+ * on noise, a flat image (the longest matches deflate has) and a 5000-pixel
+ * wide strip (matches across the window's wrap); a C walk of the chunks
+ * (CRCs, the zlib header, and for stored blocks LEN/NLEN, BFINAL, Adler-32);
+ * atomic write (no temporary left, a bad directory fails cleanly). */
 #define _POSIX_C_SOURCE 200809L
 #include "t.h"
 #include "../platform/plat.h"
@@ -17,6 +18,11 @@ static float img[3 * 300 * 200];
 static void fill(int w, int h, unsigned seed)
 {
 	uint32_t s = seed * 2654435761u + 1;
+	if (seed == 4) {   /* flat: one colour */
+		for (int i = 0; i < 3 * w * h; i++)
+			img[i] = i % 3 == 0 ? 0.2f : i % 3 == 1 ? 0.5f : 0.9f;
+		return;
+	}
 	for (int i = 0; i < 3 * w * h; i++) {
 		s = s * 1664525u + 1013904223u;
 		float u = (float)(s >> 8) / 16777216.0f;
@@ -34,7 +40,8 @@ static uint32_t be32(const unsigned char *p)
 
 /* Walks the chunks; for stored-only streams also unpacks the scanlines and
  * compares them with plat_srgb8 of the image. Returns mismatch count, or -1
- * when the stream is compressed (libpng) and only the container was checked. */
+ * when the stream is compressed and only the container was checked (the
+ * pixels are then python's to check). */
 static long walk(const unsigned char *d, size_t n, int w, int h, int *crc_bad)
 {
 	static unsigned char z[1 << 20];
@@ -72,12 +79,22 @@ static long walk(const unsigned char *d, size_t n, int w, int h, int *crc_bad)
 	}
 	if (zp + 4 != zn || be32(z + zp) != plat_adler32(1, raw, rn) || rn != (size_t)h * (1 + 3 * (size_t)w))
 		return 1000000;
+	/* undo the scanline filters in place (PNG spec 9.2), then compare */
 	long bad = 0;
+	size_t stride = 1 + 3 * (size_t)w;
 	for (int y = 0; y < h; y++) {
-		const unsigned char *row = raw + (size_t)y * (1 + 3 * (size_t)w);
-		bad += row[0] != 0;
-		for (int i = 0; i < 3 * w; i++)
-			bad += row[1 + i] != plat_srgb8(img[(size_t)3 * w * y + i]);
+		unsigned char *row = raw + (size_t)y * stride + 1;
+		const unsigned char *up = y ? row - stride : NULL;
+		int type = row[-1];
+		bad += type > 4;
+		for (int i = 0; i < 3 * w; i++) {
+			int a = i >= 3 ? row[i - 3] : 0, b = up ? up[i] : 0, c = up && i >= 3 ? up[i - 3] : 0;
+			int p = a + b - c, pa = abs(p - a), pb = abs(p - b), pc = abs(p - c);
+			int pred = type == 1 ? a : type == 2 ? b : type == 3 ? (a + b) / 2
+				 : type == 4 ? (pa <= pb && pa <= pc ? a : pb <= pc ? b : c) : 0;
+			row[i] = (unsigned char)(row[i] + pred);
+			bad += row[i] != plat_srgb8(img[(size_t)3 * w * y + i]);
+		}
 	}
 	return bad;
 }
@@ -126,8 +143,8 @@ int main(void)
 	int py = have_python();
 	if (!py)
 		T_SKIP("python3 with zlib not found: independent decode not run");
-	const int sizes[][2] = { { 1, 1 }, { 37, 23 }, { 300, 200 } };
-	for (int k = 0; k < 3; k++) {
+	const int sizes[][2] = { { 1, 1 }, { 37, 23 }, { 300, 200 }, { 300, 200 }, { 5000, 3 } };
+	for (int k = 0; k < 5; k++) {
 		int w = sizes[k][0], h = sizes[k][1];
 		fill(w, h, (unsigned)k + 1);
 		char png[256], ppm[256], cmd[1024];
@@ -146,11 +163,8 @@ int main(void)
 		int crc_bad;
 		long bad = walk(file, n, w, h, &crc_bad);
 		T_CHECK(crc_bad == 0, "%dx%d: %d chunk CRCs wrong", w, h, crc_bad);
-#ifndef GLINT_LIBPNG
-		T_CHECK(bad == 0, "%dx%d: stored-block walk: %ld mismatches", w, h, bad);
-#else
-		(void)bad; /* libpng filters and compresses: pixels are python's to check */
-#endif
+		T_CHECK(bad == 0 || bad == -1, "%dx%d: chunk walk: %ld mismatches in stored blocks, or a bad "
+			"container or zlib header (1000000)", w, h, bad);
 		if (py) {
 			snprintf(cmd, sizeof cmd, "%s tests/png_decode.py %s %s", python(), png, ppm);
 			T_CHECK(system(cmd) == 0, "%dx%d: python decode equals the PPM", w, h);
