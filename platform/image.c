@@ -1,4 +1,5 @@
-/* image.c - PPM (P6, 8-bit sRGB) and PFM (linear float) output, by extension. */
+/* image.c - image output by extension: PPM (P6, 8-bit sRGB), PFM (linear
+ * float), PNG (png_builtin.c or png_libpng.c), OpenEXR (exr.c). */
 #define _POSIX_C_SOURCE 200809L
 #include "plat.h"
 #include <math.h>
@@ -26,7 +27,7 @@ static int ext_is(const char *path, const char *ext)
 
 int plat_image_format_ok(const char *path)
 {
-	return ext_is(path, "ppm") || ext_is(path, "pfm") || ext_is(path, "png");
+	return ext_is(path, "ppm") || ext_is(path, "pfm") || ext_is(path, "png") || ext_is(path, "exr");
 }
 
 /* IEC 61966-2-1 sRGB transfer, clamped to [0,1], rounded to nearest. Shared
@@ -44,6 +45,7 @@ unsigned char plat_srgb8(float v)
 struct img {
 	const float *rgb;
 	int w, h;
+	const struct plat_image_opts *opts;
 };
 
 static int write_ppm(struct plat_out *o, void *ctx)
@@ -94,16 +96,31 @@ static int write_png(struct plat_out *o, void *ctx)
 	return plat_png_encode(o, im->rgb, im->w, im->h);
 }
 
+static int write_exr(struct plat_out *o, void *ctx)
+{
+	const struct img *im = ctx;
+	return plat_exr_encode(o, im->rgb, im->w, im->h, im->opts->exr_half, im->opts->exr_zip);
+}
+
 int plat_image_write(const char *path, const float *rgb, int w, int h, struct rt_err *e)
 {
-	struct img im = { rgb, w, h };
+	static const struct plat_image_opts defaults = PLAT_IMAGE_OPTS_DEFAULT;
+	return plat_image_write_opts(path, rgb, w, h, &defaults, e);
+}
+
+int plat_image_write_opts(const char *path, const float *rgb, int w, int h,
+			  const struct plat_image_opts *opts, struct rt_err *e)
+{
+	struct img im = { rgb, w, h, opts };
 	if (ext_is(path, "ppm"))
 		return plat_write_atomic(path, write_ppm, &im, e);
 	if (ext_is(path, "pfm"))
 		return plat_write_atomic(path, write_pfm, &im, e);
 	if (ext_is(path, "png"))
 		return plat_write_atomic(path, write_png, &im, e);
-	return rt_fail(e, "%s: unknown image format '.%s' (use .ppm, .pfm or .png)", path, ext_of(path));
+	if (ext_is(path, "exr"))
+		return plat_write_atomic(path, write_exr, &im, e);
+	return rt_fail(e, "%s: unknown image format '.%s' (use .ppm, .pfm, .png or .exr)", path, ext_of(path));
 }
 
 int plat_pfm_read(const char *path, float *rgb, int cap_pixels, int *w, int *h, struct rt_err *e)

@@ -39,8 +39,16 @@ int plat_check_writable(const char *path, struct rt_err *e);
 
 /* Images from linear float RGB radiance, row-major, top row first.
  * Format from the extension: .ppm (P6, 8-bit sRGB), .pfm (linear float,
- * bottom row first as the format says), .png (8-bit sRGB). */
+ * bottom row first as the format says), .png (8-bit sRGB), .exr (OpenEXR,
+ * linear; 32-bit float and ZIP unless the options say otherwise). */
+struct plat_image_opts {
+	int exr_half;   /* EXR pixels as half, not float */
+	int exr_zip;    /* EXR blocks ZIP compressed */
+};
+#define PLAT_IMAGE_OPTS_DEFAULT { 0, 1 }
 int plat_image_write(const char *path, const float *rgb, int w, int h, struct rt_err *e);
+int plat_image_write_opts(const char *path, const float *rgb, int w, int h,
+			  const struct plat_image_opts *opts, struct rt_err *e);
 int plat_image_format_ok(const char *path);
 /* Reads a PFM written by plat_image_write (for tests and merge). */
 int plat_pfm_read(const char *path, float *rgb, int cap_pixels, int *w, int *h, struct rt_err *e);
@@ -81,6 +89,15 @@ unsigned char plat_srgb8(float v);
  * into an atomic-write stream. png_builtin.c (stored deflate blocks, no
  * dependency) or png_libpng.c when built with PNG=1; 0 ok. */
 int plat_png_encode(struct plat_out *o, const float *rgb, int w, int h);
+
+/* OpenEXR (exr.c): one part of scanlines, channels B, G, R of linear
+ * radiance, top row first, as half (half != 0) or 32-bit float, ZIP
+ * compressed (zip != 0, blocks of 16 lines) or not; 0 ok. */
+int plat_exr_encode(struct plat_out *o, const float *rgb, int w, int h, int half, int zip);
+
+/* The IEEE half nearest to f (ties to even; past 65504 rounds to Inf; NaN
+ * stays NaN): OpenEXR's half pixels. */
+uint16_t plat_half(float f);
 /* Checksums the PNG container uses (exposed for tests): CRC-32 (ISO 3309,
  * reflected 0xEDB88320) and Adler-32 (RFC 1950), continuing from `prev`
  * (start with 0 for CRC-32, 1 for Adler-32). */

@@ -38,8 +38,10 @@ static const char usage_text[] =
 	"       glint merge PARTS... -o OUT     assemble parts rendered with --tile/--region\n"
 	"       glint diff IMAGE.pfm REF.pfm    error of an image against a reference\n"
 	"options:\n"
-	"  -o FILE             output image: .ppm (8-bit sRGB), .pfm (linear radiance), .png\n"
-	"                      (default glint.ppm)\n"
+	"  -o FILE             output image: .ppm (8-bit sRGB), .pfm (linear radiance), .png,\n"
+	"                      .exr (OpenEXR, linear radiance) (default glint.ppm)\n"
+	"  --exr half|float    EXR pixel type (default float)\n"
+	"  --exr-compression zip|none  EXR blocks (default zip)\n"
 	"  --size WxH          image size (overrides the scene)\n"
 	"  --spp N             samples per pixel (overrides the scene)\n"
 	"  --method M          auto | whitted | distrib | path | path-bsdf | light (default\n"
@@ -81,6 +83,7 @@ struct options {
 	const char *fb, *fb_geometry;
 	const char *tile, *region;   /* farm rendering: checked once the image size is known */
 	int out_given;
+	struct plat_image_opts image;   /* EXR pixel type and compression */
 };
 
 static int parse_int(const char *s, int lo, int hi, int *out)
@@ -126,6 +129,7 @@ static int parse_args(int argc, char **argv, struct options *o, struct rt_err *e
 {
 	*o = (struct options){ 0 };
 	o->out = "glint.ppm";
+	o->image = (struct plat_image_opts)PLAT_IMAGE_OPTS_DEFAULT;
 	o->method = ITG_AUTO;
 	o->sampler = -1;
 	o->light_select = LSEL_POWER;
@@ -164,6 +168,14 @@ static int parse_args(int argc, char **argv, struct options *o, struct rt_err *e
 			} else if (!strcmp(a, "--bvh-quality")) {
 				if ((o->quality = accel_quality_parse(v)) < 0)
 					return usage_err(e, "--bvh-quality wants high or medium, got", v);
+			} else if (!strcmp(a, "--exr")) {
+				if (strcmp(v, "half") && strcmp(v, "float"))
+					return usage_err(e, "--exr wants half or float, got", v);
+				o->image.exr_half = !strcmp(v, "half");
+			} else if (!strcmp(a, "--exr-compression")) {
+				if (strcmp(v, "zip") && strcmp(v, "none"))
+					return usage_err(e, "--exr-compression wants zip or none, got", v);
+				o->image.exr_zip = !strcmp(v, "zip");
 			} else if (!strcmp(a, "--tile")) {
 				o->tile = v;
 			} else if (!strcmp(a, "--region")) {
@@ -237,7 +249,7 @@ static int parse_args(int argc, char **argv, struct options *o, struct rt_err *e
 	if ((o->tile || o->region) && !strstr(o->out, ".pfm") && !strstr(o->out, ".PFM"))
 		return usage_err(e, "a part (--tile/--region) is written as .pfm, not", o->out);
 	if (!plat_image_format_ok(o->out))
-		return usage_err(e, "unsupported output format (use .ppm, .pfm or .png)", o->out);
+		return usage_err(e, "unsupported output format (use .ppm, .pfm, .png or .exr)", o->out);
 	return 0;
 }
 
@@ -430,7 +442,7 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	if (o.tile || o.region) {
 		if (merge_write_part_image(o.out, image, ro.x0, ro.y0, ro.x1, ro.y1, s.width, s.height, e))
 			goto out;
-	} else if ((!o.fb || o.out_given) && plat_image_write(o.out, image, s.width, s.height, e)) {
+	} else if ((!o.fb || o.out_given) && plat_image_write_opts(o.out, image, s.width, s.height, &o.image, e)) {
 		goto out;
 	}
 	if (st.stopped == 2 || o.time_budget > 0.0)
