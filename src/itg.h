@@ -25,6 +25,7 @@ enum itg_method {
 	ITG_PATH,          /* path tracing, NEE + BSDF sampling with MIS (Kajiya 1986; Veach 1997) */
 	ITG_PATH_BSDF,     /* plain BSDF-sampling path tracer: the reference */
 	ITG_LIGHT,         /* light (particle) tracing to the sensor */
+	ITG_PATH_NEE,      /* path tracing with light sampling alone (no MIS): the other single strategy */
 	ITG_COUNT
 };
 
@@ -81,6 +82,7 @@ v3 itg_whitted(struct itg_ctx *c, const struct ray *r);
 v3 itg_distrib(struct itg_ctx *c, const struct ray *r);
 v3 itg_path(struct itg_ctx *c, const struct ray *r);
 v3 itg_path_bsdf(struct itg_ctx *c, const struct ray *r);
+v3 itg_path_nee(struct itg_ctx *c, const struct ray *r);
 /* One light particle (index c->index of c->pixel = path number): splats its
  * contributions onto f (atomically; see film.h). */
 void itg_light_particle(struct itg_ctx *c, struct film *f);
@@ -101,6 +103,7 @@ extern const itg_radiance_fn itg_radiance[ITG_COUNT];
 typedef void (*itg_batch_fn)(struct itg_ctx *c, const struct ray *r, const struct hit *h, int n, v3 *L);
 void itg_path_batch(struct itg_ctx *c, const struct ray *r, const struct hit *h, int n, v3 *L);
 void itg_path_bsdf_batch(struct itg_ctx *c, const struct ray *r, const struct hit *h, int n, v3 *L);
+void itg_path_nee_batch(struct itg_ctx *c, const struct ray *r, const struct hit *h, int n, v3 *L);
 extern const itg_batch_fn itg_radiance_batch[ITG_COUNT];
 /* The batch state each thread keeps (static, thread-local). */
 size_t itg_thread_bytes(void);

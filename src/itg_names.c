@@ -2,7 +2,8 @@
 #include "itg.h"
 #include <string.h>
 
-static const char *const method_names[ITG_COUNT] = { "whitted", "distrib", "path", "path-bsdf", "light" };
+static const char *const method_names[ITG_COUNT] = { "whitted", "distrib", "path", "path-bsdf", "light",
+							       "path-nee" };
 
 int itg_method_auto(const struct scene *s)
 {
@@ -35,11 +36,13 @@ const itg_radiance_fn itg_radiance[ITG_COUNT] = {
 	[ITG_DISTRIB] = itg_distrib,
 	[ITG_PATH] = itg_path,
 	[ITG_PATH_BSDF] = itg_path_bsdf,
+	[ITG_PATH_NEE] = itg_path_nee,
 };
 
 const itg_batch_fn itg_radiance_batch[ITG_COUNT] = {
 	[ITG_PATH] = itg_path_batch,
 	[ITG_PATH_BSDF] = itg_path_bsdf_batch,
+	[ITG_PATH_NEE] = itg_path_nee_batch,
 };
 
 const itg_particle_fn itg_particle = itg_light_particle;

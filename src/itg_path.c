@@ -12,6 +12,12 @@
  * itg_path_bsdf: BSDF sampling alone, emission counted wherever a path hits
  * it. No point lights (they cannot be hit). The reference.
  *
+ * itg_path_nee: light sampling alone: NEE at full weight, and an emitter
+ * that a BSDF sample from a non-delta vertex hits counts nothing (what NEE
+ * could have found; emitters it cannot, the environment and those behind a
+ * delta lobe, still count fully). The second single strategy of Veach's
+ * comparison, beside itg_path_bsdf, for the scenes where one of them fails.
+ *
  * Both: c->max_depth is the most bounces (scattering events) a path may
  * have: max_depth 0 shows emitters only, 1 direct light; < 0 is unlimited.
  * Russian roulette from the fourth vertex on, survival min(0.95, max beta).
@@ -64,11 +70,15 @@ static void shadow_flush(struct itg_ctx *c, struct path *p, struct shadow_queue 
 	q->n = 0;
 }
 
+/* How a path finds emitters: NEE with MIS (itg_path), BSDF hits alone
+ * (itg_path_bsdf), NEE alone (itg_path_nee). */
+enum { FIND_BSDF, FIND_MIS, FIND_NEE };
+
 /* NEE at sf for path i with the sample numbers u[0] (pick), u[1..2] (point)
  * or, for LSEL_ALL, u[1+2k..2+2k] per light: a shadow ray per light
  * sample that can contribute, queued with its term. */
 static void nee(struct itg_ctx *c, struct path *p, int i, struct shadow_queue *q, const struct surf *sf,
-		const struct material *m, v3 wo, float time, const float *u)
+		const struct material *m, v3 wo, float time, const float *u, int find)
 {
 	const struct scene *s = c[i].scene;
 	uint32_t n = s->nlights;
@@ -91,7 +101,7 @@ static void nee(struct itg_ctx *c, struct path *p, int i, struct shadow_queue *q
 		if (v3_is_zero(f))
 			continue;
 		float pl = ls.pdf * pmf;
-		float w = ls.delta ? 1.0f : itg_power(pl, mat_pdf(m, wo, ls.wi, sf->ns));
+		float w = ls.delta || find == FIND_NEE ? 1.0f : itg_power(pl, mat_pdf(m, wo, ls.wi, sf->ns));
 		if (q->n == SHADOW_QUEUE)
 			shadow_flush(c, p, q);
 		q->r[q->n] = ray_spawn_to(sf, ls.p, time);
@@ -104,7 +114,7 @@ static void nee(struct itg_ctx *c, struct path *p, int i, struct shadow_queue *q
 /* Path i at the vertex its ray found (h): emission, the end of the path or
  * its NEE (queued) and the next ray. */
 static void vertex(struct itg_ctx *c, struct path *p, int i, const struct hit *h, struct shadow_queue *q,
-		   int depth, int use_nee)
+		   int depth, int find)
 {
 	struct path *pt = &p[i];
 	const struct scene *s = c[i].scene;
@@ -121,12 +131,12 @@ static void vertex(struct itg_ctx *c, struct path *p, int i, const struct hit *h
 	v3 le = itg_emitted(m, &sf);
 	if (!v3_is_zero(le)) {
 		float w = 1.0f;
-		if (use_nee && !pt->specular && c[i].lights) {
+		if (find != FIND_BSDF && !pt->specular && c[i].lights) {
 			uint32_t li = light_table_find(c[i].lights, sf.prim);
 			if (li != UINT32_MAX) {
 				float pl = light_table_pmf(c[i].lights, c[i].light_select, li) *
 					   light_pdf(s, &s->lights[li], pt->x_prev, sf.p, sf.ng, pt->ray.time);
-				w = itg_power(pt->pdf_prev, pl);
+				w = find == FIND_NEE ? 0.0f : itg_power(pt->pdf_prev, pl);
 			}
 		}
 		pt->L = v3_add(pt->L, v3_scale(v3_mul(pt->beta, le), w));
@@ -139,14 +149,14 @@ static void vertex(struct itg_ctx *c, struct path *p, int i, const struct hit *h
 	uint32_t nl = s->nlights;
 	uint32_t nee_dims = c[i].light_select == LSEL_ALL ? 1 + 2 * (nl < NEE_PAIRS ? nl : NEE_PAIRS) : 3;
 	float u[1 + 2 * NEE_PAIRS + 4];
-	uint32_t nd = use_nee ? nee_dims : 0;
+	uint32_t nd = find != FIND_BSDF ? nee_dims : 0;
 	itg_next_n(&c[i], nd + 4, u);
 	int lobes = mat_lobes(m);
-	if (use_nee && (lobes & (MAT_LOBE_DIFFUSE | MAT_LOBE_GLOSSY))) {
+	if (find != FIND_BSDF && (lobes & (MAT_LOBE_DIFFUSE | MAT_LOBE_GLOSSY))) {
 		pt->did_nee = 1;
 		pt->beta_nee = pt->beta;
 		pt->nee = v3_splat(0.0f);
-		nee(c, p, i, q, &sf, m, wo, pt->ray.time, u);
+		nee(c, p, i, q, &sf, m, wo, pt->ray.time, u, find);
 	}
 	pt->alive = 0;
 	struct bsdf_sample bs;
@@ -189,7 +199,7 @@ struct wavefront {
 
 size_t itg_thread_bytes(void) { return sizeof(struct wavefront); }
 
-static void trace(struct itg_ctx *c, const struct ray *r0, const struct hit *h0, int n, v3 *out, int use_nee)
+static void trace(struct itg_ctx *c, const struct ray *r0, const struct hit *h0, int n, v3 *out, int find)
 {
 	static _Thread_local struct wavefront wf;   /* 219 KiB per thread (ITG_BATCH 1024), off the stack */
 	struct path *p = wf.p;
@@ -219,7 +229,7 @@ static void trace(struct itg_ctx *c, const struct ray *r0, const struct hit *h0,
 		qp->n = 0;
 		for (int j = 0; j < k; j++) {
 			c[live[j]].rays++;
-			vertex(c, p, live[j], &hb[j], qp, depth, use_nee);
+			vertex(c, p, live[j], &hb[j], qp, depth, find);
 		}
 		shadow_flush(c, p, qp);
 		for (int j = 0; j < k; j++) {
@@ -234,26 +244,27 @@ static void trace(struct itg_ctx *c, const struct ray *r0, const struct hit *h0,
 
 void itg_path_batch(struct itg_ctx *c, const struct ray *r, const struct hit *h, int n, v3 *L)
 {
-	trace(c, r, h, n, L, 1);
+	trace(c, r, h, n, L, FIND_MIS);
 }
 
 void itg_path_bsdf_batch(struct itg_ctx *c, const struct ray *r, const struct hit *h, int n, v3 *L)
 {
-	trace(c, r, h, n, L, 0);
+	trace(c, r, h, n, L, FIND_BSDF);
 }
 
-v3 itg_path(struct itg_ctx *c, const struct ray *r)
+void itg_path_nee_batch(struct itg_ctx *c, const struct ray *r, const struct hit *h, int n, v3 *L)
+{
+	trace(c, r, h, n, L, FIND_NEE);
+}
+
+static v3 trace_one(struct itg_ctx *c, const struct ray *r, int find)
 {
 	v3 L;
-	trace(c, r, c->primary, 1, &L, 1);
+	trace(c, r, c->primary, 1, &L, find);
 	c->primary = NULL;
 	return L;
 }
 
-v3 itg_path_bsdf(struct itg_ctx *c, const struct ray *r)
-{
-	v3 L;
-	trace(c, r, c->primary, 1, &L, 0);
-	c->primary = NULL;
-	return L;
-}
+v3 itg_path(struct itg_ctx *c, const struct ray *r) { return trace_one(c, r, FIND_MIS); }
+v3 itg_path_bsdf(struct itg_ctx *c, const struct ray *r) { return trace_one(c, r, FIND_BSDF); }
+v3 itg_path_nee(struct itg_ctx *c, const struct ray *r) { return trace_one(c, r, FIND_NEE); }

@@ -12,7 +12,7 @@
  *   spp N                      samples per pixel, >= 1                (1)
  *   depth N                    most bounces a path may take, >= 1   (8)
  *   method NAME                the integrator the scene is made for: auto,
- *                              whitted, distrib, path, path-bsdf, light (auto);
+ *                              whitted, distrib, path, path-bsdf, path-nee, light (auto);
  *                              the command line's --method wins
  *   camera eye X Y Z look X Y Z [up X Y Z] fov DEG [aperture R] [focus D] [shutter]
  *                              pinhole unless aperture (thin lens radius) > 0;
@@ -489,14 +489,14 @@ int scene_parse(struct ld *L, const char *path)
 			size_t nn;
 			char buf[16];
 			if (!ld_tok(&p, &name, &nn)) {
-				rc = ld_fail(L, "method needs a name (auto, whitted, distrib, path, path-bsdf, light)");
+				rc = ld_fail(L, "method needs a name (auto, whitted, distrib, path, path-bsdf, path-nee, light)");
 				break;
 			}
 			memcpy(buf, name, nn < sizeof buf - 1 ? nn : sizeof buf - 1);
 			buf[nn < sizeof buf - 1 ? nn : sizeof buf - 1] = '\0';
 			int m = nn < sizeof buf ? itg_method_from_name(buf) : -1;
 			if (m == -1) {
-				rc = ld_fail(L, "unknown method '%.*s' (auto, whitted, distrib, path, path-bsdf, light)",
+				rc = ld_fail(L, "unknown method '%.*s' (auto, whitted, distrib, path, path-bsdf, path-nee, light)",
 					     (int)nn, name);
 				break;
 			}

@@ -22,7 +22,7 @@ if [ ! -f "$ref" ]; then
 fi
 csv="$out/$name.csv"
 echo "method,spp,seconds,rmse,relmse,mean,mean_ref" > "$csv"
-for m in whitted distrib path path-bsdf light; do
+for m in whitted distrib path path-bsdf path-nee light; do
 	for spp in 1 4 16 64 256; do
 		"$glint" "$scene" --method "$m" --size "$size" --spp "$spp" --stats -q -o "$out/img.pfm" 2> "$out/stats"
 		secs=$(sed -n 's/^render: .* passes, \([0-9.]*\) s .*/\1/p' "$out/stats")

@@ -9,7 +9,7 @@ if [ "${GLINT_EMULATED:-0}" = 1 ]; then size=9x7 spp=2; else size=21x15 spp=8; f
 # one python run checks every image: each channel finite and >= 0
 i=0
 for scene in scenes/*.scn; do
-	for m in whitted distrib path path-bsdf light; do
+	for m in whitted distrib path path-bsdf path-nee light; do
 		i=$((i + 1))
 		name="$(basename "$scene" .scn) --method $m"
 		if g "$scene" --method $m --size $size --spp $spp --depth 6 --quiet -o "$tmp/o$i.pfm" 2> "$tmp/err"; then
@@ -49,7 +49,7 @@ quad 1 -1 -1  1 -1 1  1 1 1  1 1 -1 wall
 quad -1 -1 -1  -1 -1 1  1 -1 1  1 -1 -1 wall
 quad -1 1 -1  1 1 -1  1 1 1  -1 1 1 wall
 SCN
-for m in whitted distrib path path-bsdf light; do
+for m in whitted distrib path path-bsdf path-nee light; do
 	g "$tmp/closed.scn" --method $m --spp 16 --quiet -o "$tmp/closed-$m.pfm"
 done
 while read -r line; do
@@ -58,7 +58,7 @@ done < <(python3 - "$tmp" <<'PY'
 import sys
 sys.path.insert(0, 'tests')
 from imgcmp import read_pfm
-for m in ('whitted', 'distrib', 'path', 'path-bsdf', 'light'):
+for m in ('whitted', 'distrib', 'path', 'path-bsdf', 'path-nee', 'light'):
     try:
         w, h, px = read_pfm(f'{sys.argv[1]}/closed-{m}.pfm')
         print('OK' if max(px) == 0.0 else f'light leaks into a closed box with --method {m}: max {max(px)}')

@@ -22,8 +22,9 @@ static int emu;
 
 static const struct { const char *name; itg_fn fn; } methods[] = {
 	{ "path", itg_path }, { "path-bsdf", itg_path_bsdf }, { "distrib", itg_distrib },
+	{ "path-nee", itg_path_nee },
 };
-enum { M_PATH = 1, M_BSDF = 2, M_DISTRIB = 4 };
+enum { M_PATH = 1, M_BSDF = 2, M_DISTRIB = 4, M_NEE = 8 };
 
 static void estimate(struct itg_ctx *c0, itg_fn fn, struct ray r, long n, double *mean, double *se)
 {
@@ -56,7 +57,7 @@ static void expect(const char *what, struct itg_ctx *c, int mask, struct ray r, 
 	if (s > 0.0 && nn < 5000)
 		nn = 5000;
 	double tol = tol_rel * want;
-	for (int k = 0; k < 3; k++) {
+	for (int k = 0; k < (int)(sizeof methods / sizeof methods[0]); k++) {
 		if (!(mask & (1 << k)))
 			continue;
 		double mean, se;
@@ -86,9 +87,9 @@ static void sphere_light(void)
 	tsc_end(&c, SMP_RANDOM, 1);
 	/* s measured: 0.11 path, 0.04 distrib (cone sampling); 1.73 BSDF sampling
 	 * (it hits the light with p ~ 0.25); 0.18 at r = 2 */
-	expect("sphere light r=0", &c, M_PATH | M_DISTRIB, at(0, 0), 0.11, 0.005, 0.250000);
+	expect("sphere light r=0", &c, M_PATH | M_NEE | M_DISTRIB, at(0, 0), 0.11, 0.005, 0.250000);
 	expect("sphere light r=0", &c, M_BSDF, at(0, 0), 1.75, 0.01, 0.250000);
-	expect("sphere light r=2", &c, M_PATH | M_DISTRIB, at(2, 0), 0.19, 0.005, 0.088388);
+	expect("sphere light r=2", &c, M_PATH | M_NEE | M_DISTRIB, at(2, 0), 0.19, 0.005, 0.088388);
 }
 
 static void disk_light(void)
@@ -99,8 +100,8 @@ static void disk_light(void)
 	tsc_shape(SHAPE_DISK, V(0, 0, 1), 1.0f, V(0, 0, -1), tsc_mat(MAT_DIFFUSE, Z, Z, V(1, 1, 1)));
 	tsc_end(&c, SMP_RANDOM, 2);
 	/* s measured: 0.36/0.41 (path/distrib) on axis, 0.69/0.87 at x = 1, 1.0 BSDF */
-	expect("disk light r=0", &c, M_PATH | M_DISTRIB, at(0, 0), 0.41, 0.005, 0.500000);
-	expect("disk light x=1", &c, M_PATH | M_DISTRIB, at(1, 0), 0.87, 0.01, 0.276393);
+	expect("disk light r=0", &c, M_PATH | M_NEE | M_DISTRIB, at(0, 0), 0.41, 0.005, 0.500000);
+	expect("disk light x=1", &c, M_PATH | M_NEE | M_DISTRIB, at(1, 0), 0.87, 0.01, 0.276393);
 	expect("disk light r=0", &c, M_BSDF, at(0, 0), 1.0, 0.01, 0.500000);
 }
 
@@ -114,8 +115,8 @@ static void rect_light(void)
 	tsc_quad(V(-0.5f, -0.5f, 1), V(-0.5f, 0.5f, 1), V(0.5f, 0.5f, 1), V(0.5f, -0.5f, 1), e);
 	tsc_end(&c, SMP_RANDOM, 3);
 	/* s measured: 0.18 centre, 0.55 at (1, 0.3), 1.78 BSDF */
-	expect("rect light centre", &c, M_PATH | M_DISTRIB, at(0, 0), 0.185, 0.005, 0.239456);
-	expect("rect light (1,0.3)", &c, M_PATH | M_DISTRIB, at(1, 0.3f), 0.56, 0.01, 0.078204);
+	expect("rect light centre", &c, M_PATH | M_NEE | M_DISTRIB, at(0, 0), 0.185, 0.005, 0.239456);
+	expect("rect light (1,0.3)", &c, M_PATH | M_NEE | M_DISTRIB, at(1, 0.3f), 0.56, 0.01, 0.078204);
 	expect("rect light centre", &c, M_BSDF, at(0, 0), 1.8, 0.01, 0.239456);
 }
 
@@ -127,7 +128,7 @@ static void sky(void)
 	tsc.s.env = V(1, 1, 1);
 	tsc_end(&c, SMP_RANDOM, 4);
 	/* cosine sampling under a uniform sky: every sample is exactly rho */
-	expect("uniform sky rho=0.5", &c, M_PATH | M_BSDF, at(0, 0), 0.0, 0.005, 0.500000);
+	expect("uniform sky rho=0.5", &c, M_PATH | M_NEE | M_BSDF, at(0, 0), 0.0, 0.005, 0.500000);
 }
 
 static void point_lights(void)
@@ -138,8 +139,8 @@ static void point_lights(void)
 	tsc_point(V(0, 0, 2), 100.0f);
 	tsc_end(&c, SMP_RANDOM, 5);
 	/* one point light: deterministic */
-	expect("point light below", &c, M_PATH | M_DISTRIB, at(0, 0), 0.0, 0.005, 0.633257);
-	expect("point light x=2", &c, M_PATH | M_DISTRIB, at(2, 0), 0.0, 0.005, 0.223890);
+	expect("point light below", &c, M_PATH | M_NEE | M_DISTRIB, at(0, 0), 0.0, 0.005, 0.633257);
+	expect("point light x=2", &c, M_PATH | M_NEE | M_DISTRIB, at(2, 0), 0.0, 0.005, 0.223890);
 
 	tsc_begin();
 	tsc_floor(tsc_mat(MAT_DIFFUSE, V(1, 1, 1), Z, Z), 100.0f);
@@ -154,7 +155,7 @@ static void point_lights(void)
 		c.light_select = order[k];
 		char what[64];
 		snprintf(what, sizeof what, "light selection %s", order[k] == LSEL_ALL ? "all" : order[k] == LSEL_POWER ? "power" : "uniform");
-		expect(what, &c, M_PATH | M_DISTRIB, at(0, 0), sd[k], order[k] == LSEL_UNIFORM ? 0.01 : 0.005, 0.634338);
+		expect(what, &c, M_PATH | M_NEE | M_DISTRIB, at(0, 0), sd[k], order[k] == LSEL_UNIFORM ? 0.01 : 0.005, 0.634338);
 	}
 }
 
@@ -185,7 +186,7 @@ static void furnaces(void)
 	}
 	/* open: uniform environment L = 1 around convex objects */
 	const struct { const char *name; int kind; float rho; double want; int mask; } obj[] = {
-		{ "open furnace diffuse rho=1", MAT_DIFFUSE, 1.0f, 1.0, M_PATH | M_BSDF },
+		{ "open furnace diffuse rho=1", MAT_DIFFUSE, 1.0f, 1.0, M_PATH | M_BSDF | M_NEE },
 		{ "open furnace diffuse rho=0.5", MAT_DIFFUSE, 0.5f, 0.5, M_PATH | M_BSDF },
 		{ "open furnace mirror", MAT_MIRROR, 1.0f, 1.0, M_PATH | M_BSDF | M_DISTRIB },
 		{ "open furnace glass", MAT_GLASS, 1.0f, 1.0, M_PATH | M_BSDF | M_DISTRIB },
