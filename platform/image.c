@@ -30,6 +30,30 @@ int plat_image_format_ok(const char *path)
 	return ext_is(path, "ppm") || ext_is(path, "pfm") || ext_is(path, "png") || ext_is(path, "exr");
 }
 
+float plat_tone_map(const struct plat_tone *t, float v)
+{
+	v *= t->scale;
+	if (!(v > 0.0f))
+		return 0.0f;   /* negatives and NaN: black, as the sRGB encode makes them */
+	switch (t->curve) {
+	case PLAT_TONE_REINHARD:
+		return v >= 1e30f ? 1.0f : v / (1.0f + v);   /* Inf / Inf would be NaN */
+	case PLAT_TONE_ACES:
+		return v >= 1e6f ? 1.0f : v * (2.51f * v + 0.03f) / (v * (2.43f * v + 0.59f) + 0.14f);
+	default:
+		return v;
+	}
+}
+
+int plat_tone_from_name(const char *name)
+{
+	static const char *const names[] = { "clip", "reinhard", "aces" };
+	for (int k = 0; k < 3; k++)
+		if (strcmp(name, names[k]) == 0)
+			return k;
+	return -1;
+}
+
 /* IEC 61966-2-1 sRGB transfer, clamped to [0,1], rounded to nearest. Shared
  * by every 8-bit sink (PPM, PNG, framebuffer) so they agree byte for byte. */
 unsigned char plat_srgb8(float v)
@@ -56,12 +80,13 @@ static int write_ppm(struct plat_out *o, void *ctx)
 	if (plat_out_write(o, head, (size_t)n))
 		return -1;
 	unsigned char row[3 * 1024];
+	const struct plat_tone *t = &im->opts->tone;
 	for (int y = 0; y < im->h; y++) {
 		const float *src = im->rgb + (size_t)3 * im->w * y;
 		for (int x0 = 0; x0 < im->w; x0 += 1024) {
 			int cnt = im->w - x0 < 1024 ? im->w - x0 : 1024;
 			for (int i = 0; i < 3 * cnt; i++)
-				row[i] = plat_srgb8(src[3 * x0 + i]);
+				row[i] = plat_srgb8(plat_tone_map(t, src[3 * x0 + i]));
 			if (plat_out_write(o, row, (size_t)(3 * cnt)))
 				return -1;
 		}
@@ -93,7 +118,7 @@ static int write_pfm(struct plat_out *o, void *ctx)
 static int write_png(struct plat_out *o, void *ctx)
 {
 	const struct img *im = ctx;
-	return plat_png_encode(o, im->rgb, im->w, im->h);
+	return plat_png_encode(o, im->rgb, im->w, im->h, &im->opts->tone);
 }
 
 static int write_exr(struct plat_out *o, void *ctx)

@@ -41,11 +41,28 @@ int plat_check_writable(const char *path, struct rt_err *e);
  * Format from the extension: .ppm (P6, 8-bit sRGB), .pfm (linear float,
  * bottom row first as the format says), .png (8-bit sRGB), .exr (OpenEXR,
  * linear; 32-bit float and ZIP unless the options say otherwise). */
+/* What an 8-bit sink (PPM, PNG, the framebuffer) does to linear radiance
+ * before the sRGB curve: multiply by scale (2^EV of --exposure), then a
+ * curve: PLAT_TONE_CLIP (none: the sRGB encode clamps to [0, 1]; scale 1 and
+ * CLIP leave every byte as it was), PLAT_TONE_REINHARD (x / (1 + x), Reinhard,
+ * Stark, Shirley, Ferwerda 2002, eq. 3), PLAT_TONE_ACES (Narkowicz's 2015
+ * fit of the ACES reference rendering transform, x (2.51 x + 0.03) /
+ * (x (2.43 x + 0.59) + 0.14)), each channel on its own. */
+enum { PLAT_TONE_CLIP, PLAT_TONE_REINHARD, PLAT_TONE_ACES };
+struct plat_tone {
+	float scale;
+	int curve;
+};
+#define PLAT_TONE_NONE { 1.0f, PLAT_TONE_CLIP }
+float plat_tone_map(const struct plat_tone *t, float v);
+int plat_tone_from_name(const char *name);   /* clip, reinhard, aces; -1 when unknown */
+
 struct plat_image_opts {
 	int exr_half;   /* EXR pixels as half, not float */
 	int exr_zip;    /* EXR blocks ZIP compressed */
+	struct plat_tone tone;   /* the 8-bit formats' exposure and curve; PFM and EXR stay linear */
 };
-#define PLAT_IMAGE_OPTS_DEFAULT { 0, 1 }
+#define PLAT_IMAGE_OPTS_DEFAULT { 0, 1, PLAT_TONE_NONE }
 int plat_image_write(const char *path, const float *rgb, int w, int h, struct rt_err *e);
 int plat_image_write_opts(const char *path, const float *rgb, int w, int h,
 			  const struct plat_image_opts *opts, struct rt_err *e);
@@ -88,7 +105,7 @@ unsigned char plat_srgb8(float v);
 /* PNG (8-bit sRGB RGB, sRGB chunk) of a linear float image, top row first,
  * into an atomic-write stream. png_builtin.c (stored deflate blocks, no
  * dependency) or png_libpng.c when built with PNG=1; 0 ok. */
-int plat_png_encode(struct plat_out *o, const float *rgb, int w, int h);
+int plat_png_encode(struct plat_out *o, const float *rgb, int w, int h, const struct plat_tone *tone);
 
 /* OpenEXR (exr.c): one part of scanlines, channels B, G, R of linear
  * radiance, top row first, as half (half != 0) or 32-bit float, ZIP

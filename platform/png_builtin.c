@@ -87,7 +87,7 @@ static int pick_filter(const unsigned char *cur, const unsigned char *up, long n
 	return best;
 }
 
-int plat_png_encode(struct plat_out *o, const float *rgb, int w, int h)
+int plat_png_encode(struct plat_out *o, const float *rgb, int w, int h, const struct plat_tone *tone)
 {
 	static const unsigned char sig[8] = { 0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n' };
 	if (w <= 0 || h <= 0 || w > PNG_MAX_W || plat_out_write(o, sig, 8))
@@ -116,7 +116,7 @@ int plat_png_encode(struct plat_out *o, const float *rgb, int w, int h)
 		unsigned char *cur = rows[y & 1], *up = rows[(y & 1) ^ 1];
 		const float *src = rgb + (size_t)n * (size_t)y;
 		for (long i = 0; i < n; i++)
-			cur[i] = plat_srgb_enc(&srgb, src[i]);
+			cur[i] = plat_srgb_enc(&srgb, plat_tone_map(tone, src[i]));
 		int t = pick_filter(cur, up, n);
 		part[0] = (unsigned char)t;
 		long k = 1;

@@ -28,7 +28,7 @@ static void sink_flush(png_structp png)
 	(void)png;
 }
 
-int plat_png_encode(struct plat_out *o, const float *rgb, int w, int h)
+int plat_png_encode(struct plat_out *o, const float *rgb, int w, int h, const struct plat_tone *tone)
 {
 	if (w <= 0 || h <= 0)
 		return -1;
@@ -59,7 +59,7 @@ int plat_png_encode(struct plat_out *o, const float *rgb, int w, int h)
 	for (int y = 0; y < h && !s.failed; y++) {
 		const float *src = rgb + (size_t)3 * (size_t)w * (size_t)y;
 		for (size_t i = 0; i < (size_t)3 * (size_t)w; i++)
-			row[i] = plat_srgb_enc(srgb, src[i]);
+			row[i] = plat_srgb_enc(srgb, plat_tone_map(tone, src[i]));
 		png_write_row(png, row);
 	}
 	if (!s.failed)

@@ -40,6 +40,8 @@ static const char usage_text[] =
 	"options:\n"
 	"  -o FILE             output image: .ppm (8-bit sRGB), .pfm (linear radiance), .png,\n"
 	"                      .exr (OpenEXR, linear radiance) (default glint.ppm)\n"
+	"  --exposure EV       scale 8-bit outputs (PPM, PNG, framebuffer) by 2^EV (default 0)\n"
+	"  --tonemap T         8-bit outputs' curve: clip (default), reinhard or aces\n"
 	"  --exr half|float    EXR pixel type (default float)\n"
 	"  --exr-compression zip|none  EXR blocks (default zip)\n"
 	"  --size WxH          image size (overrides the scene)\n"
@@ -168,6 +170,15 @@ static int parse_args(int argc, char **argv, struct options *o, struct rt_err *e
 			} else if (!strcmp(a, "--bvh-quality")) {
 				if ((o->quality = accel_quality_parse(v)) < 0)
 					return usage_err(e, "--bvh-quality wants high or medium, got", v);
+			} else if (!strcmp(a, "--exposure")) {
+				char *x;
+				double ev = strtod(v, &x);
+				if (x == v || *x || !(ev >= -64.0 && ev <= 64.0))
+					return usage_err(e, "--exposure wants stops in -64..64, got", v);
+				o->image.tone.scale = (float)exp2(ev);
+			} else if (!strcmp(a, "--tonemap")) {
+				if ((o->image.tone.curve = plat_tone_from_name(v)) < 0)
+					return usage_err(e, "--tonemap wants clip, reinhard or aces, got", v);
 			} else if (!strcmp(a, "--exr")) {
 				if (strcmp(v, "half") && strcmp(v, "float"))
 					return usage_err(e, "--exr wants half or float, got", v);
