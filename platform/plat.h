@@ -142,12 +142,18 @@ int plat_interrupted(void);
 void plat_interrupt_clear(void);
 
 /* Progress bar on stderr, drawn only when stderr is a terminal (the caller
- * handles --quiet); redraws at most ~10 times a second except at 100%.
- * seconds_left < 0 means unknown. plat_progress_done() clears the bar line. */
-void plat_progress(double fraction, double mrays_per_s, double seconds_left);
+ * handles --quiet); redraws at most ~10 times a second except at 100% and
+ * after the terminal is resized; fits the terminal's width. seconds_left < 0
+ * means unknown; spp < 0 leaves the samples out. plat_progress_done() clears
+ * the bar line. */
+void plat_progress(double fraction, double mrays_per_s, double seconds_left, int spp);
 void plat_progress_done(void);
-/* The bar's text (no control characters) into buf; its length. For tests. */
+/* The bar's text (no control characters) into buf; its length. For tests:
+ * _format with no width limit and no spp; _fit within cols - 1 characters
+ * (cols 0: no limit). */
 int plat_progress_format(char *buf, size_t cap, double fraction, double mrays_per_s,
 			 double seconds_left);
+int plat_progress_fit(char *buf, size_t cap, int cols, double fraction, double mrays_per_s,
+		      double seconds_left, int spp);
 
 #endif

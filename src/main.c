@@ -291,6 +291,7 @@ struct ui {
 	float tile[3 * RENDER_TILE * RENDER_TILE];   /* a resolved tile for the framebuffer */
 	int progress;            /* draw the bar */
 	double start;
+	int spp;                 /* samples per pixel of the last whole pass */
 };
 
 static void ui_tile(void *p, const struct film *f, int x0, int y0, int x1, int y1, double fraction,
@@ -304,14 +305,15 @@ static void ui_tile(void *p, const struct film *f, int x0, int y0, int x1, int y
 	if (u->progress) {
 		double t = plat_now() - u->start;
 		plat_progress(fraction, t > 0.0 ? (double)rays / t * 1e-6 : 0.0,
-			      fraction > 0.0 ? t * (1.0 - fraction) / fraction : -1.0);
+			      fraction > 0.0 ? t * (1.0 - fraction) / fraction : -1.0, u->spp);
 	}
 }
 
 static void ui_pass(void *p, const float *image, int spp, double seconds, uint64_t rays)
 {
 	struct ui *u = p;
-	(void)image, (void)spp, (void)seconds, (void)rays;
+	(void)image, (void)seconds, (void)rays;
+	u->spp = spp;   /* the bar shows what --adaptive and --time reach */
 	if (u->fb)
 		plat_fb_present(u->fb);
 }

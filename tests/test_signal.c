@@ -4,10 +4,13 @@
  * (also when sent from another thread's kill), and the handler resets
  * itself so a second signal is fatal (checked in a child process, whose
  * exit status must be "killed by SIGINT"). The progress bar: its text
- * (percent, rate, time left, bar length) and that it draws on a terminal (a
- * pseudo-terminal stands in) and stays silent on a file. */
+ * (percent, rate, spp, time left, bar length), that it fits every width
+ * from 1 to 120 columns, that it draws on a terminal (a pseudo-terminal
+ * stands in) within the terminal's width and again at once after SIGWINCH,
+ * and stays silent on a file. */
 #define _XOPEN_SOURCE 700
 #include "t.h"
+#include <sys/ioctl.h>
 #include "../platform/plat.h"
 #include <fcntl.h>
 #include <signal.h>
@@ -61,6 +64,19 @@ int main(void)
 	T_CHECK(strstr(buf, "  0.0%") && strstr(buf, "--:-- left"), "clamped, unknown time: '%s'", buf);
 	plat_progress_format(buf, sizeof buf, 0.25, 1.0, 3725.0);
 	T_CHECK(strstr(buf, "1:02:05 left") != NULL, "hours: '%s'", buf);
+	/* Fitted to a terminal: never past cols - 1; the bar shrinks first, then
+	 * the rate, the spp and the time left go, the percentage stays. */
+	n = plat_progress_fit(buf, sizeof buf, 0, 0.5, 12.345, 62.0, 256);
+	T_CHECK(strstr(buf, "  256 spp") && strstr(buf, "12.35 Mrays/s") && strstr(buf, "[#"), "spp shown: '%s'", buf);
+	int wide = n, fit_bad = 0;
+	for (int cols = 1; cols <= 120; cols++) {
+		int k = plat_progress_fit(buf, sizeof buf, cols, 0.5, 12.345, 62.0, 256);
+		fit_bad += k != (int)strlen(buf) || k > cols - 1 || (cols > wide && k != wide) ||
+			   (cols >= 8 && !strstr(buf, "50.0%"));
+	}
+	T_CHECK(fit_bad == 0, "%d widths in 1..120 where the bar overran cols - 1 or lost its percentage", fit_bad);
+	plat_progress_fit(buf, sizeof buf, 40, 0.5, 12.345, 62.0, 256);
+	T_CHECK(strstr(buf, "50.0%") && strlen(buf) <= 39, "40 columns: '%s'", buf);
 
 	/* Silent on a file. */
 	int saved = dup(2);
@@ -68,7 +84,7 @@ int main(void)
 	int fd = mkstemp(tmp);
 	if (fd >= 0 && saved >= 0) {
 		dup2(fd, 2);
-		plat_progress(0.3, 1.0, 5.0);
+		plat_progress(0.3, 1.0, 5.0, 8);
 		plat_progress_done();
 		fflush(stderr);
 		dup2(saved, 2);
@@ -83,8 +99,8 @@ int main(void)
 	int sl = name ? open(name, O_RDWR | O_NOCTTY) : -1;
 	if (sl >= 0 && saved >= 0) {
 		dup2(sl, 2);
-		plat_progress(0.75, 3.5, 10.0);
-		plat_progress(0.76, 3.5, 10.0); /* within 0.1 s: not redrawn */
+		plat_progress(0.75, 3.5, 10.0, 64);
+		plat_progress(0.76, 3.5, 10.0, 64); /* within 0.1 s: not redrawn */
 		plat_progress_done();
 		fflush(stderr);
 		dup2(saved, 2);
@@ -98,6 +114,35 @@ int main(void)
 		T_CHECK(strstr(got, " 75.0%") && strstr(got, "3.50 Mrays/s") && !strstr(got, "76.0%"),
 			"bar drawn once on a terminal: '%s'", got);
 		T_CHECK(strstr(got, "\r\033[K") != NULL, "bar line cleared when done");
+		/* a 30-column terminal: the drawn line fits; a resize redraws at once */
+		struct winsize ws = { .ws_row = 24, .ws_col = 30 };
+		if (ioctl(sl, TIOCSWINSZ, &ws) == 0) {
+			dup2(sl, 2);
+			plat_progress(0.5, 3.5, 10.0, 64);
+			ws.ws_col = 60;
+			ioctl(sl, TIOCSWINSZ, &ws);
+			raise(SIGWINCH);   /* as the terminal sends it; the bar redraws within the 0.1 s */
+			plat_progress(0.51, 3.5, 10.0, 64);
+			plat_progress_done();
+			fflush(stderr);
+			dup2(saved, 2);
+			k = 0;
+			nanosleep(&(struct timespec){ 0, 20000000 }, NULL);
+			while (k < (ssize_t)sizeof got - 1 && (r = read(m, got + k, sizeof got - 1 - (size_t)k)) > 0)
+				k += r;
+			got[k > 0 ? k : 0] = '\0';
+			/* the first line: from its \r to the erase */
+			const char *a = strstr(got, " 50.0%"), *b = strstr(got, " 51.0%");
+			const char *line = a ? a : got;
+			while (line > got && line[-1] != '\r')
+				line--;
+			const char *end = a ? strstr(a, "\033[K") : NULL;
+			T_CHECK(a && end && end - line <= 29, "30 columns: the bar fits (%d chars): '%s'",
+				a && end ? (int)(end - line) : -1, got);
+			T_CHECK(b != NULL, "a SIGWINCH redraws at once: '%s'", got);
+		} else {
+			T_SKIP("TIOCSWINSZ not available on this pseudo-terminal");
+		}
 		close(sl);
 	} else {
 		T_SKIP("no pseudo-terminal here");
