@@ -120,18 +120,28 @@ SHARED ?= $(abspath ../shared)
 SCENE ?= scenes/default.scn
 OUT ?= glint.ppm
 
-.PHONY: all run test check tests bench chart install install-strip uninstall clean print-build
+# The build folder records the compiler and flags it was built with: a
+# change of CC, CFLAGS, CPPFLAGS, LDFLAGS, OPT or WERROR rebuilds (SIMD,
+# CROSS_COMPILE, SAN, PNG and STATIC choose the folder itself).
+FLAGS_FILE := $(BUILD)/flags
+FLAGS_NOW := $(CC) $(ALL_CFLAGS) $(LDFLAGS) $(LDLIBS)
+FLAGS_OLD := $(shell cat $(FLAGS_FILE) 2>/dev/null)
+ifneq ($(FLAGS_NOW),$(FLAGS_OLD))
+$(shell mkdir -p $(BUILD) && printf '%s\n' '$(subst ','"'"',$(FLAGS_NOW))' > $(FLAGS_FILE))
+endif
+
+.PHONY: all run test check tests bench chart install install-strip uninstall clean print-build glint
 all: $(BUILD)/glint
-ifeq ($(CROSS_COMPILE)$(SAN)$(PNG)$(STATIC),)
-ifeq ($(SIMD),$(SIMD_DEFAULT))
+# ./glint is the last native build made with `make` (a cross build's binary
+# would only say "Exec format error" here)
+ifeq ($(CROSS_COMPILE),)
 all: glint
 glint: $(BUILD)/glint
-	ln -sf $(BUILD)/glint glint
-endif
+	@ln -sfn $(BUILD)/glint glint
 endif
 
 $(BUILD)/glint: $(MAIN_OBJ) $(LIB)
-	$(CC) $(ALL_CFLAGS) $(LDFLAGS) -o $@ $^ $(LDLIBS)
+	$(CC) $(ALL_CFLAGS) $(LDFLAGS) -o $@ $(filter %.o %.a,$^) $(LDLIBS)
 
 $(LIB): $(LIB_OBJ)
 	@rm -f $@
@@ -142,6 +152,8 @@ $(LIB): $(LIB_OBJ)
 # sponza-interior), where the single-ray kernels measured up to 20% slower
 # at -O3 and stay at OPT. The later -O wins on gcc's and clang's line.
 $(BUILD)/obj/src/accel_packet.o $(BUILD)/obj/src/accel_any.o $(BUILD)/obj/src/accel_batch.o $(BUILD)/obj/src/accel_stream.o: ALL_CFLAGS += -O3
+
+$(LIB_OBJ) $(MAIN_OBJ) $(TEST_BIN) $(BUILD)/glint: $(FLAGS_FILE)
 
 $(BUILD)/obj/%.o: %.c
 	@mkdir -p $(dir $@)
