@@ -127,7 +127,9 @@ FLAGS_FILE := $(BUILD)/flags
 FLAGS_NOW := $(CC) $(ALL_CFLAGS) $(LDFLAGS) $(LDLIBS)
 FLAGS_OLD := $(shell cat $(FLAGS_FILE) 2>/dev/null)
 ifneq ($(FLAGS_NOW),$(FLAGS_OLD))
+ifneq ($(MAKECMDGOALS),print-build)
 $(shell mkdir -p $(BUILD) && printf '%s\n' '$(subst ','"'"',$(FLAGS_NOW))' > $(FLAGS_FILE))
+endif
 endif
 
 .PHONY: all run test check tests bench chart install install-strip uninstall clean print-build glint
