@@ -98,11 +98,22 @@ extern const itg_radiance_fn itg_radiance[ITG_COUNT];
 #ifndef ITG_BATCH
 #define ITG_BATCH 1024   /* samples shaded together (a stream of rays to the accelerator) */
 #endif
+/* Hits per thread whose pending work Whitted and distribution ray tracing
+ * keep on their explicit stacks (static, per thread: itg_thread_bytes).
+ * Up to this many bounces they give the bits of the recursive form; deeper,
+ * they follow one chain and no longer split (itg_whitted.c). 1024 is the
+ * most --depth took before the two limits became one. */
+#ifndef ITG_STACK
+#define ITG_STACK 1024
+#endif
+size_t itg_whitted_thread_bytes(void);
+size_t itg_distrib_thread_bytes(void);
+size_t itg_path_thread_bytes(void);
 typedef void (*itg_batch_fn)(struct itg_ctx *c, const struct ray *r, const struct hit *h, int n, v3 *L);
 void itg_path_batch(struct itg_ctx *c, const struct ray *r, const struct hit *h, int n, v3 *L);
 void itg_path_bsdf_batch(struct itg_ctx *c, const struct ray *r, const struct hit *h, int n, v3 *L);
 extern const itg_batch_fn itg_radiance_batch[ITG_COUNT];
-/* The batch state each thread keeps (static, thread-local). */
+/* The batch state and stacks each thread keeps (static, thread-local). */
 size_t itg_thread_bytes(void);
 typedef void (*itg_particle_fn)(struct itg_ctx *c, struct film *f);
 extern const itg_particle_fn itg_particle;   /* ITG_LIGHT's entry point */

@@ -13,8 +13,19 @@
  * --method path), nor is the environment's light on diffuse surfaces; an
  * emitter counts fully wherever a ray hits it, since the diffuse lobe never
  * sends rays and the glossy lobe never samples lights, so nothing is counted
- * twice. c->max_depth bounds the recursion (bounces, as in itg_path). */
+ * twice. c->max_depth bounds the recursion (bounces, as in itg_path): 0
+ * shows what the camera ray hits, lit by the lights.
+ *
+ * No material has both a glossy and a delta lobe (mat_lobes), so a hit sends
+ * at most one ray on and the recursion is a chain, L_k = a_k + w_k L_(k+1).
+ * It runs on an explicit stack of ITG_STACK frames (a_k, w_k) per thread
+ * (static, counted by itg_thread_bytes) and is added back from the deepest
+ * hit up, as the recursive form did, so the image is the same to the bit;
+ * the samples are drawn in the same order. Past the stack (more than
+ * ITG_STACK bounces), the rest of the chain is summed with its throughput,
+ * which differs from the recursive form by rounding alone. */
 #include "itg_util.h"
+#include <assert.h>
 
 static v3 direct(struct itg_ctx *c, const struct surf *sf, const struct material *m, v3 wo, float time)
 {
@@ -46,12 +57,17 @@ static v3 direct(struct itg_ctx *c, const struct surf *sf, const struct material
 	return L;
 }
 
-static v3 trace(struct itg_ctx *c, const struct ray *r, int depth)
+/* Shades the hit of ray r at bounce `depth`: returns the radiance it adds
+ * itself in *a and, when a ray goes on, 1 with that ray in *next and its
+ * weight in *w. */
+static int ds_shade(struct itg_ctx *c, const struct ray *r, int depth, v3 *a, v3 *w, struct ray *next)
 {
 	const struct scene *s = c->scene;
 	struct hit h;
-	if (!itg_intersect(c, r, &h))
-		return s->env;
+	if (!itg_intersect(c, r, &h)) {
+		*a = s->env;
+		return 0;
+	}
 	struct surf sf;
 	geom_surface(s, r, &h, &sf);
 	const struct material *m = &s->mats[sf.mat];
@@ -60,30 +76,70 @@ static v3 trace(struct itg_ctx *c, const struct ray *r, int depth)
 	int lobes = mat_lobes(m);
 	if (lobes & MAT_LOBE_DIFFUSE)
 		L = v3_add(L, direct(c, &sf, m, wo, r->time));
+	*a = L;
 	if (depth >= itg_depth_cap(c))
-		return L;
-	/* one ray for the glossy lobe, one for the delta lobes, each on its own */
-	const int groups[2] = { MAT_LOBE_GLOSSY, MAT_LOBE_DELTA };
-	for (int g = 0; g < 2; g++) {
-		if (!(lobes & groups[g]))
-			continue;
-		float u1 = itg_next(c), u2 = itg_next(c), u3 = itg_next(c);
-		struct bsdf_sample bs;
-		if (!mat_sample_lobes(m, groups[g], wo, sf.ns, sf.front, MAT_RADIANCE, u1, u2, u3, &bs))
-			continue;
-		/* restricted to one group, the weight is f cos / pdf of that group's
-		 * lobes alone: exactly its share of the sum over lobes */
-		v3 wgt = bs.weight;
-		float gn = v3_dot(bs.wi, sf.ng);
-		if ((bs.lobe == MAT_LOBE_REFRACT) ? gn >= 0.0f : gn <= 0.0f)
-			continue;
-		struct ray rr = ray_spawn(&sf, bs.wi, r->time);
-		L = v3_add(L, v3_mul(wgt, trace(c, &rr, depth + 1)));
-	}
-	return L;
+		return 0;
+	/* one ray for the glossy lobe or one for the delta lobes: never both */
+	assert(!((lobes & MAT_LOBE_GLOSSY) && (lobes & MAT_LOBE_DELTA)));
+	int group = (lobes & MAT_LOBE_GLOSSY) ? MAT_LOBE_GLOSSY : MAT_LOBE_DELTA;
+	if (!(lobes & group))
+		return 0;
+	float u1 = itg_next(c), u2 = itg_next(c), u3 = itg_next(c);
+	struct bsdf_sample bs;
+	if (!mat_sample_lobes(m, group, wo, sf.ns, sf.front, MAT_RADIANCE, u1, u2, u3, &bs))
+		return 0;
+	/* restricted to one group, the weight is f cos / pdf of that group's
+	 * lobes alone: exactly its share of the sum over lobes */
+	float gn = v3_dot(bs.wi, sf.ng);
+	if ((bs.lobe == MAT_LOBE_REFRACT) ? gn >= 0.0f : gn <= 0.0f)
+		return 0;
+	*w = bs.weight;
+	*next = ray_spawn(&sf, bs.wi, r->time);
+	return 1;
 }
+
+/* A hit whose ray on is in flight: its own radiance and that ray's weight. */
+struct ds_frame {
+	v3 a, w;
+};
+_Static_assert(sizeof(struct ds_frame) == 24, "a distribution frame is 24 bytes");
+
+static _Thread_local struct ds_frame ds_stack[ITG_STACK];   /* 24 KiB per thread, off the C stack */
+
+size_t itg_distrib_thread_bytes(void) { return sizeof ds_stack; }
 
 v3 itg_distrib(struct itg_ctx *c, const struct ray *r)
 {
-	return trace(c, r, 0);
+	struct ds_frame *st = ds_stack;
+	struct ray ray = *r, next;
+	int n = 0;   /* frames in use: the ray in flight is at bounce n */
+	v3 L;
+	for (;;) {
+		if (n == ITG_STACK) {
+			/* past the stack: the rest of the chain with its throughput */
+			v3 beta = v3_splat(1.0f), a, w;
+			L = v3_splat(0.0f);
+			for (int depth = n;; depth++) {
+				int on = ds_shade(c, &ray, depth, &a, &w, &next);
+				L = v3_add(L, v3_mul(beta, a));
+				if (!on)
+					break;
+				beta = v3_mul(beta, w);
+				if (v3_is_zero(beta))   /* nothing deeper can add to L */
+					break;
+				ray = next;
+			}
+			break;
+		}
+		if (!ds_shade(c, &ray, n, &st[n].a, &st[n].w, &next)) {
+			L = st[n].a;   /* the chain ends at bounce n */
+			break;
+		}
+		ray = next;
+		n++;
+	}
+	/* back up the chain, as the recursion returned */
+	while (n-- > 0)
+		L = v3_add(st[n].a, v3_mul(st[n].w, L));
+	return L;
 }

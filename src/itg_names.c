@@ -43,3 +43,8 @@ const itg_batch_fn itg_radiance_batch[ITG_COUNT] = {
 };
 
 const itg_particle_fn itg_particle = itg_light_particle;
+
+size_t itg_thread_bytes(void)
+{
+	return itg_path_thread_bytes() + itg_whitted_thread_bytes() + itg_distrib_thread_bytes();
+}

@@ -187,7 +187,7 @@ struct wavefront {
 	struct shadow_queue q;
 };
 
-size_t itg_thread_bytes(void) { return sizeof(struct wavefront); }
+size_t itg_path_thread_bytes(void) { return sizeof(struct wavefront); }
 
 static void trace(struct itg_ctx *c, const struct ray *r0, const struct hit *h0, int n, v3 *out, int use_nee)
 {

@@ -10,7 +10,21 @@
  * Radiance along refracted rays is not rescaled by eta^2: every path that
  * enters a closed dielectric leaves it again, where the factors cancel.
  * c->max_depth is the most bounces (secondary rays in a chain), as in the
- * path tracers: 0 shows only what the camera ray hits. */
+ * path tracers: 0 shows only what the camera ray hits, shaded by the point
+ * lights (shadow rays are not bounces).
+ *
+ * Whitted's model is recursive: a hit's radiance is its own plus its
+ * children's, and glass has two children, so a camera ray grows a tree of
+ * up to 2^depth rays. Here the recursion runs on an explicit stack of
+ * ITG_STACK frames per thread (static, counted by itg_thread_bytes), one per
+ * hit whose children are still being traced, taken depth first and combined
+ * in the order the recursive form adds them, so the result is the same to
+ * the bit. A hit deeper than the stack holds (depth >= ITG_STACK, which only
+ * a depth above ITG_STACK reaches) is followed as a chain instead: no more
+ * splitting, glass follows its stronger branch (by its weight: F against
+ * (1 - F) times the tint's largest component), the weaker one is dropped,
+ * and the chain's radiance is summed with its throughput. Nothing here
+ * recurses, so no depth the scene can ask for grows the C stack. */
 #include "itg_util.h"
 
 static v3 direct_points(struct itg_ctx *c, const struct surf *sf, v3 kd, float time)
@@ -36,53 +50,173 @@ static v3 direct_points(struct itg_ctx *c, const struct surf *sf, v3 kd, float t
 	return L;
 }
 
-static v3 trace(struct itg_ctx *c, const struct ray *r, int depth)
+/* What a hit asks for beyond its own radiance. */
+enum wt_kids {
+	WT_NONE,          /* nothing: a leaf */
+	WT_MIRROR,        /* rr, its radiance times ks */
+	WT_GLASS,         /* rr times F */
+	WT_GLASS_BOTH,    /* rr times F, then rt: (ks times its radiance) times (1 - F) */
+	WT_REFRACTING     /* (a frame's state) WT_GLASS_BOTH with rr done, rt in flight */
+};
+
+struct wt_hit {
+	v3 L;             /* emitted, plus the point lights on a diffuse part */
+	int kids;         /* enum wt_kids */
+	uint16_t mat;
+	float F;          /* glass: Fresnel reflectance */
+	struct ray rr, rt;
+};
+
+/* Shades the hit of ray r at bounce `depth`: h->L and what to trace next. */
+static void wt_shade(struct itg_ctx *c, const struct ray *r, int depth, struct wt_hit *h)
 {
 	const struct scene *s = c->scene;
-	struct hit h;
-	if (!itg_intersect(c, r, &h))
-		return s->env;
+	struct hit hit;
+	h->kids = WT_NONE;
+	h->mat = 0;
+	h->F = 0.0f;
+	if (!itg_intersect(c, r, &hit)) {
+		h->L = s->env;
+		return;
+	}
 	struct surf sf;
-	geom_surface(s, r, &h, &sf);
+	geom_surface(s, r, &hit, &sf);
 	const struct material *m = &s->mats[sf.mat];
-	v3 L = itg_emitted(m, &sf);
 	v3 wo = v3_neg(r->d);
-	int deeper = c->max_depth < 0 || depth < c->max_depth;   /* max_depth counts bounces */
-
+	int deeper = depth < itg_depth_cap(c);   /* max_depth counts bounces */
+	h->L = itg_emitted(m, &sf);
+	h->mat = sf.mat;
 	switch (m->kind) {
 	case MAT_DIFFUSE:
-		return v3_add(L, direct_points(c, &sf, m->kd, r->time));
+		h->L = v3_add(h->L, direct_points(c, &sf, m->kd, r->time));
+		return;
 	case MAT_GLOSSY:
 	case MAT_MIRROR:
 		/* glossy: the diffuse part under the point lights, the specular as a mirror */
 		if (m->kind == MAT_GLOSSY)
-			L = v3_add(L, direct_points(c, &sf, m->kd, r->time));
+			h->L = v3_add(h->L, direct_points(c, &sf, m->kd, r->time));
 		if (deeper && !v3_is_zero(m->ks)) {
-			struct ray rr = ray_spawn(&sf, mat_reflect(wo, sf.ns), r->time);
-			L = v3_add(L, v3_mul(m->ks, trace(c, &rr, depth + 1)));
+			h->rr = ray_spawn(&sf, mat_reflect(wo, sf.ns), r->time);
+			h->kids = WT_MIRROR;
 		}
-		return L;
+		return;
 	case MAT_GLASS: {
 		if (!deeper)
-			return L;
+			return;
 		/* sf.ns faces the incoming ray, so front tells which side we are on */
 		float n_i = sf.front ? 1.0f : m->ior, n_t = sf.front ? m->ior : 1.0f;
 		float cos_i = fminf(1.0f, v3_dot(wo, sf.ns));
-		float F = mat_fresnel_dielectric(cos_i, n_i, n_t);
-		struct ray rr = ray_spawn(&sf, mat_reflect(wo, sf.ns), r->time);
-		L = v3_add(L, v3_scale(trace(c, &rr, depth + 1), F));
+		h->F = mat_fresnel_dielectric(cos_i, n_i, n_t);
+		h->rr = ray_spawn(&sf, mat_reflect(wo, sf.ns), r->time);
+		h->kids = WT_GLASS;
 		v3 wt;
-		if (F < 1.0f && mat_refract(wo, sf.ns, n_i / n_t, &wt)) {
-			struct ray rt = ray_spawn(&sf, wt, r->time);
-			L = v3_add(L, v3_scale(v3_mul(m->ks, trace(c, &rt, depth + 1)), 1.0f - F));
+		if (h->F < 1.0f && mat_refract(wo, sf.ns, n_i / n_t, &wt)) {
+			h->rt = ray_spawn(&sf, wt, r->time);
+			h->kids = WT_GLASS_BOTH;
 		}
-		return L;
+		return;
 	}
 	}
-	return L;
 }
+
+/* The radiance along r from bounce `depth` on, without splitting: the
+ * chain below a hit deeper than the stack. */
+static v3 wt_chain(struct itg_ctx *c, struct ray r, int depth)
+{
+	v3 L = v3_splat(0.0f), beta = v3_splat(1.0f);
+	for (;; depth++) {
+		struct wt_hit h;
+		wt_shade(c, &r, depth, &h);
+		L = v3_add(L, v3_mul(beta, h.L));
+		if (h.kids == WT_NONE)
+			return L;
+		v3 ks = c->scene->mats[h.mat].ks;
+		switch (h.kids) {
+		case WT_MIRROR:
+			beta = v3_mul(beta, ks);
+			r = h.rr;
+			break;
+		case WT_GLASS:
+			beta = v3_scale(beta, h.F);
+			r = h.rr;
+			break;
+		default:   /* WT_GLASS_BOTH */
+			if (h.F >= (1.0f - h.F) * v3_maxc(ks)) {
+				beta = v3_scale(beta, h.F);
+				r = h.rr;
+			} else {
+				beta = v3_scale(v3_mul(beta, ks), 1.0f - h.F);
+				r = h.rt;
+			}
+			break;
+		}
+		if (v3_is_zero(beta))   /* nothing deeper can add to L */
+			return L;
+	}
+}
+
+/* A hit whose children are being traced: what it has so far, and how the
+ * radiance of the child in flight joins it. */
+struct wt_frame {
+	v3 L;
+	float F;
+	uint16_t mat;
+	uint16_t kids;    /* enum wt_kids: which child is in flight */
+	struct ray rt;    /* WT_GLASS_BOTH: the refracted ray, traced after the reflected one */
+};
+_Static_assert(sizeof(struct wt_frame) == 56, "a Whitted frame is 56 bytes");
+
+static _Thread_local struct wt_frame wt_stack[ITG_STACK];   /* 56 KiB per thread, off the C stack */
+
+size_t itg_whitted_thread_bytes(void) { return sizeof wt_stack; }
 
 v3 itg_whitted(struct itg_ctx *c, const struct ray *r)
 {
-	return trace(c, r, 0);
+	struct wt_frame *st = wt_stack;
+	const struct material *mats = c->scene->mats;
+	struct ray ray = *r;
+	int n = 0;   /* frames in use: the ray in flight is at bounce n */
+	for (;;) {
+		v3 T;   /* the radiance along `ray` (the recursive form's return value) */
+		if (n == ITG_STACK) {
+			T = wt_chain(c, ray, n);
+		} else {
+			struct wt_hit h;
+			wt_shade(c, &ray, n, &h);
+			if (h.kids != WT_NONE) {
+				struct wt_frame *f = &st[n];
+				f->L = h.L;
+				f->F = h.F;
+				f->mat = h.mat;
+				f->kids = (uint16_t)h.kids;
+				if (h.kids == WT_GLASS_BOTH)
+					f->rt = h.rt;
+				ray = h.rr;
+				n++;
+				continue;
+			}
+			T = h.L;
+		}
+		/* T returns to the frames above, each adding it as the recursion did */
+		for (;;) {
+			if (n == 0)
+				return T;
+			struct wt_frame *f = &st[n - 1];
+			v3 ks = mats[f->mat].ks;
+			if (f->kids == WT_MIRROR) {
+				T = v3_add(f->L, v3_mul(ks, T));
+			} else if (f->kids == WT_GLASS_BOTH) {
+				/* the reflected child is done: trace the refracted one */
+				f->L = v3_add(f->L, v3_scale(T, f->F));
+				f->kids = WT_REFRACTING;
+				ray = f->rt;
+				break;
+			} else if (f->kids == WT_GLASS) {
+				T = v3_add(f->L, v3_scale(T, f->F));
+			} else {   /* WT_REFRACTING */
+				T = v3_add(f->L, v3_scale(v3_mul(ks, T), 1.0f - f->F));
+			}
+			n--;
+		}
+	}
 }

@@ -43,7 +43,8 @@ static const char usage_text[] =
 	"  --sampler S         regular | random | jitter | halton | sobol | blue (default:\n"
 	"                      regular for whitted without --time, sobol otherwise)\n"
 	"  --light-select S    all | uniform | power (default power)\n"
-	"  --depth N           most bounces a path may take (overrides the scene)\n"
+	"  --depth N           most bounces a path may take, 0..1048576 (overrides the\n"
+	"                      scene; 0: only what the camera ray hits)\n"
 	"  --adaptive T        stop sampling a pixel when its relative std. error < T\n"
 	"  --filter F          pixel filter: box (default: a pixel is radiance), tent, gauss\n"
 	"  --seed N            sampler seed (default 1)\n"
@@ -63,6 +64,7 @@ static const char usage_text[] =
 	"  --fb-geometry G     DEVICE is a plain file laid out as WxHxBPP[:STRIDE]\n"
 	"                      (16 = RGB565, 24 = BGR bytes, 32 = XRGB8888, little-endian)\n"
 	"  --help, --version\n";
+_Static_assert(SCENE_DEPTH_MAX == 1048576, "usage_text gives --depth's range");
 
 struct options {
 	const char *scene, *out;
@@ -127,6 +129,7 @@ static int parse_args(int argc, char **argv, struct options *o, struct rt_err *e
 	o->quality = ACCEL_QUALITY_HIGH;
 	o->threads = plat_ncpu();
 	o->seed = 1;
+	o->depth = -1;   /* not given: the scene's */
 	for (int i = 1; i < argc; i++) {
 		const char *a = argv[i];
 		const char *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -178,8 +181,9 @@ static int parse_args(int argc, char **argv, struct options *o, struct rt_err *e
 				if (parse_int(v, 1, 1 << 24, &o->spp))
 					return usage_err(e, "--spp wants a count >= 1, got", v);
 			} else if (!strcmp(a, "--depth")) {
-				if (parse_int(v, 1, 1024, &o->depth))
-					return usage_err(e, "--depth wants 1..1024, got", v);
+				if (parse_int(v, 0, SCENE_DEPTH_MAX, &o->depth))
+					return rt_fail(e, "glint: --depth wants 0..%d bounces, got: %s (see glint --help)",
+						       SCENE_DEPTH_MAX, v);
 			} else if (!strcmp(a, "-j") || !strcmp(a, "--threads")) {
 				if (parse_int(v, 1, 256, &o->threads))
 					return usage_err(e, "-j wants 1..256 threads, got", v);
@@ -342,7 +346,7 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 		goto out;
 	if (o.width) s.width = o.width, s.height = o.height;
 	if (o.spp) s.spp = o.spp;
-	if (o.depth) s.max_depth = o.depth;
+	if (o.depth >= 0) s.max_depth = o.depth;
 	if (o.method == ITG_AUTO)
 		o.method = itg_method_auto(&s);   /* never light tracing, so the plan holds */
 	if (s.width != w || s.height != h) {

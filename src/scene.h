@@ -90,11 +90,16 @@ struct scene_counts {
 	int8_t method;                      /* its enum itg_method (or ITG_AUTO) */
 };
 
+/* The most bounces a scene's `depth` line or --depth may ask for (0 is the
+ * least: only what the camera ray hits). The integrators' memory does not
+ * grow with it (itg.h, ITG_STACK); the time a path may take does. */
+#define SCENE_DEPTH_MAX (1 << 20)
+
 struct scene {
 	struct camera cam;
 	int width, height;     /* image size in pixels */
 	int spp;               /* samples per pixel */
-	int max_depth;         /* most bounces a path may take */
+	int max_depth;         /* most bounces a path may take, 0..SCENE_DEPTH_MAX */
 	v3 env;                /* uniform environment radiance (black by default) */
 
 	struct material *mats; uint32_t nmats;

@@ -10,7 +10,8 @@
  *
  *   image W H                  image size in pixels, 1..16384 each   (64 48)
  *   spp N                      samples per pixel, >= 1                (1)
- *   depth N                    most bounces a path may take, >= 1   (8)
+ *   depth N                    most bounces a path may take, 0..2^20 (8);
+ *                              0: only what the camera ray hits
  *   method NAME                the integrator the scene is made for: auto,
  *                              whitted, distrib, path, path-bsdf, light (auto);
  *                              the command line's --method wins
@@ -505,7 +506,7 @@ int scene_parse(struct ld *L, const char *path)
 			L->n.has_method = 1;   /* planned before loading: light tracing's film splats */
 			L->n.method = (int8_t)m;
 		} else if (ld_is(t, n, "depth")) {
-			if ((rc = ld_int(L, &p, "depth", 1, 1L << 20, &a)) || (rc = ld_end(L, &p, "depth")))
+			if ((rc = ld_int(L, &p, "depth", 0, SCENE_DEPTH_MAX, &a)) || (rc = ld_end(L, &p, "depth")))
 				break;
 			if (s) s->max_depth = (int)a;
 		} else if (ld_is(t, n, "camera")) {
