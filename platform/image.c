@@ -106,39 +106,138 @@ int plat_image_write(const char *path, const float *rgb, int w, int h, struct rt
 	return rt_fail(e, "%s: unknown image format '.%s' (use .ppm, .pfm or .png)", path, ext_of(path));
 }
 
-int plat_pfm_read(const char *path, float *rgb, int cap_pixels, int *w, int *h, struct rt_err *e)
+/* --- the one PFM reader (merge's parts and diff's images) --- */
+
+#define PFM_HEAD_MAX 128   /* "PF\n65536 65536\n-1.0\n" is 21 bytes */
+
+static int pfm_space(char c)
 {
-	FILE *f = fopen(path, "rb");
-	if (!f)
-		return rt_fail(e, "%s: cannot open", path);
-	char tag[3] = { 0 };
-	float scale;
-	int ww, hh;
-	if (fscanf(f, "%2s %d %d %f", tag, &ww, &hh, &scale) != 4 || strcmp(tag, "PF") != 0 ||
-	    fgetc(f) == EOF || ww <= 0 || hh <= 0) {
-		fclose(f);
-		return rt_fail(e, "%s:1: not a colour PFM", path);
+	return c == ' ' || c == '\n' || c == '\r' || c == '\t';
+}
+
+/* Decimal side length at *p (advanced), 1..PLAT_PFM_SIDE_MAX; -1 otherwise
+ * (-2 when it has digits but is too large). */
+static long pfm_side(const char **p)
+{
+	const char *s = *p;
+	long v = 0;
+	if (*s < '0' || *s > '9')
+		return -1;
+	while (*s >= '0' && *s <= '9') {
+		v = v * 10 + (*s++ - '0');
+		if (v > 1000000000L)
+			return -2;
 	}
-	if ((long)ww * hh > cap_pixels) {
-		fclose(f);
-		return rt_fail(e, "%s: %dx%d image larger than %d pixels", path, ww, hh, cap_pixels);
+	*p = s;
+	return v < 1 ? -1 : v > PLAT_PFM_SIDE_MAX ? -2 : v;
+}
+
+/* The scale: [+-] digits [. digits] [(e|E) [+-] digits]. Only its sign is
+ * used (negative: little-endian); 1 when the mantissa is zero (a zero scale
+ * names no byte order), -1 when it is not a number, 0 ok. */
+static int pfm_scale(const char **p, int *neg)
+{
+	const char *s = *p;
+	*neg = *s == '-';
+	if (*s == '-' || *s == '+')
+		s++;
+	int digits = 0, nonzero = 0, dot = 0;
+	for (; (*s >= '0' && *s <= '9') || (*s == '.' && !dot); s++) {
+		dot |= *s == '.';
+		digits += *s != '.';
+		nonzero |= *s >= '1' && *s <= '9';
 	}
-	int swap = (scale < 0.0f) != host_little_endian();
-	for (int y = hh - 1; y >= 0; y--) {
-		float *row = rgb + (size_t)3 * ww * y;
-		if (fread(row, sizeof(float), (size_t)3 * ww, f) != (size_t)3 * ww) {
-			fclose(f);
-			return rt_fail(e, "%s: truncated PFM", path);
-		}
-		if (swap)
-			for (int i = 0; i < 3 * ww; i++) {
-				unsigned char *b = (unsigned char *)&row[i], t;
-				t = b[0]; b[0] = b[3]; b[3] = t;
-				t = b[1]; b[1] = b[2]; b[2] = t;
+	if (!digits)
+		return -1;
+	if (*s == 'e' || *s == 'E') {
+		s++;
+		if (*s == '-' || *s == '+')
+			s++;
+		if (*s < '0' || *s > '9')
+			return -1;
+		while (*s >= '0' && *s <= '9')
+			s++;
+	}
+	*p = s;
+	return nonzero ? 0 : 1;
+}
+
+int plat_pfm_head(struct plat_rfile *f, struct plat_pfm *pfm, struct rt_err *e)
+{
+	char buf[PFM_HEAD_MAX + 1];
+	size_t n = f->size < PFM_HEAD_MAX ? (size_t)f->size : PFM_HEAD_MAX;
+	if (plat_rfile_read(f, 0, buf, n, e))
+		return -1;
+	buf[n] = '\0';   /* a NUL inside stops the parse like any other bad byte */
+	const char *p = buf;
+	long w = -1, h = -1;
+	int neg = 0, sc = -1;
+	if (p[0] == 'P' && p[1] == 'F' && pfm_space(p[2])) {
+		p += 2;
+		while (pfm_space(*p))
+			p++;
+		w = pfm_side(&p);
+		if (w > 0 && pfm_space(*p)) {
+			while (pfm_space(*p))
+				p++;
+			h = pfm_side(&p);
+			if (h > 0 && pfm_space(*p)) {
+				while (pfm_space(*p))
+					p++;
+				sc = pfm_scale(&p, &neg);
 			}
+		}
 	}
-	fclose(f);
-	*w = ww;
-	*h = hh;
+	if (w == -2 || h == -2)
+		return rt_fail(e, "%s: PFM larger than %d pixels a side", f->path, PLAT_PFM_SIDE_MAX);
+	if (sc == 1)
+		return rt_fail(e, "%s: PFM scale is 0, which names no byte order (-1: little-endian, 1: big-endian)",
+			       f->path);
+	if (sc != 0 || !pfm_space(*p))
+		return rt_fail(e, "%s: not a colour PFM (want PF, width, height, scale)", f->path);
+	pfm->w = (int)w;
+	pfm->h = (int)h;
+	pfm->swap = neg != host_little_endian();
+	pfm->data = (uint64_t)(p - buf) + 1;
+	pfm->end = pfm->data + 12u * (uint64_t)w * (uint64_t)h;
+	if (f->size < pfm->end)
+		return rt_fail(e, "%s: truncated: %ldx%ld pixels need %llu bytes, file has %llu", f->path, w, h,
+			       (unsigned long long)pfm->end, (unsigned long long)f->size);
+	return 0;
+}
+
+int plat_pfm_row(struct plat_rfile *f, const struct plat_pfm *pfm, int i, float *dst, struct rt_err *e)
+{
+	size_t row = (size_t)12 * (size_t)pfm->w;
+	if (plat_rfile_read(f, pfm->data + (uint64_t)row * (uint64_t)i, dst, row, e))
+		return -1;
+	if (pfm->swap)
+		for (size_t k = 0; k < (size_t)3 * (size_t)pfm->w; k++) {
+			unsigned char b[4], t;
+			memcpy(b, &dst[k], 4);
+			t = b[0], b[0] = b[3], b[3] = t;
+			t = b[1], b[1] = b[2], b[2] = t;
+			memcpy(&dst[k], b, 4);
+		}
+	return 0;
+}
+
+int plat_pfm_read(const char *path, float *rgb, size_t cap_pixels, int *w, int *h, struct rt_err *e)
+{
+	struct plat_rfile f;
+	struct plat_pfm pfm;
+	if (plat_rfile_open(&f, path, e))
+		return -1;
+	int rc = plat_pfm_head(&f, &pfm, e);
+	if (rc == 0 && (uint64_t)pfm.w * (uint64_t)pfm.h > cap_pixels)
+		rc = rt_fail(e, "%s: %dx%d image larger than %zu pixels", path, pfm.w, pfm.h, cap_pixels);
+	/* PFM rows run bottom to top */
+	for (int i = 0; rc == 0 && i < pfm.h; i++)
+		rc = plat_pfm_row(&f, &pfm, i, rgb + (size_t)3 * (size_t)pfm.w * (size_t)(pfm.h - 1 - i), e);
+	plat_rfile_close(&f);
+	if (rc)
+		return -1;
+	*w = pfm.w;
+	*h = pfm.h;
 	return 0;
 }

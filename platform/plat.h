@@ -42,8 +42,8 @@ int plat_check_writable(const char *path, struct rt_err *e);
  * bottom row first as the format says), .png (8-bit sRGB). */
 int plat_image_write(const char *path, const float *rgb, int w, int h, struct rt_err *e);
 int plat_image_format_ok(const char *path);
-/* Reads a PFM written by plat_image_write (for tests and merge). */
-int plat_pfm_read(const char *path, float *rgb, int cap_pixels, int *w, int *h, struct rt_err *e);
+/* Reads a colour PFM, top row first (for diff and tests); at most cap_pixels. */
+int plat_pfm_read(const char *path, float *rgb, size_t cap_pixels, int *w, int *h, struct rt_err *e);
 
 /* Memory block for the arena (the one allocation), and its release. */
 void *plat_mem_alloc(size_t size);
@@ -98,6 +98,24 @@ int plat_rfile_open(struct plat_rfile *f, const char *path, struct rt_err *e);
 /* Exactly n bytes at off, or an error ("PATH: truncated"). */
 int plat_rfile_read(struct plat_rfile *f, uint64_t off, void *buf, size_t n, struct rt_err *e);
 void plat_rfile_close(struct plat_rfile *f);
+
+/* The one PFM reader, shared by merge (parts) and diff: the header is "PF",
+ * whitespace, width, whitespace, height, whitespace, the scale, then exactly
+ * one whitespace byte before the pixels (bottom row first, 3 floats a pixel).
+ * The scale's sign is the byte order (negative: little-endian); a zero scale
+ * names none and is refused, as are sides over PLAT_PFM_SIDE_MAX and a file
+ * shorter than its pixels. Bytes after the pixels are left to the caller
+ * (merge's part trailer). Errors are "PATH: what is wrong" (code 2). */
+#define PLAT_PFM_SIDE_MAX 65536
+struct plat_pfm {
+	int w, h;
+	int swap;          /* the file's floats are of the other byte order */
+	uint64_t data;     /* offset of the pixels */
+	uint64_t end;      /* offset just past them */
+};
+int plat_pfm_head(struct plat_rfile *f, struct plat_pfm *pfm, struct rt_err *e);
+/* Row i in file order (0: the image's bottom row): 3*w floats, host order. */
+int plat_pfm_row(struct plat_rfile *f, const struct plat_pfm *pfm, int i, float *dst, struct rt_err *e);
 
 /* Interrupts: SIGINT/SIGTERM set a flag (async-signal-safe, lock-free atomic)
  * that render workers poll; a second signal of the same kind is fatal as

@@ -58,11 +58,17 @@ static inline void filter_offset(int kind, float u1, float u2, float *dx, float 
 	}
 }
 
-static inline int filter_from_name(const char *name)
+/* Name <-> kind for --filter (the name: for part trailers). */
+static inline const char *filter_name(int kind)
 {
 	static const char *const names[FILTER_COUNT] = { "box", "tent", "gauss" };
+	return kind >= 0 && kind < FILTER_COUNT ? names[kind] : "?";
+}
+
+static inline int filter_from_name(const char *name)
+{
 	for (int k = 0; k < FILTER_COUNT; k++)
-		if (strcmp(name, names[k]) == 0)
+		if (strcmp(name, filter_name(k)) == 0)
 			return k;
 	return -1;
 }

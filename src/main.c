@@ -293,6 +293,28 @@ static int ui_stop(void *p)
 	return plat_interrupted() != 0;
 }
 
+/* What a part file records of its render: every setting, resolved, that
+ * changes its pixels (merge.h), so that merge refuses parts that disagree. */
+static void part_meta(struct merge_meta *m, const struct options *o, const struct scene *s,
+		      const struct render_opts *ro, int sampler, int spp_done)
+{
+	static const char *const lsel_names[LSEL_COUNT] = { [LSEL_ALL] = "all", [LSEL_UNIFORM] = "uniform",
+							     [LSEL_POWER] = "power" };
+	*m = (struct merge_meta){ 0 };
+	m->scene = s->hash;
+	m->method = itg_method_name(ro->method);
+	m->sampler = smp_kind_name(sampler);
+	m->light_select = o->light_select >= 0 && o->light_select < LSEL_COUNT ? lsel_names[o->light_select] : "?";
+	m->filter = filter_name(ro->filter);
+	m->spp = spp_done;
+	/* a grid sampler lays its grid for the count asked, which --time may not reach */
+	m->grid = sampler == SMP_REGULAR || sampler == SMP_JITTER ? ro->spp : 0;
+	m->depth = s->max_depth;
+	m->seed = o->seed;
+	m->adaptive = ro->adaptive;
+	m->version = GLINT_VERSION;
+}
+
 static int render_main(int argc, char **argv, struct rt_err *e)
 {
 	struct options o;
@@ -421,7 +443,9 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	rc = -1;
 	/* with a framebuffer and no -o, the screen is the output */
 	if (o.tile || o.region) {
-		if (merge_write_part_image(o.out, image, ro.x0, ro.y0, ro.x1, ro.y1, s.width, s.height, e))
+		struct merge_meta pm;
+		part_meta(&pm, &o, &s, &ro, sampler, st.spp_done);
+		if (merge_write_part_image(o.out, image, ro.x0, ro.y0, ro.x1, ro.y1, s.width, s.height, &pm, e))
 			goto out;
 	} else if ((!o.fb || o.out_given) && plat_image_write(o.out, image, s.width, s.height, e)) {
 		goto out;

@@ -45,7 +45,7 @@ static int load(const char *path, struct arena *a, float **px, int *w, int *h, s
 	size_t size;
 	if (plat_file_size(path, &size, e))
 		return -1;
-	int cap = (int)(size / 12 + 1);
+	size_t cap = size / 12 + 1;
 	*px = arena_alloc(a, (size_t)cap * 12, 16);
 	if (!*px)
 		return rt_fail_rt(e, "%s: does not fit the memory block", path);

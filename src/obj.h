@@ -68,6 +68,7 @@ struct ld {
 	int bare_obj;              /* loading a lone .obj */
 	uint32_t nnames;
 	uint64_t names[LD_NAMES_CAP];
+	uint64_t hash;             /* pass 2: FNV-1a 64 of the lines read (scene.hash) */
 };
 
 /* Errors: "FILE:LINE: " + the message; always return -1. */

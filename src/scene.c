@@ -53,6 +53,17 @@ int ld_fail(struct ld *L, const char *fmt, ...)
 
 static int is_blank(char ch) { return ch == ' ' || ch == '\t' || ch == '\r' || ch == '\v' || ch == '\f'; }
 
+/* FNV-1a, 64 bits (Fowler, Noll, Vo): a consistency check, not a defence. */
+#define FNV64_BASIS 0xcbf29ce484222325ull
+#define FNV64_PRIME 0x100000001b3ull
+
+static uint64_t fnv64_line(uint64_t h, const char *line)
+{
+	for (const unsigned char *p = (const unsigned char *)line; *p; p++)
+		h = (h ^ *p) * FNV64_PRIME;
+	return (h ^ '\n') * FNV64_PRIME;
+}
+
 int ld_next(struct ld *L, struct plat_lines *lr, const char **rest, const char **tok, size_t *len)
 {
 	for (;;) {
@@ -60,6 +71,8 @@ int ld_next(struct ld *L, struct plat_lines *lr, const char **rest, const char *
 		int r = plat_lines_next(lr, &line, L->e);
 		if (r <= 0)
 			return r;
+		if (L->store)
+			L->hash = fnv64_line(L->hash, line);
 		L->line = lr->lineno;
 		*rest = line;
 		if (ld_tok(rest, tok, len))
@@ -627,10 +640,12 @@ int scene_load(const char *path, const struct scene_counts *c, struct arena *a,
 	L->s = s;
 	L->lm = ptr[A_SCRATCH];
 	L->e = e;
+	L->hash = FNV64_BASIS;
 	if (run(L, path) || finish(L)) {
 		arena_reset(a, mark);
 		return -1;
 	}
+	s->hash = L->hash;
 	/* the scratch was the last allocation: give it back */
 	arena_reset(a, marks[A_SCRATCH]);
 	return 0;

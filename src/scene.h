@@ -107,6 +107,13 @@ struct scene {
 	struct shape *shapes;  uint32_t nshapes;
 	struct light *lights;  uint32_t nlights;
 	box3 bounds;           /* of all geometry (at shutter open and close) */
+	/* Content hash: FNV-1a 64 over every line the loader read (the scene
+	 * file, then each OBJ/MTL as its directive includes it, in load order),
+	 * each line as the line reader gives it (without CR/LF) followed by one
+	 * LF. Part files carry it so that merge refuses parts of other scenes;
+	 * a reader that takes a file through anything but ld_next must fold its
+	 * bytes in too. */
+	uint64_t hash;
 };
 
 int scene_count(const char *path, struct scene_counts *c, struct rt_err *e);
