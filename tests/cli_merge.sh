@@ -4,6 +4,13 @@
 # machine) and joined by `glint merge` is bit-identical to a single run, in
 # PFM, PPM and PNG; overlapping parts, missing parts, parts of another image
 # size and bad --tile/--region values are exit-2 errors that write nothing.
+# A part records its scene and every setting that changes its pixels: parts
+# rendered with any one flag changed, of another scene, or of a scene whose
+# OBJ/MTL changed, are refused naming the field; -j and --bvh do not count
+# and a copy of the scene elsewhere merges. The regression inputs of
+# tests/data (a 1x1 part claiming a 65536x65536 image, run under ulimit -v;
+# NaN and Inf pixels; a v1 trailer; a PFM of scale 0 for merge and diff)
+# are one-line exit-2 errors.
 set -u
 . tests/lib.sh
 if ! g --help 2>/dev/null | grep -q -- '--tile' || ! g merge --help > /dev/null 2>&1; then
@@ -74,6 +81,75 @@ g $scene --size $((W + 1))x$H --spp 1 --quiet --tile 2/3 -o "$tmp/other.pfm"
 err "part of another image size" "$((W + 1))x$H" g merge "$tmp/t3-1.pfm" "$tmp/other.pfm" "$tmp/t3-3.pfm" -o "$tmp/bad.pfm"
 err "missing part file" "No such file" g merge "$tmp/t3-1.pfm" "$tmp/nope.pfm" -o "$tmp/bad.pfm"
 err "merge without -o" "-o" g merge "$tmp/t3-1.pfm"
+
+# every setting that changes the image is recorded: a part 2/2 rendered with
+# one flag changed does not merge with part 1/2 (default.scn: whitted,
+# depth 6, a regular grid of 3)
+r --tile 1/2 -o "$tmp/s1.pfm"
+r --tile 2/2 -o "$tmp/s2.pfm"
+g merge "$tmp/s1.pfm" "$tmp/s2.pfm" -o "$tmp/s.pfm"
+check "matching halves merge bit-identical" cmp -s "$tmp/s.pfm" "$tmp/full.pfm"
+r --tile 2/2 -j 1 --bvh compact --bvh-quality medium -o "$tmp/s2b.pfm"
+g merge "$tmp/s1.pfm" "$tmp/s2b.pfm" -o "$tmp/s.pfm"
+check "-j, --bvh, --bvh-quality leave a part mergeable (same pixels)" cmp -s "$tmp/s.pfm" "$tmp/full.pfm"
+field() { # field "mine vs theirs" flags...
+	local f=$1 v=$2; shift 2
+	r --tile 2/2 "$@" -o "$tmp/x.pfm" || fail "render with $*"
+	err "part with $* against one without" "$tmp/x.pfm: part differs from $tmp/s1.pfm in $f: $v" \
+		g merge "$tmp/s1.pfm" "$tmp/x.pfm" -o "$tmp/bad.pfm"
+}
+field spp "4 vs 3" --spp 4
+field method "path vs whitted" --method path
+field seed "2 vs 1" --seed 2
+field sampler "halton vs regular" --sampler halton
+field depth "3 vs 6" --depth 3
+field light-select "uniform vs power" --light-select uniform
+field filter "tent vs box" --filter tent
+field adaptive "0.0500000007 vs 0" --adaptive 0.05
+# (grid= differs only when --time stops a grid short of its count: test_merge.c)
+check "a regular grid's count is recorded" grep -aq ' grid=3$' "$tmp/s1.pfm"
+g $scene --size ${W}x$((H + 2)) --spp 3 --quiet --tile 2/2 -o "$tmp/x.pfm"
+err "part of a taller image" "in image: ${W}x$((H + 2)) vs ${W}x$H" g merge "$tmp/s1.pfm" "$tmp/x.pfm" -o "$tmp/bad.pfm"
+g scenes/whitted.scn --size $size --spp 3 --quiet --method whitted --sampler regular --depth 6 --tile 2/2 -o "$tmp/x.pfm"
+err "half of another scene" "$tmp/x.pfm: part differs from $tmp/s1.pfm in scene: " \
+	g merge "$tmp/s1.pfm" "$tmp/x.pfm" -o "$tmp/bad.pfm"
+
+# the scene hash covers the OBJ and its MTL, not where they are
+mkdir -p "$tmp/o1" "$tmp/o2"
+cp tests/data/mats.obj tests/data/mats.mtl "$tmp/o1/"
+cp tests/data/mats.obj tests/data/mats.mtl "$tmp/o2/"
+o() { d=$1; shift; g "$tmp/$d/mats.obj" --size 24x16 --spp 2 --quiet "$@"; }
+o o1 -o "$tmp/ow.pfm" && o o1 --tile 1/2 -o "$tmp/oa.pfm" && o o2 --tile 2/2 -o "$tmp/ob.pfm"
+g merge "$tmp/oa.pfm" "$tmp/ob.pfm" -o "$tmp/om.pfm"
+check "halves of two copies of a model merge bit-identical" cmp -s "$tmp/om.pfm" "$tmp/ow.pfm"
+sed -i 's/^Kd 0.5 0.6 0.7$/Kd 0.5 0.6 0.8/' "$tmp/o2/mats.mtl"
+o o2 --tile 2/2 -o "$tmp/ob.pfm"
+err "a half whose MTL changed" "$tmp/ob.pfm: part differs from $tmp/oa.pfm in scene: " \
+	g merge "$tmp/oa.pfm" "$tmp/ob.pfm" -o "$tmp/bad.pfm"
+cp tests/data/mats.mtl "$tmp/o2/" && sed -i 's/^v 2 1 0$/v 2 1.5 0/' "$tmp/o2/mats.obj"
+o o2 --tile 2/2 -o "$tmp/ob.pfm"
+err "a half whose OBJ changed" "$tmp/ob.pfm: part differs from $tmp/oa.pfm in scene: " \
+	g merge "$tmp/oa.pfm" "$tmp/ob.pfm" -o "$tmp/bad.pfm"
+
+# regression inputs: refused from the headers, before any big allocation
+# (under ulimit -v 200 MB: taking the claimed 48 GiB would fail with exit 1)
+if [ -z "$GLINT_EMU" ] && (ulimit -v 204800 && g --version > /dev/null 2>&1); then
+	lim() { (ulimit -v 204800 && exec "$@"); }
+else
+	skip "ulimit -v does not fit this glint (an emulator or sanitizer reserves more): huge parts run unbounded"
+	lim() { "$@"; }
+fi
+err "1x1 v2 part claiming 65536x65536" "cover 1 of 4294967296 pixels of the 65536x65536 image; pixel 1,0 is in no part" \
+	lim "$GLINT" merge tests/data/part_huge.pfm -o "$tmp/bad.pfm"
+err "the fuzzer's 54-byte v1 part" "tests/data/part_v1_huge.pfm: part trailer v1 records no scene or settings" \
+	lim "$GLINT" merge tests/data/part_v1_huge.pfm -o "$tmp/bad.pfm"
+err "NaN pixel" "tests/data/part_nan.pfm: pixel 1,0 is not finite" g merge tests/data/part_nan.pfm -o "$tmp/bad.pfm"
+err "-Inf pixel" "tests/data/part_inf.pfm: pixel 0,0 is not finite" g merge tests/data/part_inf.pfm -o "$tmp/bad.pfm"
+err "merge of a scale-0 PFM" "tests/data/pfm_scale0.pfm: PFM scale is 0" g merge tests/data/pfm_scale0.pfm -o "$tmp/bad.pfm"
+err "diff of a scale-0 PFM" "tests/data/pfm_scale0.pfm: PFM scale is 0" g diff tests/data/pfm_scale0.pfm "$tmp/full.pfm"
+err "diff against a scale-0 PFM" "tests/data/pfm_scale0.pfm: PFM scale is 0" g diff "$tmp/full.pfm" tests/data/pfm_scale0.pfm
+check "diff still reads PFMs and parts" sh -c "$GLINT_EMU '$GLINT' diff '$tmp/full.pfm' '$tmp/full.pfm' | grep -q 'rmse=0 '"
+
 for bad in 0/3 4/3 3 x/y 1/0; do
 	err "--tile $bad" "--tile" r --tile $bad -o "$tmp/bad.pfm"
 done
