@@ -341,6 +341,8 @@ int merge_main(int argc, char **argv, struct rt_err *e)
 	 * parts' files, each checked to hold its pixels, hold that many bytes,
 	 * so no header can ask for more memory than the parts' bytes. */
 	int whole = area == (uint64_t)W * (uint64_t)H;
+	if (whole && (uint64_t)W * (uint64_t)H * 12u > (uint64_t)(SIZE_MAX / 2))
+		return rt_fail_rt(e, "glint merge: a %dx%d image is too large for this machine", W, H);
 	size_t table = sizeof(struct part) * (size_t)nparts;
 	size_t pixels = (size_t)W * (size_t)H * 3 * sizeof(float);
 	size_t size = arena_need(table, 16) + (whole ? arena_need(pixels, 16) : 0);

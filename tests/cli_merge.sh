@@ -134,15 +134,15 @@ err "a half whose OBJ changed" "$tmp/ob.pfm: part differs from $tmp/oa.pfm in sc
 # regression inputs: refused from the headers, before any big allocation
 # (under ulimit -v 200 MB: taking the claimed 48 GiB would fail with exit 1)
 if [ -z "$GLINT_EMU" ] && (ulimit -v 204800 && g --version > /dev/null 2>&1); then
-	lim() { (ulimit -v 204800 && exec "$@"); }
+	lim() { (ulimit -v 204800 && "$@"); }
 else
 	skip "ulimit -v does not fit this glint (an emulator or sanitizer reserves more): huge parts run unbounded"
 	lim() { "$@"; }
 fi
 err "1x1 v2 part claiming 65536x65536" "cover 1 of 4294967296 pixels of the 65536x65536 image; pixel 1,0 is in no part" \
-	lim "$GLINT" merge tests/data/part_huge.pfm -o "$tmp/bad.pfm"
+	lim g merge tests/data/part_huge.pfm -o "$tmp/bad.pfm"
 err "the fuzzer's 54-byte v1 part" "tests/data/part_v1_huge.pfm: part trailer v1 records no scene or settings" \
-	lim "$GLINT" merge tests/data/part_v1_huge.pfm -o "$tmp/bad.pfm"
+	lim g merge tests/data/part_v1_huge.pfm -o "$tmp/bad.pfm"
 err "NaN pixel" "tests/data/part_nan.pfm: pixel 1,0 is not finite" g merge tests/data/part_nan.pfm -o "$tmp/bad.pfm"
 err "-Inf pixel" "tests/data/part_inf.pfm: pixel 0,0 is not finite" g merge tests/data/part_inf.pfm -o "$tmp/bad.pfm"
 err "merge of a scale-0 PFM" "tests/data/pfm_scale0.pfm: PFM scale is 0" g merge tests/data/pfm_scale0.pfm -o "$tmp/bad.pfm"
