@@ -433,7 +433,7 @@ static int format_trailer(char *buf, size_t cap, int x0, int y0, int x1, int y1,
 			  const struct merge_meta *m, const char *path, struct rt_err *e)
 {
 	if (!token_ok(m->method) || !token_ok(m->sampler) || !token_ok(m->light_select) || !token_ok(m->filter) ||
-	    !token_ok(m->version) || m->spp < 1 || m->depth < 0 || m->grid < 0 || !(m->adaptive >= 0.0f))
+	    !token_ok(m->version) || m->spp < 0 || m->depth < 0 || m->grid < 0 || !(m->adaptive >= 0.0f))
 		return rt_fail_rt(e, "%s: internal: part settings cannot be written to its trailer", path);
 	int n = snprintf(buf, cap,
 			 "GLINTPART v2 region=%d,%d,%d,%d image=%dx%d scene=%016llx method=%s spp=%d seed=%lu "
