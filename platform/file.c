@@ -13,34 +13,88 @@
 int plat_lines_open(struct plat_lines *l, const char *path, struct rt_err *e)
 {
 	struct stat st;
-	l->fp = NULL;
 	l->lineno = 0;
 	l->path = path;
-	if (stat(path, &st) == 0 && S_ISDIR(st.st_mode))
-		return rt_fail(e, "%s: cannot open: is a directory", path);
+	l->bytes = 0;
+	l->pos = l->len = 0;
+	l->eof = 0;
 	l->fp = fopen(path, "rb");
 	if (!l->fp)
 		return rt_fail(e, "%s: cannot open: %s", path, strerror(errno));
+	if (fstat(fileno(l->fp), &st) == 0) {
+		const char *bad = S_ISDIR(st.st_mode) ? "is a directory" : NULL;
+		if (S_ISREG(st.st_mode) && (uint64_t)st.st_size > PLAT_TEXT_MAX)
+			bad = "larger than " PLAT_TEXT_MAX_TEXT;
+		if (bad) {
+			plat_lines_close(l);
+			return rt_fail(e, "%s: cannot open: %s", path, bad);
+		}
+	}
 	return 0;
 }
 
+/* Moves the unread bytes to the front and reads more behind them (always
+ * leaving one byte free for the terminator of a last line without newline). */
+static int lines_fill(struct plat_lines *l, struct rt_err *e)
+{
+	size_t have = l->len - l->pos;
+	memmove(l->buf, l->buf + l->pos, have);
+	l->pos = 0;
+	l->len = have;
+	size_t r = fread(l->buf + have, 1, sizeof l->buf - 1 - have, l->fp);
+	l->len += r;
+	l->bytes += r;
+	if (l->bytes > PLAT_TEXT_MAX)
+		return rt_fail(e, "%s:%d: file larger than " PLAT_TEXT_MAX_TEXT, l->path, l->lineno + 1);
+	if (r == 0) {
+		if (ferror((FILE *)l->fp))
+			return rt_fail_rt(e, "%s:%d: read error: %s", l->path, l->lineno + 1, strerror(errno));
+		l->eof = 1;
+	}
+	return 0;
+}
+
+/* The buffer holds two lines' worth, so a whole line (or the proof that it
+ * is too long) is always in it after one fill. One pass over the bytes finds
+ * the newline and refuses what a text file never holds: NUL (C strings end
+ * there, so it would silently cut the line) and the other C0 controls except
+ * tab, VT, FF and CR, and DEL. */
 int plat_lines_next(struct plat_lines *l, const char **line, struct rt_err *e)
 {
-	if (!fgets(l->buf, sizeof l->buf, l->fp)) {
-		if (ferror(l->fp))
-			return rt_fail(e, "%s:%d: read error", l->path, l->lineno + 1);
-		return 0;
+	for (;;) {
+		char *s = l->buf + l->pos, *end = l->buf + l->len;
+		size_t room = (size_t)(end - s) < PLAT_LINE_MAX ? (size_t)(end - s) : PLAT_LINE_MAX;
+		char *p = s, *stop = s + room;
+		for (; p < stop; p++) {
+			unsigned char c = (unsigned char)*p;
+			if (c >= 0x20 && c != 0x7f)
+				continue;
+			if (c == '\n')
+				break;
+			if (c == '\0')
+				return rt_fail(e, "%s:%d: NUL byte", l->path, l->lineno + 1);
+			if (c != '\t' && c != '\r' && c != '\v' && c != '\f')
+				return rt_fail(e, "%s:%d: control byte 0x%02x (not a text file)", l->path,
+					       l->lineno + 1, c);
+		}
+		size_t n = (size_t)(p - s);
+		int nl = p < end && *p == '\n';
+		if (n >= PLAT_LINE_MAX)
+			return rt_fail(e, "%s:%d: line longer than %d bytes", l->path, l->lineno + 1, PLAT_LINE_MAX - 1);
+		if (nl || l->eof) {
+			if (!nl && n == 0)
+				return 0;
+			l->pos += n + (size_t)nl;
+			l->lineno++;
+			while (n > 0 && s[n - 1] == '\r')
+				n--;
+			s[n] = '\0';
+			*line = s;
+			return 1;
+		}
+		if (lines_fill(l, e))
+			return -1;
 	}
-	l->lineno++;
-	size_t n = strlen(l->buf);
-	if (n == sizeof l->buf - 1 && l->buf[n - 1] != '\n' && !feof(l->fp))
-		return rt_fail(e, "%s:%d: line longer than %d bytes", l->path, l->lineno, PLAT_LINE_MAX - 1);
-	if (memchr(l->buf, '\0', n + 1) != l->buf + n)
-		return rt_fail(e, "%s:%d: NUL byte in text", l->path, l->lineno);
-	while (n > 0 && (l->buf[n - 1] == '\n' || l->buf[n - 1] == '\r'))
-		l->buf[--n] = '\0';
-	*line = l->buf;
-	return 1;
 }
 
 void plat_lines_close(struct plat_lines *l)

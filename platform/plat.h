@@ -11,13 +11,25 @@
 #include "../src/err.h"
 
 #define PLAT_LINE_MAX 4096
+/* Most bytes a text input (scene, OBJ, MTL) may have: a regular file larger
+ * than this is refused when opened, a pipe or device is cut off with an error
+ * when it gets there (so `glint /dev/zero` or an endless pipe ends). It also
+ * keeps the line count inside an int. */
+#define PLAT_TEXT_MAX (1ull << 30)
+#define PLAT_TEXT_MAX_TEXT "1 GiB"
 
-/* Line reader: no allocation, lines up to PLAT_LINE_MAX-1 bytes. */
+/* Line reader: no allocation, lines up to PLAT_LINE_MAX-1 bytes (without the
+ * newline; a CR before it is dropped), text only: a NUL or another control
+ * byte (below 0x20 except tab, LF, VT, FF and CR, or 0x7f) is an error
+ * naming the line. */
 struct plat_lines {
 	void *fp;
 	int lineno;               /* 1-based number of the line last returned */
 	const char *path;
-	char buf[PLAT_LINE_MAX];
+	uint64_t bytes;           /* read from the file so far (against PLAT_TEXT_MAX) */
+	size_t pos, len;          /* buf[pos, len) is read but not yet returned */
+	int eof;
+	char buf[2 * PLAT_LINE_MAX];
 };
 int plat_lines_open(struct plat_lines *l, const char *path, struct rt_err *e);
 /* 1: *line points at the next line (no newline); 0: end of file; -1: error in e. */
