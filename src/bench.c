@@ -84,7 +84,10 @@ static int parse_num(const char *s, double *out)
 	double p = 1.0;
 	for (int i = 0; i < (ex < 0 ? -ex : ex); i++)
 		p *= 10.0;
-	*out = neg ? -(ex < 0 ? m / p : m * p) : (ex < 0 ? m / p : m * p);
+	double v = ex < 0 ? m / p : m * p;   /* 15 digits times 1e300 can overflow */
+	if (!isfinite(v))
+		return -1;
+	*out = neg ? -v : v;
 	return 0;
 }
 
@@ -159,9 +162,12 @@ static int parse_args(int argc, char **argv, struct bench_opts *o, struct rt_err
 			if (left < n)
 				return usage_err(e, n == 7 ? "--camera wants 7 numbers: EX EY EZ LX LY LZ VFOV"
 							   : "--light wants 3 numbers: X Y Z", NULL);
-			for (int k = 0; k < n; k++)
+			for (int k = 0; k < n; k++) {
 				if (parse_num(argv[i + 1 + k], &dst[k]))
 					return usage_err(e, "not a number", argv[i + 1 + k]);
+				if (k < 6 && !(fabs(dst[k]) <= SCENE_COORD_MAX))
+					return usage_err(e, "a coordinate beyond +-" SCENE_COORD_MAX_TEXT, argv[i + 1 + k]);
+			}
 			if (n == 7) {
 				if (!(o->camera[6] > 0.0 && o->camera[6] < 180.0))
 					return usage_err(e, "--camera VFOV must be in (0, 180) degrees", argv[i + 7]);

@@ -16,6 +16,32 @@ void cam_init(struct cam *c, const struct camera *in, int width, int height)
 	c->image_area = 4.0f * c->tan_half * c->tan_half * c->aspect;
 }
 
+static int unit(v3 a) { return fabsf(v3_len(a) - 1.0f) <= 1e-3f; }
+
+const char *cam_check(const struct camera *in)
+{
+	v3 d = v3_sub(in->look, in->eye);
+	if (v3_is_zero(d))
+		return "eye and look are the same point";
+	v3 fwd = v3_norm(d);
+	if (!unit(fwd))
+		return "eye and look are too close together for float maths";
+	/* the angle to up, free of up's length: in double */
+	double u[3] = { in->up.x, in->up.y, in->up.z }, ul = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+	if (!(ul > 0.0))
+		return "up is zero";
+	double cx = fwd.y * u[2] - fwd.z * u[1], cy = fwd.z * u[0] - fwd.x * u[2], cz = fwd.x * u[1] - fwd.y * u[0];
+	if (!(sqrt(cx * cx + cy * cy + cz * cz) >= 1e-3 * ul))
+		return "up is parallel to the view direction (within 0.06 degrees)";
+	/* what cam_init does with it */
+	v3 right = v3_norm(v3_cross(fwd, in->up));
+	if (!unit(right) || !(fabsf(v3_dot(right, fwd)) <= 1e-3f))
+		return "up is too short or too long for float maths";
+	if (!(in->vfov >= 1e-3f))
+		return "fov is below 0.001 degrees";
+	return NULL;
+}
+
 void cam_disk(float u, float v, float *x, float *y)
 {
 	float a = 2.0f * u - 1.0f, b = 2.0f * v - 1.0f, r, phi;

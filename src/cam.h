@@ -24,6 +24,13 @@ struct cam {
 };
 
 void cam_init(struct cam *c, const struct camera *in, int width, int height);
+/* NULL when cam_init makes a usable frame of in, else what is wrong with it
+ * ("eye and look are the same point", ...): the frame cam_init computes in
+ * float must come out orthonormal (eye and look so close that |look-eye|^2
+ * underflows, or an up vector so short that |fwd x up|^2 does, break it), up
+ * must be at least 0.06 degrees (sine 1e-3) off the view direction, and the
+ * fov at least 0.001 degrees (light tracing divides by the pixel's area). */
+const char *cam_check(const struct camera *in);
 struct ray cam_ray(const struct cam *c, float px, float py, float lu, float lv, float time);
 
 /* Light tracing (pinhole): raster position (px, py) of point p and

@@ -7,6 +7,7 @@
  * Start-up: parse the flags, count the scene (pass 1), plan the memory, take
  * the one block, load (pass 2), build the BVH, render, write. Exit 0 ok,
  * 1 runtime failure, 2 usage or input error; nothing is written on failure. */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include "../platform/plat.h"
@@ -87,12 +88,37 @@ static int parse_int(const char *s, int lo, int hi, int *out)
 	return 0;
 }
 
+/* strtod takes "nan", "inf" and hex floats: only a decimal number passes. */
+static int decimal_start(const char *s)
+{
+	if (*s == '+' || *s == '-')
+		s++;
+	if (*s == '.')
+		s++;
+	return *s >= '0' && *s <= '9' && !(s[0] == '0' && (s[1] == 'x' || s[1] == 'X'));
+}
+
+/* A finite decimal number and nothing after it. */
+static int parse_real(const char *s, double *out)
+{
+	char *end;
+	if (!decimal_start(s))
+		return -1;
+	double v = strtod(s, &end);
+	if (*end || !isfinite(v))
+		return -1;
+	*out = v;
+	return 0;
+}
+
 static int parse_size(const char *s, size_t *out)
 {
 	char *end;
+	if (!decimal_start(s))
+		return -1;
 	double v = strtod(s, &end);
 	double m = 1.0;
-	if (end == s || v < 0.0)
+	if (!(v >= 0.0 && v <= 1e15))   /* also refuses NaN, which compares false */
 		return -1;
 	switch (*end) {
 	case 'k': case 'K': m = 1024.0; end++; break;
@@ -104,7 +130,7 @@ static int parse_size(const char *s, size_t *out)
 		end++;
 	if (*end == 'B' || *end == 'b')
 		end++;
-	if (*end || v * m > 1e15)
+	if (*end || !(v * m <= 1e15))
 		return -1;
 	*out = (size_t)(v * m);
 	return 0;
@@ -200,15 +226,13 @@ static int parse_args(int argc, char **argv, struct options *o, struct rt_err *e
 				else if (!strcmp(v, "power")) o->light_select = LSEL_POWER;
 				else return usage_err(e, "--light-select wants all, uniform or power, got", v);
 			} else if (!strcmp(a, "--time")) {
-				char *x;
-				o->time_budget = strtod(v, &x);
-				if (*x || !(o->time_budget > 0.0))
-					return usage_err(e, "--time wants seconds > 0, got", v);
+				if (parse_real(v, &o->time_budget) || !(o->time_budget > 0.0 && o->time_budget <= 1e9))
+					return usage_err(e, "--time wants seconds in (0, 1e9], got", v);
 			} else if (!strcmp(a, "--adaptive")) {
-				char *x;
-				o->adaptive = strtof(v, &x);
-				if (*x || !(o->adaptive > 0.0f))
-					return usage_err(e, "--adaptive wants a threshold > 0, got", v);
+				double t;
+				if (parse_real(v, &t) || !(t > 0.0 && t <= 1e6))
+					return usage_err(e, "--adaptive wants a threshold in (0, 1e6], got", v);
+				o->adaptive = (float)t;
 			} else if (!strcmp(a, "--mem")) {
 				if (parse_size(v, &o->mem) || o->mem == 0)
 					return usage_err(e, "--mem wants a size such as 64M, got", v);

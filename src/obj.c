@@ -440,6 +440,24 @@ static int obj_face(struct ld *L, struct objst *o, const char *p)
 	return 0;
 }
 
+/* Statement keywords of the OBJ format (Wavefront's "Object Files" appendix:
+ * vertex data, elements, grouping, display and free-form statements). The
+ * reader ignores all but v, vt, vn, f, usemtl and mtllib, but a file whose
+ * statements are mostly none of these is not an OBJ file. */
+static int obj_keyword(const char *w, size_t n)
+{
+	static const char *const kw[] = {
+		"v", "vt", "vn", "vp", "f", "l", "p", "o", "g", "s", "mg", "usemtl", "mtllib",
+		"cstype", "deg", "bmat", "step", "curv", "curv2", "surf", "parm", "trim", "hole",
+		"scrv", "sp", "end", "con", "bevel", "c_interp", "d_interp", "lod", "usemap",
+		"maplib", "shadow_obj", "trace_obj", "ctech", "stech", "call", "csh", "fo", "res",
+	};
+	for (size_t i = 0; i < sizeof kw / sizeof kw[0]; i++)
+		if (ld_is(w, n, kw[i]))
+			return 1;
+	return 0;
+}
+
 int obj_read(struct ld *L, const char *path, const struct ld_xform *T, int mat_override, int override_emits)
 {
 	struct plat_lines lr;
@@ -465,16 +483,24 @@ int obj_read(struct ld *L, const char *path, const struct ld_xform *T, int mat_o
 	if (T)
 		xf_normal_matrix(T, nm, &det);
 	o.flip = det < 0.0f;
+	uint32_t ntris0 = L->n.ntris, nstmt = 0, nother = 0;
+	int other_line = 0;
+	char other[41] = "";
 
 	for (;;) {
 		const char *p, *w;
 		size_t n;
 		int r = ld_next(L, &lr, &p, &w, &n);
 		if (r <= 0) { rc = r; break; }
+		nstmt++;
+		if (!obj_keyword(w, n) && nother++ == 0) {
+			other_line = L->line;
+			memcpy(other, w, n < sizeof other - 1 ? n : sizeof other - 1);
+		}
 		if (w[0] == 'v' && n == 1) {
 			float c[3], extra;
 			uint32_t idx;
-			if ((rc = ld_nums(L, &p, "vertex", c, 3)) != 0)
+			if ((rc = ld_coords(L, &p, "vertex", c, 3)) != 0)
 				break;
 			for (int k = 0; k < 4 && rc == 0; k++) {
 				const char *q = p, *t;
@@ -489,7 +515,11 @@ int obj_read(struct ld *L, const char *path, const struct ld_xform *T, int mat_o
 				rc = ld_fail(L, "too many vertices");
 				break;
 			}
-			if ((rc = ld_pos(L, xf_point(T, v3_make(c[0], c[1], c[2])), &idx)) != 0)
+			v3 q = xf_point(T, v3_make(c[0], c[1], c[2]));
+			float qc[3] = { q.x, q.y, q.z };
+			if (T && (rc = ld_coords_ok(L, qc, 3, "vertex coordinate (after the mesh transform)")) != 0)
+				break;
+			if ((rc = ld_pos(L, q, &idx)) != 0)
 				break;
 			o.nv++;
 		} else if (w[0] == 'f' && n == 1) {
@@ -497,7 +527,7 @@ int obj_read(struct ld *L, const char *path, const struct ld_xform *T, int mat_o
 				break;
 		} else if (ld_is(w, n, "vn")) {
 			float c[3];
-			if ((rc = ld_nums(L, &p, "normal", c, 3)) != 0 || (rc = ld_end(L, &p, "normal")) != 0)
+			if ((rc = ld_coords(L, &p, "normal", c, 3)) != 0 || (rc = ld_end(L, &p, "normal")) != 0)
 				break;
 			if ((rc = ld_nrm(L, xf_normal(T, nm, v3_make(c[0], c[1], c[2])))) != 0)
 				break;
@@ -537,8 +567,16 @@ int obj_read(struct ld *L, const char *path, const struct ld_xform *T, int mat_o
 		/* o, g, s, l, p and the rest: ignored */
 	}
 	plat_lines_close(&lr);
+	if (rc == 0 && (uint64_t)nother * 2 > nstmt) {
+		L->line = other_line;
+		rc = ld_fail(L, "not an OBJ file: %u of its %u statements are not OBJ ones, the first here: '%s'",
+			     nother, nstmt, other);
+	}
 	L->file = save_file;
 	L->line = save_line;
 	L->scope = save_scope;
+	if (rc == 0 && L->n.ntris == ntris0)
+		rc = L->file ? ld_fail(L, "%s: no faces (an OBJ needs at least one 'f' line)", path)
+			     : rt_fail(L->e, "%s: no faces (an OBJ needs at least one 'f' line)", path);
 	return rc;
 }

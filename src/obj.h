@@ -94,6 +94,9 @@ int obj_num(const char *s, size_t len, float *out);
 int ld_num(struct ld *L, const char **p, const char *what, float *out);
 int ld_nums(struct ld *L, const char **p, const char *what, float *out, int n);
 int ld_int(struct ld *L, const char **p, const char *what, long lo, long hi, long *out);
+/* n numbers that are coordinates or lengths: within +-SCENE_COORD_MAX. */
+int ld_coords(struct ld *L, const char **p, const char *what, float *out, int n);
+int ld_coords_ok(struct ld *L, const float *v, int n, const char *what);
 /* The next token must not exist. */
 int ld_end(struct ld *L, const char **p, const char *what);
 

@@ -115,6 +115,22 @@ int ld_nums(struct ld *L, const char **p, const char *what, float *out, int n)
 	return 0;
 }
 
+int ld_coords_ok(struct ld *L, const float *v, int n, const char *what)
+{
+	for (int i = 0; i < n; i++)
+		if (!(fabsf(v[i]) <= SCENE_COORD_MAX))
+			return ld_fail(L, "%s %g is beyond the coordinate limit of +-" SCENE_COORD_MAX_TEXT, what,
+				       (double)v[i]);
+	return 0;
+}
+
+int ld_coords(struct ld *L, const char **p, const char *what, float *out, int n)
+{
+	if (ld_nums(L, p, what, out, n))
+		return -1;
+	return ld_coords_ok(L, out, n, what);
+}
+
 int ld_int(struct ld *L, const char **p, const char *what, long lo, long hi, long *out)
 {
 	const char *t;
@@ -277,6 +293,9 @@ int ld_pos(struct ld *L, v3 p, uint32_t *idx)
 {
 	if (L->n.npos >= 0xFFFFFFF0u)
 		return ld_fail(L, "too many vertices");
+	float c[3] = { p.x, p.y, p.z };
+	if (ld_coords_ok(L, c, 3, "vertex coordinate"))
+		return -1;
 	uint32_t k = L->n.npos++;
 	if (L->store) {
 		if (k >= L->c->npos)
@@ -327,6 +346,11 @@ int ld_shape(struct ld *L, const struct shape *sh, int emits)
 {
 	if (L->n.nshapes >= 0x7FFFFFFFu)
 		return ld_fail(L, "too many shapes");
+	v3 c1 = v3_add(sh->c, sh->vel);
+	float c[7] = { sh->c.x, sh->c.y, sh->c.z, c1.x, c1.y, c1.z, sh->r };
+	if (ld_coords_ok(L, c, 3, "centre") || ld_coords_ok(L, c + 3, 3, "centre after the move") ||
+	    ld_coords_ok(L, c + 6, 1, "radius"))
+		return -1;
 	uint32_t k = L->n.nshapes++;
 	if (emits)
 		L->n.nemit_shapes++;
@@ -342,6 +366,9 @@ int ld_point(struct ld *L, v3 p, v3 power)
 {
 	if (L->n.npoints >= 0x7FFFFFFFu)
 		return ld_fail(L, "too many lights");
+	float c[3] = { p.x, p.y, p.z };
+	if (ld_coords_ok(L, c, 3, "light position"))
+		return -1;
 	uint32_t k = L->n.npoints++;
 	if (L->store) {
 		if (k >= L->c->npoints)

@@ -26,6 +26,14 @@
 #include "err.h"
 #include "arena.h"
 
+/* The largest coordinate or length a scene may hold, |x| <= 1e9: then a
+ * triangle's edge is at most 2e9 per axis, its cross product at most 8e18 per
+ * axis, and that cross product's squared length (3 * 6.4e37, what
+ * normalising it takes) still below FLT_MAX = 3.4e38. A bound of 1e18 would
+ * keep squares and cross products finite but not the normal's length. */
+#define SCENE_COORD_MAX 1e9f
+#define SCENE_COORD_MAX_TEXT "1e9"
+
 #define PRIM_SHAPE 0x80000000u
 #define PRIM_NONE  0xFFFFFFFFu
 #define MAT_NAME_MAX 32

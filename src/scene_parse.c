@@ -60,6 +60,7 @@
  * rotation axes must be non-zero, colours and powers must not be negative. */
 #include "obj.h"
 #include "itg.h"
+#include "cam.h"
 #include "../platform/plat.h"
 #include <string.h>
 
@@ -224,12 +225,12 @@ static int d_camera(struct ld *L, const char *p, struct camera *out)
 	float v[3];
 	while (ld_tok(&p, &t, &n)) {
 		if (ld_is(t, n, "eye")) {
-			if (ld_nums(L, &p, "camera eye", v, 3))
+			if (ld_coords(L, &p, "camera eye", v, 3))
 				return -1;
 			c.eye = v3_make(v[0], v[1], v[2]);
 			have_eye = 1;
 		} else if (ld_is(t, n, "look")) {
-			if (ld_nums(L, &p, "camera look", v, 3))
+			if (ld_coords(L, &p, "camera look", v, 3))
 				return -1;
 			c.look = v3_make(v[0], v[1], v[2]);
 			have_look = 1;
@@ -244,12 +245,12 @@ static int d_camera(struct ld *L, const char *p, struct camera *out)
 				return ld_fail(L, "fov must be in (0,180) degrees, got %g", (double)c.vfov);
 			have_fov = 1;
 		} else if (ld_is(t, n, "aperture")) {
-			if (ld_num(L, &p, "aperture", &c.aperture))
+			if (ld_coords(L, &p, "aperture", &c.aperture, 1))
 				return -1;
 			if (c.aperture < 0.0f)
 				return ld_fail(L, "aperture must not be negative, got %g", (double)c.aperture);
 		} else if (ld_is(t, n, "focus")) {
-			if (ld_num(L, &p, "focus", &c.focus))
+			if (ld_coords(L, &p, "focus", &c.focus, 1))
 				return -1;
 			if (!(c.focus > 0.0f))
 				return ld_fail(L, "focus must be positive, got %g", (double)c.focus);
@@ -262,13 +263,11 @@ static int d_camera(struct ld *L, const char *p, struct camera *out)
 	}
 	if (!have_eye || !have_look || !have_fov)
 		return ld_fail(L, "camera needs eye, look and fov");
-	v3 d = v3_sub(c.look, c.eye);
-	if (v3_is_zero(d))
-		return ld_fail(L, "camera eye and look are the same point");
-	if (v3_is_zero(v3_cross(d, c.up)))
-		return ld_fail(L, "camera up is zero or parallel to the view direction");
+	const char *bad = cam_check(&c);
+	if (bad)
+		return ld_fail(L, "camera %s", bad);
 	if (!have_focus)
-		c.focus = v3_len(d);
+		c.focus = v3_len(v3_sub(c.look, c.eye));
 	*out = c;
 	return 0;
 }
@@ -290,7 +289,7 @@ static int d_sphere(struct ld *L, const char *p)
 	struct shape sh;
 	int emits;
 	memset(&sh, 0, sizeof sh);
-	if (ld_nums(L, &p, "sphere centre", c, 3) || ld_num(L, &p, "radius", &c[3]) || positive(L, c[3], "radius") ||
+	if (ld_coords(L, &p, "sphere centre", c, 3) || ld_num(L, &p, "radius", &c[3]) || positive(L, c[3], "radius") ||
 	    use_mat(L, &p, &sh.mat, &emits))
 		return -1;
 	sh.kind = SHAPE_SPHERE;
@@ -302,7 +301,7 @@ static int d_sphere(struct ld *L, const char *p)
 		float d[3];
 		if (!ld_is(t, n, "move"))
 			return ld_fail(L, "unexpected '%.*s' after sphere (only 'move DX DY DZ')", SHOW(t, n));
-		if (ld_nums(L, &p, "sphere motion", d, 3) || ld_end(L, &p, "sphere motion"))
+		if (ld_coords(L, &p, "sphere motion", d, 3) || ld_end(L, &p, "sphere motion"))
 			return -1;
 		sh.vel = v3_make(d[0], d[1], d[2]);
 	}
@@ -315,16 +314,17 @@ static int d_disk(struct ld *L, const char *p)
 	struct shape sh;
 	int emits;
 	memset(&sh, 0, sizeof sh);
-	if (ld_nums(L, &p, "disk centre", c, 3) || ld_nums(L, &p, "disk normal", c + 3, 3) ||
+	if (ld_coords(L, &p, "disk centre", c, 3) || ld_nums(L, &p, "disk normal", c + 3, 3) ||
 	    ld_num(L, &p, "radius", &c[6]) || positive(L, c[6], "radius") ||
 	    use_mat(L, &p, &sh.mat, &emits) || ld_end(L, &p, "disk"))
 		return -1;
-	v3 nrm = v3_make(c[3], c[4], c[5]);
-	if (v3_is_zero(nrm))
+	/* normalised in double: any finite non-zero vector is a direction */
+	double nx = c[3], ny = c[4], nz = c[5], nl = sqrt(nx * nx + ny * ny + nz * nz);
+	if (!(nl > 0.0))
 		return ld_fail(L, "disk normal is zero");
 	sh.kind = SHAPE_DISK;
 	sh.c = v3_make(c[0], c[1], c[2]);
-	sh.n = v3_norm(nrm);
+	sh.n = v3_make((float)(nx / nl), (float)(ny / nl), (float)(nz / nl));
 	sh.r = c[6];
 	return ld_shape(L, &sh, emits);
 }
@@ -335,7 +335,7 @@ static int d_poly(struct ld *L, const char *p, int nv)
 	v3 v[4];
 	uint16_t mat;
 	int emits;
-	if (ld_nums(L, &p, nv == 4 ? "quad vertex" : "triangle vertex", c, 3 * nv) || use_mat(L, &p, &mat, &emits) ||
+	if (ld_coords(L, &p, nv == 4 ? "quad vertex" : "triangle vertex", c, 3 * nv) || use_mat(L, &p, &mat, &emits) ||
 	    ld_end(L, &p, nv == 4 ? "quad" : "triangle"))
 		return -1;
 	for (int i = 0; i < nv; i++)
@@ -371,7 +371,7 @@ static int d_light(struct ld *L, const char *p)
 		return ld_fail(L, "missing light kind (point)");
 	if (!ld_is(t, n, "point"))
 		return ld_fail(L, "unknown light kind '%.*s' (point; area lights are emissive materials)", SHOW(t, n));
-	if (ld_nums(L, &p, "light position", c, 3) || ld_num(L, &p, "light power", &c[3]))
+	if (ld_coords(L, &p, "light position", c, 3) || ld_num(L, &p, "light power", &c[3]))
 		return -1;
 	if (c[3] < 0.0f)
 		return ld_fail(L, "light power must not be negative, got %g", (double)c[3]);
@@ -447,7 +447,7 @@ static int d_mesh(struct ld *L, const char *p, const char *scene_path)
 			xf_then(&T, (const float (*)[3])a, zero3);
 			any = 1;
 		} else if (ld_is(t, n, "translate")) {
-			if (ld_nums(L, &p, "translation", v, 3))
+			if (ld_coords(L, &p, "translation", v, 3))
 				return -1;
 			xf_then(&T, (const float (*)[3])a, v);
 			any = 1;
