@@ -364,6 +364,11 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	rc = -1;
 	if (scene_load(o.scene, &counts, &arena, &s, e))
 		goto out;
+	int verdict = scene_check(&s, o.scene, e);
+	if (verdict < 0)
+		goto out;
+	if (verdict > 0)
+		plat_eprintf("%s\n", e->msg);
 	if (o.width) s.width = o.width, s.height = o.height;
 	if (o.spp) s.spp = o.spp;
 	if (o.depth) s.max_depth = o.depth;

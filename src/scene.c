@@ -617,6 +617,25 @@ static int finish(struct ld *L)
 	return 0;
 }
 
+int scene_check(const struct scene *s, const char *path, struct rt_err *e)
+{
+	int lit = !v3_is_zero(s->env);
+	for (uint32_t k = 0; k < s->nlights && !lit; k++)
+		lit = v3_maxc(s->lights[k].power) > 0.0f;
+	if (s->ntris == 0 && s->nshapes == 0) {
+		if (v3_is_zero(s->env))
+			return rt_fail(e, "%s: nothing to render: no geometry (sphere, disk, quad, triangle or mesh) "
+				       "and a black env", path);
+		rt_fail(e, "%s: warning: no geometry: the image is the env alone", path);
+		e->code = 0;
+		return 1;
+	}
+	if (!lit)
+		return rt_fail(e, "%s: no light: no light point with power > 0, no emitting material on a "
+			       "surface and a black env, so the image would be black", path);
+	return 0;
+}
+
 int scene_load(const char *path, const struct scene_counts *c, struct arena *a,
 	       struct scene *s, struct rt_err *e)
 {

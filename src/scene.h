@@ -122,6 +122,14 @@ size_t scene_bytes(const struct scene_counts *c);
 int scene_load(const char *path, const struct scene_counts *c, struct arena *a,
 	       struct scene *s, struct rt_err *e);
 
+/* What a loaded scene can show, for the command line to act on before it
+ * renders: -1 (error in e, code 2) when the image is sure to be black,
+ * because nothing emits (no light with power > 0, no emitting surface, a black
+ * env) or there is no geometry and a black env; 1 (a warning in e->msg,
+ * code 0) for an env with no geometry, which renders but only as a flat
+ * colour; 0 otherwise. */
+int scene_check(const struct scene *s, const char *path, struct rt_err *e);
+
 /* Defaults a scene file may override (also used for a bare OBJ). */
 void scene_defaults(struct scene *s);
 
