@@ -73,16 +73,21 @@ static int too_small(struct rt_err *e, const struct arena *a, const struct scene
  * and below the next source, so memmove in ascending order is safe. */
 struct moved { void **p; size_t size; };
 
-static void move_down(struct arena *a, size_t mark, struct moved *m, int n)
+static int move_down(struct arena *a, size_t mark, struct moved *m, int n)
 {
 	arena_reset(a, mark);
 	for (int i = 0; i < n; i++) {
 		if (!*m[i].p)
 			continue;
-		void *d = arena_alloc(a, up64(m[i].size), ALIGN);  /* cannot fail: it fitted higher up */
+		/* it fitted higher up, so this cannot fail in a plain arena; a test
+		 * build that injects allocation faults (tests/test_fault.c) fails it */
+		void *d = arena_alloc(a, up64(m[i].size), ALIGN);
+		if (!d)
+			return -1;
 		memmove(d, *m[i].p, m[i].size);
 		*m[i].p = d;
 	}
+	return 0;
 }
 
 /* The fast layout's decoded top (accel.h): a quarter of the nodes, 96 B
@@ -156,7 +161,10 @@ int accel_build_layout(struct accel *acc, const struct scene *s, enum accel_layo
 		acc->prim_index = pi;
 		struct moved m[2] = { { (void **)&acc->nodes, b.nnodes * sizeof *nodes },
 				      { (void **)&acc->prim_index, n * sizeof *pi } };
-		move_down(a, mark, m, 2);
+		if (move_down(a, mark, m, 2)) {
+			arena_reset(a, mark);
+			return too_small(e, a, s, qual, mark);
+		}
 		acc->bytes = m[0].size + m[1].size;
 		return 0;
 	}
@@ -189,7 +197,10 @@ int accel_build_layout(struct accel *acc, const struct scene *s, enum accel_layo
 	struct moved m[3] = { { (void **)&acc->qnodes, qbytes },
 			      { (void **)&acc->leaf, tbytes },
 			      { (void **)&acc->prim_index, pbytes } };
-	move_down(a, mark, m, 3);
+	if (move_down(a, mark, m, 3)) {
+		arena_reset(a, mark);
+		return too_small(e, a, s, qual, mark);
+	}
 	acc->bytes = qbytes + tbytes + pbytes;
 	if (layout == ACCEL_FAST)
 		decode_top(acc, a, mark, qual);

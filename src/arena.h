@@ -29,6 +29,14 @@ void *arena_zalloc(struct arena *a, size_t size, size_t align);
 static inline size_t arena_mark(const struct arena *a) { return a->used; }
 static inline void arena_reset(struct arena *a, size_t mark) { a->used = mark; }
 
+#ifdef GLINT_FAULT_INJECT
+/* Test hook, compiled only with -DGLINT_FAULT_INJECT (tests/test_fault.c
+ * builds arena.c so; the product has no trace of it): arena_alloc counts its
+ * calls in arena_fault_calls and fails the one whose count equals
+ * arena_fault_at (0: none), as a full block would. */
+extern unsigned long arena_fault_at, arena_fault_calls;
+#endif
+
 /* Bytes arena_alloc(size, align) can take in the worst case; sums of these
  * make a memory plan that is never short. */
 static inline size_t arena_need(size_t size, size_t align) { return size + align - 1; }

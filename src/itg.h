@@ -43,6 +43,7 @@ struct itg_ctx {
 	uint32_t pixel, index;     /* this sample's coordinates */
 	uint32_t dim;              /* next free sample dimension */
 	uint64_t rays;             /* rays traced so far (itg_intersect/itg_occluded count them) */
+	uint64_t dropped;          /* light tracing: splats dropped as NaN, infinite or too large */
 	const struct hit *primary; /* the first itg_intersect's answer, already traced by the render
 				    * loop as part of a stream, or NULL */
 };

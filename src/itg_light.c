@@ -43,18 +43,24 @@
 #include "itg_util.h"
 #include <stdatomic.h>
 
-static void splat(struct film *f, float px, float py, v3 v)
+static void splat(struct itg_ctx *ctx, struct film *f, float px, float py, v3 v)
 {
-	if (!(isfinite(v.x) && isfinite(v.y) && isfinite(v.z)))
+	if (!(isfinite(v.x) && isfinite(v.y) && isfinite(v.z))) {
+		ctx->dropped++;
 		return;
+	}
 	int x = (int)px, y = (int)py;
 	if (x < 0 || y < 0 || x >= f->width || y >= f->height)
 		return;
 	size_t i = 3 * ((size_t)y * (size_t)f->width + (size_t)x);
 	float c[3] = { v.x, v.y, v.z };
+	if (fmaxf(c[0], fmaxf(c[1], c[2])) * FILM_SPLAT_ONE > 9.0e18) {
+		ctx->dropped++;   /* beyond the fixed-point film's int64 */
+		return;
+	}
 	for (int k = 0; k < 3; k++) {
 		double q = (double)c[k] * FILM_SPLAT_ONE + 0.5;
-		if (!(q >= 1.0) || q > 9.0e18)
+		if (!(q >= 1.0))
 			continue;
 		atomic_fetch_add_explicit((_Atomic int64_t *)&f->splat[i + k], (int64_t)q, memory_order_relaxed);
 	}
@@ -102,14 +108,14 @@ static void camera_chain(struct itg_ctx *c, struct film *f, float time, const fl
 	for (int depth = 0; depth <= cap; depth++) {
 		struct hit h;
 		if (!itg_intersect(c, &ray, &h)) {
-			splat(f, px, py, v3_mul(beta, s->env));
+			splat(c, f, px, py, v3_mul(beta, s->env));
 			return;
 		}
 		struct surf sf;
 		geom_surface(s, &ray, &h, &sf);
 		const struct material *m = &s->mats[sf.mat];
 		if (depth > 0)
-			splat(f, px, py, v3_mul(beta, itg_emitted(m, &sf)));
+			splat(c, f, px, py, v3_mul(beta, itg_emitted(m, &sf)));
 		int lobes = mat_lobes(m);
 		if (depth == cap || !(lobes & MAT_LOBE_DELTA) || (lobes & (MAT_LOBE_DIFFUSE | MAT_LOBE_GLOSSY)))
 			return;
@@ -201,7 +207,7 @@ void itg_light_particle(struct itg_ctx *c, struct film *f)
 			/* light_emit may have picked the back face of a two-sided light;
 			 * the eye sees whichever face points to it */
 			float cl = fabsf(v3_dot(em.n, w));
-			splat(f, px, py, v3_scale(le, cl * g / (em.pdf_pos * pmf)));
+			splat(c, f, px, py, v3_scale(le, cl * g / (em.pdf_pos * pmf)));
 		}
 	}
 	float cd = em.delta ? 1.0f : fabsf(v3_dot(em.n, em.d));
@@ -225,7 +231,7 @@ void itg_light_particle(struct itg_ctx *c, struct film *f)
 			if (to_eye(c, &sf, time, e1, e2, &w, &px, &py, &g) && v3_dot(w, sf.ng) > 0.0f) {
 				v3 fv = mat_eval(m, w, wl, sf.ns);
 				if (!v3_is_zero(fv))
-					splat(f, px, py, v3_scale(v3_mul(beta, fv), fabsf(v3_dot(w, sf.ns)) * g));
+					splat(c, f, px, py, v3_scale(v3_mul(beta, fv), fabsf(v3_dot(w, sf.ns)) * g));
 			}
 		}
 		if (depth == cap)

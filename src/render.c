@@ -41,6 +41,7 @@ struct job {
 	atomic_flag cb_lock;
 	atomic_ullong samples;
 	atomic_ullong rays;
+	atomic_ullong dropped;   /* samples (splats) that were NaN or infinite */
 };
 
 static int pixel_done(const struct render_opts *o, const struct film *f, size_t i)
@@ -80,7 +81,7 @@ struct tile_batch {
 	int x[ITG_BATCH], y[ITG_BATCH];
 };
 
-static void shade_batch(struct job *j, struct tile_batch *tb, int k, uint64_t *rays)
+static void shade_batch(struct job *j, struct tile_batch *tb, int k, uint64_t *rays, uint64_t *dropped)
 {
 	accel_intersect_stream(j->ctx->accel, tb->ray, tb->hit, k);
 	if (j->li_batch) {
@@ -95,8 +96,10 @@ static void shade_batch(struct job *j, struct tile_batch *tb, int k, uint64_t *r
 	for (int b = 0; b < k; b++) {
 		v3 L = tb->L[b];
 		/* a NaN or infinite sample would poison the pixel for good */
-		if (!(isfinite(L.x) && isfinite(L.y) && isfinite(L.z)))
+		if (!(isfinite(L.x) && isfinite(L.y) && isfinite(L.z))) {
 			L = v3_splat(0.0f);
+			(*dropped)++;
+		}
 		film_add(j->f, tb->x[b], tb->y[b], L);
 		*rays += tb->ctx[b].rays;
 	}
@@ -107,7 +110,7 @@ size_t render_thread_bytes(void)
 	return sizeof(struct tile_batch) + itg_thread_bytes() + accel_thread_bytes();
 }
 
-static uint64_t render_tile(struct job *j, int x0, int y0, int x1, int y1, uint64_t *rays)
+static uint64_t render_tile(struct job *j, int x0, int y0, int x1, int y1, uint64_t *rays, uint64_t *dropped)
 {
 	static _Thread_local struct tile_batch tb;
 	const struct itg_ctx *tc = j->ctx;
@@ -131,14 +134,14 @@ static uint64_t render_tile(struct job *j, int x0, int y0, int x1, int y1, uint6
 				tb.x[k] = x;
 				tb.y[k] = y;
 				if (++k == ITG_BATCH) {
-					shade_batch(j, &tb, k, rays);
+					shade_batch(j, &tb, k, rays, dropped);
 					n += (uint64_t)k;
 					k = 0;
 				}
 			}
 		}
 	if (k) {
-		shade_batch(j, &tb, k, rays);
+		shade_batch(j, &tb, k, rays, dropped);
 		n += (uint64_t)k;
 	}
 	return n;
@@ -146,10 +149,11 @@ static uint64_t render_tile(struct job *j, int x0, int y0, int x1, int y1, uint6
 
 /* Light tracing: the tile's pixels number the particles, so the particle set
  * (and the splat sum, which is integer) is the same for any schedule. */
-static uint64_t light_tile(struct job *j, int x0, int y0, int x1, int y1, uint64_t *rays)
+static uint64_t light_tile(struct job *j, int x0, int y0, int x1, int y1, uint64_t *rays, uint64_t *dropped)
 {
 	struct itg_ctx c = *j->ctx;
 	uint64_t n = 0;
+	c.rays = c.dropped = 0;
 	for (int y = y0; y < y1; y++)
 		for (int x = x0; x < x1; x++) {
 			c.pixel = (uint32_t)((size_t)y * (size_t)j->f->width + (size_t)x);
@@ -161,6 +165,7 @@ static uint64_t light_tile(struct job *j, int x0, int y0, int x1, int y1, uint64
 			}
 		}
 	*rays += c.rays;
+	*dropped += c.dropped;
 	return n;
 }
 
@@ -178,10 +183,11 @@ static void worker(void *p, int index)
 		int x0 = o->x0 + (t % j->tiles_x) * TILE, y0 = o->y0 + (t / j->tiles_x) * TILE;
 		int x1 = x0 + TILE < o->x1 ? x0 + TILE : o->x1;
 		int y1 = y0 + TILE < o->y1 ? y0 + TILE : o->y1;
-		uint64_t rays = 0;
-		uint64_t n = o->method == ITG_LIGHT ? light_tile(j, x0, y0, x1, y1, &rays)
-						    : render_tile(j, x0, y0, x1, y1, &rays);
+		uint64_t rays = 0, dropped = 0;
+		uint64_t n = o->method == ITG_LIGHT ? light_tile(j, x0, y0, x1, y1, &rays, &dropped)
+						    : render_tile(j, x0, y0, x1, y1, &rays, &dropped);
 		atomic_fetch_add(&j->samples, n);
+		atomic_fetch_add(&j->dropped, dropped);
 		uint64_t all_rays = atomic_fetch_add(&j->rays, rays) + rays;
 		int tiles = atomic_fetch_add(&j->tiles_done, 1) + 1;
 		if (o->tile_done) {
@@ -223,6 +229,7 @@ int render_run(const struct itg_ctx *ctx, const struct render_opts *o, struct fi
 	atomic_init(&j.tiles_done, 0);
 	atomic_init(&j.samples, 0);
 	atomic_init(&j.rays, 0);
+	atomic_init(&j.dropped, 0);
 	atomic_flag_clear(&j.cb_lock);
 	int done = 0, step = 1;
 	while (done < o->spp) {
@@ -230,7 +237,7 @@ int render_run(const struct itg_ctx *ctx, const struct render_opts *o, struct fi
 		j.s1 = done + step < o->spp ? done + step : o->spp;
 		atomic_store(&j.next, 0);
 		atomic_store(&j.tiles_done, 0);
-		uint64_t before = atomic_load(&j.samples);
+		uint64_t before = atomic_load(&j.samples), before_dropped = atomic_load(&j.dropped);
 		double t0 = plat_now();
 		plat_threads_run(o->threads, worker, &j);
 		double dt = plat_now() - t0;
@@ -252,8 +259,10 @@ int render_run(const struct itg_ctx *ctx, const struct render_opts *o, struct fi
 		}
 		if (stopped) {
 			st->stopped = (o->should_stop && o->should_stop(o->cb_ctx)) ? 1 : 2;
-			if (!whole)
+			if (!whole) {
 				atomic_store(&j.samples, before);
+				atomic_store(&j.dropped, before_dropped);
+			}
 			break;
 		}
 		/* passes double, but stay near a second so a stop loses little */
@@ -272,6 +281,7 @@ int render_run(const struct itg_ctx *ctx, const struct render_opts *o, struct fi
 	st->spp_done = done;
 	st->seconds = plat_now() - start;
 	st->samples = atomic_load(&j.samples);
+	st->dropped = atomic_load(&j.dropped);
 	st->rays = atomic_load(&j.rays);
 	return 0;
 }
