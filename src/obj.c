@@ -22,6 +22,7 @@
 #include "obj.h"
 #include "../platform/plat.h"
 #include <float.h>
+#include <stdio.h>
 #include <string.h>
 
 /* ---- numbers ---- */
@@ -517,8 +518,13 @@ int obj_read(struct ld *L, const char *path, const struct ld_xform *T, int mat_o
 			}
 			v3 q = xf_point(T, v3_make(c[0], c[1], c[2]));
 			float qc[3] = { q.x, q.y, q.z };
-			if (T && (rc = ld_coords_ok(L, qc, 3, "vertex coordinate (after the mesh transform)")) != 0)
-				break;
+			if (T) {
+				char what[128];
+				snprintf(what, sizeof what, "vertex coordinate (after the transform of %s:%d)",
+					 save_file ? save_file : "the mesh", save_line);
+				if ((rc = ld_coords_ok(L, qc, 3, what)) != 0)
+					break;
+			}
 			if ((rc = ld_pos(L, q, &idx)) != 0)
 				break;
 			o.nv++;

@@ -5,6 +5,7 @@
 #include "../src/obj.h"
 #include "../platform/plat.h"
 #include <stdint.h>
+#include <unistd.h>
 
 #define M_PI 3.14159265358979323846
 
@@ -340,6 +341,20 @@ static void test_errors(void)
 		{ "tests/data/bad_corner.obj", "tests/data/bad_corner.obj:4:", "bad face vertex '2/x'" },
 		{ "tests/data/bad_mtl.obj", "tests/data/bad_mtl.mtl:4:", "got 'oops'" },
 		{ "tests/data/bad_longline.obj", "tests/data/bad_longline.obj:3:", "line longer than" },
+		/* issue 27: input that used to load and render black, or hang */
+		{ "tests/data/noise.obj", "tests/data/noise.obj:", "(not a text file)" },
+		{ "tests/data/empty.obj", "tests/data/empty.obj:", "no faces" },
+		{ "tests/data/bad_noface.obj", "tests/data/bad_noface.obj:", "no faces" },
+		{ "tests/data/bad_notobj.obj", "tests/data/bad_notobj.obj:1:", "not an OBJ file: 3 of its 4 statements" },
+		{ "tests/data/bad_nul.scn", "tests/data/bad_nul.scn:2:", "NUL byte" },
+		{ "tests/data/bad_nul.obj", "tests/data/bad_nul.obj:2:", "NUL byte" },
+		{ "tests/data/bad_ctrl.scn", "tests/data/bad_ctrl.scn:2:", "control byte 0x1b" },
+		{ "tests/data/bad_cam_close.scn", "tests/data/bad_cam_close.scn:4:", "camera eye and look are too close" },
+		{ "tests/data/bad_cam_up.scn", "tests/data/bad_cam_up.scn:4:", "camera up is too short" },
+		{ "tests/data/bad_cam_far.scn", "tests/data/bad_cam_far.scn:4:", "camera eye 3e+38 is beyond the coordinate limit" },
+		{ "tests/data/bad_far.scn", "tests/data/bad_far.scn:3:", "triangle vertex 1e+30 is beyond" },
+		{ "tests/data/bad_scale.scn", "tests/data/tri.obj:1:", "after the transform of tests/data/bad_scale.scn:2" },
+		{ "/dev/zero", "/dev/zero:1:", "NUL byte" },
 		{ "tests/data/no_such_file.scn", "tests/data/no_such_file.scn:", "cannot open" },
 		{ "tests/data/no_such_file.obj", "tests/data/no_such_file.obj:", "cannot open" },
 	};
@@ -351,6 +366,124 @@ static void test_errors(void)
 		T_CHECK(rc != 0 && e.code == 2 && starts(e.msg, cases[i].prefix) && strstr(e.msg, cases[i].says),
 			"%s: want '%s ... %s', got '%s' (code %d)", cases[i].path, cases[i].prefix, cases[i].says, e.msg, e.code);
 	}
+}
+
+/* ---- what a loaded scene can show (scene_check) ---- */
+
+static void test_check(void)
+{
+	static const struct {
+		const char *path;
+		int want;            /* scene_check's verdict */
+		const char *says;
+	} cases[] = {
+		{ "tests/data/empty.scn", -1, "nothing to render" },
+		{ "tests/data/bad_nogeom.scn", -1, "nothing to render" },
+		{ "tests/data/bad_nolight.scn", -1, "no light" },
+		{ "tests/data/envonly.scn", 1, "warning: no geometry" },
+		{ "tests/data/lights.scn", 0, "" },
+		{ "scenes/cornell.scn", 0, "" },
+		{ "scenes/furnace.scn", 0, "" },
+		{ "tests/data/mats.obj", 0, "" },
+	};
+	for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+		struct loaded l;
+		int rc = load(cases[i].path, &l);
+		T_CHECK(rc == 0, "%s loads: %s", cases[i].path, rc ? l.err.msg : "");
+		if (rc == 0) {
+			struct rt_err e;
+			memset(&e, 0, sizeof e);
+			int v = scene_check(&l.s, cases[i].path, &e);
+			int code = v < 0 ? 2 : 0;
+			T_CHECK(v == cases[i].want && (v == 0 || (starts(e.msg, cases[i].path) && strstr(e.msg, cases[i].says) &&
+								 e.code == code)),
+				"%s: scene_check %d '%s' (code %d), want %d '%s'", cases[i].path, v, e.msg, e.code,
+				cases[i].want, cases[i].says);
+		}
+		unload(&l);
+	}
+}
+
+/* ---- the line reader: NUL and control bytes, limits ---- */
+
+static char lines_tmp[64];
+
+static void test_lines(void)
+{
+	snprintf(lines_tmp, sizeof lines_tmp, "/tmp/glint_test_lines.%ld", (long)getpid());
+	/* one of each byte below 0x20 and 0x7f in an otherwise good line */
+	int refused = 0, kept = 0;
+	for (int c = 0; c < 0x80; c++) {
+		if (c >= 0x20 && c < 0x7f)
+			continue;
+		FILE *f = fopen(lines_tmp, "wb");
+		fprintf(f, "# first\nab");
+		fputc(c, f);
+		fprintf(f, "cd\n");
+		fclose(f);
+		struct plat_lines lr;
+		struct rt_err e;
+		memset(&e, 0, sizeof e);
+		const char *line = NULL;
+		int r1 = -1, r2 = -1;
+		if (plat_lines_open(&lr, lines_tmp, &e) == 0) {
+			r1 = plat_lines_next(&lr, &line, &e);
+			r2 = plat_lines_next(&lr, &line, &e);
+			plat_lines_close(&lr);
+		}
+		int text = c == '\t' || c == '\n' || c == '\r' || c == '\v' || c == '\f';
+		if (text)
+			kept += r1 == 1 && r2 == 1;
+		else
+			refused += r1 == 1 && r2 == -1 && e.code == 2 && starts(e.msg, lines_tmp) && strstr(e.msg, ":2: ") &&
+				   strstr(e.msg, c == 0 ? "NUL byte" : "control byte") != NULL;
+	}
+	remove(lines_tmp);
+	T_CHECK(kept == 5 && refused == 28, "tab, LF, CR, VT, FF kept (%d of 5), the other 27 C0 bytes and DEL refused "
+		"at their line (%d of 28)", kept, refused);
+
+	/* the longest lines (PLAT_LINE_MAX - 1 bytes before the LF, a CR
+	 * included), and a last line without a newline; then one byte more */
+	FILE *f = fopen(lines_tmp, "wb");
+	for (int i = 0; i < PLAT_LINE_MAX - 2; i++)
+		fputc('x', f);
+	fprintf(f, "\r\n");
+	for (int i = 0; i < PLAT_LINE_MAX - 1; i++)
+		fputc('y', f);
+	fprintf(f, "\nlast");
+	fclose(f);
+	struct plat_lines lr;
+	struct rt_err e;
+	const char *line = NULL;
+	size_t len[3] = { 0, 0, 0 };
+	int r[4] = { -1, -1, -1, -1 };
+	if (plat_lines_open(&lr, lines_tmp, &e) == 0) {
+		for (int i = 0; i < 4; i++) {
+			r[i] = plat_lines_next(&lr, &line, &e);
+			if (i < 3 && r[i] == 1)
+				len[i] = strlen(line);
+		}
+		plat_lines_close(&lr);
+	}
+	T_CHECK(r[0] == 1 && r[1] == 1 && r[2] == 1 && r[3] == 0 && len[0] == PLAT_LINE_MAX - 2 &&
+		len[1] == PLAT_LINE_MAX - 1 && len[2] == 4,
+		"lines of %d (CR LF) and %d bytes and a last one without newline read back (%d %d %d %d; %zu %zu %zu)",
+		PLAT_LINE_MAX - 2, PLAT_LINE_MAX - 1, r[0], r[1], r[2], r[3], len[0], len[1], len[2]);
+	f = fopen(lines_tmp, "wb");
+	fprintf(f, "\n");
+	for (int i = 0; i < PLAT_LINE_MAX; i++)
+		fputc('z', f);
+	fclose(f);
+	r[0] = r[1] = -1;
+	memset(&e, 0, sizeof e);
+	if (plat_lines_open(&lr, lines_tmp, &e) == 0) {
+		r[0] = plat_lines_next(&lr, &line, &e);
+		r[1] = plat_lines_next(&lr, &line, &e);
+		plat_lines_close(&lr);
+	}
+	T_CHECK(r[0] == 1 && r[1] == -1 && e.code == 2 && strstr(e.msg, ":2: line longer than 4095 bytes"),
+		"a %d-byte line is refused at its line: '%s'", PLAT_LINE_MAX, e.msg);
+	remove(lines_tmp);
 }
 
 /* ---- the project's scenes and the memory plan ---- */
@@ -591,6 +724,8 @@ int main(void)
 	test_mtl();
 	test_transforms();
 	test_errors();
+	test_check();
+	test_lines();
 	test_scenes_and_plan();
 	test_numbers();
 	test_shared();

@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# cli_dropped.sh - samples dropped as NaN or infinite: --stats counts them,
+# and every scene in scenes/ drops none, with every method (tiny renders).
+set -u
+. tests/lib.sh
+
+if [ "${GLINT_EMULATED:-0}" = 1 ]; then size=8x6 spp=1; else size=16x12 spp=2; fi
+# dropped N: the count --stats printed (empty when the line is missing)
+dropped() { sed -n 's/^dropped: \([0-9]*\) non-finite samples.*/\1/p' "$tmp/stderr"; }
+
+for scn in scenes/*.scn; do
+	for m in whitted distrib path path-bsdf light; do
+		g "$scn" --method "$m" --size "$size" --spp "$spp" --stats --quiet -o "$tmp/out.pfm" > /dev/null 2> "$tmp/stderr"
+		rc=$? n=$(dropped)
+		check "$scn --method $m: exit 0 (got $rc)" [ "$rc" = 0 ]
+		check "$scn --method $m: no sample dropped (got '${n}')" [ "$n" = 0 ]
+	done
+done
+
+# a 3e38 W light 1 mm above a quad overflows near its foot: the count sees it
+for m in path light; do
+	g tests/data/hot.scn --method "$m" --stats --quiet -o "$tmp/out.pfm" > /dev/null 2> "$tmp/stderr"
+	rc=$? n=$(dropped)
+	check "hot.scn --method $m: exit 0 (got $rc)" [ "$rc" = 0 ]
+	check "hot.scn --method $m: dropped samples counted (got '${n}')" [ "${n:-0}" -gt 0 ]
+	check "hot.scn --method $m: at most one per sample (got '${n}')" [ "${n:-0}" -le 64 ]
+done
+done_tests
