@@ -17,8 +17,8 @@
  *                                  (exponent Ns, 1000 when Ns <= 0)
  *   Ks != 0 and Ns > 0             glossy, exponent Ns
  *   otherwise                      diffuse Kd
- * Kd and Ks are clamped to [0,1] (exporters write odd values); Kd defaults
- * to 0.8 grey. Negative colours are errors. */
+ * Kd and Ks are clamped to [0,1] (exporters write odd values), Ns to at most
+ * MAT_EXPONENT_MAX; Kd defaults to 0.8 grey. Negative colours are errors. */
 #include "obj.h"
 #include "../platform/plat.h"
 #include <float.h>
@@ -211,12 +211,12 @@ static int mtl_flush(struct ld *L, struct mtl *t)
 		} else {
 			m.kind = MAT_GLOSSY;
 			m.ks = ks;
-			m.exponent = t->ns > 0.0f ? t->ns : 1000.0f;
+			m.exponent = t->ns > 0.0f ? fminf(t->ns, MAT_EXPONENT_MAX) : 1000.0f;
 		}
 	} else if (!v3_is_zero(ks) && t->ns > 0.0f) {
 		m.kind = MAT_GLOSSY;
 		m.ks = ks;
-		m.exponent = t->ns;
+		m.exponent = fminf(t->ns, MAT_EXPONENT_MAX);
 	} else {
 		m.kind = MAT_DIFFUSE;
 	}

@@ -34,6 +34,12 @@
 #define SCENE_COORD_MAX 1e9f
 #define SCENE_COORD_MAX_TEXT "1e9"
 
+/* The sharpest glossy lobes float can evaluate (scene_parse.c): beyond them
+ * the lobe's peak overflows (NaN or infinite samples from exponent 1e9 and
+ * roughness 1e-5 on, in path, light and distribution ray tracing). */
+#define MAT_EXPONENT_MAX 1e6f
+#define MAT_ROUGHNESS_MIN 1e-3f
+
 #define PRIM_SHAPE 0x80000000u
 #define PRIM_NONE  0xFFFFFFFFu
 #define MAT_NAME_MAX 32

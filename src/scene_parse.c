@@ -57,7 +57,12 @@
  *   scenes/x.scn:3: expected a number for radius, got 'abc'
  *   scenes/x.scn:9: unknown material 'glas'
  * Radii must be positive, triangles and quads must have area, normals and
- * rotation axes must be non-zero, colours and powers must not be negative. */
+ * rotation axes must be non-zero, colours and powers must not be negative.
+ * Coordinates and lengths (positions, radii, moves, translations, aperture,
+ * focus) lie within +-1e9 (SCENE_COORD_MAX, after mesh transforms too); the
+ * camera must give a frame float can hold (cam_check); a glossy exponent is
+ * at most 1e6 and a roughness at least 0.001: sharper lobes overflow float
+ * (NaN samples were counted from exponent 1e9 and roughness 1e-5 on). */
 #include "obj.h"
 #include "itg.h"
 #include "cam.h"
@@ -159,11 +164,17 @@ static int d_material(struct ld *L, const char *p)
 				return -1;
 			if (!(m.exponent > 0.0f))
 				return ld_fail(L, "exponent must be positive, got %g", (double)m.exponent);
+			if (!(m.exponent <= MAT_EXPONENT_MAX))
+				return ld_fail(L, "exponent must be at most 1e6 (a sharper lobe is a mirror), got %g",
+					       (double)m.exponent);
 		} else if (ld_is(t, n, "roughness")) {
 			if (ld_num(L, &p, "roughness", &m.roughness))
 				return -1;
 			if (!(m.roughness > 0.0f))
 				return ld_fail(L, "roughness must be positive, got %g", (double)m.roughness);
+			if (!(m.roughness >= MAT_ROUGHNESS_MIN))
+				return ld_fail(L, "roughness must be at least 0.001 (a sharper lobe is a mirror), got %g",
+					       (double)m.roughness);
 		} else {
 			return ld_fail(L, "expected 'exponent' or 'roughness', got '%.*s'", SHOW(t, n));
 		}
