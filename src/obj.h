@@ -28,7 +28,10 @@
  * primitive k; mtllib (relative to the OBJ's folder; a missing MTL file is
  * not an error), usemtl (an unknown name gets the default grey diffuse 0.8);
  * o, g, s, l, p and anything else ignored. Indices must refer to vertices
- * already read. MTL: newmtl, Kd, Ks, Ke, Ns, Ni, d, illum, mapped as
+ * already read. An OBJ with no face is an error, and so is one where more
+ * than half of the statements (lines with a token) are not OBJ keywords
+ * (obj_keyword): a note or a log saved as .obj is refused, not rendered
+ * black. Binary files stop at their first control byte (the line reader). MTL: newmtl, Kd, Ks, Ke, Ns, Ni, d, illum, mapped as
  * described in obj.c. */
 #ifndef GLINT_OBJ_H
 #define GLINT_OBJ_H

@@ -355,6 +355,8 @@ static void test_errors(void)
 		{ "tests/data/bad_far.scn", "tests/data/bad_far.scn:3:", "triangle vertex 1e+30 is beyond" },
 		{ "tests/data/bad_scale.scn", "tests/data/tri.obj:1:", "after the transform of tests/data/bad_scale.scn:2" },
 		{ "/dev/zero", "/dev/zero:1:", "NUL byte" },
+		{ "tests/data/bad_rough.scn", "tests/data/bad_rough.scn:1:", "roughness must be at least 0.001" },
+		{ "tests/data/bad_exponent.scn", "tests/data/bad_exponent.scn:1:", "exponent must be at most 1e6" },
 		{ "tests/data/no_such_file.scn", "tests/data/no_such_file.scn:", "cannot open" },
 		{ "tests/data/no_such_file.obj", "tests/data/no_such_file.obj:", "cannot open" },
 	};
@@ -366,6 +368,16 @@ static void test_errors(void)
 		T_CHECK(rc != 0 && e.code == 2 && starts(e.msg, cases[i].prefix) && strstr(e.msg, cases[i].says),
 			"%s: want '%s ... %s', got '%s' (code %d)", cases[i].path, cases[i].prefix, cases[i].says, e.msg, e.code);
 	}
+}
+
+/* An MTL's Ns beyond what float evaluates is clamped, as Kd and Ks are. */
+static void test_sharp_mtl(void)
+{
+	struct loaded l;
+	int rc = load("tests/data/sharp.obj", &l);
+	T_CHECK(rc == 0 && l.s.nmats == 1 && l.s.mats[0].kind == MAT_GLOSSY && l.s.mats[0].exponent == MAT_EXPONENT_MAX,
+		"Ns 1e30 loads as a glossy exponent of %g: %s", rc ? 0.0 : (double)l.s.mats[0].exponent, rc ? l.err.msg : "");
+	unload(&l);
 }
 
 /* ---- what a loaded scene can show (scene_check) ---- */
@@ -725,6 +737,7 @@ int main(void)
 	test_transforms();
 	test_errors();
 	test_check();
+	test_sharp_mtl();
 	test_lines();
 	test_scenes_and_plan();
 	test_numbers();
