@@ -5,8 +5,10 @@
  * OBJ with an MTL, and for each BVH layout. Each run must either fail with a
  * message and a non-zero code, or (where the allocation was an optional one,
  * such as the fast layout's decoded top levels) succeed with an accelerator
- * that gives the very hits of the run without a fault. Under ASan this also
- * shows that no failure path crashes or leaks (a FILE left open leaks).
+ * that gives the very hits of the run without a fault, and leave no file
+ * open (the lowest free descriptor is the same after each run: LeakSanitizer
+ * does not see a FILE left open, glibc keeps it listed). Under ASan this also
+ * shows that no failure path crashes, overruns or leaks memory.
  *
  * The hook: arena.c is compiled into this test with GLINT_FAULT_INJECT (see
  * arena.h), so the product's arena.o, which the library holds, stays without
@@ -19,6 +21,8 @@
 #include "../src/light.h"
 #include "../src/film.h"
 #include "../src/cam.h"
+#include <fcntl.h>
+#include <unistd.h>
 
 enum { W = 16, H = 12 };
 
@@ -82,6 +86,15 @@ static int same_hits(const struct hit *a, const struct hit *b)
 	return 1;
 }
 
+/* The descriptor the next open takes: the lowest free one. */
+static int next_fd(void)
+{
+	int fd = open("/dev/null", O_RDONLY);
+	if (fd >= 0)
+		close(fd);
+	return fd;
+}
+
 static void faults(const char *path, int layout, int splat)
 {
 	static struct hit want[W * H], got[W * H];
@@ -98,12 +111,15 @@ static void faults(const char *path, int layout, int splat)
 	camera_hits(&r, want);
 	free(r.block);
 
-	unsigned long failed = 0, survived = 0, bad = 0;
+	unsigned long failed = 0, survived = 0, bad = 0, open_files = 0;
+	int fd0 = next_fd();
 	for (unsigned long n = 1; n <= calls; n++) {
 		arena_fault_calls = 0;
 		arena_fault_at = n;
 		rc = start(path, layout, splat, &r);
 		arena_fault_at = 0;
+		if (next_fd() != fd0 && open_files++ == 0)
+			printf("  allocation %lu of %lu: a file was left open\n", n, calls);
 		if (rc) {
 			failed++;
 			/* one line, a runtime failure (the budget, not the input) */
@@ -121,6 +137,8 @@ static void faults(const char *path, int layout, int splat)
 	       accel_layout_name(layout), splat ? ", splat film" : "", calls, failed, survived);
 	T_CHECK(calls >= 8 && bad == 0, "%s (%s): every one of %lu allocation faults is a clean error or harmless (%lu not)",
 		path, accel_layout_name(layout), calls, bad);
+	T_CHECK(open_files == 0, "%s (%s): no file left open after a fault (%lu runs left one)", path,
+		accel_layout_name(layout), open_files);
 	T_CHECK(failed >= calls / 2, "%s (%s): most faults are errors (%lu of %lu)", path, accel_layout_name(layout),
 		failed, calls);
 }
