@@ -39,7 +39,10 @@
  *
  * Splats are added as 64-bit fixed point (FILM_SPLAT_ONE) with atomic
  * integer adds, which are associative: the image does not depend on the
- * thread count or order. The film divides by splat_paths (render.c counts). */
+ * thread count or order. The film divides by splat_paths (render.c counts).
+ * A pixel's sum saturates below 2^63 rather than wrapping; splats refused so
+ * (and NaN or infinite ones) are counted in ctx->dropped, which --stats
+ * prints: light tracing holds per-pixel splat sums up to about 5.5e11. */
 #include "itg_util.h"
 #include <stdatomic.h>
 
@@ -58,12 +61,26 @@ static void splat(struct itg_ctx *ctx, struct film *f, float px, float py, v3 v)
 		ctx->dropped++;   /* beyond the fixed-point film's int64 */
 		return;
 	}
+	int full = 0;
 	for (int k = 0; k < 3; k++) {
 		double q = (double)c[k] * FILM_SPLAT_ONE + 0.5;
 		if (!(q >= 1.0))
 			continue;
-		atomic_fetch_add_explicit((_Atomic int64_t *)&f->splat[i + k], (int64_t)q, memory_order_relaxed);
+		/* a compare-and-swap that refuses to wrap: a pixel's sum stops below
+		 * 2^63 (radiance sums of 5.5e11) instead of turning negative, and
+		 * the splat is counted as dropped. Below that, the sum is exact and
+		 * the same in any order, as with a plain atomic add. */
+		_Atomic int64_t *cell = (_Atomic int64_t *)&f->splat[i + k];
+		int64_t add = (int64_t)q, cur = atomic_load_explicit(cell, memory_order_relaxed);
+		do {
+			if (cur > INT64_MAX - add) {
+				full = 1;
+				break;
+			}
+		} while (!atomic_compare_exchange_weak_explicit(cell, &cur, cur + add, memory_order_relaxed,
+								memory_order_relaxed));
 	}
+	ctx->dropped += (uint64_t)full;
 }
 
 /* Connects the point of sf to the camera (a lens point from lu, lv for a

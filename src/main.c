@@ -469,8 +469,8 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 			     "%.2f Mrays/s, %d threads\n",
 			     itg_method_name(o.method), s.width, s.height, st.spp_done, st.passes, st.seconds,
 			     t_build, st.seconds > 0 ? (double)st.rays / st.seconds * 1e-6 : 0.0, o.threads);
-		plat_eprintf("dropped: %llu non-finite samples (NaN or infinite radiance, counted as black)\n",
-			     (unsigned long long)st.dropped);
+		plat_eprintf("dropped: %llu samples counted as black: NaN or infinite radiance, or (light "
+			     "tracing) beyond the fixed-point film\n", (unsigned long long)st.dropped);
 	}
 	rc = 0;
 	if (st.stopped == 1) {
