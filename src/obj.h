@@ -28,7 +28,10 @@
  * primitive k; mtllib (relative to the OBJ's folder; a missing MTL file is
  * not an error), usemtl (an unknown name gets the default grey diffuse 0.8);
  * o, g, s, l, p and anything else ignored. Indices must refer to vertices
- * already read. MTL: newmtl, Kd, Ks, Ke, Ns, Ni, d, illum, mapped as
+ * already read. An OBJ with no face is an error, and so is one where more
+ * than half of the statements (lines with a token) are not OBJ keywords
+ * (obj_keyword): a note or a log saved as .obj is refused, not rendered
+ * black. Binary files stop at their first control byte (the line reader). MTL: newmtl, Kd, Ks, Ke, Ns, Ni, d, illum, mapped as
  * described in obj.c. */
 #ifndef GLINT_OBJ_H
 #define GLINT_OBJ_H
@@ -95,6 +98,9 @@ int obj_num(const char *s, size_t len, float *out);
 int ld_num(struct ld *L, const char **p, const char *what, float *out);
 int ld_nums(struct ld *L, const char **p, const char *what, float *out, int n);
 int ld_int(struct ld *L, const char **p, const char *what, long lo, long hi, long *out);
+/* n numbers that are coordinates or lengths: within +-SCENE_COORD_MAX. */
+int ld_coords(struct ld *L, const char **p, const char *what, float *out, int n);
+int ld_coords_ok(struct ld *L, const float *v, int n, const char *what);
 /* The next token must not exist. */
 int ld_end(struct ld *L, const char **p, const char *what);
 

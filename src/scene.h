@@ -26,6 +26,20 @@
 #include "err.h"
 #include "arena.h"
 
+/* The largest coordinate or length a scene may hold, |x| <= 1e9: then a
+ * triangle's edge is at most 2e9 per axis, its cross product at most 8e18 per
+ * axis, and that cross product's squared length (3 * 6.4e37, what
+ * normalising it takes) still below FLT_MAX = 3.4e38. A bound of 1e18 would
+ * keep squares and cross products finite but not the normal's length. */
+#define SCENE_COORD_MAX 1e9f
+#define SCENE_COORD_MAX_TEXT "1e9"
+
+/* The sharpest glossy lobes float can evaluate (scene_parse.c): beyond them
+ * the lobe's peak overflows (NaN or infinite samples from exponent 1e9 and
+ * roughness 1e-5 on, in path, light and distribution ray tracing). */
+#define MAT_EXPONENT_MAX 1e6f
+#define MAT_ROUGHNESS_MIN 1e-3f
+
 #define PRIM_SHAPE 0x80000000u
 #define PRIM_NONE  0xFFFFFFFFu
 #define MAT_NAME_MAX 32
@@ -125,6 +139,14 @@ int scene_count(const char *path, struct scene_counts *c, struct rt_err *e);
 size_t scene_bytes(const struct scene_counts *c);
 int scene_load(const char *path, const struct scene_counts *c, struct arena *a,
 	       struct scene *s, struct rt_err *e);
+
+/* What a loaded scene can show, for the command line to act on before it
+ * renders: -1 (error in e, code 2) when the image is sure to be black,
+ * because nothing emits (no light with power > 0, no emitting surface, a black
+ * env) or there is no geometry and a black env; 1 (a warning in e->msg,
+ * code 0) for an env with no geometry, which renders but only as a flat
+ * colour; 0 otherwise. */
+int scene_check(const struct scene *s, const char *path, struct rt_err *e);
 
 /* Defaults a scene file may override (also used for a bare OBJ). */
 void scene_defaults(struct scene *s);
