@@ -139,12 +139,13 @@ $(BUILD)/tests/%: tests/%.c $(LIB) tests/t.h
 
 tests: $(BUILD)/glint $(TEST_BIN)
 
-# LD_PRELOAD shim faking /dev/fb0 for tests/cli_fb.sh, built for the target
-# (no sanitizer: it is preloaded ahead of the runtime).
-$(BUILD)/tests/fbshim.so: tests/fbshim.c
+# LD_PRELOAD shims for the shell tests, built for the target (no sanitizer:
+# they are preloaded ahead of the runtime): fbshim fakes /dev/fb0 for
+# tests/cli_fb.sh, ioshim fails output writes midway for tests/cli_output.sh.
+$(BUILD)/tests/%shim.so: tests/%shim.c
 	@mkdir -p $(dir $@)
 	$(CC) -std=c11 -O2 -Wall -Wextra -fPIC -shared $(ARCH_FLAGS) -o $@ $< -ldl
-tests: $(BUILD)/tests/fbshim.so
+tests: $(BUILD)/tests/fbshim.so $(BUILD)/tests/ioshim.so
 
 # Real-kernel framebuffer check under qemu-system (tests/fbvm/run.sh).
 .PHONY: test-fb-vm

@@ -154,18 +154,23 @@ static size_t byte_at(const struct plat_fb *fb, int line, int x)
 	return (size_t)line * (size_t)fb->fmt.stride + (size_t)(fb->xoff + x) * (size_t)(fb->fmt.bpp / 8);
 }
 
+/* A write that fails is remembered (the first errno, in fb->err) and
+ * reported by plat_fb_present / plat_fb_sync: a display that takes nothing
+ * (`--fb /dev/full`) is an error, not a silent success. */
 static void put_bytes(struct plat_fb *fb, size_t at, const unsigned char *src, size_t n)
 {
 	if (fb->mem) {
 		memcpy(fb->mem + at, src, n);
 		return;
 	}
-	while (n > 0) {
+	while (n > 0 && fb->err == 0) {
 		ssize_t k = pwrite(fb->fd, src, n, (off_t)at);
 		if (k < 0 && errno == EINTR)
 			continue;
-		if (k <= 0)
-			return; /* a display is best effort: a lost tile is not fatal */
+		if (k <= 0) {
+			fb->err = k < 0 ? errno : ENOSPC;   /* 0 bytes: past the end of the device */
+			return;
+		}
 		src += k;
 		at += (size_t)k;
 		n -= (size_t)k;
@@ -182,8 +187,11 @@ static int get_bytes(struct plat_fb *fb, size_t at, unsigned char *dst, size_t n
 		ssize_t k = pread(fb->fd, dst, n, (off_t)at);
 		if (k < 0 && errno == EINTR)
 			continue;
-		if (k <= 0)
+		if (k <= 0) {
+			if (fb->err == 0)
+				fb->err = k < 0 ? errno : EIO;
 			return -1;
+		}
 		dst += k;
 		at += (size_t)k;
 		n -= (size_t)k;
@@ -257,9 +265,11 @@ static int open_file(struct plat_fb *fb, const char *path, const char *geometry,
 		return rt_fail(e, "%s: cannot open: %s", path, strerror(errno));
 	size_t need = (size_t)fb->fmt.stride * (size_t)fb->fmt.yres;
 	struct stat st;
-	if (fstat(fb->fd, &st) == 0 && S_ISREG(st.st_mode) && (size_t)st.st_size < need &&
-	    ftruncate(fb->fd, (off_t)need) != 0)
-		return rt_fail_rt(e, "%s: cannot grow to %zu bytes: %s", path, need, strerror(errno));
+	/* blocks allocated now, not a sparse ftruncate: a full disk fails here
+	 * with ENOSPC, where a store through the map would raise SIGBUS */
+	int rc;
+	if (fstat(fb->fd, &st) == 0 && S_ISREG(st.st_mode) && (rc = posix_fallocate(fb->fd, 0, (off_t)need)) != 0)
+		return rt_fail_rt(e, "%s: cannot grow to %zu bytes: %s", path, need, strerror(rc));
 	fb->buffers = 1;
 	if (!(flags & PLAT_FB_NOMMAP)) {
 		void *m = mmap(NULL, need, PROT_READ | PROT_WRITE, MAP_SHARED, fb->fd, 0);
@@ -361,6 +371,27 @@ int plat_fb_open(struct plat_fb *fb, const char *path, const char *geometry, int
 	}
 	for (int b = 0; b < fb->buffers; b++)
 		clear_buffer(fb, b);
+	if (plat_fb_sync(fb, e)) {
+		plat_fb_close(fb);
+		return -1;
+	}
+	return 0;
+}
+
+int plat_fb_failed(const struct plat_fb *fb)
+{
+	return fb->err != 0;
+}
+
+int plat_fb_sync(struct plat_fb *fb, struct rt_err *e)
+{
+	/* a plain file's map is written back now, so an I/O error is seen; a
+	 * device's map is the screen itself (and fbdev may not implement
+	 * fsync, where msync says EINVAL) */
+	if (fb->err == 0 && fb->map && !fb->is_device && msync(fb->map, fb->map_len, MS_SYNC) != 0)
+		fb->err = errno;
+	if (fb->err)
+		return rt_fail_rt(e, "%s: framebuffer write failed: %s", fb->path, strerror(fb->err));
 	return 0;
 }
 
@@ -412,6 +443,8 @@ void plat_fb_show(struct plat_fb *fb, const float *rgb, int img_w, int img_h, in
 
 int plat_fb_present(struct plat_fb *fb)
 {
+	if (fb->err)
+		return -1;
 	if (fb->buffers != 2)
 		return 0;
 	if (fb->live) {
@@ -440,7 +473,7 @@ int plat_fb_present(struct plat_fb *fb)
 	}
 	copy_buffer(fb, fb->back, 1 - fb->back);
 	fb->back = 1 - fb->back;
-	return 0;
+	return fb->err ? -1 : 0;
 }
 
 void plat_fb_close(struct plat_fb *fb)

@@ -75,6 +75,7 @@ struct plat_fb {
 	int live;              /* before the first present: draw where it is seen */
 	int kd_fd, kd_mode;    /* console fd and its mode to restore, or -1 */
 	int is_device;         /* a real fbdev (ioctls work) */
+	int err;               /* first errno of a failed write or read, else 0 */
 	unsigned char *row;    /* one line, fmt.stride bytes (in the srgb block) */
 	int img_w, img_h;      /* placement of the last image shown */
 	int dw, dh, ox, oy;
@@ -100,8 +101,18 @@ void plat_fb_show(struct plat_fb *fb, const float *rgb, int img_w, int img_h, in
  * scratch buffer. The tile must lie inside the image. */
 void plat_fb_show_tile(struct plat_fb *fb, const float *tile, int tile_stride, int img_w, int img_h,
 		       int x0, int y0, int x1, int y1);
-/* Makes what was shown visible (pans when double buffered); 0 ok. */
+/* Makes what was shown visible (pans when double buffered); 0 ok, -1 once
+ * any write to the screen has failed. */
 int plat_fb_present(struct plat_fb *fb);
+/* Writes and mmap: a mapping is used where mmap works, pwrite() where it
+ * fails (a device or file without mmap is not an error). A pwrite or pread
+ * that fails (ENOSPC on /dev/full, EIO), or a plain file's map that cannot
+ * be written back (msync), is remembered: plat_fb_failed says so at once
+ * (the render stops), plat_fb_sync writes a plain file's map back and fails
+ * with "PATH: framebuffer write failed: REASON" (code 1). plat_fb_open
+ * fails the same way when clearing the screen fails. */
+int plat_fb_failed(const struct plat_fb *fb);
+int plat_fb_sync(struct plat_fb *fb, struct rt_err *e);
 void plat_fb_close(struct plat_fb *fb);
 
 /* Exposed for tests: a pixel value from 8-bit sRGB, and where an image goes. */

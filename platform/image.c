@@ -29,6 +29,11 @@ int plat_image_format_ok(const char *path)
 	return ext_is(path, "ppm") || ext_is(path, "pfm") || ext_is(path, "png");
 }
 
+int plat_image_is_pfm(const char *path)
+{
+	return ext_is(path, "pfm");
+}
+
 /* IEC 61966-2-1 sRGB transfer, clamped to [0,1], rounded to nearest. Shared
  * by every 8-bit sink (PPM, PNG, framebuffer) so they agree byte for byte. */
 unsigned char plat_srgb8(float v)

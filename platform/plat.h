@@ -28,20 +28,34 @@ void plat_lines_close(struct plat_lines *l);
 int plat_file_size(const char *path, size_t *size, struct rt_err *e);
 int plat_file_read(const char *path, void *buf, size_t cap, size_t *len, struct rt_err *e);
 
-/* Atomic write: out is written to PATH.tmp.PID then renamed over path; on any
- * failure nothing is left behind. */
+/* Atomic write: out is written to a temporary beside path,
+ * DIR/.NAME.glint-PID-XXXXXX (created O_CREAT|O_EXCL|O_NOFOLLOW, the
+ * target's permission bits when it exists), fsync'ed and renamed over path.
+ * On any failure (ENOSPC, EIO, EFBIG, ...) the temporary is removed, path is
+ * left byte for byte as it was, and e says "PATH: write failed: REASON"
+ * (code 1). See file.c for the reasoning. */
 struct plat_out;
 typedef int (*plat_writer)(struct plat_out *o, void *ctx);
 int plat_out_write(struct plat_out *o, const void *data, size_t n);
 int plat_write_atomic(const char *path, plat_writer fn, void *ctx, struct rt_err *e);
-/* Fails early (before rendering) when path cannot be created. */
+/* Fails early (before rendering) when path cannot be created (code 2); also
+ * removes the temporaries of path left by a writer that died (its pid no
+ * longer runs): only names of exactly that pattern, regular files we own. */
 int plat_check_writable(const char *path, struct rt_err *e);
+/* 1 when the folder entry `entry` is a temporary of the target named
+ * target_name (its last path component) whose writer is gone. For tests. */
+int plat_tmp_is_stale(const char *entry, const char *target_name);
+/* Once at start: SIGXFSZ ignored, so a write past `ulimit -f` fails with
+ * EFBIG (reported, temporary removed) instead of killing glint. */
+void plat_io_init(void);
 
 /* Images from linear float RGB radiance, row-major, top row first.
  * Format from the extension: .ppm (P6, 8-bit sRGB), .pfm (linear float,
  * bottom row first as the format says), .png (8-bit sRGB). */
 int plat_image_write(const char *path, const float *rgb, int w, int h, struct rt_err *e);
 int plat_image_format_ok(const char *path);
+/* 1 when path ends in .pfm (any case): the format of --tile/--region parts. */
+int plat_image_is_pfm(const char *path);
 /* Reads a PFM written by plat_image_write (for tests and merge). */
 int plat_pfm_read(const char *path, float *rgb, int cap_pixels, int *w, int *h, struct rt_err *e);
 

@@ -228,7 +228,7 @@ static int parse_args(int argc, char **argv, struct options *o, struct rt_err *e
 		return usage_err(e, "--fb-geometry needs --fb", NULL);
 	if (o->tile && o->region)
 		return usage_err(e, "--tile and --region exclude each other", NULL);
-	if ((o->tile || o->region) && !strstr(o->out, ".pfm") && !strstr(o->out, ".PFM"))
+	if ((o->tile || o->region) && !plat_image_is_pfm(o->out))
 		return usage_err(e, "a part (--tile/--region) is written as .pfm, not", o->out);
 	if (!plat_image_format_ok(o->out))
 		return usage_err(e, "unsupported output format (use .ppm, .pfm or .png)", o->out);
@@ -287,10 +287,11 @@ static void ui_pass(void *p, const float *image, int spp, double seconds, uint64
 		plat_fb_present(u->fb);
 }
 
+/* An interrupt, or a framebuffer that stopped taking writes, stops the render. */
 static int ui_stop(void *p)
 {
-	(void)p;
-	return plat_interrupted() != 0;
+	struct ui *u = p;
+	return plat_interrupted() != 0 || (u->fb && plat_fb_failed(u->fb));
 }
 
 static int render_main(int argc, char **argv, struct rt_err *e)
@@ -419,6 +420,19 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	if (rc)
 		goto out;
 	rc = -1;
+	/* a display that failed is an error, as a file that cannot be written is */
+	if (fb_open && plat_fb_sync(&fb, e))
+		goto out;
+	if (st.stopped == 1 && st.spp_done == 0) {
+		/* not one whole pass: a partial image would replace a good one */
+		if (!o.fb || o.out_given)
+			plat_eprintf("glint: interrupted before the first whole pass; nothing written, %s left as it was\n",
+				     o.out);
+		else
+			plat_eprintf("glint: interrupted before the first whole pass\n");
+		rc = 130;
+		goto out;
+	}
 	/* with a framebuffer and no -o, the screen is the output */
 	if (o.tile || o.region) {
 		if (merge_write_part_image(o.out, image, ro.x0, ro.y0, ro.x1, ro.y1, s.width, s.height, e))
@@ -443,7 +457,10 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	}
 	rc = 0;
 	if (st.stopped == 1) {
-		plat_eprintf("glint: interrupted after %d spp; wrote %s\n", st.spp_done, o.out);
+		if (!o.fb || o.out_given)
+			plat_eprintf("glint: interrupted after %d spp; wrote %s\n", st.spp_done, o.out);
+		else
+			plat_eprintf("glint: interrupted after %d spp\n", st.spp_done);
 		rc = 130;
 	}
 out:
@@ -457,6 +474,7 @@ int main(int argc, char **argv)
 {
 	struct rt_err e = { "", 2 };
 	int rc;
+	plat_io_init();
 	if (argc > 1 && !strcmp(argv[1], "bench"))
 		rc = bench_main(argc - 1, argv + 1, &e);
 	else if (argc > 1 && !strcmp(argv[1], "merge"))

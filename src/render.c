@@ -191,8 +191,10 @@ static void worker(void *p, int index)
 			o->tile_done(o->cb_ctx, j->f, x0, y0, x1, y1, frac, all_rays);
 			atomic_flag_clear(&j->cb_lock);
 		}
+		/* the time budget never cuts the first pass: that would leave no
+		 * image at all (an interrupt may, and then nothing is written) */
 		if ((o->should_stop && o->should_stop(o->cb_ctx)) ||
-		    (o->time_budget > 0.0 && plat_now() > o->time_budget))
+		    (o->time_budget > 0.0 && j->s0 > 0 && plat_now() > o->time_budget))
 			atomic_store(&j->stop, 1);
 	}
 }
@@ -244,11 +246,6 @@ int render_run(const struct itg_ctx *ctx, const struct render_opts *o, struct fi
 			film_resolve(f, image);
 			if (o->pass_done)
 				o->pass_done(o->cb_ctx, image, done, plat_now() - start, atomic_load(&j.rays));
-		} else if (done == 0) {
-			/* not even one whole pass: show what there is */
-			if (o->method == ITG_LIGHT)
-				f->splat_paths += atomic_load(&j.samples) - before;
-			film_resolve(f, image);
 		}
 		if (stopped) {
 			st->stopped = (o->should_stop && o->should_stop(o->cb_ctx)) ? 1 : 2;

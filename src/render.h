@@ -5,7 +5,9 @@
  * a pixel's samples are added in sample order, so the same sample count gives
  * the same image bits for any thread count, tile order or pass split. After
  * every whole pass the image is resolved into `image`, so an interrupt or an
- * exhausted time budget leaves the last whole pass there.
+ * exhausted time budget leaves the last whole pass there. The time budget
+ * never stops the first pass; an interrupt may, and then spp_done is 0 and
+ * `image` holds nothing (the caller writes nothing).
  *
  *   struct render_opts o; render_opts_default(&o);
  *   render_run(&ctx, &o, &film, image, &stats, &err);
