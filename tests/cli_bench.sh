@@ -124,7 +124,7 @@ EOF
 			> "$tmp/out" 2> "$tmp/err"
 		check "bench --rays ($q): exit 0 ($(head -c 200 "$tmp/err"))" [ $? = 0 ]
 		check "bench --rays ($q): 8 bytes per ray" [ "$(wc -c < "$tmp/small.$q.hits" 2>/dev/null)" = $((600 * 8)) ]
-		check "bench --rays ($q): no temporary left" [ -z "$(ls "$tmp" | grep -F .tmp.)" ]
+		check "bench --rays ($q): no temporary left" [ -z "$(ls -A "$tmp" | grep -E '\.glint-|\.tmp\.')" ]
 		python3 - "$tmp" $q <<'EOF' > "$tmp/py" 2>&1
 import struct, sys
 d, q = sys.argv[1], sys.argv[2]

@@ -18,7 +18,7 @@ expect_fail() {
 		pass
 	fi
 	check "$name: no output file" [ ! -e "$tmp/out.ppm" ]
-	check "$name: no temporary left" [ -z "$(ls "$tmp" | grep -F .tmp.)" ]
+	check "$name: no temporary left" [ -z "$(ls -A "$tmp" | grep -E '\.glint-|\.tmp\.')" ]
 }
 
 printf 'image 8 8\nsphre 0 0 0 1 red\n' > "$tmp/bad_directive.scn"
@@ -44,6 +44,14 @@ expect_fail "no scene" 2 "no scene given" -o "$tmp/out.ppm"
 expect_fail "too small --mem" 2 "needs [0-9.]+ MiB, budget is 0\.0 MiB" --mem 1K "$tmp/ok.scn" -o "$tmp/out.ppm"
 expect_fail "unwritable output" 2 "nodir/out\.ppm: cannot write" "$tmp/ok.scn" -o "$tmp/nodir/out.ppm"
 expect_fail "unknown format" 2 "unsupported output format" "$tmp/ok.scn" -o "$tmp/out.gif"
+# a part is a PFM, so its name must end in .pfm (not merely contain it)
+expect_fail "--tile part named .pfm.ppm" 2 "a part \(--tile/--region\) is written as \.pfm, not: .*p\.pfm\.ppm" \
+	--tile 1/2 "$tmp/ok.scn" -o "$tmp/p.pfm.ppm"
+check "--tile part named .pfm.ppm: nothing written" [ ! -e "$tmp/p.pfm.ppm" ]
+expect_fail "--region part named .PFM.png" 2 "a part \(--tile/--region\) is written as \.pfm" \
+	--region 0,0,4,4 "$tmp/ok.scn" -o "$tmp/p.PFM.png"
+mkdir "$tmp/dir.ppm"
+expect_fail "output is a directory" 2 "dir\.ppm: cannot write: is a directory" "$tmp/ok.scn" -o "$tmp/dir.ppm"
 
 # and the good case writes the file
 $GLINT_EMU "$GLINT" "$tmp/ok.scn" -o "$tmp/out.ppm" 2> "$tmp/stderr"

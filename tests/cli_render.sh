@@ -61,7 +61,7 @@ ms=$(( ($(date +%s%N) - start) / 1000000 ))
 check "SIGINT exits 130 (got $rc)" [ "$rc" = 130 ]
 check "SIGINT stops within about a second (${ms} ms)" [ "$ms" -lt 1500 ]
 check "SIGINT writes the image so far" [ -s "$tmp/int.ppm" ]
-check "no temporary file left" [ -z "$(ls "$tmp" | grep -F .tmp.)" ]
+check "no temporary file left" [ -z "$(ls -A "$tmp" | grep -E '\.glint-|\.tmp\.')" ]
 check "SIGINT says what it wrote" grep -q "interrupted after [0-9]* spp" "$tmp/int.err"
 (exec $GLINT_EMU "$GLINT" scenes/default.scn --size $sz --spp 1000000 --quiet -o "$tmp/term.ppm" 2> /dev/null) &
 pid=$!

@@ -7,7 +7,9 @@
  * default, EIO or EFBIG), as a full disk or a dying card would. With
  * IOSHIM_FSYNC=EIO (or another name) fsync() on a watched file fails
  * instead, after every write succeeded (the error a disk reports at
- * write-back). Other files, stderr included, are untouched.
+ * write-back). With IOSHIM_HANG=1 the first write to a watched file
+ * blocks for good, so a test can SIGKILL glint with its temporary on disk.
+ * Other files, stderr included, are untouched.
  *
  * glint writes its output with write(2) itself (platform/file.c), not
  * through stdio, whose internal writes an LD_PRELOAD library cannot see.
@@ -90,6 +92,9 @@ ssize_t write(int fd, const void *buf, size_t n)
 	REAL(write, write_fn);
 	if (fd < 0 || fd >= MAX_FD || !watched[fd])
 		return real_write(fd, buf, n);
+	if (getenv("IOSHIM_HANG"))
+		for (;;)
+			pause();
 	const char *lim = getenv("IOSHIM_BYTES");
 	long long room = (lim && *lim ? atoll(lim) : 0) - written;
 	if (getenv("IOSHIM_FSYNC") || room >= (long long)n) {
