@@ -42,12 +42,14 @@ interrupt_run() {
 	wait_rendering $pid
 	sleep "$after"
 	kill -$sig $pid
-	(sleep 60; kill -KILL $pid 2> /dev/null) &
+	# the watchdog ends itself once glint is gone (it must not outlive the
+	# script holding its stdout)
+	(for i in $(seq 600); do kill -0 $pid 2> /dev/null || exit 0; sleep 0.1; done
+	 kill -KILL $pid) > /dev/null 2>&1 &
 	local dog=$!
 	wait $pid
 	rc=$?
-	kill $dog 2> /dev/null
-	wait $dog 2> /dev/null
+	wait $dog
 }
 
 # --- interrupts ---
@@ -60,10 +62,10 @@ material mirror mirror 1 1 1
 light point 0 0.5 0 10
 sphere 0 0 0 10 mirror
 SCN
-if [ "${GLINT_EMULATED:-0}" = 1 ]; then hall=160x120; else hall=640x480; fi
+if [ "${GLINT_EMULATED:-0}" = 1 ]; then hall=400x300; else hall=800x600; fi   # 96M rays natively
 g $scene --size 40x30 --spp 2 --quiet -o "$tmp/int/good.pfm"
 cp "$tmp/int/good.pfm" "$tmp/ref.pfm"
-interrupt_run INT 0.2 "$tmp/hall.scn" --method whitted --depth 1024 --size $hall --spp 1 -j 2 --quiet \
+interrupt_run INT 0.2 "$tmp/hall.scn" --method whitted --depth 200 --size $hall --spp 1 -j 2 --quiet \
 	-o "$tmp/int/good.pfm"
 check "SIGINT in the first pass: exit 130 (got $rc)" [ "$rc" = 130 ]
 check "SIGINT in the first pass: the old image is kept byte for byte" cmp -s "$tmp/int/good.pfm" "$tmp/ref.pfm"
@@ -71,7 +73,7 @@ check "SIGINT in the first pass: says nothing was written ($(cat "$tmp/int.err")
 	grep -q "interrupted before the first whole pass; nothing written, .*good.pfm left as it was" "$tmp/int.err"
 check "SIGINT in the first pass: one line" [ "$(wc -l < "$tmp/int.err")" = 1 ]
 check "SIGINT in the first pass: no temporary" [ -z "$(temps "$tmp/int")" ]
-interrupt_run TERM 0.2 "$tmp/hall.scn" --method whitted --depth 1024 --size $hall --spp 1 -j 2 --quiet \
+interrupt_run TERM 0.2 "$tmp/hall.scn" --method whitted --depth 200 --size $hall --spp 1 -j 2 --quiet \
 	-o "$tmp/int/new.ppm"
 check "SIGTERM in the first pass: exit 130, no file created (rc $rc)" \
 	eval '[ "$rc" = 130 ] && [ ! -e "$tmp/int/new.ppm" ] && [ -z "$(temps "$tmp/int")" ]'
@@ -88,6 +90,17 @@ else
 	fail "SIGINT after passes: no 'interrupted after N spp; wrote' line: $(cat "$tmp/int.err")"
 fi
 check "SIGINT after passes: no temporary" [ -z "$(temps "$tmp/int")" ]
+
+# a time budget never cuts the first pass (that would leave no image): a
+# budget far shorter than one pass gives exactly the 1-spp image
+g $scene --size 320x240 --spp 100000 --time 0.001 --sampler sobol --quiet -o "$tmp/t.pfm" 2> "$tmp/t.err"
+n=$(sed -n 's/^glint: \([0-9]*\) spp reached.*/\1/p' "$tmp/t.err")
+if [ -n "$n" ] && [ "$n" -ge 1 ]; then
+	g $scene --size 320x240 --spp "$n" --sampler sobol --quiet -o "$tmp/d.pfm"
+	check "--time 0.001 gives the whole $n-spp image" cmp -s "$tmp/t.pfm" "$tmp/d.pfm"
+else
+	fail "--time 0.001: no 'N spp reached' line: $(cat "$tmp/t.err")"
+fi
 
 # --- temporaries ---
 mkdir "$tmp/sym"
@@ -205,4 +218,11 @@ if [ -w /dev/full ]; then
 else
 	skip "/dev/full not writable here"
 fi
+# a plain-file framebuffer gets its blocks up front: past ulimit -f that is
+# a clear error, not SIGXFSZ (nor SIGBUS from a store through the map)
+(ulimit -f 16; exec $GLINT_EMU "$GLINT" $scene --size 32x24 --spp 1 --quiet --fb "$tmp/big.fb" \
+	--fb-geometry 640x480x32 -o "$tmp/fb.ppm") 2> "$tmp/err"
+rc=$?
+check "--fb file past ulimit -f: exit 1, one line '$(cat "$tmp/err")'" eval '[ $rc = 1 ] &&
+	[ "$(wc -l < "$tmp/err")" = 1 ] && grep -q "big\.fb: cannot grow to 1228800 bytes: File too large" "$tmp/err"' 
 done_tests
