@@ -6,7 +6,10 @@
  *
  * Start-up: parse the flags, count the scene (pass 1), plan the memory, take
  * the one block, load (pass 2), build the BVH, render, write. Exit 0 ok,
- * 1 runtime failure, 2 usage or input error; nothing is written on failure. */
+ * 1 runtime failure, 2 usage or input error; nothing is written on failure.
+ * 130: interrupted (SIGINT/SIGTERM); the last whole pass is written, or
+ * nothing when the first pass was not whole (the old file stays). */
+#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 #include "../platform/plat.h"
@@ -262,6 +265,7 @@ struct ui {
 	float tile[3 * RENDER_TILE * RENDER_TILE];   /* a resolved tile for the framebuffer */
 	int progress;            /* draw the bar */
 	double start;
+	atomic_int fb_failed;    /* a screen write failed (set under the tile lock, read by every worker) */
 };
 
 static void ui_tile(void *p, const struct film *f, int x0, int y0, int x1, int y1, double fraction,
@@ -271,6 +275,8 @@ static void ui_tile(void *p, const struct film *f, int x0, int y0, int x1, int y
 	if (u->fb) {
 		film_resolve_tile(f, u->tile, x0, y0, x1, y1);
 		plat_fb_show_tile(u->fb, u->tile, x1 - x0, f->width, f->height, x0, y0, x1, y1);
+		if (plat_fb_failed(u->fb))
+			atomic_store(&u->fb_failed, 1);
 	}
 	if (u->progress) {
 		double t = plat_now() - u->start;
@@ -283,15 +289,15 @@ static void ui_pass(void *p, const float *image, int spp, double seconds, uint64
 {
 	struct ui *u = p;
 	(void)image, (void)spp, (void)seconds, (void)rays;
-	if (u->fb)
-		plat_fb_present(u->fb);
+	if (u->fb && plat_fb_present(u->fb))
+		atomic_store(&u->fb_failed, 1);
 }
 
 /* An interrupt, or a framebuffer that stopped taking writes, stops the render. */
 static int ui_stop(void *p)
 {
 	struct ui *u = p;
-	return plat_interrupted() != 0 || (u->fb && plat_fb_failed(u->fb));
+	return plat_interrupted() != 0 || atomic_load(&u->fb_failed);
 }
 
 static int render_main(int argc, char **argv, struct rt_err *e)

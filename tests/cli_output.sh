@@ -218,6 +218,28 @@ if [ -w /dev/full ]; then
 else
 	skip "/dev/full not writable here"
 fi
+# a screen that stops taking writes midway (fake /dev/fb0 through fbshim.so,
+# mmap refused so tiles go by pwrite, which ioshim.so fails after the clear
+# and a few tiles): exit 1, one line, the render stops, -o is not written
+fbshim=$GLINT_BUILD/tests/fbshim.so
+if [ -f "$fbshim" ] && [ -f "$ioshim" ]; then
+	both="$fbshim:$ioshim"
+	args=($scene --size 64x48 --spp 64 -j 2 --quiet --fb /dev/fb0 -o "$tmp/fbmid.ppm")
+	(export FBSHIM_FILE="$tmp/dev.fb" FBSHIM_W=64 FBSHIM_H=48 FBSHIM_NOMMAP=1 IOSHIM_MATCH=dev.fb \
+		IOSHIM_BYTES=$((64 * 48 * 4 + 5000))   # the clear at open, then a few tiles
+	 if [ -n "$GLINT_EMU" ]; then exec $GLINT_EMU -E LD_PRELOAD="$both" "$GLINT" "${args[@]}"; fi
+	 export LD_PRELOAD="$both" ASAN_OPTIONS=${ASAN_OPTIONS:-}:verify_asan_link_order=0
+	 exec "$GLINT" "${args[@]}") 2> "$tmp/err"
+	rc=$?
+	check "screen failing mid-render: some tiles reached the screen first (the failure was not at open)" \
+		[ "$(tr -d '\000' < "$tmp/dev.fb" | wc -c)" -gt 0 ]
+	check "screen failing mid-render: exit 1 (got $rc)" [ "$rc" = 1 ]
+	check "screen failing mid-render: one line '$(cat "$tmp/err")'" eval '[ "$(wc -l < "$tmp/err")" = 1 ] &&
+		grep -q "^/dev/fb0: framebuffer write failed: No space left on device$" "$tmp/err"'
+	check "screen failing mid-render: no image written" [ ! -e "$tmp/fbmid.ppm" ]
+else
+	skip "fbshim.so or ioshim.so not built: a screen failing mid-render not exercised"
+fi
 # a plain-file framebuffer gets its blocks up front: past ulimit -f that is
 # a clear error, not SIGXFSZ (nor SIGBUS from a store through the map)
 (ulimit -f 16; exec $GLINT_EMU "$GLINT" $scene --size 32x24 --spp 1 --quiet --fb "$tmp/big.fb" \

@@ -9,7 +9,8 @@
  * instead, after every write succeeded (the error a disk reports at
  * write-back). With IOSHIM_HANG=1 the first write to a watched file
  * blocks for good, so a test can SIGKILL glint with its temporary on disk.
- * Other files, stderr included, are untouched.
+ * pwrite() counts and fails the same way. Other files, stderr included, are
+ * untouched.
  *
  * glint writes its output with write(2) itself (platform/file.c), not
  * through stdio, whose internal writes an LD_PRELOAD library cannot see.
@@ -54,6 +55,7 @@ static void watch(int fd, const char *path, int flags)
 typedef int (*open_fn)(const char *, int, ...);
 typedef ssize_t (*write_fn)(int, const void *, size_t);
 typedef int (*fd_fn)(int);
+typedef ssize_t (*pwrite_fn)(int, const void *, size_t, off_t);
 /* the next definition of name (libc's), looked up once */
 #define REAL(name, type) static type real_##name; if (!real_##name) real_##name = (type)dlsym(RTLD_NEXT, #name)
 
@@ -87,28 +89,49 @@ int open64(const char *path, int flags, ...)
 	return fd;
 }
 
-ssize_t write(int fd, const void *buf, size_t n)
+/* How much of an n-byte write to a watched file goes through: n, what
+ * still fits, or -1 (errno set) once the budget is spent. */
+static ssize_t allowed(size_t n)
 {
-	REAL(write, write_fn);
-	if (fd < 0 || fd >= MAX_FD || !watched[fd])
-		return real_write(fd, buf, n);
 	if (getenv("IOSHIM_HANG"))
 		for (;;)
 			pause();
 	const char *lim = getenv("IOSHIM_BYTES");
 	long long room = (lim && *lim ? atoll(lim) : 0) - written;
-	if (getenv("IOSHIM_FSYNC") || room >= (long long)n) {
-		ssize_t k = real_write(fd, buf, n);
-		written += k > 0 ? k : 0;
-		return k;
-	}
-	if (room > 0) {   /* what fits, then the error on the next call */
-		ssize_t k = real_write(fd, buf, (size_t)room);
-		written += k > 0 ? k : 0;
-		return k;
-	}
+	if (getenv("IOSHIM_FSYNC") || room >= (long long)n)
+		return (ssize_t)n;
+	if (room > 0)   /* what fits, then the error on the next call */
+		return (ssize_t)room;
 	errno = errno_named(getenv("IOSHIM_ERRNO"), ENOSPC);
 	return -1;
+}
+
+ssize_t write(int fd, const void *buf, size_t n)
+{
+	REAL(write, write_fn);
+	if (fd < 0 || fd >= MAX_FD || !watched[fd])
+		return real_write(fd, buf, n);
+	ssize_t ok = allowed(n);
+	if (ok < 0)
+		return -1;
+	ssize_t k = real_write(fd, buf, (size_t)ok);
+	written += k > 0 ? k : 0;
+	return k;
+}
+
+/* pwrite too: the framebuffer's path when mmap is refused (with fbshim.so
+ * ahead of this library, the fake /dev/fb0's backing file is watched) */
+ssize_t pwrite(int fd, const void *buf, size_t n, off_t at)
+{
+	REAL(pwrite, pwrite_fn);
+	if (fd < 0 || fd >= MAX_FD || !watched[fd])
+		return real_pwrite(fd, buf, n, at);
+	ssize_t ok = allowed(n);
+	if (ok < 0)
+		return -1;
+	ssize_t k = real_pwrite(fd, buf, (size_t)ok, at);
+	written += k > 0 ? k : 0;
+	return k;
 }
 
 int fsync(int fd)
