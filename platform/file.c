@@ -1,6 +1,10 @@
 /* file.c - line reading, whole-file reads and atomic writes; the arena's block. */
 #define _POSIX_C_SOURCE 200809L
 #define _DEFAULT_SOURCE   /* madvise */
+/* 64-bit inode numbers and sizes on 32-bit targets too: without it, on armv7
+ * readdir and stat fail with EOVERFLOW on a file system with large inode
+ * numbers (seen under qemu-arm on the 64-bit host) */
+#define _FILE_OFFSET_BITS 64
 #include "plat.h"
 #include <dirent.h>
 #include <errno.h>

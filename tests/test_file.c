@@ -7,6 +7,7 @@
  * temporary in the folder; plat_check_writable removes a dead writer's
  * temporary and nothing else. */
 #define _XOPEN_SOURCE 700
+#define _FILE_OFFSET_BITS 64   /* readdir on 32-bit targets (file.c) */
 #include "t.h"
 #include "../platform/plat.h"
 #include <dirent.h>
