@@ -316,6 +316,10 @@ int plat_check_writable(const char *path, struct rt_err *e)
 	struct stat st;
 	if (stat(path, &st) == 0 && S_ISDIR(st.st_mode))
 		return rt_fail(e, "%s: cannot write: is a directory", path);
+	/* the rename would put a plain file in place of a device or a pipe
+	 * (as root, /dev/null itself) */
+	if (stat(path, &st) == 0 && !S_ISREG(st.st_mode))
+		return rt_fail(e, "%s: cannot write: not a regular file", path);
 	tmp_clean(path);
 	char tmp[8192];
 	int fd = tmp_create(path, tmp, sizeof tmp);

@@ -52,6 +52,9 @@ expect_fail "--region part named .PFM.png" 2 "a part \(--tile/--region\) is writ
 	--region 0,0,4,4 "$tmp/ok.scn" -o "$tmp/p.PFM.png"
 mkdir "$tmp/dir.ppm"
 expect_fail "output is a directory" 2 "dir\.ppm: cannot write: is a directory" "$tmp/ok.scn" -o "$tmp/dir.ppm"
+mkfifo "$tmp/fifo.ppm"
+expect_fail "output is a pipe" 2 "fifo\.ppm: cannot write: not a regular file" "$tmp/ok.scn" -o "$tmp/fifo.ppm"
+check "output is a pipe: it stays a pipe" [ -p "$tmp/fifo.ppm" ]
 
 # and the good case writes the file
 $GLINT_EMU "$GLINT" "$tmp/ok.scn" -o "$tmp/out.ppm" 2> "$tmp/stderr"
