@@ -54,6 +54,11 @@ int plat_tone_from_name(const char *name)
 	return -1;
 }
 
+int plat_image_is_pfm(const char *path)
+{
+	return ext_is(path, "pfm");
+}
+
 /* IEC 61966-2-1 sRGB transfer, clamped to [0,1], rounded to nearest. Shared
  * by every 8-bit sink (PPM, PNG, framebuffer) so they agree byte for byte. */
 unsigned char plat_srgb8(float v)

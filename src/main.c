@@ -6,8 +6,11 @@
  *
  * Start-up: parse the flags, count the scene (pass 1), plan the memory, take
  * the one block, load (pass 2), build the BVH, render, write. Exit 0 ok,
- * 1 runtime failure, 2 usage or input error; nothing is written on failure. */
+ * 1 runtime failure, 2 usage or input error; nothing is written on failure.
+ * 130: interrupted (SIGINT/SIGTERM); the last whole pass is written, or
+ * nothing when the first pass was not whole (the old file stays). */
 #include <math.h>
+#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 #include "../platform/plat.h"
@@ -285,7 +288,7 @@ static int parse_args(int argc, char **argv, struct options *o, struct rt_err *e
 		return usage_err(e, "--fb-geometry needs --fb", NULL);
 	if (o->tile && o->region)
 		return usage_err(e, "--tile and --region exclude each other", NULL);
-	if ((o->tile || o->region) && !strstr(o->out, ".pfm") && !strstr(o->out, ".PFM"))
+	if ((o->tile || o->region) && !plat_image_is_pfm(o->out))
 		return usage_err(e, "a part (--tile/--region) is written as .pfm, not", o->out);
 	if (!plat_image_format_ok(o->out))
 		return usage_err(e, "unsupported output format (use .ppm, .pfm, .png or .exr)", o->out);
@@ -320,6 +323,7 @@ struct ui {
 	int progress;            /* draw the bar */
 	double start;
 	int spp;                 /* samples per pixel of the last whole pass */
+	atomic_int fb_failed;    /* a screen write failed (set under the tile lock, read by every worker) */
 };
 
 static void ui_tile(void *p, const struct film *f, int x0, int y0, int x1, int y1, double fraction,
@@ -329,6 +333,8 @@ static void ui_tile(void *p, const struct film *f, int x0, int y0, int x1, int y
 	if (u->fb) {
 		film_resolve_tile(f, u->tile, x0, y0, x1, y1);
 		plat_fb_show_tile(u->fb, u->tile, x1 - x0, f->width, f->height, x0, y0, x1, y1);
+		if (plat_fb_failed(u->fb))
+			atomic_store(&u->fb_failed, 1);
 	}
 	if (u->progress) {
 		double t = plat_now() - u->start;
@@ -342,14 +348,15 @@ static void ui_pass(void *p, const float *image, int spp, double seconds, uint64
 	struct ui *u = p;
 	(void)image, (void)seconds, (void)rays;
 	u->spp = spp;   /* the bar shows what --adaptive and --time reach */
-	if (u->fb)
-		plat_fb_present(u->fb);
+	if (u->fb && plat_fb_present(u->fb))
+		atomic_store(&u->fb_failed, 1);
 }
 
+/* An interrupt, or a framebuffer that stopped taking writes, stops the render. */
 static int ui_stop(void *p)
 {
-	(void)p;
-	return plat_interrupted() != 0;
+	struct ui *u = p;
+	return plat_interrupted() != 0 || atomic_load(&u->fb_failed);
 }
 
 /* What a part file records of its render: every setting, resolved, that
@@ -506,6 +513,19 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	if (rc)
 		goto out;
 	rc = -1;
+	/* a display that failed is an error, as a file that cannot be written is */
+	if (fb_open && plat_fb_sync(&fb, e))
+		goto out;
+	if (st.stopped == 1 && st.spp_done == 0) {
+		/* not one whole pass: a partial image would replace a good one */
+		if (!o.fb || o.out_given)
+			plat_eprintf("glint: interrupted before the first whole pass; nothing written, %s left as it was\n",
+				     o.out);
+		else
+			plat_eprintf("glint: interrupted before the first whole pass\n");
+		rc = 130;
+		goto out;
+	}
 	/* with a framebuffer and no -o, the screen is the output */
 	if (o.tile || o.region) {
 		struct merge_meta pm;
@@ -534,7 +554,10 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	}
 	rc = 0;
 	if (st.stopped == 1) {
-		plat_eprintf("glint: interrupted after %d spp; wrote %s\n", st.spp_done, o.out);
+		if (!o.fb || o.out_given)
+			plat_eprintf("glint: interrupted after %d spp; wrote %s\n", st.spp_done, o.out);
+		else
+			plat_eprintf("glint: interrupted after %d spp\n", st.spp_done);
 		rc = 130;
 	}
 out:
@@ -548,6 +571,7 @@ int main(int argc, char **argv)
 {
 	struct rt_err e = { "", 2 };
 	int rc;
+	plat_io_init();
 	if (argc > 1 && !strcmp(argv[1], "bench"))
 		rc = bench_main(argc - 1, argv + 1, &e);
 	else if (argc > 1 && !strcmp(argv[1], "merge"))
