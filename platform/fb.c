@@ -243,6 +243,7 @@ int plat_fb_open_mem(struct plat_fb *fb, void *mem, const struct plat_fb_format 
 	fb->fd = -1;
 	fb->kd_fd = -1;
 	fb->path = "memory";
+	fb->tone = (struct plat_tone)PLAT_TONE_NONE;
 	fb->fmt = *fmt;
 	if (!format_ok(fmt))
 		return rt_fail(e, "memory: unsupported pixel format: %d bpp", fmt->bpp);
@@ -362,6 +363,7 @@ int plat_fb_open(struct plat_fb *fb, const char *path, const char *geometry, int
 	fb->fd = -1;
 	fb->kd_fd = -1;
 	fb->path = path;
+	fb->tone = (struct plat_tone)PLAT_TONE_NONE;
 	int rc = geometry ? open_file(fb, path, geometry, flags, e) : open_device(fb, path, flags, e);
 	if (rc == 0 && (rc = fb_alloc(fb, e)) == 0)
 		fb_init_common(fb); /* the tables need the format */
@@ -376,6 +378,11 @@ int plat_fb_open(struct plat_fb *fb, const char *path, const char *geometry, int
 		return -1;
 	}
 	return 0;
+}
+
+void plat_fb_set_tone(struct plat_fb *fb, const struct plat_tone *t)
+{
+	fb->tone = *t;
 }
 
 int plat_fb_failed(const struct plat_fb *fb)
@@ -418,8 +425,10 @@ void plat_fb_show_tile(struct plat_fb *fb, const float *tile, int tile_stride, i
 		for (int dx = dx0; dx < dx1; dx++) {
 			int sx = fb->dw == img_w ? dx : src_of(dx, img_w, fb->dw);
 			const float *p = src + 3 * (sx - x0);
-			uint32_t v = fb->lut[0][plat_srgb_enc(fb->srgb, p[0])] |
-				     fb->lut[1][plat_srgb_enc(fb->srgb, p[1])] | fb->lut[2][plat_srgb_enc(fb->srgb, p[2])];
+			const struct plat_tone *t = &fb->tone;
+			uint32_t v = fb->lut[0][plat_srgb_enc(fb->srgb, plat_tone_map(t, p[0]))] |
+				     fb->lut[1][plat_srgb_enc(fb->srgb, plat_tone_map(t, p[1]))] |
+				     fb->lut[2][plat_srgb_enc(fb->srgb, plat_tone_map(t, p[2]))];
 			for (int k = 0; k < bpp; k++)
 				*o++ = (unsigned char)(v >> (8 * k));
 		}

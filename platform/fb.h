@@ -80,6 +80,7 @@ struct plat_fb {
 	int img_w, img_h;      /* placement of the last image shown */
 	int dw, dh, ox, oy;
 	struct plat_srgb *srgb; /* exact sRGB encoding tables (srgb.h), with row */
+	struct plat_tone tone; /* exposure and curve before the sRGB encode (plat_fb_set_tone) */
 	uint32_t lut[3][256];  /* r, g, b byte -> its bits of a pixel (plat_fb_pack) */
 };
 
@@ -112,6 +113,9 @@ int plat_fb_present(struct plat_fb *fb);
  * with "PATH: framebuffer write failed: REASON" (code 1). plat_fb_open
  * fails the same way when clearing the screen fails. */
 int plat_fb_failed(const struct plat_fb *fb);
+/* What the screen does to radiance before the sRGB encode: --exposure and
+ * --tonemap (plat.h); none until set. */
+void plat_fb_set_tone(struct plat_fb *fb, const struct plat_tone *t);
 int plat_fb_sync(struct plat_fb *fb, struct rt_err *e);
 void plat_fb_close(struct plat_fb *fb);
 

@@ -462,6 +462,7 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 		if (plat_fb_open(&fb, o.fb, o.fb_geometry, o.fb_console ? PLAT_FB_KDGRAPHICS : 0, e))
 			goto out;
 		fb_open = 1;
+		plat_fb_set_tone(&fb, &o.image.tone);
 		ui.fb = &fb;
 	}
 	ui.progress = !o.quiet && plat_stderr_is_tty();

@@ -44,6 +44,13 @@ done <<'LIST'
 30x40x32        xrgb8888 30 40  120  48x36 scaled down, width-limited
 LIST
 
+# the screen takes --exposure and --tonemap as the 8-bit files do
+rm -f "$tmp/t.fb"
+g $scene --size 48x36 --spp $spp --quiet --exposure 2 --tonemap aces --fb "$tmp/t.fb" --fb-geometry 48x36x32 -o "$tmp/t.ppm"
+cmpfb "--exposure 2 --tonemap aces on the screen" "$tmp/t.fb" "$tmp/t.ppm" xrgb8888 48 36 192
+g $scene --size 48x36 --spp $spp --quiet -o "$tmp/plain.ppm"
+check "--exposure 2 --tonemap aces changes the 8-bit image" eval '! cmp -s "$tmp/t.ppm" "$tmp/plain.ppm"'
+
 # a file that already exists and is larger keeps its size; contents replaced
 head -c 100000 /dev/zero | tr '\0' '\377' > "$tmp/big.fb"
 g $scene --size 20x10 --spp 1 --quiet --fb "$tmp/big.fb" --fb-geometry 20x10x32 -o "$tmp/big.ppm"
