@@ -339,10 +339,30 @@ static void tmp_clean(const char *path)
 	closedir(d);
 }
 
+int plat_stdout_is_tty(void)
+{
+	return isatty(1);
+}
+
+/* Standard output: no temporary, the bytes go as they come. */
+static int write_stdout(plat_writer fn, void *ctx, struct plat_out *o, struct rt_err *e)
+{
+	o->fd = 1;
+	o->err = 0;
+	o->len = 0;
+	int rc = fn(o, ctx);
+	out_flush(o);
+	if (rc != 0 || o->err)
+		return rt_fail_rt(e, "standard output: write failed: %s", strerror(o->err ? o->err : EIO));
+	return 0;
+}
+
 int plat_write_atomic(const char *path, plat_writer fn, void *ctx, struct rt_err *e)
 {
 	char tmp[8192];
 	static struct plat_out o;   /* 64 KiB: off the stack; writes happen on one thread */
+	if (strcmp(path, PLAT_STDOUT) == 0)
+		return write_stdout(fn, ctx, &o, e);
 	o.fd = tmp_create(path, tmp, sizeof tmp);
 	if (o.fd < 0)
 		return rt_fail_rt(e, "%s: cannot write: %s", path, strerror(errno));
@@ -368,6 +388,8 @@ int plat_write_atomic(const char *path, plat_writer fn, void *ctx, struct rt_err
 int plat_check_writable(const char *path, struct rt_err *e)
 {
 	struct stat st;
+	if (strcmp(path, PLAT_STDOUT) == 0)
+		return fcntl(1, F_GETFL) == -1 ? rt_fail(e, "standard output: cannot write: it is closed") : 0;
 	if (stat(path, &st) == 0 && S_ISDIR(st.st_mode))
 		return rt_fail(e, "%s: cannot write: is a directory", path);
 	/* the rename would put a plain file in place of a device or a pipe

@@ -13,21 +13,26 @@ static const char *ext_of(const char *path)
 	return (dot && (!slash || dot > slash)) ? dot + 1 : "";
 }
 
-static int ext_is(const char *path, const char *ext)
+/* x is name, in any case (name is lower case). */
+static int name_is(const char *x, const char *name)
 {
-	const char *x = ext_of(path);
-	size_t n = strlen(ext);
+	size_t n = strlen(name);
 	if (strlen(x) != n)
 		return 0;
 	for (size_t i = 0; i < n; i++)
-		if ((x[i] | 0x20) != ext[i])
+		if ((x[i] | 0x20) != name[i])
 			return 0;
 	return 1;
 }
 
+int plat_image_format_name_ok(const char *x)
+{
+	return name_is(x, "ppm") || name_is(x, "pfm") || name_is(x, "png") || name_is(x, "exr");
+}
+
 int plat_image_format_ok(const char *path)
 {
-	return ext_is(path, "ppm") || ext_is(path, "pfm") || ext_is(path, "png") || ext_is(path, "exr");
+	return plat_image_format_name_ok(ext_of(path));
 }
 
 float plat_tone_map(const struct plat_tone *t, float v)
@@ -56,7 +61,7 @@ int plat_tone_from_name(const char *name)
 
 int plat_image_is_pfm(const char *path)
 {
-	return ext_is(path, "pfm");
+	return name_is(ext_of(path), "pfm");
 }
 
 /* IEC 61966-2-1 sRGB transfer, clamped to [0,1], rounded to nearest. Shared
@@ -142,15 +147,16 @@ int plat_image_write_opts(const char *path, const float *rgb, int w, int h,
 			  const struct plat_image_opts *opts, struct rt_err *e)
 {
 	struct img im = { rgb, w, h, opts };
-	if (ext_is(path, "ppm"))
+	const char *x = opts->format ? opts->format : ext_of(path);
+	if (name_is(x, "ppm"))
 		return plat_write_atomic(path, write_ppm, &im, e);
-	if (ext_is(path, "pfm"))
+	if (name_is(x, "pfm"))
 		return plat_write_atomic(path, write_pfm, &im, e);
-	if (ext_is(path, "png"))
+	if (name_is(x, "png"))
 		return plat_write_atomic(path, write_png, &im, e);
-	if (ext_is(path, "exr"))
+	if (name_is(x, "exr"))
 		return plat_write_atomic(path, write_exr, &im, e);
-	return rt_fail(e, "%s: unknown image format '.%s' (use .ppm, .pfm, .png or .exr)", path, ext_of(path));
+	return rt_fail(e, "%s: unknown image format '.%s' (use .ppm, .pfm, .png or .exr)", path, x);
 }
 
 /* --- the one PFM reader (merge's parts and diff's images) --- */

@@ -50,6 +50,11 @@ struct plat_out;
 typedef int (*plat_writer)(struct plat_out *o, void *ctx);
 int plat_out_write(struct plat_out *o, const void *data, size_t n);
 int plat_write_atomic(const char *path, plat_writer fn, void *ctx, struct rt_err *e);
+/* PLAT_STDOUT as a path: the bytes go to standard output as they come (no
+ * temporary: a pipe cannot be renamed into), an error is "standard output:
+ * write failed: REASON". */
+#define PLAT_STDOUT "-"
+int plat_stdout_is_tty(void);
 /* Fails early (before rendering) when path cannot be created (code 2); also
  * removes the temporaries of path left by a writer that died (its pid no
  * longer runs): only names of exactly that pattern, regular files we own. */
@@ -85,12 +90,15 @@ struct plat_image_opts {
 	int exr_half;   /* EXR pixels as half, not float */
 	int exr_zip;    /* EXR blocks ZIP compressed */
 	struct plat_tone tone;   /* the 8-bit formats' exposure and curve; PFM and EXR stay linear */
+	const char *format;      /* "ppm", "pfm", "png" or "exr" in place of the extension; NULL: by it */
 };
-#define PLAT_IMAGE_OPTS_DEFAULT { 0, 1, PLAT_TONE_NONE }
+#define PLAT_IMAGE_OPTS_DEFAULT { 0, 1, PLAT_TONE_NONE, NULL }
 int plat_image_write(const char *path, const float *rgb, int w, int h, struct rt_err *e);
 int plat_image_write_opts(const char *path, const float *rgb, int w, int h,
 			  const struct plat_image_opts *opts, struct rt_err *e);
 int plat_image_format_ok(const char *path);
+/* A format's name (ppm, pfm, png, exr; any case) is known. */
+int plat_image_format_name_ok(const char *name);
 /* 1 when path ends in .pfm (any case): the format of --tile/--region parts. */
 int plat_image_is_pfm(const char *path);
 /* Reads a colour PFM, top row first (for diff and tests); at most cap_pixels. */

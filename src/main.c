@@ -43,7 +43,9 @@ static const char usage_text[] =
 	"       glint diff IMAGE.pfm REF.pfm    error of an image against a reference\n"
 	"options:\n"
 	"  -o FILE             output image: .ppm (8-bit sRGB), .pfm (linear radiance), .png,\n"
-	"                      .exr (OpenEXR, linear radiance) (default glint.ppm)\n"
+	"                      .exr (OpenEXR, linear radiance) (default glint.ppm); - for\n"
+	"                      standard output (--format ppm|pfm|png|exr, default ppm); none\n"
+	"                      to write nothing (benchmark runs: the timing is still printed)\n"
 	"  --exposure EV       scale 8-bit outputs (PPM, PNG, framebuffer) by 2^EV (default 0)\n"
 	"  --tonemap T         8-bit outputs' curve: clip (default), reinhard or aces\n"
 	"  --exr half|float    EXR pixel type (default float)\n"
@@ -92,7 +94,14 @@ struct options {
 	const char *tile, *region;   /* farm rendering: checked once the image size is known */
 	int out_given;
 	struct plat_image_opts image;   /* EXR pixel type and compression */
+	int discard;                    /* -o none: render, time, write nothing */
 };
+
+/* What -o names, for messages. */
+static const char *out_name(const struct options *o)
+{
+	return strcmp(o->out, PLAT_STDOUT) == 0 ? "standard output" : o->out;
+}
 
 static int parse_int(const char *s, int lo, int hi, int *out)
 {
@@ -211,6 +220,10 @@ static int parse_args(int argc, char **argv, struct options *o, struct rt_err *e
 			} else if (!strcmp(a, "--tonemap")) {
 				if ((o->image.tone.curve = plat_tone_from_name(v)) < 0)
 					return usage_err(e, "--tonemap wants clip, reinhard or aces, got", v);
+			} else if (!strcmp(a, "--format")) {
+				if (!plat_image_format_name_ok(v))
+					return usage_err(e, "--format wants ppm, pfm, png or exr, got", v);
+				o->image.format = v;
 			} else if (!strcmp(a, "--exr")) {
 				if (strcmp(v, "half") && strcmp(v, "float"))
 					return usage_err(e, "--exr wants half or float, got", v);
@@ -290,7 +303,18 @@ static int parse_args(int argc, char **argv, struct options *o, struct rt_err *e
 		return usage_err(e, "--tile and --region exclude each other", NULL);
 	if ((o->tile || o->region) && !plat_image_is_pfm(o->out))
 		return usage_err(e, "a part (--tile/--region) is written as .pfm, not", o->out);
-	if (!plat_image_format_ok(o->out))
+	o->discard = !strcmp(o->out, "none");
+	if (!strcmp(o->out, PLAT_STDOUT)) {
+		if (!o->image.format)
+			o->image.format = "ppm";
+		if (!o->tile && !o->region && plat_stdout_is_tty())
+			return usage_err(e, "-o - writes an image to standard output, which is a terminal: redirect it",
+					 NULL);
+		return 0;
+	}
+	if (o->image.format)
+		return usage_err(e, "--format goes with -o - (a file's format is its extension), not", o->out);
+	if (!o->discard && !plat_image_format_ok(o->out))
 		return usage_err(e, "unsupported output format (use .ppm, .pfm, .png or .exr)", o->out);
 	return 0;
 }
@@ -387,7 +411,7 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	int rc = parse_args(argc, argv, &o, e);
 	if (rc)
 		return rc > 0 ? 0 : -1;
-	if (plat_check_writable(o.out, e))
+	if (!o.discard && plat_check_writable(o.out, e))
 		return -1;
 
 	struct scene_counts counts;
@@ -519,7 +543,9 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 		goto out;
 	if (st.stopped == 1 && st.spp_done == 0) {
 		/* not one whole pass: a partial image would replace a good one */
-		if (!o.fb || o.out_given)
+		if (o.discard || !strcmp(o.out, PLAT_STDOUT))
+			plat_eprintf("glint: interrupted before the first whole pass; nothing written\n");
+		else if (!o.fb || o.out_given)
 			plat_eprintf("glint: interrupted before the first whole pass; nothing written, %s left as it was\n",
 				     o.out);
 		else
@@ -533,10 +559,11 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 		part_meta(&pm, &o, &s, &ro, sampler, st.spp_done);
 		if (merge_write_part_image(o.out, image, ro.x0, ro.y0, ro.x1, ro.y1, s.width, s.height, &pm, e))
 			goto out;
-	} else if ((!o.fb || o.out_given) && plat_image_write_opts(o.out, image, s.width, s.height, &o.image, e)) {
+	} else if (!o.discard && (!o.fb || o.out_given) &&
+		   plat_image_write_opts(o.out, image, s.width, s.height, &o.image, e)) {
 		goto out;
 	}
-	if (st.stopped == 2 || o.time_budget > 0.0)
+	if (st.stopped == 2 || o.time_budget > 0.0 || o.discard)
 		plat_eprintf("glint: %d spp reached in %.2f s, %.2f Mrays/s\n", st.spp_done, st.seconds,
 			     st.seconds > 0 ? (double)st.rays / st.seconds * 1e-6 : 0.0);
 	if (o.stats) {
@@ -555,8 +582,8 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	}
 	rc = 0;
 	if (st.stopped == 1) {
-		if (!o.fb || o.out_given)
-			plat_eprintf("glint: interrupted after %d spp; wrote %s\n", st.spp_done, o.out);
+		if (!o.discard && (!o.fb || o.out_given))
+			plat_eprintf("glint: interrupted after %d spp; wrote %s\n", st.spp_done, out_name(&o));
 		else
 			plat_eprintf("glint: interrupted after %d spp\n", st.spp_done);
 		rc = 130;
