@@ -1,7 +1,8 @@
 /* test_accel_run.h - the 4-wide kernels (single, packet, stream; fast and
  * compact) against the reference binary traversal ray by ray, and against
  * brute force on a subset; quantized boxes against exact boxes. Included by
- * test_accel.c (small meshes) and test_accel_big.c (bunny, sponza). */
+ * test_accel.c (synthetic scenes, the Cornell box), test_accel_stream.c and
+ * a program per shared mesh (test_accel_teapot.c, _bunny.c, _sponza.c). */
 #ifndef TEST_ACCEL_RUN_H
 #define TEST_ACCEL_RUN_H
 
@@ -21,6 +22,26 @@
 #else
 #define T_EXACT 1
 #endif
+
+/* Random-family rays per shared mesh (teapot, bunny, sponza) natively:
+ * 1500 of each of ray_family's 8 families (i % 8), every one through every
+ * kernel, mode and layout against the reference. The families differ in
+ * cost: the axis-parallel one (two zero direction components, which do not
+ * cull: accel_trav.h's slab test) visits most of a mesh's tree and took 95%
+ * of the single-ray time on the bunny, so this count sets these tests'
+ * time (10^5 rays: 38 s on the bunny). Each of these mutations of the
+ * kernels fails every mesh program at this count (AVX-512 build): near and
+ * far planes swapped in the single-ray box test (8-bit nodes; decoded top
+ * nodes), the last lane of a closest-hit or an any-hit packet dropped, the
+ * last triangle of a leaf skipped (packet leaves, one-point packet leaves,
+ * 8-wide single-ray leaves, 3-triangle groups in every kernel), the tie
+ * rule reversed in packets, t < tmax for t <= tmax in the triangle test,
+ * the last ray of a block traversal leaf's list skipped or kept out of a
+ * child, a frustum built from the wrong 1/d, an upper quantized plane one
+ * step low; t > tmin for t >= tmin and t0 < t1 for t0 <= t1 in the box
+ * test, which random rays meet by chance only, fail through the "ends"
+ * rays below. */
+#define MESH_RANDOM 12000
 
 /* A triangle hit within 1e-4 (barycentric) of an edge. */
 static inline int hit_on_edge(const struct hit *h)
@@ -411,7 +432,8 @@ static double run_scene(const char *name, const struct scene *s, int nrand, int 
 		bb = box3_grow(bb, v3_sub(s->shapes[k].c, v3_splat(s->shapes[k].r)));
 		bb = box3_grow(bb, v3_add(s->shapes[k].c, v3_splat(s->shapes[k].r)));
 	}
-	int ncam = w * w, nfan = nrand / 4 / ACCEL_PACKET * ACCEL_PACKET, n = nrand + 2 * ncam + nfan;
+	int ncam = w * w, nfan = nrand / 4 / ACCEL_PACKET * ACCEL_PACKET, nends = 2 * (nrand / 16);
+	int b0 = nrand + 2 * ncam + nfan, n = b0 + nends;
 	struct ray *rays = malloc((size_t)n * sizeof *rays);
 	struct hit *want = malloc((size_t)n * sizeof *want);
 	uint8_t *wocc = malloc((size_t)n);
@@ -420,7 +442,27 @@ static double run_scene(const char *name, const struct scene *s, int nrand, int 
 		rays[i] = ray_family(&g, s, bb, (uint32_t)i);
 	coherent_rays(&tr.acc, bb, rays + nrand, w, w, rays + nrand + ncam);
 	fan_rays(&g, bb, rays + nrand + 2 * ncam, nfan);
-	for (int i = 0; i < n; i++) {
+	for (int i = 0; i < b0; i++) {
+		accel_ref_intersect(&tr.acc, &rays[i], &want[i]);
+		wocc[i] = (uint8_t)accel_ref_occluded(&tr.acc, &rays[i]);
+	}
+	/* the interval's ends, which geom_tri closes (tmin <= t <= tmax): the
+	 * first random rays that hit something (not a ghost, which no tree
+	 * need find: hit_ghost) again, one with tmin and one with tmax at that
+	 * very hit t. A kernel that opens either end loses every one of these
+	 * hits, where random rays meet an end by chance only (t >= tmin written
+	 * t > tmin failed sponza's checks by 1 to 57 rays of 10^5, and passed
+	 * every other scene) */
+	int nb = 0;
+	for (int i = 0; i < nrand && nb + 2 <= nends; i++)
+		if (want[i].prim != PRIM_NONE && !hit_ghost(s, &rays[i], &want[i])) {
+			rays[b0 + nb] = rays[i];
+			rays[b0 + nb++].tmin = want[i].t;
+			rays[b0 + nb] = rays[i];
+			rays[b0 + nb++].tmax = want[i].t;
+		}
+	n = b0 + nb;
+	for (int i = b0; i < n; i++) {
 		accel_ref_intersect(&tr.acc, &rays[i], &want[i]);
 		wocc[i] = (uint8_t)accel_ref_occluded(&tr.acc, &rays[i]);
 	}
@@ -445,6 +487,7 @@ static double run_scene(const char *name, const struct scene *s, int nrand, int 
 		run_kernels(name, accs[l], s, rays + nrand + ncam, want + nrand + ncam, wocc + nrand + ncam, ncam, "shadow");
 		run_kernels(name, accs[l], s, rays + nrand + 2 * ncam, want + nrand + 2 * ncam, wocc + nrand + 2 * ncam,
 			    nfan, "fan");
+		run_kernels(name, accs[l], s, rays + b0, want + b0, wocc + b0, nb, "ends");
 	}
 	double refs = s->ntris ? (double)accs[0]->nrefs / s->ntris : 1.0;
 	printf("# %s: %u tris, %d rays; high: fast %u nodes %.1f B/tri, compact %.1f B/tri, %.3f refs/tri; "

@@ -1,5 +1,6 @@
-/* test_accel_sponza.c - the 4-wide kernels on meshes/sponza.obj: 10^5 random-family rays, a
- * 64x64 camera and its shadow rays natively (test_accel_run.h). */
+/* test_accel_sponza.c - the 4-wide kernels on meshes/sponza.obj: 12000 random-family rays (1500
+ * of each family), a 64x64 camera and its shadow rays natively (test_accel_run.h, which says why
+ * 12000). */
 #include "test_accel_run.h"
 
 int main(void)
@@ -9,6 +10,6 @@ int main(void)
 		T_SKIP("meshes/sponza.obj: loading and tracing it under emulation takes too long; native only");
 		return t_done();
 	}
-	run_mesh("meshes/sponza.obj", 100000, 64, 300, 28);
+	run_mesh("meshes/sponza.obj", MESH_RANDOM, 64, 300, 28);
 	return t_done();
 }
