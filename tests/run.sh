@@ -6,6 +6,13 @@
 # prefixes every program, and GLINT_EMULATED=1 tells tests to size down.
 # Prints "LABEL: N passed, N failed, N skipped" and appends the counts to
 # $BUILD/results.txt. Exit status: 1 if anything failed.
+#
+# TEST_JOBS (default: the number of cores) tests run at once, each into a
+# file of its own; they are started longest first (by the times the last
+# run wrote into $BUILD/test.log) so that no long test starts last, and
+# their outputs go to $BUILD/test.log and the tally in the order above
+# (programs, then scripts, by name), as soon as each one's turn comes:
+# the log and the summary read the same whatever the job count.
 set -u
 build=${1:?usage: run.sh BUILD_DIR [EMU]}
 emu=${2:-}
@@ -16,9 +23,10 @@ if [ -n "$emu" ]; then export GLINT_EMULATED=1; else export GLINT_EMULATED=0; fi
 export GLINT="$(cd "$build" && pwd)/glint"
 export GLINT_BUILD="$(cd "$build" && pwd)"
 label=$(basename "$build")
+jobs=${TEST_JOBS:-$(nproc 2>/dev/null || echo 1)}
+case "$jobs" in '' | *[!0-9]* | 0) jobs=1 ;; esac
 pass=0 fail=0 skip=0 bad=0
 log="$build/test.log"
-: > "$log"
 
 tally() { # name, output file, exit status
 	local line p f s
@@ -38,27 +46,64 @@ tally() { # name, output file, exit status
 	fi
 }
 
-out=$(mktemp)
+# the tests, in the order of the log and the tally
+names=() paths=() kinds=()
 for t in "$build"/tests/test_*; do
 	[ -x "$t" ] || continue
 	case "$t" in *.d) continue ;; esac
-	name=$(basename "$t")
-	start=$(date +%s)
-	(cd "$here/.." && $emu "$t") > "$out" 2>&1
-	rc=$?
-	echo "== $name ($(( $(date +%s) - start )) s)" >> "$log"; cat "$out" >> "$log"
-	tally "$name" "$out" "$rc"
+	names+=("$(basename "$t")"); paths+=("$t"); kinds+=(prog)
 done
 for t in "$here"/cli_*.sh; do
 	[ -f "$t" ] || continue
-	name=$(basename "$t")
-	start=$(date +%s)
-	(cd "$here/.." && bash "$t") > "$out" 2>&1
-	rc=$?
-	echo "== $name ($(( $(date +%s) - start )) s)" >> "$log"; cat "$out" >> "$log"
-	tally "$name" "$out" "$rc"
+	names+=("$(basename "$t")"); paths+=("$t"); kinds+=(script)
 done
-rm -f "$out"
+n=${#names[@]}
+
+# the last run's seconds per test (a test it did not run counts as long)
+declare -A last=()
+if [ -f "$log" ]; then
+	while read -r _ nm sec _; do
+		last[$nm]=${sec#(}
+	done < <(grep -E '^== [^ ]+ \([0-9]+ s\)$' "$log")
+fi
+order=$(for ((i = 0; i < n; i++)); do echo "${last[${names[i]}]:-999999} $i"; done | sort -k1,1nr -k2,2n | cut -d' ' -f2)
+
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+: > "$log"
+
+run_one() { # index: output to $work/i.out, then "exit seconds" to $work/i.rc
+	local i=$1 start rc
+	start=$(date +%s)
+	if [ "${kinds[i]}" = prog ]; then
+		(cd "$here/.." && $emu "${paths[i]}") > "$work/$i.out" 2>&1
+	else
+		(cd "$here/.." && bash "${paths[i]}") > "$work/$i.out" 2>&1
+	fi
+	rc=$?
+	echo "$rc $(( $(date +%s) - start ))" > "$work/$i.rc.part" && mv "$work/$i.rc.part" "$work/$i.rc"
+}
+
+next=0
+report_ready() { # logs and tallies the finished tests whose turn has come
+	local rc sec
+	while [ "$next" -lt "$n" ] && [ -f "$work/$next.rc" ]; do
+		read -r rc sec < "$work/$next.rc"
+		echo "== ${names[next]} ($sec s)" >> "$log"; cat "$work/$next.out" >> "$log"
+		tally "${names[next]}" "$work/$next.out" "$rc"
+		next=$((next + 1))
+	done
+}
+
+for i in $order; do
+	while [ "$(jobs -rp | wc -l)" -ge "$jobs" ]; do
+		wait -n
+		report_ready
+	done
+	run_one "$i" &
+done
+wait
+report_ready
 echo "$label: $pass passed, $fail failed, $skip skipped"
 echo "$label $pass $fail $skip" >> "$build/results.txt"
 [ "$bad" = 0 ] && [ "$fail" = 0 ]
