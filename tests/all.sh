@@ -128,12 +128,22 @@ else
 fi
 n=${#labels[@]}
 
-# longest first, by the last run's seconds (a job it did not time counts as long)
+# longest first, by the last run's seconds, else by a guess (the emulated
+# ones and the sanitizers are the long ones)
+guess() {
+	case $1 in
+	fb-vm | *asan*) echo 9000 ;;
+	aarch64* | arm*) echo 8000 ;;
+	clang) echo 10 ;;
+	*) echo 100 ;;
+	esac
+}
 declare -A last=()
 if [ -f "$logs/times" ]; then
 	while read -r lb sec; do last[$lb]=$sec; done < "$logs/times"
 fi
-order=$(for ((i = 0; i < n; i++)); do echo "${last[${labels[i]}]:-999999} $i"; done | sort -k1,1nr -k2,2n | cut -d' ' -f2)
+order=$(for ((i = 0; i < n; i++)); do echo "${last[${labels[i]}]:-$(guess "${labels[i]}")} $i"; done |
+	sort -k1,1nr -k2,2n | cut -d' ' -f2)
 
 run_job() { # index: the job's lines to $logs/LABEL.log, its result and seconds to $logs/i.res
 	local i=$1 start res=$logs/$1.res.part r
