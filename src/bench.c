@@ -8,6 +8,7 @@
 #include "scene.h"
 #include "accel.h"
 #include "bench_rays.h"
+#include "opt.h"
 
 #define BENCH_CHUNK 1024       /* rays per work item (single rays, secondary packets) */
 #define BENCH_STREAM_CHUNK 16384  /* rays per stream call (stream, block): the stream sorts them
@@ -36,7 +37,7 @@ static const char usage_text[] =
 	"  --light X Y Z       shadow-ray target (default C + R(-0.6, 1.5, 0.9))\n"
 	"  --view NAME         view name in the output (default: default, or custom with --camera)\n"
 	"  --size N            N x N primary rays (default 1024)\n"
-	"  --threads N         threads for the multi-threaded runs (default: online CPUs)\n"
+	"  -j, --threads N     threads for the multi-threaded runs (default: online CPUs)\n"
 	"  --bvh L             fast | compact | ref (default fast)\n"
 	"  --bvh-quality Q     high (spatial splits) | medium (binned SAH only) for the\n"
 	"                      traced BVH (default high; the BVH lines show both)\n"
@@ -45,7 +46,10 @@ static const char usage_text[] =
 	"  --reps N            timed runs per figure, the median is printed (default 3)\n"
 	"  --rays F --hits O   trace the ray file F and write the hits to O\n"
 	"  --occluded          with --rays: any-hit queries (1.0 / 0.0 records)\n"
-	"  --save-rays F       also write the primary ray set to F (BENCH.md .rays format)\n";
+	"  --save-rays F       also write the primary ray set to F (BENCH.md .rays format)\n"
+	"  -h, --help\n"
+	"Values as --opt VALUE or --opt=VALUE; --camera and --light also as one word of\n"
+	"commas (--camera=EX,EY,EZ,LX,LY,LZ,VFOV).\n";
 
 /* ---- numbers without the C library's strtod (src/ keeps to a few headers) ---- */
 
@@ -135,6 +139,16 @@ static int parse_modes(const char *v, struct bench_opts *o)
 	return o->nmodes ? 0 : -1;
 }
 
+/* Every option of glint bench: its spelling and how many values it takes
+ * (--camera's 7 and --light's 3 as separate words, or one word with commas:
+ * --camera=EX,EY,EZ,LX,LY,LZ,VFOV). */
+static const struct opt_spec bench_spec[] = {
+	{ "--help", 0 }, { "-h", 0 }, { "--occluded", 0 }, { "--camera", 7 }, { "--light", 3 },
+	{ "--threads", 1 }, { "-j", 1 }, { "--size", 1 }, { "--reps", 1 }, { "--bvh", 1 },
+	{ "--bvh-quality", 1 }, { "--modes", 1 }, { "--view", 1 }, { "--rays", 1 }, { "--hits", 1 },
+	{ "--save-rays", 1 }, { NULL, 0 }
+};
+
 /* 0 go on, 1 help printed, -1 usage error. */
 static int parse_args(int argc, char **argv, struct bench_opts *o, struct rt_err *e)
 {
@@ -148,10 +162,17 @@ static int parse_args(int argc, char **argv, struct bench_opts *o, struct rt_err
 	o->reps = 3;
 	o->nmodes = 4;
 	o->modes[0] = MODE_SINGLE, o->modes[1] = MODE_PACKET, o->modes[2] = MODE_STREAM, o->modes[3] = MODE_BLOCK;
-	for (int i = 1; i < argc; i++) {
-		const char *a = argv[i];
-		int left = argc - i - 1;
-		if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+	struct opt_iter it = opt_begin(argc, argv, 1);
+	const char *a;
+	const char *const *val;
+	int k;
+	while ((k = opt_next(&it, bench_spec, &a, &val, e)) > 0) {
+		const char *v = val[0];
+		if (k == OPT_OPERAND) {
+			if (o->mesh)
+				return usage_err(e, "more than one mesh given", v);
+			o->mesh = v;
+		} else if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
 			plat_printf("%s", usage_text);
 			return 1;
 		} else if (!strcmp(a, "--occluded")) {
@@ -159,70 +180,51 @@ static int parse_args(int argc, char **argv, struct bench_opts *o, struct rt_err
 		} else if (!strcmp(a, "--camera") || !strcmp(a, "--light")) {
 			int n = a[2] == 'c' ? 7 : 3;
 			double *dst = n == 7 ? o->camera : o->light;
-			if (left < n)
-				return usage_err(e, n == 7 ? "--camera wants 7 numbers: EX EY EZ LX LY LZ VFOV"
-							   : "--light wants 3 numbers: X Y Z", NULL);
-			for (int k = 0; k < n; k++) {
-				if (parse_num(argv[i + 1 + k], &dst[k]))
-					return usage_err(e, "not a number", argv[i + 1 + k]);
-				if (k < 6 && !(fabs(dst[k]) <= SCENE_COORD_MAX))
-					return usage_err(e, "a coordinate beyond +-" SCENE_COORD_MAX_TEXT, argv[i + 1 + k]);
+			for (int j = 0; j < n; j++) {
+				if (parse_num(val[j], &dst[j]))
+					return usage_err(e, "not a number", val[j]);
+				if (j < 6 && !(fabs(dst[j]) <= SCENE_COORD_MAX))
+					return usage_err(e, "a coordinate beyond +-" SCENE_COORD_MAX_TEXT, val[j]);
 			}
 			if (n == 7) {
 				if (!(o->camera[6] > 0.0 && o->camera[6] < 180.0))
-					return usage_err(e, "--camera VFOV must be in (0, 180) degrees", argv[i + 7]);
+					return usage_err(e, "--camera VFOV must be in (0, 180) degrees", val[6]);
 				o->has_camera = 1;
 			} else {
 				o->has_light = 1;
 			}
-			i += n;
-		} else if (a[0] == '-' && a[1]) {
-			static const char *const valued[] = { "--threads", "-j", "--size", "--reps", "--bvh", "--bvh-quality", "--modes",
-							      "--view", "--rays", "--hits", "--save-rays" };
-			int known = 0;
-			for (size_t k = 0; k < sizeof valued / sizeof valued[0]; k++)
-				known |= !strcmp(a, valued[k]);
-			if (!known)
-				return usage_err(e, "unknown option", a);
-			const char *v = left ? argv[i + 1] : NULL;
-			if (!v)
-				return usage_err(e, "missing value for", a);
-			if (!strcmp(a, "--threads") || !strcmp(a, "-j")) {
-				if (parse_count(v, 1, 256, &o->threads))
-					return usage_err(e, "--threads wants 1..256, got", v);
-			} else if (!strcmp(a, "--size")) {
-				if (parse_count(v, 1, 8192, &o->size))
-					return usage_err(e, "--size wants 1..8192, got", v);
-			} else if (!strcmp(a, "--reps")) {
-				if (parse_count(v, 1, BENCH_REPS_MAX, &o->reps))
-					return usage_err(e, "--reps wants 1..15, got", v);
-			} else if (!strcmp(a, "--bvh")) {
-				if ((o->layout = accel_layout_parse(v)) < 0)
-					return usage_err(e, "--bvh wants fast, compact or ref, got", v);
-			} else if (!strcmp(a, "--bvh-quality")) {
-				if ((o->quality = accel_quality_parse(v)) < 0)
-					return usage_err(e, "--bvh-quality wants high or medium, got", v);
-			} else if (!strcmp(a, "--modes")) {
-				if (parse_modes(v, o))
-					return usage_err(e, "--modes wants distinct single, packet, stream, block separated by commas, got", v);
-			} else if (!strcmp(a, "--view")) {
-				o->view = v;
-			} else if (!strcmp(a, "--rays")) {
-				o->rays_path = v;
-			} else if (!strcmp(a, "--hits")) {
-				o->hits_path = v;
-			} else if (!strcmp(a, "--save-rays")) {
-				o->save_path = v;
-			} else {
-				return usage_err(e, "unknown option", a);
-			}
-			i++;
+		} else if (!strcmp(a, "--threads") || !strcmp(a, "-j")) {
+			if (parse_count(v, 1, 256, &o->threads))
+				return usage_err(e, "--threads wants 1..256, got", v);
+		} else if (!strcmp(a, "--size")) {
+			if (parse_count(v, 1, 8192, &o->size))
+				return usage_err(e, "--size wants 1..8192, got", v);
+		} else if (!strcmp(a, "--reps")) {
+			if (parse_count(v, 1, BENCH_REPS_MAX, &o->reps))
+				return usage_err(e, "--reps wants 1..15, got", v);
+		} else if (!strcmp(a, "--bvh")) {
+			if ((o->layout = accel_layout_parse(v)) < 0)
+				return usage_err(e, "--bvh wants fast, compact or ref, got", v);
+		} else if (!strcmp(a, "--bvh-quality")) {
+			if ((o->quality = accel_quality_parse(v)) < 0)
+				return usage_err(e, "--bvh-quality wants high or medium, got", v);
+		} else if (!strcmp(a, "--modes")) {
+			if (parse_modes(v, o))
+				return usage_err(e, "--modes wants distinct single, packet, stream, block separated by commas, got", v);
+		} else if (!strcmp(a, "--view")) {
+			o->view = v;
+		} else if (!strcmp(a, "--rays")) {
+			o->rays_path = v;
+		} else if (!strcmp(a, "--hits")) {
+			o->hits_path = v;
+		} else if (!strcmp(a, "--save-rays")) {
+			o->save_path = v;
 		} else {
-			if (o->mesh)
-				return usage_err(e, "more than one mesh given", a);
-			o->mesh = a;
+			return usage_err(e, "unknown option", a);   /* in bench_spec, not handled here */
 		}
 	}
+	if (k < 0)
+		return -1;
 	if (!o->mesh)
 		return usage_err(e, "no mesh given", NULL);
 	if (!o->rays_path != !o->hits_path)

@@ -26,6 +26,7 @@
 #include "bench.h"
 #include "light.h"
 #include "merge.h"
+#include "opt.h"
 #include "metric.h"
 #include "../platform/fb.h"
 
@@ -42,10 +43,11 @@ static const char usage_text[] =
 	"       glint merge PARTS... -o OUT     assemble parts rendered with --tile/--region\n"
 	"       glint diff IMAGE.pfm REF.pfm    error of an image against a reference\n"
 	"options:\n"
-	"  -o FILE             output image: .ppm (8-bit sRGB), .pfm (linear radiance), .png,\n"
+	"  -o, --output FILE   output image: .ppm (8-bit sRGB), .pfm (linear radiance), .png,\n"
 	"                      .exr (OpenEXR, linear radiance) (default glint.ppm); - for\n"
-	"                      standard output (--format ppm|pfm|png|exr, default ppm); none\n"
-	"                      to write nothing (benchmark runs: the timing is still printed)\n"
+	"                      standard output; none to write nothing (benchmark runs: the\n"
+	"                      timing is still printed)\n"
+	"  --format F          with -o -: ppm (default), pfm, png or exr\n"
 	"  --exposure EV       scale 8-bit outputs (PPM, PNG, framebuffer) by 2^EV (default 0)\n"
 	"  --tonemap T         8-bit outputs' curve: clip (default), reinhard or aces\n"
 	"  --exr half|float    EXR pixel type (default float)\n"
@@ -63,7 +65,7 @@ static const char usage_text[] =
 	"  --adaptive T        stop sampling a pixel when its relative std. error < T\n"
 	"  --filter F          pixel filter: box (default: a pixel is radiance), tent, gauss\n"
 	"  --seed N            sampler seed (default 1)\n"
-	"  -j N                worker threads (default: online CPUs)\n"
+	"  -j, --threads N     worker threads (default: online CPUs)\n"
 	"  --time SECONDS      render until a wall-clock budget is spent (whole passes);\n"
 	"                      with --spp, until either is reached\n"
 	"  --mem SIZE          memory budget, e.g. 64M (default: what the scene needs)\n"
@@ -72,14 +74,16 @@ static const char usage_text[] =
 	"  --bvh-quality Q     high (binned SAH with spatial splits, default) or medium\n"
 	"                      (binned SAH only: about half the build time)\n"
 	"  --stats             print the memory plan and use, and render statistics\n"
-	"  --quiet             no progress output\n"
+	"  -q, --quiet         no progress output\n"
 	"  --tile K/N          render band K of N (1-based) to a part file for glint merge\n"
 	"  --region X0,Y0,X1,Y1  render only [X0,X1) x [Y0,Y1) to a part file\n"
 	"  --fb DEVICE         show tiles on a Linux framebuffer as they finish (/dev/fb0)\n"
 	"  --fb-console        switch the console to graphics mode (KD_GRAPHICS) meanwhile\n"
 	"  --fb-geometry G     DEVICE is a plain file laid out as WxHxBPP[:STRIDE]\n"
 	"                      (16 = RGB565, 24 = BGR bytes, 32 = XRGB8888, little-endian)\n"
-	"  --help, --version\n";
+	"  -h, --help, --version\n"
+	"Options take their value as --opt VALUE or --opt=VALUE (short ones as -j 2 or\n"
+	"-j2; flags bundle: -qj2); -- ends the options.\n";
 _Static_assert(SCENE_DEPTH_MAX == 1048576, "usage_text gives --depth's range");
 
 struct options {
@@ -166,6 +170,17 @@ static int usage_err(struct rt_err *e, const char *msg, const char *arg)
 	return rt_fail(e, "glint: %s%s%s (see glint --help)", msg, arg ? ": " : "", arg ? arg : "");
 }
 
+/* Every option of a render: its spelling and how many values it takes. */
+static const struct opt_spec render_spec[] = {
+	{ "--help", 0 }, { "-h", 0 }, { "--version", 0 }, { "--stats", 0 }, { "--quiet", 0 }, { "-q", 0 },
+	{ "--fb-console", 0 }, { "-o", 1 }, { "--output", 1 }, { "--filter", 1 }, { "--bvh", 1 },
+	{ "--bvh-quality", 1 }, { "--exposure", 1 }, { "--tonemap", 1 }, { "--format", 1 }, { "--exr", 1 },
+	{ "--exr-compression", 1 }, { "--tile", 1 }, { "--region", 1 }, { "--fb", 1 }, { "--fb-geometry", 1 },
+	{ "--size", 1 }, { "--spp", 1 }, { "--depth", 1 }, { "-j", 1 }, { "--threads", 1 }, { "--seed", 1 },
+	{ "--method", 1 }, { "--sampler", 1 }, { "--light-select", 1 }, { "--time", 1 }, { "--adaptive", 1 },
+	{ "--mem", 1 }, { NULL, 0 }
+};
+
 /* Returns 0 to go on, 1 when --help/--version answered, -1 on a usage error. */
 static int parse_args(int argc, char **argv, struct options *o, struct rt_err *e)
 {
@@ -180,121 +195,120 @@ static int parse_args(int argc, char **argv, struct options *o, struct rt_err *e
 	o->threads = plat_ncpu();
 	o->seed = 1;
 	o->depth = -1;   /* not given: the scene's */
-	for (int i = 1; i < argc; i++) {
-		const char *a = argv[i];
-		const char *v = i + 1 < argc ? argv[i + 1] : NULL;
-		int takes = 1;
-		if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+	struct opt_iter it = opt_begin(argc, argv, 1);
+	const char *a;
+	const char *const *val;
+	int k;
+	while ((k = opt_next(&it, render_spec, &a, &val, e)) > 0) {
+		const char *v = val[0];
+		if (k == OPT_OPERAND) {
+			if (o->scene)
+				return usage_err(e, "more than one scene given", v);
+			o->scene = v;
+		} else if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
 			plat_printf("%s", usage_text);
 			return 1;
 		} else if (!strcmp(a, "--version")) {
 			plat_printf("glint %s\n", GLINT_VERSION);
 			return 1;
 		} else if (!strcmp(a, "--stats")) {
-			o->stats = 1, takes = 0;
+			o->stats = 1;
 		} else if (!strcmp(a, "--quiet") || !strcmp(a, "-q")) {
-			o->quiet = 1, takes = 0;
+			o->quiet = 1;
 		} else if (!strcmp(a, "--fb-console")) {
-			o->fb_console = 1, takes = 0;
-		} else if (a[0] == '-' && a[1] != '\0') {
-			if (!v)
-				return usage_err(e, "missing value for", a);
-			if (!strcmp(a, "-o")) {
-				o->out = v;
-				o->out_given = 1;
-			} else if (!strcmp(a, "--filter")) {
-				if ((o->filter = filter_from_name(v)) < 0)
-					return usage_err(e, "--filter wants box, tent or gauss, got", v);
-			} else if (!strcmp(a, "--bvh")) {
-				if ((o->layout = accel_layout_parse(v)) < 0)
-					return usage_err(e, "--bvh wants fast, compact or ref, got", v);
-			} else if (!strcmp(a, "--bvh-quality")) {
-				if ((o->quality = accel_quality_parse(v)) < 0)
-					return usage_err(e, "--bvh-quality wants high or medium, got", v);
-			} else if (!strcmp(a, "--exposure")) {
-				char *x;
-				double ev = strtod(v, &x);
-				if (x == v || *x || !(ev >= -64.0 && ev <= 64.0))
-					return usage_err(e, "--exposure wants stops in -64..64, got", v);
-				o->image.tone.scale = (float)exp2(ev);
-			} else if (!strcmp(a, "--tonemap")) {
-				if ((o->image.tone.curve = plat_tone_from_name(v)) < 0)
-					return usage_err(e, "--tonemap wants clip, reinhard or aces, got", v);
-			} else if (!strcmp(a, "--format")) {
-				if (!plat_image_format_name_ok(v))
-					return usage_err(e, "--format wants ppm, pfm, png or exr, got", v);
-				o->image.format = v;
-			} else if (!strcmp(a, "--exr")) {
-				if (strcmp(v, "half") && strcmp(v, "float"))
-					return usage_err(e, "--exr wants half or float, got", v);
-				o->image.exr_half = !strcmp(v, "half");
-			} else if (!strcmp(a, "--exr-compression")) {
-				if (strcmp(v, "zip") && strcmp(v, "none"))
-					return usage_err(e, "--exr-compression wants zip or none, got", v);
-				o->image.exr_zip = !strcmp(v, "zip");
-			} else if (!strcmp(a, "--tile")) {
-				o->tile = v;
-			} else if (!strcmp(a, "--region")) {
-				o->region = v;
-			} else if (!strcmp(a, "--fb")) {
-				o->fb = v;
-			} else if (!strcmp(a, "--fb-geometry")) {
-				o->fb_geometry = v;
-			} else if (!strcmp(a, "--size")) {
-				char *x;
-				long w = strtol(v, &x, 10), h = 0;
-				if (*x == 'x' || *x == 'X')
-					h = strtol(x + 1, &x, 10);
-				if (*x || w < 1 || h < 1 || w > 16384 || h > 16384)
-					return usage_err(e, "--size wants WxH with 1..16384 each, got", v);
-				o->width = (int)w, o->height = (int)h;
-			} else if (!strcmp(a, "--spp")) {
-				if (parse_int(v, 1, SPP_UNTIL_TIME, &o->spp))
-					return usage_err(e, "--spp wants a count >= 1, got", v);
-			} else if (!strcmp(a, "--depth")) {
-				if (parse_int(v, 0, SCENE_DEPTH_MAX, &o->depth))
-					return rt_fail(e, "glint: --depth wants 0..%d bounces, got: %s (see glint --help)",
-						       SCENE_DEPTH_MAX, v);
-			} else if (!strcmp(a, "-j") || !strcmp(a, "--threads")) {
-				if (parse_int(v, 1, 256, &o->threads))
-					return usage_err(e, "-j wants 1..256 threads, got", v);
-			} else if (!strcmp(a, "--seed")) {
-				int s;
-				if (parse_int(v, 0, 0x7fffffff, &s))
-					return usage_err(e, "--seed wants a non-negative integer, got", v);
-				o->seed = (uint32_t)s;
-			} else if (!strcmp(a, "--method")) {
-				if ((o->method = itg_method_from_name(v)) == -1)
-					return usage_err(e, "unknown --method", v);
-			} else if (!strcmp(a, "--sampler")) {
-				if ((o->sampler = smp_kind_from_name(v)) < 0)
-					return usage_err(e, "unknown --sampler", v);
-			} else if (!strcmp(a, "--light-select")) {
-				if (!strcmp(v, "all")) o->light_select = LSEL_ALL;
-				else if (!strcmp(v, "uniform")) o->light_select = LSEL_UNIFORM;
-				else if (!strcmp(v, "power")) o->light_select = LSEL_POWER;
-				else return usage_err(e, "--light-select wants all, uniform or power, got", v);
-			} else if (!strcmp(a, "--time")) {
-				if (parse_real(v, &o->time_budget) || !(o->time_budget > 0.0 && o->time_budget <= 1e9))
-					return usage_err(e, "--time wants seconds in (0, 1e9], got", v);
-			} else if (!strcmp(a, "--adaptive")) {
-				double t;
-				if (parse_real(v, &t) || !(t > 0.0 && t <= 1e6))
-					return usage_err(e, "--adaptive wants a threshold in (0, 1e6], got", v);
-				o->adaptive = (float)t;
-			} else if (!strcmp(a, "--mem")) {
-				if (parse_size(v, &o->mem) || o->mem == 0)
-					return usage_err(e, "--mem wants a size such as 64M, got", v);
-			} else {
-				return usage_err(e, "unknown option", a);
-			}
+			o->fb_console = 1;
+		} else if (!strcmp(a, "-o") || !strcmp(a, "--output")) {
+			o->out = v;
+			o->out_given = 1;
+		} else if (!strcmp(a, "--filter")) {
+			if ((o->filter = filter_from_name(v)) < 0)
+				return usage_err(e, "--filter wants box, tent or gauss, got", v);
+		} else if (!strcmp(a, "--bvh")) {
+			if ((o->layout = accel_layout_parse(v)) < 0)
+				return usage_err(e, "--bvh wants fast, compact or ref, got", v);
+		} else if (!strcmp(a, "--bvh-quality")) {
+			if ((o->quality = accel_quality_parse(v)) < 0)
+				return usage_err(e, "--bvh-quality wants high or medium, got", v);
+		} else if (!strcmp(a, "--exposure")) {
+			char *x;
+			double ev = strtod(v, &x);
+			if (x == v || *x || !(ev >= -64.0 && ev <= 64.0))
+				return usage_err(e, "--exposure wants stops in -64..64, got", v);
+			o->image.tone.scale = (float)exp2(ev);
+		} else if (!strcmp(a, "--tonemap")) {
+			if ((o->image.tone.curve = plat_tone_from_name(v)) < 0)
+				return usage_err(e, "--tonemap wants clip, reinhard or aces, got", v);
+		} else if (!strcmp(a, "--format")) {
+			if (!plat_image_format_name_ok(v))
+				return usage_err(e, "--format wants ppm, pfm, png or exr, got", v);
+			o->image.format = v;
+		} else if (!strcmp(a, "--exr")) {
+			if (strcmp(v, "half") && strcmp(v, "float"))
+				return usage_err(e, "--exr wants half or float, got", v);
+			o->image.exr_half = !strcmp(v, "half");
+		} else if (!strcmp(a, "--exr-compression")) {
+			if (strcmp(v, "zip") && strcmp(v, "none"))
+				return usage_err(e, "--exr-compression wants zip or none, got", v);
+			o->image.exr_zip = !strcmp(v, "zip");
+		} else if (!strcmp(a, "--tile")) {
+			o->tile = v;
+		} else if (!strcmp(a, "--region")) {
+			o->region = v;
+		} else if (!strcmp(a, "--fb")) {
+			o->fb = v;
+		} else if (!strcmp(a, "--fb-geometry")) {
+			o->fb_geometry = v;
+		} else if (!strcmp(a, "--size")) {
+			char *x;
+			long w = strtol(v, &x, 10), h = 0;
+			if (*x == 'x' || *x == 'X')
+				h = strtol(x + 1, &x, 10);
+			if (*x || w < 1 || h < 1 || w > 16384 || h > 16384)
+				return usage_err(e, "--size wants WxH with 1..16384 each, got", v);
+			o->width = (int)w, o->height = (int)h;
+		} else if (!strcmp(a, "--spp")) {
+			if (parse_int(v, 1, SPP_UNTIL_TIME, &o->spp))
+				return usage_err(e, "--spp wants a count >= 1, got", v);
+		} else if (!strcmp(a, "--depth")) {
+			if (parse_int(v, 0, SCENE_DEPTH_MAX, &o->depth))
+				return rt_fail(e, "glint: --depth wants 0..%d bounces, got: %s (see glint --help)",
+					       SCENE_DEPTH_MAX, v);
+		} else if (!strcmp(a, "-j") || !strcmp(a, "--threads")) {
+			if (parse_int(v, 1, 256, &o->threads))
+				return usage_err(e, "-j wants 1..256 threads, got", v);
+		} else if (!strcmp(a, "--seed")) {
+			int s;
+			if (parse_int(v, 0, 0x7fffffff, &s))
+				return usage_err(e, "--seed wants a non-negative integer, got", v);
+			o->seed = (uint32_t)s;
+		} else if (!strcmp(a, "--method")) {
+			if ((o->method = itg_method_from_name(v)) == -1)
+				return usage_err(e, "unknown --method", v);
+		} else if (!strcmp(a, "--sampler")) {
+			if ((o->sampler = smp_kind_from_name(v)) < 0)
+				return usage_err(e, "unknown --sampler", v);
+		} else if (!strcmp(a, "--light-select")) {
+			if (!strcmp(v, "all")) o->light_select = LSEL_ALL;
+			else if (!strcmp(v, "uniform")) o->light_select = LSEL_UNIFORM;
+			else if (!strcmp(v, "power")) o->light_select = LSEL_POWER;
+			else return usage_err(e, "--light-select wants all, uniform or power, got", v);
+		} else if (!strcmp(a, "--time")) {
+			if (parse_real(v, &o->time_budget) || !(o->time_budget > 0.0 && o->time_budget <= 1e9))
+				return usage_err(e, "--time wants seconds in (0, 1e9], got", v);
+		} else if (!strcmp(a, "--adaptive")) {
+			double t;
+			if (parse_real(v, &t) || !(t > 0.0 && t <= 1e6))
+				return usage_err(e, "--adaptive wants a threshold in (0, 1e6], got", v);
+			o->adaptive = (float)t;
+		} else if (!strcmp(a, "--mem")) {
+			if (parse_size(v, &o->mem) || o->mem == 0)
+				return usage_err(e, "--mem wants a size such as 64M, got", v);
 		} else {
-			if (o->scene)
-				return usage_err(e, "more than one scene given", a);
-			o->scene = a, takes = 0;
+			return usage_err(e, "unknown option", a);   /* in render_spec, not handled here */
 		}
-		i += takes;
 	}
+	if (k < 0)
+		return -1;
 	if (!o->scene)
 		return usage_err(e, "no scene given", NULL);
 	if (o->fb_geometry && !o->fb)

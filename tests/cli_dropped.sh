@@ -9,7 +9,7 @@ if [ "${GLINT_EMULATED:-0}" = 1 ]; then size=8x6 spp=1; else size=16x12 spp=2; f
 dropped() { sed -n 's/^dropped: \([0-9]*\) samples counted as black.*/\1/p' "$tmp/stderr"; }
 
 for scn in scenes/*.scn; do
-	for m in whitted distrib path path-bsdf light; do
+	for m in whitted distrib path path-bsdf path-nee light; do
 		g "$scn" --method "$m" --size "$size" --spp "$spp" --stats --quiet -o "$tmp/out.pfm" > /dev/null 2> "$tmp/stderr"
 		rc=$? n=$(dropped)
 		check "$scn --method $m: exit 0 (got $rc)" [ "$rc" = 0 ]

@@ -1,0 +1,72 @@
+#!/usr/bin/env bash
+# cli_options.sh - GNU-style command lines (src/opt.c) for rendering and
+# bench: --opt=value and --opt value, short options with attached values
+# and bundled flags, -- ending the options, one message for an unknown
+# option wherever it stands, and --help naming every option the parser
+# takes (read from the spec tables in src/main.c and src/bench.c).
+set -u
+. tests/lib.sh
+r() { g scenes/cornell.scn --size 13x9 "$@"; }
+r --spp 2 -j 1 -q -o "$tmp/a.ppm"
+for form in "--spp=2 -j1 -q" "--spp 2 --threads=1 --quiet" "--spp=2 -qj1" "--spp 2 -qj 1"; do
+	r $form -o "$tmp/b.ppm"
+	check "'$form' is '--spp 2 -j 1 -q'" cmp -s "$tmp/a.ppm" "$tmp/b.ppm"
+done
+r --spp 2 -q -o"$tmp/c.ppm"
+check "-oFILE" cmp -s "$tmp/a.ppm" "$tmp/c.ppm"
+r --spp 2 -q --output="$tmp/d.ppm"
+check "--output=FILE" cmp -s "$tmp/a.ppm" "$tmp/d.ppm"
+# -- ends the options: a scene whose name starts with a dash
+cp scenes/cornell.scn "$tmp/-dash.scn"
+(cd "$tmp" && $GLINT_EMU "$GLINT" --size 13x9 --spp 2 -j 1 -q -o e.ppm -- -dash.scn)
+check "-- then a scene named -dash.scn" cmp -s "$tmp/a.ppm" "$tmp/e.ppm"
+# the same message for an unknown option wherever it stands
+for at in first middle last; do
+	case $at in
+	first) g --bogus scenes/cornell.scn --size 8x8 -o "$tmp/x.ppm" 2> "$tmp/err" ;;
+	middle) g scenes/cornell.scn --bogus --size 8x8 -o "$tmp/x.ppm" 2> "$tmp/err" ;;
+	last) g scenes/cornell.scn --size 8x8 -o "$tmp/x.ppm" --bogus 2> "$tmp/err" ;;
+	esac
+	rc=$?
+	check "--bogus $at: exit 2, 'unknown option: --bogus' ($(cat "$tmp/err"))" \
+		eval '[ $rc = 2 ] && [ "$(cat "$tmp/err")" = "glint: unknown option: --bogus (see glint --help)" ]'
+done
+g scenes/cornell.scn --stats=yes -o "$tmp/x.ppm" 2> "$tmp/err"
+rc=$?
+check "a value given to a flag: exit 2 ($(cat "$tmp/err"))" eval '[ $rc = 2 ] && grep -q "takes no value" "$tmp/err"'
+g scenes/cornell.scn -qz 2> "$tmp/err"
+rc=$?
+check "an unknown short flag in a bundle: exit 2 ($(cat "$tmp/err"))" eval '[ $rc = 2 ] && grep -q "unknown option: -z" "$tmp/err"'
+check "no image after a usage error" [ ! -e "$tmp/x.ppm" ]
+# --help names every option of the parser's table
+g --help > "$tmp/help"
+missing=$($PY - "$tmp/help" src/main.c render_spec <<'PY'
+import re, sys
+help = open(sys.argv[1]).read()
+src = open(sys.argv[2]).read()
+table = src[src.index('opt_spec %s[]' % sys.argv[3]):]
+table = table[:table.index('};')]
+names = re.findall(r'\{ "([^"]+)", \d \}', table)
+print(' '.join(n for n in names if not re.search(r'(^|[\s,])%s([\s,=]|$)' % re.escape(n), help, re.M)) or 'none')
+PY
+)
+check "glint --help lists every option (missing: $missing)" [ "$missing" = none ]
+# bench: the same forms, and --camera as 7 words or one word of commas
+printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n' > "$tmp/tri.obj"
+g bench "$tmp/tri.obj" --size 8 --reps 1 --threads 1 --modes single --camera 0 0 3 0 0 0 40 > "$tmp/b1" 2>&1
+g bench "$tmp/tri.obj" --size=8 --reps=1 -j1 --modes=single --camera=0,0,3,0,0,0,40 > "$tmp/b2" 2>&1
+check "bench: --camera=a,b,... and -j1 give the same hits" \
+	eval '[ -n "$(grep ^CHECK "$tmp/b1")" ] && [ "$(grep ^CHECK "$tmp/b1")" = "$(grep ^CHECK "$tmp/b2")" ]'
+g bench --help > "$tmp/bhelp"
+missing=$($PY - "$tmp/bhelp" src/bench.c bench_spec <<'PY'
+import re, sys
+help = open(sys.argv[1]).read()
+src = open(sys.argv[2]).read()
+table = src[src.index('opt_spec %s[]' % sys.argv[3]):]
+table = table[:table.index('};')]
+names = re.findall(r'\{ "([^"]+)", \d \}', table)
+print(' '.join(n for n in names if not re.search(r'(^|[\s,])%s([\s,=]|$)' % re.escape(n), help, re.M)) or 'none')
+PY
+)
+check "glint bench --help lists every option (missing: $missing)" [ "$missing" = none ]
+done_tests
