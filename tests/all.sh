@@ -5,7 +5,9 @@
 #   SIMD=avx2 when it is avx512), native
 #   scalar, native ASan+UBSan, a clang
 #   build, aarch64 NEON under qemu-aarch64 (cortex-a53), armv7 NEON under
-#   qemu-arm (cortex-a7). A configuration whose compiler or emulator is missing
+#   qemu-arm (cortex-a7), armv7 scalar under qemu-arm on a Cortex-A9 without
+#   NEON, riscv64 scalar under qemu-riscv64. A configuration whose compiler or
+#   emulator is missing
 #   is skipped with the reason. Ends with "N passed, N failed, N skipped".
 #
 # The configurations are independent (a build folder each), so CONFIG_JOBS
@@ -17,7 +19,8 @@
 # order below, as soon as its turn comes. CONFIGS runs only the ones it
 # names, of: native native-scalar native-avx2 native-sse native-asan-ubsan
 # native-libpng clang aarch64-linux-gnu-neon aarch64-linux-gnu-scalar
-# arm-linux-gnueabihf-neon fb-vm.
+# arm-linux-gnueabihf-neon arm-linux-gnueabihf-scalar riscv64-linux-gnu-scalar
+# fb-vm.
 set -u
 cd "$(dirname "$0")/.."
 jobs=${JOBS:-$(nproc 2>/dev/null || echo 2)}
@@ -121,6 +124,40 @@ for t in "aarch64-linux-gnu qemu-aarch64 /usr/aarch64-linux-gnu cortex-a53" \
 		job "$1-scalar" config "$1-scalar" WERROR=$W CROSS_COMPILE="$1-" SIMD=scalar -- "$2" -L "$3" -cpu "$4"
 	fi
 done
+# armv7 without NEON (VFPv3-D16 cores such as a Cortex-A9 without its NEON
+# unit): the scalar build's suite on such a core, and no NEON in the binary
+noneon_config() {
+	config "$@"
+	local build p f s st
+	build=$(make -s WERROR=$W CROSS_COMPILE=arm-linux-gnueabihf- SIMD=scalar print-build)
+	read -r p f s st < "$res"
+	if readelf -A "$build/glint" | grep -q Tag_Advanced_SIMD_arch; then
+		echo "FAIL armv7 scalar: the binary is tagged as using NEON"; f=$((f + 1)); st=1
+	else
+		p=$((p + 1))
+	fi
+	if arm-linux-gnueabihf-objdump -d "$build/glint" | grep -qE '\sv(ld|st)[1-4]\.|\sv[a-z]+\.[a-z0-9]+\s+q[0-9]+'; then
+		echo "FAIL armv7 scalar: NEON instructions in the binary"; f=$((f + 1)); st=1
+	else
+		p=$((p + 1))
+	fi
+	echo "armv7 scalar: no NEON tag, no NEON instruction (readelf -A, objdump -d)"
+	echo "$p $f $s $st" > "$res"
+}
+if have arm-linux-gnueabihf-gcc && have qemu-arm && have readelf; then
+	job arm-linux-gnueabihf-scalar noneon_config arm-linux-gnueabihf-scalar WERROR=$W \
+		CROSS_COMPILE=arm-linux-gnueabihf- SIMD=scalar -- qemu-arm -L /usr/arm-linux-gnueabihf -cpu cortex-a9,neon=off
+else
+	job arm-linux-gnueabihf-scalar skip_config arm-linux-gnueabihf-scalar "arm-linux-gnueabihf-gcc or qemu-arm not installed"
+fi
+# riscv64 (VisionFive 2, Milk-V): scalar
+if have riscv64-linux-gnu-gcc && have qemu-riscv64; then
+	job riscv64-linux-gnu-scalar config riscv64-linux-gnu-scalar WERROR=$W CROSS_COMPILE=riscv64-linux-gnu- \
+		-- qemu-riscv64 -L /usr/riscv64-linux-gnu
+else
+	job riscv64-linux-gnu-scalar skip_config riscv64-linux-gnu-scalar \
+		"riscv64-linux-gnu-gcc or qemu-riscv64 not installed (apt-get install gcc-riscv64-linux-gnu qemu-user)"
+fi
 if [ "${GLINT_FB_VM:-auto}" != no ] && have qemu-system-x86_64; then
 	job fb-vm fb_vm
 else
@@ -133,7 +170,7 @@ n=${#labels[@]}
 guess() {
 	case $1 in
 	fb-vm | *asan*) echo 9000 ;;
-	aarch64* | arm*) echo 8000 ;;
+	aarch64* | arm* | riscv*) echo 8000 ;;
 	clang) echo 10 ;;
 	*) echo 100 ;;
 	esac
