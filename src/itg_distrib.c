@@ -111,16 +111,19 @@ size_t itg_distrib_thread_bytes(void) { return sizeof ds_stack; }
 v3 itg_distrib(struct itg_ctx *c, const struct ray *r)
 {
 	struct ds_frame *st = ds_stack;
-	struct ray ray = *r, next;
+	struct ray buf[2];        /* the next ray is written into the one not in flight */
+	const struct ray *ray = r;
 	int n = 0;   /* frames in use: the ray in flight is at bounce n */
 	v3 L;
 	for (;;) {
+		struct ray *next = &buf[n & 1];
 		if (n == ITG_STACK) {
 			/* past the stack: the rest of the chain with its throughput */
 			v3 beta = v3_splat(1.0f), a, w;
 			L = v3_splat(0.0f);
 			for (int depth = n;; depth++) {
-				int on = ds_shade(c, &ray, depth, &a, &w, &next);
+				next = &buf[depth & 1];
+				int on = ds_shade(c, ray, depth, &a, &w, next);
 				L = v3_add(L, v3_mul(beta, a));
 				if (!on)
 					break;
@@ -131,7 +134,7 @@ v3 itg_distrib(struct itg_ctx *c, const struct ray *r)
 			}
 			break;
 		}
-		if (!ds_shade(c, &ray, n, &st[n].a, &st[n].w, &next)) {
+		if (!ds_shade(c, ray, n, &st[n].a, &st[n].w, next)) {
 			L = st[n].a;   /* the chain ends at bounce n */
 			break;
 		}

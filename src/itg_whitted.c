@@ -64,11 +64,12 @@ struct wt_hit {
 	int kids;         /* enum wt_kids */
 	uint16_t mat;
 	float F;          /* glass: Fresnel reflectance */
-	struct ray rr, rt;
+	struct ray rt;    /* WT_GLASS_BOTH: the refracted ray */
 };
 
-/* Shades the hit of ray r at bounce `depth`: h->L and what to trace next. */
-static void wt_shade(struct itg_ctx *c, const struct ray *r, int depth, struct wt_hit *h)
+/* Shades the hit of ray r at bounce `depth`: h->L and what to trace next,
+ * the reflected ray in *rr (not r). */
+static void wt_shade(struct itg_ctx *c, const struct ray *r, int depth, struct wt_hit *h, struct ray *rr)
 {
 	const struct scene *s = c->scene;
 	struct hit hit;
@@ -96,7 +97,7 @@ static void wt_shade(struct itg_ctx *c, const struct ray *r, int depth, struct w
 		if (m->kind == MAT_GLOSSY)
 			h->L = v3_add(h->L, direct_points(c, &sf, m->kd, r->time));
 		if (deeper && !v3_is_zero(m->ks)) {
-			h->rr = ray_spawn(&sf, mat_reflect(wo, sf.ns), r->time);
+			*rr = ray_spawn(&sf, mat_reflect(wo, sf.ns), r->time);
 			h->kids = WT_MIRROR;
 		}
 		return;
@@ -107,13 +108,14 @@ static void wt_shade(struct itg_ctx *c, const struct ray *r, int depth, struct w
 		float n_i = sf.front ? 1.0f : m->ior, n_t = sf.front ? m->ior : 1.0f;
 		float cos_i = fminf(1.0f, v3_dot(wo, sf.ns));
 		h->F = mat_fresnel_dielectric(cos_i, n_i, n_t);
-		h->rr = ray_spawn(&sf, mat_reflect(wo, sf.ns), r->time);
-		h->kids = WT_GLASS;
 		v3 wt;
 		if (h->F < 1.0f && mat_refract(wo, sf.ns, n_i / n_t, &wt)) {
 			h->rt = ray_spawn(&sf, wt, r->time);
 			h->kids = WT_GLASS_BOTH;
+		} else {
+			h->kids = WT_GLASS;
 		}
+		*rr = ray_spawn(&sf, mat_reflect(wo, sf.ns), r->time);
 		return;
 	}
 	}
@@ -126,7 +128,8 @@ static v3 wt_chain(struct itg_ctx *c, struct ray r, int depth)
 	v3 L = v3_splat(0.0f), beta = v3_splat(1.0f);
 	for (;; depth++) {
 		struct wt_hit h;
-		wt_shade(c, &r, depth, &h);
+		struct ray rr;
+		wt_shade(c, &r, depth, &h, &rr);
 		L = v3_add(L, v3_mul(beta, h.L));
 		if (h.kids == WT_NONE)
 			return L;
@@ -134,16 +137,16 @@ static v3 wt_chain(struct itg_ctx *c, struct ray r, int depth)
 		switch (h.kids) {
 		case WT_MIRROR:
 			beta = v3_mul(beta, ks);
-			r = h.rr;
+			r = rr;
 			break;
 		case WT_GLASS:
 			beta = v3_scale(beta, h.F);
-			r = h.rr;
+			r = rr;
 			break;
 		default:   /* WT_GLASS_BOTH */
 			if (h.F >= (1.0f - h.F) * v3_maxc(ks)) {
 				beta = v3_scale(beta, h.F);
-				r = h.rr;
+				r = rr;
 			} else {
 				beta = v3_scale(v3_mul(beta, ks), 1.0f - h.F);
 				r = h.rt;
@@ -174,15 +177,18 @@ v3 itg_whitted(struct itg_ctx *c, const struct ray *r)
 {
 	struct wt_frame *st = wt_stack;
 	const struct material *mats = c->scene->mats;
-	struct ray ray = *r;
+	/* the ray in flight at bounce n is r, a frame's rt or buf[(n - 1) & 1];
+	 * its reflected child goes to buf[n & 1] */
+	struct ray buf[2];
+	const struct ray *ray = r;
 	int n = 0;   /* frames in use: the ray in flight is at bounce n */
 	for (;;) {
 		v3 T;   /* the radiance along `ray` (the recursive form's return value) */
 		if (n == ITG_STACK) {
-			T = wt_chain(c, ray, n);
+			T = wt_chain(c, *ray, n);
 		} else {
 			struct wt_hit h;
-			wt_shade(c, &ray, n, &h);
+			wt_shade(c, ray, n, &h, &buf[n & 1]);
 			if (h.kids != WT_NONE) {
 				struct wt_frame *f = &st[n];
 				f->L = h.L;
@@ -191,7 +197,7 @@ v3 itg_whitted(struct itg_ctx *c, const struct ray *r)
 				f->kids = (uint16_t)h.kids;
 				if (h.kids == WT_GLASS_BOTH)
 					f->rt = h.rt;
-				ray = h.rr;
+				ray = &buf[n & 1];
 				n++;
 				continue;
 			}
@@ -209,7 +215,7 @@ v3 itg_whitted(struct itg_ctx *c, const struct ray *r)
 				/* the reflected child is done: trace the refracted one */
 				f->L = v3_add(f->L, v3_scale(T, f->F));
 				f->kids = WT_REFRACTING;
-				ray = f->rt;
+				ray = &f->rt;
 				break;
 			} else if (f->kids == WT_GLASS) {
 				T = v3_add(f->L, v3_scale(T, f->F));
