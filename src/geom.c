@@ -7,26 +7,44 @@ static v3 tri_normal(const struct scene *s, uint32_t k)
 	return v3_cross(v3_sub(s->pos[t[1]], s->pos[t[0]]), v3_sub(s->pos[t[2]], s->pos[t[0]]));
 }
 
+/* The hit point is computed from the primitive, not as o + t d, whose error
+ * grows with |o| and t: from the barycentrics on a triangle (an affine
+ * combination of the vertices, off their plane by ulps of the vertices) and
+ * reprojected onto a sphere or a disk's plane, the forms Waechter and Binder
+ * (Ray Tracing Gems ch. 6) and pbrt-v4 (section 6.8) assume: then its error
+ * is set by the primitive's own magnitudes, which err bounds. */
 void geom_surface(const struct scene *s, const struct ray *r, const struct hit *h, struct surf *out)
 {
-	out->p = v3_madd(r->o, r->d, h->t);
 	out->prim = h->prim;
 	if (h->prim & PRIM_SHAPE) {
 		const struct shape *sh = &s->shapes[h->prim & ~PRIM_SHAPE];
+		v3 c = geom_shape_centre(sh, r->time);
+		v3 p = v3_madd(r->o, r->d, h->t);
 		out->mat = sh->mat;
-		if (sh->kind == SHAPE_DISK)
+		if (sh->kind == SHAPE_DISK) {
 			out->ng = sh->n;
-		else
-			out->ng = v3_norm(v3_sub(out->p, geom_shape_centre(sh, r->time)));
+			p = v3_madd(p, sh->n, -v3_dot(v3_sub(p, c), sh->n));
+		} else {
+			v3 v = v3_sub(p, c);
+			float l = v3_len(v);
+			out->ng = l > 0.0f ? v3_scale(v, 1.0f / l) : v3_neg(r->d);
+			p = v3_madd(c, out->ng, sh->r);
+		}
+		out->p = p;
+		out->err = geom_err(geom_shape_scale(sh, c));
 		out->ns = out->ng;
 	} else {
 		uint32_t k = h->prim;
+		const uint32_t *t = s->tri + 3 * k;
+		v3 p0 = s->pos[t[0]], p1 = s->pos[t[1]], p2 = s->pos[t[2]];
+		float w = 1.0f - h->u - h->v;
+		out->p = v3_add(v3_scale(p0, w), v3_add(v3_scale(p1, h->u), v3_scale(p2, h->v)));
+		out->err = geom_err(geom_tri_scale(p0, p1, p2));
 		out->mat = s->tri_mat[k];
 		out->ng = v3_norm(tri_normal(s, k));
 		out->ns = out->ng;
 		if (s->tri_nrm && s->tri_nrm[3 * k] != PRIM_NONE) {
 			const uint32_t *n = s->tri_nrm + 3 * k;
-			float w = 1.0f - h->u - h->v;
 			v3 ns = v3_add(v3_scale(s->nrm[n[0]], w),
 				       v3_add(v3_scale(s->nrm[n[1]], h->u), v3_scale(s->nrm[n[2]], h->v)));
 			float l = v3_len(ns);

@@ -45,9 +45,24 @@ static inline v3 geom_shape_centre(const struct shape *s, float time)
 	return v3_madd(s->c, s->vel, time);
 }
 
-/* Sphere or disk; returns 1 and the nearest t in [tmin, tmax]. The sphere
- * test uses the numerically careful form (Haines et al., Ray Tracing Gems
- * ch. 7): b' = -d.f, discriminant from |f - (f.d)d|^2. */
+/* Sphere or disk; returns 1 and the nearest t in [tmin, tmax].
+ *
+ * The sphere test is the one of Haines, Guenther and Akenine-Moeller 2019
+ * ("Precision Improvements for Ray/Sphere Intersection", Ray Tracing Gems
+ * ch. 7), in float. With f = o - c, the textbook discriminant b^2 - a c
+ * subtracts two numbers of size |f|^2 that agree in most of their digits
+ * when the sphere is small and far; here it is r^2 - |l|^2 with l = f -
+ * (f.d/d.d) d the perpendicular from the centre to the line, which keeps
+ * them. The root -b +- sqrt(..) that would cancel is never formed: q = b +
+ * sign(b) sqrt(a disc) is a sum of like signs, one root is q/a and the other
+ * c/q (c = |f|^2 - r^2). tests/test_geom.c holds it to a long-double
+ * reference for radii 1e-3..1e6 and distances up to 1e6: it disagrees on
+ * hit or miss only for rays that pass within 8 float ulps of the scale of
+ * the inputs of grazing, and its t is within 16 such ulps elsewhere.
+ *
+ * What float cannot do is tell which side of the surface a point within
+ * those ulps lies on (f = o - c alone rounds to ulps of |c|): spawned rays
+ * clear that distance, the err of struct surf (ray.h). */
 static inline int geom_shape(const struct ray *r, const struct shape *s, float *t)
 {
 	v3 c = geom_shape_centre(s, r->time);
@@ -80,9 +95,33 @@ static inline int geom_shape(const struct ray *r, const struct shape *s, float *
 	return 0;
 }
 
+/* Largest coordinate magnitude of a. */
+static inline float geom_absmax(v3 a) { return fmaxf(fabsf(a.x), fmaxf(fabsf(a.y), fabsf(a.z))); }
+
+/* How far a point computed from a primitive whose coordinates reach
+ * magnitude m may lie off its true surface, as the intersection tests see
+ * it from an origin there: GEOM_ERR_ULPS float ulps (2^-24 relative) of m.
+ * Every test (Moller-Trumbore, watertight, the sphere and disk tests) forms
+ * differences such as o - p0 or o - c whose rounding is an ulp of m,
+ * however small |p| is: a hit near the origin on a triangle with vertices
+ * at 1e5, or on the near side of a sphere of radius 1e5 centred at 1e5, is
+ * as uncertain as the vertices. The constant is measured by
+ * tests/test_geom.c (self-hits of spawned rays over scales 1e-3..1e6): no
+ * self-hit at a quarter of it. */
+#define GEOM_ERR_ULPS 32.0f
+static inline float geom_err(float m) { return GEOM_ERR_ULPS * 0x1p-24f * m; }
+
+/* Error scale (geom_err's m) of shape s at centre c; of triangle p0 p1 p2. */
+static inline float geom_shape_scale(const struct shape *s, v3 c) { return geom_absmax(c) + s->r; }
+static inline float geom_tri_scale(v3 p0, v3 p1, v3 p2)
+{
+	return fmaxf(geom_absmax(p0), fmaxf(geom_absmax(p1), geom_absmax(p2)));
+}
+
 /* What shading needs at a hit. */
 struct surf {
-	v3 p;                  /* hit point */
+	v3 p;                  /* hit point, on the surface to within err */
+	float err;             /* geom_err of the primitive: the distance a spawned ray must clear */
 	v3 ng;                 /* unit geometric normal, facing the incoming ray */
 	v3 ns;                 /* unit shading normal, same hemisphere as ng */
 	int front;             /* 1 when the ray hit the primitive's front (outward) face */

@@ -38,7 +38,7 @@ static v3 direct(struct itg_ctx *c, const struct surf *sf, const struct material
 		v3 f = mat_eval_lobes(m, MAT_LOBE_DIFFUSE, wo, ls.wi, sf->ns);
 		if (v3_is_zero(f))
 			continue;
-		struct ray sh = ray_spawn_to(sf, ls.p, time);
+		struct ray sh = itg_shadow_ray(sf, &ls, time);
 		if (itg_occluded(c, &sh))
 			continue;
 		L = v3_add(L, v3_scale(v3_mul(f, ls.L), cs / (ls.pdf * pmf)));

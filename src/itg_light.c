@@ -170,6 +170,7 @@ void itg_light_particle(struct itg_ctx *c, struct film *f)
 		em.p = v3_add(v3_madd(centre, w, R), v3_add(v3_scale(tt, R * r * cosf(a)), v3_scale(bb, R * r * sinf(a))));
 		em.d = v3_neg(w);
 		em.n = em.d;
+		em.err = 0.0f;
 		em.Le = s->env;
 		em.pdf_pos = 1.0f / (GL_PI * R * R);
 		em.pdf_dir = 0.25f * GL_INV_PI;
@@ -189,6 +190,7 @@ void itg_light_particle(struct itg_ctx *c, struct film *f)
 	/* a surface record for the light point, so spawning offsets it the same way */
 	struct surf sf;
 	sf.p = em.p;
+	sf.err = em.err;
 	sf.ng = sf.ns = em.n;
 	sf.front = 1;
 	sf.mat = 0;

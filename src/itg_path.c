@@ -94,7 +94,7 @@ static void nee(struct itg_ctx *c, struct path *p, int i, struct shadow_queue *q
 		float w = ls.delta ? 1.0f : itg_power(pl, mat_pdf(m, wo, ls.wi, sf->ns));
 		if (q->n == SHADOW_QUEUE)
 			shadow_flush(c, p, q);
-		q->r[q->n] = ray_spawn_to(sf, ls.p, time);
+		q->r[q->n] = itg_shadow_ray(sf, &ls, time);
 		q->term[q->n] = v3_scale(v3_mul(f, ls.L), cs * w / pl);
 		q->path[q->n] = (uint16_t)i;
 		q->n++;

@@ -16,6 +16,13 @@ static inline v3 itg_emitted(const struct material *m, const struct surf *sf)
 	return (sf->front || m->twosided) ? m->ke : v3_splat(0.0f);
 }
 
+/* The shadow ray from sf to light sample ls: to a point light's position,
+ * or to an area light's point offset off that light by its own error. */
+static inline struct ray itg_shadow_ray(const struct surf *sf, const struct light_sample *ls, float time)
+{
+	return ls->delta ? ray_spawn_to(sf, ls->p, time) : ray_spawn_to_surface(sf, ls->p, ls->n, ls->err, time);
+}
+
 /* The lights next-event estimation visits: all of them (pmf 1), or the one
  * the selection strategy picks with u (pmf its probability). [k0, k1). */
 static inline void itg_light_range(const struct itg_ctx *c, float u, uint32_t *k0, uint32_t *k1, float *pmf)

@@ -187,7 +187,7 @@ static void disk_point(float u1, float u2, float *x, float *y)
 
 /* A point of l by area: position, outward/front normal, area. */
 static void area_point(const struct scene *s, const struct light *l, float time, float u1, float u2, v3 *p,
-		       v3 *n)
+		       v3 *n, float *err)
 {
 	if (l->kind == LIGHT_TRI) {
 		const uint32_t *t = s->tri + 3 * l->index;
@@ -195,10 +195,12 @@ static void area_point(const struct scene *s, const struct light *l, float time,
 		float su = sqrtf(u1), b1 = 1.0f - su, b2 = u2 * su;
 		*p = v3_add(p0, v3_add(v3_scale(v3_sub(p1, p0), b1), v3_scale(v3_sub(p2, p0), b2)));
 		*n = v3_norm(v3_cross(v3_sub(p1, p0), v3_sub(p2, p0)));
+		*err = geom_err(geom_tri_scale(p0, p1, p2));
 		return;
 	}
 	const struct shape *sh = &s->shapes[l->index];
 	v3 c = geom_shape_centre(sh, time);
+	*err = geom_err(geom_shape_scale(sh, c));
 	if (sh->kind == SHAPE_DISK) {
 		v3 tt, bb;
 		float x, y;
@@ -224,6 +226,7 @@ int light_sample(const struct scene *s, const struct light *l, v3 x, float time,
 		out->dist = sqrtf(d2);
 		out->wi = v3_scale(d, 1.0f / out->dist);
 		out->p = l->p;
+		out->err = 0.0f;
 		out->n = v3_neg(out->wi);
 		out->L = v3_scale(l->intensity, 1.0f / d2);
 		out->pdf = 1.0f;
@@ -248,20 +251,31 @@ int light_sample(const struct scene *s, const struct light *l, v3 x, float time,
 			v3_basis(ax, &tt, &bb);
 			float phi = 2.0f * GL_PI * u2;
 			v3 w = v3_norm(v3_add(v3_scale(ax, ct), v3_add(v3_scale(tt, st * cosf(phi)), v3_scale(bb, st * sinf(phi)))));
-			/* nearest intersection with the sphere along w */
-			float b = dist_c * ct, disc = r2 - dc2 * st * st;
-			float t = b - sqrtf(fmaxf(0.0f, disc));
+			/* nearest intersection with the sphere along w, without
+			 * cancellation (Haines et al., Ray Tracing Gems ch. 7): the
+			 * discriminant r^2 - dc2 st^2 = dc2 (sin2max - st^2) with
+			 * sin2max = one_m (2 - one_m) and st^2 = omc (2 - omc), a
+			 * difference of squares taken apart, then the near root
+			 * (dc2 - r2) / (b + sqrt(disc)) rather than b - sqrt(disc),
+			 * and the point reprojected onto the sphere */
+			float b = dist_c * ct;
+			float disc = dc2 * (one_m - omc) * (2.0f - one_m - omc);
+			float t = (dc2 - r2) / (b + sqrtf(fmaxf(0.0f, disc)));
+			v3 q = v3_sub(v3_madd(x, w, t), c);
+			float ql = v3_len(q);
+			out->n = ql > 0.0f ? v3_scale(q, 1.0f / ql) : v3_neg(w);
+			out->p = v3_madd(c, out->n, sh->r);
+			out->err = geom_err(geom_shape_scale(sh, c));
 			out->wi = w;
 			out->dist = t;
-			out->p = v3_madd(x, w, t);
-			out->n = v3_norm(v3_sub(out->p, c));
 			out->L = l->radiance;
 			out->pdf = 1.0f / (2.0f * GL_PI * one_m);
 			return out->pdf > 0.0f && isfinite(out->pdf);
 		}
 	}
 	v3 p, n;
-	area_point(s, l, time, u1, u2, &p, &n);
+	float err;
+	area_point(s, l, time, u1, u2, &p, &n, &err);
 	v3 d = v3_sub(p, x);
 	float d2 = v3_dot(d, d);
 	if (!(d2 > 0.0f))
@@ -281,6 +295,7 @@ int light_sample(const struct scene *s, const struct light *l, v3 x, float time,
 	out->dist = dist;
 	out->p = p;
 	out->n = n;
+	out->err = err;
 	out->L = l->radiance;
 	out->pdf = d2 / (light_area(s, l) * cl);
 	return 1;
@@ -313,6 +328,7 @@ int light_emit(const struct scene *s, const struct light *l, float time, float u
 	if (l->kind == LIGHT_POINT) {
 		float z = 1.0f - 2.0f * u3, sr = sqrtf(fmaxf(0.0f, 1.0f - z * z)), phi = 2.0f * GL_PI * u4;
 		out->p = l->p;
+		out->err = 0.0f;
 		out->d = v3_make(sr * cosf(phi), sr * sinf(phi), z);
 		out->n = out->d;
 		out->Le = l->intensity;
@@ -322,7 +338,8 @@ int light_emit(const struct scene *s, const struct light *l, float time, float u
 		return 1;
 	}
 	v3 p, n;
-	area_point(s, l, time, u1, u2, &p, &n);
+	float err;
+	area_point(s, l, time, u1, u2, &p, &n, &err);
 	float pside = 1.0f;
 	if (light_twosided(s, l)) {
 		/* either face with probability 1/2: u3 is reused for the direction */
@@ -345,6 +362,7 @@ int light_emit(const struct scene *s, const struct light *l, float time, float u
 	if (z <= 0.0f)
 		return 0;
 	out->p = p;
+	out->err = err;
 	out->n = n;
 	out->d = v3_norm(v3_add(v3_scale(n, z), v3_add(v3_scale(tt, x), v3_scale(bb, y))));
 	out->Le = l->radiance;

@@ -67,6 +67,7 @@ struct light_sample {
 	v3 wi;                 /* unit direction from x to the light point */
 	float dist;            /* distance to it */
 	v3 p, n;               /* the light point and its normal (facing x for two-sided faces) */
+	float err;             /* p is on the light to within this (geom_err; 0 for a point light) */
 	v3 L;                  /* radiance arriving at x (point light: I / d^2) */
 	float pdf;             /* solid angle at x (point light: 1) */
 	int delta;             /* point light */
@@ -82,6 +83,7 @@ float light_pdf(const struct scene *s, const struct light *l, v3 x, v3 y, v3 ny,
 
 struct light_emit {
 	v3 p, n;               /* start point and the normal of the emitting face */
+	float err;             /* p is on the light to within this (geom_err; 0 for a point light) */
 	v3 d;                  /* direction */
 	v3 Le;                 /* radiance along d (point light: intensity) */
 	float pdf_pos;         /* area density of p (point light: 1) */
