@@ -108,7 +108,9 @@ static inline float geom_absmax(v3 a) { return fmaxf(fabsf(a.x), fmaxf(fabsf(a.y
  * as uncertain as the vertices. The constant is measured by
  * tests/test_geom.c (self-hits of spawned rays over scales 1e-3..1e6): no
  * self-hit at a quarter of it. */
+#ifndef GEOM_ERR_ULPS
 #define GEOM_ERR_ULPS 32.0f
+#endif
 static inline float geom_err(float m) { return GEOM_ERR_ULPS * 0x1p-24f * m; }
 
 /* Error scale (geom_err's m) of shape s at centre c; of triangle p0 p1 p2. */

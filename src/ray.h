@@ -21,11 +21,13 @@
  * covers the rounding of that move and of the point itself.
  *
  * Shadow rays end short of their target the same way: a point on a surface
- * (an area light's sample) moves towards the origin by its own err, and
- * tmax drops RAY_TMAX_ULPS ulps of the length for the rounding of t, a
- * float-precision margin that does not grow with the scene (it was 1e-4 of
- * the length: occluders within 1e-4 d of a light were ignored, 10 units
- * for a light 1e5 away). */
+ * (an area light's sample) moves towards the origin by its own err (or by
+ * the err of the origin's magnitude, which the test rounds with), and
+ * tmax drops RAY_TMAX_ULPS ulps of the length (over the cosine at the
+ * target) for the rounding of t: a float-precision margin, where it was 1e-4
+ * of the length whatever the angle, so that occluders within 1e-4 d of a
+ * light were ignored (10 units for a light 1e5 away), while a light seen at
+ * a grazing angle from far could still occlude itself. */
 #ifndef GLINT_RAY_H
 #define GLINT_RAY_H
 
@@ -33,10 +35,13 @@
 #include "vec.h"
 #include "geom.h"
 
+#ifndef RAY_ULPS
 #define RAY_ULPS      16.0f        /* integer-space step, ulps times the normal's component */
+#endif
 #define RAY_FLOOR_AT  0x1p-100f    /* below this magnitude the step is absolute... */
 #define RAY_FLOOR     0x1p-100f    /* ...and this long (times the normal's component) */
-#define RAY_TMAX_ULPS 16.0f        /* a shadow ray stops this many ulps of its length short */
+#define RAY_TMAX_ULPS 64.0f        /* a shadow ray stops this many ulps of its length short... */
+#define RAY_COS_MIN   0x1p-10f     /* ...over the cosine at its end, at most 2^10 */
 
 /* x moved by RAY_ULPS * n ulps (n in [-1, 1]) towards the sign of n. */
 static inline float ray_nudge(float x, float n)
@@ -77,16 +82,20 @@ static inline struct ray ray_spawn(const struct surf *sf, v3 d, float time)
 	return r;
 }
 
-/* A shadow ray from origin o to q, stopping short by the rounding of t. */
-static inline struct ray ray_between(v3 o, v3 q, float time)
+/* A shadow ray from origin o to q, stopping short by the rounding of t:
+ * RAY_TMAX_ULPS ulps of the length, over the cosine at a surface at q (a
+ * test's t error grows as 1/cos there: its determinant is proportional to
+ * the cosine), which is 1 for a point in free space. */
+static inline struct ray ray_between(v3 o, v3 q, v3 nq, float time)
 {
 	v3 d = v3_sub(q, o);
 	float len = v3_len(d);
 	struct ray r;
 	r.o = o;
 	r.d = v3_scale(d, 1.0f / len);
+	float cq = v3_is_zero(nq) ? 1.0f : fmaxf(fabsf(v3_dot(nq, r.d)), RAY_COS_MIN);
 	r.tmin = 0.0f;
-	r.tmax = len * (1.0f - RAY_TMAX_ULPS * 0x1p-24f);
+	r.tmax = len * (1.0f - RAY_TMAX_ULPS * 0x1p-24f / cq);
 	r.time = time;
 	return r;
 }
@@ -94,15 +103,18 @@ static inline struct ray ray_between(v3 o, v3 q, float time)
 /* A shadow ray from sf towards q in free space (a point light, a lens point). */
 static inline struct ray ray_spawn_to(const struct surf *sf, v3 q, float time)
 {
-	return ray_between(ray_offset(sf, v3_sub(q, sf->p)), q, time);
+	return ray_between(ray_offset(sf, v3_sub(q, sf->p)), q, v3_splat(0.0f), time);
 }
 
-/* A shadow ray from sf towards q on a surface (normal nq, error qerr: an
- * area light's point), offset at both ends. */
+/* A shadow ray from sf towards q on a surface (unit normal nq, error qerr:
+ * an area light's point), offset at both ends. */
 static inline struct ray ray_spawn_to_surface(const struct surf *sf, v3 q, v3 nq, float qerr, float time)
 {
 	v3 o = ray_offset(sf, v3_sub(q, sf->p));
-	return ray_between(o, ray_offset_point(q, nq, qerr, v3_sub(o, q)), time);
+	/* a test from o rounds o - p0 (or o - c) to ulps of |o|: that too
+	 * misplaces the light's surface as the ray sees it */
+	float e = fmaxf(qerr, geom_err(geom_absmax(o)));
+	return ray_between(o, ray_offset_point(q, nq, e, v3_sub(o, q)), nq, time);
 }
 
 #endif
