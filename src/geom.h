@@ -109,15 +109,26 @@ static inline float geom_absmax(v3 a) { return fmaxf(fabsf(a.x), fmaxf(fabsf(a.y
  * tests/test_geom.c (self-hits of spawned rays over scales 1e-3..1e6): no
  * self-hit at a quarter of it. */
 #ifndef GEOM_ERR_ULPS
-#define GEOM_ERR_ULPS 32.0f
+#define GEOM_ERR_ULPS 16.0f
 #endif
 static inline float geom_err(float m) { return GEOM_ERR_ULPS * 0x1p-24f * m; }
 
-/* Error scale (geom_err's m) of shape s at centre c; of triangle p0 p1 p2. */
+/* Error scale (geom_err's m) of shape s at centre c; of triangle p0 p1 p2:
+ * its largest coordinate times its conditioning, 1 / sin of its sharpest
+ * angle (the tests divide by a determinant proportional to |e1 x e2|, so a
+ * sliver's t error grows as the product of its long edges over that:
+ * tests/test_precision.c met a sliver of 1 / sin = 495 that found itself
+ * again at 2 ulps of its magnitude). */
 static inline float geom_shape_scale(const struct shape *s, v3 c) { return geom_absmax(c) + s->r; }
 static inline float geom_tri_scale(v3 p0, v3 p1, v3 p2)
 {
-	return fmaxf(geom_absmax(p0), fmaxf(geom_absmax(p1), geom_absmax(p2)));
+	v3 e1 = v3_sub(p1, p0), e2 = v3_sub(p2, p0), e3 = v3_sub(p2, p1);
+	float a = v3_dot(e1, e1), b = v3_dot(e2, e2), c = v3_dot(e3, e3);
+	/* the two longest edges meet at the sharpest angle */
+	float lo = fminf(a, fminf(b, c)), prod = a * b * c / lo;
+	float cr = v3_len(v3_cross(e1, e2));
+	float cond = cr > 0.0f ? fmaxf(1.0f, sqrtf(prod) / cr) : 1.0f;
+	return cond * fmaxf(geom_absmax(p0), fmaxf(geom_absmax(p1), geom_absmax(p2)));
 }
 
 /* What shading needs at a hit. */

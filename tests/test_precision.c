@@ -191,6 +191,14 @@ static int one_hit(int kind, const struct ray *r, float *t)
 	return a || b;
 }
 
+/* |e1| |e2| / |e1 x e2|: 1 / sin of the angle at p0; how much a test's t
+ * error grows on a sliver. */
+static float tri_cond(void)
+{
+	v3 e1 = v3_sub(one.pos[1], one.pos[0]), e2 = v3_sub(one.pos[2], one.pos[0]);
+	return v3_len(e1) * v3_len(e2) / v3_len(v3_cross(e1, e2));
+}
+
 /* A spawned ray self-intersects when its origin is on the wrong side of the
  * surface it leaves, or when the float test finds that surface nearer than
  * half the true distance (planes: at all; the far side of a sphere from
@@ -226,11 +234,29 @@ static void self_intersection(int trials, int no_err, int *bad, int *rays)
 			if (size < 1e-4f * geom_absmax(centre))
 				continue;   /* fewer than ~2000 ulps across: below float's resolution */
 			one_make(kind, centre, size);
-			/* the sphere's own wall case: its surface through the origin */
-			if (kind == K_SPHERE && rnd() < 0.2f)
-				one.sh[0].c = v3_scale(rnd_dir(), size);
+			/* the wall case, a third of the time: the hit near the origin,
+			 * far closer to it than the primitive's own magnitudes (the
+			 * near side of a sphere centred at r n, a triangle or disk
+			 * around the origin at 1e3 of its size) */
+			int wall = kind != K_DISK ? rnd() < 0.33f : 0;
+			float near = size * rnd_log(-6, -1);
 			v3 aim;
-			if (kind == K_TRI) {
+			if (wall && kind == K_SPHERE) {
+				v3 n = rnd_dir(), w = rnd_dir();
+				one.sh[0].c = v3_scale(n, size);
+				aim = v3_madd(one.sh[0].c, v3_norm(v3_madd(v3_neg(n), v3_norm(v3_madd(w, n, -v3_dot(w, n))),
+									   near / size)), size);
+			} else if (wall) {
+				one_make(K_TRI, v3_scale(rnd_dir(), 0.1f * size), size);
+				float b1 = rnd(), b2 = rnd();
+				if (b1 + b2 > 1) { b1 = 1 - b1; b2 = 1 - b2; }
+				v3 e1 = v3_sub(one.pos[1], one.pos[0]), e2 = v3_sub(one.pos[2], one.pos[0]);
+				/* the point of the plane nearest the origin, moved a little */
+				v3 nn = v3_norm(v3_cross(e1, e2));
+				v3 o0 = v3_scale(nn, v3_dot(one.pos[0], nn));
+				aim = v3_add(o0, v3_scale(v3_sub(v3_add(v3_scale(e1, b1), v3_scale(e2, b2)),
+								 v3_scale(v3_add(e1, e2), 1.0f / 3)), near / size));
+			} else if (kind == K_TRI) {
 				float b1 = rnd(), b2 = rnd();
 				if (b1 + b2 > 1) { b1 = 1 - b1; b2 = 1 - b2; }
 				aim = v3_add(one.pos[0], v3_add(v3_scale(v3_sub(one.pos[1], one.pos[0]), b1),
@@ -241,6 +267,8 @@ static void self_intersection(int trials, int no_err, int *bad, int *rays)
 			} else {
 				aim = v3_madd(one.sh[0].c, rnd_dir(), 0.9f * size);
 			}
+			if (wall)
+				size = near;   /* the camera as close as the hit is to the origin */
 			v3 from = v3_madd(aim, rnd_dir(), size * rnd_log(-2, 3));
 			struct ray r = { from, 0.0f, v3_norm(v3_sub(aim, from)), GL_INF, 0.0f };
 			struct hit h;
@@ -255,8 +283,18 @@ static void self_intersection(int trials, int no_err, int *bad, int *rays)
 				if (j == 0)   /* grazing */
 					d = v3_norm(v3_madd(d, sf.ng, -v3_dot(d, sf.ng) * (1.0f - 1e-3f)));
 				rays[kind]++;
-				if (self_hit(kind, &sf, d))
+				if (self_hit(kind, &sf, d)) {
 					bad[kind]++;
+					if (getenv("DBG") && !no_err) {
+						struct ray rr = ray_spawn(&sf, d, 0.0f);
+						float tt = -1;
+						int hh = one_hit(kind, &rr, &tt);
+						v3 nn = v3_dot(d, sf.ng) >= 0.0f ? sf.ng : v3_neg(sf.ng);
+						printf("DBG %s wall %d size %g p %g %g %g |v| %g err %g d.n %g side %Lg hit %d t %g cond %g\n",
+						       kind_name[kind], wall, size, sf.p.x, sf.p.y, sf.p.z, geom_tri_scale(one.pos[0], one.pos[1], one.pos[2]),
+						       sf.err, v3_dot(d, sf.ng), side(kind, rr.o, nn), hh, tt, tri_cond());
+					}
+				}
 			}
 		}
 	}
@@ -276,14 +314,6 @@ static void spawned_rays(int trials)
 			bad[kind], n[kind]);
 	}
 	T_CHECK(bare[K_SPHERE] > 0, "a big sphere needs the err term: the bare step should fail there");
-}
-
-/* |e1| |e2| / |e1 x e2|: 1 / sin of the angle at p0; how much a test's t
- * error grows on a sliver. */
-static float tri_cond(void)
-{
-	v3 e1 = v3_sub(one.pos[1], one.pos[0]), e2 = v3_sub(one.pos[2], one.pos[0]);
-	return v3_len(e1) * v3_len(e2) / v3_len(v3_cross(e1, e2));
 }
 
 /* Shadow rays to a point on an area light (the far end of ray_spawn_to_surface)
