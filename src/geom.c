@@ -7,6 +7,38 @@ static v3 tri_normal(const struct scene *s, uint32_t k)
 	return v3_cross(v3_sub(s->pos[t[1]], s->pos[t[0]]), v3_sub(s->pos[t[2]], s->pos[t[0]]));
 }
 
+/* Barycentrics (b0, b1, b2) of a hit moved, when it lies within err of an
+ * edge, to err inside the triangle (twice its area: a2). A hit that close to
+ * an edge may be computed on the far side of a wall meeting the triangle
+ * there (a concave corner: the point of a floor by a wall, rounded to just
+ * behind the wall), and no offset along this triangle's normal brings it
+ * back: tests/test_corner.c counted 850 of 24k rays spawned near the edges
+ * of a closed room escaping it before this. The distance to the edge
+ * opposite vertex i is b_i a2 / |edge i|; the point goes into the triangle
+ * inset by err, the same map for all three, and a triangle narrower than
+ * that takes its centroid. Hits further in keep their bits. */
+static void tri_inset(v3 p0, v3 p1, v3 p2, float a2, float err, float *b0, float *b1, float *b2)
+{
+	if (!(a2 > 0.0f))
+		return;
+	float k = err / a2;
+	float d0 = k * v3_len(v3_sub(p2, p1)), d1 = k * v3_len(v3_sub(p2, p0)), d2 = k * v3_len(v3_sub(p1, p0));
+	if (*b0 >= d0 && *b1 >= d1 && *b2 >= d2)
+		return;
+	float dsum = d0 + d1 + d2;
+	if (dsum >= 1.0f) {
+		*b0 = *b1 = *b2 = 1.0f / 3.0f;
+		return;
+	}
+	float s0 = fmaxf(*b0 - d0, 0.0f), s1 = fmaxf(*b1 - d1, 0.0f), s2 = fmaxf(*b2 - d2, 0.0f);
+	float ssum = s0 + s1 + s2, f = ssum > 0.0f ? (1.0f - dsum) / ssum : 0.0f;
+	if (!(ssum > 0.0f))
+		s0 = s1 = s2 = f = (1.0f - dsum) / 3.0f, f = 1.0f;
+	*b0 = d0 + s0 * f;
+	*b1 = d1 + s1 * f;
+	*b2 = d2 + s2 * f;
+}
+
 /* The hit point is computed from the primitive, not as o + t d, whose error
  * grows with |o| and t: from the barycentrics on a triangle (an affine
  * combination of the vertices, off their plane by ulps of the vertices) and
@@ -37,16 +69,18 @@ void geom_surface(const struct scene *s, const struct ray *r, const struct hit *
 		uint32_t k = h->prim;
 		const uint32_t *t = s->tri + 3 * k;
 		v3 p0 = s->pos[t[0]], p1 = s->pos[t[1]], p2 = s->pos[t[2]];
-		float w = 1.0f - h->u - h->v;
-		out->p = v3_add(v3_scale(p0, w), v3_add(v3_scale(p1, h->u), v3_scale(p2, h->v)));
+		v3 n = tri_normal(s, k);
+		float w = 1.0f - h->u - h->v, b1 = h->u, b2 = h->v;
 		out->err = geom_err(geom_tri_scale(p0, p1, p2));
+		tri_inset(p0, p1, p2, v3_len(n), out->err, &w, &b1, &b2);
+		out->p = v3_add(v3_scale(p0, w), v3_add(v3_scale(p1, b1), v3_scale(p2, b2)));
 		out->mat = s->tri_mat[k];
-		out->ng = v3_norm(tri_normal(s, k));
+		out->ng = v3_norm(n);
 		out->ns = out->ng;
 		if (s->tri_nrm && s->tri_nrm[3 * k] != PRIM_NONE) {
-			const uint32_t *n = s->tri_nrm + 3 * k;
-			v3 ns = v3_add(v3_scale(s->nrm[n[0]], w),
-				       v3_add(v3_scale(s->nrm[n[1]], h->u), v3_scale(s->nrm[n[2]], h->v)));
+			const uint32_t *nk = s->tri_nrm + 3 * k;
+			v3 ns = v3_add(v3_scale(s->nrm[nk[0]], 1.0f - h->u - h->v),
+				       v3_add(v3_scale(s->nrm[nk[1]], h->u), v3_scale(s->nrm[nk[2]], h->v)));
 			float l = v3_len(ns);
 			if (l > 0.0f) {
 				ns = v3_scale(ns, 1.0f / l);

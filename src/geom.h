@@ -105,9 +105,11 @@ static inline float geom_absmax(v3 a) { return fmaxf(fabsf(a.x), fmaxf(fabsf(a.y
  * differences such as o - p0 or o - c whose rounding is an ulp of m,
  * however small |p| is: a hit near the origin on a triangle with vertices
  * at 1e5, or on the near side of a sphere of radius 1e5 centred at 1e5, is
- * as uncertain as the vertices. The constant is measured by
- * tests/test_geom.c (self-hits of spawned rays over scales 1e-3..1e6): no
- * self-hit at a quarter of it. */
+ * as uncertain as the vertices. Its own rounding is a few ulps (the
+ * barycentric sum, o - c, |f|^2 - r^2); 16 leaves a margin of 3 to 4 over
+ * that. tests/test_precision.c (spawned rays off primitives of size 1e-3..1e6
+ * up to 1e6 from the origin, hits near the origin on primitives far larger)
+ * finds no self-hit down to 0.25 ulps, and hundreds with none at all. */
 #ifndef GEOM_ERR_ULPS
 #define GEOM_ERR_ULPS 16.0f
 #endif
