@@ -87,9 +87,9 @@ static void sphere_reference(int n)
 		v3 d = v3_norm(v3_sub(v3_add(c, v3_scale(rnd_dir(), 1.5f * r * rnd())), o));
 		struct shape sp = { SHAPE_SPHERE, 0, c, r, { 0, 0, 0 }, { 0, 0, 0 } };
 		struct ray ry = { o, 0.0f, d, GL_INF, 0.0f };
-		float t, tn;
+		float t = 0.0f, tn = 0.0f;
 		int hf = geom_shape(&ry, &sp, &t), hn = naive_sphere(&ry, c, r, &tn);
-		ld tr, miss;
+		ld tr = 0, miss = 0;
 		int hr = ref_sphere(o, d, c, r, &tr, &miss);
 		ld scale = (ld)geom_absmax(o) + geom_absmax(c) + r + dist;
 		int clear = fabsl(miss) > 8 * EPS * scale;   /* not grazing to within 8 ulps */
@@ -209,12 +209,12 @@ static int self_hit(int kind, const struct surf *sf, v3 d)
 	v3 n = v3_dot(d, sf->ng) >= 0.0f ? sf->ng : v3_neg(sf->ng);
 	if (!(side(kind, r.o, n) > 0))
 		return 1;
-	float t;
+	float t = 0.0f;
 	if (!one_hit(kind, &r, &t))
 		return 0;
 	if (kind != K_SPHERE)
 		return 1;
-	ld tr, miss;
+	ld tr = 0, miss = 0;
 	if (!ref_sphere(r.o, r.d, one.sh[0].c, one.sh[0].r, &tr, &miss))
 		return 1;
 	return (ld)t < 0.5L * tr;
@@ -351,7 +351,7 @@ static void shadow_ends(int trials)
 			if (v3_len(v3_sub(lt.p, from)) < 128 * (x.err + lt.err))
 				continue;   /* closer to the light than float can place either */
 			struct ray sh = ray_spawn_to_surface(&x, lt.p, lt.ng, lt.err, 0.0f);
-			float t;
+			float t = 0.0f;
 			n++;
 			if (one_hit(kind, &sh, &t))
 				self++;
