@@ -15,8 +15,10 @@ static v3 tri_normal(const struct scene *s, uint32_t k)
  * back: tests/test_corner.c counted 850 of 24k rays spawned near the edges
  * of a closed room escaping it before this. The distance to the edge
  * opposite vertex i is b_i a2 / |edge i|; the point goes into the triangle
- * inset by err, the same map for all three, and a triangle narrower than
- * that takes its centroid. Hits further in keep their bits. */
+ * inset by err, the same map for all three: across the edge by err, along
+ * it by a fraction of that. A triangle too narrow for that (sum of the
+ * insets over half the triangle: 295 of sponza's 66k slivers, 0.2 % of
+ * its area) keeps its points, and hits further in keep their bits. */
 static void tri_inset(v3 p0, v3 p1, v3 p2, float a2, float err, float *b0, float *b1, float *b2)
 {
 	if (!(a2 > 0.0f))
@@ -26,10 +28,8 @@ static void tri_inset(v3 p0, v3 p1, v3 p2, float a2, float err, float *b0, float
 	if (*b0 >= d0 && *b1 >= d1 && *b2 >= d2)
 		return;
 	float dsum = d0 + d1 + d2;
-	if (dsum >= 1.0f) {
-		*b0 = *b1 = *b2 = 1.0f / 3.0f;
-		return;
-	}
+	if (dsum > 0.5f)
+		return;   /* a sliver narrower than a few err: moving in would move it along */
 	float s0 = fmaxf(*b0 - d0, 0.0f), s1 = fmaxf(*b1 - d1, 0.0f), s2 = fmaxf(*b2 - d2, 0.0f);
 	float ssum = s0 + s1 + s2, f = ssum > 0.0f ? (1.0f - dsum) / ssum : 0.0f;
 	if (!(ssum > 0.0f))

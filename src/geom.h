@@ -115,22 +115,23 @@ static inline float geom_absmax(v3 a) { return fmaxf(fabsf(a.x), fmaxf(fabsf(a.y
 #endif
 static inline float geom_err(float m) { return GEOM_ERR_ULPS * 0x1p-24f * m; }
 
-/* Error scale (geom_err's m) of shape s at centre c; of triangle p0 p1 p2:
- * its largest coordinate times its conditioning, 1 / sin of its sharpest
- * angle (the tests divide by a determinant proportional to |e1 x e2|, so a
- * sliver's t error grows as the product of its long edges over that:
- * tests/test_precision.c met a sliver of 1 / sin = 495 that found itself
- * again at 2 ulps of its magnitude). */
+/* Error scale (geom_err's m) of shape s at centre c; of triangle p0 p1 p2.
+ * A triangle's is its largest coordinate (where the hit point and the
+ * origin round) plus its longest edge over the sine of its sharpest angle:
+ * the tests divide by a determinant proportional to |e1 x e2|, so the
+ * rounding of products of edges (relative to the edges) grows on a sliver
+ * as L^2 / h. tests/test_precision.c met a sliver of 1 / sin = 495 that
+ * found itself again at 2 ulps of its coordinates. */
 static inline float geom_shape_scale(const struct shape *s, v3 c) { return geom_absmax(c) + s->r; }
 static inline float geom_tri_scale(v3 p0, v3 p1, v3 p2)
 {
 	v3 e1 = v3_sub(p1, p0), e2 = v3_sub(p2, p0), e3 = v3_sub(p2, p1);
 	float a = v3_dot(e1, e1), b = v3_dot(e2, e2), c = v3_dot(e3, e3);
-	/* the two longest edges meet at the sharpest angle */
-	float lo = fminf(a, fminf(b, c)), prod = a * b * c / lo;
+	float lo = fminf(a, fminf(b, c)), hi = fmaxf(a, fmaxf(b, c));
 	float cr = v3_len(v3_cross(e1, e2));
-	float cond = cr > 0.0f ? fmaxf(1.0f, sqrtf(prod) / cr) : 1.0f;
-	return cond * fmaxf(geom_absmax(p0), fmaxf(geom_absmax(p1), geom_absmax(p2)));
+	/* the two longest edges meet at the sharpest angle: 1/sin = |a||b| / |a x b| */
+	float cond = cr > 0.0f ? fmaxf(1.0f, sqrtf(a * b * c / lo) / cr) : 1.0f;
+	return fmaxf(geom_absmax(p0), fmaxf(geom_absmax(p1), geom_absmax(p2))) + cond * sqrtf(hi);
 }
 
 /* What shading needs at a hit. */
