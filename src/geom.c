@@ -30,7 +30,7 @@ static void tri_inset(v3 p0, v3 p1, v3 p2, float a2, float err, float *b0, float
 	float dsum = d0 + d1 + d2;
 	if (dsum > 0.5f)
 		return;   /* a sliver narrower than a few err: moving in would move it along */
-	float s0 = fmaxf(*b0 - d0, 0.0f), s1 = fmaxf(*b1 - d1, 0.0f), s2 = fmaxf(*b2 - d2, 0.0f);
+	float s0 = geom_max(*b0 - d0, 0.0f), s1 = geom_max(*b1 - d1, 0.0f), s2 = geom_max(*b2 - d2, 0.0f);
 	float ssum = s0 + s1 + s2, f = ssum > 0.0f ? (1.0f - dsum) / ssum : 0.0f;
 	if (!(ssum > 0.0f))
 		s0 = s1 = s2 = f = (1.0f - dsum) / 3.0f, f = 1.0f;

@@ -93,7 +93,7 @@ static inline struct ray ray_between(v3 o, v3 q, v3 nq, float time)
 	struct ray r;
 	r.o = o;
 	r.d = v3_scale(d, 1.0f / len);
-	float cq = v3_is_zero(nq) ? 1.0f : fmaxf(fabsf(v3_dot(nq, r.d)), RAY_COS_MIN);
+	float cq = v3_is_zero(nq) ? 1.0f : geom_max(fabsf(v3_dot(nq, r.d)), RAY_COS_MIN);
 	r.tmin = 0.0f;
 	r.tmax = len * (1.0f - RAY_TMAX_ULPS * 0x1p-24f / cq);
 	r.time = time;
@@ -113,7 +113,7 @@ static inline struct ray ray_spawn_to_surface(const struct surf *sf, v3 q, v3 nq
 	v3 o = ray_offset(sf, v3_sub(q, sf->p));
 	/* a test from o rounds o - p0 (or o - c) to ulps of |o|: that too
 	 * misplaces the light's surface as the ray sees it */
-	float e = fmaxf(qerr, geom_err(geom_absmax(o)));
+	float e = geom_max(qerr, geom_err(geom_absmax(o)));
 	return ray_between(o, ray_offset_point(q, nq, e, v3_sub(o, q)), nq, time);
 }
 
