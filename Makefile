@@ -211,13 +211,18 @@ install: all
 	install -d $(DESTDIR)$(PREFIX)/bin
 	install -m 755 $(BUILD)/glint $(DESTDIR)$(PREFIX)/bin/glint
 	$(if $(filter 1,$(INSTALL_STRIP)),$(STRIP) $(DESTDIR)$(PREFIX)/bin/glint)
-	install -d $(DESTDIR)$(PREFIX)/share/man/man1
+	install -d $(DESTDIR)$(PREFIX)/share/man/man1 $(DESTDIR)$(PREFIX)/share/man/man5
 	install -m 644 src/glint.1 $(DESTDIR)$(PREFIX)/share/man/man1/glint.1
+	install -m 644 src/glint.5 $(DESTDIR)$(PREFIX)/share/man/man5/glint.5
+	install -d $(DESTDIR)$(PREFIX)/share/glint/scenes
+	install -m 644 scenes/*.scn $(DESTDIR)$(PREFIX)/share/glint/scenes
 
 install-strip: install
 
 uninstall:
 	rm -f $(DESTDIR)$(PREFIX)/bin/glint $(DESTDIR)$(PREFIX)/share/man/man1/glint.1
+	rm -f $(DESTDIR)$(PREFIX)/share/man/man5/glint.5
+	rm -rf $(DESTDIR)$(PREFIX)/share/glint
 
 clean:
 	rm -rf build glint
