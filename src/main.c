@@ -66,6 +66,10 @@ static const char usage_text[] =
 	"  --filter F          pixel filter: box (default: a pixel is radiance), tent, gauss\n"
 	"  --seed N            sampler seed (default 1)\n"
 	"  -j, --threads N     worker threads (default: online CPUs)\n"
+	"  --eye X,Y,Z, --look X,Y,Z, --up X,Y,Z, --fov DEG\n"
+	"                      the camera, over the scene's (or X Y Z as three words)\n"
+	"  --aperture R, --focus D   a thin lens of radius R focused at distance D\n"
+	"  --sky R,G,B         uniform environment radiance, over the scene's env\n"
 	"  --time SECONDS      render until a wall-clock budget is spent (whole passes);\n"
 	"                      with --spp, until either is reached\n"
 	"  --mem SIZE          memory budget, e.g. 64M (default: what the scene needs)\n"
@@ -99,7 +103,28 @@ struct options {
 	int out_given;
 	struct plat_image_opts image;   /* EXR pixel type and compression */
 	int discard;                    /* -o none: render, time, write nothing */
+	/* the camera and sky from the command line, over the scene's */
+	v3 eye, look, up, sky;
+	float fov, aperture, focus;
+	unsigned cam_set;               /* CAM_* bits of what was given */
 };
+
+enum { CAM_EYE = 1, CAM_LOOK = 2, CAM_UP = 4, CAM_FOV = 8, CAM_APERTURE = 16, CAM_FOCUS = 32, CAM_SKY = 64 };
+
+/* Three numbers: a point within the coordinate bound, or (colour) a
+ * radiance >= 0. */
+static int parse_v3(const char *const *val, int colour, v3 *out)
+{
+	double d[3];
+	for (int k = 0; k < 3; k++) {
+		char *x;
+		d[k] = strtod(val[k], &x);
+		if (x == val[k] || *x || !(fabs(d[k]) <= SCENE_COORD_MAX) || (colour && d[k] < 0.0))
+			return -1;
+	}
+	*out = v3_make((float)d[0], (float)d[1], (float)d[2]);
+	return 0;
+}
 
 /* What -o names, for messages. */
 static const char *out_name(const struct options *o)
@@ -178,7 +203,8 @@ static const struct opt_spec render_spec[] = {
 	{ "--exr-compression", 1 }, { "--tile", 1 }, { "--region", 1 }, { "--fb", 1 }, { "--fb-geometry", 1 },
 	{ "--size", 1 }, { "--spp", 1 }, { "--depth", 1 }, { "-j", 1 }, { "--threads", 1 }, { "--seed", 1 },
 	{ "--method", 1 }, { "--sampler", 1 }, { "--light-select", 1 }, { "--time", 1 }, { "--adaptive", 1 },
-	{ "--mem", 1 }, { NULL, 0 }
+	{ "--mem", 1 }, { "--eye", 3 }, { "--look", 3 }, { "--up", 3 }, { "--fov", 1 }, { "--aperture", 1 },
+	{ "--focus", 1 }, { "--sky", 3 }, { NULL, 0 }
 };
 
 /* Returns 0 to go on, 1 when --help/--version answered, -1 on a usage error. */
@@ -238,6 +264,26 @@ static int parse_args(int argc, char **argv, struct options *o, struct rt_err *e
 		} else if (!strcmp(a, "--tonemap")) {
 			if ((o->image.tone.curve = plat_tone_from_name(v)) < 0)
 				return usage_err(e, "--tonemap wants clip, reinhard or aces, got", v);
+		} else if (!strcmp(a, "--eye") || !strcmp(a, "--look") || !strcmp(a, "--up") || !strcmp(a, "--sky")) {
+			int sky = a[2] == 's';
+			v3 *dst = sky ? &o->sky : a[2] == 'e' ? &o->eye : a[2] == 'l' ? &o->look : &o->up;
+			if (parse_v3(val, sky, dst))
+				return rt_fail(e, "glint: %s wants %s, got: %s,%s,%s (see glint --help)", a,
+					       sky ? "R,G,B radiance >= 0" : "X,Y,Z within +-" SCENE_COORD_MAX_TEXT,
+					       val[0], val[1], val[2]);
+			o->cam_set |= sky ? CAM_SKY : a[2] == 'e' ? CAM_EYE : a[2] == 'l' ? CAM_LOOK : CAM_UP;
+		} else if (!strcmp(a, "--fov") || !strcmp(a, "--aperture") || !strcmp(a, "--focus")) {
+			double d;
+			int fov = !strcmp(a, "--fov");
+			if (parse_real(v, &d) || !(fov ? d > 0.0 && d < 180.0 : d >= 0.0 && d <= SCENE_COORD_MAX))
+				return usage_err(e, fov ? "--fov wants degrees in (0, 180), got"
+						  : "--aperture and --focus want a length >= 0, got", v);
+			if (fov)
+				o->fov = (float)d, o->cam_set |= CAM_FOV;
+			else if (a[2] == 'a')
+				o->aperture = (float)d, o->cam_set |= CAM_APERTURE;
+			else
+				o->focus = (float)d, o->cam_set |= CAM_FOCUS;
 		} else if (!strcmp(a, "--format")) {
 			if (!plat_image_format_name_ok(v))
 				return usage_err(e, "--format wants ppm, pfm, png or exr, got", v);
@@ -330,6 +376,27 @@ static int parse_args(int argc, char **argv, struct options *o, struct rt_err *e
 		return usage_err(e, "--format goes with -o - (a file's format is its extension), not", o->out);
 	if (!o->discard && !plat_image_format_ok(o->out))
 		return usage_err(e, "unsupported output format (use .ppm, .pfm, .png or .exr)", o->out);
+	return 0;
+}
+
+/* --eye, --look, --up, --fov, --aperture, --focus and --sky over the
+ * scene's; the camera is checked as the scene's camera line is. */
+static int apply_camera(const struct options *o, struct scene *s, struct rt_err *e)
+{
+	struct camera c = s->cam;
+	int moved = o->cam_set & (CAM_EYE | CAM_LOOK);
+	if (o->cam_set & CAM_EYE) c.eye = o->eye;
+	if (o->cam_set & CAM_LOOK) c.look = o->look;
+	if (o->cam_set & CAM_UP) c.up = o->up;
+	if (o->cam_set & CAM_FOV) c.vfov = o->fov;
+	if (o->cam_set & CAM_APERTURE) c.aperture = o->aperture;
+	if (o->cam_set & CAM_FOCUS) c.focus = o->focus;
+	else if (moved) c.focus = v3_len(v3_sub(c.look, c.eye));   /* focus at the new look-at point */
+	if (o->cam_set & CAM_SKY) s->env = o->sky;
+	const char *bad = cam_check(&c);
+	if (bad)
+		return rt_fail(e, "glint: the camera from --eye/--look/--up/--fov: %s", bad);
+	s->cam = c;
 	return 0;
 }
 
@@ -465,6 +532,8 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	int fb_open = 0;
 	rc = -1;
 	if (scene_load(o.scene, &counts, &arena, &s, e))
+		goto out;
+	if (o.cam_set && apply_camera(&o, &s, e))
 		goto out;
 	int verdict = scene_check(&s, o.scene, e);
 	if (verdict < 0)

@@ -31,6 +31,8 @@ static int take_values(struct opt_iter *it, const struct opt_spec *s, const char
 		       struct rt_err *e)
 {
 	int n = s->values;
+	if (!attached && n > 1 && it->i < it->argc && strchr(it->argv[it->i], ','))
+		attached = it->argv[it->i++];   /* --eye 1,2,3: one word of commas */
 	if (attached) {
 		if (n == 1) {
 			it->vals[0] = attached;

@@ -13,8 +13,8 @@
  * short flags bundled (-qj2: -q, then -j 2); "--" ends the options (what
  * follows is operands, even when it starts with -); a lone "-" is an
  * operand. An option of n > 1 values takes the next n words (--camera EX EY
- * EZ LX LY LZ VFOV), or one word of n values separated by commas with = or
- * after the name (--eye=1,2,3). name is the spec's spelling, so callers
+ * EZ LX LY LZ VFOV), or one word of n values separated by commas, after =
+ * or as the next word (--eye=1,2,3, --eye 1,2,3). name is the spec's spelling, so callers
  * compare against one string per option whatever form was typed. Errors,
  * the same wherever the option stands: an unknown option, a missing value, a
  * value given to a flag. */

@@ -51,6 +51,20 @@ print(' '.join(n for n in names if not re.search(r'(^|[\s,])%s([\s,=]|$)' % re.e
 PY
 )
 check "glint --help lists every option (missing: $missing)" [ "$missing" = none ]
+# the camera and sky from the command line are the scene's camera and env lines
+sed 's/^camera.*/camera eye 278 273 -600 look 278 273 0 up 0 1 0 fov 50 aperture 5 focus 700/' scenes/cornell.scn > "$tmp/cam.scn"
+g "$tmp/cam.scn" --size 13x9 --spp 2 -q -o "$tmp/cam1.ppm"
+r --spp 2 -q --eye 278,273,-600 --look 278 273 0 --up=0,1,0 --fov 50 --aperture 5 --focus 700 -o "$tmp/cam2.ppm"
+check "--eye/--look/--up/--fov/--aperture/--focus are the scene's camera line" cmp -s "$tmp/cam1.ppm" "$tmp/cam2.ppm"
+printf 'env 0.25 0.5 1\n' >> "$tmp/cam.scn"
+g "$tmp/cam.scn" --size 13x9 --spp 2 -q -o "$tmp/sky1.pfm"
+g "$tmp/cam.scn" --size 13x9 --spp 2 -q --sky 0.25,0.5,1 -o "$tmp/sky2.pfm"
+check "--sky is the scene's env line" cmp -s "$tmp/sky1.pfm" "$tmp/sky2.pfm"
+for bad in "--eye 1,2" "--eye 0,0,0 --look 0,0,0" "--fov 180" "--sky -1,0,0" "--up 0,0,1 --eye 278,273,-600 --look 278,273,0"; do
+	r $bad -o "$tmp/x.ppm" 2> "$tmp/err"
+	rc=$?
+	check "$bad: exit 2, one line ($(cat "$tmp/err"))" eval '[ $rc = 2 ] && [ "$(wc -l < "$tmp/err")" = 1 ] && [ ! -e "$tmp/x.ppm" ]'
+done
 # bench: the same forms, and --camera as 7 words or one word of commas
 printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n' > "$tmp/tri.obj"
 g bench "$tmp/tri.obj" --size 8 --reps 1 --threads 1 --modes single --camera 0 0 3 0 0 0 40 > "$tmp/b1" 2>&1
