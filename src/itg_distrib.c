@@ -32,11 +32,10 @@ static v3 direct(struct itg_ctx *c, const struct surf *sf, const struct material
 		struct light_sample ls;
 		if (!light_sample(s, &s->lights[k], sf->p, time, u1, u2, &ls))
 			continue;
-		float cs = v3_dot(ls.wi, sf->ns);
-		if (cs <= 0.0f || v3_dot(ls.wi, sf->ng) <= 0.0f)
-			continue;
-		v3 f = mat_eval_lobes(m, MAT_LOBE_DIFFUSE, wo, ls.wi, sf->ns);
-		if (v3_is_zero(f))
+		struct mat_frame fr = { sf->ns, sf->ng };
+		float cs;
+		v3 f = mat_sn_eval(m, MAT_LOBE_DIFFUSE, wo, ls.wi, &fr, &cs);
+		if (cs <= 0.0f || v3_dot(ls.wi, sf->ng) <= 0.0f || v3_is_zero(f))
 			continue;
 		struct ray sh = ray_spawn_to(sf, ls.p, time);
 		if (itg_occluded(c, &sh))
@@ -69,7 +68,8 @@ static v3 trace(struct itg_ctx *c, const struct ray *r, int depth)
 			continue;
 		float u1 = itg_next(c), u2 = itg_next(c), u3 = itg_next(c);
 		struct bsdf_sample bs;
-		if (!mat_sample_lobes(m, groups[g], wo, sf.ns, sf.front, MAT_RADIANCE, u1, u2, u3, &bs))
+		struct mat_frame fr = { sf.ns, sf.ng };
+		if (!mat_sn_sample(m, groups[g], wo, &fr, sf.front, MAT_RADIANCE, u1, u2, u3, &bs))
 			continue;
 		/* restricted to one group, the weight is f cos / pdf of that group's
 		 * lobes alone: exactly its share of the sum over lobes */

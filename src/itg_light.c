@@ -32,8 +32,10 @@
  * Not estimated: diffuse or glossy light seen through a delta chain (a
  * caustic or a lit wall in a mirror, L (D|G) S+ E). Point lights are never
  * seen directly (the path tracer cannot see them either). Shading normals
- * are used as in the camera direction without Veach's adjoint correction
- * (the scenes glint ships use flat normals). A thin lens is sampled at one
+ * take Veach's adjoint correction (1997, sec. 5.3; mat.h): the BSDF of a
+ * particle is f_s(wi, wo) with the roles of the directions swapped, which
+ * with shading normals is not f_s(wo, wi) (mat_sn_sample's MAT_IMPORTANCE
+ * weight, and the connection to the eye below). A thin lens is sampled at one
  * uniform lens point per connection (cam_project_lens), so depth of field
  * matches the camera side.
  *
@@ -114,7 +116,9 @@ static void camera_chain(struct itg_ctx *c, struct film *f, float time, const fl
 		if (depth == cap || !(lobes & MAT_LOBE_DELTA) || (lobes & (MAT_LOBE_DIFFUSE | MAT_LOBE_GLOSSY)))
 			return;
 		struct bsdf_sample bs;
-		if (!mat_sample(m, v3_neg(ray.d), sf.ns, sf.front, MAT_RADIANCE, u[4 + depth % 4], 0.5f, 0.5f, &bs))
+		struct mat_frame fr = { sf.ns, sf.ng };
+		if (!mat_sn_sample(m, MAT_LOBE_ALL, v3_neg(ray.d), &fr, sf.front, MAT_RADIANCE, u[4 + depth % 4], 0.5f,
+				   0.5f, &bs))
 			return;
 		beta = v3_mul(beta, bs.weight);
 		ray = ray_spawn(&sf, bs.wi, time);
@@ -219,19 +223,24 @@ void itg_light_particle(struct itg_ctx *c, struct film *f)
 		geom_surface(s, &ray, &h, &sf);
 		const struct material *m = &s->mats[sf.mat];
 		v3 wl = v3_neg(ray.d);   /* towards where the particle came from */
+		struct mat_frame fr = { sf.ns, sf.ng };
 		if (mat_lobes(m) & (MAT_LOBE_DIFFUSE | MAT_LOBE_GLOSSY)) {
 			v3 w;
 			float px, py, g;
 			if (to_eye(c, &sf, time, e1, e2, &w, &px, &py, &g) && v3_dot(w, sf.ng) > 0.0f) {
-				v3 fv = mat_eval(m, w, wl, sf.ns);
+				/* the eye sees f_s(w, wl) |w.ng|: with shading normals
+				 * f_s(w, wl) = F(w, wl) / |wl.ng| (mat.h), the adjoint
+				 * factor; flat, f(w, wl) and |w.ns| = |w.ng| */
+				float cl;
+				v3 fv = mat_sn_eval(m, MAT_LOBE_ALL, w, wl, &fr, &cl);
 				if (!v3_is_zero(fv))
-					splat(f, px, py, v3_scale(v3_mul(beta, fv), fabsf(v3_dot(w, sf.ns)) * g));
+					splat(f, px, py, v3_scale(v3_mul(beta, fv), fabsf(v3_dot(w, sf.ng)) * g));
 			}
 		}
 		if (depth == cap)
 			break;
 		struct bsdf_sample bs;
-		if (!mat_sample(m, wl, sf.ns, sf.front, MAT_IMPORTANCE, b1, b2, b3, &bs))
+		if (!mat_sn_sample(m, MAT_LOBE_ALL, wl, &fr, sf.front, MAT_IMPORTANCE, b1, b2, b3, &bs))
 			break;
 		float gn = v3_dot(bs.wi, sf.ng);
 		if ((bs.lobe == MAT_LOBE_REFRACT) ? gn >= 0.0f : gn <= 0.0f)

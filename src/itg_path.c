@@ -68,7 +68,7 @@ static void shadow_flush(struct itg_ctx *c, struct path *p, struct shadow_queue 
  * or, for LSEL_ALL, u[1+2k..2+2k] per light: a shadow ray per light
  * sample that can contribute, queued with its term. */
 static void nee(struct itg_ctx *c, struct path *p, int i, struct shadow_queue *q, const struct surf *sf,
-		const struct material *m, v3 wo, float time, const float *u)
+		const struct mat_frame *fr, const struct material *m, v3 wo, float time, const float *u)
 {
 	const struct scene *s = c[i].scene;
 	uint32_t n = s->nlights;
@@ -84,14 +84,13 @@ static void nee(struct itg_ctx *c, struct path *p, int i, struct shadow_queue *q
 		struct light_sample ls;
 		if (!light_sample(s, l, sf->p, time, uu[0], uu[1], &ls))
 			continue;
-		float cs = v3_dot(ls.wi, sf->ns);
-		if (cs <= 0.0f || v3_dot(ls.wi, sf->ng) <= 0.0f)
-			continue;
-		v3 f = mat_eval(m, wo, ls.wi, sf->ns);
-		if (v3_is_zero(f))
+		/* the folded lobes of shading normals (mat.h); flat: f and wi.ns */
+		float cs;
+		v3 f = mat_sn_eval(m, MAT_LOBE_ALL, wo, ls.wi, fr, &cs);
+		if (cs <= 0.0f || v3_dot(ls.wi, sf->ng) <= 0.0f || v3_is_zero(f))
 			continue;
 		float pl = ls.pdf * pmf;
-		float w = ls.delta ? 1.0f : itg_power(pl, mat_pdf(m, wo, ls.wi, sf->ns));
+		float w = ls.delta ? 1.0f : itg_power(pl, mat_sn_pdf(m, MAT_LOBE_ALL, wo, ls.wi, fr));
 		if (q->n == SHADOW_QUEUE)
 			shadow_flush(c, p, q);
 		q->r[q->n] = ray_spawn_to(sf, ls.p, time);
@@ -142,15 +141,16 @@ static void vertex(struct itg_ctx *c, struct path *p, int i, const struct hit *h
 	uint32_t nd = use_nee ? nee_dims : 0;
 	itg_next_n(&c[i], nd + 4, u);
 	int lobes = mat_lobes(m);
+	struct mat_frame fr = { sf.ns, sf.ng };
 	if (use_nee && (lobes & (MAT_LOBE_DIFFUSE | MAT_LOBE_GLOSSY))) {
 		pt->did_nee = 1;
 		pt->beta_nee = pt->beta;
 		pt->nee = v3_splat(0.0f);
-		nee(c, p, i, q, &sf, m, wo, pt->ray.time, u);
+		nee(c, p, i, q, &sf, &fr, m, wo, pt->ray.time, u);
 	}
 	pt->alive = 0;
 	struct bsdf_sample bs;
-	if (!mat_sample(m, wo, sf.ns, sf.front, MAT_RADIANCE, u[nd], u[nd + 1], u[nd + 2], &bs))
+	if (!mat_sn_sample(m, MAT_LOBE_ALL, wo, &fr, sf.front, MAT_RADIANCE, u[nd], u[nd + 1], u[nd + 2], &bs))
 		return;
 	/* a sample through the geometric surface from the wrong side leaks light */
 	float gn = v3_dot(bs.wi, sf.ng);

@@ -25,7 +25,10 @@ static v3 direct_points(struct itg_ctx *c, const struct surf *sf, v3 kd, float t
 		float d2 = v3_dot(to, to);
 		float d = sqrtf(d2);
 		v3 wi = v3_scale(to, 1.0f / d);
-		float cos_s = v3_dot(sf->ns, wi);
+		/* the Lambertian lobe of shading normals, folded (mat.h): its
+		 * f_s |wi.ng| is kd/pi times cos_s */
+		struct mat_frame fr = { sf->ns, sf->ng };
+		float cos_s = mat_sn_cos(wi, &fr);
 		if (cos_s <= 0.0f || v3_dot(sf->ng, wi) <= 0.0f)
 			continue;
 		struct ray sh = ray_spawn_to(sf, lt->p, time);

@@ -256,3 +256,188 @@ int mat_sample(const struct material *m, v3 wo, v3 n, int front, int mode, float
 {
 	return mat_sample_lobes(m, MAT_LOBE_ALL, wo, n, front, mode, u1, u2, u3, out);
 }
+
+/* ---- shading normals (the manual is in mat.h) ---- */
+
+static int sn_flat(const struct mat_frame *fr)
+{
+	return fr->ns.x == fr->ng.x && fr->ns.y == fr->ng.y && fr->ns.z == fr->ng.z;
+}
+
+/* w mirrored about the geometric plane: the fold of a lobe's wrong side. */
+static v3 sn_fold(v3 w, v3 ng)
+{
+	return v3_sub(w, v3_scale(ng, 2.0f * v3_dot(w, ng)));
+}
+
+/* The normal of the lobes that depend on wo: ns, unless wo is below it. */
+static v3 sn_lobe_normal(v3 wo, const struct mat_frame *fr)
+{
+	return v3_dot(wo, fr->ns) > 0.0f ? fr->ns : fr->ng;
+}
+
+/* f(wo, w) |w.n| of the non-delta lobes in `have` at one direction w, each
+ * lobe 0 where w is below its normal (ns diffuse, nl glossy). */
+static v3 sn_term(const struct material *m, int have, v3 wo, v3 w, v3 ns, v3 nl)
+{
+	v3 f = v3_splat(0.0f);
+	float cd = v3_dot(w, ns), cg = v3_dot(w, nl);
+	if ((have & MAT_LOBE_DIFFUSE) && cd > 0.0f)
+		f = v3_scale(m->kd, GL_INV_PI * cd);
+	if ((have & MAT_LOBE_GLOSSY) && cg > 0.0f && v3_dot(wo, nl) > 0.0f) {
+		float g = m->exponent > 0.0f ? phong_f(m->exponent, wo, w, nl) : micro_f(m->roughness, wo, w, nl);
+		f = v3_madd(f, m->ks, g * cg);
+	}
+	return f;
+}
+
+/* f_s(wo, wi) |wi.ng| of the folded lobes, for wi above ng. */
+static v3 sn_fcos(const struct material *m, int have, v3 wo, v3 wi, const struct mat_frame *fr)
+{
+	v3 nl = sn_lobe_normal(wo, fr);
+	return v3_add(sn_term(m, have, wo, wi, fr->ns, nl), sn_term(m, have, wo, sn_fold(wi, fr->ng), fr->ns, nl));
+}
+
+/* The density the lobe samplers give direction w before folding: the
+ * diffuse one about n_d (ns, or ng for particles), the glossy one about nl. */
+static float sn_pdf_term(const struct material *m, int have, float pd, float ps, v3 wo, v3 w, v3 nd, v3 nl)
+{
+	float p = 0.0f, cd = v3_dot(w, nd);
+	if ((have & MAT_LOBE_DIFFUSE) && cd > 0.0f)
+		p += pd * cd * GL_INV_PI;
+	if ((have & MAT_LOBE_GLOSSY) && v3_dot(w, nl) > 0.0f)
+		p += ps * (m->exponent > 0.0f ? phong_pdf(m->exponent, wo, w, nl) : micro_pdf(m->roughness, wo, w, nl));
+	return p;
+}
+
+/* The density of a folded sample wi: its own and its mirror image's. */
+static float sn_pdf_folded(const struct material *m, int lobes, v3 wo, v3 wi, const struct mat_frame *fr, v3 nd)
+{
+	int have = mat_lobes(m) & lobes & (MAT_LOBE_DIFFUSE | MAT_LOBE_GLOSSY);
+	if (!have)
+		return 0.0f;
+	float pd, ps;
+	pick_probs(m, lobes, &pd, &ps);
+	v3 nl = sn_lobe_normal(wo, fr);
+	return sn_pdf_term(m, have, pd, ps, wo, wi, nd, nl) + sn_pdf_term(m, have, pd, ps, wo, sn_fold(wi, fr->ng), nd, nl);
+}
+
+v3 mat_sn_eval(const struct material *m, int lobes, v3 wo, v3 wi, const struct mat_frame *fr, float *c)
+{
+	if (sn_flat(fr)) {
+		*c = v3_dot(wi, fr->ns);
+		return mat_eval_lobes(m, lobes, wo, wi, fr->ns);
+	}
+	float cg = v3_dot(wi, fr->ng);
+	*c = cg;
+	int have = mat_lobes(m) & lobes & (MAT_LOBE_DIFFUSE | MAT_LOBE_GLOSSY);
+	if (!(cg > 0.0f) || !(v3_dot(wo, fr->ng) > 0.0f) || !have)
+		return v3_splat(0.0f);
+	return v3_scale(sn_fcos(m, have, wo, wi, fr), 1.0f / cg);
+}
+
+float mat_sn_pdf(const struct material *m, int lobes, v3 wo, v3 wi, const struct mat_frame *fr)
+{
+	if (sn_flat(fr))
+		return mat_pdf_lobes(m, lobes, wo, wi, fr->ns);
+	if (!(v3_dot(wi, fr->ng) > 0.0f) || !(v3_dot(wo, fr->ng) > 0.0f))
+		return 0.0f;
+	return sn_pdf_folded(m, lobes, wo, wi, fr, fr->ns);
+}
+
+/* A delta sample w0 (about normal nl) put on the side of ng its lobe means
+ * (up: wo's side), and for particles scaled by Veach's factor
+ * |wo.nl| |w0.ng| / (|wo.ng| |w0.nl|). */
+static int sn_delta_side(v3 wo, v3 nl, const struct mat_frame *fr, int up, int mode, struct bsdf_sample *out)
+{
+	v3 w0 = out->wi, ng = fr->ng;
+	float g0 = v3_dot(w0, ng);
+	if ((g0 > 0.0f) != up)
+		out->wi = sn_fold(w0, ng);
+	float gn = v3_dot(out->wi, ng);
+	if (up ? !(gn > 0.0f) : !(gn < 0.0f))
+		return 0;
+	if (mode == MAT_IMPORTANCE) {
+		float den = fabsf(v3_dot(wo, ng)) * fabsf(v3_dot(w0, nl));
+		if (!(den > 0.0f))
+			return 0;
+		out->weight = v3_scale(out->weight, fabsf(v3_dot(wo, nl)) * fabsf(g0) / den);
+	}
+	return 1;
+}
+
+int mat_sn_sample(const struct material *m, int lobes, v3 wo, const struct mat_frame *fr, int front, int mode,
+		  float u1, float u2, float u3, struct bsdf_sample *out)
+{
+	if (sn_flat(fr))
+		return mat_sample_lobes(m, lobes, wo, fr->ns, front, mode, u1, u2, u3, out);
+	v3 ng = fr->ng, ns = fr->ns, nl = sn_lobe_normal(wo, fr);
+	float cwo = v3_dot(wo, ng);
+	if (!(cwo > 0.0f))
+		return 0;
+	if (m->kind == MAT_GLASS) {
+		if (!sample_glass(m, lobes, wo, nl, front, mode, u1, out))
+			return 0;
+		return sn_delta_side(wo, nl, fr, out->lobe == MAT_LOBE_MIRROR, mode, out);
+	}
+	int have = mat_lobes(m) & lobes;
+	if (!have)
+		return 0;
+	float pd, ps;
+	pick_probs(m, lobes, &pd, &ps);
+	if (u1 >= pd && (have & MAT_LOBE_MIRROR)) {
+		out->wi = mat_reflect(wo, nl);
+		out->f = v3_splat(0.0f);
+		out->pdf = ps;
+		out->weight = v3_scale(m->ks, 1.0f / ps);
+		out->lobe = MAT_LOBE_MIRROR;
+		out->delta = 1;
+		return sn_delta_side(wo, nl, fr, 1, mode, out);
+	}
+	int imp = mode == MAT_IMPORTANCE;
+	/* particles: the diffuse lobe about ng, so that every direction the
+	 * adjoint reaches has density */
+	v3 nd = imp ? ng : ns;
+	v3 wi;
+	if (u1 < pd) {
+		wi = around(nd, sqrtf(fmaxf(0.0f, 1.0f - u2)), 2.0f * GL_PI * u3);
+		out->lobe = MAT_LOBE_DIFFUSE;
+	} else if (m->exponent > 0.0f) {
+		float c = powf(u2, 1.0f / (m->exponent + 1.0f));
+		wi = around(mat_reflect(wo, nl), c, 2.0f * GL_PI * u3);
+		out->lobe = MAT_LOBE_GLOSSY;
+	} else {
+		float a = m->roughness;
+		float tan2 = -a * a * logf(1.0f - u2);
+		v3 h = around(nl, 1.0f / sqrtf(1.0f + tan2), 2.0f * GL_PI * u3);
+		if (v3_dot(wo, h) <= 0.0f)
+			return 0;
+		wi = mat_reflect(wo, h);
+		out->lobe = MAT_LOBE_GLOSSY;
+	}
+	if (out->lobe == MAT_LOBE_GLOSSY && v3_dot(wi, nl) <= 0.0f)
+		return 0;
+	if (v3_dot(wi, ng) <= 0.0f)
+		wi = sn_fold(wi, ng);
+	float gn = v3_dot(wi, ng);
+	if (!(gn > 0.0f))
+		return 0;
+	float pdf = sn_pdf_folded(m, lobes, wo, wi, fr, nd);
+	if (!(pdf > 0.0f))
+		return 0;
+	int cont = have & (MAT_LOBE_DIFFUSE | MAT_LOBE_GLOSSY);
+	out->wi = wi;
+	out->delta = 0;
+	out->pdf = pdf;
+	if (imp) {
+		/* f_s(wi, wo) |wi.ng| / pdf, f_s(wi, wo) = F(wi, wo) / |wo.ng| */
+		v3 F = sn_fcos(m, cont, wi, wo, fr);
+		out->f = v3_scale(F, 1.0f / cwo);
+		out->weight = v3_scale(out->f, gn / pdf);
+	} else {
+		v3 F = sn_fcos(m, cont, wo, wi, fr);
+		out->f = v3_scale(F, 1.0f / gn);
+		out->weight = v3_scale(F, 1.0f / pdf);
+	}
+	return 1;
+}

@@ -108,4 +108,57 @@ int mat_sample_lobes(const struct material *m, int lobes, v3 wo, v3 n, int front
 /* Lobes material m has (enum mat_lobe mask). */
 int mat_lobes(const struct material *m);
 
+/* ---- shading normals (mat.c) ----
+ *
+ * A hit with an interpolated normal has two: ng, the triangle's, and ns, the
+ * shading normal, both on wo's side of the surface (geom_surface flips ns to
+ * ng's hemisphere). Following Veach 1997 (sec. 5.3) the BSDF with shading
+ * normals is f_s(wo, wi) |wi.ng| = f(wo, wi) |wi.ns|: the lobes are shaped by
+ * ns, the surface they bound is ng's. Light must not pass through that
+ * surface: a reflection lobe lives on wo's side of ng, a transmission lobe on
+ * the other. A lobe shaped by ns would put part of itself on the wrong side
+ * of ng (for a normal leaning theta, (1 - cos theta) / 2 of a Lambertian
+ * one); instead of dropping that part (which darkens smooth meshes: sponza's
+ * mean fell 14 %) it is folded back: mirrored about the geometric plane,
+ * w' = w - 2 (w.ng) ng. So the folded lobe of wi gathers f(wo, wi) |wi.ns| +
+ * f(wo, wi') |wi'.ns| (each term where its direction is above ns), and a
+ * Lambertian surface of albedo kd reflects exactly kd of uniform light
+ * whatever its shading normal. The lobes that depend on wo (glossy, mirror,
+ * glass) use ng instead of ns where wo is below ns (a normal that points
+ * away from the viewer would otherwise give no light at all: black pixels);
+ * the Lambertian lobe does not depend on wo and keeps ns.
+ *
+ * With ns == ng (flat shading) every function here is the plain one above,
+ * bit for bit. */
+struct mat_frame { v3 ns, ng; };
+
+/* The Lambertian lobe's cosine with shading normals: |wi.ns| flat, else
+ * the folded max(0, wi.ns) + max(0, wi'.ns) (0 for wi below ng). */
+static inline float mat_sn_cos(v3 wi, const struct mat_frame *fr)
+{
+	v3 ns = fr->ns, ng = fr->ng;
+	if (ns.x == ng.x && ns.y == ng.y && ns.z == ng.z)
+		return v3_dot(wi, ns);
+	float g = v3_dot(wi, ng);
+	if (!(g > 0.0f))
+		return 0.0f;
+	v3 wf = v3_sub(wi, v3_scale(ng, 2.0f * g));
+	return fmaxf(0.0f, v3_dot(wi, ns)) + fmaxf(0.0f, v3_dot(wf, ns));
+}
+
+/* f_s with shading normals, as the value f and the cosine c the caller
+ * multiplies it by (f c = f_s(wo, wi) |wi.ng|): flat, mat_eval_lobes and
+ * wi.ns; else f_s and wi.ng. 0 when wi is below ng. */
+v3 mat_sn_eval(const struct material *m, int lobes, v3 wo, v3 wi, const struct mat_frame *fr, float *c);
+/* The solid-angle pdf of mat_sn_sample in MAT_RADIANCE mode (MIS). */
+float mat_sn_pdf(const struct material *m, int lobes, v3 wo, v3 wi, const struct mat_frame *fr);
+/* A sample of the folded lobes: wi on the side of ng the lobe means. In
+ * MAT_RADIANCE mode weight = f_s |wi.ng| / pdf. In MAT_IMPORTANCE mode (a
+ * particle that arrived from wo) weight is the adjoint's, f_s(wi, wo)
+ * |wi.ng| / pdf: f |wo.ns| |wi.ng| / (|wo.ng| pdf), Veach's correction for
+ * shading normals, and its diffuse lobe is sampled about ng (f_s(wi, wo) is
+ * not 0 where the folded lobe about ns has no density). */
+int mat_sn_sample(const struct material *m, int lobes, v3 wo, const struct mat_frame *fr, int front, int mode,
+		  float u1, float u2, float u3, struct bsdf_sample *out);
+
 #endif
