@@ -282,6 +282,182 @@ static void open_furnace(int em)
 	T_CHECK(bad == 0, "open furnace, three balls: light vs path differ in %d patches (worst %.1f sigma)", bad, worst);
 }
 
+/* ---- shading normals (mat.h) ----
+ *
+ * A floor of G x G quads on z = 0 whose vertex normals lean 30-60 degrees
+ * from +z in every direction, and every 7th past the horizon (100 degrees),
+ * or the same floor flat (no normals). */
+enum { G = 8 };
+static const float BENT_HALF = 1.5f;
+
+static v3 bent_normal(int i, int j)
+{
+	uint32_t h = (uint32_t)(i * 73856093) ^ (uint32_t)(j * 19349663);
+	h = (h ^ (h >> 13)) * 0x5bd1e995u;
+	h ^= h >> 15;
+	float lean = ((i * (G + 1) + j) % 7 == 3) ? 100.0f : 30.0f + 30.0f * (float)(h & 1023) / 1023.0f;
+	float phi = 2.0f * GL_PI * (float)((h >> 10) & 1023) / 1024.0f, th = lean * GL_PI / 180.0f;
+	return V(sinf(th) * cosf(phi), sinf(th) * sinf(phi), cosf(th));
+}
+
+static void bent_floor(int mat, int bent)
+{
+	for (int j = 0; j < G; j++)
+		for (int i = 0; i < G; i++) {
+			float x0 = -BENT_HALF + 2.0f * BENT_HALF * (float)i / G, x1 = -BENT_HALF + 2.0f * BENT_HALF * (float)(i + 1) / G;
+			float y0 = -BENT_HALF + 2.0f * BENT_HALF * (float)j / G, y1 = -BENT_HALF + 2.0f * BENT_HALF * (float)(j + 1) / G;
+			v3 a = V(x0, y0, 0), b = V(x1, y0, 0), cc = V(x1, y1, 0), d = V(x0, y1, 0);
+			if (!bent) {
+				tsc_quad(a, b, cc, d, mat);
+				continue;
+			}
+			v3 na = bent_normal(i, j), nb = bent_normal(i + 1, j), nc = bent_normal(i + 1, j + 1),
+			   nd = bent_normal(i, j + 1);
+			tsc_tri_n(a, b, cc, na, nb, nc, mat);
+			tsc_tri_n(a, cc, d, na, nc, nd, mat);
+		}
+}
+
+/* Mean over the image's pixel centres of (1 - ns.ng) / 2: the share of a
+ * Lambertian lobe about ns below the surface, which a renderer that drops
+ * it (rather than folding it back) loses in the furnace. */
+static double bent_loss(void)
+{
+	double loss = 0.0;
+	int n = 0;
+	for (int y = 0; y < H; y++)
+		for (int x = 0; x < W; x++) {
+			struct ray r = cam_ray(&tsc.cam, (float)x + 0.5f, (float)y + 0.5f, 0.5f, 0.5f, 0.0f);
+			struct hit h;
+			if (!geom_brute_intersect(&tsc.s, &r, &h) || (h.prim & PRIM_SHAPE))
+				continue;
+			struct surf sf;
+			geom_surface(&tsc.s, &r, &h, &sf);
+			loss += 0.5 * (1.0 - (double)v3_dot(sf.ns, sf.ng));
+			n++;
+		}
+	return n ? loss / n : 0.0;
+}
+
+/* Open furnace (L = 1) over the floor, rho = 0.5, seen from above: every
+ * path gives 0.5 (one bounce, then the sky), flat or bent, if the folded
+ * lobe keeps the albedo; a lobe cut at the geometric surface would give
+ * 0.5 (1 - loss). */
+static void bent_furnace(int em)
+{
+	enum { NP = (W / P) * (H / P) };
+	double m0[NP], s0[NP], m1[NP], s1[NP];
+	for (int bent = 0; bent < 2; bent++) {
+		struct itg_ctx c;
+		tsc_begin();
+		tsc.s.env = V(1, 1, 1);
+		bent_floor(tsc_mat(MAT_DIFFUSE, V(0.5f, 0.5f, 0.5f), Z, Z), bent);
+		tsc.s.width = W;
+		tsc.s.height = H;
+		tsc.s.cam.eye = V(0.1f, -0.5f, 3.0f);
+		tsc.s.cam.look = V(0, 0, 0);
+		tsc.s.cam.up = V(0, 1, 0);
+		tsc.s.cam.vfov = 30.0f;
+		tsc_end(&c, SMP_RANDOM, 31);
+		c.max_depth = 4;
+		if (bent) {
+			double loss = bent_loss();
+			T_CHECK(loss > 0.05, "bent floor: normals lean too little to test anything (loss %.3f)", loss);
+		}
+		path_patches(&c, em ? 16 : 64, bent ? m1 : m0, bent ? s1 : s0);
+	}
+	int bad = 0;
+	double worst = 0.0;
+	for (int p = 0; p < NP; p++) {
+		/* each sample is 0.5 up to rounding: the bound is a few ulps per
+		 * sample (f cos / pdf in float), not a statistical one */
+		bad += fabs(m0[p] - 0.5) > 1e-5 || fabs(m1[p] - 0.5) > 1e-5 || !(s1[p] < 1e-5);
+		worst = fmax(worst, fabs(m1[p] - 0.5));
+	}
+	T_CHECK(bad == 0, "furnace over a bent-normal floor: %d of %d patches not 0.5 (worst off by %.3g)", bad, NP, worst);
+}
+
+/* The floor under a point light beside a flat back wall, seen at a low
+ * angle (so that many shading normals lean away from the camera). */
+static void bent_scene(struct itg_ctx *c)
+{
+	tsc_begin();
+	bent_floor(tsc_mat(MAT_DIFFUSE, V(0.7f, 0.7f, 0.7f), Z, Z), 1);
+	tsc_quad(V(-1.5f, 1.5f, 0), V(-1.5f, 1.5f, 2), V(1.5f, 1.5f, 2), V(1.5f, 1.5f, 0),
+		 tsc_mat(MAT_DIFFUSE, V(0.6f, 0.6f, 0.6f), Z, Z));
+	tsc_point(V(0.3f, -0.2f, 1.6f), 40.0f);
+	tsc.s.width = W;
+	tsc.s.height = H;
+	tsc.s.cam.eye = V(0, -2.6f, 0.9f);
+	tsc.s.cam.look = V(0, 0.2f, 0.15f);
+	tsc.s.cam.up = V(0, 0, 1);
+	tsc.s.cam.vfov = 40.0f;
+	tsc_end(c, SMP_RANDOM, 41);
+	c->max_depth = 3;
+	setup_film();
+}
+
+static void bent_lit(int em)
+{
+	struct itg_ctx c;
+	bent_scene(&c);
+	/* pixels whose centre sees the floor from below its shading normal */
+	int away = 0, floor_px = 0, black = 0, nan = 0;
+	int spp = em ? 8 : 32;
+	for (int y = 0; y < H; y++)
+		for (int x = 0; x < W; x++) {
+			struct ray r0 = cam_ray(&tsc.cam, (float)x + 0.5f, (float)y + 0.5f, 0.5f, 0.5f, 0.0f);
+			struct hit h;
+			if (!geom_brute_intersect(&tsc.s, &r0, &h) || h.prim >= 2 * G * G)
+				continue;
+			struct surf sf;
+			geom_surface(&tsc.s, &r0, &h, &sf);
+			away += v3_dot(sf.ns, r0.d) > 0.0f;
+			floor_px++;
+			double sum = 0.0;
+			for (int i = 0; i < spp; i++) {
+				struct itg_ctx cc = c;
+				cc.pixel = (uint32_t)(y * W + x);
+				cc.index = (uint32_t)i;
+				cc.dim = 0;
+				float u = itg_next(&cc), v = itg_next(&cc);
+				struct ray r = cam_ray(&tsc.cam, (float)x + u, (float)y + v, 0.5f, 0.5f, 0.0f);
+				v3 L = itg_path(&cc, &r);
+				if (!isfinite(L.x) || !isfinite(L.y) || !isfinite(L.z))
+					nan++;
+				sum += L.x;
+			}
+			black += !(sum > 0.0);
+		}
+	T_CHECK(floor_px >= W * H / 2 && away > 0, "bent scene: %d floor pixels, %d seen from below ns (want some)",
+		floor_px, away);
+	T_CHECK(black == 0 && nan == 0, "bent normals under a point light: %d of %d floor pixels black, %d NaN samples",
+		black, floor_px, nan);
+
+	/* light tracing against path tracing on it: the adjoint correction
+	 * (at the eye connection and at the particles' bounces off the floor) */
+	enum { NP = (W / P) * (H / P) };
+	double ml[NP], sl[NP], mp[NP], sp[NP];
+	/* 20 batches: the light side's standard errors come from their spread,
+	 * and 10 left them too uncertain for a 4-sigma bound over 16 patches
+	 * (with 5x the particles and 4x the paths every patch was within 2.7
+	 * sigma; with particles scattered by the radiance BSDF instead of the
+	 * adjoint, 10 of 16 patches were off, by up to 16 sigma) */
+	light_patches(&c, 20, em ? 3200 : 40000, ml, sl);
+	path_patches(&c, em ? 64 : 1024, mp, sp);
+	int bad = 0;
+	double worst = 0.0;
+	for (int p = 0; p < NP; p++) {
+		double d = fabs(ml[p] - mp[p]), s = sqrt(sl[p] * sl[p] + sp[p] * sp[p]) + 1e-6;
+		bad += d > 4.0 * s;
+		worst = fmax(worst, d / s);
+		if (getenv("T_VERBOSE"))
+			printf("bent patch %2d: light %.4f +- %.4f  path %.4f +- %.4f\n", p, ml[p], sl[p], mp[p], sp[p]);
+	}
+	T_CHECK(bad == 0, "bent normals: light vs path tracing differ in %d of %d patches (worst %.1f sigma)", bad, NP,
+		worst);
+}
+
 /* render_run with 1 and 3 threads: identical bits for path and light tracing. */
 static void threads(void)
 {
@@ -322,6 +498,8 @@ int main(void)
 	agreement(em, 0);
 	agreement(em, 1);
 	open_furnace(em);
+	bent_furnace(em);
+	bent_lit(em);
 	threads();
 	return t_done();
 }

@@ -213,6 +213,77 @@ static void glass(void)
 	T_CHECK(v3_is_zero(mat_eval(&mi, dir_at(30, 10), dir_at(30, 190), N)), "mirror: eval of a delta lobe is 0");
 }
 
+/* Shading normals (mat.h's mat_sn_*): ng = +z, ns leaning 35, 60 and 85
+ * degrees, wo above ns and below it (a normal pointing away). Every sample
+ * leaves on the side of ng its lobe means; non-delta samples carry f c / pdf
+ * with f, c from mat_sn_eval and pdf = mat_sn_pdf (radiance), or the
+ * adjoint's f_s(wi, wo) |wi.ng| / pdf (importance); the folded albedo stays
+ * <= 1 (4 sigma), and a white Lambertian reflects exactly 1 whatever ns and
+ * wo (the fold keeps what a cut at the surface would lose). */
+static void shading_normals(const char *name, const struct material *m, int n)
+{
+	const float lean[3] = { 35.0f, 60.0f, 85.0f };
+	int wrong_side = 0, bad_w = 0, bad_pdf = 0, bad_imp = 0, black = 0, bad_albedo = 0, lam_bad = 0, got = 0;
+	for (int li = 0; li < 3; li++)
+		for (int wk = 0; wk < 2; wk++) {
+			struct mat_frame fr = { dir_at(lean[li], 30.0f), N };
+			/* wk 0: wo above ns; 1: below it (leaning away from ns) */
+			v3 wo = wk ? dir_at(lean[li] < 60.0f ? 80.0f : 50.0f, 210.0f) : dir_at(20.0f, 100.0f);
+			if ((v3_dot(wo, fr.ns) > 0.0f) != !wk) {
+				T_CHECK(0, "%s: test frame %d/%d is not what it says", name, li, wk);
+				continue;
+			}
+			double sum = 0.0, sum2 = 0.0;
+			for (int i = 0; i < n; i++) {
+				for (int mode = 0; mode < 2; mode++) {
+					struct bsdf_sample bs;
+					if (!mat_sn_sample(m, MAT_LOBE_ALL, wo, &fr, 1, mode ? MAT_IMPORTANCE : MAT_RADIANCE, rnd(),
+							   rnd(), rnd(), &bs))
+						continue;   /* counts as 0 in the albedo */
+					float gn = v3_dot(bs.wi, fr.ng);
+					wrong_side += bs.lobe == MAT_LOBE_REFRACT ? !(gn < 0.0f) : !(gn > 0.0f);
+					if (!isfinite(bs.weight.x) || bs.weight.x < 0.0f)
+						bad_w++;
+					if (!mode) {
+						got++;
+						sum += bs.weight.x;
+						sum2 += (double)bs.weight.x * bs.weight.x;
+					}
+					if (bs.delta)
+						continue;
+					float c;
+					if (!mode) {
+						v3 f = mat_sn_eval(m, MAT_LOBE_ALL, wo, bs.wi, &fr, &c);
+						float p = mat_sn_pdf(m, MAT_LOBE_ALL, wo, bs.wi, &fr);
+						bad_pdf += fabsf(p - bs.pdf) > 1e-4f * bs.pdf;
+						bad_w += fabsf(f.x * c / bs.pdf - bs.weight.x) > 1e-4f * fmaxf(1.0f, bs.weight.x);
+					} else {
+						v3 f = mat_sn_eval(m, MAT_LOBE_ALL, bs.wi, wo, &fr, &c);
+						float want = f.x * gn / bs.pdf;
+						bad_imp += fabsf(want - bs.weight.x) > 1e-4f * fmaxf(1.0f, bs.weight.x);
+					}
+				}
+			}
+			double mean = sum / n, se = sqrt(fmax(0.0, sum2 / n - mean * mean) / n);
+			if (m->kind != MAT_GLASS && mean > 1.0 + 4.0 * se + 1e-4)
+				bad_albedo++;
+			if (m->kind == MAT_DIFFUSE && m->kd.x == 1.0f && fabs(mean - 1.0) > 1e-4)
+				lam_bad++;
+			if (m->kind != MAT_GLASS && (mat_lobes(m) & MAT_LOBE_DIFFUSE)) {
+				float c;
+				v3 f = mat_sn_eval(m, MAT_LOBE_ALL, wo, dir_at(10.0f, 30.0f), &fr, &c);
+				black += !(f.x * c > 0.0f);
+			}
+		}
+	T_CHECK(got > 0 && wrong_side == 0, "%s, shading normals: %d samples on the wrong side of ng", name, wrong_side);
+	T_CHECK(bad_w == 0 && bad_pdf == 0, "%s, shading normals: %d weights, %d pdfs disagree with mat_sn_eval/pdf", name,
+		bad_w, bad_pdf);
+	T_CHECK(bad_imp == 0, "%s, shading normals: %d importance weights are not the adjoint's", name, bad_imp);
+	T_CHECK(bad_albedo == 0 && lam_bad == 0, "%s, shading normals: albedo above 1 in %d frames, white Lambert not 1 in %d",
+		name, bad_albedo, lam_bad);
+	T_CHECK(black == 0, "%s, shading normals: light from above gives nothing in %d frames", name, black);
+}
+
 int main(void)
 {
 	smp_init(&rng, SMP_RANDOM, 2024, 1);
@@ -234,6 +305,15 @@ int main(void)
 	};
 	for (size_t i = 0; i < sizeof all / sizeof all[0]; i++)
 		nonneg_reciprocal(all[i].name, all[i].m);
+	{
+		struct material mir = make(MAT_MIRROR, v3_splat(0), v3_splat(0.9f), 0, 0);
+		struct material gl = make(MAT_GLASS, v3_splat(0), v3_splat(1.0f), 0, 0);
+		int ns_n = em ? 2000 : 20000;
+		for (size_t i = 0; i < sizeof all / sizeof all[0]; i++)
+			shading_normals(all[i].name, all[i].m, ns_n);
+		shading_normals("mirror", &mir, ns_n);
+		shading_normals("glass", &gl, ns_n);
+	}
 
 	/* white Lambert: exactly 1 by cosine sampling (weight = kd), and by
 	 * uniform hemisphere sampling 1 within 4 sigma (per-sample std 1/sqrt(3)) */

@@ -20,6 +20,8 @@ static struct {
 	v3 pos[3 * TSC_TRIS];
 	uint32_t tri[3 * TSC_TRIS];
 	uint16_t tri_mat[TSC_TRIS];
+	v3 nrm[3 * TSC_TRIS];             /* vertex normals of tsc_tri_n */
+	uint32_t tri_nrm[3 * TSC_TRIS];
 	struct shape shapes[TSC_SHAPES];
 	struct material mats[TSC_MATS];
 	struct light lights[TSC_LIGHTS];
@@ -66,6 +68,7 @@ static inline void tsc_tri(v3 a, v3 b, v3 c, int mat)
 {
 	uint32_t k = tsc.s.ntris++, p = tsc.s.npos;
 	tsc.pos[p] = a; tsc.pos[p + 1] = b; tsc.pos[p + 2] = c;
+	tsc.tri_nrm[3 * k] = tsc.tri_nrm[3 * k + 1] = tsc.tri_nrm[3 * k + 2] = PRIM_NONE;
 	tsc.s.npos += 3;
 	tsc.tri[3 * k] = p; tsc.tri[3 * k + 1] = p + 1; tsc.tri[3 * k + 2] = p + 2;
 	tsc.tri_mat[k] = (uint16_t)mat;
@@ -79,6 +82,19 @@ static inline void tsc_tri(v3 a, v3 b, v3 c, int mat)
 		l->area = 0.5f * v3_len(v3_cross(v3_sub(b, a), v3_sub(c, a)));
 		l->power = v3_scale(m->ke, GL_PI * l->area * (m->twosided ? 2.0f : 1.0f));
 	}
+}
+
+/* Triangle a b c with vertex normals na nb nc (not normalised: the
+ * interpolation normalises, as for an OBJ's vn). */
+static inline void tsc_tri_n(v3 a, v3 b, v3 c, v3 na, v3 nb, v3 nc, int mat)
+{
+	uint32_t k = tsc.s.ntris, n = tsc.s.nnrm;
+	tsc_tri(a, b, c, mat);
+	tsc.nrm[n] = na; tsc.nrm[n + 1] = nb; tsc.nrm[n + 2] = nc;
+	tsc.s.nnrm += 3;
+	tsc.tri_nrm[3 * k] = n; tsc.tri_nrm[3 * k + 1] = n + 1; tsc.tri_nrm[3 * k + 2] = n + 2;
+	tsc.s.nrm = tsc.nrm;
+	tsc.s.tri_nrm = tsc.tri_nrm;
 }
 
 /* Quad a b c d (counter-clockwise seen from its front). */
