@@ -91,8 +91,13 @@
  *
  * Build option: -DGLINT_WATERTIGHT=1 switches the triangle test of the 4-wide
  * traversal (not of the reference or brute force) to the watertight test of
- * Woop, Benthin, Wald 2013 (accel_tri_watertight, always compiled); packets
- * then run as single rays and the fast layout's precomputed data is unused. */
+ * Woop, Benthin, Wald 2013 (accel_tri_watertight, always compiled): single
+ * rays and the block traversal test 4 or 8 triangles at once with its SIMD
+ * form (accel_trav.h's tri4_wt / tri8_wt, the scalar test's bits; the fast
+ * layout's leaves hand it their vertices instead of edges), packets run as
+ * single rays. It is not the default: it costs more than the 3 % the project
+ * allows (instructions per ray on glint bench, in the commit that made it
+ * SIMD). */
 #ifndef GLINT_ACCEL_H
 #define GLINT_ACCEL_H
 

@@ -224,7 +224,7 @@ static void stream_batch(const struct accel *acc, const struct ray *rays, struct
 void accel_intersect_stream_mode(const struct accel *acc, const struct ray *rays, struct hit *hits,
 				 int n, enum accel_mode mode)
 {
-	if (mode == ACCEL_MODE_SINGLE || !acc->qnodes || WATERTIGHT) {
+	if (mode == ACCEL_MODE_SINGLE || !acc->qnodes) {
 		for (int i = 0; i < n; i++)
 			accel_intersect(acc, &rays[i], &hits[i]);
 		return;
@@ -235,7 +235,7 @@ void accel_intersect_stream_mode(const struct accel *acc, const struct ray *rays
 void accel_occluded_stream_mode(const struct accel *acc, const struct ray *rays, uint8_t *occ,
 				int n, enum accel_mode mode)
 {
-	if (mode == ACCEL_MODE_SINGLE || !acc->qnodes || WATERTIGHT) {
+	if (mode == ACCEL_MODE_SINGLE || !acc->qnodes) {
 		for (int i = 0; i < n; i++)
 			occ[i] = (uint8_t)accel_occluded(acc, &rays[i]);
 		return;

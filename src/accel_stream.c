@@ -54,8 +54,12 @@ struct sray {
 	float dx, dy, dz;
 	uint8_t nx, ny, nz;        /* byte offset of the near row in struct planes6's pair: 0 or 16 */
 	uint8_t live;              /* 15 while the ray is traced (any hit: 0 once it is found) */
+#if WATERTIGHT
+	float wo[3], ws[3];        /* the watertight test's origin[k[i]] and shear (struct wt_ray) */
+	int8_t wk[3], pad[5];
+#endif
 };
-_Static_assert(sizeof(struct sray) == 48 && offsetof(struct sray, ix) == 16, "sray layout");
+_Static_assert(sizeof(struct sray) == (WATERTIGHT ? 80 : 48) && offsetof(struct sray, ix) == 16, "sray layout");
 
 /* struct planes6's row layout, which sray.nx..nz index by bytes, is asserted in accel_trav.h. */
 
@@ -107,6 +111,15 @@ static uint32_t stream_init(struct stream *s, const struct accel *acc, const str
 		R->dx = r->d.x; R->dy = r->d.y; R->dz = r->d.z;
 		R->nx = (uint8_t)((oct & 1) << 4); R->ny = (uint8_t)((oct & 2) << 3); R->nz = (uint8_t)((oct & 4) << 2);
 		R->live = 15;
+#if WATERTIGHT
+		struct wt_ray w;
+		wt_ray_init(&w, r->d);
+		for (int k = 0; k < 3; k++) {
+			R->wo[k] = v3_get(r->o, w.k[k]);
+			R->ws[k] = w.s[k];
+			R->wk[k] = (int8_t)w.k[k];
+		}
+#endif
 		hist[oct]++;
 		struct accel_rayx x = { r->o, v3_make(R->ix, R->iy, R->iz), { oct & 1, (oct >> 1) & 1, oct >> 2 }, oct };
 		float tn;
@@ -319,7 +332,14 @@ static inline void leaf4_rays(struct stream *s, const vf4 f[9], int gl, uint32_t
 		if (any && !R->live)
 			continue;
 		vf4 t, u, v;
+#if WATERTIGHT
+		const vf4 o[3] = { vf4_set1(R->wo[0]), vf4_set1(R->wo[1]), vf4_set1(R->wo[2]) };
+		const vf4 sh[3] = { vf4_set1(R->ws[0]), vf4_set1(R->ws[1]), vf4_set1(R->ws[2]) };
+		const int k3[3] = { R->wk[0], R->wk[1], R->wk[2] };
+		int m = tri4_wt(f, o, sh, k3, vf4_set1(R->tmin), vf4_set1(R->tmax), &t, &u, &v) & gl;
+#else
 		int m = tri4_mt(f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8], SRAY_TRI(R), &t, &u, &v) & gl;
+#endif
 		if (!m)
 			continue;
 		if (any) {
@@ -341,7 +361,14 @@ static inline void leaf8_rays(struct stream *s, const vf8 f[9], int gl, uint32_t
 		if (any && !R->live)
 			continue;
 		vf8 t, u, v;
+#if WATERTIGHT
+		const vf8 o[3] = { vf8_set1(R->wo[0]), vf8_set1(R->wo[1]), vf8_set1(R->wo[2]) };
+		const vf8 sh[3] = { vf8_set1(R->ws[0]), vf8_set1(R->ws[1]), vf8_set1(R->ws[2]) };
+		const int k3[3] = { R->wk[0], R->wk[1], R->wk[2] };
+		int m = tri8_wt(f, o, sh, k3, vf8_set1(R->tmin), vf8_set1(R->tmax), &t, &u, &v) & gl;
+#else
 		int m = tri8_mt(f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8], SRAY_TRI8(R), &t, &u, &v) & gl;
+#endif
 		if (!m)
 			continue;
 		if (any) {

@@ -90,19 +90,42 @@ static inline int node_test1(const struct accel *acc, uint32_t ref, const struct
 
 /* A compact leaf gathered as 9 runs of 4 floats at base (leaf_gather);
  * lanes past c are masked off. */
+/* Up to 4 (8) triangles f (SoA, leaf_gather's / fleaf_group's form) against
+ * one ray with the build's triangle test. */
+static inline int tri4_1(const vf4 f[9], const struct ray1 *x, vf4 tmin, vf4 tmax, vf4 *t, vf4 *u, vf4 *v)
+{
+#if WATERTIGHT
+	return tri4_wt(f, x->wo, x->ws, x->w.k, tmin, tmax, t, u, v);
+#else
+	return tri4_mt(f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8], x->ox, x->oy, x->oz, x->dx, x->dy, x->dz,
+		       tmin, tmax, t, u, v);
+#endif
+}
+
+static inline int tri8_1(const vf8 f[9], const struct ray1 *x, vf8 tmin, vf8 tmax, vf8 *t, vf8 *u, vf8 *v)
+{
+#if WATERTIGHT
+	vf8 o[3], sh[3];
+	for (int k = 0; k < 3; k++) {
+		o[k] = vf8_from4(x->wo[k], x->wo[k]);
+		sh[k] = vf8_from4(x->ws[k], x->ws[k]);
+	}
+	return tri8_wt(f, o, sh, x->w.k, tmin, tmax, t, u, v);
+#else
+	return tri8_mt(f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8], vf8_from4(x->ox, x->ox),
+		       vf8_from4(x->oy, x->oy), vf8_from4(x->oz, x->oz), vf8_from4(x->dx, x->dx), vf8_from4(x->dy, x->dy),
+		       vf8_from4(x->dz, x->dz), tmin, tmax, t, u, v);
+#endif
+}
+
 static inline int leaf_soa1(const float *base, uint32_t c, const struct ray1 *x, vf4 tmin, vf4 tmax,
 			    vf4 *t, vf4 *u, vf4 *v)
 {
-	int m = tri4_mt(vf4_loadu(base), vf4_loadu(base + 4), vf4_loadu(base + 8),
-			vf4_loadu(base + 12), vf4_loadu(base + 16), vf4_loadu(base + 20),
-			vf4_loadu(base + 24), vf4_loadu(base + 28), vf4_loadu(base + 32),
-			x->ox, x->oy, x->oz, x->dx, x->dy, x->dz, tmin, tmax, t, u, v);
-	return m & ((1 << c) - 1);
+	vf4 f[9];
+	for (int i = 0; i < 9; i++)
+		f[i] = vf4_loadu(base + 4 * i);
+	return tri4_1(f, x, tmin, tmax, t, u, v) & ((1 << c) - 1);
 }
-
-/* The ray's origin and direction as 8-lane splats. */
-#define RAY1_TRI8(x) vf8_from4((x)->ox, (x)->ox), vf8_from4((x)->oy, (x)->oy), vf8_from4((x)->oz, (x)->oz), \
-	vf8_from4((x)->dx, (x)->dx), vf8_from4((x)->dy, (x)->dy), vf8_from4((x)->dz, (x)->dz)
 
 /* Group g of a fast leaf against one ray. */
 static inline int fleaf_group1(const struct bvh_fleaf *l, uint32_t g, const struct ray1 *x, vf4 tmin, vf4 tmax,
@@ -110,8 +133,7 @@ static inline int fleaf_group1(const struct bvh_fleaf *l, uint32_t g, const stru
 {
 	vf4 f[9];
 	fleaf_group(l, g, f);
-	return tri4_mt(f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8], x->ox, x->oy, x->oz, x->dx, x->dy, x->dz,
-		       tmin, tmax, t, u, v);
+	return tri4_1(f, x, tmin, tmax, t, u, v);
 }
 
 /* Leaf `ref` (count c when compact) against ray r for the closest hit; updates h. */
@@ -120,16 +142,15 @@ static inline void leaf_closest1(const struct accel *acc, uint32_t ref, uint32_t
 {
 	STAT(leaves, 1);
 	STAT(tris, acc->leaf ? fleaf(acc, ref)->count : c);
-	if (!WATERTIGHT) {
+	{
 		vf4 t, u, v, tmin = vf4_set1(r->tmin);
 		if (acc->leaf) {
 			const struct bvh_fleaf *l = fleaf(acc, ref);
 			if (GLINT_SIMD_NATIVE8 && l->count > 4) {
 				vf8 f[9], t8, u8, v8;
 				fleaf_both(l, f);
-				int m = tri8_mt(f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8], RAY1_TRI8(x),
-						vf8_set1(r->tmin), vf8_set1(h->prim == PRIM_NONE ? r->tmax : h->t),
-						&t8, &u8, &v8) & ((1 << l->count) - 1);
+				int m = tri8_1(f, x, vf8_set1(r->tmin), vf8_set1(h->prim == PRIM_NONE ? r->tmax : h->t),
+					       &t8, &u8, &v8) & ((1 << l->count) - 1);
 				if (m)
 					take_hits8(acc, l->first, m, t8, u8, v8, h);
 				return;
@@ -150,22 +171,6 @@ static inline void leaf_closest1(const struct accel *acc, uint32_t ref, uint32_t
 			take_hits(acc, first, m, t, u, v, h);
 		return;
 	}
-	struct ray rr = *r;
-	if (h->prim != PRIM_NONE)
-		rr.tmax = h->t;
-	const struct scene *s = acc->scene;
-	uint32_t first, count;
-	leaf_range(acc, ref, c, &first, &count);
-	for (uint32_t j = 0; j < count; j++) {
-		uint32_t k = acc->prim_index[first + j];
-		const uint32_t *ti = s->tri + 3 * k;
-		float t, u, v;
-		if (accel_tri_watertight(&rr, s->pos[ti[0]], s->pos[ti[1]], s->pos[ti[2]], &t, &u, &v) &&
-		    accel_better(t, k, h)) {
-			h->t = t; h->u = u; h->v = v; h->prim = k;
-			rr.tmax = t;
-		}
-	}
 }
 
 static inline int leaf_any1(const struct accel *acc, uint32_t ref, uint32_t c, const struct ray1 *x,
@@ -173,15 +178,15 @@ static inline int leaf_any1(const struct accel *acc, uint32_t ref, uint32_t c, c
 {
 	STAT(leaves, 1);
 	STAT(tris, acc->leaf ? fleaf(acc, ref)->count : c);
-	if (!WATERTIGHT) {
+	{
 		vf4 t, u, v, tmin = vf4_set1(r->tmin), tmax = vf4_set1(r->tmax);
 		if (acc->leaf) {
 			const struct bvh_fleaf *l = fleaf(acc, ref);
 			if (GLINT_SIMD_NATIVE8 && l->count > 4) {
 				vf8 f[9], t8, u8, v8;
 				fleaf_both(l, f);
-				return (tri8_mt(f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8], RAY1_TRI8(x),
-						vf8_set1(r->tmin), vf8_set1(r->tmax), &t8, &u8, &v8) & ((1 << l->count) - 1)) != 0;
+				return (tri8_1(f, x, vf8_set1(r->tmin), vf8_set1(r->tmax), &t8, &u8, &v8) &
+					((1 << l->count) - 1)) != 0;
 			}
 			for (uint32_t g = 0; 4 * g < l->count; g++)
 				if (fleaf_group1(l, g, x, tmin, tmax, &t, &u, &v) & group_lanes(l->count, g))
@@ -191,16 +196,6 @@ static inline int leaf_any1(const struct accel *acc, uint32_t ref, uint32_t c, c
 		float buf[36];
 		return leaf_soa1(leaf_gather(acc, ref & ~BVH_LEAF, c, buf), c, x, tmin, tmax, &t, &u, &v) != 0;
 	}
-	const struct scene *s = acc->scene;
-	uint32_t first, count;
-	leaf_range(acc, ref, c, &first, &count);
-	for (uint32_t j = 0; j < count; j++) {
-		const uint32_t *ti = s->tri + 3 * acc->prim_index[first + j];
-		float t, u, v;
-		if (accel_tri_watertight(r, s->pos[ti[0]], s->pos[ti[1]], s->pos[ti[2]], &t, &u, &v))
-			return 1;
-	}
-	return 0;
 }
 
 struct entry { uint32_t ref, cnt; float t; };

@@ -53,6 +53,24 @@ extern _Thread_local struct accel_stats accel_tstats;
  * infinite (d = 0 on an axis), inf - inf makes a NaN, which min/max then
  * pass over (simd.h: the NaN goes first): that axis does not cull, which
  * only costs visits. */
+/* The watertight test's per-ray set-up (Woop, Benthin, Wald 2013, and
+ * accel_tri_watertight's, operation for operation): kz the axis of the
+ * largest |d|, kx and ky the next two (swapped when d[kz] < 0, so that the
+ * winding is kept), and the shear s = (d[kx] / d[kz], d[ky] / d[kz],
+ * 1 / d[kz]) that makes the ray the +z axis. */
+struct wt_ray { int k[3]; float s[3]; };
+
+static inline void wt_ray_init(struct wt_ray *w, v3 d)
+{
+	v3 ad = v3_make(fabsf(d.x), fabsf(d.y), fabsf(d.z));
+	int kz = ad.x > ad.y ? (ad.x > ad.z ? 0 : 2) : (ad.y > ad.z ? 1 : 2);
+	int kx = kz == 2 ? 0 : kz + 1, ky = kx == 2 ? 0 : kx + 1;
+	float dz = v3_get(d, kz);
+	if (dz < 0.0f) { int tmp = kx; kx = ky; ky = tmp; }
+	w->k[0] = kx; w->k[1] = ky; w->k[2] = kz;
+	w->s[0] = v3_get(d, kx) / dz; w->s[1] = v3_get(d, ky) / dz; w->s[2] = 1.0f / dz;
+}
+
 struct ray1 {
 	vf4 ox, oy, oz;        /* origin, splat */
 	vf4 ix, iy, iz;        /* 1/d, splat */
@@ -66,6 +84,10 @@ struct ray1 {
 	/* the same rows of a node the build keeps decoded (struct planes6 in
 	 * acc.qplanes): offsets in floats */
 	uint32_t nearf[3], farf[3];
+#if WATERTIGHT
+	struct wt_ray w;       /* the watertight test's shear (tri4_wt) */
+	vf4 wo[3], ws[3];      /* origin[w.k[i]] and w.s[i], splat */
+#endif
 };
 
 /* Plane rows of struct bvh_qnode: lo_k then hi_k, 4 bytes each, per axis. */
@@ -90,6 +112,13 @@ static inline void ray1_set(struct ray1 *x, v3 o, v3 inv, v3 d, const int neg[3]
 		x->nearf[k] = 8u * (uint32_t)k + 4u * (uint32_t)neg[k];
 		x->farf[k] = 8u * (uint32_t)k + 4u - 4u * (uint32_t)neg[k];
 	}
+#if WATERTIGHT
+	wt_ray_init(&x->w, d);
+	for (int k = 0; k < 3; k++) {
+		x->wo[k] = vf4_set1(v3_get(o, x->w.k[k]));
+		x->ws[k] = vf4_set1(x->w.s[k]);
+	}
+#endif
 }
 
 static inline void ray1_init(struct ray1 *x, const struct ray *r)
@@ -212,6 +241,59 @@ DEFINE_TRI_MT(tri4_mt, vf4, vm4)
 DEFINE_TRI_MT(tri8_mt, vf8, vm8)
 DEFINE_TRI_MT(tri16_mt, vf16, vm16)
 
+/* The watertight test (accel_tri_watertight's operations in its order, so
+ * each lane gives its bits) on N = 4 or 8 lanes: up to N triangles, f[0..9)
+ * = v0, v1, v2 (x, y, z each: the mesh's own vertices, not edges, so that a
+ * vertex shared by two triangles gives both the same sheared point), against
+ * one ray of shear w (origin o[i] = origin[w->k[i]], s[i] = w->s[i], splats).
+ * Lanes with an edge function exactly 0 recompute the three in double, as
+ * the paper (and accel_tri_watertight) does. */
+#define DEFINE_TRI_WT(NAME, V, M, N)                                                                \
+static inline int NAME(const V f[9], const V o[3], const V sh[3], const int k[3], V tmin, V tmax,   \
+		       V *t, V *u, V *v)                                                            \
+{                                                                                                   \
+	int kx = k[0], ky = k[1], kz = k[2];                                                        \
+	V az = V##_sub(f[kz], o[2]), bz = V##_sub(f[3 + kz], o[2]), cz = V##_sub(f[6 + kz], o[2]);  \
+	V ax = V##_sub(V##_sub(f[kx], o[0]), V##_mul(sh[0], az));                                   \
+	V ay = V##_sub(V##_sub(f[ky], o[1]), V##_mul(sh[1], az));                                   \
+	V bx = V##_sub(V##_sub(f[3 + kx], o[0]), V##_mul(sh[0], bz));                               \
+	V by = V##_sub(V##_sub(f[3 + ky], o[1]), V##_mul(sh[1], bz));                               \
+	V cx = V##_sub(V##_sub(f[6 + kx], o[0]), V##_mul(sh[0], cz));                               \
+	V cy = V##_sub(V##_sub(f[6 + ky], o[1]), V##_mul(sh[1], cz));                               \
+	V U = V##_sub(V##_mul(cx, by), V##_mul(cy, bx));                                            \
+	V W0 = V##_sub(V##_mul(ax, cy), V##_mul(ay, cx));                                           \
+	V W1 = V##_sub(V##_mul(bx, ay), V##_mul(by, ax));                                           \
+	V zero = V##_set1(0.0f);                                                                    \
+	int zm = M##_movemask(M##_or(M##_or(V##_eq(U, zero), V##_eq(W0, zero)), V##_eq(W1, zero))); \
+	if (zm) {                                                                                   \
+		float e[6][N], r[3][N];                                                             \
+		V##_storeu(e[0], ax); V##_storeu(e[1], ay); V##_storeu(e[2], bx);                   \
+		V##_storeu(e[3], by); V##_storeu(e[4], cx); V##_storeu(e[5], cy);                   \
+		V##_storeu(r[0], U); V##_storeu(r[1], W0); V##_storeu(r[2], W1);                    \
+		for (int j = 0; j < N; j++) {                                                       \
+			if (!(zm >> j & 1))                                                         \
+				continue;                                                           \
+			double dax = e[0][j], day = e[1][j], dbx = e[2][j], dby = e[3][j];          \
+			double dcx = e[4][j], dcy = e[5][j];                                        \
+			r[0][j] = (float)(dcx * dby - dcy * dbx);                                   \
+			r[1][j] = (float)(dax * dcy - day * dcx);                                   \
+			r[2][j] = (float)(dbx * day - dby * dax);                                   \
+		}                                                                                   \
+		U = V##_loadu(r[0]); W0 = V##_loadu(r[1]); W1 = V##_loadu(r[2]);                   \
+	}                                                                                           \
+	M rej = M##_and(M##_or(M##_or(V##_lt(U, zero), V##_lt(W0, zero)), V##_lt(W1, zero)),        \
+			M##_or(M##_or(V##_gt(U, zero), V##_gt(W0, zero)), V##_gt(W1, zero)));       \
+	V det = V##_add(V##_add(U, W0), W1);                                                        \
+	V T = V##_add(V##_add(V##_mul(U, V##_mul(sh[2], az)), V##_mul(W0, V##_mul(sh[2], bz))),     \
+		      V##_mul(W1, V##_mul(sh[2], cz)));                                             \
+	V tt = V##_div(T, det);                                                                     \
+	M ok = M##_and(M##_and(V##_ne(det, zero), V##_ge(tt, tmin)), V##_le(tt, tmax));             \
+	*t = tt; *u = V##_div(W0, det); *v = V##_div(W1, det);                                      \
+	return M##_movemask(M##_andnot(ok, rej));                                                   \
+}
+DEFINE_TRI_WT(tri4_wt, vf4, vm4, 4)
+DEFINE_TRI_WT(tri8_wt, vf8, vm8, 8)
+
 static inline const struct bvh_fleaf *fleaf(const struct accel *acc, uint32_t ref)
 {
 	return (const struct bvh_fleaf *)(const void *)(acc->leaf + (ref & ~BVH_LEAF));
@@ -242,7 +324,11 @@ static inline const float *leaf_gather(const struct accel *acc, uint32_t first, 
 	const struct scene *s = acc->scene;
 	for (uint32_t j = 0; j < 4; j++) {
 		const uint32_t *ti = s->tri + 3 * acc->prim_index[first + (j < c ? j : 0)];
-		v3 p0 = s->pos[ti[0]], e1 = v3_sub(s->pos[ti[1]], p0), e2 = v3_sub(s->pos[ti[2]], p0);
+		v3 p0 = s->pos[ti[0]], e1 = s->pos[ti[1]], e2 = s->pos[ti[2]];
+		if (!WATERTIGHT) {   /* Möller-Trumbore takes edges, the watertight test vertices */
+			e1 = v3_sub(e1, p0);
+			e2 = v3_sub(e2, p0);
+		}
 		buf[j] = p0.x; buf[4 + j] = p0.y; buf[8 + j] = p0.z;
 		buf[12 + j] = e1.x; buf[16 + j] = e1.y; buf[20 + j] = e1.z;
 		buf[24 + j] = e2.x; buf[28 + j] = e2.y; buf[32 + j] = e2.z;
@@ -262,10 +348,14 @@ ACCEL_INLINE void fleaf_group(const struct bvh_fleaf *l, uint32_t g, vf4 f[9])
 	const float *V = bvh_fleaf_verts(l);
 	vf4 p0 = vf4_loadu(V + 3 * ix[0]), p1 = vf4_loadu(V + 3 * ix[1]);
 	vf4 p2 = vf4_loadu(V + 3 * ix[2]), p3 = vf4_loadu(V + 3 * ix[3]);
-	vf4 a0 = vf4_sub(vf4_loadu(V + 3 * ix[4]), p0), a1 = vf4_sub(vf4_loadu(V + 3 * ix[5]), p1);
-	vf4 a2 = vf4_sub(vf4_loadu(V + 3 * ix[6]), p2), a3 = vf4_sub(vf4_loadu(V + 3 * ix[7]), p3);
-	vf4 b0 = vf4_sub(vf4_loadu(V + 3 * ix[8]), p0), b1 = vf4_sub(vf4_loadu(V + 3 * ix[9]), p1);
-	vf4 b2 = vf4_sub(vf4_loadu(V + 3 * ix[10]), p2), b3 = vf4_sub(vf4_loadu(V + 3 * ix[11]), p3);
+	vf4 a0 = vf4_loadu(V + 3 * ix[4]), a1 = vf4_loadu(V + 3 * ix[5]);
+	vf4 a2 = vf4_loadu(V + 3 * ix[6]), a3 = vf4_loadu(V + 3 * ix[7]);
+	vf4 b0 = vf4_loadu(V + 3 * ix[8]), b1 = vf4_loadu(V + 3 * ix[9]);
+	vf4 b2 = vf4_loadu(V + 3 * ix[10]), b3 = vf4_loadu(V + 3 * ix[11]);
+	if (!WATERTIGHT) {   /* Möller-Trumbore takes edges, the watertight test vertices */
+		a0 = vf4_sub(a0, p0); a1 = vf4_sub(a1, p1); a2 = vf4_sub(a2, p2); a3 = vf4_sub(a3, p3);
+		b0 = vf4_sub(b0, p0); b1 = vf4_sub(b1, p1); b2 = vf4_sub(b2, p2); b3 = vf4_sub(b3, p3);
+	}
 	vf4_transpose(&p0, &p1, &p2, &p3);
 	vf4_transpose(&a0, &a1, &a2, &a3);
 	vf4_transpose(&b0, &b1, &b2, &b3);

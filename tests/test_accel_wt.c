@@ -4,10 +4,16 @@
  * triangles) is shot with rays aimed exactly at points of shared edges and
  * at shared vertices: the watertight test must never let one through, where
  * Möller-Trumbore may (its count is printed, not asserted). Away from edges
- * it must agree with Möller-Trumbore (geom_tri). Built with
- * -DGLINT_WATERTIGHT=1 the accelerator's kernels use it: then the same edge
- * rays go through accel_intersect / packets / streams too. */
+ * it must agree with Möller-Trumbore (geom_tri). Leaks are counted apart for
+ * rays at shared vertices and at points of shared edges. The same rays go
+ * through accel_intersect / packets / streams: built with
+ * -DGLINT_WATERTIGHT=1 the kernels use the watertight test and must leak
+ * none; otherwise their (Möller-Trumbore) count is printed. */
 #include "test_accel_util.h"
+
+#ifndef GLINT_WATERTIGHT
+#define GLINT_WATERTIGHT 0
+#endif
 
 #define G 12
 
@@ -89,13 +95,22 @@ int main(void)
 		r->tmax = GL_INF;
 		r->time = 0.0f;
 	}
-	int leak_wt = 0, leak_mt = 0;
+	/* leaks by kind: [0] rays at a shared vertex (every 5th), [1] at a point of a shared edge */
+	int leak_wt[2] = { 0, 0 }, leak_mt[2] = { 0, 0 }, nkind[2] = { 0, 0 };
 	for (int i = 0; i < n; i++) {
-		leak_wt += !brute_wt(s, &rays[i]);
-		leak_mt += !brute_mt(s, &rays[i]);
+		int kind = i % 5 != 0;
+		nkind[kind]++;
+		leak_wt[kind] += !brute_wt(s, &rays[i]);
+		leak_mt[kind] += !brute_mt(s, &rays[i]);
 	}
-	T_CHECK(leak_wt == 0, "watertight: %d of %d rays at shared edges/vertices pass through", leak_wt, n);
-	printf("# edge rays: watertight leaks %d, Moller-Trumbore leaks %d of %d\n", leak_wt, leak_mt, n);
+	T_CHECK(leak_wt[0] + leak_wt[1] == 0, "watertight: %d of %d rays at shared edges/vertices pass through",
+		leak_wt[0] + leak_wt[1], n);
+	printf("# edge rays: watertight leaks %d, Moller-Trumbore leaks %d of %d\n", leak_wt[0] + leak_wt[1],
+	       leak_mt[0] + leak_mt[1], n);
+	printf("#   at shared vertices: watertight %d, Moller-Trumbore %d of %d; at shared edges: %d, %d of %d\n",
+	       leak_wt[0], leak_mt[0], nkind[0], leak_wt[1], leak_mt[1], nkind[1]);
+	/* the test must be able to fail: Möller-Trumbore does leak here */
+	T_CHECK(leak_mt[0] + leak_mt[1] > 0, "Moller-Trumbore leaks no edge ray: the rays do not aim at edges");
 
 	/* agreement with Möller-Trumbore away from edges */
 	int bad = 0, cmp = 0;
@@ -144,7 +159,9 @@ int main(void)
 		}
 	}
 
-#if GLINT_WATERTIGHT
+	/* The accelerator's kernels with the build's triangle test (watertight
+	 * with -DGLINT_WATERTIGHT=1, else Möller-Trumbore): the watertight
+	 * build must leak nothing; the other's count is printed. */
 	const int layouts[2] = { ACCEL_FAST, ACCEL_COMPACT };
 	for (int l = 0; l < 2; l++) {
 		struct tacc ta;
@@ -152,28 +169,37 @@ int main(void)
 		T_CHECK(ta_build(&ta, s, layouts[l], &err) == 0, "build");
 		struct hit *h = malloc((size_t)n * sizeof *h);
 		uint8_t *o = malloc((size_t)n);
-		int leaks[4] = { 0, 0, 0, 0 };
+		/* closest and any hit: single rays, packets (every lane), streams */
+		int leaks[6] = { 0, 0, 0, 0, 0, 0 };
 		for (int i = 0; i < n; i++) {
 			struct hit hh;
 			leaks[0] += !accel_intersect(&ta.acc, &rays[i], &hh);
-			leaks[0] += !accel_occluded(&ta.acc, &rays[i]);
+			leaks[1] += !accel_occluded(&ta.acc, &rays[i]);
 		}
-		for (int i = 0; i + ACCEL_PACKET <= n; i += ACCEL_PACKET)
+		int np = n / ACCEL_PACKET * ACCEL_PACKET;
+		for (int i = 0; i < np; i += ACCEL_PACKET) {
 			accel_intersect_packet(&ta.acc, &rays[i], ACCEL_PACKET, &h[i]);
-		for (int i = 0; i + ACCEL_PACKET <= n; i += ACCEL_PACKET)
-			leaks[1] += h[i].prim == PRIM_NONE;
+			accel_occluded_packet(&ta.acc, &rays[i], ACCEL_PACKET, &o[i]);
+		}
+		for (int i = 0; i < np; i++) {
+			leaks[2] += h[i].prim == PRIM_NONE;
+			leaks[3] += !o[i];
+		}
 		accel_intersect_stream(&ta.acc, rays, h, n);
 		accel_occluded_stream(&ta.acc, rays, o, n);
-		for (int i = 0; i < n; i++)
-			leaks[2] += (h[i].prim == PRIM_NONE) + !o[i];
-		T_CHECK(leaks[0] + leaks[1] + leaks[2] == 0, "%s: accel kernels leak %d/%d/%d edge rays",
-			accel_layout_name(layouts[l]), leaks[0], leaks[1], leaks[2]);
+		for (int i = 0; i < n; i++) {
+			leaks[4] += h[i].prim == PRIM_NONE;
+			leaks[5] += !o[i];
+		}
+		printf("# %s kernels (%s), closest/any hit: single %d/%d, packet %d/%d, stream %d/%d of %d edge rays leak\n",
+		       accel_layout_name(layouts[l]), GLINT_WATERTIGHT ? "watertight" : "Moller-Trumbore", leaks[0],
+		       leaks[1], leaks[2], leaks[3], leaks[4], leaks[5], n);
+		int all = leaks[0] + leaks[1] + leaks[2] + leaks[3] + leaks[4] + leaks[5];
+		if (GLINT_WATERTIGHT)
+			T_CHECK(all == 0, "%s: accel kernels leak %d edge rays", accel_layout_name(layouts[l]), all);
 		free(h); free(o);
 		ta_free(&ta);
 	}
-#else
-	T_SKIP("accel kernels with the watertight test: build with CFLAGS=-DGLINT_WATERTIGHT=1");
-#endif
 	free(rays);
 	ts_free(&ts);
 	return t_done();
