@@ -96,8 +96,14 @@
  * form (accel_trav.h's tri4_wt / tri8_wt, the scalar test's bits; the fast
  * layout's leaves hand it their vertices instead of edges), packets run as
  * single rays. It is not the default: it costs more than the 3 % the project
- * allows (instructions per ray on glint bench, in the commit that made it
- * SIMD). */
+ * allowed for that. Instructions per ray against Möller-Trumbore (callgrind,
+ * SIMD=avx2, glint bench, 1 thread), primary/bounce/shadow: teapot 64x64
+ * packet 1.38/0.88/0.99, stream 1.28/1.08/1.06; bunny 128x128 packet
+ * 0.91/0.69/0.84, stream 1.09/1.08/0.94 (packets run as single rays, which
+ * costs the coherent primary rays; the incoherent ones are cheaper as single
+ * rays than as Möller-Trumbore packets). In time (bunny 128x128, one core,
+ * best of 3) it is 0.77-0.92x as fast in every test: its three divisions
+ * per lane (t, u, v) against one cost more than they count. */
 #ifndef GLINT_ACCEL_H
 #define GLINT_ACCEL_H
 
