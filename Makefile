@@ -11,6 +11,8 @@
 #   make SAN=address,undefined                sanitizer build
 #   make PNG=1                                PNG through libpng (pkg-config)
 #   make run | test | check | bench | install PREFIX=/usr/local DESTDIR=
+#   make fuzz FUZZ_SECONDS=N                  libFuzzer targets of tests/fuzz (clang), N s each
+#   make fuzz-check                           CI: regression inputs, then 5 s of each target
 #
 # Each configuration builds into its own folder, build/<triplet>-<simd>[-san].
 
@@ -178,6 +180,31 @@ install: all
 	install -m 755 $(BUILD)/glint $(DESTDIR)$(PREFIX)/bin/glint
 	install -d $(DESTDIR)$(PREFIX)/share/man/man1
 	install -m 644 src/glint.1 $(DESTDIR)$(PREFIX)/share/man/man1/glint.1
+
+# Fuzzing (tests/fuzz/README): libFuzzer targets built with clang, ASan and
+# UBSan into build/fuzz (the library with -fsanitize=fuzzer-no-link). `fuzz`
+# runs each target FUZZ_SECONDS on its committed corpus (new entries go to
+# build/fuzz/corpus-new, crashes to build/fuzz/crashes); `fuzz-check` runs
+# every regression input and corpus file once, then each target briefly.
+FUZZ_CC ?= clang
+FUZZ_BUILD := build/fuzz
+FUZZ_SECONDS ?= 60
+FUZZ_CHECK_SECONDS ?= 5
+FUZZ_TARGETS := scene obj pfm rays cmdline
+FUZZ_BIN := $(FUZZ_TARGETS:%=$(FUZZ_BUILD)/fuzz_%)
+.PHONY: fuzz fuzz-check fuzz-build
+$(FUZZ_BUILD)/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz.h src/main.c $(FUZZ_BUILD)/libglint.a
+	$(FUZZ_CC) -std=c11 -O2 -g -Wall -Wextra $(if $(filter 1,$(WERROR)),-Werror) $(ARCH_FLAGS) $(SIMD_DEF) \
+		-fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer \
+		-DFUZZ_DATA='"$(abspath tests/data)"' -DFUZZ_FIXTURES='"$(abspath tests/fuzz/fixtures)"' \
+		-o $@ $< $(FUZZ_BUILD)/libglint.a $(LDLIBS)
+fuzz-build:
+	@$(MAKE) -s CC=$(FUZZ_CC) SAN=fuzzer-no-link,address,undefined BUILD=$(FUZZ_BUILD) $(FUZZ_BUILD)/libglint.a
+	@$(MAKE) -s $(FUZZ_BIN)
+fuzz: fuzz-build
+	tests/fuzz/run.sh fuzz $(FUZZ_SECONDS) $(FUZZ_BUILD) $(FUZZ_TARGETS)
+fuzz-check: fuzz-build
+	tests/fuzz/run.sh check $(FUZZ_CHECK_SECONDS) $(FUZZ_BUILD) $(FUZZ_TARGETS)
 
 clean:
 	rm -rf build glint

@@ -4,7 +4,7 @@
 #   native (SIMD from the target; and SIMD=sse when that is avx2 or avx512,
 #   SIMD=avx2 when it is avx512), native
 #   scalar, native ASan+UBSan, a clang
-#   build, aarch64 NEON under qemu-aarch64 (cortex-a53), armv7 NEON under
+#   build, the libFuzzer targets' check (make fuzz-check), aarch64 NEON under qemu-aarch64 (cortex-a53), armv7 NEON under
 #   qemu-arm (cortex-a7). A configuration whose compiler or emulator is missing
 #   is skipped with the reason. Ends with "N passed, N failed, N skipped".
 set -u
@@ -77,6 +77,25 @@ for t in "aarch64-linux-gnu qemu-aarch64 /usr/aarch64-linux-gnu cortex-a53" \
 		config "$1-scalar" WERROR=$W CROSS_COMPILE="$1-" SIMD=scalar -- "$2" -L "$3" -cpu "$4"
 	fi
 done
+# libFuzzer targets (tests/fuzz): every regression input and corpus file
+# once, then a few seconds of fuzzing each (make fuzz-check)
+if echo 'int LLVMFuzzerTestOneInput(const char *d, long n){(void)d;(void)n;return 0;}' |
+	clang -fsanitize=fuzzer,address,undefined -x c -o /tmp/glint-fuzz-probe - 2>/dev/null; then
+	echo "### fuzz (make fuzz-check)"
+	make -s fuzz-check WERROR=$W > build/fuzz-check.log 2>&1
+	rc=$?
+	grep -E '^(fuzz |FAIL)' build/fuzz-check.log
+	line=$(grep -E '^fuzz: [0-9]+ passed, [0-9]+ failed$' build/fuzz-check.log | tail -n 1)
+	if [ -n "$line" ]; then
+		p=${line#fuzz: }; p=${p%% *}; f=${line#*passed, }; f=${f%% *}
+		total_p=$((total_p + p)); total_f=$((total_f + f))
+		[ "$rc" = 0 ] || { [ "$f" = 0 ] && total_f=$((total_f + 1)); status=1; }
+	else
+		echo "FAIL fuzz: no summary line"; tail -n 5 build/fuzz-check.log; total_f=$((total_f + 1)); status=1
+	fi
+else
+	skip_config "fuzz" "clang cannot link -fsanitize=fuzzer (apt-get install clang libclang-rt-14-dev)"
+fi
 # glint on real kernels' framebuffers under qemu-system (make test-fb-vm), when
 # the emulator is there (.ci/run installs it; the kernels are fetched with apt)
 if [ "${GLINT_FB_VM:-auto}" != no ] && have qemu-system-x86_64; then
