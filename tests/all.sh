@@ -4,9 +4,10 @@
 #   native (SIMD from the target; and SIMD=sse when that is avx2 or avx512,
 #   SIMD=avx2 when it is avx512), native
 #   scalar, native ASan+UBSan, a clang
-#   build, the libFuzzer targets' check (make fuzz-check), aarch64 NEON under qemu-aarch64 (cortex-a53), armv7 NEON under
-#   qemu-arm (cortex-a7). A configuration whose compiler or emulator is missing
-#   is skipped with the reason. Ends with "N passed, N failed, N skipped".
+#   build, the libFuzzer targets' check (make fuzz-check), aarch64 NEON
+#   under qemu-aarch64 (cortex-a53), armv7 NEON under qemu-arm (cortex-a7).
+#   A configuration whose compiler or emulator is missing is skipped with
+#   the reason. Ends with "N passed, N failed, N skipped".
 set -u
 cd "$(dirname "$0")/.."
 jobs=${JOBS:-$(nproc 2>/dev/null || echo 2)}
@@ -82,7 +83,7 @@ done
 if echo 'int LLVMFuzzerTestOneInput(const char *d, long n){(void)d;(void)n;return 0;}' |
 	clang -fsanitize=fuzzer,address,undefined -x c -o /tmp/glint-fuzz-probe - 2>/dev/null; then
 	echo "### fuzz (make fuzz-check)"
-	make -s fuzz-check WERROR=$W > build/fuzz-check.log 2>&1
+	mk fuzz-check WERROR=$W > build/fuzz-check.log 2>&1
 	rc=$?
 	grep -E '^(fuzz |FAIL)' build/fuzz-check.log
 	line=$(grep -E '^fuzz: [0-9]+ passed, [0-9]+ failed$' build/fuzz-check.log | tail -n 1)
