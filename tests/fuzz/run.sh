@@ -23,6 +23,9 @@ for t in "$@"; do
 	corpus=$top/tests/fuzz/corpus/$t
 	regress=$top/tests/fuzz/regress/$t
 	new=$build/corpus-new/$t
+	# a check starts from the committed corpus alone, not from what long
+	# runs added (loading thousands of entries would outlast its seconds)
+	[ "$mode" = check ] && new=$build/corpus-check/$t && rm -rf "$new"
 	crashes=$build/crashes/$t
 	mkdir -p "$new" "$crashes"
 	dict=(); [ -f "tests/fuzz/$t.dict" ] && dict=(-dict="$top/tests/fuzz/$t.dict")
