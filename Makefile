@@ -195,7 +195,7 @@ FUZZ_BIN := $(FUZZ_TARGETS:%=$(FUZZ_BUILD)/fuzz_%)
 .PHONY: fuzz fuzz-check fuzz-build
 $(FUZZ_BUILD)/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz.h src/main.c $(FUZZ_BUILD)/libglint.a
 	$(FUZZ_CC) -std=c11 -O2 -g -Wall -Wextra $(if $(filter 1,$(WERROR)),-Werror) $(ARCH_FLAGS) $(SIMD_DEF) \
-		-fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer \
+		-fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -MMD -MP \
 		-DFUZZ_DATA='"$(abspath tests/data)"' -DFUZZ_FIXTURES='"$(abspath tests/fuzz/fixtures)"' \
 		-o $@ $< $(FUZZ_BUILD)/libglint.a $(LDLIBS)
 fuzz-build:
@@ -205,6 +205,7 @@ fuzz: fuzz-build
 	tests/fuzz/run.sh fuzz $(FUZZ_SECONDS) $(FUZZ_BUILD) $(FUZZ_TARGETS)
 fuzz-check: fuzz-build
 	tests/fuzz/run.sh check $(FUZZ_CHECK_SECONDS) $(FUZZ_BUILD) $(FUZZ_TARGETS)
+-include $(FUZZ_BIN:=.d)
 
 clean:
 	rm -rf build glint
