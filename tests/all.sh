@@ -4,11 +4,12 @@
 #   native (SIMD from the target; and SIMD=sse when that is avx2 or avx512,
 #   SIMD=avx2 when it is avx512), native
 #   scalar, native ASan+UBSan, a clang
-#   build, aarch64 NEON under qemu-aarch64 (cortex-a53), armv7 NEON under
-#   qemu-arm (cortex-a7), armv7 scalar under qemu-arm on a Cortex-A9 without
-#   NEON, riscv64 scalar under qemu-riscv64. A configuration whose compiler or
-#   emulator is missing
-#   is skipped with the reason. Ends with "N passed, N failed, N skipped".
+#   build, the libFuzzer targets' check (make fuzz-check), aarch64 NEON
+#   under qemu-aarch64 (cortex-a53), armv7 NEON under qemu-arm (cortex-a7),
+#   armv7 scalar under qemu-arm on a Cortex-A9 without NEON, riscv64 scalar
+#   under qemu-riscv64. A configuration whose compiler or emulator is
+#   missing is skipped with the reason. Ends with "N passed, N failed, N
+#   skipped".
 #
 # The configurations are independent (a build folder each), so CONFIG_JOBS
 # of them (default 2 where there are 2 cores or more) build and test at
@@ -18,7 +19,7 @@
 # each one's output goes to build/all/LABEL.log and is printed whole, in the
 # order below, as soon as its turn comes. CONFIGS runs only the ones it
 # names, of: native native-scalar native-avx2 native-sse native-asan-ubsan
-# native-libpng clang aarch64-linux-gnu-neon aarch64-linux-gnu-scalar
+# native-libpng clang fuzz aarch64-linux-gnu-neon aarch64-linux-gnu-scalar
 # arm-linux-gnueabihf-neon arm-linux-gnueabihf-scalar riscv64-linux-gnu-scalar
 # fb-vm.
 set -u
@@ -62,6 +63,22 @@ clang_build() {
 	echo "### clang build"
 	if mk CC=clang WERROR=$W BUILD=build/clang tests; then echo "clang: builds clean"; echo "1 0 0 0" > "$res"
 	else echo "FAIL clang build"; echo "0 1 0 1" > "$res"; fi
+}
+
+# libFuzzer targets (tests/fuzz): every regression input and corpus file
+# once, then a few seconds of fuzzing each (make fuzz-check)
+fuzz_check() {
+	echo "### fuzz (make fuzz-check)"
+	mk fuzz-check WERROR=$W > build/fuzz-check.log 2>&1
+	local rc=$? p f line
+	grep -E '^(fuzz |FAIL)' build/fuzz-check.log
+	line=$(grep -E '^fuzz: [0-9]+ passed, [0-9]+ failed$' build/fuzz-check.log | tail -n 1)
+	if [ -n "$line" ]; then
+		p=${line#fuzz: }; p=${p%% *}; f=${line#*passed, }; f=${f%% *}
+		if [ "$rc" = 0 ]; then echo "$p $f 0 0" > "$res"; else [ "$f" = 0 ] && f=1; echo "$p $f 0 1" > "$res"; fi
+	else
+		echo "FAIL fuzz: no summary line"; tail -n 5 build/fuzz-check.log; echo "0 1 0 1" > "$res"
+	fi
 }
 
 # glint on real kernels' framebuffers under qemu-system (make test-fb-vm), when
@@ -113,6 +130,12 @@ if have clang; then
 	job clang clang_build
 else
 	job clang skip_config clang "clang not installed"
+fi
+if echo 'int LLVMFuzzerTestOneInput(const char *d, long n){(void)d;(void)n;return 0;}' |
+	clang -fsanitize=fuzzer,address,undefined -x c -o /tmp/glint-fuzz-probe - 2>/dev/null; then
+	job fuzz fuzz_check
+else
+	job fuzz skip_config fuzz "clang cannot link -fsanitize=fuzzer (apt-get install clang libclang-rt-14-dev)"
 fi
 for t in "aarch64-linux-gnu qemu-aarch64 /usr/aarch64-linux-gnu cortex-a53" \
          "arm-linux-gnueabihf qemu-arm /usr/arm-linux-gnueabihf cortex-a7"; do
@@ -172,6 +195,7 @@ guess() {
 	fb-vm | *asan*) echo 9000 ;;
 	aarch64* | arm* | riscv*) echo 8000 ;;
 	clang) echo 10 ;;
+	fuzz) echo 60 ;;
 	*) echo 100 ;;
 	esac
 }
