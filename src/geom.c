@@ -75,7 +75,11 @@ void geom_surface(const struct scene *s, const struct ray *r, const struct hit *
 		tri_inset(p0, p1, p2, v3_len(n), out->err, &w, &b1, &b2);
 		out->p = v3_add(v3_scale(p0, w), v3_add(v3_scale(p1, b1), v3_scale(p2, b2)));
 		out->mat = s->tri_mat[k];
-		out->ng = v3_norm(n);
+		float nl = v3_len(n);
+		/* an OBJ may hold a triangle whose float cross product vanishes
+		 * though the traversal's test found it: face the ray, as a sphere's
+		 * centre hit does, rather than a NaN normal */
+		out->ng = nl > 0.0f && nl < GL_INF ? v3_scale(n, 1.0f / nl) : v3_neg(r->d);
 		out->ns = out->ng;
 		if (s->tri_nrm && s->tri_nrm[3 * k] != PRIM_NONE) {
 			const uint32_t *nk = s->tri_nrm + 3 * k;

@@ -596,12 +596,15 @@ static int finish(struct ld *L)
 		uint16_t mi = s->tri_mat[k];
 		if (!L->lm[mi].emits)
 			continue;
+		float area = tri_area(s, k);
+		if (!(area > 0.0f))
+			continue;   /* an OBJ's degenerate face emits nothing and has no normal to sample */
 		struct light *l = &s->lights[nl++];
 		memset(l, 0, sizeof *l);
 		l->kind = LIGHT_TRI;
 		l->index = k;
 		l->radiance = s->mats[mi].ke;
-		l->area = tri_area(s, k);
+		l->area = area;
 		l->power = v3_scale(l->radiance, GL_PI * l->area * (s->mats[mi].twosided ? 2.0f : 1.0f));
 	}
 	for (uint32_t k = 0; k < s->nshapes; k++) {

@@ -15,10 +15,7 @@
  *     outside the root is read or written (/dev/stdin would block);
  *   - --fb is parsed only, never run: a fixture must not be mapped and
  *     written, and main's `static struct ui` would keep the last run's
- *     framebuffer pointer (harmless in a process that renders once);
- *   - known finding left to issue 27 item 5 (fixed elsewhere): `--mem nan`
- *     converts NaN to size_t in parse_size (UBSan), so a --mem value with
- *     "nan" in it is skipped. */
+ *     framebuffer pointer (harmless in a process that renders once). */
 #define _GNU_SOURCE   /* fuzz.h: memfd_create, memmem; before main.c's libc headers */
 #define main glint_main
 #include "../../src/main.c"
@@ -97,9 +94,6 @@ static void fz_one(const uint8_t *data, size_t size)
 	for (int i = 0; i < nargs; i++)
 		argv[argc++] = args[i];
 	argv[argc] = NULL;
-	for (int i = 1; i + 1 < argc; i++)
-		if (!strcmp(argv[i], "--mem") && strcasestr(argv[i + 1], "nan"))
-			return;
 	const char *cmd = argc > 1 ? argv[1] : "";
 	int sub = !strcmp(cmd, "bench") || !strcmp(cmd, "merge") || !strcmp(cmd, "diff");
 	if (!sub) {
