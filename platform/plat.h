@@ -174,4 +174,11 @@ int plat_progress_format(char *buf, size_t cap, double fraction, double mrays_pe
 int plat_progress_fit(char *buf, size_t cap, int cols, double fraction, double mrays_per_s,
 		      double seconds_left, int spp);
 
+/* Machine facts for reports (machine.c): the kernel (uname: system, release,
+ * machine) and the CPU model (/proc/cpuinfo's "model name", or "Processor"/
+ * "CPU part" on ARM; "unknown CPU" elsewhere) into buf, one line. */
+void plat_machine(char *buf, size_t cap);
+/* Creates directory path (one level); 0 also when it exists already. */
+int plat_mkdir(const char *path, struct rt_err *e);
+
 #endif

@@ -23,6 +23,8 @@
 #include "light.h"
 #include "merge.h"
 #include "metric.h"
+#include "setup.h"
+#include "chart.h"
 #include "../platform/fb.h"
 
 #define GLINT_VERSION "0.1.0"
@@ -37,6 +39,8 @@ static const char usage_text[] =
 	"       glint bench MESH.obj [options]  benchmark ray tracing (glint bench --help)\n"
 	"       glint merge PARTS... -o OUT     assemble parts rendered with --tile/--region\n"
 	"       glint diff IMAGE.pfm REF.pfm    error of an image against a reference\n"
+	"       glint chart [-o DIR] [--quick] [SCENE...]  every method's error against time\n"
+	"                                       (glint chart --help)\n"
 	"options:\n"
 	"  -o FILE             output image: .ppm (8-bit sRGB), .pfm (linear radiance), .png,\n"
 	"                      .exr (OpenEXR, linear radiance) (default glint.ppm)\n"
@@ -268,26 +272,7 @@ static int parse_args(int argc, char **argv, struct options *o, struct rt_err *e
 	return 0;
 }
 
-static double mib(size_t b) { return (double)b / (1024.0 * 1024.0); }
-
-/* The memory plan: every byte the render will take, decided before loading. */
-struct plan {
-	size_t scene, accel, scratch, lights, film, image, total;
-};
-
-static void make_plan(struct plan *p, const struct scene_counts *c, int w, int h, int method, int quality)
-{
-	p->scene = scene_bytes(c);
-	p->accel = accel_bytes(c, (enum accel_quality)quality);
-	p->scratch = accel_scratch_bytes(c, (enum accel_quality)quality);
-	p->lights = light_table_bytes(c->npoints + c->nemit_tris + c->nemit_shapes);
-	p->film = film_bytes(w, h, method == ITG_LIGHT);
-	p->image = arena_need((size_t)w * (size_t)h * 3 * sizeof(float), 16);
-	/* the build scratch is released before the lights, film and image are
-	 * taken, so those reuse it */
-	size_t after = p->lights + p->film + p->image;
-	p->total = p->scene + p->accel + (p->scratch > after ? p->scratch : after) + 256;
-}
+static double mib(size_t b) { return setup_mib(b); }
 
 /* What the user sees while it renders: the framebuffer and the progress bar. */
 struct ui {
@@ -359,69 +344,43 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	if (plat_check_writable(o.out, e))
 		return -1;
 
-	struct scene_counts counts;
-	if (scene_count(o.scene, &counts, e))
+	/* plan, block and load, then the flags' overrides, then the build (setup.c) */
+	struct setup su;
+	struct setup_opts so = SETUP_OPTS_DEFAULT;
+	so.scene = o.scene;
+	so.width = o.width, so.height = o.height;
+	so.method = o.method;
+	so.layout = o.layout, so.quality = o.quality;
+	so.mem = o.mem;
+	if (setup_plan(&su, &so, e))
 		return -1;
-	/* the film is planned from the flag, else the scene's `image` line */
-	struct scene defaults;
-	scene_defaults(&defaults);
-	struct plan plan;
-	int w = o.width ? o.width : counts.width ? (int)counts.width : defaults.width;
-	int h = o.height ? o.height : counts.height ? (int)counts.height : defaults.height;
-	/* the command line's method, else the scene's, else what the scene needs */
-	if (o.method == ITG_AUTO && counts.has_method)
-		o.method = counts.method;
-	make_plan(&plan, &counts, w, h, o.method, o.quality);
-	size_t budget = o.mem ? o.mem : plan.total;
+	const struct setup_plan *pl = &su.plan;
 	if (o.stats)
 		plat_eprintf("memory plan: scene %.2f MiB, bvh %.2f MiB, then %.2f MiB of build scratch reused "
 			     "by lights %.2f MiB, film %.2f MiB, image %.2f MiB: %.2f MiB; budget %.2f MiB\n",
-			     mib(plan.scene), mib(plan.accel), mib(plan.scratch), mib(plan.lights),
-			     mib(plan.film), mib(plan.image), mib(plan.total), mib(budget));
-	if (plan.total > budget)
-		return rt_fail(e, "%s: scene needs %.1f MiB, budget is %.1f MiB", o.scene, mib(plan.total),
-			       mib(budget));
-	void *block = plat_mem_alloc(budget);
-	if (!block)
-		return rt_fail_rt(e, "glint: cannot allocate %.1f MiB", mib(budget));
-	struct arena arena;
-	arena_init(&arena, block, budget);
-
-	struct scene s;
-	struct accel acc;
-	struct film film;
+			     mib(pl->scene), mib(pl->accel), mib(pl->scratch), mib(pl->lights),
+			     mib(pl->film), mib(pl->image), mib(pl->total), mib(su.budget));
+	struct scene *sp = &su.s;
 	struct plat_fb fb;
 	static struct ui ui;
-	float *image = NULL;
 	int fb_open = 0;
 	rc = -1;
-	if (scene_load(o.scene, &counts, &arena, &s, e))
+	if (setup_open(&su, e))
 		goto out;
-	if (o.width) s.width = o.width, s.height = o.height;
-	if (o.spp) s.spp = o.spp;
-	else if (o.time_budget > 0.0) s.spp = SPP_UNTIL_TIME;   /* --time alone: the clock governs */
-	if (o.depth >= 0) s.max_depth = o.depth;
-	if (o.method == ITG_AUTO)
-		o.method = itg_method_auto(&s);   /* never light tracing, so the plan holds */
-	if (s.width != w || s.height != h) {
-		rt_fail_rt(e, "%s: internal: planned %dx%d, scene is %dx%d", o.scene, w, h, s.width, s.height);
+	if (o.width) sp->width = o.width, sp->height = o.height;
+	if (o.spp) sp->spp = o.spp;
+	else if (o.time_budget > 0.0) sp->spp = SPP_UNTIL_TIME;   /* --time alone: the clock governs */
+	if (o.depth >= 0) sp->max_depth = o.depth;
+	if (setup_build(&su, e))
 		goto out;
-	}
-	double t_build = plat_now();
-	if (accel_build_layout(&acc, &s, (enum accel_layout)o.layout, (enum accel_quality)o.quality, &arena, e))
-		goto out;
-	t_build = plat_now() - t_build;
-	struct light_table lights;
-	if (light_table_build(&lights, &s, &arena, e))
-		goto out;
-	if (film_init(&film, s.width, s.height, o.method == ITG_LIGHT, &arena, e))
-		goto out;
-	size_t image_bytes = (size_t)s.width * (size_t)s.height * 3 * sizeof(float);
-	image = arena_alloc(&arena, image_bytes, 16);
-	if (!image) {
-		rt_fail_rt(e, "glint: image does not fit the memory budget");
-		goto out;
-	}
+	o.method = su.method;
+	struct scene s = *sp;   /* (read-only below) */
+	struct accel acc = su.acc;
+	double t_build = su.t_build;
+	struct film film = su.film;
+	float *image = su.image;
+	struct arena arena = su.arena;
+	size_t budget = su.budget;
 	if (o.fb) {
 		if (plat_fb_open(&fb, o.fb, o.fb_geometry, o.fb_console ? PLAT_FB_KDGRAPHICS : 0, e))
 			goto out;
@@ -433,21 +392,12 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	plat_interrupt_install();
 
 	struct cam cam;
-	cam_init(&cam, &s.cam, s.width, s.height);
 	struct smp smp;
+	struct itg_ctx ctx;
 	/* a regular grid needs its final count up front, which --time does not know */
 	int sampler = o.sampler >= 0 ? o.sampler
 				     : (o.method == ITG_WHITTED && o.time_budget == 0.0 ? SMP_REGULAR : SMP_SOBOL);
-	smp_init(&smp, sampler, o.seed, (uint32_t)s.spp);
-	smp_set_width(&smp, (uint32_t)s.width);   /* blue noise tiles over the image */
-	struct itg_ctx ctx = { 0 };
-	ctx.scene = &s;
-	ctx.accel = &acc;
-	ctx.smp = &smp;
-	ctx.cam = &cam;
-	ctx.lights = &lights;
-	ctx.light_select = o.light_select;
-	ctx.max_depth = s.max_depth;
+	setup_ctx(&su, sampler, o.seed, s.spp, o.light_select, &cam, &smp, &ctx);
 
 	struct render_opts ro;
 	render_opts_default(&ro, s.width, s.height);
@@ -509,7 +459,7 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 out:
 	if (fb_open)
 		plat_fb_close(&fb);
-	plat_mem_free(block);
+	setup_free(&su);
 	return rc;
 }
 
@@ -523,6 +473,8 @@ int main(int argc, char **argv)
 		rc = merge_main(argc - 1, argv + 1, &e);
 	else if (argc > 1 && !strcmp(argv[1], "diff"))
 		rc = metric_main(argc - 1, argv + 1, &e);
+	else if (argc > 1 && !strcmp(argv[1], "chart"))
+		rc = chart_main(argc - 1, argv + 1, GLINT_VERSION, &e);
 	else
 		rc = render_main(argc, argv, &e);
 	if (rc == 130)

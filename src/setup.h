@@ -1,0 +1,72 @@
+/* setup.h - what a render needs before render_run: the memory plan, the one
+ * block and its arena, the loaded scene, its BVH, light table, film and
+ * image, and the per-sample context. The command line (main.c) and the
+ * speed/accuracy charts (chart.c) both start a render this way.
+ *
+ *   struct setup su; struct setup_opts so = SETUP_OPTS_DEFAULT; so.scene = path;
+ *   setup_plan(&su, &so, &e);       // pass 1: count, decide size/method, plan
+ *   setup_open(&su, &e);            // the block, pass 2: load
+ *   ...override su.s (size, spp, depth) as the flags say...
+ *   setup_build(&su, &e);           // BVH, lights, film, image
+ *   setup_ctx(&su, sampler, seed, spp, light_select, &cam, &smp, &ctx);
+ *   ...render_run...; setup_free(&su);
+ */
+#ifndef GLINT_SETUP_H
+#define GLINT_SETUP_H
+
+#include "arena.h"
+#include "scene.h"
+#include "accel.h"
+#include "light.h"
+#include "film.h"
+#include "itg.h"
+
+/* The memory plan: every byte the render will take, decided before loading. */
+struct setup_plan {
+	size_t scene, accel, scratch, lights, film, image, extra, total;
+};
+
+struct setup_opts {
+	const char *scene;
+	int width, height;     /* 0: the scene's `image` line, else the default */
+	int method;            /* ITG_AUTO: the scene's `method` line, else decided after loading */
+	int splat;             /* plan a film with a splat buffer even when method is not light */
+	int layout, quality;   /* enum accel_layout, enum accel_quality */
+	size_t mem;            /* budget; 0: the plan's total */
+	size_t extra;          /* bytes the caller takes from the arena after setup_build */
+};
+#define SETUP_OPTS_DEFAULT { NULL, 0, 0, ITG_AUTO, 0, ACCEL_FAST, ACCEL_QUALITY_HIGH, 0, 0 }
+
+struct setup {
+	struct setup_opts o;
+	struct scene_counts counts;
+	int width, height;     /* planned image size */
+	int method;            /* resolved: ITG_AUTO only between setup_plan and setup_build */
+	struct setup_plan plan;
+	size_t budget;         /* bytes of the block */
+	void *block;
+	struct arena arena;
+	struct scene s;
+	struct accel acc;
+	struct light_table lights;
+	struct film film;
+	float *image;          /* 3 floats per pixel */
+	double t_build;        /* seconds the BVH took */
+};
+
+/* Counts the scene and plans its memory; nothing is allocated. */
+int setup_plan(struct setup *su, const struct setup_opts *o, struct rt_err *e);
+/* Takes the block (fails when the plan exceeds the budget) and loads the scene. */
+int setup_open(struct setup *su, struct rt_err *e);
+/* Resolves an automatic method, checks the size against the plan, builds the
+ * BVH, the light table, the film and the image. */
+int setup_build(struct setup *su, struct rt_err *e);
+/* Camera, sampler (kind, seed, the spp a grid sampler lays out) and the
+ * per-sample context template render_run takes. */
+void setup_ctx(const struct setup *su, int sampler, uint32_t seed, int spp, int light_select,
+	       struct cam *cam, struct smp *smp, struct itg_ctx *ctx);
+void setup_free(struct setup *su);
+
+static inline double setup_mib(size_t b) { return (double)b / (1024.0 * 1024.0); }
+
+#endif
