@@ -197,9 +197,10 @@ test:
 bench: all
 	GLINT_SHARED=$(SHARED) tests/bench.sh $(BUILD)/glint
 
-# chart: error against render time for every method on the Cornell box
+# chart: error against time and samples for every method on the scene suite
+# (glint chart; CHART=--quick for a first look): build/chart/index.md
 chart: all
-	tests/chart.sh $(BUILD)/glint
+	$(BUILD)/glint chart $(CHART) -o $(BUILD)/chart
 
 # install strips the binary (GNU's install-strip convention; its debug
 # information is 6x the code): INSTALL_STRIP=0 keeps it. STRIP follows

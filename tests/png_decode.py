@@ -96,4 +96,5 @@ def main():
     print("png_decode: ok %dx%d, %d IDAT chunks, pixels identical to the PPM" % (pw, ph, nidat))
 
 
-main()
+if __name__ == "__main__":   # cli_chart.sh imports read_png
+    main()
