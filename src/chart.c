@@ -298,9 +298,12 @@ static void svg_marker(int k, double x, double y, const char *c, int hollow)
 	tx_printf(" fill=\"%s\" stroke=\"%s\" stroke-width=\"1.5\"/>\n", fill, c);
 }
 
+/* A budget that ended before one whole pass leaves a partial image (black
+ * tiles): its error measures the clock, not the method, so it is in the CSV
+ * (spp 0) but not on the chart or in the efficiency table. */
 static int row_plottable(const struct chart_row *r)
 {
-	return r->seconds > 0.0 && r->m.relmse > 0.0 && isfinite(r->m.relmse);
+	return r->spp > 0 && r->seconds > 0.0 && r->m.relmse > 0.0 && isfinite(r->m.relmse);
 }
 
 static void svg_chart(const struct chart_scene *cs)
@@ -521,7 +524,7 @@ static void index_scene(const struct chart_scene *cs, const struct chart_cfg *cf
 		  cs->name, cs->name, cs->name, cs->name);
 	tx_printf("![%s: relMSE against seconds](%s.svg)\n\n", cs->name, cs->name);
 	tx_printf("Efficiency 1/(relMSE x seconds) at each equal-time budget (higher is better; "
-		  "spp and relMSE at the largest budget):\n\n| method | spp | relMSE | mean/ref |");
+		  "spp and relMSE at the largest budget; - where the budget ended before one whole pass):\n\n| method | spp | relMSE | mean/ref |");
 	for (int b = 0; b < cfg->ntimes; b++)
 		tx_printf(" %g s |", cfg->times[b]);
 	tx_printf("\n|---|---|---|---|");
@@ -540,8 +543,12 @@ static void index_scene(const struct chart_scene *cs, const struct chart_cfg *cf
 			  last->m.mean_ref > 0.0 ? last->m.mean / last->m.mean_ref : 0.0);
 		for (int i = 0; i < cs->nrows; i++) {
 			const struct chart_row *r = &cs->rows[i];
-			if (r->method == m && r->mode == MODE_TIME)
-				tx_printf(" %.3g |", row_plottable(r) ? 1.0 / (r->m.relmse * r->seconds) : 0.0);
+			if (r->method != m || r->mode != MODE_TIME)
+				continue;
+			if (row_plottable(r))
+				tx_printf(" %.3g |", 1.0 / (r->m.relmse * r->seconds));
+			else
+				tx_printf(" - |");   /* not one whole pass in the budget */
 		}
 		tx_printf("\n");
 	}

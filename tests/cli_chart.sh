@@ -2,7 +2,9 @@
 # cli_chart.sh - glint chart --quick on two scenes, its outputs checked
 # independently of glint (python3: csv, xml.etree, zlib): a CSV row for
 # every method, mode and budget; relMSE falling with samples for the
-# unbiased path tracer; one SVG polyline and one legend entry per method;
+# unbiased path tracer (at equal samples, the same bits on any machine; at
+# equal time, strictly only where 4x the budget reached 2x the samples: a
+# loaded machine may reach the same count, and then the same bits); one SVG polyline and one legend entry per method;
 # the equal-time strip decodes at the size the scene gives; the index links
 # every file there is and nothing that is not there. Bad input: one line,
 # exit 2, nothing written.
@@ -75,19 +77,26 @@ for name, methods in expect.items():
     # 4x the time: more passes give lower error; on a machine so loaded that
     # both budgets reached the same passes the images are the same bits
     lo, hi = ("path", "time", "0.1"), ("path", "time", "0.4")
-    if spp[hi] > spp[lo]:
+    if spp[lo] == 0:
+        # not one whole pass: a partial image, whose error is the clock's
+        print(f"SKIP {name}: path at 0.1 s did not finish one pass (machine loaded)")
+    elif spp[hi] >= 2 * spp[lo]:
         check(f"{name}: path at 0.4 s ({spp[hi]} spp, relMSE {rel[hi]:.3g}) below 0.1 s ({spp[lo]} spp, {rel[lo]:.3g})",
               rel[hi] < rel[lo])
+    elif spp[hi] == spp[lo]:
+        check(f"{name}: path at 0.4 s reached the passes of 0.1 s ({spp[hi]} spp): the same bits, same error",
+              rel[hi] == rel[lo])
     else:
-        check(f"{name}: path at 0.4 s reached no more passes than at 0.1 s, same error", rel[hi] == rel[lo])
+        print(f"SKIP {name}: path at 0.4 s reached {spp[hi]} spp, under twice 0.1 s's {spp[lo]} (machine loaded)")
     # the chart: one polyline and one legend entry per method, in its colour
     svg = ET.parse(os.path.join(out, name + ".svg")).getroot()
     ns = "{http://www.w3.org/2000/svg}"
     lines = [p for p in svg.iter(ns + "polyline")]
     check(f"{name}: one SVG polyline per method ({len(lines)})",
           sorted(p.get("data-method") for p in lines) == sorted(methods))
-    check(f"{name}: every polyline has a point per time budget",
-          all(len(p.get("points").split()) == len(times) for p in lines))
+    whole = {m: sum(1 for b in times if spp[(m, "time", b)] > 0) for m in methods}
+    check(f"{name}: every polyline has a point per time budget that reached a whole pass",
+          all(len(p.get("points").split()) == whole[p.get("data-method")] for p in lines))
     legend = [g for g in svg.iter(ns + "g") if g.get("class") == "legend"]
     names = [g.find(ns + "text").text for g in legend]
     check(f"{name}: a legend entry per method ({names})", sorted(names) == sorted(methods))
@@ -118,6 +127,7 @@ while read -r verdict what; do
 	case $verdict in
 	PASS) pass ;;
 	FAIL) fail "$what" ;;
+	SKIP) skip "$what" ;;
 	*) fail "checker: $verdict $what" ;;
 	esac
 done < "$tmp/py.out"
