@@ -374,7 +374,8 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	if (setup_build(&su, e))
 		goto out;
 	o.method = su.method;
-	struct scene s = *sp;   /* (read-only below) */
+	/* the names the rest of render_main uses (copies: su's own are not read again) */
+	struct scene s = *sp;
 	struct accel acc = su.acc;
 	double t_build = su.t_build;
 	struct film film = su.film;
