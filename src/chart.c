@@ -512,6 +512,32 @@ out:
 
 /* --- the index --- */
 
+/* Seconds method m takes to reach relMSE `goal` along its equal-time
+ * points, interpolated on the log-log chart between the two budgets that
+ * bracket it, written into buf; "< T" when the first whole-pass budget is
+ * already below, "> T" when the largest is not. */
+static void time_to(const struct chart_scene *cs, int m, double goal, char *buf, size_t cap)
+{
+	const struct chart_row *prev = NULL;
+	snprintf(buf, cap, "-");
+	for (int i = 0; i < cs->nrows; i++) {
+		const struct chart_row *r = &cs->rows[i];
+		if (r->method != m || r->mode != MODE_TIME || !row_plottable(r))
+			continue;
+		if (r->m.relmse <= goal) {
+			if (!prev) {
+				snprintf(buf, cap, "< %.3g s", r->seconds);
+			} else {
+				double f = log(prev->m.relmse / goal) / log(prev->m.relmse / r->m.relmse);
+				snprintf(buf, cap, "%.3g s", exp(log(prev->seconds) + f * log(r->seconds / prev->seconds)));
+			}
+			return;
+		}
+		prev = r;
+		snprintf(buf, cap, "> %.3g s", r->seconds);
+	}
+}
+
 static void index_scene(const struct chart_scene *cs, const struct chart_cfg *cfg)
 {
 	tx_printf("## %s\n\n", cs->name);
@@ -524,10 +550,11 @@ static void index_scene(const struct chart_scene *cs, const struct chart_cfg *cf
 		  cs->name, cs->name, cs->name, cs->name);
 	tx_printf("![%s: relMSE against seconds](%s.svg)\n\n", cs->name, cs->name);
 	tx_printf("Efficiency 1/(relMSE x seconds) at each equal-time budget (higher is better; "
-		  "spp and relMSE at the largest budget; - where the budget ended before one whole pass):\n\n| method | spp | relMSE | mean/ref |");
+		  "spp and relMSE at the largest budget; the time to relMSE 1e-3 interpolated between budgets; "
+		  "- where the budget ended before one whole pass):\n\n| method | spp | relMSE | mean/ref | to 1e-3 |");
 	for (int b = 0; b < cfg->ntimes; b++)
 		tx_printf(" %g s |", cfg->times[b]);
-	tx_printf("\n|---|---|---|---|");
+	tx_printf("\n|---|---|---|---|---|");
 	for (int b = 0; b < cfg->ntimes; b++)
 		tx_printf("---|");
 	tx_printf("\n");
@@ -539,8 +566,10 @@ static void index_scene(const struct chart_scene *cs, const struct chart_cfg *cf
 				last = &cs->rows[i];
 		if (!last)
 			continue;
-		tx_printf("| %s | %d | %.3g | %.4f |", itg_method_name(m), last->spp, last->m.relmse,
-			  last->m.mean_ref > 0.0 ? last->m.mean / last->m.mean_ref : 0.0);
+		char to[32];
+		time_to(cs, m, 1e-3, to, sizeof to);
+		tx_printf("| %s | %d | %.3g | %.4f | %s |", itg_method_name(m), last->spp, last->m.relmse,
+			  last->m.mean_ref > 0.0 ? last->m.mean / last->m.mean_ref : 0.0, to);
 		for (int i = 0; i < cs->nrows; i++) {
 			const struct chart_row *r = &cs->rows[i];
 			if (r->method != m || r->mode != MODE_TIME)
