@@ -7,9 +7,11 @@ set -u
 
 spp_reached() { sed -n 's/^glint: \([0-9]*\) spp reached in.*/\1/p' "$1" | tail -n 1; }
 
-# cornell.scn says spp 16; an 8x8 pass of 16 spp takes milliseconds even
-# under an emulator, so a one-second budget goes far past it
-g scenes/cornell.scn --size 8x8 --time 1 -q -o "$tmp/a.pfm" 2> "$tmp/a.err"
+# cornell.scn says spp 16; an 8x8 pass of 16 spp takes milliseconds natively
+# and a few tenths of a second under an emulator, so the budget (1 s, 4 s
+# emulated) goes far past it
+budget=1; [ "${GLINT_EMULATED:-0}" = 1 ] && budget=4
+g scenes/cornell.scn --size 8x8 --time $budget -q -o "$tmp/a.pfm" 2> "$tmp/a.err"
 n=$(spp_reached "$tmp/a.err")
 check "--time without --spp goes past the scene's 16 spp (reached ${n:-none})" [ "${n:-0}" -gt 16 ]
 check "--time without --spp writes the image" [ -s "$tmp/a.pfm" ]
