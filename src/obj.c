@@ -248,8 +248,13 @@ static int mtl_read(struct ld *L, const char *path)
 {
 	struct plat_lines lr;
 	struct rt_err tmp;
-	if (plat_lines_open(&lr, path, &tmp))
-		return 0;              /* a missing MTL is not an error: default grey */
+	if (plat_lines_open(&lr, path, &tmp)) {
+		/* a missing MTL is not an error, but it is said (once, in the
+		 * counting pass): everything of it renders the default grey */
+		if (!L->store)
+			plat_eprintf("%s:%d: warning: %s; using grey\n", L->file ? L->file : "?", L->line, tmp.msg);
+		return 0;
+	}
 	const char *save_file = L->file;
 	int save_line = L->line, rc = 0;
 	L->file = path;

@@ -126,4 +126,9 @@ check "good scene: image written" [ -s "$tmp/out.ppm" ]
 check "good scene: PPM header" [ "$(head -c 2 "$tmp/out.ppm")" = P6 ]
 check "--help exits 0" $GLINT_EMU "$GLINT" --help
 check "--version names glint" sh -c "$GLINT_EMU $GLINT --version | grep -q '^glint '"
+# a missing MTL is one warning line naming the OBJ's mtllib line; the model renders grey
+g tests/data/nomtl.obj --size 8x8 --spp 1 -q -o "$tmp/nomtl.ppm" 2> "$tmp/err"
+rc=$?
+check "missing MTL: exit 0, one warning naming nomtl.obj:1 and not_there.mtl ($(cat "$tmp/err"))" \
+	eval '[ $rc = 0 ] && [ "$(wc -l < "$tmp/err")" = 1 ] && grep -q "^tests/data/nomtl.obj:1: warning: .*not_there.mtl.*using grey" "$tmp/err" && [ -s "$tmp/nomtl.ppm" ]'
 done_tests
