@@ -98,7 +98,7 @@ pfm_check "abs(r - 0.25) < 1e-6 and abs(g - 0.5) < 1e-6 and abs(b - 1) < 1e-6" g
 pfm_check "abs(r - 0.5625) < 1e-3 and abs(g - 1.125) < 1e-3 and abs(b - 2.25) < 2e-3" \
 	glass-distrib glass-path glass-path-bsdf glass-light
 
-# 3. The hostile scene of issue 27: the camera off centre inside a mirror
+# 3. The hostile scene: the camera off centre inside a mirror
 # and inside a glass sphere, with a lit diffuse ball and a lamp inside, at
 # the depth limit: every method ends with a finite image.
 for shell in "mirror 0.9 0.9 0.9" "glass 1.5"; do

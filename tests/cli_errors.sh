@@ -56,7 +56,7 @@ mkfifo "$tmp/fifo.ppm"
 expect_fail "output is a pipe" 2 "fifo\.ppm: cannot write: not a regular file" "$tmp/ok.scn" -o "$tmp/fifo.ppm"
 check "output is a pipe: it stays a pipe" [ -p "$tmp/fifo.ppm" ]
 
-# issue 27: input that rendered a black image with exit 0, hung, or reached the terminal
+# input that rendered a black image with exit 0, hung, or reached the terminal
 d=tests/data
 expect_fail "3000 random bytes as .obj" 2 "noise\.obj:[0-9]+: control byte 0x[0-9a-f]{2} \(not a text file\)$" $d/noise.obj -o "$tmp/out.ppm"
 expect_fail "an empty .obj" 2 "empty\.obj: no faces" $d/empty.obj -o "$tmp/out.ppm"

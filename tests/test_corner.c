@@ -1,7 +1,7 @@
 /* test_corner.c - spawned rays at concave corners, where a path's vertex on
- * one wall lies within rounding of the next wall (issue 27: interreflection
- * in sponza was 4-6 % brighter than an independent renderer where walls
- * meet; ray offsets were the first suspect).
+ * one wall lies within rounding of the next wall (interreflection in sponza
+ * was measured 4-6 % brighter than an independent renderer where walls meet,
+ * and ray offsets were the first suspect).
  *
  * A closed cubic room of 12 triangles, turned to a random orientation (its
  * planes are not axis-aligned, so every coordinate rounds), of side 1e-3..1e4

@@ -341,7 +341,7 @@ static void test_errors(void)
 		{ "tests/data/bad_corner.obj", "tests/data/bad_corner.obj:4:", "bad face vertex '2/x'" },
 		{ "tests/data/bad_mtl.obj", "tests/data/bad_mtl.mtl:4:", "got 'oops'" },
 		{ "tests/data/bad_longline.obj", "tests/data/bad_longline.obj:3:", "line longer than" },
-		/* issue 27: input that used to load and render black, or hang */
+		/* input that used to load and render black, or hang */
 		{ "tests/data/noise.obj", "tests/data/noise.obj:", "(not a text file)" },
 		{ "tests/data/empty.obj", "tests/data/empty.obj:", "no faces" },
 		{ "tests/data/bad_noface.obj", "tests/data/bad_noface.obj:", "no faces" },

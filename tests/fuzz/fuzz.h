@@ -378,7 +378,7 @@ FZ_FN int fz_scene_run(const char *path, uint32_t hash)
 		abort();
 	s.width = FZ_W, s.height = FZ_H, s.spp = 1;
 	if (s.max_depth < 0 || s.max_depth > 4)
-		s.max_depth = 4;   /* deep recursion is issue 27 item 2, not this harness's */
+		s.max_depth = 4;   /* deep paths cost time, not coverage (tests/cli_depth.sh has them) */
 	struct cam cam;
 	cam_init(&cam, &s.cam, s.width, s.height);
 	struct ray r[FZ_RAYS];
