@@ -195,7 +195,7 @@ static void area_point(const struct scene *s, const struct light *l, float time,
 		float su = sqrtf(u1), b1 = 1.0f - su, b2 = u2 * su;
 		*p = v3_add(p0, v3_add(v3_scale(v3_sub(p1, p0), b1), v3_scale(v3_sub(p2, p0), b2)));
 		*n = v3_norm(v3_cross(v3_sub(p1, p0), v3_sub(p2, p0)));
-		*err = geom_err(geom_tri_scale(p0, p1, p2));
+		*err = l->err;
 		return;
 	}
 	const struct shape *sh = &s->shapes[l->index];

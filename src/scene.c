@@ -14,6 +14,7 @@
  * scratch (emitpower bookkeeping) that is given back before scene_load
  * returns, so it counts towards the peak only. */
 #include "obj.h"
+#include "geom.h"
 #include <stdio.h>
 #include <string.h>
 
@@ -605,6 +606,8 @@ static int finish(struct ld *L)
 		l->index = k;
 		l->radiance = s->mats[mi].ke;
 		l->area = area;
+		const uint32_t *t = s->tri + 3 * k;
+		l->err = geom_err(geom_tri_scale(s->pos[t[0]], s->pos[t[1]], s->pos[t[2]]));
 		l->power = v3_scale(l->radiance, GL_PI * l->area * (s->mats[mi].twosided ? 2.0f : 1.0f));
 	}
 	for (uint32_t k = 0; k < s->nshapes; k++) {

@@ -83,6 +83,7 @@ struct light {
 	v3 intensity;          /* LIGHT_POINT: I = Phi/(4 pi), W/sr per channel */
 	v3 radiance;           /* area lights: Le */
 	float area;            /* area lights: m^2 (scene units^2) */
+	float err;             /* LIGHT_TRI: geom_err of its triangle, made once (a sample's end offset) */
 	v3 power;              /* emitted flux, W per channel (for power-proportional selection) */
 };
 
