@@ -517,14 +517,6 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	if (setup_build(&su, e))
 		goto out;
 	o.method = su.method;
-	/* the names the rest of render_main uses (copies: su's own are not read again) */
-	struct scene s = *sp;
-	struct accel acc = su.acc;
-	double t_build = su.t_build;
-	struct film film = su.film;
-	float *image = su.image;
-	struct arena arena = su.arena;
-	size_t budget = su.budget;
 	if (o.fb) {
 		if (plat_fb_open(&fb, o.fb, o.fb_geometry, o.fb_console ? PLAT_FB_KDGRAPHICS : 0, e))
 			goto out;
@@ -542,12 +534,12 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	/* a regular grid needs its final count up front, which --time does not know */
 	int sampler = o.sampler >= 0 ? o.sampler
 				     : (o.method == ITG_WHITTED && o.time_budget == 0.0 ? SMP_REGULAR : SMP_SOBOL);
-	setup_ctx(&su, sampler, o.seed, s.spp, o.light_select, &cam, &smp, &ctx);
+	setup_ctx(&su, sampler, o.seed, sp->spp, o.light_select, &cam, &smp, &ctx);
 
 	struct render_opts ro;
-	render_opts_default(&ro, s.width, s.height);
+	render_opts_default(&ro, sp->width, sp->height);
 	ro.method = o.method;
-	ro.spp = s.spp;
+	ro.spp = sp->spp;
 	ro.threads = o.threads;
 	ro.time_budget = o.time_budget;
 	ro.adaptive = o.adaptive;
@@ -557,16 +549,16 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 		rt_fail(e, "glint: --method light cannot render a --tile or --region part");
 		goto out;
 	}
-	if (o.tile && merge_parse_tile(o.tile, s.width, s.height, &ro.x0, &ro.y0, &ro.x1, &ro.y1, e))
+	if (o.tile && merge_parse_tile(o.tile, sp->width, sp->height, &ro.x0, &ro.y0, &ro.x1, &ro.y1, e))
 		goto out;
-	if (o.region && merge_parse_region(o.region, s.width, s.height, &ro.x0, &ro.y0, &ro.x1, &ro.y1, e))
+	if (o.region && merge_parse_region(o.region, sp->width, sp->height, &ro.x0, &ro.y0, &ro.x1, &ro.y1, e))
 		goto out;
 	ro.tile_done = ui_tile;
 	ro.pass_done = ui_pass;
 	ro.should_stop = ui_stop;
 	ro.cb_ctx = &ui;
 	struct render_stats st;
-	rc = render_run(&ctx, &ro, &film, image, &st, e);
+	rc = render_run(&ctx, &ro, &su.film, su.image, &st, e);
 	if (ui.progress)
 		plat_progress_done();
 	if (rc)
@@ -590,11 +582,11 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	/* with a framebuffer and no -o, the screen is the output */
 	if (o.tile || o.region) {
 		struct merge_meta pm;
-		part_meta(&pm, &o, &s, &ro, sampler, st.spp_done);
-		if (merge_write_part_image(o.out, image, ro.x0, ro.y0, ro.x1, ro.y1, s.width, s.height, &pm, e))
+		part_meta(&pm, &o, sp, &ro, sampler, st.spp_done);
+		if (merge_write_part_image(o.out, su.image, ro.x0, ro.y0, ro.x1, ro.y1, sp->width, sp->height, &pm, e))
 			goto out;
 	} else if (!o.discard && (!o.fb || o.out_given) &&
-		   plat_image_write_opts(o.out, image, s.width, s.height, &o.image, e)) {
+		   plat_image_write_opts(o.out, su.image, sp->width, sp->height, &o.image, e)) {
 		goto out;
 	}
 	if (st.stopped == 2 || o.time_budget > 0.0 || o.discard)
@@ -603,14 +595,14 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	if (o.stats) {
 		plat_eprintf("memory used: peak %.2f MiB of %.2f MiB budget, %.2f MiB held while rendering; "
 			     "bvh %s %.2f MiB (%.1f bytes/triangle)\n",
-			     mib(arena.peak), mib(budget), mib(arena.used), accel_layout_name(acc.layout),
-			     mib(acc.bytes), s.ntris ? (double)acc.bytes / s.ntris : 0.0);
+			     mib(su.arena.peak), mib(su.budget), mib(su.arena.used), accel_layout_name(su.acc.layout),
+			     mib(su.acc.bytes), sp->ntris ? (double)su.acc.bytes / sp->ntris : 0.0);
 		plat_eprintf("per thread: %.2f MiB of ray batches, static (outside the budget)\n",
 			     mib(render_thread_bytes()));
 		plat_eprintf("render: %s, %dx%d, %d spp in %d passes, %.3f s (bvh build %.3f s), "
 			     "%.2f Mrays/s, %d threads\n",
-			     itg_method_name(o.method), s.width, s.height, st.spp_done, st.passes, st.seconds,
-			     t_build, st.seconds > 0 ? (double)st.rays / st.seconds * 1e-6 : 0.0, o.threads);
+			     itg_method_name(o.method), sp->width, sp->height, st.spp_done, st.passes, st.seconds,
+			     su.t_build, st.seconds > 0 ? (double)st.rays / st.seconds * 1e-6 : 0.0, o.threads);
 		plat_eprintf("dropped: %llu samples counted as black: NaN or infinite radiance, or (light "
 			     "tracing) beyond the fixed-point film\n", (unsigned long long)st.dropped);
 	}
