@@ -115,21 +115,6 @@ struct options {
 
 enum { CAM_EYE = 1, CAM_LOOK = 2, CAM_UP = 4, CAM_FOV = 8, CAM_APERTURE = 16, CAM_FOCUS = 32, CAM_SKY = 64 };
 
-/* Three numbers: a point within the coordinate bound, or (colour) a
- * radiance >= 0. */
-static int parse_v3(const char *const *val, int colour, v3 *out)
-{
-	double d[3];
-	for (int k = 0; k < 3; k++) {
-		char *x;
-		d[k] = strtod(val[k], &x);
-		if (x == val[k] || *x || !(fabs(d[k]) <= SCENE_COORD_MAX) || (colour && d[k] < 0.0))
-			return -1;
-	}
-	*out = v3_make((float)d[0], (float)d[1], (float)d[2]);
-	return 0;
-}
-
 /* What -o names, for messages. */
 static const char *out_name(const struct options *o)
 {
@@ -166,6 +151,18 @@ static int parse_real(const char *s, double *out)
 	if (*end || !isfinite(v))
 		return -1;
 	*out = v;
+	return 0;
+}
+
+/* Three numbers: a point within the coordinate bound, or (colour) a
+ * radiance >= 0. */
+static int parse_v3(const char *const *val, int colour, v3 *out)
+{
+	double d[3];
+	for (int k = 0; k < 3; k++)
+		if (parse_real(val[k], &d[k]) || !(fabs(d[k]) <= SCENE_COORD_MAX) || (colour && d[k] < 0.0))
+			return -1;
+	*out = v3_make((float)d[0], (float)d[1], (float)d[2]);
 	return 0;
 }
 
@@ -260,9 +257,8 @@ static int parse_args(int argc, char **argv, struct options *o, struct rt_err *e
 			if ((o->quality = accel_quality_parse(v)) < 0)
 				return usage_err(e, "--bvh-quality wants high or medium, got", v);
 		} else if (!strcmp(a, "--exposure")) {
-			char *x;
-			double ev = strtod(v, &x);
-			if (x == v || *x || !(ev >= -64.0 && ev <= 64.0))
+			double ev;
+			if (parse_real(v, &ev) || !(ev >= -64.0 && ev <= 64.0))
 				return usage_err(e, "--exposure wants stops in -64..64, got", v);
 			o->image.tone.scale = (float)exp2(ev);
 		} else if (!strcmp(a, "--tonemap")) {
