@@ -9,6 +9,7 @@
 #include "accel.h"
 #include "bench_rays.h"
 #include "opt.h"
+#include "plan.h"
 
 #define BENCH_CHUNK 1024       /* rays per work item (single rays, secondary packets) */
 #define BENCH_STREAM_CHUNK 16384  /* rays per stream call (stream, block): the stream sorts them
@@ -425,8 +426,6 @@ static const char *base_name(const char *p)
 	return b;
 }
 
-static double mib(size_t b) { return (double)b / (1024.0 * 1024.0); }
-
 static void rec_to_ray(const float rec[8], struct ray *r)
 {
 	r->o = v3_make(rec[0], rec[1], rec[2]);
@@ -662,16 +661,25 @@ int bench_main(int argc, char **argv, struct rt_err *e)
 		nrays = (uint64_t)o.size * (uint64_t)o.size;
 	}
 	size_t n = (size_t)nrays;
-	/* memory plan: scene, the largest BVH with its build scratch, the rays and results */
-	size_t plan = scene_bytes(&counts) + accel_bytes(&counts, ACCEL_QUALITY_HIGH) +
-		      accel_scratch_bytes(&counts, ACCEL_QUALITY_HIGH) +
-		      arena_need(n * sizeof(struct ray), 64) + 2 * arena_need(n * sizeof(struct hit), 64) +
-		      2 * arena_need(n, 64) + arena_need(file_bytes, 64) + 2 * arena_need(4 * n, 64) + 4096;
-	void *block = plat_mem_alloc(plan);
+	/* memory plan: the scene, the largest BVH with its build scratch (kept
+	 * apart: the BVH lines time builds in turn), the rays and their results */
+	struct plan plan;
+	plan_scene(&plan, &counts, ACCEL_QUALITY_HIGH);
+	plan.keep_scratch = 1;
+	plan.slack = 4096;
+	plan_add(&plan, n * sizeof(struct ray), 64);                  /* rays */
+	for (int k = 0; k < 2; k++) {                                 /* ref and hits, occ_ref and occ */
+		plan_add(&plan, n * sizeof(struct hit), 64);
+		plan_add(&plan, n, 64);
+	}
+	plan_add(&plan, file_bytes, 64);                              /* the ray file */
+	plan_add(&plan, n * sizeof(float), 64);                       /* prim_t */
+	plan_add(&plan, n * sizeof(uint32_t), 64);                    /* prim_id */
+	void *block = plat_mem_alloc(plan_total(&plan));
 	if (!block)
-		return rt_fail_rt(e, "glint bench: cannot allocate %.1f MiB", mib(plan));
+		return rt_fail_rt(e, "glint bench: cannot allocate %.1f MiB", plan_mib(plan.total));
 	struct arena arena;
-	arena_init(&arena, block, plan);
+	arena_init(&arena, block, plan.total);
 	struct scene s;
 	struct accel acc;
 	rc = -1;
@@ -722,7 +730,7 @@ int bench_main(int argc, char **argv, struct rt_err *e)
 	float *prim_t = o.rays_path ? NULL : arena_alloc(&arena, n * sizeof *prim_t, 64);
 	uint32_t *prim_id = o.rays_path ? NULL : arena_alloc(&arena, n * sizeof *prim_id, 64);
 	if (!rays || !ref || !hits || !occ_ref || !occ || (o.rays_path ? !file : !prim_t || !prim_id)) {
-		rt_fail_rt(e, "glint bench: internal: memory plan of %.1f MiB too small", mib(plan));
+		rt_fail_rt(e, "glint bench: internal: memory plan of %.1f MiB too small", plan_mib(plan.total));
 		goto out;
 	}
 	/* the result arrays are written before any timing starts: otherwise the

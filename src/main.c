@@ -400,7 +400,7 @@ static int apply_camera(const struct options *o, struct scene *s, struct rt_err 
 	return 0;
 }
 
-static double mib(size_t b) { return setup_mib(b); }
+static double mib(size_t b) { return plan_mib(b); }
 
 /* What the user sees while it renders: the framebuffer and the progress bar. */
 struct ui {
@@ -484,9 +484,10 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	so.method = o.method;
 	so.layout = o.layout, so.quality = o.quality;
 	so.mem = o.mem;
+	so.threads = o.threads;
 	if (setup_plan(&su, &so, e))
 		return -1;
-	const struct setup_plan *pl = &su.plan;
+	const struct plan *pl = &su.plan;
 	if (o.stats)
 		plat_eprintf("memory plan: scene %.2f MiB, bvh %.2f MiB, then %.2f MiB of build scratch reused "
 			     "by lights %.2f MiB, film %.2f MiB, image %.2f MiB: %.2f MiB; budget %.2f MiB\n",

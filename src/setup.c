@@ -3,22 +3,6 @@
 #include "setup.h"
 #include "../platform/plat.h"
 
-static void make_plan(struct setup_plan *p, const struct scene_counts *c, int w, int h, int splat,
-		      int quality, size_t extra)
-{
-	p->scene = scene_bytes(c);
-	p->accel = accel_bytes(c, (enum accel_quality)quality);
-	p->scratch = accel_scratch_bytes(c, (enum accel_quality)quality);
-	p->lights = light_table_bytes(c->npoints + c->nemit_tris + c->nemit_shapes);
-	p->film = film_bytes(w, h, splat);
-	p->image = arena_need((size_t)w * (size_t)h * 3 * sizeof(float), 16);
-	p->extra = extra;
-	/* the build scratch is released before the lights, film and image are
-	 * taken, so those reuse it */
-	size_t after = p->lights + p->film + p->image + p->extra;
-	p->total = p->scene + p->accel + (p->scratch > after ? p->scratch : after) + 256;
-}
-
 int setup_plan(struct setup *su, const struct setup_opts *o, struct rt_err *e)
 {
 	*su = (struct setup){ 0 };
@@ -34,8 +18,13 @@ int setup_plan(struct setup *su, const struct setup_opts *o, struct rt_err *e)
 	su->method = o->method;
 	if (su->method == ITG_AUTO && su->counts.has_method)
 		su->method = su->counts.method;
-	make_plan(&su->plan, &su->counts, su->width, su->height, o->splat || su->method == ITG_LIGHT,
-		  o->quality, o->extra);
+	struct plan *p = &su->plan;
+	plan_scene(p, &su->counts, (enum accel_quality)o->quality);
+	plan_render(p, &su->counts, su->width, su->height, o->splat || su->method == ITG_LIGHT);
+	/* the workers' ray batches are static today (render_thread_bytes(), outside the budget) */
+	plan_threads(p, o->threads, 0);
+	p->extra = o->extra;   /* the caller's own sum of arena_need()s */
+	plan_total(p);
 	su->budget = o->mem ? o->mem : su->plan.total;
 	return 0;
 }
@@ -44,10 +33,10 @@ int setup_open(struct setup *su, struct rt_err *e)
 {
 	if (su->plan.total > su->budget)
 		return rt_fail(e, "%s: scene needs %.1f MiB, budget is %.1f MiB", su->o.scene,
-			       setup_mib(su->plan.total), setup_mib(su->budget));
+			       plan_mib(su->plan.total), plan_mib(su->budget));
 	su->block = plat_mem_alloc(su->budget);
 	if (!su->block)
-		return rt_fail_rt(e, "glint: cannot allocate %.1f MiB", setup_mib(su->budget));
+		return rt_fail_rt(e, "glint: cannot allocate %.1f MiB", plan_mib(su->budget));
 	arena_init(&su->arena, su->block, su->budget);
 	return scene_load(su->o.scene, &su->counts, &su->arena, &su->s, e);
 }

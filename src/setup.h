@@ -20,11 +20,7 @@
 #include "light.h"
 #include "film.h"
 #include "itg.h"
-
-/* The memory plan: every byte the render will take, decided before loading. */
-struct setup_plan {
-	size_t scene, accel, scratch, lights, film, image, extra, total;
-};
+#include "plan.h"
 
 struct setup_opts {
 	const char *scene;
@@ -34,15 +30,16 @@ struct setup_opts {
 	int layout, quality;   /* enum accel_layout, enum accel_quality */
 	size_t mem;            /* budget; 0: the plan's total */
 	size_t extra;          /* bytes the caller takes from the arena after setup_build */
+	int threads;           /* worker threads (their arena workspaces are planned) */
 };
-#define SETUP_OPTS_DEFAULT { NULL, 0, 0, ITG_AUTO, 0, ACCEL_FAST, ACCEL_QUALITY_HIGH, 0, 0 }
+#define SETUP_OPTS_DEFAULT { NULL, 0, 0, ITG_AUTO, 0, ACCEL_FAST, ACCEL_QUALITY_HIGH, 0, 0, 1 }
 
 struct setup {
 	struct setup_opts o;
 	struct scene_counts counts;
 	int width, height;     /* planned image size */
 	int method;            /* resolved: ITG_AUTO only between setup_plan and setup_build */
-	struct setup_plan plan;
+	struct plan plan;      /* every byte of the block, item by item (plan.h) */
 	size_t budget;         /* bytes of the block */
 	void *block;
 	struct arena arena;
@@ -66,7 +63,5 @@ int setup_build(struct setup *su, struct rt_err *e);
 void setup_ctx(const struct setup *su, int sampler, uint32_t seed, int spp, int light_select,
 	       struct cam *cam, struct smp *smp, struct itg_ctx *ctx);
 void setup_free(struct setup *su);
-
-static inline double setup_mib(size_t b) { return (double)b / (1024.0 * 1024.0); }
 
 #endif
