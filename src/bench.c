@@ -8,7 +8,7 @@
 #include "scene.h"
 #include "accel.h"
 #include "bench_rays.h"
-#include "opt.h"
+#include "cli.h"
 #include "plan.h"
 
 #define BENCH_CHUNK 1024       /* rays per work item (single rays, secondary packets) */
@@ -24,10 +24,11 @@ static const char *const set_names[] = { "primary", "bounce", "shadow" };
 
 struct bench_opts {
 	const char *mesh, *view, *rays_path, *hits_path, *save_path;
-	int threads, layout, quality, size, reps, occluded;
+	int size, reps, occluded;
 	int modes[BENCH_MODES_MAX], nmodes;
-	double camera[7], light[3];
-	int has_camera, has_light;
+	struct cli_shared sh;   /* -j, --bvh, --bvh-quality, the camera (--eye ... or --camera) */
+	double light[3];
+	int has_light;
 };
 
 static const char usage_text[] =
@@ -35,8 +36,10 @@ static const char usage_text[] =
 	"       glint bench MESH.obj --rays FILE.rays --hits OUT.hits [--occluded]\n"
 	"options:\n"
 	"  --camera EX EY EZ LX LY LZ VFOV   eye, look-at point, vertical FOV (degrees)\n"
+	"  --eye X,Y,Z, --look X,Y,Z, --up X,Y,Z, --fov DEG\n"
+	"                      the camera as glint renders it (each over the default view)\n"
 	"  --light X Y Z       shadow-ray target (default C + R(-0.6, 1.5, 0.9))\n"
-	"  --view NAME         view name in the output (default: default, or custom with --camera)\n"
+	"  --view NAME         view name in the output (default: default, or custom with a camera)\n"
 	"  --size N            N x N primary rays (default 1024)\n"
 	"  -j, --threads N     threads for the multi-threaded runs (default: online CPUs)\n"
 	"  --bvh L             fast | compact | ref (default fast)\n"
@@ -49,73 +52,8 @@ static const char usage_text[] =
 	"  --occluded          with --rays: any-hit queries (1.0 / 0.0 records)\n"
 	"  --save-rays F       also write the primary ray set to F (BENCH.md .rays format)\n"
 	"  -h, --help\n"
-	"Values as --opt VALUE or --opt=VALUE; --camera and --light also as one word of\n"
-	"commas (--camera=EX,EY,EZ,LX,LY,LZ,VFOV).\n";
-
-/* ---- numbers without the C library's strtod (src/ keeps to a few headers) ---- */
-
-/* Decimal number: [+-]digits[.digits][e[+-]digits]. m / 10^k (or m * 10^k)
- * of exact integers is one correctly rounded operation while m < 2^53. */
-static int parse_num(const char *s, double *out)
-{
-	double m = 0.0;
-	int neg = 0, digits = 0, frac = 0, ex = 0;
-	if (*s == '+' || *s == '-')
-		neg = *s++ == '-';
-	for (; *s >= '0' && *s <= '9'; s++, digits++)
-		m = m * 10.0 + (*s - '0');
-	if (*s == '.')
-		for (s++; *s >= '0' && *s <= '9'; s++, digits++, frac++)
-			m = m * 10.0 + (*s - '0');
-	if (!digits || digits > 15)
-		return -1;
-	if (*s == 'e' || *s == 'E') {
-		int eneg = 0, ed = 0;
-		s++;
-		if (*s == '+' || *s == '-')
-			eneg = *s++ == '-';
-		for (; *s >= '0' && *s <= '9' && ed < 4; s++, ed++)
-			ex = ex * 10 + (*s - '0');
-		if (!ed)
-			return -1;
-		if (eneg)
-			ex = -ex;
-	}
-	if (*s)
-		return -1;
-	ex -= frac;
-	if (ex < -300 || ex > 300)
-		return -1;
-	double p = 1.0;
-	for (int i = 0; i < (ex < 0 ? -ex : ex); i++)
-		p *= 10.0;
-	double v = ex < 0 ? m / p : m * p;   /* 15 digits times 1e300 can overflow */
-	if (!isfinite(v))
-		return -1;
-	*out = neg ? -v : v;
-	return 0;
-}
-
-static int parse_count(const char *s, int lo, int hi, int *out)
-{
-	long v = 0;
-	if (!*s)
-		return -1;
-	for (; *s; s++) {
-		if (*s < '0' || *s > '9' || v > 100000000)
-			return -1;
-		v = v * 10 + (*s - '0');
-	}
-	if (v < lo || v > hi)
-		return -1;
-	*out = (int)v;
-	return 0;
-}
-
-static int usage_err(struct rt_err *e, const char *msg, const char *arg)
-{
-	return rt_fail(e, "glint bench: %s%s%s (see glint bench --help)", msg, arg ? ": " : "", arg ? arg : "");
-}
+	"Values as --opt VALUE or --opt=VALUE; --camera, --light, --eye, --look and --up\n"
+	"also as one word of commas (--camera=EX,EY,EZ,LX,LY,LZ,VFOV).\n";
 
 static int parse_modes(const char *v, struct bench_opts *o)
 {
@@ -140,104 +78,120 @@ static int parse_modes(const char *v, struct bench_opts *o)
 	return o->nmodes ? 0 : -1;
 }
 
-/* Every option of glint bench: its spelling and how many values it takes
- * (--camera's 7 and --light's 3 as separate words, or one word with commas:
- * --camera=EX,EY,EZ,LX,LY,LZ,VFOV). */
-static const struct opt_spec bench_spec[] = {
-	{ "--help", 0 }, { "-h", 0 }, { "--occluded", 0 }, { "--camera", 7 }, { "--light", 3 },
-	{ "--threads", 1 }, { "-j", 1 }, { "--size", 1 }, { "--reps", 1 }, { "--bvh", 1 },
-	{ "--bvh-quality", 1 }, { "--modes", 1 }, { "--view", 1 }, { "--rays", 1 }, { "--hits", 1 },
-	{ "--save-rays", 1 }, { NULL, 0 }
+/* ---- bench's own options, one handler each (the shared ones are cli.c's) ---- */
+
+static struct bench_opts *opts(struct cli *c) { return c->own; }
+
+static int take_mesh(struct cli *c, const char *word)
+{
+	if (opts(c)->mesh)
+		return cli_bad(c, "more than one mesh given", word);
+	opts(c)->mesh = word;
+	return 0;
+}
+
+static int take_occluded(struct cli *c, const char *const *val) { (void)val; opts(c)->occluded = 1; return 0; }
+static int take_view(struct cli *c, const char *const *val) { opts(c)->view = val[0]; return 0; }
+static int take_rays(struct cli *c, const char *const *val) { opts(c)->rays_path = val[0]; return 0; }
+static int take_hits(struct cli *c, const char *const *val) { opts(c)->hits_path = val[0]; return 0; }
+static int take_save_rays(struct cli *c, const char *const *val) { opts(c)->save_path = val[0]; return 0; }
+
+/* n numbers, the first `coords` of them coordinates within +-SCENE_COORD_MAX */
+static int take_numbers(struct cli *c, const char *const *val, int n, int coords, double *dst)
+{
+	for (int j = 0; j < n; j++) {
+		if (cli_real(val[j], &dst[j]))
+			return cli_bad(c, "not a number", val[j]);
+		if (j < coords && !(fabs(dst[j]) <= SCENE_COORD_MAX))
+			return cli_bad(c, "a coordinate beyond +-" SCENE_COORD_MAX_TEXT, val[j]);
+	}
+	return 0;
+}
+
+/* --camera EX EY EZ LX LY LZ VFOV: --eye, --look and --fov in one */
+static int take_camera(struct cli *c, const char *const *val)
+{
+	double d[7];
+	if (take_numbers(c, val, 7, 6, d))
+		return -1;
+	if (!(d[6] > 0.0 && d[6] < 180.0))
+		return cli_bad(c, "--camera VFOV must be in (0, 180) degrees", val[6]);
+	struct cli_view *v = &c->sh->view;
+	memcpy(v->eye, d, sizeof v->eye);
+	memcpy(v->look, d + 3, sizeof v->look);
+	v->fov = d[6];
+	v->set |= CLI_EYE | CLI_LOOK | CLI_FOV;
+	return 0;
+}
+
+static int take_light(struct cli *c, const char *const *val)
+{
+	if (take_numbers(c, val, 3, 3, opts(c)->light))
+		return -1;
+	opts(c)->has_light = 1;
+	return 0;
+}
+
+static int take_size(struct cli *c, const char *const *val)
+{
+	return cli_int(val[0], 1, 8192, &opts(c)->size) ? cli_bad(c, "--size wants 1..8192, got", val[0]) : 0;
+}
+
+static int take_reps(struct cli *c, const char *const *val)
+{
+	_Static_assert(BENCH_REPS_MAX == 15, "the --reps message gives its range");
+	return cli_int(val[0], 1, BENCH_REPS_MAX, &opts(c)->reps) ? cli_bad(c, "--reps wants 1..15, got", val[0]) : 0;
+}
+
+static int take_modes(struct cli *c, const char *const *val)
+{
+	if (parse_modes(val[0], opts(c)))
+		return cli_bad(c, "--modes wants distinct single, packet, stream, block separated by commas, got", val[0]);
+	return 0;
+}
+
+/* Every option of glint bench but the shared ones (cli_shared_opts: --help,
+ * -j/--threads, --bvh, --bvh-quality, --eye, --look, --up, --fov); --camera's
+ * 7 and --light's 3 as separate words, or one word with commas. */
+static const struct cli_opt bench_opts[] = {
+	{ "--occluded", NULL, 0, take_occluded },
+	{ "--camera", NULL, 7, take_camera },
+	{ "--light", NULL, 3, take_light },
+	{ "--size", NULL, 1, take_size },
+	{ "--reps", NULL, 1, take_reps },
+	{ "--modes", NULL, 1, take_modes },
+	{ "--view", NULL, 1, take_view },
+	{ "--rays", NULL, 1, take_rays },
+	{ "--hits", NULL, 1, take_hits },
+	{ "--save-rays", NULL, 1, take_save_rays },
+	{ NULL, NULL, 0, NULL }
 };
 
 /* 0 go on, 1 help printed, -1 usage error. */
 static int parse_args(int argc, char **argv, struct bench_opts *o, struct rt_err *e)
 {
 	memset(o, 0, sizeof *o);
-	o->threads = plat_ncpu();
-	if (o->threads < 1)
-		o->threads = 1;
-	o->layout = ACCEL_FAST;
-	o->quality = ACCEL_QUALITY_HIGH;
+	cli_shared_default(&o->sh);
 	o->size = 1024;
 	o->reps = 3;
 	o->nmodes = 4;
 	o->modes[0] = MODE_SINGLE, o->modes[1] = MODE_PACKET, o->modes[2] = MODE_STREAM, o->modes[3] = MODE_BLOCK;
-	struct opt_iter it = opt_begin(argc, argv, 1);
-	const char *a;
-	const char *const *val;
-	int k;
-	while ((k = opt_next(&it, bench_spec, &a, &val, e)) > 0) {
-		const char *v = val[0];
-		if (k == OPT_OPERAND) {
-			if (o->mesh)
-				return usage_err(e, "more than one mesh given", v);
-			o->mesh = v;
-		} else if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-			plat_printf("%s", usage_text);
-			return 1;
-		} else if (!strcmp(a, "--occluded")) {
-			o->occluded = 1;
-		} else if (!strcmp(a, "--camera") || !strcmp(a, "--light")) {
-			int n = a[2] == 'c' ? 7 : 3;
-			double *dst = n == 7 ? o->camera : o->light;
-			for (int j = 0; j < n; j++) {
-				if (parse_num(val[j], &dst[j]))
-					return usage_err(e, "not a number", val[j]);
-				if (j < 6 && !(fabs(dst[j]) <= SCENE_COORD_MAX))
-					return usage_err(e, "a coordinate beyond +-" SCENE_COORD_MAX_TEXT, val[j]);
-			}
-			if (n == 7) {
-				if (!(o->camera[6] > 0.0 && o->camera[6] < 180.0))
-					return usage_err(e, "--camera VFOV must be in (0, 180) degrees", val[6]);
-				o->has_camera = 1;
-			} else {
-				o->has_light = 1;
-			}
-		} else if (!strcmp(a, "--threads") || !strcmp(a, "-j")) {
-			if (parse_count(v, 1, 256, &o->threads))
-				return usage_err(e, "--threads wants 1..256, got", v);
-		} else if (!strcmp(a, "--size")) {
-			if (parse_count(v, 1, 8192, &o->size))
-				return usage_err(e, "--size wants 1..8192, got", v);
-		} else if (!strcmp(a, "--reps")) {
-			if (parse_count(v, 1, BENCH_REPS_MAX, &o->reps))
-				return usage_err(e, "--reps wants 1..15, got", v);
-		} else if (!strcmp(a, "--bvh")) {
-			if ((o->layout = accel_layout_parse(v)) < 0)
-				return usage_err(e, "--bvh wants fast, compact or ref, got", v);
-		} else if (!strcmp(a, "--bvh-quality")) {
-			if ((o->quality = accel_quality_parse(v)) < 0)
-				return usage_err(e, "--bvh-quality wants high or medium, got", v);
-		} else if (!strcmp(a, "--modes")) {
-			if (parse_modes(v, o))
-				return usage_err(e, "--modes wants distinct single, packet, stream, block separated by commas, got", v);
-		} else if (!strcmp(a, "--view")) {
-			o->view = v;
-		} else if (!strcmp(a, "--rays")) {
-			o->rays_path = v;
-		} else if (!strcmp(a, "--hits")) {
-			o->hits_path = v;
-		} else if (!strcmp(a, "--save-rays")) {
-			o->save_path = v;
-		} else {
-			return usage_err(e, "unknown option", a);   /* in bench_spec, not handled here */
-		}
-	}
-	if (k < 0)
-		return -1;
+	struct cli c = { "glint bench", usage_text, bench_opts, o, &o->sh, take_mesh, e, NULL };
+	int rc = cli_parse(&c, argc, argv, 1);
+	if (rc)
+		return rc;
 	if (!o->mesh)
-		return usage_err(e, "no mesh given", NULL);
+		return cli_bad(&c, "no mesh given", NULL);
 	if (!o->rays_path != !o->hits_path)
-		return usage_err(e, "--rays and --hits go together", NULL);
+		return cli_bad(&c, "--rays and --hits go together", NULL);
 	if (o->save_path && o->rays_path)
-		return usage_err(e, "--save-rays makes the primary set, not with --rays", NULL);
+		return cli_bad(&c, "--save-rays makes the primary set, not with --rays", NULL);
 	if (o->occluded && !o->rays_path)
-		return usage_err(e, "--occluded needs --rays", NULL);
-	if (o->has_light && !o->has_camera)
-		return usage_err(e, "--light needs --camera", NULL);
+		return cli_bad(&c, "--occluded needs --rays", NULL);
+	if (o->has_light && !o->sh.view.set)
+		return cli_bad(&c, "--light needs --camera (or --eye, --look, --up, --fov)", NULL);
 	if (!o->view)
-		o->view = o->has_camera ? "custom" : "default";
+		o->view = o->sh.view.set ? "custom" : "default";
 	return 0;
 }
 
@@ -454,8 +408,8 @@ static void bench_set(struct bench_ctx *b, int set, int w, int h)
 	static const plat_thread_fn fns[] = { bench_worker_primary, bench_worker_bounce, bench_worker_shadow };
 	int occluded = set == SET_SHADOW;
 	uint32_t differ[BENCH_MODES_MAX] = { 0 };
-	int threads[2] = { 1, o->threads };
-	int nthr = o->threads > 1 ? 2 : 1;
+	int threads[2] = { 1, o->sh.threads };
+	int nthr = o->sh.threads > 1 ? 2 : 1;
 	for (int mi = 0; mi < o->nmodes; mi++) {
 		int mode = o->modes[mi];
 		for (int ti = 0; ti < nthr; ti++) {
@@ -573,7 +527,7 @@ static int bench_file(const struct bench_opts *o, const struct scene *s, const s
 			rec[k] = u32_float(get_u32(file + 32 * (size_t)i + 4 * (size_t)k));
 		rec_to_ray(rec, &rays[i]);
 	}
-	struct bench_job j = { acc, rays, hits, occ, n, o->occluded, o->modes[0], 0, 0, 0, o->threads };
+	struct bench_job j = { acc, rays, hits, occ, n, o->occluded, o->modes[0], 0, 0, 0, o->sh.threads };
 	double t = run_timed(&j, bench_worker_file);
 	/* the output reuses the front of the file buffer: 8 bytes per 32-byte record */
 	uint32_t nhit = 0;
@@ -594,7 +548,7 @@ static int bench_file(const struct bench_opts *o, const struct scene *s, const s
 	if (plat_write_atomic(o->hits_path, write_hits, &h, e))
 		return -1;
 	plat_printf("HITS mesh=%s rays=%u %s=%u mode=%s threads=%d mrays=%.2f file=%s\n", base_name(o->mesh), n,
-		    o->occluded ? "occluded" : "hits", nhit, mode_names[o->modes[0]], o->threads,
+		    o->occluded ? "occluded" : "hits", nhit, mode_names[o->modes[0]], o->sh.threads,
 		    t > 0.0 ? (double)n / t * 1e-6 : 0.0, o->hits_path);
 	(void)s;
 	return 0;
@@ -618,6 +572,29 @@ static int write_primary(struct plat_out *out, void *ctx)
 }
 
 /* ---- main ---- */
+
+/* The rays' view: BENCH.md's default view, with each of --eye, --look,
+ * --fov (or --camera, which is the three) and --up given over it. */
+static int bench_view(struct bench_rays *br, const struct scene *s, const struct bench_opts *o)
+{
+	const struct cli_view *v = &o->sh.view;
+	const float *xyz = &s->pos[0].x;
+	size_t stride = sizeof(v3) / sizeof(float);
+	const double *light = o->has_light ? o->light : NULL;
+	if (bench_rays_init(br, xyz, s->npos, stride, o->size, o->size, NULL, light))
+		return -1;
+	if (v->set & (CLI_EYE | CLI_LOOK | CLI_FOV)) {
+		double cam[7];
+		for (int k = 0; k < 3; k++) {
+			cam[k] = v->set & CLI_EYE ? v->eye[k] : br->eye[k];
+			cam[3 + k] = v->set & CLI_LOOK ? v->look[k] : br->c[k];
+		}
+		cam[6] = v->set & CLI_FOV ? v->fov : BENCH_RAYS_VFOV;
+		if (bench_rays_init(br, xyz, s->npos, stride, o->size, o->size, cam, light))
+			return -1;
+	}
+	return v->set & CLI_UP ? bench_rays_orient(br, v->up) : 0;
+}
 
 static int build_timed(struct accel *acc, const struct scene *s, int layout, int quality, struct arena *a,
 		       double *ms, struct rt_err *e)
@@ -714,9 +691,9 @@ int bench_main(int argc, char **argv, struct rt_err *e)
 		}
 	}
 	double build_ms;
-	if (build_timed(&acc, &s, o.layout, o.quality, &arena, &build_ms, e))
+	if (build_timed(&acc, &s, o.sh.layout, o.sh.quality, &arena, &build_ms, e))
 		goto out;
-	if (o.layout == ACCEL_REF && !o.rays_path)
+	if (o.sh.layout == ACCEL_REF && !o.rays_path)
 		plat_printf("BVH mesh=%s layout=ref build_threads=1 build_ms=%.1f nodes=%u bytes=%zu "
 			    "bytes_per_tri=%.1f\n", mesh, build_ms, acc.nnodes, acc.bytes,
 			    (double)acc.bytes / (double)s.ntris);
@@ -746,9 +723,9 @@ int bench_main(int argc, char **argv, struct rt_err *e)
 	}
 
 	struct bench_rays br;
-	if (bench_rays_init(&br, &s.pos[0].x, s.npos, sizeof(v3) / sizeof(float), o.size, o.size,
-			    o.has_camera ? o.camera : NULL, o.has_light ? o.light : NULL)) {
-		rt_fail(e, "%s: degenerate view (eye at the look-at point, or looking straight up or down)", o.mesh);
+	if (bench_view(&br, &s, &o)) {
+		rt_fail(e, "%s: degenerate view (eye at the look-at point, or looking straight %s)", o.mesh,
+			o.sh.view.set & CLI_UP ? "along --up" : "up or down");
 		goto out;
 	}
 	if (o.save_path && plat_write_atomic(o.save_path, write_primary, &br, e))

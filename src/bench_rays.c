@@ -67,18 +67,23 @@ int bench_rays_init(struct bench_rays *b, const float *xyz, size_t npos, size_t 
 			b->eye[k] = b->c[k] + e[k] * dist;
 			b->fwd[k] = -e[k];
 		}
-		vfov = 40.0;
+		vfov = BENCH_RAYS_VFOV;
 	}
 	if (light)
 		d3_set(b->light, light[0], light[1], light[2]);
 	else
 		d3_set(b->light, b->c[0] - 0.6 * b->r, b->c[1] + 1.5 * b->r, b->c[2] + 0.9 * b->r);
-	double yup[3] = { 0.0, 1.0, 0.0 };
-	d3_cross(b->fwd, yup, b->right);
+	b->tan_half = tan(0.5 * vfov * BR_PI / 180.0);
+	static const double yup[3] = { 0.0, 1.0, 0.0 };
+	return bench_rays_orient(b, yup);
+}
+
+int bench_rays_orient(struct bench_rays *b, const double up[3])
+{
+	d3_cross(b->fwd, up, b->right);
 	if (d3_norm(b->right) == 0.0)
 		return -1;
 	d3_cross(b->right, b->fwd, b->up);
-	b->tan_half = tan(0.5 * vfov * BR_PI / 180.0);
 	return 0;
 }
 

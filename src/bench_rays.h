@@ -39,6 +39,7 @@
 
 #define BENCH_RAYS_SEED 0x5EED1234u
 #define BENCH_RAYS_TFAR 1e30f
+#define BENCH_RAYS_VFOV 40.0   /* the default view's, degrees */
 
 struct bench_rays {
 	int w, h;
@@ -54,6 +55,11 @@ struct bench_rays {
  * vertices or the view is degenerate (eye == look, looking straight up). */
 int bench_rays_init(struct bench_rays *b, const float *xyz, size_t npos, size_t stride, int w, int h,
 		    const double *camera, const double *light);
+
+/* Turns the camera about its forward axis so that `up` (any length) is up
+ * on the image, as a renderer's camera up vector; bench_rays_init uses
+ * +Y. -1 when the camera looks along up. */
+int bench_rays_orient(struct bench_rays *b, const double up[3]);
 
 void bench_rays_primary(const struct bench_rays *b, uint32_t pixel, float rec[8]);
 void bench_rays_bounce(const struct bench_rays *b, uint32_t pixel, const float prim[8], float t,

@@ -26,7 +26,7 @@
 #include "bench.h"
 #include "light.h"
 #include "merge.h"
-#include "opt.h"
+#include "cli.h"
 #include "metric.h"
 #include "setup.h"
 #include "chart.h"
@@ -96,24 +96,25 @@ _Static_assert(SCENE_DEPTH_MAX == 1048576, "usage_text gives --depth's range");
 
 struct options {
 	const char *scene, *out;
-	int width, height, spp, depth, method, sampler, light_select, threads;
+	int width, height, spp, depth, method, sampler, light_select;
 	uint32_t seed;
 	double time_budget;
 	float adaptive;
 	size_t mem;
-	int stats, quiet, layout, quality, fb_console, filter;
+	int stats, quiet, fb_console, filter;
 	const char *fb, *fb_geometry;
 	const char *tile, *region;   /* farm rendering: checked once the image size is known */
 	int out_given;
 	struct plat_image_opts image;   /* EXR pixel type and compression */
 	int discard;                    /* -o none: render, time, write nothing */
-	/* the camera and sky from the command line, over the scene's */
-	v3 eye, look, up, sky;
-	float fov, aperture, focus;
+	struct cli_shared sh;           /* -j, --bvh, --bvh-quality, --eye, --look, --up, --fov (cli.h) */
+	/* the lens and sky from the command line, over the scene's */
+	v3 sky;
+	float aperture, focus;
 	unsigned cam_set;               /* CAM_* bits of what was given */
 };
 
-enum { CAM_EYE = 1, CAM_LOOK = 2, CAM_UP = 4, CAM_FOV = 8, CAM_APERTURE = 16, CAM_FOCUS = 32, CAM_SKY = 64 };
+enum { CAM_APERTURE = 1, CAM_FOCUS = 2, CAM_SKY = 4 };
 
 /* What -o names, for messages. */
 static const char *out_name(const struct options *o)
@@ -121,91 +122,233 @@ static const char *out_name(const struct options *o)
 	return strcmp(o->out, PLAT_STDOUT) == 0 ? "standard output" : o->out;
 }
 
-static int parse_int(const char *s, int lo, int hi, int *out)
+/* ---- the render's own options, one handler each (the shared ones are cli.c's) ---- */
+
+static struct options *opts(struct cli *c) { return c->own; }
+
+static int take_scene(struct cli *c, const char *word)
 {
-	char *end;
-	long v = strtol(s, &end, 10);
-	if (end == s || *end || v < lo || v > hi)
-		return -1;
-	*out = (int)v;
+	if (opts(c)->scene)
+		return cli_bad(c, "more than one scene given", word);
+	opts(c)->scene = word;
 	return 0;
 }
 
-/* strtod takes "nan", "inf" and hex floats: only a decimal number passes. */
-static int decimal_start(const char *s)
+static int take_version(struct cli *c, const char *const *val)
 {
-	if (*s == '+' || *s == '-')
-		s++;
-	if (*s == '.')
-		s++;
-	return *s >= '0' && *s <= '9' && !(s[0] == '0' && (s[1] == 'x' || s[1] == 'X'));
+	(void)c, (void)val;
+	plat_printf("glint %s\n", GLINT_VERSION);
+	return 1;
 }
 
-/* A finite decimal number and nothing after it. */
-static int parse_real(const char *s, double *out)
+static int take_stats(struct cli *c, const char *const *val) { (void)val; opts(c)->stats = 1; return 0; }
+static int take_quiet(struct cli *c, const char *const *val) { (void)val; opts(c)->quiet = 1; return 0; }
+static int take_fb_console(struct cli *c, const char *const *val) { (void)val; opts(c)->fb_console = 1; return 0; }
+static int take_tile(struct cli *c, const char *const *val) { opts(c)->tile = val[0]; return 0; }
+static int take_region(struct cli *c, const char *const *val) { opts(c)->region = val[0]; return 0; }
+static int take_fb(struct cli *c, const char *const *val) { opts(c)->fb = val[0]; return 0; }
+static int take_fb_geometry(struct cli *c, const char *const *val) { opts(c)->fb_geometry = val[0]; return 0; }
+
+static int take_output(struct cli *c, const char *const *val)
 {
-	char *end;
-	if (!decimal_start(s))
-		return -1;
-	double v = strtod(s, &end);
-	if (*end || !isfinite(v))
-		return -1;
-	*out = v;
+	opts(c)->out = val[0];
+	opts(c)->out_given = 1;
 	return 0;
 }
 
-/* Three numbers: a point within the coordinate bound, or (colour) a
- * radiance >= 0. */
-static int parse_v3(const char *const *val, int colour, v3 *out)
+static int take_filter(struct cli *c, const char *const *val)
+{
+	if ((opts(c)->filter = filter_from_name(val[0])) < 0)
+		return cli_bad(c, "--filter wants box, tent or gauss, got", val[0]);
+	return 0;
+}
+
+static int take_exposure(struct cli *c, const char *const *val)
+{
+	double ev;
+	if (cli_real(val[0], &ev) || !(ev >= -64.0 && ev <= 64.0))
+		return cli_bad(c, "--exposure wants stops in -64..64, got", val[0]);
+	opts(c)->image.tone.scale = (float)exp2(ev);
+	return 0;
+}
+
+static int take_tonemap(struct cli *c, const char *const *val)
+{
+	if ((opts(c)->image.tone.curve = plat_tone_from_name(val[0])) < 0)
+		return cli_bad(c, "--tonemap wants clip, reinhard or aces, got", val[0]);
+	return 0;
+}
+
+static int take_sky(struct cli *c, const char *const *val)
 {
 	double d[3];
-	for (int k = 0; k < 3; k++)
-		if (parse_real(val[k], &d[k]) || !(fabs(d[k]) <= SCENE_COORD_MAX) || (colour && d[k] < 0.0))
-			return -1;
-	*out = v3_make((float)d[0], (float)d[1], (float)d[2]);
+	if (cli_v3(val, 1, d))
+		return rt_fail(c->e, "glint: --sky wants R,G,B radiance >= 0, got: %s,%s,%s (see glint --help)", val[0],
+			       val[1], val[2]);
+	opts(c)->sky = v3_make((float)d[0], (float)d[1], (float)d[2]);
+	opts(c)->cam_set |= CAM_SKY;
 	return 0;
 }
 
-static int parse_size(const char *s, size_t *out)
+/* --aperture and --focus: a length >= 0 */
+static int take_lens(struct cli *c, const char *const *val, float *dst, unsigned bit)
 {
-	char *end;
-	if (!decimal_start(s))
-		return -1;
-	double v = strtod(s, &end);
-	double m = 1.0;
-	if (!(v >= 0.0 && v <= 1e15))   /* also refuses NaN, which compares false */
-		return -1;
-	switch (*end) {
-	case 'k': case 'K': m = 1024.0; end++; break;
-	case 'm': case 'M': m = 1024.0 * 1024.0; end++; break;
-	case 'g': case 'G': m = 1024.0 * 1024.0 * 1024.0; end++; break;
-	default: break;
-	}
-	if (*end == 'i' && m > 1.0)
-		end++;
-	if (*end == 'B' || *end == 'b')
-		end++;
-	if (*end || !(v * m <= 1e15))
-		return -1;
-	*out = (size_t)(v * m);
+	double d;
+	if (cli_real(val[0], &d) || !(d >= 0.0 && d <= SCENE_COORD_MAX))
+		return cli_bad(c, "--aperture and --focus want a length >= 0, got", val[0]);
+	*dst = (float)d;
+	opts(c)->cam_set |= bit;
 	return 0;
 }
 
-static int usage_err(struct rt_err *e, const char *msg, const char *arg)
+static int take_aperture(struct cli *c, const char *const *val)
 {
-	return rt_fail(e, "glint: %s%s%s (see glint --help)", msg, arg ? ": " : "", arg ? arg : "");
+	return take_lens(c, val, &opts(c)->aperture, CAM_APERTURE);
 }
 
-/* Every option of a render: its spelling and how many values it takes. */
-static const struct opt_spec render_spec[] = {
-	{ "--help", 0 }, { "-h", 0 }, { "--version", 0 }, { "--stats", 0 }, { "--quiet", 0 }, { "-q", 0 },
-	{ "--fb-console", 0 }, { "-o", 1 }, { "--output", 1 }, { "--filter", 1 }, { "--bvh", 1 },
-	{ "--bvh-quality", 1 }, { "--exposure", 1 }, { "--tonemap", 1 }, { "--format", 1 }, { "--exr", 1 },
-	{ "--exr-compression", 1 }, { "--tile", 1 }, { "--region", 1 }, { "--fb", 1 }, { "--fb-geometry", 1 },
-	{ "--size", 1 }, { "--spp", 1 }, { "--depth", 1 }, { "-j", 1 }, { "--threads", 1 }, { "--seed", 1 },
-	{ "--method", 1 }, { "--sampler", 1 }, { "--light-select", 1 }, { "--time", 1 }, { "--adaptive", 1 },
-	{ "--mem", 1 }, { "--eye", 3 }, { "--look", 3 }, { "--up", 3 }, { "--fov", 1 }, { "--aperture", 1 },
-	{ "--focus", 1 }, { "--sky", 3 }, { NULL, 0 }
+static int take_focus(struct cli *c, const char *const *val) { return take_lens(c, val, &opts(c)->focus, CAM_FOCUS); }
+
+static int take_format(struct cli *c, const char *const *val)
+{
+	if (!plat_image_format_name_ok(val[0]))
+		return cli_bad(c, "--format wants ppm, pfm, png or exr, got", val[0]);
+	opts(c)->image.format = val[0];
+	return 0;
+}
+
+static int take_exr(struct cli *c, const char *const *val)
+{
+	if (strcmp(val[0], "half") && strcmp(val[0], "float"))
+		return cli_bad(c, "--exr wants half or float, got", val[0]);
+	opts(c)->image.exr_half = !strcmp(val[0], "half");
+	return 0;
+}
+
+static int take_exr_compression(struct cli *c, const char *const *val)
+{
+	if (strcmp(val[0], "zip") && strcmp(val[0], "none"))
+		return cli_bad(c, "--exr-compression wants zip or none, got", val[0]);
+	opts(c)->image.exr_zip = !strcmp(val[0], "zip");
+	return 0;
+}
+
+static int take_size(struct cli *c, const char *const *val)
+{
+	char *x;
+	long w = strtol(val[0], &x, 10), h = 0;
+	if (*x == 'x' || *x == 'X')
+		h = strtol(x + 1, &x, 10);
+	if (*x || w < 1 || h < 1 || w > 16384 || h > 16384)
+		return cli_bad(c, "--size wants WxH with 1..16384 each, got", val[0]);
+	opts(c)->width = (int)w, opts(c)->height = (int)h;
+	return 0;
+}
+
+static int take_spp(struct cli *c, const char *const *val)
+{
+	if (cli_int(val[0], 1, SPP_UNTIL_TIME, &opts(c)->spp))
+		return cli_bad(c, "--spp wants a count >= 1, got", val[0]);
+	return 0;
+}
+
+static int take_depth(struct cli *c, const char *const *val)
+{
+	if (cli_int(val[0], 0, SCENE_DEPTH_MAX, &opts(c)->depth))
+		return rt_fail(c->e, "glint: --depth wants 0..%d bounces, got: %s (see glint --help)", SCENE_DEPTH_MAX,
+			       val[0]);
+	return 0;
+}
+
+static int take_seed(struct cli *c, const char *const *val)
+{
+	int s;
+	if (cli_int(val[0], 0, 0x7fffffff, &s))
+		return cli_bad(c, "--seed wants a non-negative integer, got", val[0]);
+	opts(c)->seed = (uint32_t)s;
+	return 0;
+}
+
+static int take_method(struct cli *c, const char *const *val)
+{
+	if ((opts(c)->method = itg_method_from_name(val[0])) == -1)
+		return cli_bad(c, "unknown --method", val[0]);
+	return 0;
+}
+
+static int take_sampler(struct cli *c, const char *const *val)
+{
+	if ((opts(c)->sampler = smp_kind_from_name(val[0])) < 0)
+		return cli_bad(c, "unknown --sampler", val[0]);
+	return 0;
+}
+
+static int take_light_select(struct cli *c, const char *const *val)
+{
+	const char *v = val[0];
+	int *ls = &opts(c)->light_select;
+	if (!strcmp(v, "all")) *ls = LSEL_ALL;
+	else if (!strcmp(v, "uniform")) *ls = LSEL_UNIFORM;
+	else if (!strcmp(v, "power")) *ls = LSEL_POWER;
+	else return cli_bad(c, "--light-select wants all, uniform or power, got", v);
+	return 0;
+}
+
+static int take_time(struct cli *c, const char *const *val)
+{
+	double *t = &opts(c)->time_budget;
+	if (cli_real(val[0], t) || !(*t > 0.0 && *t <= 1e9))
+		return cli_bad(c, "--time wants seconds in (0, 1e9], got", val[0]);
+	return 0;
+}
+
+static int take_adaptive(struct cli *c, const char *const *val)
+{
+	double t;
+	if (cli_real(val[0], &t) || !(t > 0.0 && t <= 1e6))
+		return cli_bad(c, "--adaptive wants a threshold in (0, 1e6], got", val[0]);
+	opts(c)->adaptive = (float)t;
+	return 0;
+}
+
+static int take_mem(struct cli *c, const char *const *val)
+{
+	if (cli_size(val[0], &opts(c)->mem) || opts(c)->mem == 0)
+		return cli_bad(c, "--mem wants a size such as 64M, got", val[0]);
+	return 0;
+}
+
+/* Every option of a render but the shared ones (cli_shared_opts: --help,
+ * -j/--threads, --bvh, --bvh-quality, --eye, --look, --up, --fov). */
+static const struct cli_opt render_opts[] = {
+	{ "--version", NULL, 0, take_version },
+	{ "--stats", NULL, 0, take_stats },
+	{ "--quiet", "-q", 0, take_quiet },
+	{ "--fb-console", NULL, 0, take_fb_console },
+	{ "--output", "-o", 1, take_output },
+	{ "--filter", NULL, 1, take_filter },
+	{ "--exposure", NULL, 1, take_exposure },
+	{ "--tonemap", NULL, 1, take_tonemap },
+	{ "--format", NULL, 1, take_format },
+	{ "--exr", NULL, 1, take_exr },
+	{ "--exr-compression", NULL, 1, take_exr_compression },
+	{ "--tile", NULL, 1, take_tile },
+	{ "--region", NULL, 1, take_region },
+	{ "--fb", NULL, 1, take_fb },
+	{ "--fb-geometry", NULL, 1, take_fb_geometry },
+	{ "--size", NULL, 1, take_size },
+	{ "--spp", NULL, 1, take_spp },
+	{ "--depth", NULL, 1, take_depth },
+	{ "--seed", NULL, 1, take_seed },
+	{ "--method", NULL, 1, take_method },
+	{ "--sampler", NULL, 1, take_sampler },
+	{ "--light-select", NULL, 1, take_light_select },
+	{ "--time", NULL, 1, take_time },
+	{ "--adaptive", NULL, 1, take_adaptive },
+	{ "--mem", NULL, 1, take_mem },
+	{ "--aperture", NULL, 1, take_aperture },
+	{ "--focus", NULL, 1, take_focus },
+	{ "--sky", NULL, 3, take_sky },
+	{ NULL, NULL, 0, NULL }
 };
 
 /* Returns 0 to go on, 1 when --help/--version answered, -1 on a usage error. */
@@ -217,178 +360,50 @@ static int parse_args(int argc, char **argv, struct options *o, struct rt_err *e
 	o->method = ITG_AUTO;
 	o->sampler = -1;
 	o->light_select = LSEL_POWER;
-	o->layout = ACCEL_FAST;
-	o->quality = ACCEL_QUALITY_HIGH;
-	o->threads = plat_ncpu();
 	o->seed = 1;
 	o->depth = -1;   /* not given: the scene's */
-	struct opt_iter it = opt_begin(argc, argv, 1);
-	const char *a;
-	const char *const *val;
-	int k;
-	while ((k = opt_next(&it, render_spec, &a, &val, e)) > 0) {
-		const char *v = val[0];
-		if (k == OPT_OPERAND) {
-			if (o->scene)
-				return usage_err(e, "more than one scene given", v);
-			o->scene = v;
-		} else if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-			plat_printf("%s", usage_text);
-			return 1;
-		} else if (!strcmp(a, "--version")) {
-			plat_printf("glint %s\n", GLINT_VERSION);
-			return 1;
-		} else if (!strcmp(a, "--stats")) {
-			o->stats = 1;
-		} else if (!strcmp(a, "--quiet") || !strcmp(a, "-q")) {
-			o->quiet = 1;
-		} else if (!strcmp(a, "--fb-console")) {
-			o->fb_console = 1;
-		} else if (!strcmp(a, "-o") || !strcmp(a, "--output")) {
-			o->out = v;
-			o->out_given = 1;
-		} else if (!strcmp(a, "--filter")) {
-			if ((o->filter = filter_from_name(v)) < 0)
-				return usage_err(e, "--filter wants box, tent or gauss, got", v);
-		} else if (!strcmp(a, "--bvh")) {
-			if ((o->layout = accel_layout_parse(v)) < 0)
-				return usage_err(e, "--bvh wants fast, compact or ref, got", v);
-		} else if (!strcmp(a, "--bvh-quality")) {
-			if ((o->quality = accel_quality_parse(v)) < 0)
-				return usage_err(e, "--bvh-quality wants high or medium, got", v);
-		} else if (!strcmp(a, "--exposure")) {
-			double ev;
-			if (parse_real(v, &ev) || !(ev >= -64.0 && ev <= 64.0))
-				return usage_err(e, "--exposure wants stops in -64..64, got", v);
-			o->image.tone.scale = (float)exp2(ev);
-		} else if (!strcmp(a, "--tonemap")) {
-			if ((o->image.tone.curve = plat_tone_from_name(v)) < 0)
-				return usage_err(e, "--tonemap wants clip, reinhard or aces, got", v);
-		} else if (!strcmp(a, "--eye") || !strcmp(a, "--look") || !strcmp(a, "--up") || !strcmp(a, "--sky")) {
-			int sky = a[2] == 's';
-			v3 *dst = sky ? &o->sky : a[2] == 'e' ? &o->eye : a[2] == 'l' ? &o->look : &o->up;
-			if (parse_v3(val, sky, dst))
-				return rt_fail(e, "glint: %s wants %s, got: %s,%s,%s (see glint --help)", a,
-					       sky ? "R,G,B radiance >= 0" : "X,Y,Z within +-" SCENE_COORD_MAX_TEXT,
-					       val[0], val[1], val[2]);
-			o->cam_set |= sky ? CAM_SKY : a[2] == 'e' ? CAM_EYE : a[2] == 'l' ? CAM_LOOK : CAM_UP;
-		} else if (!strcmp(a, "--fov") || !strcmp(a, "--aperture") || !strcmp(a, "--focus")) {
-			double d;
-			int fov = !strcmp(a, "--fov");
-			if (parse_real(v, &d) || !(fov ? d > 0.0 && d < 180.0 : d >= 0.0 && d <= SCENE_COORD_MAX))
-				return usage_err(e, fov ? "--fov wants degrees in (0, 180), got"
-						  : "--aperture and --focus want a length >= 0, got", v);
-			if (fov)
-				o->fov = (float)d, o->cam_set |= CAM_FOV;
-			else if (a[2] == 'a')
-				o->aperture = (float)d, o->cam_set |= CAM_APERTURE;
-			else
-				o->focus = (float)d, o->cam_set |= CAM_FOCUS;
-		} else if (!strcmp(a, "--format")) {
-			if (!plat_image_format_name_ok(v))
-				return usage_err(e, "--format wants ppm, pfm, png or exr, got", v);
-			o->image.format = v;
-		} else if (!strcmp(a, "--exr")) {
-			if (strcmp(v, "half") && strcmp(v, "float"))
-				return usage_err(e, "--exr wants half or float, got", v);
-			o->image.exr_half = !strcmp(v, "half");
-		} else if (!strcmp(a, "--exr-compression")) {
-			if (strcmp(v, "zip") && strcmp(v, "none"))
-				return usage_err(e, "--exr-compression wants zip or none, got", v);
-			o->image.exr_zip = !strcmp(v, "zip");
-		} else if (!strcmp(a, "--tile")) {
-			o->tile = v;
-		} else if (!strcmp(a, "--region")) {
-			o->region = v;
-		} else if (!strcmp(a, "--fb")) {
-			o->fb = v;
-		} else if (!strcmp(a, "--fb-geometry")) {
-			o->fb_geometry = v;
-		} else if (!strcmp(a, "--size")) {
-			char *x;
-			long w = strtol(v, &x, 10), h = 0;
-			if (*x == 'x' || *x == 'X')
-				h = strtol(x + 1, &x, 10);
-			if (*x || w < 1 || h < 1 || w > 16384 || h > 16384)
-				return usage_err(e, "--size wants WxH with 1..16384 each, got", v);
-			o->width = (int)w, o->height = (int)h;
-		} else if (!strcmp(a, "--spp")) {
-			if (parse_int(v, 1, SPP_UNTIL_TIME, &o->spp))
-				return usage_err(e, "--spp wants a count >= 1, got", v);
-		} else if (!strcmp(a, "--depth")) {
-			if (parse_int(v, 0, SCENE_DEPTH_MAX, &o->depth))
-				return rt_fail(e, "glint: --depth wants 0..%d bounces, got: %s (see glint --help)",
-					       SCENE_DEPTH_MAX, v);
-		} else if (!strcmp(a, "-j") || !strcmp(a, "--threads")) {
-			if (parse_int(v, 1, 256, &o->threads))
-				return usage_err(e, "-j wants 1..256 threads, got", v);
-		} else if (!strcmp(a, "--seed")) {
-			int s;
-			if (parse_int(v, 0, 0x7fffffff, &s))
-				return usage_err(e, "--seed wants a non-negative integer, got", v);
-			o->seed = (uint32_t)s;
-		} else if (!strcmp(a, "--method")) {
-			if ((o->method = itg_method_from_name(v)) == -1)
-				return usage_err(e, "unknown --method", v);
-		} else if (!strcmp(a, "--sampler")) {
-			if ((o->sampler = smp_kind_from_name(v)) < 0)
-				return usage_err(e, "unknown --sampler", v);
-		} else if (!strcmp(a, "--light-select")) {
-			if (!strcmp(v, "all")) o->light_select = LSEL_ALL;
-			else if (!strcmp(v, "uniform")) o->light_select = LSEL_UNIFORM;
-			else if (!strcmp(v, "power")) o->light_select = LSEL_POWER;
-			else return usage_err(e, "--light-select wants all, uniform or power, got", v);
-		} else if (!strcmp(a, "--time")) {
-			if (parse_real(v, &o->time_budget) || !(o->time_budget > 0.0 && o->time_budget <= 1e9))
-				return usage_err(e, "--time wants seconds in (0, 1e9], got", v);
-		} else if (!strcmp(a, "--adaptive")) {
-			double t;
-			if (parse_real(v, &t) || !(t > 0.0 && t <= 1e6))
-				return usage_err(e, "--adaptive wants a threshold in (0, 1e6], got", v);
-			o->adaptive = (float)t;
-		} else if (!strcmp(a, "--mem")) {
-			if (parse_size(v, &o->mem) || o->mem == 0)
-				return usage_err(e, "--mem wants a size such as 64M, got", v);
-		} else {
-			return usage_err(e, "unknown option", a);   /* in render_spec, not handled here */
-		}
-	}
-	if (k < 0)
-		return -1;
+	cli_shared_default(&o->sh);
+	struct cli c = { "glint", usage_text, render_opts, o, &o->sh, take_scene, e, NULL };
+	int rc = cli_parse(&c, argc, argv, 1);
+	if (rc)
+		return rc;
 	if (!o->scene)
-		return usage_err(e, "no scene given", NULL);
+		return cli_bad(&c, "no scene given", NULL);
 	if (o->fb_geometry && !o->fb)
-		return usage_err(e, "--fb-geometry needs --fb", NULL);
+		return cli_bad(&c, "--fb-geometry needs --fb", NULL);
 	if (o->tile && o->region)
-		return usage_err(e, "--tile and --region exclude each other", NULL);
+		return cli_bad(&c, "--tile and --region exclude each other", NULL);
 	if ((o->tile || o->region) && !plat_image_is_pfm(o->out))
-		return usage_err(e, "a part (--tile/--region) is written as .pfm, not", o->out);
+		return cli_bad(&c, "a part (--tile/--region) is written as .pfm, not", o->out);
 	o->discard = !strcmp(o->out, "none");
 	if (!strcmp(o->out, PLAT_STDOUT)) {
 		if (!o->image.format)
 			o->image.format = "ppm";
 		if (!o->tile && !o->region && plat_stdout_is_tty())
-			return usage_err(e, "-o - writes an image to standard output, which is a terminal: redirect it",
+			return cli_bad(&c, "-o - writes an image to standard output, which is a terminal: redirect it",
 					 NULL);
 		return 0;
 	}
 	if (o->image.format)
-		return usage_err(e, "--format goes with -o - (a file's format is its extension), not", o->out);
+		return cli_bad(&c, "--format goes with -o - (a file's format is its extension), not", o->out);
 	if (!o->discard && !plat_image_format_ok(o->out))
-		return usage_err(e, "unsupported output format (use .ppm, .pfm, .png or .exr)", o->out);
+		return cli_bad(&c, "unsupported output format (use .ppm, .pfm, .png or .exr)", o->out);
 	return 0;
 }
+
+static v3 v3_of(const double d[3]) { return v3_make((float)d[0], (float)d[1], (float)d[2]); }
 
 /* --eye, --look, --up, --fov, --aperture, --focus and --sky over the
  * scene's; the camera is checked as the scene's camera line is. */
 static int apply_camera(const struct options *o, struct scene *s, struct rt_err *e)
 {
 	struct camera c = s->cam;
-	int moved = o->cam_set & (CAM_EYE | CAM_LOOK);
-	if (o->cam_set & CAM_EYE) c.eye = o->eye;
-	if (o->cam_set & CAM_LOOK) c.look = o->look;
-	if (o->cam_set & CAM_UP) c.up = o->up;
-	if (o->cam_set & CAM_FOV) c.vfov = o->fov;
+	const struct cli_view *v = &o->sh.view;
+	int moved = v->set & (CLI_EYE | CLI_LOOK);
+	if (v->set & CLI_EYE) c.eye = v3_of(v->eye);
+	if (v->set & CLI_LOOK) c.look = v3_of(v->look);
+	if (v->set & CLI_UP) c.up = v3_of(v->up);
+	if (v->set & CLI_FOV) c.vfov = (float)v->fov;
 	if (o->cam_set & CAM_APERTURE) c.aperture = o->aperture;
 	if (o->cam_set & CAM_FOCUS) c.focus = o->focus;
 	else if (moved) c.focus = v3_len(v3_sub(c.look, c.eye));   /* focus at the new look-at point */
@@ -482,9 +497,9 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	so.scene = o.scene;
 	so.width = o.width, so.height = o.height;
 	so.method = o.method;
-	so.layout = o.layout, so.quality = o.quality;
+	so.layout = o.sh.layout, so.quality = o.sh.quality;
 	so.mem = o.mem;
-	so.threads = o.threads;
+	so.threads = o.sh.threads;
 	if (setup_plan(&su, &so, e))
 		return -1;
 	const struct plan *pl = &su.plan;
@@ -500,7 +515,7 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	rc = -1;
 	if (setup_open(&su, e))
 		goto out;
-	if (o.cam_set && apply_camera(&o, sp, e))
+	if ((o.cam_set || o.sh.view.set) && apply_camera(&o, sp, e))
 		goto out;
 	int verdict = scene_check(sp, o.scene, e);
 	if (verdict < 0)
@@ -537,7 +552,7 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	render_opts_default(&ro, sp->width, sp->height);
 	ro.method = o.method;
 	ro.spp = sp->spp;
-	ro.threads = o.threads;
+	ro.threads = o.sh.threads;
 	ro.time_budget = o.time_budget;
 	ro.adaptive = o.adaptive;
 	ro.filter = o.filter;
@@ -599,7 +614,7 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 		plat_eprintf("render: %s, %dx%d, %d spp in %d passes, %.3f s (bvh build %.3f s), "
 			     "%.2f Mrays/s, %d threads\n",
 			     itg_method_name(o.method), sp->width, sp->height, st.spp_done, st.passes, st.seconds,
-			     su.t_build, st.seconds > 0 ? (double)st.rays / st.seconds * 1e-6 : 0.0, o.threads);
+			     su.t_build, st.seconds > 0 ? (double)st.rays / st.seconds * 1e-6 : 0.0, o.sh.threads);
 		plat_eprintf("dropped: %llu samples counted as black: NaN or infinite radiance, or (light "
 			     "tracing) beyond the fixed-point film\n", (unsigned long long)st.dropped);
 	}

@@ -3,7 +3,8 @@
 # bench: --opt=value and --opt value, short options with attached values
 # and bundled flags, -- ending the options, one message for an unknown
 # option wherever it stands, and --help naming every option the parser
-# takes (read from the spec tables in src/main.c and src/bench.c).
+# takes (read from the option tables in src/main.c and src/bench.c and the
+# shared one in src/cli.c).
 set -u
 . tests/lib.sh
 r() { g scenes/cornell.scn --size 13x9 "$@"; }
@@ -40,16 +41,25 @@ check "an unknown short flag in a bundle: exit 2 ($(cat "$tmp/err"))" eval '[ $r
 check "no image after a usage error" [ ! -e "$tmp/x.ppm" ]
 # --help names every option of the parser's table
 g --help > "$tmp/help"
-missing=$($PY - "$tmp/help" src/main.c render_spec <<'PY'
+# help_missing HELP FILE TABLE: the spellings in FILE's option table TABLE
+# and in src/cli.c's shared one that HELP does not name ("none": all named)
+help_missing() {
+	$PY - "$@" <<'PY'
 import re, sys
 help = open(sys.argv[1]).read()
-src = open(sys.argv[2]).read()
-table = src[src.index('opt_spec %s[]' % sys.argv[3]):]
-table = table[:table.index('};')]
-names = re.findall(r'\{ "([^"]+)", \d \}', table)
+def table(path, name):
+    src = open(path).read()
+    t = src[src.index('cli_opt %s[]' % name):]
+    t = t[:t.index('};')]
+    rows = re.findall(r'\{ "([^"]+)", (?:"([^"]+)"|NULL), \d+, \w+ \}', t)
+    if not rows:
+        sys.exit('no rows in %s %s' % (path, name))
+    return [n for row in rows for n in row if n]
+names = table(sys.argv[2], sys.argv[3]) + table('src/cli.c', 'cli_shared_opts')
 print(' '.join(n for n in names if not re.search(r'(^|[\s,])%s([\s,=]|$)' % re.escape(n), help, re.M)) or 'none')
 PY
-)
+}
+missing=$(help_missing "$tmp/help" src/main.c render_opts)
 check "glint --help lists every option (missing: $missing)" [ "$missing" = none ]
 # the camera and sky from the command line are the scene's camera and env lines
 sed 's/^camera.*/camera eye 278 273 -600 look 278 273 0 up 0 1 0 fov 50 aperture 5 focus 700/' scenes/cornell.scn > "$tmp/cam.scn"
@@ -72,15 +82,6 @@ g bench "$tmp/tri.obj" --size=8 --reps=1 -j1 --modes=single --camera=0,0,3,0,0,0
 check "bench: --camera=a,b,... and -j1 give the same hits" \
 	eval '[ -n "$(grep ^CHECK "$tmp/b1")" ] && [ "$(grep ^CHECK "$tmp/b1")" = "$(grep ^CHECK "$tmp/b2")" ]'
 g bench --help > "$tmp/bhelp"
-missing=$($PY - "$tmp/bhelp" src/bench.c bench_spec <<'PY'
-import re, sys
-help = open(sys.argv[1]).read()
-src = open(sys.argv[2]).read()
-table = src[src.index('opt_spec %s[]' % sys.argv[3]):]
-table = table[:table.index('};')]
-names = re.findall(r'\{ "([^"]+)", \d \}', table)
-print(' '.join(n for n in names if not re.search(r'(^|[\s,])%s([\s,=]|$)' % re.escape(n), help, re.M)) or 'none')
-PY
-)
+missing=$(help_missing "$tmp/bhelp" src/bench.c bench_opts)
 check "glint bench --help lists every option (missing: $missing)" [ "$missing" = none ]
 done_tests
