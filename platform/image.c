@@ -168,9 +168,7 @@ static int pfm_space(char c)
 	return c == ' ' || c == '\n' || c == '\r' || c == '\t';
 }
 
-/* Decimal side length at *p (advanced), 1..PLAT_PFM_SIDE_MAX; -1 otherwise
- * (-2 when it has digits but is too large). */
-static long pfm_side(const char **p)
+long plat_parse_uint(const char **p)
 {
 	const char *s = *p;
 	long v = 0;
@@ -178,11 +176,19 @@ static long pfm_side(const char **p)
 		return -1;
 	while (*s >= '0' && *s <= '9') {
 		v = v * 10 + (*s++ - '0');
-		if (v > 1000000000L)
+		if (v > PLAT_UINT_MAX)
 			return -2;
 	}
 	*p = s;
-	return v < 1 ? -1 : v > PLAT_PFM_SIDE_MAX ? -2 : v;
+	return v;
+}
+
+/* Decimal side length at *p (advanced), 1..PLAT_PFM_SIDE_MAX; -1 otherwise
+ * (-2 when it has digits but is too large). */
+static long pfm_side(const char **p)
+{
+	long v = plat_parse_uint(p);
+	return v < 0 ? v : v < 1 ? -1 : v > PLAT_PFM_SIDE_MAX ? -2 : v;
 }
 
 /* The scale: [+-] digits [. digits] [(e|E) [+-] digits]. Only its sign is

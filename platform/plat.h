@@ -167,6 +167,12 @@ int plat_rfile_open(struct plat_rfile *f, const char *path, struct rt_err *e);
 int plat_rfile_read(struct plat_rfile *f, uint64_t off, void *buf, size_t n, struct rt_err *e);
 void plat_rfile_close(struct plat_rfile *f);
 
+/* The decimal digits at *p (advanced past them), for the PFM header and
+ * merge's part trailer, --tile and --region: their value, -1 when *p is not
+ * a digit, -2 (*p left) when they exceed PLAT_UINT_MAX. */
+#define PLAT_UINT_MAX 1000000000L
+long plat_parse_uint(const char **p);
+
 /* The one PFM reader, shared by merge (parts) and diff: the header is "PF",
  * whitespace, width, whitespace, height, whitespace, the scale, then exactly
  * one whitespace byte before the pixels (bottom row first, 3 floats a pixel).

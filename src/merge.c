@@ -37,22 +37,13 @@ static int host_little_endian(void)
 	return b == 1;
 }
 
-/* --- tiny parsers (src/ has no strtol) --- */
+/* --- tiny parsers (digits only: no sign, no space, as the PFM header reads them) --- */
 
 /* Non-negative decimal int at *p (advanced); -1 when none or too large. */
 static long parse_uint(const char **p)
 {
-	const char *s = *p;
-	long v = 0;
-	if (*s < '0' || *s > '9')
-		return -1;
-	while (*s >= '0' && *s <= '9') {
-		v = v * 10 + (*s++ - '0');
-		if (v > 1000000000L)
-			return -1;
-	}
-	*p = s;
-	return v;
+	long v = plat_parse_uint(p);
+	return v < 0 ? -1 : v;
 }
 
 /* n numbers at s separated by sep, nothing after; 0 ok. */
@@ -512,13 +503,7 @@ int merge_parse_region(const char *s, int W, int H, int *x0, int *y0, int *x1, i
 {
 	const char *p = s;
 	long v[4];
-	for (int i = 0; i < 4; i++) {
-		if (i > 0 && *p++ != ',')
-			goto bad;
-		if ((v[i] = parse_uint(&p)) < 0)
-			goto bad;
-	}
-	if (*p != '\0')
+	if (parse_list(p, ',', v, 4))
 		goto bad;
 	if (v[0] >= v[2] || v[1] >= v[3] || v[2] > W || v[3] > H)
 		return rt_fail(e, "glint: --region %s is not inside the %dx%d image (want 0 <= X0 < X1 <= W, 0 <= Y0 < Y1 <= H)",
