@@ -663,6 +663,13 @@ int bench_main(int argc, char **argv, struct rt_err *e)
 	if (scene_load(o.mesh, &counts, &arena, &s, e))
 		goto out;
 	const char *mesh = base_name(o.mesh);
+	/* the view first: a degenerate one fails before any line is printed */
+	struct bench_rays br;
+	if (!o.rays_path && bench_view(&br, &s, &o)) {
+		rt_fail(e, "%s: degenerate view (eye at the look-at point, or looking straight %s)", o.mesh,
+			o.sh.view.set & CLI_UP ? "along --up" : "up or down");
+		goto out;
+	}
 
 	if (!o.rays_path) {   /* BVH lines: the two 4-wide layouts in both qualities, median build time */
 		static const int layouts[4] = { ACCEL_FAST, ACCEL_COMPACT, ACCEL_FAST, ACCEL_COMPACT };
@@ -722,12 +729,6 @@ int bench_main(int argc, char **argv, struct rt_err *e)
 		goto out;
 	}
 
-	struct bench_rays br;
-	if (bench_view(&br, &s, &o)) {
-		rt_fail(e, "%s: degenerate view (eye at the look-at point, or looking straight %s)", o.mesh,
-			o.sh.view.set & CLI_UP ? "along --up" : "up or down");
-		goto out;
-	}
 	if (o.save_path && plat_write_atomic(o.save_path, write_primary, &br, e))
 		goto out;
 	struct bench_ctx b = { &o, &s, &acc, mesh, rays, ref, hits, occ_ref, occ, (uint32_t)n };

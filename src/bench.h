@@ -1,10 +1,15 @@
 /* bench.h - `glint bench`: the ray-tracing benchmark of BENCH.md.
  *
  *   glint bench MESH.obj [--camera EX EY EZ LX LY LZ VFOV --light X Y Z]
+ *                        [--eye X,Y,Z --look X,Y,Z --up X,Y,Z --fov DEG]
  *                        [--view NAME] [--threads N] [--bvh fast|compact|ref]
  *                        [--size N] [--reps N] [--modes single,packet,stream]
  *                        [--save-rays PRIMARY.rays]
  *   glint bench MESH.obj --rays FILE.rays --hits OUT.hits [--occluded]
+ *
+ * The camera flags are rendering's (cli.c's shared table): each of --eye,
+ * --look, --up and --fov replaces that part of the default view; --camera is
+ * --eye, --look and --fov in one.
  *
  * The first form traces BENCH.md's primary, bounce and shadow ray sets
  * (bench_rays.h) of an N x N image (default 1024) in every mode listed

@@ -176,6 +176,62 @@ fi
 # --- bad input: one line, exit 2 ---
 printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n' > "$tmp/tri.obj"
 head -c 100 /dev/zero > "$tmp/odd.rays"
+
+# --- the camera as glint renders it: --eye, --look, --up, --fov over the default view ---
+# b NAME ARGS...: the primary set of an 8x8 bench on the triangle in $tmp/NAME.rays
+b() { local n=$1; shift; $GLINT_EMU "$GLINT" bench "$tmp/tri.obj" --size 8 --reps 1 -j 1 --modes single \
+	--save-rays "$tmp/$n.rays" "$@" > "$tmp/$n.out" 2>&1; echo $? > "$tmp/$n.rc"; }
+b cam --camera 0.1 0.2 3 0.3 0.3 0 35
+b eye --eye 0.1,0.2,3 --look 0.3,0.3,0 --fov 35
+check "bench --eye/--look/--fov: exit 0 ($(head -c 200 "$tmp/eye.out"))" [ "$(cat "$tmp/eye.rc")" = 0 ]
+check "bench --eye/--look/--fov are --camera: the same primary rays" cmp -s "$tmp/cam.rays" "$tmp/eye.rays"
+check "bench --eye/--look/--fov are --camera: the same CHECK lines, view=custom" \
+	eval '[ -n "$(grep "^CHECK.*view=custom" "$tmp/eye.out")" ] && [ "$(grep ^CHECK "$tmp/cam.out")" = "$(grep ^CHECK "$tmp/eye.out")" ]'
+b up --camera 0.1 0.2 3 0.3 0.3 0 35 --up 0,2,0
+check "bench --up 0,2,0 is the default up (+Y, any length)" cmp -s "$tmp/cam.rays" "$tmp/up.rays"
+b light --eye 0.1,0.2,3 --light 1,1,1
+check "bench --light with --eye: exit 0 ($(head -c 200 "$tmp/light.out"))" [ "$(cat "$tmp/light.rc")" = 0 ]
+if [ $have_py = 1 ]; then
+	b def
+	b down --up 0,-1,0
+	b eyeonly --eye 0.25,0.25,4
+	b fov --fov 20
+	$PY - "$tmp" > "$tmp/py" 2>&1 <<'PY'
+import math, struct, sys
+t = sys.argv[1]
+def rays(n):
+    b = open('%s/%s.rays' % (t, n), 'rb').read()
+    return [struct.unpack_from('<8f', b, 32 * i) for i in range(len(b) // 32)]
+def unit(v):
+    l = math.sqrt(sum(x * x for x in v)); return [x / l for x in v]
+d, down, eo, fov = rays('def'), rays('down'), rays('eyeonly'), rays('fov')
+W = 8
+bad = []
+# --up 0,-1,0 turns the image half a turn: pixel (x, y) looks where (7-x, 7-y) did
+for i in range(64):
+    x, y = i % W, i // W
+    j = (W - 1 - y) * W + (W - 1 - x)
+    if max(abs(a - b) for a, b in zip(down[i][3:6], d[j][3:6])) > 1e-6 or down[i][:3] != d[j][:3]:
+        bad.append('up -Y pixel %d' % i)
+# --eye alone keeps the default look-at point (the box centre 0.5,0.5,0): the four centre pixels look at it
+eye = (0.25, 0.25, 4.0)
+fwd = unit([0.5 - eye[0], 0.5 - eye[1], 0.0 - eye[2]])
+mid = unit([sum(eo[(3 + a) * W + 3 + b][3 + k] for a in (0, 1) for b in (0, 1)) for k in range(3)])
+if any(abs(r[k] - eye[k]) > 1e-6 for r in eo for k in range(3)) or max(abs(a - b) for a, b in zip(mid, fwd)) > 1e-5:
+    bad.append('--eye alone')
+# --fov alone keeps the default eye and axis; the corner ray's slope is tan(fov/2) of it
+axis = unit([sum(d[(3 + a) * W + 3 + b][3 + k] for a in (0, 1) for b in (0, 1)) for k in range(3)])
+def slope(r):
+    c = sum(r[3 + k] * axis[k] for k in range(3)); return math.sqrt(max(0.0, 1 - c * c)) / c
+ratio = slope(fov[0]) / slope(d[0])
+if fov[0][:3] != d[0][:3] or abs(ratio - math.tan(math.radians(10)) / math.tan(math.radians(20))) > 1e-3:
+    bad.append('--fov alone (ratio %.6f)' % ratio)
+print('ok' if not bad else ' '.join(bad))
+PY
+	check "bench --up/--eye/--fov each over the default view: $(cat "$tmp/py")" [ "$(cat "$tmp/py")" = ok ]
+else
+	skip "python3 not found: bench --up/--eye/--fov ray checks"
+fi
 expect_fail() {   # NAME PATTERN ARGS...
 	local name=$1 pat=$2; shift 2
 	$GLINT_EMU "$GLINT" bench "$@" > "$tmp/stdout" 2> "$tmp/stderr"
@@ -193,6 +249,9 @@ expect_fail "bad --modes" "--modes" "$tmp/tri.obj" --modes single,warp
 expect_fail "bad --threads" "--threads" "$tmp/tri.obj" --threads many
 expect_fail "short --camera" "--camera wants 7 numbers" "$tmp/tri.obj" --camera 1 2 3
 expect_fail "bad --camera number" "not a number: x" "$tmp/tri.obj" --camera 1 2 3 4 5 x 60
+expect_fail "bad --eye" "--eye wants 3 values" "$tmp/tri.obj" --eye 1,2
+expect_fail "bad --fov" "--fov wants degrees in \(0, 180\), got: 0" "$tmp/tri.obj" --fov 0
+expect_fail "--up along the view" "degenerate view .*along --up" "$tmp/tri.obj" --size 4 --camera 0 0 3 0 0 0 40 --up 0,0,1
 expect_fail "missing mesh file" "nosuch\.obj" "$tmp/nosuch.obj" --size 4
 expect_fail "--rays without --hits" "--rays and --hits" "$tmp/tri.obj" --rays "$tmp/odd.rays"
 expect_fail "ray file not whole records" "odd\.rays: 100 bytes" "$tmp/tri.obj" --rays "$tmp/odd.rays" --hits "$tmp/o.hits"
