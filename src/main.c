@@ -57,7 +57,8 @@ static const char usage_text[] =
 	"  --exr half|float    EXR pixel type (default float)\n"
 	"  --exr-compression zip|none  EXR blocks (default zip)\n"
 	"  --size WxH          image size (overrides the scene)\n"
-	"  --spp N             samples per pixel (overrides the scene)\n"
+	"  --spp N             samples per pixel (overrides the scene; a bare .obj takes 16\n"
+	"                      with path, path-bsdf, path-nee and light, else 1)\n"
 	"  --method M          auto | whitted | distrib | path | path-bsdf | path-nee | light\n"
 	"                      (default auto: whitted for point lights, mirrors and glass; path when\n"
 	"                      the scene has area emitters or glossy materials)\n"
@@ -415,6 +416,43 @@ static int apply_camera(const struct options *o, struct scene *s, struct rt_err 
 	return 0;
 }
 
+/* A bare OBJ's samples per pixel when --spp is not given: 16 for the
+ * methods that sample their light (path, path-bsdf, path-nee, light
+ * tracing: one sample is mostly noise), else the automatic view's (one
+ * for whitted and distrib). */
+#define BARE_OBJ_SPP 16
+static int bare_obj_spp(int method, int view_spp)
+{
+	int sampled = method == ITG_PATH || method == ITG_PATH_BSDF || method == ITG_PATH_NEE || method == ITG_LIGHT;
+	return sampled ? BARE_OBJ_SPP : view_spp;
+}
+
+/* A bare OBJ's automatic camera stands outside its bounds, 30 degrees above
+ * the horizon (scene.c), which shows a model but, when the model is a room,
+ * only the outside of its walls. A room: nearly all of ROOM_RAYS rays from
+ * the centre of the bounds within 30 degrees of the horizontal hit a face
+ * turned towards it (a closed solid turns its faces away; a room with a
+ * wall open lets them out; a roof open to the sky, as Sponza's atrium, still
+ * leaves the camera outside the walls). Measured over 1024 such rays: 1.000
+ * for sponza.obj, 0.758 for CornellBox-Original.obj (its front is open),
+ * 0.000 for the bunny, 0.008 for the teapot. One line on stderr, with a
+ * view from inside. */
+#define ROOM_RAYS 64
+#define ROOM_FACING 61   /* of ROOM_RAYS: 95 % */
+static void warn_closed_room(const struct setup *su, const char *path)
+{
+	box3 b = su->s.bounds;
+	v3 c = v3_scale(v3_add(b.lo, b.hi), 0.5f), ext = v3_sub(b.hi, b.lo);
+	if (setup_rays_facing(su, c, ROOM_RAYS, 0.5) < ROOM_FACING)
+		return;
+	/* look along the longer horizontal side */
+	v3 look = ext.x >= ext.z ? v3_make(c.x + 0.25f * ext.x, c.y, c.z) : v3_make(c.x, c.y, c.z + 0.25f * ext.z);
+	plat_eprintf("glint: %s: walls close in its centre, so the automatic camera, outside them, sees only their "
+		     "outer side: view it from inside with --eye X,Y,Z --look X,Y,Z, e.g. --eye %.4g,%.4g,%.4g "
+		     "--look %.4g,%.4g,%.4g\n",
+		     path, c.x, c.y, c.z, look.x, look.y, look.z);
+}
+
 static double mib(size_t b) { return plan_mib(b); }
 
 /* What the user sees while it renders: the framebuffer and the progress bar. */
@@ -529,6 +567,12 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	if (setup_build(&su, e))
 		goto out;
 	o.method = su.method;
+	if (scene_is_obj(o.scene)) {
+		if (!o.spp && o.time_budget == 0.0)
+			sp->spp = bare_obj_spp(o.method, sp->spp);
+		if (!(o.sh.view.set & (CLI_EYE | CLI_LOOK)))
+			warn_closed_room(&su, o.scene);
+	}
 	if (o.fb) {
 		if (plat_fb_open(&fb, o.fb, o.fb_geometry, o.fb_console ? PLAT_FB_KDGRAPHICS : 0, e))
 			goto out;

@@ -440,7 +440,7 @@ size_t scene_bytes(const struct scene_counts *c)
 
 /* ---- the two passes ---- */
 
-static int ends_obj(const char *path)
+int scene_is_obj(const char *path)
 {
 	size_t n = strlen(path);
 	if (n < 4)
@@ -451,7 +451,7 @@ static int ends_obj(const char *path)
 
 static int run(struct ld *L, const char *path)
 {
-	if (!ends_obj(path))
+	if (!scene_is_obj(path))
 		return scene_parse(L, path);
 	L->bare_obj = 1;
 	L->n.width = 320;   /* the bare-OBJ image size (see the automatic camera) */

@@ -136,6 +136,9 @@ struct scene {
 	uint64_t hash;
 };
 
+/* 1 when path names a bare OBJ model (ends in .obj, any case): loaded with
+ * an automatic camera and light, not as a scene file. */
+int scene_is_obj(const char *path);
 int scene_count(const char *path, struct scene_counts *c, struct rt_err *e);
 size_t scene_bytes(const struct scene_counts *c);
 int scene_load(const char *path, const struct scene_counts *c, struct arena *a,

@@ -1,6 +1,7 @@
 /* setup.c - plan, block, load, build: the start of every render (setup.h).
  * Moved out of main.c so that glint chart starts its renders the same way. */
 #include "setup.h"
+#include <math.h>
 #include "../platform/plat.h"
 
 int setup_plan(struct setup *su, const struct setup_opts *o, struct rt_err *e)
@@ -78,6 +79,25 @@ void setup_ctx(const struct setup *su, int sampler, uint32_t seed, int spp, int 
 	ctx->lights = &su->lights;
 	ctx->light_select = light_select;
 	ctx->max_depth = su->s.max_depth;
+}
+
+int setup_rays_facing(const struct setup *su, v3 p, int n, double ymax)
+{
+	const struct scene *s = &su->s;
+	const double golden = 2.39996322972865332;   /* pi (3 - sqrt 5): the golden angle */
+	int facing = 0;
+	for (int i = 0; i < n; i++) {
+		/* y uniform in (-ymax, ymax) is uniform over the band's area (Archimedes) */
+		double y = ymax * (1.0 - (2.0 * i + 1.0) / n), r = sqrt(1.0 - y * y), phi = golden * i;
+		struct ray ray = { p, 0.0f, v3_make((float)(r * cos(phi)), (float)y, (float)(r * sin(phi))), INFINITY, 0.0f };
+		struct hit h;
+		if (!accel_intersect(&su->acc, &ray, &h) || (h.prim & PRIM_SHAPE))
+			continue;
+		const uint32_t *t = &s->tri[3 * (size_t)h.prim];
+		v3 a = s->pos[t[0]], b = s->pos[t[1]], c = s->pos[t[2]];
+		facing += v3_dot(v3_cross(v3_sub(b, a), v3_sub(c, a)), ray.d) < 0.0f;
+	}
+	return facing;
 }
 
 void setup_free(struct setup *su)

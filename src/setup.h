@@ -62,6 +62,14 @@ int setup_build(struct setup *su, struct rt_err *e);
  * per-sample context template render_run takes. */
 void setup_ctx(const struct setup *su, int sampler, uint32_t seed, int spp, int light_select,
 	       struct cam *cam, struct smp *smp, struct itg_ctx *ctx);
+/* Of n rays from p, spread evenly over the band of directions with |y| <
+ * ymax (a Fibonacci spiral; ymax 1: the whole sphere, 0.5: within 30
+ * degrees of the horizontal), how many hit a triangle's front face
+ * (counter-clockwise seen from p, as OBJ winds a face towards its viewer):
+ * nearly all when walls close p in, few when p is inside a closed solid
+ * (whose faces turn away from p) or where the walls are open. After
+ * setup_build. */
+int setup_rays_facing(const struct setup *su, v3 p, int n, double ymax);
 void setup_free(struct setup *su);
 
 #endif

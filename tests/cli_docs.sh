@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # cli_docs.sh - the manuals cover the code: every word the scene parser
 # matches (src/scene_parse.c's ld_is calls) appears in glint(5), every
-# option of the render parser's table in glint(1), and both pages format
+# option of the render parser's tables (src/main.c's and the shared one in
+# src/cli.c) in glint(1), and both pages format
 # without a warning where groff is installed.
 set -u
 . tests/lib.sh
@@ -17,10 +18,14 @@ PY
 check "glint(5) names every word the scene parser takes (missing: $missing)" [ "$missing" = none ]
 missing=$($PY - <<'PY'
 import re
-src = open('src/main.c').read()
-table = src[src.index('opt_spec render_spec[]'):]
-table = table[:table.index('};')]
-names = re.findall(r'\{ "([^"]+)", \d \}', table)
+def table(path, name):
+    src = open(path).read()
+    t = src[src.index('cli_opt %s[]' % name):]
+    t = t[:t.index('};')]
+    return [n for row in re.findall(r'\{ "([^"]+)", (?:"([^"]+)"|NULL), \d+, \w+ \}', t) for n in row if n]
+names = table('src/main.c', 'render_opts') + table('src/cli.c', 'cli_shared_opts')
+if len(names) < 30:
+    names.append('(the tables were not read: %d names)' % len(names))
 page = open('src/glint.1').read().replace('\\-', '-')
 print(' '.join(n for n in names if n not in page) or 'none')
 PY
