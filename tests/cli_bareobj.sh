@@ -45,7 +45,7 @@ check "room through a .scn: exit 0, no warning ($(head -c 300 "$tmp/scn.err"))" 
 	eval '[ "$(cat "$tmp/scn.rc")" = 0 ] && ! warned scn'
 
 # the shared meshes: Sponza is a closed room, the Cornell box's front is open
-if [ -n "${GLINT_EMULATED:-}" ]; then
+if [ "${GLINT_EMULATED:-0}" = 1 ]; then
 	skip "emulated: Sponza's BVH build takes minutes under qemu (the shared-mesh room cases)"
 elif [ -f "$meshes/sponza.obj" ] && [ -f "$meshes/CornellBox-Original.obj" ]; then
 	r sponza "$meshes/sponza.obj" --size 4x3
