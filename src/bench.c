@@ -5,7 +5,7 @@
 #include <string.h>
 #include "../platform/plat.h"
 #include "arena.h"
-#include "scene.h"
+#include "load.h"
 #include "accel.h"
 #include "bench_rays.h"
 #include "opt.h"
@@ -642,7 +642,7 @@ int bench_main(int argc, char **argv, struct rt_err *e)
 		return -1;
 
 	struct scene_counts counts;
-	if (scene_count(o.mesh, &counts, e))
+	if (load_count(o.mesh, &counts, e))
 		return -1;
 	if (counts.ntris == 0)
 		return rt_fail(e, "%s: no triangles to benchmark", o.mesh);
@@ -663,7 +663,7 @@ int bench_main(int argc, char **argv, struct rt_err *e)
 	}
 	size_t n = (size_t)nrays;
 	/* memory plan: scene, the largest BVH with its build scratch, the rays and results */
-	size_t plan = scene_bytes(&counts) + accel_bytes(&counts, ACCEL_QUALITY_HIGH) +
+	size_t plan = load_bytes(&counts) + accel_bytes(&counts, ACCEL_QUALITY_HIGH) +
 		      accel_scratch_bytes(&counts, ACCEL_QUALITY_HIGH) +
 		      arena_need(n * sizeof(struct ray), 64) + 2 * arena_need(n * sizeof(struct hit), 64) +
 		      2 * arena_need(n, 64) + arena_need(file_bytes, 64) + 2 * arena_need(4 * n, 64) + 4096;
@@ -675,7 +675,7 @@ int bench_main(int argc, char **argv, struct rt_err *e)
 	struct scene s;
 	struct accel acc;
 	rc = -1;
-	if (scene_load(o.mesh, &counts, &arena, &s, e))
+	if (load_store(o.mesh, &counts, &arena, &s, e))
 		goto out;
 	const char *mesh = base_name(o.mesh);
 

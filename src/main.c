@@ -16,6 +16,7 @@
 #include "../platform/plat.h"
 #include "arena.h"
 #include "scene.h"
+#include "load.h"
 #include "accel.h"
 #include "cam.h"
 #include "smp.h"
@@ -501,7 +502,7 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 		goto out;
 	if (o.cam_set && apply_camera(&o, sp, e))
 		goto out;
-	int verdict = scene_check(sp, o.scene, e);
+	int verdict = load_check(sp, o.scene, e);
 	if (verdict < 0)
 		goto out;
 	if (verdict > 0)

@@ -1,15 +1,5 @@
 /* obj.c - Wavefront OBJ and MTL files (see obj.h for the subset read).
  *
- * Numbers are parsed by hand (obj_num): <stdlib.h> is not used in src/, and a
- * hand parser is several times faster than strtod per token on big meshes.
- * The common case, at most 7-8 significant digits and a small exponent, is
- * exact: m and 10^k are both exact floats, so one IEEE division or
- * multiplication rounds correctly (Clinger 1990, "How to Read Floating Point
- * Numbers Accurately", the fast path). Longer inputs go through double,
- * correctly rounded there, then to float (a double rounding that can miss by
- * one ulp with probability about 2^-29); very long or extreme exponents are
- * scaled in double and may be off by an ulp.
- *
  * MTL to glint materials, in this order:
  *   Ke != 0                        emission ke = Ke (in addition to what follows)
  *   illum 4, 6, 7 or d < 1         glass, ior Ni (1.5 when absent or <= 0)
@@ -21,113 +11,12 @@
  * MAT_EXPONENT_MAX; Kd defaults to 0.8 grey. Negative colours are errors. */
 #include "obj.h"
 #include "../platform/plat.h"
-#include <float.h>
 #include <stdio.h>
 #include <string.h>
 
-/* ---- numbers ---- */
-
-static const float p10f[11] = { 1e0f, 1e1f, 1e2f, 1e3f, 1e4f, 1e5f, 1e6f, 1e7f, 1e8f, 1e9f, 1e10f };
-static const double p10d[23] = {
-	1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11,
-	1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22
-};
-
-static int lower_is(const char *s, size_t n, const char *w)
-{
-	if (strlen(w) != n)
-		return 0;
-	for (size_t i = 0; i < n; i++)
-		if ((s[i] | 32) != w[i])
-			return 0;
-	return 1;
-}
-
-int obj_num(const char *s, size_t len, float *out)
-{
-	const char *p = s, *end = s + len;
-	int neg = 0;
-	if (p < end && (*p == '+' || *p == '-'))
-		neg = *p++ == '-';
-	size_t rest = (size_t)(end - p);
-	if (lower_is(p, rest, "inf") || lower_is(p, rest, "infinity") || lower_is(p, rest, "nan"))
-		return 2;
-	uint64_t m = 0;
-	int nd = 0, digits = 0;
-	long e10 = 0;
-	for (; p < end && *p >= '0' && *p <= '9'; p++, digits++) {
-		if (nd < 19) {
-			m = m * 10 + (uint64_t)(*p - '0');
-			if (m)
-				nd++;
-		} else {
-			e10++;
-		}
-	}
-	if (p < end && *p == '.') {
-		for (p++; p < end && *p >= '0' && *p <= '9'; p++, digits++) {
-			if (nd < 19) {
-				m = m * 10 + (uint64_t)(*p - '0');
-				if (m)
-					nd++;
-				e10--;
-			}
-		}
-	}
-	if (digits == 0)
-		return 1;
-	if (p < end && (*p == 'e' || *p == 'E')) {
-		p++;
-		int eneg = 0;
-		if (p < end && (*p == '+' || *p == '-'))
-			eneg = *p++ == '-';
-		if (p == end || *p < '0' || *p > '9')
-			return 1;
-		long x = 0;
-		for (; p < end && *p >= '0' && *p <= '9'; p++)
-			if (x < 100000)
-				x = x * 10 + (*p - '0');
-		e10 += eneg ? -x : x;
-	}
-	if (p != end)
-		return 1;
-	float f;
-	if (m == 0) {
-		f = 0.0f;
-	} else {
-		while (m % 10 == 0) {
-			m /= 10;
-			e10++;
-		}
-		if (m <= (1u << 24) && e10 >= -10 && e10 <= 10) {
-			f = (float)m;
-			f = e10 < 0 ? f / p10f[-e10] : f * p10f[e10];
-		} else if (m <= (1ull << 53) && e10 >= -22 && e10 <= 22) {
-			double d = (double)m;
-			d = e10 < 0 ? d / p10d[-e10] : d * p10d[e10];
-			f = (float)d;
-		} else if (e10 > 60) {
-			return 2;              /* at least 1e60: beyond float */
-		} else if (e10 < -80) {
-			f = 0.0f;              /* m < 1e19: below the smallest subnormal */
-		} else {
-			double d = (double)m;
-			long k = e10;
-			while (k > 22) { d *= 1e22; k -= 22; }
-			while (k < -22) { d /= 1e22; k += 22; }
-			d = k < 0 ? d / p10d[-k] : d * p10d[k];
-			f = (float)d;
-		}
-		if (!(f <= FLT_MAX))
-			return 2;
-	}
-	*out = neg ? -f : f;
-	return 0;
-}
-
 /* ---- transforms ---- */
 
-static v3 xf_point(const struct ld_xform *T, v3 p)
+static v3 xf_point(const struct obj_xform *T, v3 p)
 {
 	if (!T)
 		return p;
@@ -139,7 +28,7 @@ static v3 xf_point(const struct ld_xform *T, v3 p)
 
 /* Normals go through the inverse transpose, i.e. the cofactor matrix divided
  * by the determinant (the sign matters, the scale does not). */
-static void xf_normal_matrix(const struct ld_xform *T, float nm[3][3], float *det)
+static void xf_normal_matrix(const struct obj_xform *T, float nm[3][3], float *det)
 {
 	const float (*m)[3] = T->m;
 	for (int i = 0; i < 3; i++)
@@ -153,7 +42,7 @@ static void xf_normal_matrix(const struct ld_xform *T, float nm[3][3], float *de
 			nm[i][j] /= *det;
 }
 
-static v3 xf_normal(const struct ld_xform *T, float nm[3][3], v3 n)
+static v3 xf_normal(const struct obj_xform *T, float nm[3][3], v3 n)
 {
 	if (!T)
 		return n;
@@ -188,7 +77,7 @@ static void mtl_start(struct mtl *t)
 
 static float clamp01(float x) { return x < 0.0f ? 0.0f : x > 1.0f ? 1.0f : x; }
 
-static int mtl_flush(struct ld *L, struct mtl *t)
+static int mtl_flush(struct lex *L, struct mtl *t)
 {
 	if (!t->open)
 		return 0;
@@ -221,30 +110,30 @@ static int mtl_flush(struct ld *L, struct mtl *t)
 		m.kind = MAT_DIFFUSE;
 	}
 	uint16_t idx;
-	return ld_mat_add(L, t->name, t->len, &m, !v3_is_zero(m.ke), v3_splat(0.0f), &idx);
+	return lex_mat_add(L, t->name, t->len, &m, !v3_is_zero(m.ke), v3_splat(0.0f), &idx);
 }
 
 /* Kd/Ks/Ke: one number (grey) or three. */
-static int mtl_colour(struct ld *L, const char **p, const char *what, v3 *out)
+static int mtl_colour(struct lex *L, const char **p, const char *what, v3 *out)
 {
 	float c[3];
-	if (ld_num(L, p, what, &c[0]))
+	if (lex_num(L, p, what, &c[0]))
 		return -1;
 	const char *q = *p, *t;
 	size_t n;
-	if (ld_tok(&q, &t, &n)) {
-		if (ld_nums(L, p, what, &c[1], 2))
+	if (lex_tok(&q, &t, &n)) {
+		if (lex_nums(L, p, what, &c[1], 2))
 			return -1;
 	} else {
 		c[1] = c[2] = c[0];
 	}
 	if (c[0] < 0.0f || c[1] < 0.0f || c[2] < 0.0f)
-		return ld_fail(L, "%s must not be negative", what);
+		return lex_fail(L, "%s must not be negative", what);
 	*out = v3_make(c[0], c[1], c[2]);
 	return 0;
 }
 
-static int mtl_read(struct ld *L, const char *path)
+static int mtl_read(struct lex *L, const char *path)
 {
 	struct plat_lines lr;
 	struct rt_err tmp;
@@ -263,19 +152,19 @@ static int mtl_read(struct ld *L, const char *path)
 	for (;;) {
 		const char *p, *w;
 		size_t n;
-		int r = ld_next(L, &lr, &p, &w, &n);
+		int r = lex_next(L, &lr, &p, &w, &n);
 		if (r <= 0) { rc = r; break; }
-		if (ld_is(w, n, "newmtl")) {
+		if (lex_is(w, n, "newmtl")) {
 			const char *name;
 			size_t nl;
 			if ((rc = mtl_flush(L, &t)) != 0)
 				break;
-			if (!ld_tok(&p, &name, &nl)) {
-				rc = ld_fail(L, "newmtl without a name");
+			if (!lex_tok(&p, &name, &nl)) {
+				rc = lex_fail(L, "newmtl without a name");
 				break;
 			}
 			if (nl >= MAT_NAME_MAX) {
-				rc = ld_fail(L, "material name '%.*s' longer than %d characters", (int)nl, name, MAT_NAME_MAX - 1);
+				rc = lex_fail(L, "material name '%.*s' longer than %d characters", (int)nl, name, MAT_NAME_MAX - 1);
 				break;
 			}
 			mtl_start(&t);
@@ -286,20 +175,20 @@ static int mtl_read(struct ld *L, const char *path)
 		}
 		if (!t.open)
 			continue;          /* statements before the first newmtl */
-		if (ld_is(w, n, "Kd"))
+		if (lex_is(w, n, "Kd"))
 			rc = mtl_colour(L, &p, "Kd", &t.kd);
-		else if (ld_is(w, n, "Ks"))
+		else if (lex_is(w, n, "Ks"))
 			rc = mtl_colour(L, &p, "Ks", &t.ks);
-		else if (ld_is(w, n, "Ke"))
+		else if (lex_is(w, n, "Ke"))
 			rc = mtl_colour(L, &p, "Ke", &t.ke);
-		else if (ld_is(w, n, "Ns"))
-			rc = ld_num(L, &p, "Ns", &t.ns);
-		else if (ld_is(w, n, "Ni"))
-			rc = ld_num(L, &p, "Ni", &t.ni);
-		else if (ld_is(w, n, "d"))
-			rc = ld_num(L, &p, "d", &t.d);
-		else if (ld_is(w, n, "illum"))
-			rc = ld_int(L, &p, "illum", 0, 10, &t.illum);
+		else if (lex_is(w, n, "Ns"))
+			rc = lex_num(L, &p, "Ns", &t.ns);
+		else if (lex_is(w, n, "Ni"))
+			rc = lex_num(L, &p, "Ni", &t.ni);
+		else if (lex_is(w, n, "d"))
+			rc = lex_num(L, &p, "d", &t.d);
+		else if (lex_is(w, n, "illum"))
+			rc = lex_int(L, &p, "illum", 0, 10, &t.illum);
 		if (rc)
 			break;
 	}
@@ -332,13 +221,13 @@ static int scan_int(const char **s, const char *end, long long *v)
 }
 
 /* OBJ index i (1-based, or negative from the end) among count so far. */
-static int resolve(struct ld *L, long long i, uint32_t count, const char *what, uint32_t *out)
+static int resolve(struct lex *L, long long i, uint32_t count, const char *what, uint32_t *out)
 {
 	if (i == 0)
-		return ld_fail(L, "%s index 0 in face (OBJ indices start at 1)", what);
+		return lex_fail(L, "%s index 0 in face (OBJ indices start at 1)", what);
 	long long k = i > 0 ? i - 1 : (long long)count + i;
 	if (k < 0 || k >= (long long)count)
-		return ld_fail(L, "%s index %lld out of range (%u %s%s so far)", what, i, count, what,
+		return lex_fail(L, "%s index %lld out of range (%u %s%s so far)", what, i, count, what,
 			       count == 1 ? "" : "s");
 	*out = (uint32_t)k;
 	return 0;
@@ -357,7 +246,7 @@ struct objst {
 	int flip;
 };
 
-static int face_mat(struct ld *L, struct objst *o, uint16_t *mat, int *emits)
+static int face_mat(struct lex *L, struct objst *o, uint16_t *mat, int *emits)
 {
 	if (o->mat_override >= 0) {
 		*mat = (uint16_t)o->mat_override;
@@ -375,7 +264,7 @@ static int face_mat(struct ld *L, struct objst *o, uint16_t *mat, int *emits)
 		m.kind = MAT_DIFFUSE;
 		m.kd = v3_splat(0.8f);
 		m.ior = 1.5f;
-		if (ld_mat_add(L, "(default)", 9, &m, 0, v3_splat(0.0f), &o->def))
+		if (lex_mat_add(L, "(default)", 9, &m, 0, v3_splat(0.0f), &o->def))
 			return -1;
 		o->def_made = 1;
 	}
@@ -384,7 +273,7 @@ static int face_mat(struct ld *L, struct objst *o, uint16_t *mat, int *emits)
 	return 0;
 }
 
-static int obj_face(struct ld *L, struct objst *o, const char *p)
+static int obj_face(struct lex *L, struct objst *o, const char *p)
 {
 	struct corner first = { 0, 0 }, prev = { 0, 0 };
 	int count = 0;
@@ -392,12 +281,12 @@ static int obj_face(struct ld *L, struct objst *o, const char *p)
 	int emits = 0;
 	const char *t;
 	size_t n;
-	while (ld_tok(&p, &t, &n)) {
+	while (lex_tok(&p, &t, &n)) {
 		const char *s = t, *end = t + n;
 		long long iv, it, in;
 		struct corner c;
 		if (!scan_int(&s, end, &iv))
-			return ld_fail(L, "bad face vertex '%.*s'", (int)(n > 40 ? 40 : n), t);
+			return lex_fail(L, "bad face vertex '%.*s'", (int)(n > 40 ? 40 : n), t);
 		if (resolve(L, iv, o->nv, "vertex", &c.v))
 			return -1;
 		c.v += o->base_v;
@@ -406,7 +295,7 @@ static int obj_face(struct ld *L, struct objst *o, const char *p)
 			s++;
 			if (s < end && *s != '/') {
 				if (!scan_int(&s, end, &it))
-					return ld_fail(L, "bad face vertex '%.*s'", (int)(n > 40 ? 40 : n), t);
+					return lex_fail(L, "bad face vertex '%.*s'", (int)(n > 40 ? 40 : n), t);
 				uint32_t dummy;
 				if (resolve(L, it, o->nt, "texture coordinate", &dummy))
 					return -1;
@@ -414,14 +303,14 @@ static int obj_face(struct ld *L, struct objst *o, const char *p)
 			if (s < end && *s == '/') {
 				s++;
 				if (!scan_int(&s, end, &in))
-					return ld_fail(L, "bad face vertex '%.*s'", (int)(n > 40 ? 40 : n), t);
+					return lex_fail(L, "bad face vertex '%.*s'", (int)(n > 40 ? 40 : n), t);
 				if (resolve(L, in, o->nn, "normal", &c.n))
 					return -1;
 				c.n += o->base_n;
 			}
 		}
 		if (s != end)
-			return ld_fail(L, "bad face vertex '%.*s'", (int)(n > 40 ? 40 : n), t);
+			return lex_fail(L, "bad face vertex '%.*s'", (int)(n > 40 ? 40 : n), t);
 		if (count == 0) {
 			first = c;
 			if (face_mat(L, o, &mat, &emits))
@@ -435,14 +324,14 @@ static int obj_face(struct ld *L, struct objst *o, const char *p)
 				nr[1] = c.n; nr[2] = prev.n;
 			}
 			int hasn = nr[0] != PRIM_NONE && nr[1] != PRIM_NONE && nr[2] != PRIM_NONE;
-			if (ld_tri(L, v, hasn ? nr : NULL, mat, emits))
+			if (lex_tri(L, v, hasn ? nr : NULL, mat, emits))
 				return -1;
 		}
 		prev = c;
 		count++;
 	}
 	if (count < 3)
-		return ld_fail(L, "face with %d vertices (needs at least 3)", count);
+		return lex_fail(L, "face with %d vertices (needs at least 3)", count);
 	return 0;
 }
 
@@ -459,18 +348,18 @@ static int obj_keyword(const char *w, size_t n)
 		"maplib", "shadow_obj", "trace_obj", "ctech", "stech", "call", "csh", "fo", "res",
 	};
 	for (size_t i = 0; i < sizeof kw / sizeof kw[0]; i++)
-		if (ld_is(w, n, kw[i]))
+		if (lex_is(w, n, kw[i]))
 			return 1;
 	return 0;
 }
 
-int obj_read(struct ld *L, const char *path, const struct ld_xform *T, int mat_override, int override_emits)
+int obj_read(struct lex *L, const char *path, const struct obj_xform *T, int mat_override, int override_emits)
 {
 	struct plat_lines lr;
 	struct rt_err tmp;
 	if (plat_lines_open(&lr, path, &tmp)) {
 		if (L->file)
-			return ld_fail(L, "%s", tmp.msg);
+			return lex_fail(L, "%s", tmp.msg);
 		return rt_fail(L->e, "%s", tmp.msg);
 	}
 	const char *save_file = L->file;
@@ -496,7 +385,7 @@ int obj_read(struct ld *L, const char *path, const struct ld_xform *T, int mat_o
 	for (;;) {
 		const char *p, *w;
 		size_t n;
-		int r = ld_next(L, &lr, &p, &w, &n);
+		int r = lex_next(L, &lr, &p, &w, &n);
 		if (r <= 0) { rc = r; break; }
 		nstmt++;
 		if (!obj_keyword(w, n) && nother++ == 0) {
@@ -506,19 +395,19 @@ int obj_read(struct ld *L, const char *path, const struct ld_xform *T, int mat_o
 		if (w[0] == 'v' && n == 1) {
 			float c[3], extra;
 			uint32_t idx;
-			if ((rc = ld_coords(L, &p, "vertex", c, 3)) != 0)
+			if ((rc = lex_coords(L, &p, "vertex", c, 3)) != 0)
 				break;
 			for (int k = 0; k < 4 && rc == 0; k++) {
 				const char *q = p, *t;
 				size_t tn;
-				if (!ld_tok(&q, &t, &tn))
+				if (!lex_tok(&q, &t, &tn))
 					break;
-				rc = ld_num(L, &p, "vertex", &extra);   /* w or a colour: checked, unused */
+				rc = lex_num(L, &p, "vertex", &extra);   /* w or a colour: checked, unused */
 			}
-			if (rc || (rc = ld_end(L, &p, "vertex")) != 0)
+			if (rc || (rc = lex_end(L, &p, "vertex")) != 0)
 				break;
 			if (o.nv == 0xFFFFFFF0u) {
-				rc = ld_fail(L, "too many vertices");
+				rc = lex_fail(L, "too many vertices");
 				break;
 			}
 			v3 q = xf_point(T, v3_make(c[0], c[1], c[2]));
@@ -527,49 +416,49 @@ int obj_read(struct ld *L, const char *path, const struct ld_xform *T, int mat_o
 				char what[128];
 				snprintf(what, sizeof what, "vertex coordinate (after the transform of %s:%d)",
 					 save_file ? save_file : "the mesh", save_line);
-				if ((rc = ld_coords_ok(L, qc, 3, what)) != 0)
+				if ((rc = lex_coords_ok(L, qc, 3, what)) != 0)
 					break;
 			}
-			if ((rc = ld_pos(L, q, &idx)) != 0)
+			if ((rc = lex_pos(L, q, &idx)) != 0)
 				break;
 			o.nv++;
 		} else if (w[0] == 'f' && n == 1) {
 			if ((rc = obj_face(L, &o, p)) != 0)
 				break;
-		} else if (ld_is(w, n, "vn")) {
+		} else if (lex_is(w, n, "vn")) {
 			float c[3];
-			if ((rc = ld_coords(L, &p, "normal", c, 3)) != 0 || (rc = ld_end(L, &p, "normal")) != 0)
+			if ((rc = lex_coords(L, &p, "normal", c, 3)) != 0 || (rc = lex_end(L, &p, "normal")) != 0)
 				break;
-			if ((rc = ld_nrm(L, xf_normal(T, nm, v3_make(c[0], c[1], c[2])))) != 0)
+			if ((rc = lex_nrm(L, xf_normal(T, nm, v3_make(c[0], c[1], c[2])))) != 0)
 				break;
 			o.nn++;
-		} else if (ld_is(w, n, "vt")) {
+		} else if (lex_is(w, n, "vt")) {
 			float c[3];
-			if ((rc = ld_num(L, &p, "texture coordinate", &c[0])) != 0)
+			if ((rc = lex_num(L, &p, "texture coordinate", &c[0])) != 0)
 				break;
 			for (int k = 1; k < 3 && rc == 0; k++) {
 				const char *q = p, *t;
 				size_t tn;
-				if (!ld_tok(&q, &t, &tn))
+				if (!lex_tok(&q, &t, &tn))
 					break;
-				rc = ld_num(L, &p, "texture coordinate", &c[k]);
+				rc = lex_num(L, &p, "texture coordinate", &c[k]);
 			}
-			if (rc || (rc = ld_end(L, &p, "texture coordinate")) != 0)
+			if (rc || (rc = lex_end(L, &p, "texture coordinate")) != 0)
 				break;
 			L->n.nuv++;
 			o.nt++;
-		} else if (ld_is(w, n, "usemtl")) {
+		} else if (lex_is(w, n, "usemtl")) {
 			const char *name;
 			size_t nl;
 			o.cur_set = 0;
-			if (o.mat_override < 0 && ld_tok(&p, &name, &nl))
-				o.cur_set = ld_mat_find(L, name, nl, L->scope, &o.cur, &o.cur_emits);
-		} else if (ld_is(w, n, "mtllib")) {
+			if (o.mat_override < 0 && lex_tok(&p, &name, &nl))
+				o.cur_set = lex_mat_find(L, name, nl, L->scope, &o.cur, &o.cur_emits);
+		} else if (lex_is(w, n, "mtllib")) {
 			const char *name;
 			size_t nl;
-			char mpath[LD_PATH_MAX];
-			while (o.mat_override < 0 && rc == 0 && ld_tok(&p, &name, &nl)) {
-				if ((rc = ld_path(L, path, name, nl, mpath, sizeof mpath)) == 0)
+			char mpath[LEX_PATH_MAX];
+			while (o.mat_override < 0 && rc == 0 && lex_tok(&p, &name, &nl)) {
+				if ((rc = lex_path(L, path, name, nl, mpath, sizeof mpath)) == 0)
 					rc = mtl_read(L, mpath);
 			}
 			if (rc)
@@ -580,14 +469,14 @@ int obj_read(struct ld *L, const char *path, const struct ld_xform *T, int mat_o
 	plat_lines_close(&lr);
 	if (rc == 0 && (uint64_t)nother * 2 > nstmt) {
 		L->line = other_line;
-		rc = ld_fail(L, "not an OBJ file: %u of its %u statements are not OBJ ones, the first here: '%s'",
+		rc = lex_fail(L, "not an OBJ file: %u of its %u statements are not OBJ ones, the first here: '%s'",
 			     nother, nstmt, other);
 	}
 	L->file = save_file;
 	L->line = save_line;
 	L->scope = save_scope;
 	if (rc == 0 && L->n.ntris == ntris0)
-		rc = L->file ? ld_fail(L, "%s: no faces (an OBJ needs at least one 'f' line)", path)
+		rc = L->file ? lex_fail(L, "%s: no faces (an OBJ needs at least one 'f' line)", path)
 			     : rt_fail(L->e, "%s: no faces (an OBJ needs at least one 'f' line)", path);
 	return rc;
 }

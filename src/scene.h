@@ -8,21 +8,16 @@
  * the scene, which for a lone OBJ is the k-th after fan triangulation); a
  * shape is PRIM_SHAPE | its index.
  *
- * Loading is two passes over the files so that the arena can be sized before
- * anything is stored:
- *
- *   struct scene_counts c; scene_count(path, &c, &err);     // pass 1: counts only
- *   size_t need = scene_bytes(&c);                         // part of the memory plan
- *   scene_load(path, &c, &arena, &scene, &err);           // pass 2: stores
- *
- * A path ending in .obj is a Wavefront OBJ (+MTL) with an automatic camera
- * framing its bounding box; anything else is the glint scene format (README). */
+ * Types only: the loader that fills them is load.h (two passes: count, then
+ * store), over the readers scene_parse.c and obj.c and the lexer lex.h. */
 #ifndef GLINT_SCENE_H
 #define GLINT_SCENE_H
 
 #include <stddef.h>
 #include <stdint.h>
 #include "vec.h"
+/* err.h and arena.h are not needed here, but headers above (accel.h, bvh.h,
+ * light.h, ...) lean on them arriving through scene.h */
 #include "err.h"
 #include "arena.h"
 
@@ -131,25 +126,9 @@ struct scene {
 	 * file, then each OBJ/MTL as its directive includes it, in load order),
 	 * each line as the line reader gives it (without CR/LF) followed by one
 	 * LF. Part files carry it so that merge refuses parts of other scenes;
-	 * a reader that takes a file through anything but ld_next must fold its
+	 * a reader that takes a file through anything but lex_next must fold its
 	 * bytes in too. */
 	uint64_t hash;
 };
-
-int scene_count(const char *path, struct scene_counts *c, struct rt_err *e);
-size_t scene_bytes(const struct scene_counts *c);
-int scene_load(const char *path, const struct scene_counts *c, struct arena *a,
-	       struct scene *s, struct rt_err *e);
-
-/* What a loaded scene can show, for the command line to act on before it
- * renders: -1 (error in e, code 2) when the image is sure to be black,
- * because nothing emits (no light with power > 0, no emitting surface, a black
- * env) or there is no geometry and a black env; 1 (a warning in e->msg,
- * code 0) for an env with no geometry, which renders but only as a flat
- * colour; 0 otherwise. */
-int scene_check(const struct scene *s, const char *path, struct rt_err *e);
-
-/* Defaults a scene file may override (also used for a bare OBJ). */
-void scene_defaults(struct scene *s);
 
 #endif

@@ -6,7 +6,7 @@
 static void make_plan(struct setup_plan *p, const struct scene_counts *c, int w, int h, int splat,
 		      int quality, size_t extra)
 {
-	p->scene = scene_bytes(c);
+	p->scene = load_bytes(c);
 	p->accel = accel_bytes(c, (enum accel_quality)quality);
 	p->scratch = accel_scratch_bytes(c, (enum accel_quality)quality);
 	p->lights = light_table_bytes(c->npoints + c->nemit_tris + c->nemit_shapes);
@@ -23,11 +23,11 @@ int setup_plan(struct setup *su, const struct setup_opts *o, struct rt_err *e)
 {
 	*su = (struct setup){ 0 };
 	su->o = *o;
-	if (scene_count(o->scene, &su->counts, e))
+	if (load_count(o->scene, &su->counts, e))
 		return -1;
 	/* the film is planned from the flag, else the scene's `image` line */
 	struct scene defaults;
-	scene_defaults(&defaults);
+	load_defaults(&defaults);
 	su->width = o->width ? o->width : su->counts.width ? (int)su->counts.width : defaults.width;
 	su->height = o->height ? o->height : su->counts.height ? (int)su->counts.height : defaults.height;
 	/* the command line's method, else the scene's, else what the scene needs */
@@ -49,7 +49,7 @@ int setup_open(struct setup *su, struct rt_err *e)
 	if (!su->block)
 		return rt_fail_rt(e, "glint: cannot allocate %.1f MiB", setup_mib(su->budget));
 	arena_init(&su->arena, su->block, su->budget);
-	return scene_load(su->o.scene, &su->counts, &su->arena, &su->s, e);
+	return load_store(su->o.scene, &su->counts, &su->arena, &su->s, e);
 }
 
 int setup_build(struct setup *su, struct rt_err *e)

@@ -15,7 +15,7 @@
 #define GLINT_SETUP_H
 
 #include "arena.h"
-#include "scene.h"
+#include "load.h"
 #include "accel.h"
 #include "light.h"
 #include "film.h"

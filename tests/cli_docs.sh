@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # cli_docs.sh - the manuals cover the code: every word the scene parser
-# matches (src/scene_parse.c's ld_is calls) appears in glint(5), every
+# matches (src/scene_parse.c's lex_is calls) appears in glint(5), every
 # option of the render parser's table in glint(1), and both pages format
 # without a warning where groff is installed.
 set -u
@@ -8,7 +8,7 @@ set -u
 missing=$($PY - <<'PY'
 import re
 src = open('src/scene_parse.c').read()
-words = sorted(set(re.findall(r'ld_is\(t, n, "([a-z]+)"\)', src)))
+words = sorted(set(re.findall(r'lex_is\(t, n, "([a-z]+)"\)', src)))
 page = open('src/glint.5').read().replace('\\-', '-')
 text = re.sub(r'\\f[BIRP]', ' ', page)
 print(' '.join(w for w in words if not re.search(r'\b%s\b' % w, text)) or 'none')

@@ -34,7 +34,7 @@
 #include <string.h>
 #include <math.h>
 #include <embree3/rtcore.h>
-#include "../src/scene.h"
+#include "../src/load.h"
 #include "../src/bench_rays.h"
 #include "../platform/plat.h"
 
@@ -305,13 +305,13 @@ int main(int argc, char **argv)
 	struct rt_err e;
 	struct scene_counts c;
 	struct scene s;
-	if (scene_count(mesh, &c, &e))
+	if (load_count(mesh, &c, &e))
 		return fprintf(stderr, "%s\n", e.msg), 2;
-	size_t need = scene_bytes(&c) + 4096;
+	size_t need = load_bytes(&c) + 4096;
 	void *block = malloc(need);
 	struct arena ar;
 	arena_init(&ar, block, need);
-	if (scene_load(mesh, &c, &ar, &s, &e))
+	if (load_store(mesh, &c, &ar, &s, &e))
 		return fprintf(stderr, "%s\n", e.msg), 2;
 	const char *base = strrchr(mesh, '/') ? strrchr(mesh, '/') + 1 : mesh;
 	/* Embree reads vertex buffers 16 bytes at a time: one float of padding */

@@ -16,7 +16,7 @@
 #define GLINT_FAULT_INJECT 1
 #include "../src/arena.c"
 #include "t.h"
-#include "../src/scene.h"
+#include "../src/load.h"
 #include "../src/accel.h"
 #include "../src/light.h"
 #include "../src/film.h"
@@ -42,18 +42,18 @@ static int start(const char *path, int layout, int splat, struct run *r)
 {
 	memset(r, 0, sizeof *r);
 	struct scene_counts c;
-	if (scene_count(path, &c, &r->e))
+	if (load_count(path, &c, &r->e))
 		return -1;
 	enum accel_quality q = ACCEL_QUALITY_HIGH;
 	size_t lights = light_table_bytes(c.npoints + c.nemit_tris + c.nemit_shapes);
 	size_t film = film_bytes(W, H, splat), image = arena_need((size_t)W * H * 3 * sizeof(float), 16);
 	size_t scratch = accel_scratch_bytes(&c, q), after = lights + film + image;
-	size_t total = scene_bytes(&c) + accel_bytes(&c, q) + (scratch > after ? scratch : after) + 256;
+	size_t total = load_bytes(&c) + accel_bytes(&c, q) + (scratch > after ? scratch : after) + 256;
 	r->block = malloc(total);
 	if (!r->block)
 		return rt_fail_rt(&r->e, "test: malloc");
 	arena_init(&r->a, r->block, total);
-	if (scene_load(path, &c, &r->a, &r->s, &r->e) ||
+	if (load_store(path, &c, &r->a, &r->s, &r->e) ||
 	    accel_build_layout(&r->acc, &r->s, (enum accel_layout)layout, q, &r->a, &r->e) ||
 	    light_table_build(&r->lt, &r->s, &r->a, &r->e) || film_init(&r->film, W, H, splat, &r->a, &r->e))
 		return -1;

@@ -7,7 +7,7 @@
  * past it, the same radiance to rounding where no glass splits. */
 #include "tscene.h"
 #include "../src/itg_util.h"
-#include "../src/scene.h"
+#include "../src/load.h"
 
 /* ---- the reference: the recursive integrators as they were ---- */
 
@@ -195,15 +195,15 @@ static struct {
 static int load_file(const char *path, int w, int h, int sampler, struct itg_ctx *c)
 {
 	struct rt_err e;
-	if (scene_count(path, &sf.c, &e))
+	if (load_count(path, &sf.c, &e))
 		return -1;
 	uint32_t nl = sf.c.npoints + sf.c.nemit_tris + sf.c.nemit_shapes;
-	size_t bytes = scene_bytes(&sf.c) + accel_bytes(&sf.c, ACCEL_QUALITY_HIGH) +
+	size_t bytes = load_bytes(&sf.c) + accel_bytes(&sf.c, ACCEL_QUALITY_HIGH) +
 		       accel_scratch_bytes(&sf.c, ACCEL_QUALITY_HIGH) + light_table_bytes(nl) + 4096;
 	free(sf.block);
 	sf.block = malloc(bytes);
 	arena_init(&sf.a, sf.block, bytes);
-	if (scene_load(path, &sf.c, &sf.a, &sf.s, &e) || accel_build(&sf.acc, &sf.s, &sf.a, &e) ||
+	if (load_store(path, &sf.c, &sf.a, &sf.s, &e) || accel_build(&sf.acc, &sf.s, &sf.a, &e) ||
 	    light_table_build(&sf.lt, &sf.s, &sf.a, &e)) {
 		printf("%s: %s\n", path, e.msg);
 		return -1;

@@ -1,8 +1,8 @@
 /* test_scene.c - scene loading: the glint format, OBJ/MTL, lights, memory plan,
  * and clear file:line errors on malformed input. Fixtures in tests/data/. */
 #include "t.h"
-#include "../src/scene.h"
-#include "../src/obj.h"
+#include "../src/load.h"
+#include "../src/lex.h"
 #include "../platform/plat.h"
 #include <stdint.h>
 #include <unistd.h>
@@ -29,12 +29,12 @@ static void unload(struct loaded *l)
 static int load(const char *path, struct loaded *l)
 {
 	memset(l, 0, sizeof *l);
-	if (scene_count(path, &l->c, &l->err))
+	if (load_count(path, &l->c, &l->err))
 		return -1;
-	l->bytes = scene_bytes(&l->c);
+	l->bytes = load_bytes(&l->c);
 	l->block = malloc(l->bytes ? l->bytes : 1);
 	arena_init(&l->a, l->block, l->bytes);
-	return scene_load(path, &l->c, &l->a, &l->s, &l->err);
+	return load_store(path, &l->c, &l->a, &l->s, &l->err);
 }
 
 static int starts(const char *s, const char *prefix) { return strncmp(s, prefix, strlen(prefix)) == 0; }
@@ -55,14 +55,14 @@ static void test_defaults(void)
 	T_CHECK(rc == 0, "empty scene loads: %s", rc ? l.err.msg : "");
 	if (rc == 0) {
 		struct scene d;
-		scene_defaults(&d);
+		load_defaults(&d);
 		T_CHECK(l.s.width == 64 && l.s.height == 48 && l.s.spp == 1 && l.s.max_depth == 8,
 			"defaults image 64x48 spp 1 depth 8, got %dx%d %d %d", l.s.width, l.s.height, l.s.spp, l.s.max_depth);
 		T_CHECK(v3_is_zero(l.s.env) && v3_near(l.s.cam.eye, v3_make(0, 0, 5), 0) &&
 			v3_near(l.s.cam.look, v3_make(0, 0, 0), 0) && v3_near(l.s.cam.up, v3_make(0, 1, 0), 0) &&
 			l.s.cam.vfov == 40.0f && l.s.cam.aperture == 0.0f && l.s.cam.shutter == 0.0f,
 			"default env 0 and camera eye (0,0,5) look 0 up y fov 40 pinhole");
-		T_CHECK(d.width == 64 && d.cam.vfov == 40.0f, "scene_defaults agrees");
+		T_CHECK(d.width == 64 && d.cam.vfov == 40.0f, "load_defaults agrees");
 		T_CHECK(l.s.ntris == 0 && l.s.nshapes == 0 && l.s.nlights == 0 && l.s.nmats == 0, "nothing in it");
 	}
 	unload(&l);
@@ -364,7 +364,7 @@ static void test_errors(void)
 		struct scene_counts c;
 		struct rt_err e;
 		memset(&e, 0, sizeof e);
-		int rc = scene_count(cases[i].path, &c, &e);
+		int rc = load_count(cases[i].path, &c, &e);
 		T_CHECK(rc != 0 && e.code == 2 && starts(e.msg, cases[i].prefix) && strstr(e.msg, cases[i].says),
 			"%s: want '%s ... %s', got '%s' (code %d)", cases[i].path, cases[i].prefix, cases[i].says, e.msg, e.code);
 	}
@@ -380,13 +380,13 @@ static void test_sharp_mtl(void)
 	unload(&l);
 }
 
-/* ---- what a loaded scene can show (scene_check) ---- */
+/* ---- what a loaded scene can show (load_check) ---- */
 
 static void test_check(void)
 {
 	static const struct {
 		const char *path;
-		int want;            /* scene_check's verdict */
+		int want;            /* load_check's verdict */
 		const char *says;
 	} cases[] = {
 		{ "tests/data/empty.scn", -1, "nothing to render" },
@@ -405,11 +405,11 @@ static void test_check(void)
 		if (rc == 0) {
 			struct rt_err e;
 			memset(&e, 0, sizeof e);
-			int v = scene_check(&l.s, cases[i].path, &e);
+			int v = load_check(&l.s, cases[i].path, &e);
 			int code = v < 0 ? 2 : 0;
 			T_CHECK(v == cases[i].want && (v == 0 || (starts(e.msg, cases[i].path) && strstr(e.msg, cases[i].says) &&
 								 e.code == code)),
-				"%s: scene_check %d '%s' (code %d), want %d '%s'", cases[i].path, v, e.msg, e.code,
+				"%s: load_check %d '%s' (code %d), want %d '%s'", cases[i].path, v, e.msg, e.code,
 				cases[i].want, cases[i].says);
 		}
 		unload(&l);
@@ -513,7 +513,7 @@ static void test_scenes_and_plan(void)
 			unload(&l);
 			continue;
 		}
-		T_CHECK(l.a.peak <= l.bytes && l.a.used <= l.a.peak, "%s: peak %zu within scene_bytes %zu", scenes[i], l.a.peak, l.bytes);
+		T_CHECK(l.a.peak <= l.bytes && l.a.used <= l.a.peak, "%s: peak %zu within load_bytes %zu", scenes[i], l.a.peak, l.bytes);
 		if (i < 5)
 			T_CHECK(l.s.nlights > 0, "%s has lights", scenes[i]);
 		/* again into a block one byte short of the peak: a clean failure */
@@ -523,19 +523,19 @@ static void test_scenes_and_plan(void)
 		struct rt_err e2;
 		memset(&e2, 0, sizeof e2);
 		arena_init(&a2, l.block, peak - 1);
-		rc = scene_load(scenes[i], &l.c, &a2, &s2, &e2);
+		rc = load_store(scenes[i], &l.c, &a2, &s2, &e2);
 		T_CHECK(rc != 0 && a2.used == 0 && e2.code == 1 && strstr(e2.msg, "needs"),
 			"%s: one byte short fails cleanly: rc %d used %zu '%s'", scenes[i], rc, a2.used, e2.msg);
 		/* and into exactly the peak: loads again, identically */
 		arena_init(&a2, l.block, peak);
 		struct scene_counts c = l.c;
-		rc = scene_load(scenes[i], &c, &a2, &s2, &e2);
+		rc = load_store(scenes[i], &c, &a2, &s2, &e2);
 		T_CHECK(rc == 0 && s2.ntris == l.s.ntris && s2.nlights == l.s.nlights, "%s: loads into exactly its peak", scenes[i]);
 		/* counts that do not match the file (a file changed between the passes) fail, not overflow */
 		if (c.ntris > 0) {
 			c.ntris--;
 			arena_init(&a2, l.block, l.bytes);
-			rc = scene_load(scenes[i], &c, &a2, &s2, &e2);
+			rc = load_store(scenes[i], &c, &a2, &s2, &e2);
 			T_CHECK(rc != 0 && a2.used == 0 && e2.code == 1 && strstr(e2.msg, "changed"),
 				"%s: pass 2 refuses to store beyond pass 1's counts: '%s'", scenes[i], e2.msg);
 		}
@@ -630,7 +630,7 @@ static void test_numbers(void)
 		default: snprintf(buf, sizeof buf, "%.3f", x * 10.0); break;
 		}
 		float got = -1.0f, want = strtof(buf, NULL);
-		int rc = obj_num(buf, strlen(buf), &got);
+		int rc = lex_float(buf, strlen(buf), &got);
 		if (rc != 0 || memcmp(&got, &want, sizeof got) != 0) {
 			bad++;
 			if (first)
@@ -646,19 +646,19 @@ static void test_numbers(void)
 	int ok = 1;
 	for (size_t i = 0; i < sizeof good / sizeof good[0]; i++) {
 		float f;
-		ok &= obj_num(good[i], strlen(good[i]), &f) == 0 && f == gv[i];
+		ok &= lex_float(good[i], strlen(good[i]), &f) == 0 && f == gv[i];
 	}
 	T_CHECK(ok, "plain numbers");
 	ok = 1;
 	for (size_t i = 0; i < sizeof junk / sizeof junk[0]; i++) {
 		float f;
-		ok &= obj_num(junk[i], strlen(junk[i]), &f) == 1;
+		ok &= lex_float(junk[i], strlen(junk[i]), &f) == 1;
 	}
 	T_CHECK(ok, "junk is not a number");
 	ok = 1;
 	for (size_t i = 0; i < sizeof inf / sizeof inf[0]; i++) {
 		float f;
-		ok &= obj_num(inf[i], strlen(inf[i]), &f) == 2;
+		ok &= lex_float(inf[i], strlen(inf[i]), &f) == 2;
 	}
 	T_CHECK(ok, "inf, nan and overflow are not finite");
 }

@@ -43,7 +43,7 @@
 #include <unistd.h>
 
 #include "../../src/arena.h"
-#include "../../src/scene.h"
+#include "../../src/load.h"
 #include "../../src/accel.h"
 #include "../../src/cam.h"
 #include "../../src/film.h"
@@ -328,15 +328,15 @@ FZ_FN int fz_scene_run(const char *path, uint32_t hash)
 {
 	struct rt_err e = { "", 0 };
 	struct scene_counts c;
-	if (scene_count(path, &c, &e)) {
-		fz_say("scene_count", -1, &e);
+	if (load_count(path, &c, &e)) {
+		fz_say("load_count", -1, &e);
 		return -1;
 	}
 	int layout = (int)(hash % 3);                       /* fast, compact, ref */
 	int quality = (int)((hash >> 2) & 1);
 	int method = (int)((hash >> 3) % (ITG_COUNT + 1));  /* ITG_COUNT: the scene's choice */
 	int light = method == ITG_LIGHT;
-	size_t need = scene_bytes(&c);
+	size_t need = load_bytes(&c);
 	size_t acc_b = accel_bytes(&c, (enum accel_quality)quality), scr = accel_scratch_bytes(&c, (enum accel_quality)quality);
 	size_t after = light_table_bytes(c.npoints + c.nemit_tris + c.nemit_shapes) + film_bytes(FZ_W, FZ_H, light) +
 		       arena_need((size_t)FZ_W * FZ_H * 3 * sizeof(float), 16);
@@ -351,8 +351,8 @@ FZ_FN int fz_scene_run(const char *path, uint32_t hash)
 	struct scene s;
 	struct accel acc;
 	int rc = -1;
-	if (scene_load(path, &c, &a, &s, &e)) {
-		fz_say("scene_load", -1, &e);
+	if (load_store(path, &c, &a, &s, &e)) {
+		fz_say("load_store", -1, &e);
 		goto out;
 	}
 	int built = layout == ACCEL_REF ? accel_build_ref(&acc, &s, &a, &e)

@@ -1,0 +1,38 @@
+/* load.h - the two-pass load of a scene into the arena: count, plan, store.
+ *
+ * Loading is two passes over the files so that the arena can be sized before
+ * anything is stored:
+ *
+ *   struct scene_counts c; load_count(path, NULL, &c, &err);    // pass 1: counts only
+ *   size_t need = load_bytes(&c);                               // part of the memory plan
+ *   load_store(path, NULL, &c, &arena, &scene, &err);           // pass 2: stores
+ *
+ * A path ending in .obj is a Wavefront OBJ (+MTL) with an automatic camera
+ * framing its bounding box (obj.c); anything else is the glint scene format
+ * (scene_parse.c). This is the top of the loader: it drives the two readers,
+ * which call down into lex.h, never back up. */
+#ifndef GLINT_LOAD_H
+#define GLINT_LOAD_H
+
+#include <stddef.h>
+#include "scene.h"
+#include "arena.h"
+#include "err.h"
+
+int load_count(const char *path, struct scene_counts *c, struct rt_err *e);
+size_t load_bytes(const struct scene_counts *c);
+int load_store(const char *path, const struct scene_counts *c, struct arena *a,
+	       struct scene *s, struct rt_err *e);
+
+/* What a loaded scene can show, for the command line to act on before it
+ * renders: -1 (error in e, code 2) when the image is sure to be black,
+ * because nothing emits (no light with power > 0, no emitting surface, a black
+ * env) or there is no geometry and a black env; 1 (a warning in e->msg,
+ * code 0) for an env with no geometry, which renders but only as a flat
+ * colour; 0 otherwise. */
+int load_check(const struct scene *s, const char *path, struct rt_err *e);
+
+/* Defaults a scene file may override (also used for a bare OBJ). */
+void load_defaults(struct scene *s);
+
+#endif
