@@ -438,7 +438,8 @@ static int chart_scene_run(const char *path, const char *dir, const struct chart
 	if (setup_build(&su, e))
 		goto out;
 	cs->width = w, cs->height = h;
-	cs->ref_method = su.counts.has_method && su.counts.method >= 0 ? su.counts.method : itg_method_auto(&su.s);
+	int scene_method = itg_method_from_name(su.counts.method_name);   /* -1 for none, ITG_AUTO for auto */
+	cs->ref_method = scene_method >= 0 ? scene_method : itg_method_auto(&su.s);
 	float *ref = arena_alloc(&su.arena, img, 16);
 	float *other = arena_alloc(&su.arena, img, 16);
 	struct strip strip = { arena_zalloc(&su.arena, (size_t)sw * sh * 3 * sizeof(float), 16), sw, sh, w, h };

@@ -35,6 +35,12 @@
 #define MAT_EXPONENT_MAX 1e6f
 #define MAT_ROUGHNESS_MIN 1e-3f
 
+/* The names a scene's `method` line may give: the parser accepts these and
+ * prints them, the integrators' table (itg_method_from_name) maps them, and
+ * test_scene checks that the two agree. */
+#define SCENE_METHOD_NAMES "auto, whitted, distrib, path, path-bsdf, path-nee, light"
+#define SCENE_METHOD_NAME_MAX 16   /* longer than any of them, with the NUL */
+
 #define PRIM_SHAPE 0x80000000u
 #define PRIM_NONE  0xFFFFFFFFu
 #define MAT_NAME_MAX 32
@@ -96,8 +102,10 @@ struct scene_counts {
 	uint32_t nemit_tris, nemit_shapes;   /* emissive triangles/shapes: the area lights */
 	uint8_t has_normals;                /* some triangle carries vertex normals */
 	uint32_t width, height;             /* the last `image` line (0: none), so the film can be planned */
-	uint8_t has_method;                 /* a `method` line was there: */
-	int8_t method;                      /* its enum itg_method (or ITG_AUTO) */
+	/* the last `method` line's name, one of SCENE_METHOD_NAMES ("": none);
+	 * the command line resolves it (itg_method_from_name), so that the
+	 * loader need not know the integrators */
+	char method_name[SCENE_METHOD_NAME_MAX];
 };
 
 /* The most bounces a scene's `depth` line or --depth may ask for (0 is the

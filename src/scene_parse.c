@@ -66,7 +66,6 @@
  * (NaN samples were counted from exponent 1e9 and roughness 1e-5 on). */
 #include "scene_parse.h"
 #include "obj.h"
-#include "itg.h"
 #include "cam.h"
 #include "../platform/plat.h"
 #include <string.h>
@@ -79,6 +78,20 @@ static int peek_num(const char *p)
 	size_t n;
 	float f;
 	return lex_tok(&p, &t, &n) && lex_float(t, n, &f) != 1;
+}
+
+/* Whether [w, w+n) is one of the words of list ("a, b, c"). */
+static int word_in(const char *list, const char *w, size_t n)
+{
+	for (const char *p = list;;) {
+		size_t k = strcspn(p, ",");
+		if (k == n && memcmp(p, w, n) == 0)
+			return 1;
+		if (p[k] == '\0')
+			return 0;
+		p += k + 1;
+		p += strspn(p, " ");
+	}
 }
 
 static int nonneg3(struct lex *L, const float *c, const char *what)
@@ -500,23 +513,19 @@ int scene_parse(struct lex *L, const char *path)
 		} else if (lex_is(t, n, "method")) {
 			const char *name;
 			size_t nn;
-			char buf[16];
 			if (!lex_tok(&p, &name, &nn)) {
-				rc = lex_fail(L, "method needs a name (auto, whitted, distrib, path, path-bsdf, path-nee, light)");
+				rc = lex_fail(L, "method needs a name (" SCENE_METHOD_NAMES ")");
 				break;
 			}
-			memcpy(buf, name, nn < sizeof buf - 1 ? nn : sizeof buf - 1);
-			buf[nn < sizeof buf - 1 ? nn : sizeof buf - 1] = '\0';
-			int m = nn < sizeof buf ? itg_method_from_name(buf) : -1;
-			if (m == -1) {
-				rc = lex_fail(L, "unknown method '%.*s' (auto, whitted, distrib, path, path-bsdf, path-nee, light)",
-					     (int)nn, name);
+			if (!word_in(SCENE_METHOD_NAMES, name, nn)) {
+				rc = lex_fail(L, "unknown method '%.*s' (" SCENE_METHOD_NAMES ")", (int)nn, name);
 				break;
 			}
 			if ((rc = lex_end(L, &p, "method")))
 				break;
-			L->n.has_method = 1;   /* planned before loading: light tracing's film splats */
-			L->n.method = (int8_t)m;
+			/* planned before loading: light tracing's film splats */
+			memcpy(L->n.method_name, name, nn);
+			L->n.method_name[nn] = '\0';
 		} else if (lex_is(t, n, "depth")) {
 			if ((rc = lex_int(L, &p, "depth", 0, SCENE_DEPTH_MAX, &a)) || (rc = lex_end(L, &p, "depth")))
 				break;

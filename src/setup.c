@@ -32,8 +32,12 @@ int setup_plan(struct setup *su, const struct setup_opts *o, struct rt_err *e)
 	su->height = o->height ? o->height : su->counts.height ? (int)su->counts.height : defaults.height;
 	/* the command line's method, else the scene's, else what the scene needs */
 	su->method = o->method;
-	if (su->method == ITG_AUTO && su->counts.has_method)
-		su->method = su->counts.method;
+	if (su->method == ITG_AUTO && su->counts.method_name[0]) {
+		su->method = itg_method_from_name(su->counts.method_name);
+		if (su->method == -1)   /* SCENE_METHOD_NAMES and the method table disagree (test_scene) */
+			return rt_fail_rt(e, "%s: internal: method '%s' has no integrator", o->scene,
+					  su->counts.method_name);
+	}
 	make_plan(&su->plan, &su->counts, su->width, su->height, o->splat || su->method == ITG_LIGHT,
 		  o->quality, o->extra);
 	su->budget = o->mem ? o->mem : su->plan.total;

@@ -3,6 +3,7 @@
 #include "t.h"
 #include "../src/load.h"
 #include "../src/lex.h"
+#include "../src/itg.h"
 #include "../platform/plat.h"
 #include <stdint.h>
 #include <unistd.h>
@@ -382,6 +383,71 @@ static void test_sharp_mtl(void)
 
 /* ---- what a loaded scene can show (load_check) ---- */
 
+/* ---- the method line: the loader takes the names of SCENE_METHOD_NAMES and
+ * stores the name; the command line resolves it through the integrators'
+ * table. The two lists must agree. ---- */
+
+static int write_text(const char *path, const char *text)
+{
+	FILE *f = fopen(path, "wb");
+	if (!f)
+		return -1;
+	fputs(text, f);
+	return fclose(f);
+}
+
+static void test_method_names(void)
+{
+	char list[] = SCENE_METHOD_NAMES, *w = list;
+	int words = 0, ok = 1;
+	for (;;) {
+		size_t k = strcspn(w, ",");
+		char end = w[k];
+		w[k] = '\0';
+		ok &= strlen(w) < SCENE_METHOD_NAME_MAX && itg_method_from_name(w) != -1;
+		words++;
+		if (end == '\0')
+			break;
+		w += k + 1;
+		w += strspn(w, " ");
+	}
+	T_CHECK(ok && words == ITG_COUNT + 1, "each of the %d names in SCENE_METHOD_NAMES is a method", words);
+	for (int m = 0; m < ITG_COUNT; m++) {
+		const char *name = itg_method_name(m), *at = strstr(SCENE_METHOD_NAMES, name);
+		size_t n = strlen(name);
+		/* as a whole word of the list, not a prefix of one ("path" in "path-nee") */
+		while (at && (at[n] != ',' && at[n] != '\0'))
+			at = strstr(at + 1, name);
+		T_CHECK(at != NULL, "method %s is in SCENE_METHOD_NAMES", name);
+	}
+
+	char path[64];
+	snprintf(path, sizeof path, "/tmp/glint_test_method.%ld.scn", (long)getpid());
+	static const struct { const char *text, *name, *err; } cases[] = {
+		{ "image 4 4\n", "", NULL },
+		{ "method path-nee\n", "path-nee", NULL },
+		{ "method whitted\nmethod light # the last one\n", "light", NULL },
+		{ "method auto\n", "auto", NULL },
+		{ "image 4 4\nmethod fancy\n", NULL, ":2: unknown method 'fancy' (" SCENE_METHOD_NAMES ")" },
+		{ "method path-nee-but-longer-than-16\n", NULL, ":1: unknown method 'path-nee-but-longer-than-16'" },
+		{ "method\n", NULL, ":1: method needs a name" },
+		{ "method path now\n", NULL, ":1: unexpected 'now' after method" },
+	};
+	for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+		struct scene_counts c;
+		struct rt_err e;
+		memset(&e, 0, sizeof e);
+		int rc = write_text(path, cases[i].text) ? -2 : load_count(path, &c, &e);
+		if (cases[i].name)
+			T_CHECK(rc == 0 && strcmp(c.method_name, cases[i].name) == 0, "'%s' loads with method '%s' (rc %d, '%s')",
+				cases[i].text, cases[i].name, rc, rc == 0 ? c.method_name : e.msg);
+		else
+			T_CHECK(rc == -1 && e.code == 2 && starts(e.msg, path) && strstr(e.msg, cases[i].err),
+				"'%s' fails with '%s', got '%s'", cases[i].text, cases[i].err, e.msg);
+	}
+	remove(path);
+}
+
 static void test_check(void)
 {
 	static const struct {
@@ -736,6 +802,7 @@ int main(void)
 	test_mtl();
 	test_transforms();
 	test_errors();
+	test_method_names();
 	test_check();
 	test_sharp_mtl();
 	test_lines();
