@@ -642,7 +642,7 @@ int bench_main(int argc, char **argv, struct rt_err *e)
 		return -1;
 
 	struct scene_counts counts;
-	if (load_count(o.mesh, &counts, e))
+	if (load_count(o.mesh, NULL, &counts, e))
 		return -1;
 	if (counts.ntris == 0)
 		return rt_fail(e, "%s: no triangles to benchmark", o.mesh);
@@ -675,7 +675,7 @@ int bench_main(int argc, char **argv, struct rt_err *e)
 	struct scene s;
 	struct accel acc;
 	rc = -1;
-	if (load_store(o.mesh, &counts, &arena, &s, e))
+	if (load_store(o.mesh, NULL, &counts, &arena, &s, e))
 		goto out;
 	const char *mesh = base_name(o.mesh);
 

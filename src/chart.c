@@ -666,7 +666,7 @@ int chart_main(int argc, char **argv, const char *version, struct rt_err *e)
 	/* every scene must parse before an hour of rendering starts */
 	for (int i = 0; i < nscenes; i++) {
 		struct scene_counts c;
-		if (load_count(scenes[i], &c, e))
+		if (load_count(scenes[i], NULL, &c, e))
 			return -1;
 	}
 	if (plat_mkdir(dir, e))

@@ -29,7 +29,12 @@
 struct load {
 	struct lex x;
 	int bare_obj;              /* loading a lone .obj */
+	int flag_lights;           /* lights the command line added (--light) */
+	int auto_light;            /* the bare OBJ's automatic light is lights[0] */
 };
+
+/* Tokens in messages are cut at 40 characters (as lex.c does). */
+#define TOK_SHOW(t, n) (int)((n) > 40 ? 40 : (n)), (t)
 
 void load_defaults(struct scene *s)
 {
@@ -100,30 +105,106 @@ static int ends_obj(const char *path)
 	return x[0] == '.' && (x[1] | 32) == 'o' && (x[2] | 32) == 'b' && (x[3] | 32) == 'j';
 }
 
-static int run(struct load *D, const char *path)
+/* The n comma-separated numbers of a flag's value into v ("1,2,3"). */
+static int flag_nums(struct lex *L, const char *kind, const char *form, const char *t, size_t len, float *v, int n)
+{
+	const char *end = t + len;
+	for (int i = 0; i < n; i++) {
+		const char *q = memchr(t, ',', (size_t)(end - t));
+		if (!q)
+			q = end;
+		if ((i < n - 1) != (q < end) || q == t)
+			return lex_fail(L, "%s wants %s, got '%.*s'", kind, form, TOK_SHOW(end - len, len));
+		int rc = lex_float(t, (size_t)(q - t), &v[i]);
+		if (rc == 1)
+			return lex_fail(L, "expected a number in %s, got '%.*s'", form, TOK_SHOW(t, (size_t)(q - t)));
+		if (rc == 2)
+			return lex_fail(L, "%s must hold finite numbers, got '%.*s'", form, TOK_SHOW(t, (size_t)(q - t)));
+		t = q + (q < end);
+	}
+	return 0;
+}
+
+/* One light from the command line, "KIND NUMBERS", read after the scene as
+ * if it ended the file: a point light (X,Y,Z,WATTS, what `light point X Y Z
+ * WATTS` is) or a uniform sky (R,G,B radiance, added to the scene's env). */
+static int flag_light(struct load *D, const char *line)
+{
+	struct lex *L = &D->x;
+	const char *p = line, *kind, *nums, *t;
+	size_t kn, nn, n;
+	float v[4];
+	lex_hash_line(L, line);   /* part files of other lights are other scenes */
+	if (strchr(line, '#'))
+		return lex_fail(L, "'#' in '%s'", line);
+	if (!lex_tok(&p, &kind, &kn) || !lex_tok(&p, &nums, &nn))
+		return lex_fail(L, "wants point X,Y,Z,WATTS or sky R,G,B, got '%s'", line);
+	if (lex_tok(&p, &t, &n))
+		return lex_fail(L, "unexpected '%.*s' after '%.*s %.*s'", TOK_SHOW(t, n), TOK_SHOW(kind, kn),
+				TOK_SHOW(nums, nn));
+	if (lex_is(kind, kn, "point")) {
+		if (flag_nums(L, "point", "X,Y,Z,WATTS", nums, nn, v, 4))
+			return -1;
+		if (v[3] < 0.0f)
+			return lex_fail(L, "light power must not be negative, got %g", (double)v[3]);
+		D->flag_lights++;
+		return lex_point(L, v3_make(v[0], v[1], v[2]), v3_splat(v[3]));
+	}
+	if (lex_is(kind, kn, "sky")) {
+		if (flag_nums(L, "sky", "R,G,B", nums, nn, v, 3))
+			return -1;
+		for (int i = 0; i < 3; i++)
+			if (v[i] < 0.0f)
+				return lex_fail(L, "sky radiance must not be negative, got %g", (double)v[i]);
+		D->flag_lights++;
+		if (L->store)
+			L->s->env = v3_add(L->s->env, v3_make(v[0], v[1], v[2]));
+		return 0;
+	}
+	return lex_fail(L, "unknown light kind '%.*s' (point X,Y,Z,WATTS or sky R,G,B)", TOK_SHOW(kind, kn));
+}
+
+static int flag_lights(struct load *D, const struct load_extra *x)
+{
+	struct lex *L = &D->x;
+	if (!x)
+		return 0;
+	L->file = NULL;
+	L->flag = "--light";
+	for (int i = 0; i < x->nlights; i++)
+		if (flag_light(D, x->lights[i]))
+			return -1;
+	L->flag = NULL;
+	return 0;
+}
+
+static int run(struct load *D, const char *path, const struct load_extra *x)
 {
 	struct lex *L = &D->x;
 	if (!ends_obj(path))
-		return scene_parse(L, path);
+		return scene_parse(L, path) || flag_lights(D, x) ? -1 : 0;
 	D->bare_obj = 1;
 	L->n.width = 320;   /* the bare-OBJ image size (see the automatic camera) */
 	L->n.height = 240;
 	L->scope = ++L->nscopes;
-	if (obj_read(L, path, NULL, -1, 0))
+	if (obj_read(L, path, NULL, -1, 0) || flag_lights(D, x))
 		return -1;
 	L->file = NULL;
-	/* no emitter: one point light, placed once the bounds are known */
-	if (L->n.nemit_tris == 0)
+	/* no emitter and no light from the command line: one point light,
+	 * placed once the bounds are known */
+	if (L->n.nemit_tris == 0 && D->flag_lights == 0) {
+		D->auto_light = 1;
 		return lex_point(L, v3_splat(0.0f), v3_splat(0.0f));
+	}
 	return 0;
 }
 
-int load_count(const char *path, struct scene_counts *c, struct rt_err *e)
+int load_count(const char *path, const struct load_extra *x, struct scene_counts *c, struct rt_err *e)
 {
 	struct load D;
 	memset(&D, 0, sizeof D);
 	D.x.e = e;
-	if (run(&D, path))
+	if (run(&D, path, x))
 		return -1;
 	*c = D.x.n;
 	if (load_bytes(c) == (size_t)-1)
@@ -172,7 +253,7 @@ static box3 shape_box(const struct shape *sh)
 }
 
 /* BENCH.md's default camera framing the box, computed in double. */
-static void bare_obj_view(struct scene *s)
+static void bare_obj_view(struct scene *s, int auto_light)
 {
 	box3 b = s->bounds;
 	double lo[3] = { b.lo.x, b.lo.y, b.lo.z }, hi[3] = { b.hi.x, b.hi.y, b.hi.z };
@@ -196,7 +277,7 @@ static void bare_obj_view(struct scene *s)
 	s->width = 320;
 	s->height = 240;
 	s->spp = 1;
-	if (s->nlights > 0 && s->lights[0].kind == LIGHT_POINT) {
+	if (auto_light) {
 		/* Lp = C + R(-0.6, 1.5, 0.9) with power for irradiance pi at C:
 		 * E = Phi/(4 pi d^2) = pi  =>  Phi = 4 pi^2 d^2 (d^2 = 3.42 R^2) */
 		double lp[3] = { c[0] - 0.6 * r, c[1] + 1.5 * r, c[2] + 0.9 * r };
@@ -285,7 +366,7 @@ static int finish(struct load *D)
 		b = box3_union(b, shape_box(&s->shapes[k]));
 	s->bounds = b;
 	if (D->bare_obj)
-		bare_obj_view(s);
+		bare_obj_view(s, D->auto_light);
 	return 0;
 }
 
@@ -308,7 +389,7 @@ int load_check(const struct scene *s, const char *path, struct rt_err *e)
 	return 0;
 }
 
-int load_store(const char *path, const struct scene_counts *c, struct arena *a,
+int load_store(const char *path, const struct load_extra *x, const struct scene_counts *c, struct arena *a,
 	       struct scene *s, struct rt_err *e)
 {
 	size_t bytes[A_N], marks[A_N];
@@ -347,7 +428,7 @@ int load_store(const char *path, const struct scene_counts *c, struct arena *a,
 	L->lm = ptr[A_SCRATCH];
 	L->e = e;
 	L->hash = LEX_HASH_BASIS;
-	if (run(&D, path) || finish(&D)) {
+	if (run(&D, path, x) || finish(&D)) {
 		arena_reset(a, mark);
 		return -1;
 	}

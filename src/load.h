@@ -19,9 +19,24 @@
 #include "arena.h"
 #include "err.h"
 
-int load_count(const char *path, struct scene_counts *c, struct rt_err *e);
+/* Lights the command line adds (glint --light KIND VALUES), read in both
+ * passes after the scene as if they ended its file, each a line "KIND
+ * VALUES": "point X,Y,Z,WATTS" (a light point X Y Z WATTS line: an isotropic
+ * point light of that flux) or "sky R,G,B" (a uniform environment of that
+ * radiance, added to the scene's env). On a bare OBJ they take the place of
+ * the automatic light, which is only placed when nothing else lights it.
+ * Errors read "glint: --light: what is wrong". x may be NULL: none. */
+#define LOAD_LIGHTS_MAX 32
+#define LOAD_LIGHT_LINE 128        /* bytes of one line, with the NUL */
+struct load_extra {
+	const char *const *lights;
+	int nlights;
+};
+
+int load_count(const char *path, const struct load_extra *x, struct scene_counts *c, struct rt_err *e);
 size_t load_bytes(const struct scene_counts *c);
-int load_store(const char *path, const struct scene_counts *c, struct arena *a,
+/* x must be what load_count counted. */
+int load_store(const char *path, const struct load_extra *x, const struct scene_counts *c, struct arena *a,
 	       struct scene *s, struct rt_err *e);
 
 /* What a loaded scene can show, for the command line to act on before it

@@ -75,6 +75,10 @@ static const char usage_text[] =
 	"                      the camera, over the scene's (or X Y Z as three words)\n"
 	"  --aperture R, --focus D   a thin lens of radius R focused at distance D\n"
 	"  --sky R,G,B         uniform environment radiance, over the scene's env\n"
+	"  --light point X,Y,Z,WATTS, --light sky R,G,B\n"
+	"                      add a point light of that power (W) or a uniform sky of that\n"
+	"                      radiance (added to the env), as if the scene had it;\n"
+	"                      repeatable; a bare OBJ then gets no automatic light\n"
 	"  --time SECONDS      render until a wall-clock budget is spent (whole passes);\n"
 	"                      with --spp, until either is reached\n"
 	"  --mem SIZE          memory budget, e.g. 64M (default: what the scene needs)\n"
@@ -112,6 +116,9 @@ struct options {
 	v3 eye, look, up, sky;
 	float fov, aperture, focus;
 	unsigned cam_set;               /* CAM_* bits of what was given */
+	char light[LOAD_LIGHTS_MAX][LOAD_LIGHT_LINE];   /* --light: "KIND VALUES", read by the loader */
+	const char *light_line[LOAD_LIGHTS_MAX];
+	int nlight;
 };
 
 enum { CAM_EYE = 1, CAM_LOOK = 2, CAM_UP = 4, CAM_FOV = 8, CAM_APERTURE = 16, CAM_FOCUS = 32, CAM_SKY = 64 };
@@ -206,7 +213,7 @@ static const struct opt_spec render_spec[] = {
 	{ "--size", 1 }, { "--spp", 1 }, { "--depth", 1 }, { "-j", 1 }, { "--threads", 1 }, { "--seed", 1 },
 	{ "--method", 1 }, { "--sampler", 1 }, { "--light-select", 1 }, { "--time", 1 }, { "--adaptive", 1 },
 	{ "--mem", 1 }, { "--eye", 3 }, { "--look", 3 }, { "--up", 3 }, { "--fov", 1 }, { "--aperture", 1 },
-	{ "--focus", 1 }, { "--sky", 3 }, { NULL, 0 }
+	{ "--focus", 1 }, { "--sky", 3 }, { "--light", 2 }, { NULL, 0 }
 };
 
 /* Returns 0 to go on, 1 when --help/--version answered, -1 on a usage error. */
@@ -347,6 +354,19 @@ static int parse_args(int argc, char **argv, struct options *o, struct rt_err *e
 			if (parse_real(v, &t) || !(t > 0.0 && t <= 1e6))
 				return usage_err(e, "--adaptive wants a threshold in (0, 1e6], got", v);
 			o->adaptive = (float)t;
+		} else if (!strcmp(a, "--light")) {
+			/* kept as a line of text: the loader reads it (load.h), and the
+			 * values may be opt's split buffer, which the next option reuses */
+			if (o->nlight == LOAD_LIGHTS_MAX)
+				return rt_fail(e, "glint: --light given more than %d times (see glint --help)", LOAD_LIGHTS_MAX);
+			char *d = o->light[o->nlight];
+			size_t nk = strlen(val[0]), nv = strlen(val[1]);
+			if (nk + 1 + nv >= LOAD_LIGHT_LINE)
+				return usage_err(e, "--light: value too long", val[1]);
+			memcpy(d, val[0], nk);
+			d[nk] = ' ';
+			memcpy(d + nk + 1, val[1], nv + 1);
+			o->light_line[o->nlight++] = d;
 		} else if (!strcmp(a, "--mem")) {
 			if (parse_size(v, &o->mem) || o->mem == 0)
 				return usage_err(e, "--mem wants a size such as 64M, got", v);
@@ -485,6 +505,7 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	so.method = o.method;
 	so.layout = o.layout, so.quality = o.quality;
 	so.mem = o.mem;
+	so.lights = (struct load_extra){ o.light_line, o.nlight };
 	if (setup_plan(&su, &so, e))
 		return -1;
 	const struct setup_plan *pl = &su.plan;

@@ -23,7 +23,7 @@ int setup_plan(struct setup *su, const struct setup_opts *o, struct rt_err *e)
 {
 	*su = (struct setup){ 0 };
 	su->o = *o;
-	if (load_count(o->scene, &su->counts, e))
+	if (load_count(o->scene, &su->o.lights, &su->counts, e))
 		return -1;
 	/* the film is planned from the flag, else the scene's `image` line */
 	struct scene defaults;
@@ -53,7 +53,7 @@ int setup_open(struct setup *su, struct rt_err *e)
 	if (!su->block)
 		return rt_fail_rt(e, "glint: cannot allocate %.1f MiB", setup_mib(su->budget));
 	arena_init(&su->arena, su->block, su->budget);
-	return load_store(su->o.scene, &su->counts, &su->arena, &su->s, e);
+	return load_store(su->o.scene, &su->o.lights, &su->counts, &su->arena, &su->s, e);
 }
 
 int setup_build(struct setup *su, struct rt_err *e)

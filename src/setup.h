@@ -34,8 +34,9 @@ struct setup_opts {
 	int layout, quality;   /* enum accel_layout, enum accel_quality */
 	size_t mem;            /* budget; 0: the plan's total */
 	size_t extra;          /* bytes the caller takes from the arena after setup_build */
+	struct load_extra lights;  /* --light: lights added to the scene (load.h) */
 };
-#define SETUP_OPTS_DEFAULT { NULL, 0, 0, ITG_AUTO, 0, ACCEL_FAST, ACCEL_QUALITY_HIGH, 0, 0 }
+#define SETUP_OPTS_DEFAULT { NULL, 0, 0, ITG_AUTO, 0, ACCEL_FAST, ACCEL_QUALITY_HIGH, 0, 0, { NULL, 0 } }
 
 struct setup {
 	struct setup_opts o;

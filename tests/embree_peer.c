@@ -305,13 +305,13 @@ int main(int argc, char **argv)
 	struct rt_err e;
 	struct scene_counts c;
 	struct scene s;
-	if (load_count(mesh, &c, &e))
+	if (load_count(mesh, NULL, &c, &e))
 		return fprintf(stderr, "%s\n", e.msg), 2;
 	size_t need = load_bytes(&c) + 4096;
 	void *block = malloc(need);
 	struct arena ar;
 	arena_init(&ar, block, need);
-	if (load_store(mesh, &c, &ar, &s, &e))
+	if (load_store(mesh, NULL, &c, &ar, &s, &e))
 		return fprintf(stderr, "%s\n", e.msg), 2;
 	const char *base = strrchr(mesh, '/') ? strrchr(mesh, '/') + 1 : mesh;
 	/* Embree reads vertex buffers 16 bytes at a time: one float of padding */

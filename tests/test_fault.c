@@ -42,7 +42,7 @@ static int start(const char *path, int layout, int splat, struct run *r)
 {
 	memset(r, 0, sizeof *r);
 	struct scene_counts c;
-	if (load_count(path, &c, &r->e))
+	if (load_count(path, NULL, &c, &r->e))
 		return -1;
 	enum accel_quality q = ACCEL_QUALITY_HIGH;
 	size_t lights = light_table_bytes(c.npoints + c.nemit_tris + c.nemit_shapes);
@@ -53,7 +53,7 @@ static int start(const char *path, int layout, int splat, struct run *r)
 	if (!r->block)
 		return rt_fail_rt(&r->e, "test: malloc");
 	arena_init(&r->a, r->block, total);
-	if (load_store(path, &c, &r->a, &r->s, &r->e) ||
+	if (load_store(path, NULL, &c, &r->a, &r->s, &r->e) ||
 	    accel_build_layout(&r->acc, &r->s, (enum accel_layout)layout, q, &r->a, &r->e) ||
 	    light_table_build(&r->lt, &r->s, &r->a, &r->e) || film_init(&r->film, W, H, splat, &r->a, &r->e))
 		return -1;

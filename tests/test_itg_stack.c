@@ -195,7 +195,7 @@ static struct {
 static int load_file(const char *path, int w, int h, int sampler, struct itg_ctx *c)
 {
 	struct rt_err e;
-	if (load_count(path, &sf.c, &e))
+	if (load_count(path, NULL, &sf.c, &e))
 		return -1;
 	uint32_t nl = sf.c.npoints + sf.c.nemit_tris + sf.c.nemit_shapes;
 	size_t bytes = load_bytes(&sf.c) + accel_bytes(&sf.c, ACCEL_QUALITY_HIGH) +
@@ -203,7 +203,7 @@ static int load_file(const char *path, int w, int h, int sampler, struct itg_ctx
 	free(sf.block);
 	sf.block = malloc(bytes);
 	arena_init(&sf.a, sf.block, bytes);
-	if (load_store(path, &sf.c, &sf.a, &sf.s, &e) || accel_build(&sf.acc, &sf.s, &sf.a, &e) ||
+	if (load_store(path, NULL, &sf.c, &sf.a, &sf.s, &e) || accel_build(&sf.acc, &sf.s, &sf.a, &e) ||
 	    light_table_build(&sf.lt, &sf.s, &sf.a, &e)) {
 		printf("%s: %s\n", path, e.msg);
 		return -1;

@@ -30,12 +30,12 @@ static void unload(struct loaded *l)
 static int load(const char *path, struct loaded *l)
 {
 	memset(l, 0, sizeof *l);
-	if (load_count(path, &l->c, &l->err))
+	if (load_count(path, NULL, &l->c, &l->err))
 		return -1;
 	l->bytes = load_bytes(&l->c);
 	l->block = malloc(l->bytes ? l->bytes : 1);
 	arena_init(&l->a, l->block, l->bytes);
-	return load_store(path, &l->c, &l->a, &l->s, &l->err);
+	return load_store(path, NULL, &l->c, &l->a, &l->s, &l->err);
 }
 
 static int starts(const char *s, const char *prefix) { return strncmp(s, prefix, strlen(prefix)) == 0; }
@@ -365,7 +365,7 @@ static void test_errors(void)
 		struct scene_counts c;
 		struct rt_err e;
 		memset(&e, 0, sizeof e);
-		int rc = load_count(cases[i].path, &c, &e);
+		int rc = load_count(cases[i].path, NULL, &c, &e);
 		T_CHECK(rc != 0 && e.code == 2 && starts(e.msg, cases[i].prefix) && strstr(e.msg, cases[i].says),
 			"%s: want '%s ... %s', got '%s' (code %d)", cases[i].path, cases[i].prefix, cases[i].says, e.msg, e.code);
 	}
@@ -437,13 +437,87 @@ static void test_method_names(void)
 		struct scene_counts c;
 		struct rt_err e;
 		memset(&e, 0, sizeof e);
-		int rc = write_text(path, cases[i].text) ? -2 : load_count(path, &c, &e);
+		int rc = write_text(path, cases[i].text) ? -2 : load_count(path, NULL, &c, &e);
 		if (cases[i].name)
 			T_CHECK(rc == 0 && strcmp(c.method_name, cases[i].name) == 0, "'%s' loads with method '%s' (rc %d, '%s')",
 				cases[i].text, cases[i].name, rc, rc == 0 ? c.method_name : e.msg);
 		else
 			T_CHECK(rc == -1 && e.code == 2 && starts(e.msg, path) && strstr(e.msg, cases[i].err),
 				"'%s' fails with '%s', got '%s'", cases[i].text, cases[i].err, e.msg);
+	}
+	remove(path);
+}
+
+/* ---- lights from the command line (load_extra: --light) ---- */
+
+static int load_x(const char *path, const struct load_extra *x, struct loaded *l)
+{
+	memset(l, 0, sizeof *l);
+	if (load_count(path, x, &l->c, &l->err))
+		return -1;
+	l->bytes = load_bytes(&l->c);
+	l->block = malloc(l->bytes ? l->bytes : 1);
+	arena_init(&l->a, l->block, l->bytes);
+	return load_store(path, x, &l->c, &l->a, &l->s, &l->err);
+}
+
+static void test_flag_lights(void)
+{
+	char path[64];
+	snprintf(path, sizeof path, "/tmp/glint_test_flag.%ld.scn", (long)getpid());
+	write_text(path, "material w diffuse 1 1 1\nsphere 0 0 0 1 w\nlight point 0 5 0 10\nenv 0.1 0.1 0.1\n");
+	static const char *const three[] = { "point 1,2,3,40", "sky 0.5,0.25,0", "point 0,0,9,0" };
+	struct load_extra x = { three, 3 };
+	struct loaded a, b;
+	int ra = load_x(path, NULL, &a), rb = load_x(path, &x, &b);
+	T_CHECK(ra == 0 && rb == 0, "the scene loads with and without the flags (%s)", rb ? b.err.msg : a.err.msg);
+	if (ra == 0 && rb == 0) {
+		T_CHECK(a.s.nlights == 1 && b.c.npoints == 3 && b.s.nlights == 3, "two point lights added: %u, %u",
+			a.s.nlights, b.s.nlights);
+		const struct light *l = &b.s.lights[1];
+		T_CHECK(l->kind == LIGHT_POINT && v3_near(l->p, v3_make(1, 2, 3), 0) && v3_near(l->power, v3_splat(40), 0) &&
+			fabsf(l->intensity.x - 40.0f / (4.0f * (float)M_PI)) <= 1e-6f,
+			"--light point 1,2,3,40 is a light point 1 2 3 40 line: I = 40/(4 pi)");
+		T_CHECK(v3_near(b.s.lights[0].p, v3_make(0, 5, 0), 0), "the scene's own light stays first");
+		T_CHECK(v3_near(b.s.env, v3_make(0.6f, 0.35f, 0.1f), 1e-6f), "--light sky adds to the env: (%g %g %g)",
+			(double)b.s.env.x, (double)b.s.env.y, (double)b.s.env.z);
+		T_CHECK(a.s.hash != b.s.hash, "the lights from the flags are part of the scene's hash");
+		T_CHECK(load_bytes(&b.c) > load_bytes(&a.c), "and of its memory plan");
+	}
+	unload(&a);
+	unload(&b);
+
+	/* a bare OBJ: the flag's light replaces the automatic one, unmoved */
+	static const char *const one[] = { "point 0,3,0,7" };
+	struct load_extra x1 = { one, 1 };
+	ra = load_x("tests/data/tri.obj", NULL, &a);
+	rb = load_x("tests/data/tri.obj", &x1, &b);
+	T_CHECK(ra == 0 && rb == 0, "a bare OBJ loads with and without the flag");
+	if (ra == 0 && rb == 0)
+		T_CHECK(a.s.nlights == 1 && b.s.nlights == 1 && v3_near(b.s.lights[0].p, v3_make(0, 3, 0), 0) &&
+			v3_near(b.s.lights[0].power, v3_splat(7), 0) && !v3_near(a.s.lights[0].power, v3_splat(7), 0),
+			"the OBJ's one light is the flag's, as given");
+	unload(&a);
+	unload(&b);
+
+	static const char *const bad[][2] = {
+		{ "point 1,2", "point wants X,Y,Z,WATTS, got '1,2'" },
+		{ "sky 1,2,3,4", "sky wants R,G,B" },
+		{ "point 1,2,x,4", "expected a number in X,Y,Z,WATTS, got 'x'" },
+		{ "point 1,2,3,-4", "light power must not be negative" },
+		{ "sky -1,0,0", "sky radiance must not be negative" },
+		{ "lamp 1,2,3", "unknown light kind 'lamp'" },
+		{ "point", "wants point X,Y,Z,WATTS or sky R,G,B" },
+		{ "point 1,2,3,4 5", "unexpected '5'" },
+	};
+	for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+		struct load_extra xb = { &bad[i][0], 1 };
+		struct scene_counts c;
+		struct rt_err e;
+		memset(&e, 0, sizeof e);
+		int rc = load_count(path, &xb, &c, &e);
+		T_CHECK(rc == -1 && e.code == 2 && starts(e.msg, "glint: --light: ") && strstr(e.msg, bad[i][1]),
+			"'%s': want 'glint: --light: ...%s', got '%s'", bad[i][0], bad[i][1], e.msg);
 	}
 	remove(path);
 }
@@ -589,19 +663,19 @@ static void test_scenes_and_plan(void)
 		struct rt_err e2;
 		memset(&e2, 0, sizeof e2);
 		arena_init(&a2, l.block, peak - 1);
-		rc = load_store(scenes[i], &l.c, &a2, &s2, &e2);
+		rc = load_store(scenes[i], NULL, &l.c, &a2, &s2, &e2);
 		T_CHECK(rc != 0 && a2.used == 0 && e2.code == 1 && strstr(e2.msg, "needs"),
 			"%s: one byte short fails cleanly: rc %d used %zu '%s'", scenes[i], rc, a2.used, e2.msg);
 		/* and into exactly the peak: loads again, identically */
 		arena_init(&a2, l.block, peak);
 		struct scene_counts c = l.c;
-		rc = load_store(scenes[i], &c, &a2, &s2, &e2);
+		rc = load_store(scenes[i], NULL, &c, &a2, &s2, &e2);
 		T_CHECK(rc == 0 && s2.ntris == l.s.ntris && s2.nlights == l.s.nlights, "%s: loads into exactly its peak", scenes[i]);
 		/* counts that do not match the file (a file changed between the passes) fail, not overflow */
 		if (c.ntris > 0) {
 			c.ntris--;
 			arena_init(&a2, l.block, l.bytes);
-			rc = load_store(scenes[i], &c, &a2, &s2, &e2);
+			rc = load_store(scenes[i], NULL, &c, &a2, &s2, &e2);
 			T_CHECK(rc != 0 && a2.used == 0 && e2.code == 1 && strstr(e2.msg, "changed"),
 				"%s: pass 2 refuses to store beyond pass 1's counts: '%s'", scenes[i], e2.msg);
 		}
@@ -803,6 +877,7 @@ int main(void)
 	test_transforms();
 	test_errors();
 	test_method_names();
+	test_flag_lights();
 	test_check();
 	test_sharp_mtl();
 	test_lines();

@@ -328,7 +328,7 @@ FZ_FN int fz_scene_run(const char *path, uint32_t hash)
 {
 	struct rt_err e = { "", 0 };
 	struct scene_counts c;
-	if (load_count(path, &c, &e)) {
+	if (load_count(path, NULL, &c, &e)) {
 		fz_say("load_count", -1, &e);
 		return -1;
 	}
@@ -351,7 +351,7 @@ FZ_FN int fz_scene_run(const char *path, uint32_t hash)
 	struct scene s;
 	struct accel acc;
 	int rc = -1;
-	if (load_store(path, &c, &a, &s, &e)) {
+	if (load_store(path, NULL, &c, &a, &s, &e)) {
 		fz_say("load_store", -1, &e);
 		goto out;
 	}
