@@ -5,7 +5,7 @@
 #include <string.h>
 #include "../platform/plat.h"
 #include "arena.h"
-#include "scene.h"
+#include "load.h"
 #include "accel.h"
 #include "bench_rays.h"
 #include "cli.h"
@@ -618,7 +618,7 @@ int bench_main(int argc, char **argv, struct rt_err *e)
 		return -1;
 
 	struct scene_counts counts;
-	if (scene_count(o.mesh, &counts, e))
+	if (load_count(o.mesh, NULL, &counts, e))
 		return -1;
 	if (counts.ntris == 0)
 		return rt_fail(e, "%s: no triangles to benchmark", o.mesh);
@@ -660,7 +660,7 @@ int bench_main(int argc, char **argv, struct rt_err *e)
 	struct scene s;
 	struct accel acc;
 	rc = -1;
-	if (scene_load(o.mesh, &counts, &arena, &s, e))
+	if (load_store(o.mesh, NULL, &counts, &arena, &s, e))
 		goto out;
 	const char *mesh = base_name(o.mesh);
 	/* the view first: a degenerate one fails before any line is printed */

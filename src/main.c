@@ -16,6 +16,7 @@
 #include "../platform/plat.h"
 #include "arena.h"
 #include "scene.h"
+#include "load.h"
 #include "accel.h"
 #include "cam.h"
 #include "smp.h"
@@ -75,6 +76,10 @@ static const char usage_text[] =
 	"                      the camera, over the scene's (or X Y Z as three words)\n"
 	"  --aperture R, --focus D   a thin lens of radius R focused at distance D\n"
 	"  --sky R,G,B         uniform environment radiance, over the scene's env\n"
+	"  --light point X,Y,Z,WATTS, --light sky R,G,B\n"
+	"                      add a point light of that power (W) or a uniform sky of that\n"
+	"                      radiance (added to the env), as if the scene had it;\n"
+	"                      repeatable; a bare OBJ then gets no automatic light\n"
 	"  --time SECONDS      render until a wall-clock budget is spent (whole passes);\n"
 	"                      with --spp, until either is reached\n"
 	"  --mem SIZE          memory budget, e.g. 64M (default: what the scene needs)\n"
@@ -113,6 +118,9 @@ struct options {
 	v3 sky;
 	float aperture, focus;
 	unsigned cam_set;               /* CAM_* bits of what was given */
+	char light[LOAD_LIGHTS_MAX][LOAD_LIGHT_LINE];   /* --light: "KIND VALUES", read by the loader */
+	const char *light_line[LOAD_LIGHTS_MAX];
+	int nlight;
 };
 
 enum { CAM_APERTURE = 1, CAM_FOCUS = 2, CAM_SKY = 4 };
@@ -318,6 +326,24 @@ static int take_mem(struct cli *c, const char *const *val)
 	return 0;
 }
 
+static int take_light(struct cli *c, const char *const *val)
+{
+	/* kept as a line of text: the loader reads it (load.h), and the values
+	 * may be opt's split buffer, which the next option reuses */
+	struct options *o = opts(c);
+	if (o->nlight == LOAD_LIGHTS_MAX)
+		return rt_fail(c->e, "glint: --light given more than %d times (see glint --help)", LOAD_LIGHTS_MAX);
+	char *d = o->light[o->nlight];
+	size_t nk = strlen(val[0]), nv = strlen(val[1]);
+	if (nk + 1 + nv >= LOAD_LIGHT_LINE)
+		return cli_bad(c, "--light: value too long", val[1]);
+	memcpy(d, val[0], nk);
+	d[nk] = ' ';
+	memcpy(d + nk + 1, val[1], nv + 1);
+	o->light_line[o->nlight++] = d;
+	return 0;
+}
+
 /* Every option of a render but the shared ones (cli_shared_opts: --help,
  * -j/--threads, --bvh, --bvh-quality, --eye, --look, --up, --fov). */
 static const struct cli_opt render_opts[] = {
@@ -349,6 +375,7 @@ static const struct cli_opt render_opts[] = {
 	{ "--aperture", NULL, 1, take_aperture },
 	{ "--focus", NULL, 1, take_focus },
 	{ "--sky", NULL, 3, take_sky },
+	{ "--light", NULL, 2, take_light },
 	{ NULL, NULL, 0, NULL }
 };
 
@@ -538,6 +565,7 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	so.layout = o.sh.layout, so.quality = o.sh.quality;
 	so.mem = o.mem;
 	so.threads = o.sh.threads;
+	so.lights = (struct load_extra){ o.light_line, o.nlight };
 	if (setup_plan(&su, &so, e))
 		return -1;
 	const struct plan *pl = &su.plan;
@@ -555,7 +583,7 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 		goto out;
 	if ((o.cam_set || o.sh.view.set) && apply_camera(&o, sp, e))
 		goto out;
-	int verdict = scene_check(sp, o.scene, e);
+	int verdict = load_check(sp, o.scene, e);
 	if (verdict < 0)
 		goto out;
 	if (verdict > 0)
@@ -567,7 +595,7 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	if (setup_build(&su, e))
 		goto out;
 	o.method = su.method;
-	if (scene_is_obj(o.scene)) {
+	if (load_is_obj(o.scene)) {
 		if (!o.spp && o.time_budget == 0.0)
 			sp->spp = bare_obj_spp(o.method, sp->spp);
 		if (!(o.sh.view.set & (CLI_EYE | CLI_LOOK)))

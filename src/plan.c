@@ -3,11 +3,12 @@
 #include "light.h"
 #include "film.h"
 #include "arena.h"
+#include "load.h"
 
 void plan_scene(struct plan *p, const struct scene_counts *c, enum accel_quality q)
 {
 	*p = (struct plan){ 0 };
-	p->scene = scene_bytes(c);
+	p->scene = load_bytes(c);
 	p->accel = accel_bytes(c, q);
 	p->scratch = accel_scratch_bytes(c, q);
 	p->slack = PLAN_SLACK;

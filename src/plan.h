@@ -25,7 +25,7 @@
 #define PLAN_SLACK 256   /* bytes over the items, so that rounding never decides a fit */
 
 struct plan {
-	size_t scene;            /* the loaded scene (scene_bytes) */
+	size_t scene;            /* the loaded scene (load_bytes) */
 	size_t accel;            /* the BVH it keeps */
 	size_t scratch;          /* the BVH build's temporaries */
 	size_t lights, film, image;   /* a render's, taken after the build */

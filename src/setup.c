@@ -8,17 +8,21 @@ int setup_plan(struct setup *su, const struct setup_opts *o, struct rt_err *e)
 {
 	*su = (struct setup){ 0 };
 	su->o = *o;
-	if (scene_count(o->scene, &su->counts, e))
+	if (load_count(o->scene, &su->o.lights, &su->counts, e))
 		return -1;
 	/* the film is planned from the flag, else the scene's `image` line */
 	struct scene defaults;
-	scene_defaults(&defaults);
+	load_defaults(&defaults);
 	su->width = o->width ? o->width : su->counts.width ? (int)su->counts.width : defaults.width;
 	su->height = o->height ? o->height : su->counts.height ? (int)su->counts.height : defaults.height;
 	/* the command line's method, else the scene's, else what the scene needs */
 	su->method = o->method;
-	if (su->method == ITG_AUTO && su->counts.has_method)
-		su->method = su->counts.method;
+	if (su->method == ITG_AUTO && su->counts.method_name[0]) {
+		su->method = itg_method_from_name(su->counts.method_name);
+		if (su->method == -1)   /* SCENE_METHOD_NAMES and the method table disagree (test_scene) */
+			return rt_fail_rt(e, "%s: internal: method '%s' has no integrator", o->scene,
+					  su->counts.method_name);
+	}
 	struct plan *p = &su->plan;
 	plan_scene(p, &su->counts, (enum accel_quality)o->quality);
 	plan_render(p, &su->counts, su->width, su->height, o->splat || su->method == ITG_LIGHT);
@@ -39,7 +43,7 @@ int setup_open(struct setup *su, struct rt_err *e)
 	if (!su->block)
 		return rt_fail_rt(e, "glint: cannot allocate %.1f MiB", plan_mib(su->budget));
 	arena_init(&su->arena, su->block, su->budget);
-	return scene_load(su->o.scene, &su->counts, &su->arena, &su->s, e);
+	return load_store(su->o.scene, &su->o.lights, &su->counts, &su->arena, &su->s, e);
 }
 
 int setup_build(struct setup *su, struct rt_err *e)

@@ -15,7 +15,7 @@
 #define GLINT_SETUP_H
 
 #include "arena.h"
-#include "scene.h"
+#include "load.h"
 #include "accel.h"
 #include "light.h"
 #include "film.h"
@@ -31,8 +31,9 @@ struct setup_opts {
 	size_t mem;            /* budget; 0: the plan's total */
 	size_t extra;          /* bytes the caller takes from the arena after setup_build */
 	int threads;           /* worker threads (their arena workspaces are planned) */
+	struct load_extra lights;  /* --light: lights added to the scene (load.h) */
 };
-#define SETUP_OPTS_DEFAULT { NULL, 0, 0, ITG_AUTO, 0, ACCEL_FAST, ACCEL_QUALITY_HIGH, 0, 0, 1 }
+#define SETUP_OPTS_DEFAULT { NULL, 0, 0, ITG_AUTO, 0, ACCEL_FAST, ACCEL_QUALITY_HIGH, 0, 0, 1, { NULL, 0 } }
 
 struct setup {
 	struct setup_opts o;

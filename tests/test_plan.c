@@ -59,7 +59,7 @@ int main(void)
 	/* a plan that keeps its scratch: the item sum, and the buffers fit after a build */
 	struct scene_counts c;
 	struct rt_err e = { "", 0 };
-	T_CHECK(scene_count("scenes/cornell.scn", &c, &e) == 0, "count cornell.scn: %s", e.msg);
+	T_CHECK(load_count("scenes/cornell.scn", NULL, &c, &e) == 0, "count cornell.scn: %s", e.msg);
 	struct plan p;
 	plan_scene(&p, &c, ACCEL_QUALITY_HIGH);
 	p.keep_scratch = 1;
@@ -75,7 +75,7 @@ int main(void)
 	arena_init(&a, block, p.total);
 	struct scene s;
 	struct accel acc;
-	int ok = p.total <= sizeof block && scene_load("scenes/cornell.scn", &c, &a, &s, &e) == 0 &&
+	int ok = p.total <= sizeof block && load_store("scenes/cornell.scn", NULL, &c, &a, &s, &e) == 0 &&
 		 accel_build_layout(&acc, &s, ACCEL_FAST, ACCEL_QUALITY_HIGH, &a, &e) == 0;
 	T_CHECK(ok, "cornell.scn loads and builds in the bench plan: %s", e.msg);
 	T_CHECK(ok && arena_alloc(&a, n * sizeof(struct ray), 64) && arena_alloc(&a, n * sizeof(struct hit), 64),

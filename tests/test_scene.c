@@ -1,8 +1,9 @@
 /* test_scene.c - scene loading: the glint format, OBJ/MTL, lights, memory plan,
  * and clear file:line errors on malformed input. Fixtures in tests/data/. */
 #include "t.h"
-#include "../src/scene.h"
-#include "../src/obj.h"
+#include "../src/load.h"
+#include "../src/lex.h"
+#include "../src/itg.h"
 #include "../platform/plat.h"
 #include <stdint.h>
 #include <unistd.h>
@@ -29,12 +30,12 @@ static void unload(struct loaded *l)
 static int load(const char *path, struct loaded *l)
 {
 	memset(l, 0, sizeof *l);
-	if (scene_count(path, &l->c, &l->err))
+	if (load_count(path, NULL, &l->c, &l->err))
 		return -1;
-	l->bytes = scene_bytes(&l->c);
+	l->bytes = load_bytes(&l->c);
 	l->block = malloc(l->bytes ? l->bytes : 1);
 	arena_init(&l->a, l->block, l->bytes);
-	return scene_load(path, &l->c, &l->a, &l->s, &l->err);
+	return load_store(path, NULL, &l->c, &l->a, &l->s, &l->err);
 }
 
 static int starts(const char *s, const char *prefix) { return strncmp(s, prefix, strlen(prefix)) == 0; }
@@ -55,14 +56,14 @@ static void test_defaults(void)
 	T_CHECK(rc == 0, "empty scene loads: %s", rc ? l.err.msg : "");
 	if (rc == 0) {
 		struct scene d;
-		scene_defaults(&d);
+		load_defaults(&d);
 		T_CHECK(l.s.width == 64 && l.s.height == 48 && l.s.spp == 1 && l.s.max_depth == 8,
 			"defaults image 64x48 spp 1 depth 8, got %dx%d %d %d", l.s.width, l.s.height, l.s.spp, l.s.max_depth);
 		T_CHECK(v3_is_zero(l.s.env) && v3_near(l.s.cam.eye, v3_make(0, 0, 5), 0) &&
 			v3_near(l.s.cam.look, v3_make(0, 0, 0), 0) && v3_near(l.s.cam.up, v3_make(0, 1, 0), 0) &&
 			l.s.cam.vfov == 40.0f && l.s.cam.aperture == 0.0f && l.s.cam.shutter == 0.0f,
 			"default env 0 and camera eye (0,0,5) look 0 up y fov 40 pinhole");
-		T_CHECK(d.width == 64 && d.cam.vfov == 40.0f, "scene_defaults agrees");
+		T_CHECK(d.width == 64 && d.cam.vfov == 40.0f, "load_defaults agrees");
 		T_CHECK(l.s.ntris == 0 && l.s.nshapes == 0 && l.s.nlights == 0 && l.s.nmats == 0, "nothing in it");
 	}
 	unload(&l);
@@ -364,7 +365,7 @@ static void test_errors(void)
 		struct scene_counts c;
 		struct rt_err e;
 		memset(&e, 0, sizeof e);
-		int rc = scene_count(cases[i].path, &c, &e);
+		int rc = load_count(cases[i].path, NULL, &c, &e);
 		T_CHECK(rc != 0 && e.code == 2 && starts(e.msg, cases[i].prefix) && strstr(e.msg, cases[i].says),
 			"%s: want '%s ... %s', got '%s' (code %d)", cases[i].path, cases[i].prefix, cases[i].says, e.msg, e.code);
 	}
@@ -380,13 +381,152 @@ static void test_sharp_mtl(void)
 	unload(&l);
 }
 
-/* ---- what a loaded scene can show (scene_check) ---- */
+/* ---- what a loaded scene can show (load_check) ---- */
+
+/* ---- the method line: the loader takes the names of SCENE_METHOD_NAMES and
+ * stores the name; the command line resolves it through the integrators'
+ * table. The two lists must agree. ---- */
+
+static int write_text(const char *path, const char *text)
+{
+	FILE *f = fopen(path, "wb");
+	if (!f)
+		return -1;
+	fputs(text, f);
+	return fclose(f);
+}
+
+static void test_method_names(void)
+{
+	char list[] = SCENE_METHOD_NAMES, *w = list;
+	int words = 0, ok = 1;
+	for (;;) {
+		size_t k = strcspn(w, ",");
+		char end = w[k];
+		w[k] = '\0';
+		ok &= strlen(w) < SCENE_METHOD_NAME_MAX && itg_method_from_name(w) != -1;
+		words++;
+		if (end == '\0')
+			break;
+		w += k + 1;
+		w += strspn(w, " ");
+	}
+	T_CHECK(ok && words == ITG_COUNT + 1, "each of the %d names in SCENE_METHOD_NAMES is a method", words);
+	for (int m = 0; m < ITG_COUNT; m++) {
+		const char *name = itg_method_name(m), *at = strstr(SCENE_METHOD_NAMES, name);
+		size_t n = strlen(name);
+		/* as a whole word of the list, not a prefix of one ("path" in "path-nee") */
+		while (at && (at[n] != ',' && at[n] != '\0'))
+			at = strstr(at + 1, name);
+		T_CHECK(at != NULL, "method %s is in SCENE_METHOD_NAMES", name);
+	}
+
+	char path[64];
+	snprintf(path, sizeof path, "/tmp/glint_test_method.%ld.scn", (long)getpid());
+	static const struct { const char *text, *name, *err; } cases[] = {
+		{ "image 4 4\n", "", NULL },
+		{ "method path-nee\n", "path-nee", NULL },
+		{ "method whitted\nmethod light # the last one\n", "light", NULL },
+		{ "method auto\n", "auto", NULL },
+		{ "image 4 4\nmethod fancy\n", NULL, ":2: unknown method 'fancy' (" SCENE_METHOD_NAMES ")" },
+		{ "method path-nee-but-longer-than-16\n", NULL, ":1: unknown method 'path-nee-but-longer-than-16'" },
+		{ "method\n", NULL, ":1: method needs a name" },
+		{ "method path now\n", NULL, ":1: unexpected 'now' after method" },
+	};
+	for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+		struct scene_counts c;
+		struct rt_err e;
+		memset(&e, 0, sizeof e);
+		int rc = write_text(path, cases[i].text) ? -2 : load_count(path, NULL, &c, &e);
+		if (cases[i].name)
+			T_CHECK(rc == 0 && strcmp(c.method_name, cases[i].name) == 0, "'%s' loads with method '%s' (rc %d, '%s')",
+				cases[i].text, cases[i].name, rc, rc == 0 ? c.method_name : e.msg);
+		else
+			T_CHECK(rc == -1 && e.code == 2 && starts(e.msg, path) && strstr(e.msg, cases[i].err),
+				"'%s' fails with '%s', got '%s'", cases[i].text, cases[i].err, e.msg);
+	}
+	remove(path);
+}
+
+/* ---- lights from the command line (load_extra: --light) ---- */
+
+static int load_x(const char *path, const struct load_extra *x, struct loaded *l)
+{
+	memset(l, 0, sizeof *l);
+	if (load_count(path, x, &l->c, &l->err))
+		return -1;
+	l->bytes = load_bytes(&l->c);
+	l->block = malloc(l->bytes ? l->bytes : 1);
+	arena_init(&l->a, l->block, l->bytes);
+	return load_store(path, x, &l->c, &l->a, &l->s, &l->err);
+}
+
+static void test_flag_lights(void)
+{
+	char path[64];
+	snprintf(path, sizeof path, "/tmp/glint_test_flag.%ld.scn", (long)getpid());
+	write_text(path, "material w diffuse 1 1 1\nsphere 0 0 0 1 w\nlight point 0 5 0 10\nenv 0.1 0.1 0.1\n");
+	static const char *const three[] = { "point 1,2,3,40", "sky 0.5,0.25,0", "point 0,0,9,0" };
+	struct load_extra x = { three, 3 };
+	struct loaded a, b;
+	int ra = load_x(path, NULL, &a), rb = load_x(path, &x, &b);
+	T_CHECK(ra == 0 && rb == 0, "the scene loads with and without the flags (%s)", rb ? b.err.msg : a.err.msg);
+	if (ra == 0 && rb == 0) {
+		T_CHECK(a.s.nlights == 1 && b.c.npoints == 3 && b.s.nlights == 3, "two point lights added: %u, %u",
+			a.s.nlights, b.s.nlights);
+		const struct light *l = &b.s.lights[1];
+		T_CHECK(l->kind == LIGHT_POINT && v3_near(l->p, v3_make(1, 2, 3), 0) && v3_near(l->power, v3_splat(40), 0) &&
+			fabsf(l->intensity.x - 40.0f / (4.0f * (float)M_PI)) <= 1e-6f,
+			"--light point 1,2,3,40 is a light point 1 2 3 40 line: I = 40/(4 pi)");
+		T_CHECK(v3_near(b.s.lights[0].p, v3_make(0, 5, 0), 0), "the scene's own light stays first");
+		T_CHECK(v3_near(b.s.env, v3_make(0.6f, 0.35f, 0.1f), 1e-6f), "--light sky adds to the env: (%g %g %g)",
+			(double)b.s.env.x, (double)b.s.env.y, (double)b.s.env.z);
+		T_CHECK(a.s.hash != b.s.hash, "the lights from the flags are part of the scene's hash");
+		T_CHECK(load_bytes(&b.c) > load_bytes(&a.c), "and of its memory plan");
+	}
+	unload(&a);
+	unload(&b);
+
+	/* a bare OBJ: the flag's light replaces the automatic one, unmoved */
+	static const char *const one[] = { "point 0,3,0,7" };
+	struct load_extra x1 = { one, 1 };
+	ra = load_x("tests/data/tri.obj", NULL, &a);
+	rb = load_x("tests/data/tri.obj", &x1, &b);
+	T_CHECK(ra == 0 && rb == 0, "a bare OBJ loads with and without the flag");
+	if (ra == 0 && rb == 0)
+		T_CHECK(a.s.nlights == 1 && b.s.nlights == 1 && v3_near(b.s.lights[0].p, v3_make(0, 3, 0), 0) &&
+			v3_near(b.s.lights[0].power, v3_splat(7), 0) && !v3_near(a.s.lights[0].power, v3_splat(7), 0),
+			"the OBJ's one light is the flag's, as given");
+	unload(&a);
+	unload(&b);
+
+	static const char *const bad[][2] = {
+		{ "point 1,2", "point wants X,Y,Z,WATTS, got '1,2'" },
+		{ "sky 1,2,3,4", "sky wants R,G,B" },
+		{ "point 1,2,x,4", "expected a number in X,Y,Z,WATTS, got 'x'" },
+		{ "point 1,2,3,-4", "light power must not be negative" },
+		{ "sky -1,0,0", "sky radiance must not be negative" },
+		{ "lamp 1,2,3", "unknown light kind 'lamp'" },
+		{ "point", "wants point X,Y,Z,WATTS or sky R,G,B" },
+		{ "point 1,2,3,4 5", "unexpected '5'" },
+	};
+	for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+		struct load_extra xb = { &bad[i][0], 1 };
+		struct scene_counts c;
+		struct rt_err e;
+		memset(&e, 0, sizeof e);
+		int rc = load_count(path, &xb, &c, &e);
+		T_CHECK(rc == -1 && e.code == 2 && starts(e.msg, "glint: --light: ") && strstr(e.msg, bad[i][1]),
+			"'%s': want 'glint: --light: ...%s', got '%s'", bad[i][0], bad[i][1], e.msg);
+	}
+	remove(path);
+}
 
 static void test_check(void)
 {
 	static const struct {
 		const char *path;
-		int want;            /* scene_check's verdict */
+		int want;            /* load_check's verdict */
 		const char *says;
 	} cases[] = {
 		{ "tests/data/empty.scn", -1, "nothing to render" },
@@ -405,11 +545,11 @@ static void test_check(void)
 		if (rc == 0) {
 			struct rt_err e;
 			memset(&e, 0, sizeof e);
-			int v = scene_check(&l.s, cases[i].path, &e);
+			int v = load_check(&l.s, cases[i].path, &e);
 			int code = v < 0 ? 2 : 0;
 			T_CHECK(v == cases[i].want && (v == 0 || (starts(e.msg, cases[i].path) && strstr(e.msg, cases[i].says) &&
 								 e.code == code)),
-				"%s: scene_check %d '%s' (code %d), want %d '%s'", cases[i].path, v, e.msg, e.code,
+				"%s: load_check %d '%s' (code %d), want %d '%s'", cases[i].path, v, e.msg, e.code,
 				cases[i].want, cases[i].says);
 		}
 		unload(&l);
@@ -513,7 +653,7 @@ static void test_scenes_and_plan(void)
 			unload(&l);
 			continue;
 		}
-		T_CHECK(l.a.peak <= l.bytes && l.a.used <= l.a.peak, "%s: peak %zu within scene_bytes %zu", scenes[i], l.a.peak, l.bytes);
+		T_CHECK(l.a.peak <= l.bytes && l.a.used <= l.a.peak, "%s: peak %zu within load_bytes %zu", scenes[i], l.a.peak, l.bytes);
 		if (i < 5)
 			T_CHECK(l.s.nlights > 0, "%s has lights", scenes[i]);
 		/* again into a block one byte short of the peak: a clean failure */
@@ -523,19 +663,19 @@ static void test_scenes_and_plan(void)
 		struct rt_err e2;
 		memset(&e2, 0, sizeof e2);
 		arena_init(&a2, l.block, peak - 1);
-		rc = scene_load(scenes[i], &l.c, &a2, &s2, &e2);
+		rc = load_store(scenes[i], NULL, &l.c, &a2, &s2, &e2);
 		T_CHECK(rc != 0 && a2.used == 0 && e2.code == 1 && strstr(e2.msg, "needs"),
 			"%s: one byte short fails cleanly: rc %d used %zu '%s'", scenes[i], rc, a2.used, e2.msg);
 		/* and into exactly the peak: loads again, identically */
 		arena_init(&a2, l.block, peak);
 		struct scene_counts c = l.c;
-		rc = scene_load(scenes[i], &c, &a2, &s2, &e2);
+		rc = load_store(scenes[i], NULL, &c, &a2, &s2, &e2);
 		T_CHECK(rc == 0 && s2.ntris == l.s.ntris && s2.nlights == l.s.nlights, "%s: loads into exactly its peak", scenes[i]);
 		/* counts that do not match the file (a file changed between the passes) fail, not overflow */
 		if (c.ntris > 0) {
 			c.ntris--;
 			arena_init(&a2, l.block, l.bytes);
-			rc = scene_load(scenes[i], &c, &a2, &s2, &e2);
+			rc = load_store(scenes[i], NULL, &c, &a2, &s2, &e2);
 			T_CHECK(rc != 0 && a2.used == 0 && e2.code == 1 && strstr(e2.msg, "changed"),
 				"%s: pass 2 refuses to store beyond pass 1's counts: '%s'", scenes[i], e2.msg);
 		}
@@ -630,7 +770,7 @@ static void test_numbers(void)
 		default: snprintf(buf, sizeof buf, "%.3f", x * 10.0); break;
 		}
 		float got = -1.0f, want = strtof(buf, NULL);
-		int rc = obj_num(buf, strlen(buf), &got);
+		int rc = lex_float(buf, strlen(buf), &got);
 		if (rc != 0 || memcmp(&got, &want, sizeof got) != 0) {
 			bad++;
 			if (first)
@@ -646,19 +786,19 @@ static void test_numbers(void)
 	int ok = 1;
 	for (size_t i = 0; i < sizeof good / sizeof good[0]; i++) {
 		float f;
-		ok &= obj_num(good[i], strlen(good[i]), &f) == 0 && f == gv[i];
+		ok &= lex_float(good[i], strlen(good[i]), &f) == 0 && f == gv[i];
 	}
 	T_CHECK(ok, "plain numbers");
 	ok = 1;
 	for (size_t i = 0; i < sizeof junk / sizeof junk[0]; i++) {
 		float f;
-		ok &= obj_num(junk[i], strlen(junk[i]), &f) == 1;
+		ok &= lex_float(junk[i], strlen(junk[i]), &f) == 1;
 	}
 	T_CHECK(ok, "junk is not a number");
 	ok = 1;
 	for (size_t i = 0; i < sizeof inf / sizeof inf[0]; i++) {
 		float f;
-		ok &= obj_num(inf[i], strlen(inf[i]), &f) == 2;
+		ok &= lex_float(inf[i], strlen(inf[i]), &f) == 2;
 	}
 	T_CHECK(ok, "inf, nan and overflow are not finite");
 }
@@ -736,6 +876,8 @@ int main(void)
 	test_mtl();
 	test_transforms();
 	test_errors();
+	test_method_names();
+	test_flag_lights();
 	test_check();
 	test_sharp_mtl();
 	test_lines();
