@@ -29,8 +29,6 @@ enum itg_method {
 	ITG_COUNT
 };
 
-enum itg_light_select { LSEL_ALL, LSEL_UNIFORM, LSEL_POWER, LSEL_COUNT };
-
 struct light_table;        /* light selection (light.h) */
 
 struct itg_ctx {
@@ -39,7 +37,7 @@ struct itg_ctx {
 	const struct smp *smp;
 	const struct cam *cam;
 	const struct light_table *lights;
-	int light_select;          /* enum itg_light_select */
+	int light_select;          /* enum light_select (light.h) */
 	int max_depth;
 	uint32_t pixel, index;     /* this sample's coordinates */
 	uint32_t dim;              /* next free sample dimension */

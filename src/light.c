@@ -1,7 +1,27 @@
 /* light.c - light sampling and selection (the manual is in light.h). */
 #include "light.h"
-#include "itg.h"
+#include "scene.h"
 #include "geom.h"
+#include <string.h>
+
+static const char *const light_select_names[LSEL_COUNT] = {
+	[LSEL_ALL] = "all",
+	[LSEL_UNIFORM] = "uniform",
+	[LSEL_POWER] = "power",
+};
+
+int light_select_from_name(const char *name)
+{
+	for (int m = 0; m < LSEL_COUNT; m++)
+		if (strcmp(name, light_select_names[m]) == 0)
+			return m;
+	return -1;
+}
+
+const char *light_select_name(int mode)
+{
+	return mode >= 0 && mode < LSEL_COUNT ? light_select_names[mode] : "?";
+}
 
 static int light_twosided(const struct scene *s, const struct light *l)
 {

@@ -15,7 +15,7 @@
  * computed here from the geometry: 4 pi I for a point, pi Le A per emitting
  * face for area lights (the luminance of it, per light).
  *
- * Selection (enum itg_light_select): LSEL_ALL samples every light once
+ * Selection (enum light_select): LSEL_ALL samples every light once
  * (pmf 1, the caller loops), LSEL_UNIFORM one light with pmf 1/n, LSEL_POWER
  * one light in proportion to power through Walker's alias table (Walker 1977,
  * built by Vose's 1991 method: O(n), one uniform number per pick).
@@ -33,10 +33,77 @@
 #ifndef GLINT_LIGHT_H
 #define GLINT_LIGHT_H
 
+#include <stdint.h>
 #include "vec.h"
-#include "scene.h"
 #include "arena.h"
 #include "err.h"
+
+struct scene;
+
+/* ---- the light kinds ----
+ *
+ * Every kind lives here and in light.c alone: the integrators ask the
+ * functions below (light_sample, light_pdf, light_emit, light_le,
+ * light_power, light_is_delta, light_delta), never the kind, so a new kind
+ * is this enum, its fields, its cases in light.c and the scene directive
+ * that makes it (scene.c). */
+enum light_kind {
+	LIGHT_POINT,           /* a point of intensity I (delta) */
+	LIGHT_TRI,             /* an emissive triangle of the mesh */
+	LIGHT_SHAPE            /* an emissive sphere or disk */
+};
+
+struct light {
+	uint8_t kind;          /* enum light_kind */
+	uint32_t index;        /* LIGHT_TRI: triangle; LIGHT_SHAPE: shape */
+	v3 p;                  /* LIGHT_POINT: position */
+	v3 intensity;          /* LIGHT_POINT: I = Phi/(4 pi), W/sr per channel */
+	v3 radiance;           /* area lights: Le */
+	float area;            /* area lights: m^2 (scene units^2) */
+	float err;             /* LIGHT_TRI: geom_err of its triangle, made once (a sample's end offset) */
+	v3 power;              /* emitted flux, W per channel (for power-proportional selection) */
+};
+
+/* 1 when all of l's light leaves one point (a point light): no ray can hit
+ * it, so only light sampling finds it, and Whitted's model lights from
+ * these alone. */
+static inline int light_is_delta(const struct light *l)
+{
+	return l->kind == LIGHT_POINT;
+}
+
+/* A delta light as Whitted's model takes it: 1 with its point *p and the
+ * intensity *I (W/sr) it sends towards x; 0 when l is not a delta light. */
+static inline int light_delta(const struct light *l, v3 x, v3 *p, v3 *I)
+{
+	(void)x;   /* a point light sends the same intensity every way */
+	if (l->kind != LIGHT_POINT)
+		return 0;
+	*p = l->p;
+	*I = l->intensity;
+	return 1;
+}
+
+/* ---- choosing a light (the selection strategies) ---- */
+
+enum light_select {
+	LSEL_ALL,              /* every light once, pmf 1 (the caller loops) */
+	LSEL_UNIFORM,          /* one light, pmf 1/n */
+	LSEL_POWER,            /* one light in proportion to its power (alias table) */
+	LSEL_COUNT
+};
+
+/* The strategy of a --light-select name, or -1; and the name of one ("?"
+ * for none). */
+int light_select_from_name(const char *name);
+const char *light_select_name(int mode);
+
+/* 1 when mode visits every light at a vertex rather than picking one: the
+ * caller takes a sample per light and draws no pick number. */
+static inline int light_select_visits_all(int mode)
+{
+	return mode == LSEL_ALL;
+}
 
 struct light_table {
 	uint32_t n;
@@ -56,6 +123,32 @@ int light_table_build(struct light_table *t, const struct scene *s, struct arena
 uint32_t light_table_pick(const struct light_table *t, int mode, float u, float *pmf);
 /* Probability that mode picks light i (1 for LSEL_ALL). */
 float light_table_pmf(const struct light_table *t, int mode, uint32_t i);
+
+/* The lights one estimate visits under mode: [*k0, *k1), each with
+ * probability *pmf: all of them (pmf 1), or the one mode picks with u. */
+static inline void light_table_range(const struct light_table *t, int mode, float u, uint32_t *k0, uint32_t *k1,
+				     float *pmf)
+{
+	*pmf = 1.0f;
+	if (light_select_visits_all(mode)) {
+		*k0 = 0;
+		*k1 = t->n;
+		return;
+	}
+	*k0 = light_table_pick(t, mode, u, pmf);
+	*k1 = *k0 + 1;
+}
+
+/* The probability that picking one emitter under mode picks one more of
+ * power `power` (luminance) offered beside the table's n lights, as light
+ * tracing offers the environment: 1/(n + 1) for LSEL_UNIFORM, else its share
+ * of the total power (LSEL_ALL picks one as LSEL_POWER does). */
+static inline float light_table_extra_pmf(const struct light_table *t, int mode, double power)
+{
+	if (mode == LSEL_UNIFORM)
+		return 1.0f / (float)(t->n + 1);
+	return (float)(power / (power + (double)t->total_power));
+}
 /* Light index of primitive prim (triangle id or PRIM_SHAPE|shape), or
  * UINT32_MAX when it is not a light. */
 uint32_t light_table_find(const struct light_table *t, uint32_t prim);

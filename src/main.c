@@ -334,10 +334,8 @@ static int parse_args(int argc, char **argv, struct options *o, struct rt_err *e
 			if ((o->sampler = smp_kind_from_name(v)) < 0)
 				return usage_err(e, "unknown --sampler", v);
 		} else if (!strcmp(a, "--light-select")) {
-			if (!strcmp(v, "all")) o->light_select = LSEL_ALL;
-			else if (!strcmp(v, "uniform")) o->light_select = LSEL_UNIFORM;
-			else if (!strcmp(v, "power")) o->light_select = LSEL_POWER;
-			else return usage_err(e, "--light-select wants all, uniform or power, got", v);
+			if ((o->light_select = light_select_from_name(v)) < 0)
+				return usage_err(e, "--light-select wants all, uniform or power, got", v);
 		} else if (!strcmp(a, "--time")) {
 			if (parse_real(v, &o->time_budget) || !(o->time_budget > 0.0 && o->time_budget <= 1e9))
 				return usage_err(e, "--time wants seconds in (0, 1e9], got", v);
@@ -450,13 +448,11 @@ static int ui_stop(void *p)
 static void part_meta(struct merge_meta *m, const struct options *o, const struct scene *s,
 		      const struct render_opts *ro, int sampler, int spp_done)
 {
-	static const char *const lsel_names[LSEL_COUNT] = { [LSEL_ALL] = "all", [LSEL_UNIFORM] = "uniform",
-							     [LSEL_POWER] = "power" };
 	*m = (struct merge_meta){ 0 };
 	m->scene = s->hash;
 	m->method = itg_method_name(ro->method);
 	m->sampler = smp_kind_name(sampler);
-	m->light_select = o->light_select >= 0 && o->light_select < LSEL_COUNT ? lsel_names[o->light_select] : "?";
+	m->light_select = light_select_name(o->light_select);
 	m->filter = filter_name(ro->filter);
 	m->spp = spp_done;
 	/* a grid sampler lays its grid for the count asked, which --time may not reach */

@@ -5,8 +5,43 @@
 #ifndef GLINT_MAT_H
 #define GLINT_MAT_H
 
+#include <stdint.h>
 #include "vec.h"
-#include "scene.h"
+
+/* ---- the material kinds ----
+ *
+ * Every kind lives here and in mat.c alone: the integrators ask the
+ * functions below (mat_lobes, mat_sn_eval, mat_sn_sample, mat_sn_pdf,
+ * mat_whitted_lobes...), never the kind, so a new kind is this enum, its
+ * parameters, its cases here and in mat.c, and the scene (and MTL) parser
+ * lines that make it. */
+
+/* The sharpest glossy lobes float can evaluate (scene_parse.c): beyond them
+ * the lobe's peak overflows (NaN or infinite samples from exponent 1e9 and
+ * roughness 1e-5 on, in path, light and distribution ray tracing). */
+#define MAT_EXPONENT_MAX 1e6f
+#define MAT_ROUGHNESS_MIN 1e-3f
+
+#define MAT_NAME_MAX 32
+
+enum mat_kind {
+	MAT_DIFFUSE,  /* Lambert, rho/pi */
+	MAT_MIRROR,   /* perfect specular reflection tinted by ks */
+	MAT_GLASS,    /* smooth dielectric, exact Fresnel, ior; ks tints transmission */
+	MAT_GLOSSY    /* diffuse kd under a glossy lobe ks (exponent or roughness) */
+};
+
+struct material {
+	char name[MAT_NAME_MAX];
+	uint8_t kind;          /* enum mat_kind */
+	uint8_t twosided;      /* emits from both faces (default: front face only) */
+	v3 kd;                 /* diffuse albedo */
+	v3 ks;                 /* specular reflectance / tint */
+	v3 ke;                 /* emitted radiance, W/(sr m^2) */
+	float exponent;        /* normalized Phong exponent (GLOSSY), 0 if unused */
+	float roughness;       /* microfacet alpha (GLOSSY), 0 if unused */
+	float ior;             /* index of refraction (GLASS) */
+};
 
 /* Exact unpolarised Fresnel reflectance of a smooth dielectric interface
  * (the average of the s and p reflectances; Born & Wolf), not Schlick's
@@ -107,6 +142,40 @@ int mat_sample_lobes(const struct material *m, int lobes, v3 wo, v3 n, int front
 		     float u2, float u3, struct bsdf_sample *out);
 /* Lobes material m has (enum mat_lobe mask). */
 int mat_lobes(const struct material *m);
+
+/* ---- Whitted's model of a material (itg_whitted.c) ----
+ *
+ * Whitted ray tracing knows a diffuse part lit by the point lights, a
+ * perfect mirror and a smooth dielectric; every material is taken as these.
+ * mat_whitted_lobes says which, as a mask of enum mat_lobe:
+ *   MAT_LOBE_DIFFUSE                   kd/pi under the point lights;
+ *   MAT_LOBE_MIRROR                    a mirror tinted by ks (traced when ks
+ *                                      is not black);
+ *   MAT_LOBE_MIRROR | MAT_LOBE_REFRACT a smooth dielectric of index ior,
+ *                                      reflecting by the exact Fresnel F and
+ *                                      refracting 1 - F tinted by ks.
+ * A glossy material is its diffuse part plus a mirror weighted by ks, which
+ * is what Whitted's specular term does: mat_whitted_whole is 0 for it (the
+ * model approximates it), 1 for the materials it renders as they are. */
+static inline int mat_whitted_lobes(const struct material *m)
+{
+	switch (m->kind) {
+	case MAT_DIFFUSE:
+		return MAT_LOBE_DIFFUSE;
+	case MAT_MIRROR:
+		return MAT_LOBE_MIRROR;
+	case MAT_GLASS:
+		return MAT_LOBE_MIRROR | MAT_LOBE_REFRACT;
+	case MAT_GLOSSY:
+		return MAT_LOBE_DIFFUSE | MAT_LOBE_MIRROR;
+	}
+	return 0;
+}
+
+static inline int mat_whitted_whole(const struct material *m)
+{
+	return m->kind != MAT_GLOSSY;
+}
 
 /* ---- shading normals (mat.c) ----
  *

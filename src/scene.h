@@ -25,6 +25,8 @@
 #include "vec.h"
 #include "err.h"
 #include "arena.h"
+#include "mat.h"      /* struct material and its kinds */
+#include "light.h"    /* struct light and its kinds */
 
 /* The largest coordinate or length a scene may hold, |x| <= 1e9: then a
  * triangle's edge is at most 2e9 per axis, its cross product at most 8e18 per
@@ -34,35 +36,8 @@
 #define SCENE_COORD_MAX 1e9f
 #define SCENE_COORD_MAX_TEXT "1e9"
 
-/* The sharpest glossy lobes float can evaluate (scene_parse.c): beyond them
- * the lobe's peak overflows (NaN or infinite samples from exponent 1e9 and
- * roughness 1e-5 on, in path, light and distribution ray tracing). */
-#define MAT_EXPONENT_MAX 1e6f
-#define MAT_ROUGHNESS_MIN 1e-3f
-
 #define PRIM_SHAPE 0x80000000u
 #define PRIM_NONE  0xFFFFFFFFu
-#define MAT_NAME_MAX 32
-
-enum mat_kind {
-	MAT_DIFFUSE,  /* Lambert, rho/pi */
-	MAT_MIRROR,   /* perfect specular reflection tinted by ks */
-	MAT_GLASS,    /* smooth dielectric, exact Fresnel, ior; ks tints transmission */
-	MAT_GLOSSY    /* diffuse kd under a glossy lobe ks (exponent or roughness) */
-};
-
-struct material {
-	char name[MAT_NAME_MAX];
-	uint8_t kind;          /* enum mat_kind */
-	uint8_t twosided;      /* emits from both faces (default: front face only) */
-	v3 kd;                 /* diffuse albedo */
-	v3 ks;                 /* specular reflectance / tint */
-	v3 ke;                 /* emitted radiance, W/(sr m^2) */
-	float exponent;        /* normalized Phong exponent (GLOSSY), 0 if unused */
-	float roughness;       /* microfacet alpha (GLOSSY), 0 if unused */
-	float ior;             /* index of refraction (GLASS) */
-};
-
 enum shape_kind { SHAPE_SPHERE, SHAPE_DISK };
 
 struct shape {
@@ -72,19 +47,6 @@ struct shape {
 	float r;               /* radius */
 	v3 n;                  /* disk: unit normal, the emitting side */
 	v3 vel;                /* motion over the shutter: centre(t) = c + vel*t, t in [0,1) */
-};
-
-enum light_kind { LIGHT_POINT, LIGHT_TRI, LIGHT_SHAPE };
-
-struct light {
-	uint8_t kind;          /* enum light_kind */
-	uint32_t index;        /* LIGHT_TRI: triangle; LIGHT_SHAPE: shape */
-	v3 p;                  /* LIGHT_POINT: position */
-	v3 intensity;          /* LIGHT_POINT: I = Phi/(4 pi), W/sr per channel */
-	v3 radiance;           /* area lights: Le */
-	float area;            /* area lights: m^2 (scene units^2) */
-	float err;             /* LIGHT_TRI: geom_err of its triangle, made once (a sample's end offset) */
-	v3 power;              /* emitted flux, W per channel (for power-proportional selection) */
 };
 
 struct camera {
