@@ -131,7 +131,7 @@ static int path_join(char *out, size_t cap, const char *dir, const char *name, c
 static int scene_has_light(const struct scene *s, int point)
 {
 	for (uint32_t i = 0; i < s->nlights; i++)
-		if ((s->lights[i].kind == LIGHT_POINT) == point)
+		if (light_is_delta(&s->lights[i]) == point)
 			return 1;
 	return 0;
 }

@@ -34,7 +34,7 @@ static v3 direct(struct itg_ctx *c, const struct surf *sf, const struct material
 	uint32_t n = s->nlights;
 	if (n == 0 || !c->lights)
 		return L;
-	float u0 = c->light_select == LSEL_ALL ? 0.0f : itg_next(c);
+	float u0 = light_select_visits_all(c->light_select) ? 0.0f : itg_next(c);
 	uint32_t k0, k1;
 	float pmf;
 	itg_light_range(c, u0, &k0, &k1, &pmf);

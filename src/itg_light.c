@@ -153,7 +153,7 @@ void itg_light_particle(struct itg_ctx *c, struct film *f)
 	const struct scene *s = c->scene;
 	if (!f->splat)
 		return;
-	int mode = c->light_select == LSEL_UNIFORM ? LSEL_UNIFORM : LSEL_POWER;
+	int mode = c->light_select;   /* one light per particle: LSEL_ALL picks as LSEL_POWER */
 	int have_lights = s->nlights > 0 && c->lights;
 	int have_env = !v3_is_zero(s->env);
 	float u0 = itg_next(c);
@@ -177,12 +177,7 @@ void itg_light_particle(struct itg_ctx *c, struct film *f)
 	float p_env = 0.0f;
 	if (R > 0.0f) {
 		double pe = (double)v3_lum(s->env) * 4.0 * GL_PI * GL_PI * (double)R * (double)R;
-		if (!have_lights)
-			p_env = 1.0f;
-		else if (mode == LSEL_UNIFORM)
-			p_env = 1.0f / (float)(s->nlights + 1);
-		else
-			p_env = (float)(pe / (pe + (double)c->lights->total_power));
+		p_env = have_lights ? light_table_extra_pmf(c->lights, mode, pe) : 1.0f;
 	}
 	if (!have_lights && p_env == 0.0f)
 		return;

@@ -8,10 +8,10 @@ static const char *const method_names[ITG_COUNT] = { "whitted", "distrib", "path
 int itg_method_auto(const struct scene *s)
 {
 	for (uint32_t i = 0; i < s->nlights; i++)
-		if (s->lights[i].kind != LIGHT_POINT)
+		if (!light_is_delta(&s->lights[i]))
 			return ITG_PATH;
 	for (uint32_t i = 0; i < s->nmats; i++)
-		if (s->mats[i].kind == MAT_GLOSSY)
+		if (!mat_whitted_whole(&s->mats[i]))
 			return ITG_PATH;
 	return ITG_WHITTED;
 }

@@ -84,7 +84,7 @@ static void nee(struct itg_ctx *c, struct path *p, int i, struct shadow_queue *q
 	uint32_t n = s->nlights;
 	if (n == 0 || !c[i].lights)
 		return;
-	int all = c[i].light_select == LSEL_ALL;
+	int all = light_select_visits_all(c[i].light_select);
 	uint32_t k0, k1;
 	float pmf;
 	itg_light_range(&c[i], u[0], &k0, &k1, &pmf);
@@ -146,7 +146,7 @@ static void vertex(struct itg_ctx *c, struct path *p, int i, const struct hit *h
 	}
 	/* this vertex's sample numbers, drawn whatever is used */
 	uint32_t nl = s->nlights;
-	uint32_t nee_dims = c[i].light_select == LSEL_ALL ? 1 + 2 * (nl < NEE_PAIRS ? nl : NEE_PAIRS) : 3;
+	uint32_t nee_dims = light_select_visits_all(c[i].light_select) ? 1 + 2 * (nl < NEE_PAIRS ? nl : NEE_PAIRS) : 3;
 	float u[1 + 2 * NEE_PAIRS + 4];
 	uint32_t nd = find != FIND_BSDF ? nee_dims : 0;
 	itg_next_n(&c[i], nd + 4, u);

@@ -27,14 +27,7 @@ static inline struct ray itg_shadow_ray(const struct surf *sf, const struct ligh
  * the selection strategy picks with u (pmf its probability). [k0, k1). */
 static inline void itg_light_range(const struct itg_ctx *c, float u, uint32_t *k0, uint32_t *k1, float *pmf)
 {
-	*pmf = 1.0f;
-	if (c->light_select == LSEL_ALL) {
-		*k0 = 0;
-		*k1 = c->scene->nlights;
-		return;
-	}
-	*k0 = light_table_pick(c->lights, c->light_select, u, pmf);
-	*k1 = *k0 + 1;
+	light_table_range(c->lights, c->light_select, u, k0, k1, pmf);
 }
 
 /* Power heuristic, beta = 2 (Veach & Guibas 1995). */

@@ -32,10 +32,10 @@ static v3 direct_points(struct itg_ctx *c, const struct surf *sf, v3 kd, float t
 	const struct scene *s = c->scene;
 	v3 L = v3_splat(0.0f);
 	for (uint32_t i = 0; i < s->nlights; i++) {
-		const struct light *lt = &s->lights[i];
-		if (lt->kind != LIGHT_POINT)
-			continue;
-		v3 to = v3_sub(lt->p, sf->p);
+		v3 lp, I;
+		if (!light_delta(&s->lights[i], sf->p, &lp, &I))
+			continue;   /* area lights are only seen */
+		v3 to = v3_sub(lp, sf->p);
 		float d2 = v3_dot(to, to);
 		float d = sqrtf(d2);
 		v3 wi = v3_scale(to, 1.0f / d);
@@ -45,10 +45,10 @@ static v3 direct_points(struct itg_ctx *c, const struct surf *sf, v3 kd, float t
 		float cos_s = mat_sn_cos(wi, &fr);
 		if (cos_s <= 0.0f || v3_dot(sf->ng, wi) <= 0.0f)
 			continue;
-		struct ray sh = ray_spawn_to(sf, lt->p, time);
+		struct ray sh = ray_spawn_to(sf, lp, time);
 		if (itg_occluded(c, &sh))
 			continue;
-		L = v3_add(L, v3_scale(v3_mul(kd, lt->intensity), GL_INV_PI * cos_s / d2));
+		L = v3_add(L, v3_scale(v3_mul(kd, I), GL_INV_PI * cos_s / d2));
 	}
 	return L;
 }
@@ -90,21 +90,12 @@ static void wt_shade(struct itg_ctx *c, const struct ray *r, int depth, struct w
 	int deeper = depth < itg_depth_cap(c);   /* max_depth counts bounces */
 	h->L = itg_emitted(m, &sf);
 	h->mat = sf.mat;
-	switch (m->kind) {
-	case MAT_DIFFUSE:
+	/* the material as Whitted's model takes it (mat.h): a glossy one is its
+	 * diffuse part under the point lights and its specular part as a mirror */
+	int lobes = mat_whitted_lobes(m);
+	if (lobes & MAT_LOBE_DIFFUSE)
 		h->L = v3_add(h->L, direct_points(c, &sf, m->kd, r->time));
-		return;
-	case MAT_GLOSSY:
-	case MAT_MIRROR:
-		/* glossy: the diffuse part under the point lights, the specular as a mirror */
-		if (m->kind == MAT_GLOSSY)
-			h->L = v3_add(h->L, direct_points(c, &sf, m->kd, r->time));
-		if (deeper && !v3_is_zero(m->ks)) {
-			*rr = ray_spawn(&sf, mat_reflect(wo, sf.ns), r->time);
-			h->kids = WT_MIRROR;
-		}
-		return;
-	case MAT_GLASS: {
+	if (lobes & MAT_LOBE_REFRACT) {
 		if (!deeper)
 			return;
 		/* sf.ns faces the incoming ray, so front tells which side we are on */
@@ -121,6 +112,9 @@ static void wt_shade(struct itg_ctx *c, const struct ray *r, int depth, struct w
 		*rr = ray_spawn(&sf, mat_reflect(wo, sf.ns), r->time);
 		return;
 	}
+	if ((lobes & MAT_LOBE_MIRROR) && deeper && !v3_is_zero(m->ks)) {
+		*rr = ray_spawn(&sf, mat_reflect(wo, sf.ns), r->time);
+		h->kids = WT_MIRROR;
 	}
 }
 
