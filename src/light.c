@@ -1,4 +1,11 @@
-/* light.c - light sampling and selection (the manual is in light.h). */
+/* light.c - light sampling and selection (the manual is in light.h).
+ *
+ * Each kind's code is grouped here: point lights, then the area lights
+ * (emissive triangles, spheres and disks, which share sampling by area; a
+ * sphere seen from outside is sampled in its cone). The functions light.h
+ * declares only pick the kind's code, one switch each, so a new kind is its
+ * group and a case in each switch (and its enum entry and fields in
+ * light.h). */
 #include "light.h"
 #include "scene.h"
 #include "geom.h"
@@ -23,38 +30,325 @@ const char *light_select_name(int mode)
 	return mode >= 0 && mode < LSEL_COUNT ? light_select_names[mode] : "?";
 }
 
-static int light_twosided(const struct scene *s, const struct light *l)
+/* ---- point lights: a point of intensity I (delta) ---- */
+
+static v3 point_power(const struct light *l)
 {
-	uint32_t m;
-	if (l->kind == LIGHT_TRI)
-		m = s->tri_mat[l->index];
-	else if (l->kind == LIGHT_SHAPE)
-		m = s->shapes[l->index].mat;
-	else
-		return 1;
+	return v3_scale(l->intensity, 4.0f * GL_PI);
+}
+
+static int point_sample(const struct light *l, v3 x, struct light_sample *out)
+{
+	v3 d = v3_sub(l->p, x);
+	float d2 = v3_dot(d, d);
+	if (!(d2 > 0.0f))
+		return 0;
+	out->dist = sqrtf(d2);
+	out->wi = v3_scale(d, 1.0f / out->dist);
+	out->p = l->p;
+	out->err = 0.0f;
+	out->n = v3_neg(out->wi);
+	out->L = v3_scale(l->intensity, 1.0f / d2);
+	out->pdf = 1.0f;
+	out->delta = 1;
+	return 1;
+}
+
+/* A uniform direction over the sphere from the point (u3, u4). */
+static int point_emit(const struct light *l, float u3, float u4, struct light_emit *out)
+{
+	float z = 1.0f - 2.0f * u3, sr = sqrtf(fmaxf(0.0f, 1.0f - z * z)), phi = 2.0f * GL_PI * u4;
+	out->p = l->p;
+	out->err = 0.0f;
+	out->d = v3_make(sr * cosf(phi), sr * sinf(phi), z);
+	out->n = out->d;
+	out->Le = l->intensity;
+	out->pdf_pos = 1.0f;
+	out->pdf_dir = 0.25f * GL_INV_PI;
+	out->delta = 1;
+	return 1;
+}
+
+/* ---- area lights: an emissive triangle (LIGHT_TRI) or shape (LIGHT_SHAPE) ---- */
+
+static int area_twosided(const struct scene *s, const struct light *l)
+{
+	uint32_t m = l->kind == LIGHT_TRI ? s->tri_mat[l->index] : s->shapes[l->index].mat;
 	return s->mats[m].twosided;
 }
 
-static float light_area(const struct scene *s, const struct light *l)
+static float area_area(const struct scene *s, const struct light *l)
 {
 	if (l->kind == LIGHT_TRI) {
 		const uint32_t *t = s->tri + 3 * l->index;
 		v3 c = v3_cross(v3_sub(s->pos[t[1]], s->pos[t[0]]), v3_sub(s->pos[t[2]], s->pos[t[0]]));
 		return 0.5f * v3_len(c);
 	}
-	if (l->kind == LIGHT_SHAPE) {
-		const struct shape *sh = &s->shapes[l->index];
-		return sh->kind == SHAPE_SPHERE ? 4.0f * GL_PI * sh->r * sh->r : GL_PI * sh->r * sh->r;
+	const struct shape *sh = &s->shapes[l->index];
+	return sh->kind == SHAPE_SPHERE ? 4.0f * GL_PI * sh->r * sh->r : GL_PI * sh->r * sh->r;
+}
+
+static v3 area_power(const struct scene *s, const struct light *l)
+{
+	float faces = area_twosided(s, l) ? 2.0f : 1.0f;
+	return v3_scale(l->radiance, GL_PI * area_area(s, l) * faces);
+}
+
+static uint32_t area_prim(const struct light *l)
+{
+	return l->kind == LIGHT_TRI ? l->index : (PRIM_SHAPE | l->index);
+}
+
+/* Uniform point on the unit disk (polar, area-preserving). */
+static void disk_point(float u1, float u2, float *x, float *y)
+{
+	float r = sqrtf(u1), phi = 2.0f * GL_PI * u2;
+	*x = r * cosf(phi);
+	*y = r * sinf(phi);
+}
+
+/* A point of l by area: position, outward/front normal, area. */
+static void area_point(const struct scene *s, const struct light *l, float time, float u1, float u2, v3 *p,
+		       v3 *n, float *err)
+{
+	if (l->kind == LIGHT_TRI) {
+		const uint32_t *t = s->tri + 3 * l->index;
+		v3 p0 = s->pos[t[0]], p1 = s->pos[t[1]], p2 = s->pos[t[2]];
+		float su = sqrtf(u1), b1 = 1.0f - su, b2 = u2 * su;
+		*p = v3_add(p0, v3_add(v3_scale(v3_sub(p1, p0), b1), v3_scale(v3_sub(p2, p0), b2)));
+		*n = v3_norm(v3_cross(v3_sub(p1, p0), v3_sub(p2, p0)));
+		*err = l->err;
+		return;
 	}
-	return 0.0f;
+	const struct shape *sh = &s->shapes[l->index];
+	v3 c = geom_shape_centre(sh, time);
+	*err = geom_err(geom_shape_scale(sh, c));
+	if (sh->kind == SHAPE_DISK) {
+		v3 tt, bb;
+		float x, y;
+		v3_basis(sh->n, &tt, &bb);
+		disk_point(u1, u2, &x, &y);
+		*p = v3_add(c, v3_add(v3_scale(tt, x * sh->r), v3_scale(bb, y * sh->r)));
+		*n = sh->n;
+		return;
+	}
+	float z = 1.0f - 2.0f * u1, sr = sqrtf(fmaxf(0.0f, 1.0f - z * z)), phi = 2.0f * GL_PI * u2;
+	*n = v3_make(sr * cosf(phi), sr * sinf(phi), z);
+	*p = v3_madd(c, *n, sh->r);
+}
+
+/* The sphere of l when x sees it from outside (it is then sampled in the
+ * cone it subtends), else NULL. */
+static const struct shape *area_cone(const struct scene *s, const struct light *l)
+{
+	if (l->kind == LIGHT_SHAPE && s->shapes[l->index].kind == SHAPE_SPHERE)
+		return &s->shapes[l->index];
+	return NULL;
+}
+
+static int area_sample(const struct scene *s, const struct light *l, v3 x, float time, float u1, float u2,
+		       struct light_sample *out)
+{
+	out->delta = 0;
+	const struct shape *sh = area_cone(s, l);
+	if (sh) {
+		v3 c = geom_shape_centre(sh, time);
+		v3 dc = v3_sub(c, x);
+		float dc2 = v3_dot(dc, dc), r2 = sh->r * sh->r;
+		if (dc2 > r2 * 1.00001f) {
+			/* the cone towards the sphere: 1 - cos(theta_max) in a form that
+			 * keeps its digits for small, distant spheres */
+			float dist_c = sqrtf(dc2);
+			float sin2max = r2 / dc2, cosmax = sqrtf(fmaxf(0.0f, 1.0f - sin2max));
+			float one_m = sin2max / (1.0f + cosmax);
+			float omc = u1 * one_m;                 /* 1 - cos(theta) */
+			float ct = 1.0f - omc, st = sqrtf(fmaxf(0.0f, omc * (2.0f - omc)));
+			v3 ax = v3_scale(dc, 1.0f / dist_c), tt, bb;
+			v3_basis(ax, &tt, &bb);
+			float phi = 2.0f * GL_PI * u2;
+			v3 w = v3_norm(v3_add(v3_scale(ax, ct), v3_add(v3_scale(tt, st * cosf(phi)), v3_scale(bb, st * sinf(phi)))));
+			/* nearest intersection with the sphere along w, without
+			 * cancellation (Haines et al., Ray Tracing Gems ch. 7): the
+			 * discriminant r^2 - dc2 st^2 = dc2 (sin2max - st^2) with
+			 * sin2max = one_m (2 - one_m) and st^2 = omc (2 - omc), a
+			 * difference of squares taken apart, then the near root
+			 * (dc2 - r2) / (b + sqrt(disc)) rather than b - sqrt(disc),
+			 * and the point reprojected onto the sphere */
+			float b = dist_c * ct;
+			float disc = dc2 * (one_m - omc) * (2.0f - one_m - omc);
+			float t = (dc2 - r2) / (b + sqrtf(fmaxf(0.0f, disc)));
+			v3 q = v3_sub(v3_madd(x, w, t), c);
+			float ql = v3_len(q);
+			out->n = ql > 0.0f ? v3_scale(q, 1.0f / ql) : v3_neg(w);
+			out->p = v3_madd(c, out->n, sh->r);
+			out->err = geom_err(geom_shape_scale(sh, c));
+			out->wi = w;
+			out->dist = t;
+			out->L = l->radiance;
+			out->pdf = 1.0f / (2.0f * GL_PI * one_m);
+			return out->pdf > 0.0f && isfinite(out->pdf);
+		}
+	}
+	v3 p, n;
+	float err;
+	area_point(s, l, time, u1, u2, &p, &n, &err);
+	v3 d = v3_sub(p, x);
+	float d2 = v3_dot(d, d);
+	if (!(d2 > 0.0f))
+		return 0;
+	float dist = sqrtf(d2);
+	v3 w = v3_scale(d, 1.0f / dist);
+	float cl = -v3_dot(n, w);
+	if (cl <= 0.0f) {
+		if (!area_twosided(s, l))
+			return 0;
+		n = v3_neg(n);
+		cl = -cl;
+	}
+	if (cl < 1e-7f)
+		return 0;
+	out->wi = w;
+	out->dist = dist;
+	out->p = p;
+	out->n = n;
+	out->err = err;
+	out->L = l->radiance;
+	out->pdf = d2 / (area_area(s, l) * cl);
+	return 1;
+}
+
+static float area_pdf(const struct scene *s, const struct light *l, v3 x, v3 y, v3 ny, float time)
+{
+	const struct shape *sh = area_cone(s, l);
+	if (sh) {
+		v3 dc = v3_sub(geom_shape_centre(sh, time), x);
+		float dc2 = v3_dot(dc, dc), r2 = sh->r * sh->r;
+		if (dc2 > r2 * 1.00001f) {
+			float sin2max = r2 / dc2, cosmax = sqrtf(fmaxf(0.0f, 1.0f - sin2max));
+			return 1.0f / (2.0f * GL_PI * (sin2max / (1.0f + cosmax)));
+		}
+	}
+	v3 d = v3_sub(y, x);
+	float d2 = v3_dot(d, d);
+	float cl = fabsf(v3_dot(ny, d)) / sqrtf(d2);
+	if (cl < 1e-7f)
+		return 0.0f;
+	return d2 / (area_area(s, l) * cl);
+}
+
+static int area_emit(const struct scene *s, const struct light *l, float time, float u1, float u2, float u3,
+		     float u4, struct light_emit *out)
+{
+	v3 p, n;
+	float err;
+	area_point(s, l, time, u1, u2, &p, &n, &err);
+	float pside = 1.0f;
+	if (area_twosided(s, l)) {
+		/* either face with probability 1/2: u3 is reused for the direction */
+		pside = 0.5f;
+		if (u3 < 0.5f) {
+			n = v3_neg(n);
+			u3 = 2.0f * u3;
+		} else {
+			u3 = 2.0f * u3 - 1.0f;
+		}
+		if (u3 >= 1.0f)
+			u3 = 0x1.fffffep-1f;
+	}
+	/* cosine-weighted about n */
+	v3 tt, bb;
+	v3_basis(n, &tt, &bb);
+	float x, y;
+	disk_point(u3, u4, &x, &y);
+	float z = sqrtf(fmaxf(0.0f, 1.0f - x * x - y * y));
+	if (z <= 0.0f)
+		return 0;
+	out->p = p;
+	out->err = err;
+	out->n = n;
+	out->d = v3_norm(v3_add(v3_scale(n, z), v3_add(v3_scale(tt, x), v3_scale(bb, y))));
+	out->Le = l->radiance;
+	out->pdf_pos = 1.0f / area_area(s, l);
+	out->pdf_dir = pside * z * GL_INV_PI;
+	out->delta = 0;
+	return 1;
+}
+
+/* ---- the kinds' dispatch ---- */
+
+/* The primitive id l emits from (light_table_find), PRIM_NONE for a point. */
+static uint32_t light_prim(const struct light *l)
+{
+	switch (l->kind) {
+	case LIGHT_TRI:
+	case LIGHT_SHAPE:
+		return area_prim(l);
+	}
+	return PRIM_NONE;
 }
 
 v3 light_power(const struct scene *s, const struct light *l)
 {
-	if (l->kind == LIGHT_POINT)
-		return v3_scale(l->intensity, 4.0f * GL_PI);
-	float faces = light_twosided(s, l) ? 2.0f : 1.0f;
-	return v3_scale(l->radiance, GL_PI * light_area(s, l) * faces);
+	switch (l->kind) {
+	case LIGHT_POINT:
+		return point_power(l);
+	case LIGHT_TRI:
+	case LIGHT_SHAPE:
+		return area_power(s, l);
+	}
+	return v3_splat(0.0f);
+}
+
+v3 light_le(const struct scene *s, const struct light *l, v3 ny, v3 w)
+{
+	switch (l->kind) {
+	case LIGHT_TRI:
+	case LIGHT_SHAPE:
+		if (v3_dot(ny, w) > 0.0f || area_twosided(s, l))
+			return l->radiance;
+		break;
+	case LIGHT_POINT:
+		return l->radiance;   /* not meant for points (light.h); as a two-sided light */
+	}
+	return v3_splat(0.0f);
+}
+
+int light_sample(const struct scene *s, const struct light *l, v3 x, float time, float u1, float u2,
+		 struct light_sample *out)
+{
+	switch (l->kind) {
+	case LIGHT_POINT:
+		return point_sample(l, x, out);
+	case LIGHT_TRI:
+	case LIGHT_SHAPE:
+		return area_sample(s, l, x, time, u1, u2, out);
+	}
+	return 0;
+}
+
+float light_pdf(const struct scene *s, const struct light *l, v3 x, v3 y, v3 ny, float time)
+{
+	switch (l->kind) {
+	case LIGHT_TRI:
+	case LIGHT_SHAPE:
+		return area_pdf(s, l, x, y, ny, time);
+	case LIGHT_POINT:
+		break;   /* no direction finds a point */
+	}
+	return 0.0f;
+}
+
+int light_emit(const struct scene *s, const struct light *l, float time, float u1, float u2, float u3,
+	       float u4, struct light_emit *out)
+{
+	switch (l->kind) {
+	case LIGHT_POINT:
+		return point_emit(l, u3, u4, out);
+	case LIGHT_TRI:
+	case LIGHT_SHAPE:
+		return area_emit(s, l, time, u1, u2, u3, u4, out);
+	}
+	return 0;
 }
 
 size_t light_table_bytes(uint32_t n)
@@ -128,10 +422,10 @@ int light_table_build(struct light_table *t, const struct scene *s, struct arena
 	 * recursion, no scratch; lights usually arrive in order anyway) */
 	uint32_t k = 0;
 	for (uint32_t i = 0; i < n; i++) {
-		const struct light *l = &s->lights[i];
-		if (l->kind == LIGHT_POINT)
+		uint32_t prim = light_prim(&s->lights[i]);
+		if (prim == PRIM_NONE)
 			continue;
-		t->prim[k] = l->kind == LIGHT_TRI ? l->index : (PRIM_SHAPE | l->index);
+		t->prim[k] = prim;
 		t->prim_light[k] = i;
 		k++;
 	}
@@ -188,206 +482,4 @@ uint32_t light_table_find(const struct light_table *t, uint32_t prim)
 			hi = mid;
 	}
 	return lo < t->nprim && t->prim[lo] == prim ? t->prim_light[lo] : UINT32_MAX;
-}
-
-v3 light_le(const struct scene *s, const struct light *l, v3 ny, v3 w)
-{
-	if (v3_dot(ny, w) > 0.0f || light_twosided(s, l))
-		return l->radiance;
-	return v3_splat(0.0f);
-}
-
-/* Uniform point on the unit disk (polar, area-preserving). */
-static void disk_point(float u1, float u2, float *x, float *y)
-{
-	float r = sqrtf(u1), phi = 2.0f * GL_PI * u2;
-	*x = r * cosf(phi);
-	*y = r * sinf(phi);
-}
-
-/* A point of l by area: position, outward/front normal, area. */
-static void area_point(const struct scene *s, const struct light *l, float time, float u1, float u2, v3 *p,
-		       v3 *n, float *err)
-{
-	if (l->kind == LIGHT_TRI) {
-		const uint32_t *t = s->tri + 3 * l->index;
-		v3 p0 = s->pos[t[0]], p1 = s->pos[t[1]], p2 = s->pos[t[2]];
-		float su = sqrtf(u1), b1 = 1.0f - su, b2 = u2 * su;
-		*p = v3_add(p0, v3_add(v3_scale(v3_sub(p1, p0), b1), v3_scale(v3_sub(p2, p0), b2)));
-		*n = v3_norm(v3_cross(v3_sub(p1, p0), v3_sub(p2, p0)));
-		*err = l->err;
-		return;
-	}
-	const struct shape *sh = &s->shapes[l->index];
-	v3 c = geom_shape_centre(sh, time);
-	*err = geom_err(geom_shape_scale(sh, c));
-	if (sh->kind == SHAPE_DISK) {
-		v3 tt, bb;
-		float x, y;
-		v3_basis(sh->n, &tt, &bb);
-		disk_point(u1, u2, &x, &y);
-		*p = v3_add(c, v3_add(v3_scale(tt, x * sh->r), v3_scale(bb, y * sh->r)));
-		*n = sh->n;
-		return;
-	}
-	float z = 1.0f - 2.0f * u1, sr = sqrtf(fmaxf(0.0f, 1.0f - z * z)), phi = 2.0f * GL_PI * u2;
-	*n = v3_make(sr * cosf(phi), sr * sinf(phi), z);
-	*p = v3_madd(c, *n, sh->r);
-}
-
-int light_sample(const struct scene *s, const struct light *l, v3 x, float time, float u1, float u2,
-		 struct light_sample *out)
-{
-	if (l->kind == LIGHT_POINT) {
-		v3 d = v3_sub(l->p, x);
-		float d2 = v3_dot(d, d);
-		if (!(d2 > 0.0f))
-			return 0;
-		out->dist = sqrtf(d2);
-		out->wi = v3_scale(d, 1.0f / out->dist);
-		out->p = l->p;
-		out->err = 0.0f;
-		out->n = v3_neg(out->wi);
-		out->L = v3_scale(l->intensity, 1.0f / d2);
-		out->pdf = 1.0f;
-		out->delta = 1;
-		return 1;
-	}
-	out->delta = 0;
-	if (l->kind == LIGHT_SHAPE && s->shapes[l->index].kind == SHAPE_SPHERE) {
-		const struct shape *sh = &s->shapes[l->index];
-		v3 c = geom_shape_centre(sh, time);
-		v3 dc = v3_sub(c, x);
-		float dc2 = v3_dot(dc, dc), r2 = sh->r * sh->r;
-		if (dc2 > r2 * 1.00001f) {
-			/* the cone towards the sphere: 1 - cos(theta_max) in a form that
-			 * keeps its digits for small, distant spheres */
-			float dist_c = sqrtf(dc2);
-			float sin2max = r2 / dc2, cosmax = sqrtf(fmaxf(0.0f, 1.0f - sin2max));
-			float one_m = sin2max / (1.0f + cosmax);
-			float omc = u1 * one_m;                 /* 1 - cos(theta) */
-			float ct = 1.0f - omc, st = sqrtf(fmaxf(0.0f, omc * (2.0f - omc)));
-			v3 ax = v3_scale(dc, 1.0f / dist_c), tt, bb;
-			v3_basis(ax, &tt, &bb);
-			float phi = 2.0f * GL_PI * u2;
-			v3 w = v3_norm(v3_add(v3_scale(ax, ct), v3_add(v3_scale(tt, st * cosf(phi)), v3_scale(bb, st * sinf(phi)))));
-			/* nearest intersection with the sphere along w, without
-			 * cancellation (Haines et al., Ray Tracing Gems ch. 7): the
-			 * discriminant r^2 - dc2 st^2 = dc2 (sin2max - st^2) with
-			 * sin2max = one_m (2 - one_m) and st^2 = omc (2 - omc), a
-			 * difference of squares taken apart, then the near root
-			 * (dc2 - r2) / (b + sqrt(disc)) rather than b - sqrt(disc),
-			 * and the point reprojected onto the sphere */
-			float b = dist_c * ct;
-			float disc = dc2 * (one_m - omc) * (2.0f - one_m - omc);
-			float t = (dc2 - r2) / (b + sqrtf(fmaxf(0.0f, disc)));
-			v3 q = v3_sub(v3_madd(x, w, t), c);
-			float ql = v3_len(q);
-			out->n = ql > 0.0f ? v3_scale(q, 1.0f / ql) : v3_neg(w);
-			out->p = v3_madd(c, out->n, sh->r);
-			out->err = geom_err(geom_shape_scale(sh, c));
-			out->wi = w;
-			out->dist = t;
-			out->L = l->radiance;
-			out->pdf = 1.0f / (2.0f * GL_PI * one_m);
-			return out->pdf > 0.0f && isfinite(out->pdf);
-		}
-	}
-	v3 p, n;
-	float err;
-	area_point(s, l, time, u1, u2, &p, &n, &err);
-	v3 d = v3_sub(p, x);
-	float d2 = v3_dot(d, d);
-	if (!(d2 > 0.0f))
-		return 0;
-	float dist = sqrtf(d2);
-	v3 w = v3_scale(d, 1.0f / dist);
-	float cl = -v3_dot(n, w);
-	if (cl <= 0.0f) {
-		if (!light_twosided(s, l))
-			return 0;
-		n = v3_neg(n);
-		cl = -cl;
-	}
-	if (cl < 1e-7f)
-		return 0;
-	out->wi = w;
-	out->dist = dist;
-	out->p = p;
-	out->n = n;
-	out->err = err;
-	out->L = l->radiance;
-	out->pdf = d2 / (light_area(s, l) * cl);
-	return 1;
-}
-
-float light_pdf(const struct scene *s, const struct light *l, v3 x, v3 y, v3 ny, float time)
-{
-	if (l->kind == LIGHT_POINT)
-		return 0.0f;
-	if (l->kind == LIGHT_SHAPE && s->shapes[l->index].kind == SHAPE_SPHERE) {
-		const struct shape *sh = &s->shapes[l->index];
-		v3 dc = v3_sub(geom_shape_centre(sh, time), x);
-		float dc2 = v3_dot(dc, dc), r2 = sh->r * sh->r;
-		if (dc2 > r2 * 1.00001f) {
-			float sin2max = r2 / dc2, cosmax = sqrtf(fmaxf(0.0f, 1.0f - sin2max));
-			return 1.0f / (2.0f * GL_PI * (sin2max / (1.0f + cosmax)));
-		}
-	}
-	v3 d = v3_sub(y, x);
-	float d2 = v3_dot(d, d);
-	float cl = fabsf(v3_dot(ny, d)) / sqrtf(d2);
-	if (cl < 1e-7f)
-		return 0.0f;
-	return d2 / (light_area(s, l) * cl);
-}
-
-int light_emit(const struct scene *s, const struct light *l, float time, float u1, float u2, float u3,
-	       float u4, struct light_emit *out)
-{
-	if (l->kind == LIGHT_POINT) {
-		float z = 1.0f - 2.0f * u3, sr = sqrtf(fmaxf(0.0f, 1.0f - z * z)), phi = 2.0f * GL_PI * u4;
-		out->p = l->p;
-		out->err = 0.0f;
-		out->d = v3_make(sr * cosf(phi), sr * sinf(phi), z);
-		out->n = out->d;
-		out->Le = l->intensity;
-		out->pdf_pos = 1.0f;
-		out->pdf_dir = 0.25f * GL_INV_PI;
-		out->delta = 1;
-		return 1;
-	}
-	v3 p, n;
-	float err;
-	area_point(s, l, time, u1, u2, &p, &n, &err);
-	float pside = 1.0f;
-	if (light_twosided(s, l)) {
-		/* either face with probability 1/2: u3 is reused for the direction */
-		pside = 0.5f;
-		if (u3 < 0.5f) {
-			n = v3_neg(n);
-			u3 = 2.0f * u3;
-		} else {
-			u3 = 2.0f * u3 - 1.0f;
-		}
-		if (u3 >= 1.0f)
-			u3 = 0x1.fffffep-1f;
-	}
-	/* cosine-weighted about n */
-	v3 tt, bb;
-	v3_basis(n, &tt, &bb);
-	float x, y;
-	disk_point(u3, u4, &x, &y);
-	float z = sqrtf(fmaxf(0.0f, 1.0f - x * x - y * y));
-	if (z <= 0.0f)
-		return 0;
-	out->p = p;
-	out->err = err;
-	out->n = n;
-	out->d = v3_norm(v3_add(v3_scale(n, z), v3_add(v3_scale(tt, x), v3_scale(bb, y))));
-	out->Le = l->radiance;
-	out->pdf_pos = 1.0f / light_area(s, l);
-	out->pdf_dir = pside * z * GL_INV_PI;
-	out->delta = 0;
-	return 1;
 }
