@@ -2,7 +2,14 @@
  *
  * All lobes but the dielectric live in the hemisphere of n; eval and pdf are
  * zero when wo or wi leaves it. Nothing here allocates or branches on
- * anything but the material and the directions. */
+ * anything but the material and the directions.
+ *
+ * The kinds (mat.h) meet this file in two places: mat_lobes, which says
+ * which lobes a kind has (everything after it works on lobe masks), and the
+ * dielectric's own sampler (sample_glass), which mat_sample_lobes and
+ * mat_sn_sample take for MAT_GLASS. A new kind is a case in mat_lobes, a
+ * sampler of its own if its lobes are not the ones here, and its case in
+ * mat_whitted_lobes (mat.h). */
 #include "mat.h"
 
 static const float lum_eps = 1e-8f;

@@ -215,6 +215,48 @@ static void selection(void)
 	double au = 2.0 / (9.0 * (nl - 1)), critu = (nl - 1) * pow(1.0 - au + 3.09 * sqrt(au), 3.0);
 	T_CHECK(chi < crit, "alias table: chi-square %.1f >= %.1f (%d lights)", chi, crit, k);
 	T_CHECK(chu < critu, "uniform pick: chi-square %.1f >= %.1f", chu, critu);
+
+	/* the lights one estimate visits: every one at pmf 1, or the pick's */
+	int range_bad = 0;
+	for (int mode = 0; mode < LSEL_COUNT; mode++) {
+		float u = rnd(), pmf, pick_pmf;
+		uint32_t k0, k1;
+		light_table_range(&tsc.lt, mode, u, &k0, &k1, &pmf);
+		if (light_select_visits_all(mode)) {
+			range_bad += k0 != 0 || k1 != (uint32_t)nl || pmf != 1.0f;
+		} else {
+			uint32_t i = light_table_pick(&tsc.lt, mode, u, &pick_pmf);
+			range_bad += k0 != i || k1 != i + 1 || pmf != pick_pmf || pmf != light_table_pmf(&tsc.lt, mode, i);
+		}
+	}
+	T_CHECK(range_bad == 0, "light_table_range: %d strategies disagree with their picks", range_bad);
+	/* one more emitter offered beside the lights (light tracing's
+	 * environment): 1/(n+1) uniformly, else its share of the power; with
+	 * the table's pmfs scaled by 1 - p the whole still sums to 1 */
+	double extra = 0.25 * total;
+	float pu = light_table_extra_pmf(&tsc.lt, LSEL_UNIFORM, extra);
+	float pp = light_table_extra_pmf(&tsc.lt, LSEL_POWER, extra);
+	T_NEAR(pu, 1.0 / (nl + 1), 1e-7, "extra emitter, uniform: 1/(n+1)");
+	T_NEAR(pp, 0.2, 1e-6, "extra emitter of a quarter of the power: 1/5 of the picks");
+	T_CHECK(light_table_extra_pmf(&tsc.lt, LSEL_ALL, extra) == pp, "extra emitter: LSEL_ALL picks one as LSEL_POWER");
+	double sum = pp;
+	for (int i = 0; i < nl; i++)
+		sum += (1.0 - pp) * light_table_pmf(&tsc.lt, LSEL_POWER, (uint32_t)i);
+	T_NEAR(sum, 1.0, 1e-5, "extra emitter and lights: probabilities sum to 1");
+}
+
+/* Every strategy's --light-select name reads back as it, and nothing else
+ * is a strategy. */
+static void select_names(void)
+{
+	int bad = 0;
+	for (int mode = 0; mode < LSEL_COUNT; mode++)
+		bad += light_select_from_name(light_select_name(mode)) != mode;
+	T_CHECK(bad == 0, "light_select names: %d do not read back", bad);
+	T_CHECK(light_select_from_name("") == -1 && light_select_from_name("Power") == -1 &&
+			light_select_from_name("?") == -1 && strcmp(light_select_name(LSEL_COUNT), "?") == 0 &&
+			strcmp(light_select_name(-1), "?") == 0,
+		"light_select names: unknown names and strategies refused");
 }
 
 int main(void)
@@ -222,5 +264,6 @@ int main(void)
 	smp_init(&rng, SMP_RANDOM, 99, 1);
 	sampling();
 	selection();
+	select_names();
 	return t_done();
 }
