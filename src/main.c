@@ -293,12 +293,8 @@ static int take_sampler(struct cli *c, const char *const *val)
 
 static int take_light_select(struct cli *c, const char *const *val)
 {
-	const char *v = val[0];
-	int *ls = &opts(c)->light_select;
-	if (!strcmp(v, "all")) *ls = LSEL_ALL;
-	else if (!strcmp(v, "uniform")) *ls = LSEL_UNIFORM;
-	else if (!strcmp(v, "power")) *ls = LSEL_POWER;
-	else return cli_bad(c, "--light-select wants all, uniform or power, got", v);
+	if ((opts(c)->light_select = light_select_from_name(val[0])) < 0)
+		return cli_bad(c, "--light-select wants all, uniform or power, got", val[0]);
 	return 0;
 }
 
@@ -530,13 +526,11 @@ static int ui_stop(void *p)
 static void part_meta(struct merge_meta *m, const struct options *o, const struct scene *s,
 		      const struct render_opts *ro, int sampler, int spp_done)
 {
-	static const char *const lsel_names[LSEL_COUNT] = { [LSEL_ALL] = "all", [LSEL_UNIFORM] = "uniform",
-							     [LSEL_POWER] = "power" };
 	*m = (struct merge_meta){ 0 };
 	m->scene = s->hash;
 	m->method = itg_method_name(ro->method);
 	m->sampler = smp_kind_name(sampler);
-	m->light_select = o->light_select >= 0 && o->light_select < LSEL_COUNT ? lsel_names[o->light_select] : "?";
+	m->light_select = light_select_name(o->light_select);
 	m->filter = filter_name(ro->filter);
 	m->spp = spp_done;
 	/* a grid sampler lays its grid for the count asked, which --time may not reach */
