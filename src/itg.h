@@ -1,14 +1,19 @@
 /* itg.h - integrators: how radiance arriving along a camera ray is estimated.
  *
- * Every camera-ray integrator has the same shape:
+ * The route of a ray runs one way: the render loop (render.c) makes a batch
+ * of camera rays, traces them as one stream and hands rays and hits to the
+ * method's batch entry, which shades them and traces what follows (bounce
+ * and shadow rays) itself:
  *
- *   v3 L = itg_whitted(&ctx, &ray);
+ *   itg_radiance_batch[method](ctx, rays, hits, n, L);   // L[i] for sample i
  *
- * ctx carries the scene, the accelerator, the sampler and the coordinates of
- * this sample (pixel, index) and the next free sample dimension, which the
- * integrator advances as it draws numbers (ctx->dim++). Light tracing runs
- * the other way (particles from the lights splat onto the film) and has its
- * own entry point. The render loop (render.c) picks one by method. */
+ * ctx[i] carries the scene, the accelerator, the sampler, the coordinates of
+ * sample i (pixel, index), the next free sample dimension, which the
+ * integrator advances as it draws numbers (ctx->dim++), and the thread's
+ * workspace. Light tracing runs the other way (particles from the lights
+ * splat onto the film) and has its own batch entry, itg_particle_batch. The
+ * one-sample forms (itg_whitted(&ctx, &ray), ...) trace their camera ray
+ * themselves: the tests' and references' way in. */
 #ifndef GLINT_ITG_H
 #define GLINT_ITG_H
 
@@ -45,20 +50,24 @@ struct itg_ctx {
 	uint32_t dim;              /* next free sample dimension */
 	uint64_t rays;             /* rays traced so far (itg_intersect/itg_occluded count them) */
 	uint64_t dropped;          /* light tracing: splats dropped as NaN, infinite or too large */
-	const struct hit *primary; /* the first itg_intersect's answer, already traced by the render
-				    * loop as part of a stream, or NULL */
 };
 
 /* The integrators' ray queries: the accelerator's, counted for Mrays/s. */
 static inline int itg_intersect(struct itg_ctx *c, const struct ray *r, struct hit *h)
 {
 	c->rays++;
-	if (c->primary) {
-		*h = *c->primary;
-		c->primary = NULL;
-		return h->prim != PRIM_NONE;
-	}
 	return accel_intersect(c->accel, r, h);
+}
+
+/* The hit of r: `given` when the caller traced r already (a camera ray, in
+ * the render batch's stream), else the accelerator's; counted either way. */
+static inline int itg_hit(struct itg_ctx *c, const struct ray *r, const struct hit *given, struct hit *h)
+{
+	if (!given)
+		return itg_intersect(c, r, h);
+	c->rays++;
+	*h = *given;
+	return h->prim != PRIM_NONE;
 }
 
 static inline int itg_occluded(struct itg_ctx *c, const struct ray *r)
@@ -79,6 +88,7 @@ static inline void itg_next_n(struct itg_ctx *c, uint32_t n, float *u)
 	c->dim += n;
 }
 
+/* One sample's radiance along camera ray r, traced here: the tests' way in. */
 v3 itg_whitted(struct itg_ctx *c, const struct ray *r);
 v3 itg_distrib(struct itg_ctx *c, const struct ray *r);
 v3 itg_path(struct itg_ctx *c, const struct ray *r);
@@ -88,16 +98,13 @@ v3 itg_path_nee(struct itg_ctx *c, const struct ray *r);
  * contributions onto f (atomically; see film.h). */
 void itg_light_particle(struct itg_ctx *c, struct film *f);
 
-/* The camera-ray integrator of each method (NULL for ITG_LIGHT, which
- * traces particles instead), indexed by enum itg_method. */
-typedef v3 (*itg_radiance_fn)(struct itg_ctx *c, const struct ray *r);
-extern const itg_radiance_fn itg_radiance[ITG_COUNT];
-
-/* The same for n <= ITG_BATCH samples at once, where a method has it (path
- * tracing): sample i has context c[i] (pixel, index, dim at the integrator's
+/* The batch entries, the render loop's way in: n <= ITG_BATCH samples at
+ * once; sample i has context c[i] (pixel, index, dim at the integrator's
  * first dimension), camera ray r[i] and its hit h[i] (already traced; or h
- * NULL); its radiance goes to L[i], the per-sample function's to the bit.
- * The batch traces its bounce and shadow rays as streams (accel.h). */
+ * NULL to trace them here); its radiance goes to L[i], the same bits as
+ * the one-sample form's. The path tracers trace their bounce and shadow
+ * rays as streams (accel.h); Whitted and distribution ray tracing go on
+ * sample by sample. */
 #ifndef ITG_BATCH
 #define ITG_BATCH 1024   /* samples shaded together (a stream of rays to the accelerator) */
 #endif
@@ -109,18 +116,25 @@ extern const itg_radiance_fn itg_radiance[ITG_COUNT];
 #ifndef ITG_STACK
 #define ITG_STACK 1024
 #endif
+_Static_assert(ITG_STACK >= 1, "the camera ray's hit is on the stack");
 size_t itg_whitted_thread_bytes(void);
 size_t itg_distrib_thread_bytes(void);
 size_t itg_path_thread_bytes(void);
 typedef void (*itg_batch_fn)(struct itg_ctx *c, const struct ray *r, const struct hit *h, int n, v3 *L);
+void itg_whitted_batch(struct itg_ctx *c, const struct ray *r, const struct hit *h, int n, v3 *L);
+void itg_distrib_batch(struct itg_ctx *c, const struct ray *r, const struct hit *h, int n, v3 *L);
 void itg_path_batch(struct itg_ctx *c, const struct ray *r, const struct hit *h, int n, v3 *L);
 void itg_path_bsdf_batch(struct itg_ctx *c, const struct ray *r, const struct hit *h, int n, v3 *L);
 void itg_path_nee_batch(struct itg_ctx *c, const struct ray *r, const struct hit *h, int n, v3 *L);
+/* Indexed by enum itg_method; NULL for ITG_LIGHT, which traces particles. */
 extern const itg_batch_fn itg_radiance_batch[ITG_COUNT];
 /* The batch state and stacks each thread keeps (static, thread-local). */
 size_t itg_thread_bytes(void);
-typedef void (*itg_particle_fn)(struct itg_ctx *c, struct film *f);
-extern const itg_particle_fn itg_particle;   /* ITG_LIGHT's entry point */
+/* Light tracing's batch entry: n particles, particle i numbered by c[i]
+ * (pixel, index; dim 0), splatted onto f. */
+typedef void (*itg_particle_batch_fn)(struct itg_ctx *c, int n, struct film *f);
+void itg_light_batch(struct itg_ctx *c, int n, struct film *f);
+extern const itg_particle_batch_fn itg_particle_batch;   /* ITG_LIGHT's entry point */
 
 /* --method auto: the least transport the scene calls for. Whitted's model
  * is whole for point lights, mirrors, glass and diffuse surfaces lit

@@ -56,14 +56,15 @@ static v3 direct(struct itg_ctx *c, const struct surf *sf, const struct material
 	return L;
 }
 
-/* Shades the hit of ray r at bounce `depth`: returns the radiance it adds
- * itself in *a and, when a ray goes on, 1 with that ray in *next and its
- * weight in *w. */
-static int ds_shade(struct itg_ctx *c, const struct ray *r, int depth, v3 *a, v3 *w, struct ray *next)
+/* Shades the hit of ray r at bounce `depth` (`given` when it was traced
+ * already, else NULL): returns the radiance it adds itself in *a and, when a
+ * ray goes on, 1 with that ray in *next and its weight in *w. */
+static int ds_shade(struct itg_ctx *c, const struct ray *r, const struct hit *given, int depth, v3 *a, v3 *w,
+		    struct ray *next)
 {
 	const struct scene *s = c->scene;
 	struct hit h;
-	if (!itg_intersect(c, r, &h)) {
+	if (!itg_hit(c, r, given, &h)) {
 		*a = s->env;
 		return 0;
 	}
@@ -108,7 +109,8 @@ static _Thread_local struct ds_frame ds_stack[ITG_STACK];   /* 24 KiB per thread
 
 size_t itg_distrib_thread_bytes(void) { return sizeof ds_stack; }
 
-v3 itg_distrib(struct itg_ctx *c, const struct ray *r)
+/* The radiance along camera ray r, whose hit is h0 (or NULL: traced here). */
+static v3 ds_radiance(struct itg_ctx *c, const struct ray *r, const struct hit *h0)
 {
 	struct ds_frame *st = ds_stack;
 	struct ray buf[2];        /* the next ray is written into the one not in flight */
@@ -123,7 +125,7 @@ v3 itg_distrib(struct itg_ctx *c, const struct ray *r)
 			L = v3_splat(0.0f);
 			for (int depth = n;; depth++) {
 				next = &buf[depth & 1];
-				int on = ds_shade(c, ray, depth, &a, &w, next);
+				int on = ds_shade(c, ray, NULL, depth, &a, &w, next);
 				L = v3_add(L, v3_mul(beta, a));
 				if (!on)
 					break;
@@ -134,7 +136,8 @@ v3 itg_distrib(struct itg_ctx *c, const struct ray *r)
 			}
 			break;
 		}
-		if (!ds_shade(c, ray, n, &st[n].a, &st[n].w, next)) {
+		/* only the camera ray is at bounce 0 */
+		if (!ds_shade(c, ray, n == 0 ? h0 : NULL, n, &st[n].a, &st[n].w, next)) {
 			L = st[n].a;   /* the chain ends at bounce n */
 			break;
 		}
@@ -145,4 +148,12 @@ v3 itg_distrib(struct itg_ctx *c, const struct ray *r)
 	while (n-- > 0)
 		L = v3_add(st[n].a, v3_mul(st[n].w, L));
 	return L;
+}
+
+v3 itg_distrib(struct itg_ctx *c, const struct ray *r) { return ds_radiance(c, r, NULL); }
+
+void itg_distrib_batch(struct itg_ctx *c, const struct ray *r, const struct hit *h, int n, v3 *L)
+{
+	for (int i = 0; i < n; i++)
+		L[i] = ds_radiance(&c[i], &r[i], h ? &h[i] : NULL);
 }

@@ -282,3 +282,9 @@ void itg_light_particle(struct itg_ctx *c, struct film *f)
 		ray = ray_spawn(&sf, bs.wi, time);
 	}
 }
+
+void itg_light_batch(struct itg_ctx *c, int n, struct film *f)
+{
+	for (int i = 0; i < n; i++)
+		itg_light_particle(&c[i], f);
+}

@@ -31,21 +31,15 @@ const char *itg_method_name(int method)
 	return method >= 0 && method < ITG_COUNT ? method_names[method] : "?";
 }
 
-const itg_radiance_fn itg_radiance[ITG_COUNT] = {
-	[ITG_WHITTED] = itg_whitted,
-	[ITG_DISTRIB] = itg_distrib,
-	[ITG_PATH] = itg_path,
-	[ITG_PATH_BSDF] = itg_path_bsdf,
-	[ITG_PATH_NEE] = itg_path_nee,
-};
-
 const itg_batch_fn itg_radiance_batch[ITG_COUNT] = {
+	[ITG_WHITTED] = itg_whitted_batch,
+	[ITG_DISTRIB] = itg_distrib_batch,
 	[ITG_PATH] = itg_path_batch,
 	[ITG_PATH_BSDF] = itg_path_bsdf_batch,
 	[ITG_PATH_NEE] = itg_path_nee_batch,
 };
 
-const itg_particle_fn itg_particle = itg_light_particle;
+const itg_particle_batch_fn itg_particle_batch = itg_light_batch;
 
 size_t itg_thread_bytes(void)
 {

@@ -260,8 +260,7 @@ void itg_path_nee_batch(struct itg_ctx *c, const struct ray *r, const struct hit
 static v3 trace_one(struct itg_ctx *c, const struct ray *r, int find)
 {
 	v3 L;
-	trace(c, r, c->primary, 1, &L, find);
-	c->primary = NULL;
+	trace(c, r, NULL, 1, &L, find);
 	return L;
 }
 

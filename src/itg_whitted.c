@@ -70,16 +70,18 @@ struct wt_hit {
 	struct ray rt;    /* WT_GLASS_BOTH: the refracted ray */
 };
 
-/* Shades the hit of ray r at bounce `depth`: h->L and what to trace next,
- * the reflected ray in *rr (not r). */
-static void wt_shade(struct itg_ctx *c, const struct ray *r, int depth, struct wt_hit *h, struct ray *rr)
+/* Shades the hit of ray r at bounce `depth` (`given` when it was traced
+ * already, else NULL): h->L and what to trace next, the reflected ray in
+ * *rr (not r). */
+static void wt_shade(struct itg_ctx *c, const struct ray *r, const struct hit *given, int depth, struct wt_hit *h,
+		     struct ray *rr)
 {
 	const struct scene *s = c->scene;
 	struct hit hit;
 	h->kids = WT_NONE;
 	h->mat = 0;
 	h->F = 0.0f;
-	if (!itg_intersect(c, r, &hit)) {
+	if (!itg_hit(c, r, given, &hit)) {
 		h->L = s->env;
 		return;
 	}
@@ -132,7 +134,7 @@ static v3 wt_chain(struct itg_ctx *c, struct ray r, int depth)
 	for (;; depth++) {
 		struct wt_hit h;
 		struct ray rr;
-		wt_shade(c, &r, depth, &h, &rr);
+		wt_shade(c, &r, NULL, depth, &h, &rr);
 		L = v3_add(L, v3_mul(beta, h.L));
 		if (h.kids == WT_NONE)
 			return L;
@@ -176,7 +178,8 @@ static _Thread_local struct wt_frame wt_stack[ITG_STACK];   /* 56 KiB per thread
 
 size_t itg_whitted_thread_bytes(void) { return sizeof wt_stack; }
 
-v3 itg_whitted(struct itg_ctx *c, const struct ray *r)
+/* The radiance along camera ray r, whose hit is h0 (or NULL: traced here). */
+static v3 wt_radiance(struct itg_ctx *c, const struct ray *r, const struct hit *h0)
 {
 	struct wt_frame *st = wt_stack;
 	const struct material *mats = c->scene->mats;
@@ -191,7 +194,8 @@ v3 itg_whitted(struct itg_ctx *c, const struct ray *r)
 			T = wt_chain(c, *ray, n);
 		} else {
 			struct wt_hit h;
-			wt_shade(c, ray, n, &h, &buf[n & 1]);
+			/* only the camera ray is at bounce 0 */
+			wt_shade(c, ray, n == 0 ? h0 : NULL, n, &h, &buf[n & 1]);
 			if (h.kids != WT_NONE) {
 				struct wt_frame *f = &st[n];
 				f->L = h.L;
@@ -228,4 +232,12 @@ v3 itg_whitted(struct itg_ctx *c, const struct ray *r)
 			n--;
 		}
 	}
+}
+
+v3 itg_whitted(struct itg_ctx *c, const struct ray *r) { return wt_radiance(c, r, NULL); }
+
+void itg_whitted_batch(struct itg_ctx *c, const struct ray *r, const struct hit *h, int n, v3 *L)
+{
+	for (int i = 0; i < n; i++)
+		L[i] = wt_radiance(&c[i], &r[i], h ? &h[i] : NULL);
 }

@@ -33,8 +33,7 @@ struct job {
 	struct film *f;
 	int tiles_x, ntiles;
 	int s0, s1;              /* this pass's sample range [s0, s1) */
-	itg_radiance_fn li;      /* the camera-ray integrator */
-	itg_batch_fn li_batch;   /* its batch form, or NULL */
+	itg_batch_fn li;         /* the camera-ray integrator's batch entry (NULL: light tracing) */
 	atomic_int next;         /* next tile to take */
 	atomic_int stop;
 	atomic_int tiles_done;
@@ -70,10 +69,11 @@ static struct ray camera_ray(struct itg_ctx *c, int filter, int x, int y, int le
 /* A tile's samples in batches: the camera rays of up to ITG_BATCH (pixel,
  * sample) pairs, taken in (row, pixel, sample) order, go to the
  * accelerator as one stream (coherent, so it traces them as packets); the
- * samples are then shaded from their precomputed first hits, together where
- * the method has a batch form (its bounce and shadow rays then go as
- * streams too), else one by one, and added to the film in the same order.
- * The batch lives per thread (static), off the stack. */
+ * rays and their hits then go to the method's batch entry, which shades
+ * them (the path tracers trace their bounce and shadow rays as streams
+ * too), and the radiance is added to the film in the same order. Light
+ * tracing numbers its particles in the same batch of contexts. The batch
+ * lives per thread (static), off the stack. */
 struct tile_batch {
 	struct ray ray[ITG_BATCH];
 	struct hit hit[ITG_BATCH];
@@ -85,15 +85,7 @@ struct tile_batch {
 static void shade_batch(struct job *j, struct tile_batch *tb, int k, uint64_t *rays, uint64_t *dropped)
 {
 	accel_intersect_stream(j->ctx->accel, tb->ray, tb->hit, k);
-	if (j->li_batch) {
-		j->li_batch(tb->ctx, tb->ray, tb->hit, k, tb->L);
-	} else {
-		for (int b = 0; b < k; b++) {
-			tb->ctx[b].primary = &tb->hit[b];
-			tb->L[b] = j->li(&tb->ctx[b], &tb->ray[b]);
-			tb->ctx[b].primary = NULL;
-		}
-	}
+	j->li(tb->ctx, tb->ray, tb->hit, k, tb->L);
 	for (int b = 0; b < k; b++) {
 		v3 L = tb->L[b];
 		/* a NaN or infinite sample would poison the pixel for good */
@@ -111,9 +103,10 @@ size_t render_thread_bytes(void)
 	return sizeof(struct tile_batch) + itg_thread_bytes() + accel_thread_bytes();
 }
 
+static _Thread_local struct tile_batch tb;
+
 static uint64_t render_tile(struct job *j, int x0, int y0, int x1, int y1, uint64_t *rays, uint64_t *dropped)
 {
-	static _Thread_local struct tile_batch tb;
 	const struct itg_ctx *tc = j->ctx;
 	struct film *f = j->f;
 	int lens = tc->scene->cam.aperture > 0.0f, motion = tc->scene->cam.shutter > 0.0f;
@@ -150,23 +143,40 @@ static uint64_t render_tile(struct job *j, int x0, int y0, int x1, int y1, uint6
 
 /* Light tracing: the tile's pixels number the particles, so the particle set
  * (and the splat sum, which is integer) is the same for any schedule. */
+static void light_batch(struct job *j, struct tile_batch *tb, int k, uint64_t *rays, uint64_t *dropped)
+{
+	itg_particle_batch(tb->ctx, k, j->f);
+	for (int b = 0; b < k; b++) {
+		*rays += tb->ctx[b].rays;
+		*dropped += tb->ctx[b].dropped;
+	}
+}
+
 static uint64_t light_tile(struct job *j, int x0, int y0, int x1, int y1, uint64_t *rays, uint64_t *dropped)
 {
-	struct itg_ctx c = *j->ctx;
 	uint64_t n = 0;
-	c.rays = c.dropped = 0;
+	int k = 0;
 	for (int y = y0; y < y1; y++)
 		for (int x = x0; x < x1; x++) {
-			c.pixel = (uint32_t)((size_t)y * (size_t)j->f->width + (size_t)x);
+			uint32_t pixel = (uint32_t)((size_t)y * (size_t)j->f->width + (size_t)x);
 			for (int s = j->s0; s < j->s1; s++) {
-				c.index = (uint32_t)s;
-				c.dim = 0;
-				itg_particle(&c, j->f);
-				n++;
+				struct itg_ctx *c = &tb.ctx[k];
+				*c = *j->ctx;
+				c->rays = c->dropped = 0;
+				c->pixel = pixel;
+				c->index = (uint32_t)s;
+				c->dim = 0;
+				if (++k == ITG_BATCH) {
+					light_batch(j, &tb, k, rays, dropped);
+					n += (uint64_t)k;
+					k = 0;
+				}
 			}
 		}
-	*rays += c.rays;
-	*dropped += c.dropped;
+	if (k) {
+		light_batch(j, &tb, k, rays, dropped);
+		n += (uint64_t)k;
+	}
 	return n;
 }
 
@@ -220,9 +230,8 @@ int render_run(const struct itg_ctx *ctx, const struct render_opts *o, struct fi
 		oo.time_budget = start + o->time_budget;   /* absolute deadline for the workers */
 	*st = (struct render_stats){ 0 };
 	struct job j;
-	j.li = o->method >= 0 && o->method < ITG_COUNT ? itg_radiance[o->method] : NULL;
-	j.li_batch = o->method >= 0 && o->method < ITG_COUNT ? itg_radiance_batch[o->method] : NULL;
-	if (o->method == ITG_LIGHT ? !itg_particle : !j.li)
+	j.li = o->method >= 0 && o->method < ITG_COUNT ? itg_radiance_batch[o->method] : NULL;
+	if (o->method == ITG_LIGHT ? !itg_particle_batch : !j.li)
 		return rt_fail(e, "method '%s' is not built into this glint", itg_method_name(o->method));
 	j.ctx = ctx;
 	j.o = &oo;
