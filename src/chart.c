@@ -182,6 +182,7 @@ static int chart_render(struct chart_run *r, int m, uint32_t seed, int spp, doub
 	ro.threads = r->threads;
 	ro.time_budget = seconds;
 	ro.should_stop = chart_stop;
+	ro.ws = su->ws, ro.ws_bytes = su->ws_bytes;
 	if (render_run(&ctx, &ro, &film, su->image, st, e))
 		return -1;
 	if (st->stopped == 1)
@@ -416,6 +417,8 @@ static int chart_scene_run(const char *path, const char *dir, const struct chart
 	struct setup_opts so = SETUP_OPTS_DEFAULT;
 	so.scene = path;
 	so.splat = 1;   /* light tracing is among the methods */
+	so.threads = threads;
+	so.any_method = 1;   /* so are all the others: workspaces for the largest */
 	/* a first count for the image size, which then sets the chart's size */
 	if (setup_plan(&su, &so, e))
 		return -1;

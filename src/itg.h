@@ -10,7 +10,7 @@
  * ctx[i] carries the scene, the accelerator, the sampler, the coordinates of
  * sample i (pixel, index), the next free sample dimension, which the
  * integrator advances as it draws numbers (ctx->dim++), and the thread's
- * workspace. Light tracing runs the other way (particles from the lights
+ * workspace (iws). Light tracing runs the other way (particles from the lights
  * splat onto the film) and has its own batch entry, itg_particle_batch. The
  * one-sample forms (itg_whitted(&ctx, &ray), ...) trace their camera ray
  * themselves: the tests' and references' way in. */
@@ -50,6 +50,10 @@ struct itg_ctx {
 	uint32_t dim;              /* next free sample dimension */
 	uint64_t rays;             /* rays traced so far (itg_intersect/itg_occluded count them) */
 	uint64_t dropped;          /* light tracing: splats dropped as NaN, infinite or too large */
+	void *iws;                 /* the thread's integrator workspace: the method's explicit stack
+				    * or wavefront, itg_ws_bytes(method) bytes, 64-byte aligned (the
+				    * render loop's from the arena: render_ws); shared by the
+				    * contexts of one thread, used by one sample or batch at a time */
 };
 
 /* The integrators' ray queries: the accelerator's, counted for Mrays/s. */
@@ -108,8 +112,8 @@ void itg_light_particle(struct itg_ctx *c, struct film *f);
 #ifndef ITG_BATCH
 #define ITG_BATCH 1024   /* samples shaded together (a stream of rays to the accelerator) */
 #endif
-/* Hits per thread whose pending work Whitted and distribution ray tracing
- * keep on their explicit stacks (static, per thread: itg_thread_bytes).
+/* Hits whose pending work Whitted and distribution ray tracing keep on
+ * their explicit stacks (in the thread's workspace: itg_ws_bytes).
  * Up to this many bounces they give the bits of the recursive form; deeper,
  * they follow one chain and no longer split (itg_whitted.c). 1024 is the
  * most --depth took before the two limits became one. */
@@ -117,9 +121,6 @@ void itg_light_particle(struct itg_ctx *c, struct film *f);
 #define ITG_STACK 1024
 #endif
 _Static_assert(ITG_STACK >= 1, "the camera ray's hit is on the stack");
-size_t itg_whitted_thread_bytes(void);
-size_t itg_distrib_thread_bytes(void);
-size_t itg_path_thread_bytes(void);
 typedef void (*itg_batch_fn)(struct itg_ctx *c, const struct ray *r, const struct hit *h, int n, v3 *L);
 void itg_whitted_batch(struct itg_ctx *c, const struct ray *r, const struct hit *h, int n, v3 *L);
 void itg_distrib_batch(struct itg_ctx *c, const struct ray *r, const struct hit *h, int n, v3 *L);
@@ -128,8 +129,15 @@ void itg_path_bsdf_batch(struct itg_ctx *c, const struct ray *r, const struct hi
 void itg_path_nee_batch(struct itg_ctx *c, const struct ray *r, const struct hit *h, int n, v3 *L);
 /* Indexed by enum itg_method; NULL for ITG_LIGHT, which traces particles. */
 extern const itg_batch_fn itg_radiance_batch[ITG_COUNT];
-/* The batch state and stacks each thread keeps (static, thread-local). */
-size_t itg_thread_bytes(void);
+/* Bytes of the workspace (ctx->iws) the integrator of `method` needs per
+ * thread: Whitted's and distribution ray tracing's explicit stacks, the
+ * path tracers' wavefront, nothing for light tracing. A method outside
+ * [0, ITG_COUNT) (ITG_AUTO: not decided yet) gets the largest of all. */
+size_t itg_ws_bytes(int method);
+/* Each integrator's part of it. */
+size_t itg_whitted_ws_bytes(void);
+size_t itg_distrib_ws_bytes(void);
+size_t itg_path_ws_bytes(void);
 /* Light tracing's batch entry: n particles, particle i numbered by c[i]
  * (pixel, index; dim 0), splatted onto f. */
 typedef void (*itg_particle_batch_fn)(struct itg_ctx *c, int n, struct film *f);

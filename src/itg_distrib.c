@@ -18,8 +18,8 @@
  *
  * No material has both a glossy and a delta lobe (mat_lobes), so a hit sends
  * at most one ray on and the recursion is a chain, L_k = a_k + w_k L_(k+1).
- * It runs on an explicit stack of ITG_STACK frames (a_k, w_k) per thread
- * (static, counted by itg_thread_bytes) and is added back from the deepest
+ * It runs on an explicit stack of ITG_STACK frames (a_k, w_k) in the
+ * thread's workspace (c->iws, itg_ws_bytes) and is added back from the deepest
  * hit up, as the recursive form did, so the image is the same to the bit;
  * the samples are drawn in the same order. Past the stack (more than
  * ITG_STACK bounces), the rest of the chain is summed with its throughput,
@@ -105,14 +105,13 @@ struct ds_frame {
 };
 _Static_assert(sizeof(struct ds_frame) == 24, "a distribution frame is 24 bytes");
 
-static _Thread_local struct ds_frame ds_stack[ITG_STACK];   /* 24 KiB per thread, off the C stack */
-
-size_t itg_distrib_thread_bytes(void) { return sizeof ds_stack; }
+/* The stack is the thread's workspace (c->iws): 24 KiB, off the C stack. */
+size_t itg_distrib_ws_bytes(void) { return ITG_STACK * sizeof(struct ds_frame); }
 
 /* The radiance along camera ray r, whose hit is h0 (or NULL: traced here). */
 static v3 ds_radiance(struct itg_ctx *c, const struct ray *r, const struct hit *h0)
 {
-	struct ds_frame *st = ds_stack;
+	struct ds_frame *st = c->iws;
 	struct ray buf[2];        /* the next ray is written into the one not in flight */
 	const struct ray *ray = r;
 	int n = 0;   /* frames in use: the ray in flight is at bounce n */

@@ -41,7 +41,23 @@ const itg_batch_fn itg_radiance_batch[ITG_COUNT] = {
 
 const itg_particle_batch_fn itg_particle_batch = itg_light_batch;
 
-size_t itg_thread_bytes(void)
+size_t itg_ws_bytes(int method)
 {
-	return itg_path_thread_bytes() + itg_whitted_thread_bytes() + itg_distrib_thread_bytes();
+	switch (method) {
+	case ITG_WHITTED:
+		return itg_whitted_ws_bytes();
+	case ITG_DISTRIB:
+		return itg_distrib_ws_bytes();
+	case ITG_PATH:
+	case ITG_PATH_BSDF:
+	case ITG_PATH_NEE:
+		return itg_path_ws_bytes();
+	case ITG_LIGHT:
+		return 0;
+	}
+	size_t most = 0;
+	for (int m = 0; m < ITG_COUNT; m++)
+		if (itg_ws_bytes(m) > most)
+			most = itg_ws_bytes(m);
+	return most;
 }

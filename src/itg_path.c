@@ -188,7 +188,9 @@ static void vertex(struct itg_ctx *c, struct path *p, int i, const struct hit *h
  * the accelerator's stream kernels (accel.h) take them together. Every
  * path does what a path traced alone does, in the same order (emission,
  * then the NEE sum, then the BSDF sample), so the result is the same to the
- * bit. h0: the camera rays' hits, or NULL to trace them here. */
+ * bit. h0: the camera rays' hits, or NULL to trace them here. The
+ * wavefront is the thread's workspace (c[0].iws, itg_ws_bytes): 219 KiB
+ * with ITG_BATCH 1024, off the stack. */
 struct wavefront {
 	struct path p[ITG_BATCH];
 	struct ray rb[ITG_BATCH];
@@ -197,16 +199,16 @@ struct wavefront {
 	struct shadow_queue q;
 };
 
-size_t itg_path_thread_bytes(void) { return sizeof(struct wavefront); }
+size_t itg_path_ws_bytes(void) { return sizeof(struct wavefront); }
 
 static void trace(struct itg_ctx *c, const struct ray *r0, const struct hit *h0, int n, v3 *out, int find)
 {
-	static _Thread_local struct wavefront wf;   /* 219 KiB per thread (ITG_BATCH 1024), off the stack */
-	struct path *p = wf.p;
-	struct ray *rb = wf.rb;
-	struct hit *hb = wf.hb;
-	int *live = wf.live;
-	struct shadow_queue *qp = &wf.q;
+	struct wavefront *wf = c[0].iws;
+	struct path *p = wf->p;
+	struct ray *rb = wf->rb;
+	struct hit *hb = wf->hb;
+	int *live = wf->live;
+	struct shadow_queue *qp = &wf->q;
 	for (int i = 0; i < n; i++) {
 		p[i] = (struct path){ .ray = r0[i], .L = v3_splat(0.0f), .beta = v3_splat(1.0f), .x_prev = r0[i].o,
 				      .specular = 1, .alive = 1 };

@@ -16,7 +16,7 @@
  * Whitted's model is recursive: a hit's radiance is its own plus its
  * children's, and glass has two children, so a camera ray grows a tree of
  * up to 2^depth rays. Here the recursion runs on an explicit stack of
- * ITG_STACK frames per thread (static, counted by itg_thread_bytes), one per
+ * ITG_STACK frames in the thread's workspace (c->iws, itg_ws_bytes), one per
  * hit whose children are still being traced, taken depth first and combined
  * in the order the recursive form adds them, so the result is the same to
  * the bit. A hit deeper than the stack holds (depth >= ITG_STACK, which only
@@ -174,14 +174,13 @@ struct wt_frame {
 };
 _Static_assert(sizeof(struct wt_frame) == 56, "a Whitted frame is 56 bytes");
 
-static _Thread_local struct wt_frame wt_stack[ITG_STACK];   /* 56 KiB per thread, off the C stack */
-
-size_t itg_whitted_thread_bytes(void) { return sizeof wt_stack; }
+/* The stack is the thread's workspace (c->iws): 56 KiB, off the C stack. */
+size_t itg_whitted_ws_bytes(void) { return ITG_STACK * sizeof(struct wt_frame); }
 
 /* The radiance along camera ray r, whose hit is h0 (or NULL: traced here). */
 static v3 wt_radiance(struct itg_ctx *c, const struct ray *r, const struct hit *h0)
 {
-	struct wt_frame *st = wt_stack;
+	struct wt_frame *st = c->iws;
 	const struct material *mats = c->scene->mats;
 	/* the ray in flight at bounce n is r, a frame's rt or buf[(n - 1) & 1];
 	 * its reflected child goes to buf[n & 1] */

@@ -484,14 +484,16 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	so.method = o.method;
 	so.layout = o.layout, so.quality = o.quality;
 	so.mem = o.mem;
+	so.threads = o.threads;
 	if (setup_plan(&su, &so, e))
 		return -1;
 	const struct setup_plan *pl = &su.plan;
 	if (o.stats)
 		plat_eprintf("memory plan: scene %.2f MiB, bvh %.2f MiB, then %.2f MiB of build scratch reused "
-			     "by lights %.2f MiB, film %.2f MiB, image %.2f MiB: %.2f MiB; budget %.2f MiB\n",
+			     "by lights %.2f MiB, film %.2f MiB, image %.2f MiB, thread workspaces %.2f MiB: "
+			     "%.2f MiB; budget %.2f MiB\n",
 			     mib(pl->scene), mib(pl->accel), mib(pl->scratch), mib(pl->lights),
-			     mib(pl->film), mib(pl->image), mib(pl->total), mib(su.budget));
+			     mib(pl->film), mib(pl->image), mib(pl->ws), mib(pl->total), mib(su.budget));
 	struct scene *sp = &su.s;
 	struct plat_fb fb;
 	static struct ui ui;
@@ -540,6 +542,7 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	ro.time_budget = o.time_budget;
 	ro.adaptive = o.adaptive;
 	ro.filter = o.filter;
+	ro.ws = su.ws, ro.ws_bytes = su.ws_bytes;
 	if ((o.tile || o.region) && o.method == ITG_LIGHT) {
 		/* particles splat anywhere on the sensor, so a part is not a region */
 		rt_fail(e, "glint: --method light cannot render a --tile or --region part");
@@ -593,8 +596,9 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 			     "bvh %s %.2f MiB (%.1f bytes/triangle)\n",
 			     mib(su.arena.peak), mib(su.budget), mib(su.arena.used), accel_layout_name(su.acc.layout),
 			     mib(su.acc.bytes), sp->ntris ? (double)su.acc.bytes / sp->ntris : 0.0);
-		plat_eprintf("per thread: %.2f MiB of ray batches, static (outside the budget)\n",
-			     mib(render_thread_bytes()));
+		plat_eprintf("per thread: %.2f MiB of workspace in the budget (%s's; the integrator's part "
+			     "%.2f MiB)\n", mib(render_ws_bytes(o.method)), itg_method_name(o.method),
+			     mib(itg_ws_bytes(o.method)));
 		plat_eprintf("render: %s, %dx%d, %d spp in %d passes, %.3f s (bvh build %.3f s), "
 			     "%.2f Mrays/s, %d threads\n",
 			     itg_method_name(o.method), sp->width, sp->height, st.spp_done, st.passes, st.seconds,

@@ -29,6 +29,8 @@ uint32_t render_camera_dims(const struct scene *s)
 
 struct job {
 	const struct itg_ctx *ctx;
+	unsigned char *ws;       /* the threads' workspaces, ws_stride bytes apart */
+	size_t ws_stride;
 	const struct render_opts *o;
 	struct film *f;
 	int tiles_x, ntiles;
@@ -73,7 +75,7 @@ static struct ray camera_ray(struct itg_ctx *c, int filter, int x, int y, int le
  * them (the path tracers trace their bounce and shadow rays as streams
  * too), and the radiance is added to the film in the same order. Light
  * tracing numbers its particles in the same batch of contexts. The batch
- * lives per thread (static), off the stack. */
+ * is part of the thread's workspace (struct render_ws), off the stack. */
 struct tile_batch {
 	struct ray ray[ITG_BATCH];
 	struct hit hit[ITG_BATCH];
@@ -98,17 +100,44 @@ static void shade_batch(struct job *j, struct tile_batch *tb, int k, uint64_t *r
 	}
 }
 
-size_t render_thread_bytes(void)
+#define WS_ALIGN 64
+static size_t ws_round(size_t n) { return (n + WS_ALIGN - 1) & ~(size_t)(WS_ALIGN - 1); }
+
+/* The accelerator's part, sized as its thread-local state is today. */
+static size_t ws_accel_bytes(void) { return accel_thread_bytes(); }
+
+size_t render_ws_bytes(int method)
 {
-	return sizeof(struct tile_batch) + itg_thread_bytes() + accel_thread_bytes();
+	return ws_round(sizeof(struct render_ws)) + ws_round(sizeof(struct tile_batch)) +
+	       ws_round(itg_ws_bytes(method)) + ws_round(ws_accel_bytes());
 }
 
-static _Thread_local struct tile_batch tb;
-
-static uint64_t render_tile(struct job *j, int x0, int y0, int x1, int y1, uint64_t *rays, uint64_t *dropped)
+struct render_ws *render_ws_init(void *mem, int method)
 {
-	const struct itg_ctx *tc = j->ctx;
+	unsigned char *p = mem;
+	struct render_ws *ws = mem;
+	p += ws_round(sizeof *ws);
+	ws->tb = (struct tile_batch *)(void *)p;
+	p += ws_round(sizeof(struct tile_batch));
+	ws->iws = itg_ws_bytes(method) ? p : NULL;
+	p += ws_round(itg_ws_bytes(method));
+	ws->aws = p;   /* accel_ws: A's interface lands here */
+	return ws;
+}
+
+size_t render_ws_plan(int threads, int method)
+{
+	return (size_t)(threads > 1 ? threads : 1) * render_ws_bytes(method);
+}
+
+static uint64_t render_tile(struct job *j, struct render_ws *ws, int x0, int y0, int x1, int y1, uint64_t *rays,
+			    uint64_t *dropped)
+{
+	struct itg_ctx t = *j->ctx;   /* the template, with this thread's workspace */
+	const struct itg_ctx *tc = &t;
+	struct tile_batch *tb = ws->tb;
 	struct film *f = j->f;
+	t.iws = ws->iws;
 	int lens = tc->scene->cam.aperture > 0.0f, motion = tc->scene->cam.shutter > 0.0f;
 	uint32_t cam_dims = render_camera_dims(tc->scene);
 	uint64_t n = 0;
@@ -119,23 +148,23 @@ static uint64_t render_tile(struct job *j, int x0, int y0, int x1, int y1, uint6
 			if (pixel_done(j->o, f, pixel))
 				continue;
 			for (int s = j->s0; s < j->s1; s++) {
-				struct itg_ctx *c = &tb.ctx[k];
+				struct itg_ctx *c = &tb->ctx[k];
 				*c = *tc;
 				c->pixel = pixel;
 				c->index = (uint32_t)s;
-				tb.ray[k] = camera_ray(c, j->o->filter, x, y, lens, motion);
-				c->dim = cam_dims;   /* the ray is tb.ray[k]; the integrator's dimensions follow */
-				tb.x[k] = x;
-				tb.y[k] = y;
+				tb->ray[k] = camera_ray(c, j->o->filter, x, y, lens, motion);
+				c->dim = cam_dims;   /* the ray is tb->ray[k]; the integrator's dimensions follow */
+				tb->x[k] = x;
+				tb->y[k] = y;
 				if (++k == ITG_BATCH) {
-					shade_batch(j, &tb, k, rays, dropped);
+					shade_batch(j, tb, k, rays, dropped);
 					n += (uint64_t)k;
 					k = 0;
 				}
 			}
 		}
 	if (k) {
-		shade_batch(j, &tb, k, rays, dropped);
+		shade_batch(j, tb, k, rays, dropped);
 		n += (uint64_t)k;
 	}
 	return n;
@@ -152,29 +181,32 @@ static void light_batch(struct job *j, struct tile_batch *tb, int k, uint64_t *r
 	}
 }
 
-static uint64_t light_tile(struct job *j, int x0, int y0, int x1, int y1, uint64_t *rays, uint64_t *dropped)
+static uint64_t light_tile(struct job *j, struct render_ws *ws, int x0, int y0, int x1, int y1, uint64_t *rays,
+			   uint64_t *dropped)
 {
+	struct tile_batch *tb = ws->tb;
 	uint64_t n = 0;
 	int k = 0;
 	for (int y = y0; y < y1; y++)
 		for (int x = x0; x < x1; x++) {
 			uint32_t pixel = (uint32_t)((size_t)y * (size_t)j->f->width + (size_t)x);
 			for (int s = j->s0; s < j->s1; s++) {
-				struct itg_ctx *c = &tb.ctx[k];
+				struct itg_ctx *c = &tb->ctx[k];
 				*c = *j->ctx;
+				c->iws = ws->iws;
 				c->rays = c->dropped = 0;
 				c->pixel = pixel;
 				c->index = (uint32_t)s;
 				c->dim = 0;
 				if (++k == ITG_BATCH) {
-					light_batch(j, &tb, k, rays, dropped);
+					light_batch(j, tb, k, rays, dropped);
 					n += (uint64_t)k;
 					k = 0;
 				}
 			}
 		}
 	if (k) {
-		light_batch(j, &tb, k, rays, dropped);
+		light_batch(j, tb, k, rays, dropped);
 		n += (uint64_t)k;
 	}
 	return n;
@@ -184,7 +216,7 @@ static void worker(void *p, int index)
 {
 	struct job *j = p;
 	const struct render_opts *o = j->o;
-	(void)index;
+	struct render_ws *ws = (struct render_ws *)(void *)(j->ws + (size_t)index * j->ws_stride);
 	for (;;) {
 		if (atomic_load(&j->stop))
 			return;
@@ -195,8 +227,8 @@ static void worker(void *p, int index)
 		int x1 = x0 + TILE < o->x1 ? x0 + TILE : o->x1;
 		int y1 = y0 + TILE < o->y1 ? y0 + TILE : o->y1;
 		uint64_t rays = 0, dropped = 0;
-		uint64_t n = o->method == ITG_LIGHT ? light_tile(j, x0, y0, x1, y1, &rays, &dropped)
-						    : render_tile(j, x0, y0, x1, y1, &rays, &dropped);
+		uint64_t n = o->method == ITG_LIGHT ? light_tile(j, ws, x0, y0, x1, y1, &rays, &dropped)
+						    : render_tile(j, ws, x0, y0, x1, y1, &rays, &dropped);
 		atomic_fetch_add(&j->samples, n);
 		atomic_fetch_add(&j->dropped, dropped);
 		uint64_t all_rays = atomic_fetch_add(&j->rays, rays) + rays;
@@ -233,6 +265,14 @@ int render_run(const struct itg_ctx *ctx, const struct render_opts *o, struct fi
 	j.li = o->method >= 0 && o->method < ITG_COUNT ? itg_radiance_batch[o->method] : NULL;
 	if (o->method == ITG_LIGHT ? !itg_particle_batch : !j.li)
 		return rt_fail(e, "method '%s' is not built into this glint", itg_method_name(o->method));
+	size_t need = render_ws_plan(o->threads, o->method);
+	if (!o->ws || o->ws_bytes < need || ((uintptr_t)o->ws & (WS_ALIGN - 1)))
+		return rt_fail_rt(e, "glint: internal: the render's workspaces take %zu bytes (64-byte aligned), "
+				  "given %zu", need, o->ws ? o->ws_bytes : 0);
+	j.ws = o->ws;
+	j.ws_stride = render_ws_bytes(o->method);
+	for (int t = 0; t < (o->threads > 1 ? o->threads : 1); t++)
+		render_ws_init(j.ws + (size_t)t * j.ws_stride, o->method);
 	j.ctx = ctx;
 	j.o = &oo;
 	j.start = start;

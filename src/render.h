@@ -10,7 +10,13 @@
  * `image` holds nothing (the caller writes nothing).
  *
  *   struct render_opts o; render_opts_default(&o, width, height);
+ *   o.ws = arena_alloc(&arena, o.ws_bytes = render_ws_plan(o.threads, method), 64);
  *   render_run(&ctx, &o, &film, image, &stats, &err);
+ *
+ * Every thread renders in a workspace of its own, taken from the arena at
+ * start-up with everything else (setup.c plans and takes it): no thread
+ * keeps state in thread-local storage, so the memory plan is the whole
+ * working set but for the C stacks.
  */
 #ifndef GLINT_RENDER_H
 #define GLINT_RENDER_H
@@ -37,6 +43,10 @@ struct render_opts {
 	/* polled between tiles: non-zero stops the render (interrupt) */
 	int (*should_stop)(void *ctx);
 	void *cb_ctx;
+	/* the threads' workspaces: ws_bytes >= render_ws_plan(threads, method)
+	 * bytes, 64-byte aligned (render_run fails without them) */
+	void *ws;
+	size_t ws_bytes;
 };
 
 struct render_stats {
@@ -60,9 +70,25 @@ int render_run(const struct itg_ctx *ctx, const struct render_opts *o, struct fi
 /* Sample dimensions the camera takes before the integrator: 2 for the pixel,
  * 2 more with a lens aperture, 1 more with motion (only what the scene uses). */
 uint32_t render_camera_dims(const struct scene *s);
-/* Bytes each rendering thread keeps in static thread-local storage, outside
- * the memory block: its batch of samples, the path tracer's wavefront and
- * the block traversal's rays and its octant sort (about 0.53 MiB by default). */
-size_t render_thread_bytes(void);
+/* A rendering thread's workspace: its batch of samples (camera rays, hits,
+ * contexts, radiance), the integrator's (ctx->iws: the explicit stack or
+ * the wavefront of the method in use) and the accelerator's (stream
+ * traversal rays, octant sort). One piece of render_ws_bytes(method) bytes
+ * each, the parts 64-byte aligned, laid out by render_ws_init. */
+struct tile_batch;
+struct render_ws {
+	struct tile_batch *tb;     /* the batch of samples (render.c) */
+	void *iws;                 /* itg_ws_bytes(method) bytes, or NULL when 0 */
+	void *aws;                 /* accel_ws: A's interface lands here */
+};
+/* One thread's bytes: the sum of the parts' declared sizes (each rounded up
+ * to 64): header + tile batch + itg_ws_bytes(method) + the accelerator's
+ * (about 0.68 MiB for Whitted, 0.84 MiB for path tracing by default). A
+ * method outside [0, ITG_COUNT) (ITG_AUTO) sizes for the largest. */
+size_t render_ws_bytes(int method);
+/* Lays a workspace out in mem (render_ws_bytes(method) bytes, 64-byte aligned). */
+struct render_ws *render_ws_init(void *mem, int method);
+/* The bytes of all `threads` workspaces, one after another (what render_opts.ws holds). */
+size_t render_ws_plan(int threads, int method);
 
 #endif

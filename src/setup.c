@@ -1,10 +1,15 @@
 /* setup.c - plan, block, load, build: the start of every render (setup.h).
  * Moved out of main.c so that glint chart starts its renders the same way. */
 #include "setup.h"
+#include "render.h"
 #include "../platform/plat.h"
 
+/* The workspaces' method: any (the largest) for a caller that renders them
+ * all, else the method, or the largest while it is not decided yet. */
+static int ws_method(const struct setup *su) { return su->o.any_method ? ITG_AUTO : su->method; }
+
 static void make_plan(struct setup_plan *p, const struct scene_counts *c, int w, int h, int splat,
-		      int quality, size_t extra)
+		      int quality, size_t ws, size_t extra)
 {
 	p->scene = scene_bytes(c);
 	p->accel = accel_bytes(c, (enum accel_quality)quality);
@@ -12,10 +17,11 @@ static void make_plan(struct setup_plan *p, const struct scene_counts *c, int w,
 	p->lights = light_table_bytes(c->npoints + c->nemit_tris + c->nemit_shapes);
 	p->film = film_bytes(w, h, splat);
 	p->image = arena_need((size_t)w * (size_t)h * 3 * sizeof(float), 16);
+	p->ws = arena_need(ws, 64);
 	p->extra = extra;
-	/* the build scratch is released before the lights, film and image are
-	 * taken, so those reuse it */
-	size_t after = p->lights + p->film + p->image + p->extra;
+	/* the build scratch is released before the lights, film, image and
+	 * workspaces are taken, so those reuse it */
+	size_t after = p->lights + p->film + p->image + p->ws + p->extra;
 	p->total = p->scene + p->accel + (p->scratch > after ? p->scratch : after) + 256;
 }
 
@@ -35,7 +41,7 @@ int setup_plan(struct setup *su, const struct setup_opts *o, struct rt_err *e)
 	if (su->method == ITG_AUTO && su->counts.has_method)
 		su->method = su->counts.method;
 	make_plan(&su->plan, &su->counts, su->width, su->height, o->splat || su->method == ITG_LIGHT,
-		  o->quality, o->extra);
+		  o->quality, render_ws_plan(o->threads, ws_method(su)), o->extra);
 	su->budget = o->mem ? o->mem : su->plan.total;
 	return 0;
 }
@@ -72,6 +78,10 @@ int setup_build(struct setup *su, struct rt_err *e)
 	su->image = arena_alloc(&su->arena, (size_t)s->width * (size_t)s->height * 3 * sizeof(float), 16);
 	if (!su->image)
 		return rt_fail_rt(e, "glint: image does not fit the memory budget");
+	su->ws_bytes = render_ws_plan(su->o.threads, ws_method(su));   /* at most the planned */
+	su->ws = arena_alloc(&su->arena, su->ws_bytes, 64);
+	if (!su->ws)
+		return rt_fail_rt(e, "glint: the threads' workspaces do not fit the memory budget");
 	return 0;
 }
 

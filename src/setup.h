@@ -23,7 +23,7 @@
 
 /* The memory plan: every byte the render will take, decided before loading. */
 struct setup_plan {
-	size_t scene, accel, scratch, lights, film, image, extra, total;
+	size_t scene, accel, scratch, lights, film, image, ws, extra, total;
 };
 
 struct setup_opts {
@@ -34,8 +34,10 @@ struct setup_opts {
 	int layout, quality;   /* enum accel_layout, enum accel_quality */
 	size_t mem;            /* budget; 0: the plan's total */
 	size_t extra;          /* bytes the caller takes from the arena after setup_build */
+	int threads;           /* rendering threads: one workspace each (render_ws) */
+	int any_method;        /* workspaces any method can render in (glint chart), not only su->method's */
 };
-#define SETUP_OPTS_DEFAULT { NULL, 0, 0, ITG_AUTO, 0, ACCEL_FAST, ACCEL_QUALITY_HIGH, 0, 0 }
+#define SETUP_OPTS_DEFAULT { NULL, 0, 0, ITG_AUTO, 0, ACCEL_FAST, ACCEL_QUALITY_HIGH, 0, 0, 1, 0 }
 
 struct setup {
 	struct setup_opts o;
@@ -51,6 +53,8 @@ struct setup {
 	struct light_table lights;
 	struct film film;
 	float *image;          /* 3 floats per pixel */
+	void *ws;              /* the threads' workspaces (render_opts.ws), ws_bytes bytes */
+	size_t ws_bytes;
 	double t_build;        /* seconds the BVH took */
 };
 
@@ -59,7 +63,7 @@ int setup_plan(struct setup *su, const struct setup_opts *o, struct rt_err *e);
 /* Takes the block (fails when the plan exceeds the budget) and loads the scene. */
 int setup_open(struct setup *su, struct rt_err *e);
 /* Resolves an automatic method, checks the size against the plan, builds the
- * BVH, the light table, the film and the image. */
+ * BVH, the light table, the film, the image and the threads' workspaces. */
 int setup_build(struct setup *su, struct rt_err *e);
 /* Camera, sampler (kind, seed, the spp a grid sampler lays out) and the
  * per-sample context template render_run takes. */

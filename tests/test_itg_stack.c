@@ -4,7 +4,9 @@
  * same rays traced and the same sample dimensions drawn, for every pixel of
  * the shipped scenes at depths 0..12 and of deep scenes (the camera inside
  * a mirror and inside a glass sphere) up to the stack's ITG_STACK frames;
- * past it, the same radiance to rounding where no glass splits. */
+ * past it, the same radiance to rounding where no glass splits. The batch
+ * entries the render loop calls, handed the camera ray's hit, give the
+ * one-sample form's bits, rays and dimensions. */
 #include "tscene.h"
 #include "../src/itg_util.h"
 #include "../src/scene.h"
@@ -144,6 +146,7 @@ static v3 ref_distrib(struct itg_ctx *c, const struct ray *r, int depth)
 
 struct tally {
 	long n, bits, rays, dims;   /* samples; differing radiance bits, ray counts, dimensions */
+	long batch;                 /* samples whose batch entry differs from the one-sample form */
 	double rel;                 /* largest relative difference of a channel */
 };
 
@@ -155,7 +158,10 @@ static double rel_diff(float a, float b)
 	return m > 0.0 ? d / m : 0.0;
 }
 
-/* Every pixel's centre ray (and a second sample for distrib), by both forms. */
+static int same_v3(v3 a, v3 b) { return same_bits(a.x, b.x) && same_bits(a.y, b.y) && same_bits(a.z, b.z); }
+
+/* Every pixel's centre ray (and a second sample for distrib), by both forms,
+ * and by the batch entry given the camera ray's hit. */
 static void compare(const struct itg_ctx *tmpl, int method, int w, int h, int depth, struct tally *t)
 {
 	memset(t, 0, sizeof *t);
@@ -167,11 +173,19 @@ static void compare(const struct itg_ctx *tmpl, int method, int w, int h, int de
 				a.pixel = b.pixel = (uint32_t)(y * w + x);
 				a.index = b.index = k;
 				a.dim = b.dim = 2;
+				struct itg_ctx bc = a;
 				struct ray r = cam_ray(tmpl->cam, (float)x + 0.5f, (float)y + 0.5f, 0.5f, 0.5f, 0.0f);
 				v3 La = method == ITG_WHITTED ? itg_whitted(&a, &r) : itg_distrib(&a, &r);
 				v3 Lb = method == ITG_WHITTED ? ref_whitted(&b, &r, 0) : ref_distrib(&b, &r, 0);
+				struct hit h0;
+				memset(&h0, 0, sizeof h0);
+				if (!accel_intersect(tmpl->accel, &r, &h0))
+					h0.prim = PRIM_NONE;
+				v3 Lc;
+				(method == ITG_WHITTED ? itg_whitted_batch : itg_distrib_batch)(&bc, &r, &h0, 1, &Lc);
 				t->n++;
-				t->bits += !(same_bits(La.x, Lb.x) && same_bits(La.y, Lb.y) && same_bits(La.z, Lb.z));
+				t->bits += !same_v3(La, Lb);
+				t->batch += !same_v3(La, Lc) || bc.rays != a.rays || bc.dim != a.dim;
 				t->rays += a.rays != b.rays;
 				t->dims += a.dim != b.dim;
 				t->rel = fmax(t->rel, fmax(rel_diff(La.x, Lb.x), fmax(rel_diff(La.y, Lb.y), rel_diff(La.z, Lb.z))));
@@ -218,6 +232,7 @@ static int load_file(const char *path, int w, int h, int sampler, struct itg_ctx
 	c->cam = &sf.cam;
 	c->lights = &sf.lt;
 	c->light_select = LSEL_POWER;
+	c->iws = tsc_iws();
 	return 0;
 }
 
@@ -235,13 +250,15 @@ static void shipped(void)
 				T_CHECK(0, "%s loads", scenes[i]);
 				continue;
 			}
-			long bits = 0, rays = 0, dims = 0, n = 0;
+			long bits = 0, rays = 0, dims = 0, n = 0, batch = 0;
 			int top = ITG_STACK < 12 ? ITG_STACK : 12;
 			for (int depth = 0; depth <= top; depth++) {
 				struct tally t;
 				compare(&c, method, w, h, depth, &t);
-				bits += t.bits, rays += t.rays, dims += t.dims, n += t.n;
+				bits += t.bits, rays += t.rays, dims += t.dims, n += t.n, batch += t.batch;
 			}
+			T_CHECK(batch == 0, "%s, %s, depths 0..%d: the batch entry differs from the one-sample form in "
+				"%ld of %ld samples", scenes[i], method_name(method), top, batch, n);
 			T_CHECK(bits == 0 && rays == 0 && dims == 0,
 				"%s, %s, depths 0..%d: %ld of %ld samples differ from the recursion (radiance bits), "
 				"%ld in rays traced, %ld in dimensions drawn", scenes[i], method_name(method), top, bits, n,
@@ -291,6 +308,8 @@ static void deep(void)
 				T_CHECK(t.bits == 0 && t.rays == 0 && t.dims == 0,
 					"inside %s, %s, depth %d: %ld of %ld samples differ (radiance bits), %ld in rays, "
 					"%ld in dimensions", what, method_name(method), depths[i], t.bits, t.n, t.rays, t.dims);
+				T_CHECK(t.batch == 0, "inside %s, %s, depth %d: the batch entry differs from the one-sample "
+					"form in %ld of %ld samples", what, method_name(method), depths[i], t.batch, t.n);
 			}
 			/* past the stack a Whitted glass hit keeps its stronger branch
 			 * only, so compare it there only where nothing splits (mirror) */
@@ -298,10 +317,10 @@ static void deep(void)
 				continue;
 			struct tally t;
 			compare(&c, method, tsc.s.width, tsc.s.height, ITG_STACK + 500, &t);
-			T_CHECK(t.rays == 0 && t.dims == 0 && t.rel < 1e-5,
+			T_CHECK(t.rays == 0 && t.dims == 0 && t.rel < 1e-5 && t.batch == 0,
 				"inside %s, %s, depth %d (past the stack): %ld of %ld samples differ in rays, %ld in "
-				"dimensions, largest relative difference %.3g",
-				what, method_name(method), ITG_STACK + 500, t.rays, t.n, t.dims, t.rel);
+				"dimensions, largest relative difference %.3g; batch entry differs in %ld",
+				what, method_name(method), ITG_STACK + 500, t.rays, t.n, t.dims, t.rel, t.batch);
 		}
 }
 

@@ -475,6 +475,7 @@ static void threads(void)
 			o.method = meth[k];
 			o.spp = t_emulated() ? 4 : 12;
 			o.threads = t ? 3 : 1;
+			tsc_render_ws(&o);
 			film_clear(&film);
 			if (render_run(&c, &o, &film, imgs[t], &st, &e)) {
 				/* render.c's method table (itg_names.c) may not list it yet */

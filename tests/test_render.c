@@ -1,10 +1,13 @@
 /* test_render.c - the render loop: adaptive sampling stops where samples
- * agree and goes on where they do not; regions; bad regions fail. */
+ * agree and goes on where they do not; regions; bad regions fail; the
+ * threads' workspaces are sized by method and checked. */
 #include "tscene.h"
 #include "../src/render.h"
 
 static float image[3 * 32 * 16];
 static unsigned char film_mem[1 << 16];
+
+static size_t up64(size_t n) { return (n + 63) & ~(size_t)63; }
 
 int main(void)
 {
@@ -34,6 +37,7 @@ int main(void)
 	o.threads = 2;
 	o.adaptive = 0.05f;
 	o.adaptive_min = 16;
+	tsc_render_ws(&o);
 	struct render_stats st;
 	T_CHECK(render_run(&c, &o, &f, image, &st, &e) == 0, "render");
 	uint32_t env_max = 0, floor_min = 1u << 30;
@@ -64,5 +68,36 @@ int main(void)
 	o.x1 = 40;
 	T_CHECK(render_run(&c, &o, &f, image, &st, &e) != 0 && strstr(e.msg, "outside"),
 		"a region off the image fails: %s", e.msg);
+
+	/* workspaces: each method's integrator part and no more; too few bytes
+	 * for the threads, or none, fail before anything renders */
+	o.x1 = 9;
+	T_CHECK(render_ws_bytes(ITG_WHITTED) == render_ws_bytes(ITG_LIGHT) + up64(itg_ws_bytes(ITG_WHITTED)) &&
+		render_ws_bytes(ITG_PATH) == render_ws_bytes(ITG_LIGHT) + up64(itg_ws_bytes(ITG_PATH)) &&
+		itg_ws_bytes(ITG_LIGHT) == 0 && itg_ws_bytes(ITG_WHITTED) < itg_ws_bytes(ITG_PATH) &&
+		render_ws_bytes(ITG_AUTO) == render_ws_bytes(ITG_PATH) && render_ws_bytes(ITG_PATH) % 64 == 0,
+		"workspace sizes: whitted %zu, path %zu, light %zu, any %zu bytes", render_ws_bytes(ITG_WHITTED),
+		render_ws_bytes(ITG_PATH), render_ws_bytes(ITG_LIGHT), render_ws_bytes(ITG_AUTO));
+	T_CHECK(render_ws_plan(3, ITG_WHITTED) == 3 * render_ws_bytes(ITG_WHITTED), "three threads, three workspaces");
+	film_clear(&f);
+	size_t bytes = o.ws_bytes;
+	o.ws_bytes = render_ws_plan(o.threads, o.method) - 1;
+	T_CHECK(render_run(&c, &o, &f, image, &st, &e) != 0 && e.code == 1 && strstr(e.msg, "workspaces"),
+		"a workspace one byte short fails: %s", e.msg);
+	o.ws = NULL, o.ws_bytes = bytes;
+	T_CHECK(render_run(&c, &o, &f, image, &st, &e) != 0 && strstr(e.msg, "workspaces"),
+		"no workspace fails: %s", e.msg);
+	int touched = 0;
+	for (int i = 0; i < 32 * 16; i++)
+		touched += f.count[i] != 0;
+	T_CHECK(touched == 0, "a refused render leaves the film as it was (%d pixels touched)", touched);
+	/* exactly the plan renders, for one method's size and threads */
+	o.method = ITG_WHITTED;
+	o.threads = 3;
+	o.ws_bytes = render_ws_plan(3, ITG_WHITTED);
+	o.ws = aligned_alloc(64, o.ws_bytes);   /* a multiple of 64, as checked above */
+	T_CHECK(o.ws && render_run(&c, &o, &f, image, &st, &e) == 0 && st.spp_done == 2,
+		"whitted in exactly its three workspaces: %s", e.msg);
+	free(o.ws);
 	return t_done();
 }

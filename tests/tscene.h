@@ -10,8 +10,10 @@
 
 #include "t.h"
 #include "../src/itg.h"
+#include "../src/render.h"
 #include "../src/light.h"
 #include "../src/mat.h"
+#include <stdlib.h>
 
 enum { TSC_TRIS = 256, TSC_SHAPES = 16, TSC_MATS = 16, TSC_LIGHTS = 300 };
 
@@ -142,6 +144,36 @@ static inline void tsc_floor(int mat, float half)
 	tsc_quad(v3_make(-half, -half, 0), v3_make(half, -half, 0), v3_make(half, half, 0), v3_make(-half, half, 0), mat);
 }
 
+/* An integrator workspace any method can run in (ctx->iws), kept for the
+ * test's life: the one-sample forms run one at a time on this thread. */
+static inline void *tsc_iws(void)
+{
+	static void *ws;
+	if (!ws && !(ws = aligned_alloc(64, (itg_ws_bytes(ITG_AUTO) + 63) & ~(size_t)63))) {
+		printf("FAIL integrator workspace: out of memory\n");
+		exit(1);
+	}
+	return ws;
+}
+
+/* The threads' workspaces render_run takes for o (its method and threads),
+ * kept for the test's life and grown when a render needs more. */
+static inline void tsc_render_ws(struct render_opts *o)
+{
+	static void *ws;
+	static size_t bytes;
+	size_t need = render_ws_plan(o->threads, o->method);
+	if (need > bytes) {
+		free(ws);
+		bytes = (need + 63) & ~(size_t)63;
+		if (!(ws = aligned_alloc(64, bytes))) {
+			printf("FAIL render workspaces: out of memory\n");
+			exit(1);
+		}
+	}
+	o->ws = ws, o->ws_bytes = bytes;
+}
+
 static inline void tsc_end(struct itg_ctx *c, int sampler, uint32_t seed)
 {
 	struct rt_err e;
@@ -167,6 +199,7 @@ static inline void tsc_end(struct itg_ctx *c, int sampler, uint32_t seed)
 	c->lights = &tsc.lt;
 	c->light_select = LSEL_POWER;
 	c->max_depth = -1;
+	c->iws = tsc_iws();
 }
 
 static inline struct ray tsc_ray(v3 from, v3 to)

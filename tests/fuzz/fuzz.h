@@ -339,7 +339,8 @@ FZ_FN int fz_scene_run(const char *path, uint32_t hash)
 	size_t need = scene_bytes(&c);
 	size_t acc_b = accel_bytes(&c, (enum accel_quality)quality), scr = accel_scratch_bytes(&c, (enum accel_quality)quality);
 	size_t after = light_table_bytes(c.npoints + c.nemit_tris + c.nemit_shapes) + film_bytes(FZ_W, FZ_H, light) +
-		       arena_need((size_t)FZ_W * FZ_H * 3 * sizeof(float), 16);
+		       arena_need((size_t)FZ_W * FZ_H * 3 * sizeof(float), 16) +
+		       arena_need(render_ws_plan(1, method == ITG_COUNT ? ITG_AUTO : method), 64);
 	if (need == (size_t)-1 || need > ((size_t)256 << 20))
 		return -1;
 	size_t total = need + acc_b + (scr > after ? scr : after) + 256;
@@ -402,6 +403,12 @@ FZ_FN int fz_scene_run(const char *path, uint32_t hash)
 	ro.method = method;
 	ro.spp = 1;
 	ro.threads = 1;
+	ro.ws_bytes = render_ws_plan(1, method);
+	ro.ws = arena_alloc(&a, ro.ws_bytes, 64);
+	if (!ro.ws) {
+		fprintf(stderr, "fuzz: %s: the render's workspace does not fit the plan\n", path);
+		abort();
+	}
 	struct render_stats st;
 	if (render_run(&ctx, &ro, &film, image, &st, &e)) {
 		fprintf(stderr, "fuzz: %s: render failed: %s\n", path, e.msg);
