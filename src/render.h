@@ -14,9 +14,11 @@
  *   render_run(&ctx, &o, &film, image, &stats, &err);
  *
  * Every thread renders in a workspace of its own, taken from the arena at
- * start-up with everything else (setup.c plans and takes it): no thread
- * keeps state in thread-local storage, so the memory plan is the whole
- * working set but for the C stacks.
+ * start-up with everything else (setup.c plans and takes it), and hands it
+ * down to the integrator (ctx->iws) and the accelerator: no thread keeps
+ * state in thread-local storage, so the memory plan is the whole working
+ * set but for the C stacks. (The accelerator's three thread-local statics
+ * move into the slot kept for them when its accel_ws lands.)
  */
 #ifndef GLINT_RENDER_H
 #define GLINT_RENDER_H
