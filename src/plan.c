@@ -34,7 +34,8 @@ void plan_threads(struct plan *p, int threads, size_t bytes_each)
 
 size_t plan_total(struct plan *p)
 {
-	size_t after = p->lights + p->film + p->image + p->threads * p->per_thread + p->extra;
+	size_t ws = p->threads * p->per_thread;   /* one 64-aligned piece (render_ws) */
+	size_t after = p->lights + p->film + p->image + (ws ? arena_need(ws, 64) : 0) + p->extra;
 	size_t above = p->keep_scratch ? p->scratch + after : p->scratch > after ? p->scratch : after;
 	p->total = p->scene + p->accel + above + p->slack;
 	return p->total;

@@ -2,7 +2,12 @@
  * Moved out of main.c so that glint chart starts its renders the same way. */
 #include "setup.h"
 #include <math.h>
+#include "render.h"
 #include "../platform/plat.h"
+
+/* The workspaces' method: any (the largest) for a caller that renders them
+ * all, else the method, or the largest while it is not decided yet. */
+static int ws_method(const struct setup *su) { return su->o.any_method ? ITG_AUTO : su->method; }
 
 int setup_plan(struct setup *su, const struct setup_opts *o, struct rt_err *e)
 {
@@ -26,8 +31,8 @@ int setup_plan(struct setup *su, const struct setup_opts *o, struct rt_err *e)
 	struct plan *p = &su->plan;
 	plan_scene(p, &su->counts, (enum accel_quality)o->quality);
 	plan_render(p, &su->counts, su->width, su->height, o->splat || su->method == ITG_LIGHT);
-	/* the workers' ray batches are static today (render_thread_bytes(), outside the budget) */
-	plan_threads(p, o->threads, 0);
+	/* one workspace per thread (render_ws), taken as one 64-aligned piece */
+	plan_threads(p, o->threads > 1 ? o->threads : 1, render_ws_bytes(ws_method(su)));
 	p->extra = o->extra;   /* the caller's own sum of arena_need()s */
 	plan_total(p);
 	su->budget = o->mem ? o->mem : su->plan.total;
@@ -66,6 +71,10 @@ int setup_build(struct setup *su, struct rt_err *e)
 	su->image = arena_alloc(&su->arena, (size_t)s->width * (size_t)s->height * 3 * sizeof(float), 16);
 	if (!su->image)
 		return rt_fail_rt(e, "glint: image does not fit the memory budget");
+	su->ws_bytes = render_ws_plan(su->o.threads, ws_method(su));   /* at most the planned */
+	su->ws = arena_alloc(&su->arena, su->ws_bytes, 64);
+	if (!su->ws)
+		return rt_fail_rt(e, "glint: the threads' workspaces do not fit the memory budget");
 	return 0;
 }
 

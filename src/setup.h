@@ -30,10 +30,11 @@ struct setup_opts {
 	int layout, quality;   /* enum accel_layout, enum accel_quality */
 	size_t mem;            /* budget; 0: the plan's total */
 	size_t extra;          /* bytes the caller takes from the arena after setup_build */
-	int threads;           /* worker threads (their arena workspaces are planned) */
+	int threads;           /* rendering threads: one workspace each (render_ws) */
+	int any_method;        /* workspaces any method can render in (glint chart), not only su->method's */
 	struct load_extra lights;  /* --light: lights added to the scene (load.h) */
 };
-#define SETUP_OPTS_DEFAULT { NULL, 0, 0, ITG_AUTO, 0, ACCEL_FAST, ACCEL_QUALITY_HIGH, 0, 0, 1, { NULL, 0 } }
+#define SETUP_OPTS_DEFAULT { NULL, 0, 0, ITG_AUTO, 0, ACCEL_FAST, ACCEL_QUALITY_HIGH, 0, 0, 1, 0, { NULL, 0 } }
 
 struct setup {
 	struct setup_opts o;
@@ -49,6 +50,8 @@ struct setup {
 	struct light_table lights;
 	struct film film;
 	float *image;          /* 3 floats per pixel */
+	void *ws;              /* the threads' workspaces (render_opts.ws), ws_bytes bytes */
+	size_t ws_bytes;
 	double t_build;        /* seconds the BVH took */
 };
 
@@ -57,7 +60,7 @@ int setup_plan(struct setup *su, const struct setup_opts *o, struct rt_err *e);
 /* Takes the block (fails when the plan exceeds the budget) and loads the scene. */
 int setup_open(struct setup *su, struct rt_err *e);
 /* Resolves an automatic method, checks the size against the plan, builds the
- * BVH, the light table, the film and the image. */
+ * BVH, the light table, the film, the image and the threads' workspaces. */
 int setup_build(struct setup *su, struct rt_err *e);
 /* Camera, sampler (kind, seed, the spp a grid sampler lays out) and the
  * per-sample context template render_run takes. */

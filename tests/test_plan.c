@@ -34,7 +34,9 @@ static void check_render(const char *path, int layout, int quality, int splat, s
 		T_CHECK(su.arena.peak <= su.plan.total, "%s: peak %zu within the plan %zu", path, su.arena.peak,
 			su.plan.total);
 		const struct plan *pl = &su.plan;
-		size_t after = pl->lights + pl->film + pl->image + pl->threads * pl->per_thread + pl->extra;
+		size_t ws = pl->threads * pl->per_thread;   /* the threads' workspaces: one 64-aligned piece */
+		T_CHECK(ws > 0 && su.ws_bytes <= ws, "%s: workspaces %zu planned for the %zu taken", path, ws, su.ws_bytes);
+		size_t after = pl->lights + pl->film + pl->image + arena_need(ws, 64) + pl->extra;
 		size_t want = pl->scene + pl->accel + (pl->scratch > after ? pl->scratch : after) + PLAN_SLACK;
 		T_CHECK(pl->total == want && su.budget == pl->total, "%s: total %zu is the items' sum %zu", path,
 			pl->total, want);
