@@ -17,6 +17,7 @@ int film_init(struct film *f, int width, int height, int with_splat, struct aren
 	size_t n = (size_t)width * (size_t)height;
 	f->width = width;
 	f->height = height;
+	f->clamp = 0.0f;
 	f->sum = arena_alloc(a, 3 * n * sizeof(float), 16);
 	f->sum2 = arena_alloc(a, n * sizeof(float), 16);
 	f->count = arena_alloc(a, n * sizeof(uint32_t), 16);

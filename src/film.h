@@ -21,6 +21,8 @@ struct film {
 	uint32_t *count;       /* samples per pixel */
 	int64_t *splat;        /* 3 per pixel, fixed point FILM_SPLAT_ONE, or NULL */
 	uint64_t splat_paths;  /* light paths traced (the splat estimator's N) */
+	float clamp;           /* > 0: a camera sample's largest channel is scaled down to this
+				* (--clamp: no fireflies, a biased image); 0 = off */
 };
 
 #define FILM_SPLAT_ONE 16777216.0   /* 2^24: fixed-point scale of splat */
@@ -28,9 +30,18 @@ struct film {
 size_t film_bytes(int width, int height, int with_splat);
 int film_init(struct film *f, int width, int height, int with_splat, struct arena *a, struct rt_err *e);
 void film_clear(struct film *f);
+/* --clamp: scaled, not cut per channel, so the sample keeps its hue. */
+static inline v3 film_clamp(v3 L, float c)
+{
+	float peak = L.x > L.y ? L.x : L.y;
+	peak = peak > L.z ? peak : L.z;
+	return peak > c ? v3_scale(L, c / peak) : L;
+}
 static inline void film_add(struct film *f, int x, int y, v3 L)
 {
 	size_t i = (size_t)y * (size_t)f->width + (size_t)x;
+	if (f->clamp > 0.0f)
+		L = film_clamp(L, f->clamp);
 	f->sum[3 * i] += L.x;
 	f->sum[3 * i + 1] += L.y;
 	f->sum[3 * i + 2] += L.z;

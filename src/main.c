@@ -67,6 +67,8 @@ static const char usage_text[] =
 	"  --depth N           most bounces a path may take, 0..1048576 (overrides the\n"
 	"                      scene; 0: only what the camera ray hits)\n"
 	"  --adaptive T        stop sampling a pixel when its relative std. error < T\n"
+	"  --clamp L           scale each camera sample down to radiance L in its largest\n"
+	"                      channel: no fireflies, but biased (default off; not light)\n"
 	"  --filter F          pixel filter: box (default: a pixel is radiance), tent, gauss\n"
 	"  --seed N            sampler seed (default 1)\n"
 	"  -j, --threads N     worker threads (default: online CPUs)\n"
@@ -99,7 +101,7 @@ struct options {
 	int width, height, spp, depth, method, sampler, light_select, threads;
 	uint32_t seed;
 	double time_budget;
-	float adaptive;
+	float adaptive, clamp;
 	size_t mem;
 	int stats, quiet, layout, quality, fb_console, filter;
 	const char *fb, *fb_geometry;
@@ -204,8 +206,8 @@ static const struct opt_spec render_spec[] = {
 	{ "--exr-compression", 1 }, { "--tile", 1 }, { "--region", 1 }, { "--fb", 1 }, { "--fb-geometry", 1 },
 	{ "--size", 1 }, { "--spp", 1 }, { "--depth", 1 }, { "-j", 1 }, { "--threads", 1 }, { "--seed", 1 },
 	{ "--method", 1 }, { "--sampler", 1 }, { "--light-select", 1 }, { "--time", 1 }, { "--adaptive", 1 },
-	{ "--mem", 1 }, { "--eye", 3 }, { "--look", 3 }, { "--up", 3 }, { "--fov", 1 }, { "--aperture", 1 },
-	{ "--focus", 1 }, { "--sky", 3 }, { NULL, 0 }
+	{ "--clamp", 1 }, { "--mem", 1 }, { "--eye", 3 }, { "--look", 3 }, { "--up", 3 }, { "--fov", 1 },
+	{ "--aperture", 1 }, { "--focus", 1 }, { "--sky", 3 }, { NULL, 0 }
 };
 
 /* Returns 0 to go on, 1 when --help/--version answered, -1 on a usage error. */
@@ -346,6 +348,11 @@ static int parse_args(int argc, char **argv, struct options *o, struct rt_err *e
 			if (parse_real(v, &t) || !(t > 0.0 && t <= 1e6))
 				return usage_err(e, "--adaptive wants a threshold in (0, 1e6], got", v);
 			o->adaptive = (float)t;
+		} else if (!strcmp(a, "--clamp")) {
+			double c;
+			if (parse_real(v, &c) || !(c > 0.0 && c <= 1e30))
+				return usage_err(e, "--clamp wants a radiance in (0, 1e30], got", v);
+			o->clamp = (float)c;
 		} else if (!strcmp(a, "--mem")) {
 			if (parse_size(v, &o->mem) || o->mem == 0)
 				return usage_err(e, "--mem wants a size such as 64M, got", v);
@@ -361,6 +368,8 @@ static int parse_args(int argc, char **argv, struct options *o, struct rt_err *e
 		return usage_err(e, "--fb-geometry needs --fb", NULL);
 	if (o->tile && o->region)
 		return usage_err(e, "--tile and --region exclude each other", NULL);
+	if ((o->tile || o->region) && o->clamp > 0.0f)   /* a part's header does not record it */
+		return usage_err(e, "--clamp does not go with --tile or --region", NULL);
 	if ((o->tile || o->region) && !plat_image_is_pfm(o->out))
 		return usage_err(e, "a part (--tile/--region) is written as .pfm, not", o->out);
 	o->discard = !strcmp(o->out, "none");
@@ -554,6 +563,7 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	ro.should_stop = ui_stop;
 	ro.cb_ctx = &ui;
 	struct render_stats st;
+	su.film.clamp = o.clamp;
 	rc = render_run(&ctx, &ro, &su.film, su.image, &st, e);
 	if (ui.progress)
 		plat_progress_done();
