@@ -65,6 +65,10 @@ struct chart_row {
 	int spp;                       /* reached */
 	double seconds;
 	struct metric m;
+	/* stability (see chart_stability) */
+	uint64_t dropped;              /* samples the render counted as black: NaN or infinite */
+	size_t fireflies;              /* pixels far above the reference's neighbourhood */
+	double max_err;                /* largest per-pixel relative squared error */
 };
 
 /* What the index needs of a scene once its block is gone. */
@@ -397,13 +401,49 @@ static void scene_name(const char *path, char *out, size_t cap)
 	snprintf(out, cap, "%.*s", (int)n, b);
 }
 
+/* Stability beside the average error: a method can reach a fair relMSE and
+ * still show a few blinding pixels. A firefly is a pixel whose luminance is
+ * more than CHART_FIREFLY times the brightest of the reference's 3x3
+ * neighbourhood around it (plus 0.01, relMSE's own floor, so that a dark
+ * region's noise is not one); the largest error is the largest per-pixel
+ * term of relMSE (its mean over the channels; NaN/Inf pixels are counted
+ * apart, by metric_compare). */
+#define CHART_FIREFLY 10.0
+
+static double lum3(const float *p) { return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]; }
+
+static void chart_stability(const float *img, const float *ref, int w, int h, struct chart_row *r)
+{
+	r->fireflies = 0, r->max_err = 0.0;
+	for (int y = 0; y < h; y++)
+		for (int x = 0; x < w; x++) {
+			const float *p = img + 3 * ((size_t)y * w + x), *q = ref + 3 * ((size_t)y * w + x);
+			if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2])))
+				continue;
+			double err = 0.0;
+			for (int c = 0; c < 3; c++)
+				err += ((double)p[c] - q[c]) * ((double)p[c] - q[c]) / ((double)q[c] * q[c] + 1e-2) / 3.0;
+			r->max_err = fmax(r->max_err, err);
+			double top = 0.0;
+			for (int dy = -1; dy <= 1; dy++)
+				for (int dx = -1; dx <= 1; dx++) {
+					int u = x + dx, v = y + dy;
+					if (u >= 0 && v >= 0 && u < w && v < h)
+						top = fmax(top, lum3(ref + 3 * ((size_t)v * w + u)));
+				}
+			r->fireflies += lum3(p) > CHART_FIREFLY * (top + 0.01);
+		}
+}
+
 static void add_row(struct chart_scene *cs, int m, int mode, double budget, const struct render_stats *st,
 		    const float *img, const float *ref)
 {
 	struct chart_row *r = &cs->rows[cs->nrows++];
 	r->method = m, r->mode = mode, r->budget = budget;
 	r->spp = st->spp_done, r->seconds = st->seconds;
+	r->dropped = st->dropped;
 	metric_compare(img, ref, cs->width, cs->height, &r->m);
+	chart_stability(img, ref, cs->width, cs->height, r);
 }
 
 static int chart_scene_run(const char *path, const char *dir, const struct chart_cfg *cfg, int threads,
@@ -482,11 +522,12 @@ static int chart_scene_run(const char *path, const char *dir, const struct chart
 	/* the files: CSV, SVG, strip, reference */
 	char file[4096];
 	tx_reset();
-	tx_printf("method,mode,budget,spp,seconds,relmse,rmse,mean,mean_ref,nonfinite\n");
+	tx_printf("method,mode,budget,spp,seconds,relmse,rmse,mean,mean_ref,nonfinite,dropped,fireflies,max_err\n");
 	for (int i = 0; i < cs->nrows; i++) {
 		const struct chart_row *r = &cs->rows[i];
-		tx_printf("%s,%s,%g,%d,%.4f,%.6g,%.6g,%.6g,%.6g,%zu\n", itg_method_name(r->method), mode_names[r->mode],
-			  r->budget, r->spp, r->seconds, r->m.relmse, r->m.rmse, r->m.mean, r->m.mean_ref, r->m.nonfinite);
+		tx_printf("%s,%s,%g,%d,%.4f,%.6g,%.6g,%.6g,%.6g,%zu,%llu,%zu,%.6g\n", itg_method_name(r->method),
+			  mode_names[r->mode], r->budget, r->spp, r->seconds, r->m.relmse, r->m.rmse, r->m.mean,
+			  r->m.mean_ref, r->m.nonfinite, (unsigned long long)r->dropped, r->fireflies, r->max_err);
 	}
 	if (path_join(file, sizeof file, dir, cs->name, ".csv", e) || tx_write(file, e))
 		goto out;
@@ -551,10 +592,14 @@ static void index_scene(const struct chart_scene *cs, const struct chart_cfg *cf
 	tx_printf("![%s: relMSE against seconds](%s.svg)\n\n", cs->name, cs->name);
 	tx_printf("Efficiency 1/(relMSE x seconds) at each equal-time budget (higher is better; "
 		  "spp and relMSE at the largest budget; the time to relMSE 1e-3 interpolated between budgets; "
-		  "- where the budget ended before one whole pass):\n\n| method | spp | relMSE | mean/ref | to 1e-3 |");
+		  "- where the budget ended before one whole pass). Stability at the largest budget: fireflies are "
+		  "pixels brighter than %g x (the reference's brightest in their 3x3 neighbourhood + 0.01), max err "
+		  "the largest per-pixel relative squared error, dropped the NaN/Inf samples the renders counted as "
+		  "black (summed over all of the method's renders, equal time and equal samples):\n\n"
+		  "| method | spp | relMSE | mean/ref | to 1e-3 | dropped | fireflies | max err |", CHART_FIREFLY);
 	for (int b = 0; b < cfg->ntimes; b++)
 		tx_printf(" %g s |", cfg->times[b]);
-	tx_printf("\n|---|---|---|---|---|");
+	tx_printf("\n|---|---|---|---|---|---|---|---|");
 	for (int b = 0; b < cfg->ntimes; b++)
 		tx_printf("---|");
 	tx_printf("\n");
@@ -568,8 +613,13 @@ static void index_scene(const struct chart_scene *cs, const struct chart_cfg *cf
 			continue;
 		char to[32];
 		time_to(cs, m, 1e-3, to, sizeof to);
-		tx_printf("| %s | %d | %.3g | %.4f | %s |", itg_method_name(m), last->spp, last->m.relmse,
-			  last->m.mean_ref > 0.0 ? last->m.mean / last->m.mean_ref : 0.0, to);
+		unsigned long long dropped = 0;
+		for (int i = 0; i < cs->nrows; i++)
+			if (cs->rows[i].method == m)
+				dropped += cs->rows[i].dropped;
+		tx_printf("| %s | %d | %.3g | %.4f | %s | %llu | %zu | %.3g |", itg_method_name(m), last->spp,
+			  last->m.relmse, last->m.mean_ref > 0.0 ? last->m.mean / last->m.mean_ref : 0.0, to, dropped,
+			  last->fireflies, last->max_err);
 		for (int i = 0; i < cs->nrows; i++) {
 			const struct chart_row *r = &cs->rows[i];
 			if (r->method != m || r->mode != MODE_TIME)
