@@ -34,12 +34,67 @@
 #define CHART_SPP_OPEN (1 << 24)   /* a time budget's spp: the clock decides */
 #define CHART_GAP 2                /* pixels between the strip's cells */
 
-/* The suite `glint chart` runs with no SCENE named (from the source tree). */
+/* The suite `glint chart` runs with no SCENE named (from the source tree);
+ * CHART_GENERATED stands for the one scene written by a generator instead
+ * (chart_write_lights, into the output directory). */
+#define CHART_GENERATED "fail_lights10k.scn"
 static const char *const chart_suite[] = {
 	"scenes/cornell.scn", "scenes/veach-mis.scn", "scenes/glossy.scn", "scenes/dof.scn",
 	"scenes/motion.scn", "scenes/whitted.scn", "scenes/fail_caustic.scn",
 	"scenes/fail_manylights.scn", "scenes/fail_mirror.scn", "scenes/fail_tinylight.scn",
+	"scenes/fail_hiddenlight.scn", "scenes/fail_glossy2.scn", "scenes/fail_glasslight.scn",
+	"scenes/fail_thin.scn", CHART_GENERATED,
 };
+
+/* --- the generated scene: 10^4 small lights --- */
+
+/* A 100 x 100 grid of square lamps (0.01 a side, 0.1 apart, 1 above a
+ * diffuse floor, emitting downwards only, so the camera above sees none of
+ * them directly); every tenth lamp in both directions (100 of them) is 100x
+ * brighter, so the bright hundredth carries half the power. Failure case:
+ * uniform light selection gives the bright lamps 1 % of the shadow rays
+ * where power selection (the alias table) gives them half; `all` traces
+ * 10^4 shadow rays at every vertex (clean, and 10^4 times the cost); the
+ * light table grows linearly with the count. The scene format has no loop,
+ * so the scene is written by this generator instead of being kept as 10^4
+ * lines in scenes/ (glint chart --write-lights FILE writes it). */
+#define LIGHTS_SIDE 100
+
+static int lights_writer(struct plat_out *o, void *ctx)
+{
+	(void)ctx;
+	char line[512];
+	int n = snprintf(line, sizeof line,
+			 "# fail_lights10k.scn - written by glint chart --write-lights (src/chart.c): %d small lights\n"
+			 "image 160 120\nspp 16\ndepth 2\ncamera eye 0 6 9 look 0 0 0 fov 45\n"
+			 "material floor diffuse 0.7 0.7 0.7\nmaterial dim emit 100 100 100\n"
+			 "material bright emit 10000 9500 8500\n"
+			 "quad -6 0 -6   -6 0 6   6 0 6   6 0 -6   floor\n", LIGHTS_SIDE * LIGHTS_SIDE);
+	if (plat_out_write(o, line, (size_t)n))
+		return -1;
+	for (int i = 0; i < LIGHTS_SIDE; i++)
+		for (int j = 0; j < LIGHTS_SIDE; j++) {
+			/* centres at -4.95 .. 4.95, corners 0.005 off, in thousandths so
+			 * the text is exact; the corners turn clockwise seen from above
+			 * (the front face looks down) */
+			int x = 100 * i - 4950, z = 100 * j - 4950;
+			char c[4][40];
+			const int cx[4] = { x - 5, x + 5, x + 5, x - 5 }, cz[4] = { z - 5, z - 5, z + 5, z + 5 };
+			for (int k = 0; k < 4; k++)
+				snprintf(c[k], sizeof c[k], "%s%d.%03d 1 %s%d.%03d", cx[k] < 0 ? "-" : "", abs(cx[k]) / 1000,
+					 abs(cx[k]) % 1000, cz[k] < 0 ? "-" : "", abs(cz[k]) / 1000, abs(cz[k]) % 1000);
+			n = snprintf(line, sizeof line, "quad %s  %s  %s  %s %s\n", c[0], c[1], c[2], c[3],
+				     i % 10 == 5 && j % 10 == 5 ? "bright" : "dim");
+			if (plat_out_write(o, line, (size_t)n))
+				return -1;
+		}
+	return 0;
+}
+
+static int chart_write_lights(const char *path, struct rt_err *e)
+{
+	return plat_write_atomic(path, lights_writer, NULL, e);
+}
 
 enum { MODE_TIME, MODE_SPP };
 static const char *const mode_names[] = { "time", "spp" };
@@ -674,7 +729,9 @@ static const char chart_usage[] =
 	"  NAME.csv, NAME.svg, NAME-strip.png, NAME-ref.pfm and an index.md into DIR\n"
 	"  -o DIR     output directory (default chart; created)\n"
 	"  --quick    budgets 0.1-0.4 s and 1-16 spp at 64 pixels a side (a first look, CI)\n"
-	"  -j N       worker threads (default: online CPUs)\n";
+	"  -j N       worker threads (default: online CPUs)\n"
+	"  --write-lights FILE  write the suite's generated scene (10^4 small lights)\n"
+	"             to FILE and render nothing\n";
 
 int chart_main(int argc, char **argv, const char *version, struct rt_err *e)
 {
@@ -689,6 +746,10 @@ int chart_main(int argc, char **argv, const char *version, struct rt_err *e)
 			return 0;
 		} else if (!strcmp(a, "--quick")) {
 			cfg = &cfg_quick;
+		} else if (!strcmp(a, "--write-lights")) {
+			if (i + 1 >= argc)
+				return rt_fail(e, "glint: chart: missing value for %s (see glint chart --help)", a);
+			return chart_write_lights(argv[i + 1], e);
 		} else if (!strcmp(a, "-o") || !strcmp(a, "-j")) {
 			if (i + 1 >= argc)
 				return rt_fail(e, "glint: chart: missing value for %s (see glint chart --help)", a);
@@ -709,16 +770,28 @@ int chart_main(int argc, char **argv, const char *version, struct rt_err *e)
 			scenes[nscenes++] = a;
 		}
 	}
+	static char generated[4096];
+	int gen = -1;   /* which of scenes is written by chart_write_lights */
 	if (!nscenes)
-		for (size_t i = 0; i < sizeof chart_suite / sizeof *chart_suite; i++)
+		for (size_t i = 0; i < sizeof chart_suite / sizeof *chart_suite; i++) {
+			if (!strcmp(chart_suite[i], CHART_GENERATED)) {
+				if (path_join(generated, sizeof generated, dir, CHART_GENERATED, "", e))
+					return -1;
+				gen = nscenes;
+				scenes[nscenes++] = generated;
+				continue;
+			}
 			scenes[nscenes++] = chart_suite[i];
+		}
 	/* every scene must parse before an hour of rendering starts */
 	for (int i = 0; i < nscenes; i++) {
 		struct scene_counts c;
-		if (scene_count(scenes[i], &c, e))
+		if (i != gen && scene_count(scenes[i], &c, e))
 			return -1;
 	}
 	if (plat_mkdir(dir, e))
+		return -1;
+	if (gen >= 0 && chart_write_lights(generated, e))
 		return -1;
 	plat_interrupt_install();
 	double t0 = plat_now();

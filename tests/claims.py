@@ -15,6 +15,14 @@ the pixels whose camera ray meets one of a scene's quads.
       own, so that choosing the pixels does not pick the reference's noise):
       the pixel count, then relMSE:mean ratio to the reference for each image
 
+  claims.py stats REF.pfm IMG.pfm [IMG.pfm ...]
+      over the whole image, for each image relMSE:mean ratio:fireflies:max
+      err (glint chart's definitions: a firefly's luminance is above 10 x
+      (the reference's brightest in its 3x3 neighbourhood + 0.01); max err is
+      the largest per-pixel relMSE term)
+  claims.py range IMG.pfm
+      the mean, least and largest channel value and the non-finite count
+
 relMSE is glint diff's: mean of (x - r)^2 / (r^2 + 0.01) over the channels.
 The camera is glint's pinhole (src/cam.c): vertical fov, pixel centres."""
 import math
@@ -39,6 +47,21 @@ def relmse(img, ref, idx=None):
 def stats(img, ref, idx):
     mr = sum(sum(img[3 * i:3 * i + 3]) for i in idx) / max(1e-30, sum(sum(ref[3 * i:3 * i + 3]) for i in idx))
     return '%.6g:%.4f' % (relmse(img, ref, idx), mr)
+
+
+def lum(p, i): return 0.2126 * p[3 * i] + 0.7152 * p[3 * i + 1] + 0.0722 * p[3 * i + 2]
+
+
+def stability(img, ref, w, h):
+    flies, top_err = 0, 0.0
+    for y in range(h):
+        for x in range(w):
+            i = y * w + x
+            top_err = max(top_err, relmse(img, ref, [i]))
+            top = max(lum(ref, v * w + u) for v in range(max(0, y - 1), min(h, y + 2))
+                      for u in range(max(0, x - 1), min(w, x + 2)))
+            flies += lum(img, i) > 10 * (top + 0.01)
+    return flies, top_err
 
 
 def sub(a, b): return [a[i] - b[i] for i in range(3)]
@@ -138,6 +161,18 @@ def main(argv):
         ref = read_pfm(argv[4])[2]
         idx = [i for i in range(w * h) if sum(mask[3 * i:3 * i + 3]) / 3 > lo]
         print(len(idx), ' '.join(stats(read_pfm(p)[2], ref, idx) for p in argv[5:]))
+    elif argv[1] == 'stats':
+        w, h, ref = read_pfm(argv[2])
+        out = []
+        for p in argv[3:]:
+            img = read_pfm(p)[2]
+            flies, top = stability(img, ref, w, h)
+            out.append('%s:%d:%.6g' % (stats(img, ref, range(w * h)), flies, top))
+        print(' '.join(out))
+    elif argv[1] == 'range':
+        img = read_pfm(argv[2])[2]
+        fin = [v for v in img if math.isfinite(v)]
+        print('%.6g %.6g %.6g %d' % (sum(fin) / max(1, len(fin)), min(fin), max(fin), len(img) - len(fin)))
     else:
         sys.exit('usage: see the header')
 
