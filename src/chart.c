@@ -130,6 +130,7 @@ struct chart_row {
 struct chart_scene {
 	char name[64], path[256];
 	int width, height, ref_method, ref_spp;
+	int generated;                 /* written into the output directory by the chart */
 	double ref_halves_relmse;      /* the halves against each other */
 	int methods[ITG_COUNT], nmethods;
 	struct chart_row rows[CHART_ROWS_MAX];
@@ -642,8 +643,11 @@ static void index_scene(const struct chart_scene *cs, const struct chart_cfg *cf
 		  "(a quarter of that): errors below it are not resolved.\n\n",
 		  cs->path, cs->width, cs->height, itg_method_name(cs->ref_method), cs->ref_spp, cs->ref_halves_relmse,
 		  cs->ref_halves_relmse / 4.0);
-	tx_printf("[CSV](%s.csv) · [chart](%s.svg) · [equal-time strip](%s-strip.png) · [reference](%s-ref.pfm)\n\n",
+	tx_printf("[CSV](%s.csv) · [chart](%s.svg) · [equal-time strip](%s-strip.png) · [reference](%s-ref.pfm)",
 		  cs->name, cs->name, cs->name, cs->name);
+	if (cs->generated)
+		tx_printf(" · [scene](%s.scn) (written by glint chart --write-lights)", cs->name);
+	tx_printf("\n\n");
 	tx_printf("![%s: relMSE against seconds](%s.svg)\n\n", cs->name, cs->name);
 	tx_printf("Efficiency 1/(relMSE x seconds) at each equal-time budget (higher is better; "
 		  "spp and relMSE at the largest budget; the time to relMSE 1e-3 interpolated between budgets; "
@@ -795,9 +799,11 @@ int chart_main(int argc, char **argv, const char *version, struct rt_err *e)
 		return -1;
 	plat_interrupt_install();
 	double t0 = plat_now();
-	for (int i = 0; i < nscenes; i++)
+	for (int i = 0; i < nscenes; i++) {
 		if (chart_scene_run(scenes[i], dir, cfg, threads, &chart_scenes[i], e))
 			return plat_interrupted() ? (plat_eprintf("%s\n", e->msg), 130) : -1;
+		chart_scenes[i].generated = i == gen;
+	}
 	if (chart_index(dir, argc, argv, nscenes, cfg, threads, version, e))
 		return -1;
 	plat_eprintf("chart: %d scenes in %.0f s; wrote %s/index.md\n", nscenes, plat_now() - t0, dir);

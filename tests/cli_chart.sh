@@ -5,6 +5,7 @@
 # unbiased path tracer (at equal samples, the same bits on any machine; at
 # equal time, strictly only where 4x the budget reached 2x the samples: a
 # loaded machine may reach the same count, and then the same bits); one SVG polyline and one legend entry per method;
+# the stability columns (dropped, fireflies, max_err) are there and sane;
 # the equal-time strip decodes at the size the scene gives; the index links
 # every file there is and nothing that is not there. Bad input: one line,
 # exit 2, nothing written.
@@ -58,6 +59,8 @@ expect = {
 index = open(os.path.join(out, "index.md")).read()
 for name, methods in expect.items():
     rows = list(csv.DictReader(open(os.path.join(out, name + ".csv"))))
+    m = re.search(r"`[^`]*%s\.scn` at (\d+)x(\d+)" % re.escape(name), index)
+    w, h = int(m.group(1)), int(m.group(2))
     have = {(r["method"], r["mode"], r["budget"]) for r in rows}
     want = {(m, "time", b) for m in methods for b in times} | {(m, "spp", b) for m in methods for b in spps}
     check(f"{name}: a CSV row for every method, mode and budget (missing {sorted(want - have)})", want <= have)
@@ -67,6 +70,21 @@ for name, methods in expect.items():
           all(r["spp"] == r["budget"] for r in rows if r["mode"] == "spp"))
     check(f"{name}: every relMSE is finite and >= 0",
           all(float(r["relmse"]) >= 0 and float(r["relmse"]) < float("inf") for r in rows))
+    # stability: integers for the counts; the largest per-pixel error is at
+    # least their mean, relMSE (no scene here makes a NaN: nothing dropped)
+    check(f"{name}: every row has dropped, fireflies and max_err columns",
+          all(r.get("dropped", "").isdigit() and r.get("fireflies", "").isdigit() and r.get("max_err") for r in rows))
+    check(f"{name}: max_err >= relMSE on every row",
+          all(float(r["max_err"]) >= float(r["relmse"]) * (1 - 1e-5) for r in rows))
+    check(f"{name}: no samples dropped, no non-finite channel",
+          all(r["dropped"] == "0" and r["nonfinite"] == "0" for r in rows))
+    check(f"{name}: fireflies are pixels, at most the image's",
+          all(int(r["fireflies"]) <= w * h for r in rows))
+    sec = index.split("## " + name + "\n", 1)[1].split("\n## ", 1)[0]
+    check(f"{name}: the index table has the stability columns and a row per method",
+          "| dropped | fireflies | max err |" in sec and
+          all(re.search(r"^\| %s \| \d+ \| [^|]+\| [^|]+\| [^|]+\| \d+ \| \d+ \| [^|]+\|" % re.escape(m), sec, re.M)
+              for m in methods))
     rel = {(r["method"], r["mode"], r["budget"]): float(r["relmse"]) for r in rows}
     spp = {(r["method"], r["mode"], r["budget"]): int(r["spp"]) for r in rows}
     # path is unbiased: 16x the samples is 16x less variance; the same seed
