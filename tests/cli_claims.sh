@@ -74,6 +74,17 @@ read -r _ count _ nee _ < <(claims plates scenes/fail_glossy2.scn panel "$tmp/g-
 check "fail_glossy2: on the sharp panel ($count px) light sampling alone still misses a fifth or more of the light (mean ratio $(field "$nee" 2))" \
 	inside "$(field "$nee" 2)" 0 0.8
 
+# --clamp's bad values: one line, exit 2, nothing written
+for v in 0 -1 nan inf 1e31 x; do
+	g scenes/fail_glossy2.scn --size 8x6 --spp 1 --clamp "$v" -o "$tmp/bad.pfm" 2> "$tmp/bad.err"
+	rc=$?
+	check "--clamp $v: exit 2 (got $rc), one line, no image" \
+		eval '[ "$rc" = 2 ] && [ "$(wc -l < "$tmp/bad.err")" = 1 ] && grep -q -- "--clamp" "$tmp/bad.err" && [ ! -e "$tmp/bad.pfm" ]'
+done
+g scenes/fail_glossy2.scn --size 8x6 --spp 1 --clamp 4 --tile 1/2 -o "$tmp/bad.pfm" 2> "$tmp/bad.err"
+rc=$?
+check "--clamp with --tile: exit 2 (got $rc), no part" eval '[ "$rc" = 2 ] && [ ! -e "$tmp/bad.pfm" ]'
+
 # --clamp 400 (the lamp's own radiance: nothing seen directly is cut) on the
 # firefly-prone method: the fireflies go, and a share of the energy with
 # them, which more samples do not bring back (a bias, not noise). Measured
