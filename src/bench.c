@@ -31,7 +31,7 @@ struct bench_opts {
 	int has_light;
 };
 
-static const char usage_text[] =
+static const char *const usage_text[] = {
 	"usage: glint bench MESH.obj [options]        BENCH.md ray sets: primary, bounce, shadow\n"
 	"       glint bench MESH.obj --rays FILE.rays --hits OUT.hits [--occluded]\n"
 	"options:\n"
@@ -53,7 +53,9 @@ static const char usage_text[] =
 	"  --save-rays F       also write the primary ray set to F (BENCH.md .rays format)\n"
 	"  -h, --help\n"
 	"Values as --opt VALUE or --opt=VALUE; --camera, --light, --eye, --look and --up\n"
-	"also as one word of commas (--camera=EX,EY,EZ,LX,LY,LZ,VFOV).\n";
+	"also as one word of commas (--camera=EX,EY,EZ,LX,LY,LZ,VFOV).\n",
+	NULL
+};
 
 static int parse_modes(const char *v, struct bench_opts *o)
 {

@@ -34,12 +34,67 @@
 #define CHART_SPP_OPEN (1 << 24)   /* a time budget's spp: the clock decides */
 #define CHART_GAP 2                /* pixels between the strip's cells */
 
-/* The suite `glint chart` runs with no SCENE named (from the source tree). */
+/* The suite `glint chart` runs with no SCENE named (from the source tree);
+ * CHART_GENERATED stands for the one scene written by a generator instead
+ * (chart_write_lights, into the output directory). */
+#define CHART_GENERATED "fail_lights10k.scn"
 static const char *const chart_suite[] = {
 	"scenes/cornell.scn", "scenes/veach-mis.scn", "scenes/glossy.scn", "scenes/dof.scn",
 	"scenes/motion.scn", "scenes/whitted.scn", "scenes/fail_caustic.scn",
 	"scenes/fail_manylights.scn", "scenes/fail_mirror.scn", "scenes/fail_tinylight.scn",
+	"scenes/fail_hiddenlight.scn", "scenes/fail_glossy2.scn", "scenes/fail_glasslight.scn",
+	"scenes/fail_thin.scn", CHART_GENERATED,
 };
+
+/* --- the generated scene: 10^4 small lights --- */
+
+/* A 100 x 100 grid of square lamps (0.01 a side, 0.1 apart, 1 above a
+ * diffuse floor, emitting downwards only, so the camera above sees none of
+ * them directly); every tenth lamp in both directions (100 of them) is 100x
+ * brighter, so the bright hundredth carries half the power. Failure case:
+ * uniform light selection gives the bright lamps 1 % of the shadow rays
+ * where power selection (the alias table) gives them half; `all` traces
+ * 10^4 shadow rays at every vertex (clean, and 10^4 times the cost); the
+ * light table grows linearly with the count. The scene format has no loop,
+ * so the scene is written by this generator instead of being kept as 10^4
+ * lines in scenes/ (glint chart --write-lights FILE writes it). */
+#define LIGHTS_SIDE 100
+
+static int lights_writer(struct plat_out *o, void *ctx)
+{
+	(void)ctx;
+	char line[512];
+	int n = snprintf(line, sizeof line,
+			 "# fail_lights10k.scn - written by glint chart --write-lights (src/chart.c): %d small lights\n"
+			 "image 160 120\nspp 16\ndepth 2\ncamera eye 0 6 9 look 0 0 0 fov 45\n"
+			 "material floor diffuse 0.7 0.7 0.7\nmaterial dim emit 100 100 100\n"
+			 "material bright emit 10000 9500 8500\n"
+			 "quad -6 0 -6   -6 0 6   6 0 6   6 0 -6   floor\n", LIGHTS_SIDE * LIGHTS_SIDE);
+	if (plat_out_write(o, line, (size_t)n))
+		return -1;
+	for (int i = 0; i < LIGHTS_SIDE; i++)
+		for (int j = 0; j < LIGHTS_SIDE; j++) {
+			/* centres at -4.95 .. 4.95, corners 0.005 off, in thousandths so
+			 * the text is exact; the corners turn clockwise seen from above
+			 * (the front face looks down) */
+			int x = 100 * i - 4950, z = 100 * j - 4950;
+			char c[4][40];
+			const int cx[4] = { x - 5, x + 5, x + 5, x - 5 }, cz[4] = { z - 5, z - 5, z + 5, z + 5 };
+			for (int k = 0; k < 4; k++)
+				snprintf(c[k], sizeof c[k], "%s%d.%03d 1 %s%d.%03d", cx[k] < 0 ? "-" : "", abs(cx[k]) / 1000,
+					 abs(cx[k]) % 1000, cz[k] < 0 ? "-" : "", abs(cz[k]) / 1000, abs(cz[k]) % 1000);
+			n = snprintf(line, sizeof line, "quad %s  %s  %s  %s %s\n", c[0], c[1], c[2], c[3],
+				     i % 10 == 5 && j % 10 == 5 ? "bright" : "dim");
+			if (plat_out_write(o, line, (size_t)n))
+				return -1;
+		}
+	return 0;
+}
+
+static int chart_write_lights(const char *path, struct rt_err *e)
+{
+	return plat_write_atomic(path, lights_writer, NULL, e);
+}
 
 enum { MODE_TIME, MODE_SPP };
 static const char *const mode_names[] = { "time", "spp" };
@@ -65,12 +120,17 @@ struct chart_row {
 	int spp;                       /* reached */
 	double seconds;
 	struct metric m;
+	/* stability (see chart_stability) */
+	uint64_t dropped;              /* samples the render counted as black: NaN or infinite */
+	size_t fireflies;              /* pixels far above the reference's neighbourhood */
+	double max_err;                /* largest per-pixel relative squared error */
 };
 
 /* What the index needs of a scene once its block is gone. */
 struct chart_scene {
 	char name[64], path[256];
 	int width, height, ref_method, ref_spp;
+	int generated;                 /* written into the output directory by the chart */
 	double ref_halves_relmse;      /* the halves against each other */
 	int methods[ITG_COUNT], nmethods;
 	struct chart_row rows[CHART_ROWS_MAX];
@@ -398,13 +458,49 @@ static void scene_name(const char *path, char *out, size_t cap)
 	snprintf(out, cap, "%.*s", (int)n, b);
 }
 
+/* Stability beside the average error: a method can reach a fair relMSE and
+ * still show a few blinding pixels. A firefly is a pixel whose luminance is
+ * more than CHART_FIREFLY times the brightest of the reference's 3x3
+ * neighbourhood around it (plus 0.01, relMSE's own floor, so that a dark
+ * region's noise is not one); the largest error is the largest per-pixel
+ * term of relMSE (its mean over the channels; NaN/Inf pixels are counted
+ * apart, by metric_compare). */
+#define CHART_FIREFLY 10.0
+
+static double lum3(const float *p) { return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]; }
+
+static void chart_stability(const float *img, const float *ref, int w, int h, struct chart_row *r)
+{
+	r->fireflies = 0, r->max_err = 0.0;
+	for (int y = 0; y < h; y++)
+		for (int x = 0; x < w; x++) {
+			const float *p = img + 3 * ((size_t)y * w + x), *q = ref + 3 * ((size_t)y * w + x);
+			if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2])))
+				continue;
+			double err = 0.0;
+			for (int c = 0; c < 3; c++)
+				err += ((double)p[c] - q[c]) * ((double)p[c] - q[c]) / ((double)q[c] * q[c] + 1e-2) / 3.0;
+			r->max_err = fmax(r->max_err, err);
+			double top = 0.0;
+			for (int dy = -1; dy <= 1; dy++)
+				for (int dx = -1; dx <= 1; dx++) {
+					int u = x + dx, v = y + dy;
+					if (u >= 0 && v >= 0 && u < w && v < h)
+						top = fmax(top, lum3(ref + 3 * ((size_t)v * w + u)));
+				}
+			r->fireflies += lum3(p) > CHART_FIREFLY * (top + 0.01);
+		}
+}
+
 static void add_row(struct chart_scene *cs, int m, int mode, double budget, const struct render_stats *st,
 		    const float *img, const float *ref)
 {
 	struct chart_row *r = &cs->rows[cs->nrows++];
 	r->method = m, r->mode = mode, r->budget = budget;
 	r->spp = st->spp_done, r->seconds = st->seconds;
+	r->dropped = st->dropped;
 	metric_compare(img, ref, cs->width, cs->height, &r->m);
+	chart_stability(img, ref, cs->width, cs->height, r);
 }
 
 static int chart_scene_run(const char *path, const char *dir, const struct chart_cfg *cfg, int threads,
@@ -486,11 +582,12 @@ static int chart_scene_run(const char *path, const char *dir, const struct chart
 	/* the files: CSV, SVG, strip, reference */
 	char file[4096];
 	tx_reset();
-	tx_printf("method,mode,budget,spp,seconds,relmse,rmse,mean,mean_ref,nonfinite\n");
+	tx_printf("method,mode,budget,spp,seconds,relmse,rmse,mean,mean_ref,nonfinite,dropped,fireflies,max_err\n");
 	for (int i = 0; i < cs->nrows; i++) {
 		const struct chart_row *r = &cs->rows[i];
-		tx_printf("%s,%s,%g,%d,%.4f,%.6g,%.6g,%.6g,%.6g,%zu\n", itg_method_name(r->method), mode_names[r->mode],
-			  r->budget, r->spp, r->seconds, r->m.relmse, r->m.rmse, r->m.mean, r->m.mean_ref, r->m.nonfinite);
+		tx_printf("%s,%s,%g,%d,%.4f,%.6g,%.6g,%.6g,%.6g,%zu,%llu,%zu,%.6g\n", itg_method_name(r->method),
+			  mode_names[r->mode], r->budget, r->spp, r->seconds, r->m.relmse, r->m.rmse, r->m.mean,
+			  r->m.mean_ref, r->m.nonfinite, (unsigned long long)r->dropped, r->fireflies, r->max_err);
 	}
 	if (path_join(file, sizeof file, dir, cs->name, ".csv", e) || tx_write(file, e))
 		goto out;
@@ -550,15 +647,22 @@ static void index_scene(const struct chart_scene *cs, const struct chart_cfg *cf
 		  "(a quarter of that): errors below it are not resolved.\n\n",
 		  cs->path, cs->width, cs->height, itg_method_name(cs->ref_method), cs->ref_spp, cs->ref_halves_relmse,
 		  cs->ref_halves_relmse / 4.0);
-	tx_printf("[CSV](%s.csv) · [chart](%s.svg) · [equal-time strip](%s-strip.png) · [reference](%s-ref.pfm)\n\n",
+	tx_printf("[CSV](%s.csv) · [chart](%s.svg) · [equal-time strip](%s-strip.png) · [reference](%s-ref.pfm)",
 		  cs->name, cs->name, cs->name, cs->name);
+	if (cs->generated)
+		tx_printf(" · [scene](%s.scn) (written by glint chart --write-lights)", cs->name);
+	tx_printf("\n\n");
 	tx_printf("![%s: relMSE against seconds](%s.svg)\n\n", cs->name, cs->name);
 	tx_printf("Efficiency 1/(relMSE x seconds) at each equal-time budget (higher is better; "
 		  "spp and relMSE at the largest budget; the time to relMSE 1e-3 interpolated between budgets; "
-		  "- where the budget ended before one whole pass):\n\n| method | spp | relMSE | mean/ref | to 1e-3 |");
+		  "- where the budget ended before one whole pass). Stability at the largest budget: fireflies are "
+		  "pixels brighter than %g x (the reference's brightest in their 3x3 neighbourhood + 0.01), max err "
+		  "the largest per-pixel relative squared error, dropped the NaN/Inf samples the renders counted as "
+		  "black (summed over all of the method's renders, equal time and equal samples):\n\n"
+		  "| method | spp | relMSE | mean/ref | to 1e-3 | dropped | fireflies | max err |", CHART_FIREFLY);
 	for (int b = 0; b < cfg->ntimes; b++)
 		tx_printf(" %g s |", cfg->times[b]);
-	tx_printf("\n|---|---|---|---|---|");
+	tx_printf("\n|---|---|---|---|---|---|---|---|");
 	for (int b = 0; b < cfg->ntimes; b++)
 		tx_printf("---|");
 	tx_printf("\n");
@@ -572,8 +676,13 @@ static void index_scene(const struct chart_scene *cs, const struct chart_cfg *cf
 			continue;
 		char to[32];
 		time_to(cs, m, 1e-3, to, sizeof to);
-		tx_printf("| %s | %d | %.3g | %.4f | %s |", itg_method_name(m), last->spp, last->m.relmse,
-			  last->m.mean_ref > 0.0 ? last->m.mean / last->m.mean_ref : 0.0, to);
+		unsigned long long dropped = 0;
+		for (int i = 0; i < cs->nrows; i++)
+			if (cs->rows[i].method == m)
+				dropped += cs->rows[i].dropped;
+		tx_printf("| %s | %d | %.3g | %.4f | %s | %llu | %zu | %.3g |", itg_method_name(m), last->spp,
+			  last->m.relmse, last->m.mean_ref > 0.0 ? last->m.mean / last->m.mean_ref : 0.0, to, dropped,
+			  last->fireflies, last->max_err);
 		for (int i = 0; i < cs->nrows; i++) {
 			const struct chart_row *r = &cs->rows[i];
 			if (r->method != m || r->mode != MODE_TIME)
@@ -628,7 +737,9 @@ static const char chart_usage[] =
 	"  NAME.csv, NAME.svg, NAME-strip.png, NAME-ref.pfm and an index.md into DIR\n"
 	"  -o DIR     output directory (default chart; created)\n"
 	"  --quick    budgets 0.1-0.4 s and 1-16 spp at 64 pixels a side (a first look, CI)\n"
-	"  -j N       worker threads (default: online CPUs)\n";
+	"  -j N       worker threads (default: online CPUs)\n"
+	"  --write-lights FILE  write the suite's generated scene (10^4 small lights)\n"
+	"             to FILE and render nothing\n";
 
 int chart_main(int argc, char **argv, const char *version, struct rt_err *e)
 {
@@ -643,6 +754,10 @@ int chart_main(int argc, char **argv, const char *version, struct rt_err *e)
 			return 0;
 		} else if (!strcmp(a, "--quick")) {
 			cfg = &cfg_quick;
+		} else if (!strcmp(a, "--write-lights")) {
+			if (i + 1 >= argc)
+				return rt_fail(e, "glint: chart: missing value for %s (see glint chart --help)", a);
+			return chart_write_lights(argv[i + 1], e);
 		} else if (!strcmp(a, "-o") || !strcmp(a, "-j")) {
 			if (i + 1 >= argc)
 				return rt_fail(e, "glint: chart: missing value for %s (see glint chart --help)", a);
@@ -663,22 +778,36 @@ int chart_main(int argc, char **argv, const char *version, struct rt_err *e)
 			scenes[nscenes++] = a;
 		}
 	}
+	static char generated[4096];
+	int gen = -1;   /* which of scenes is written by chart_write_lights */
 	if (!nscenes)
-		for (size_t i = 0; i < sizeof chart_suite / sizeof *chart_suite; i++)
+		for (size_t i = 0; i < sizeof chart_suite / sizeof *chart_suite; i++) {
+			if (!strcmp(chart_suite[i], CHART_GENERATED)) {
+				if (path_join(generated, sizeof generated, dir, CHART_GENERATED, "", e))
+					return -1;
+				gen = nscenes;
+				scenes[nscenes++] = generated;
+				continue;
+			}
 			scenes[nscenes++] = chart_suite[i];
+		}
 	/* every scene must parse before an hour of rendering starts */
 	for (int i = 0; i < nscenes; i++) {
 		struct scene_counts c;
-		if (load_count(scenes[i], NULL, &c, e))
+		if (i != gen && load_count(scenes[i], NULL, &c, e))
 			return -1;
 	}
 	if (plat_mkdir(dir, e))
 		return -1;
+	if (gen >= 0 && chart_write_lights(generated, e))
+		return -1;
 	plat_interrupt_install();
 	double t0 = plat_now();
-	for (int i = 0; i < nscenes; i++)
+	for (int i = 0; i < nscenes; i++) {
 		if (chart_scene_run(scenes[i], dir, cfg, threads, &chart_scenes[i], e))
 			return plat_interrupted() ? (plat_eprintf("%s\n", e->msg), 130) : -1;
+		chart_scenes[i].generated = i == gen;
+	}
 	if (chart_index(dir, argc, argv, nscenes, cfg, threads, version, e))
 		return -1;
 	plat_eprintf("chart: %d scenes in %.0f s; wrote %s/index.md\n", nscenes, plat_now() - t0, dir);

@@ -98,7 +98,8 @@ void cli_shared_default(struct cli_shared *sh)
 static int take_help(struct cli *c, const char *const *val)
 {
 	(void)val;
-	plat_printf("%s", c->usage);
+	for (const char *const *u = c->usage; *u; u++)
+		plat_printf("%s", *u);
 	return 1;
 }
 

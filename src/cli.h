@@ -47,7 +47,8 @@ struct cli_opt {
 
 struct cli {
 	const char *cmd;                  /* "glint", "glint bench": messages start with it */
-	const char *usage;                /* what --help prints */
+	const char *const *usage;         /* what --help prints: its parts, NULL-ended (C11 bounds one
+	                                   * string literal at 4095 bytes) */
 	const struct cli_opt *opts;       /* the command's own options, ended by a NULL name */
 	void *own;                        /* what its handlers fill */
 	struct cli_shared *sh;            /* what the shared handlers fill */

@@ -40,7 +40,7 @@
  * line, decides when it stops. */
 #define SPP_UNTIL_TIME (1 << 24)
 
-static const char usage_text[] =
+static const char *const usage_text[] = {
 	"usage: glint [options] SCENE          render a .scn scene or an .obj model\n"
 	"       glint bench MESH.obj [options]  benchmark ray tracing (glint bench --help)\n"
 	"       glint merge PARTS... -o OUT     assemble parts rendered with --tile/--region\n"
@@ -69,6 +69,8 @@ static const char usage_text[] =
 	"  --depth N           most bounces a path may take, 0..1048576 (overrides the\n"
 	"                      scene; 0: only what the camera ray hits)\n"
 	"  --adaptive T        stop sampling a pixel when its relative std. error < T\n"
+	"  --clamp L           scale each camera sample down to radiance L in its largest\n"
+	"                      channel: no fireflies, but biased (default off; not light)\n"
 	"  --filter F          pixel filter: box (default: a pixel is radiance), tent, gauss\n"
 	"  --seed N            sampler seed (default 1)\n"
 	"  -j, --threads N     worker threads (default: online CPUs)\n"
@@ -80,6 +82,7 @@ static const char usage_text[] =
 	"                      add a point light of that power (W) or a uniform sky of that\n"
 	"                      radiance (added to the env), as if the scene had it;\n"
 	"                      repeatable; a bare OBJ then gets no automatic light\n"
+	,
 	"  --time SECONDS      render until a wall-clock budget is spent (whole passes);\n"
 	"                      with --spp, until either is reached\n"
 	"  --mem SIZE          memory budget, e.g. 64M (default: what the scene needs)\n"
@@ -97,7 +100,9 @@ static const char usage_text[] =
 	"                      (16 = RGB565, 24 = BGR bytes, 32 = XRGB8888, little-endian)\n"
 	"  -h, --help, --version\n"
 	"Options take their value as --opt VALUE or --opt=VALUE (short ones as -j 2 or\n"
-	"-j2; flags bundle: -qj2); -- ends the options.\n";
+	"-j2; flags bundle: -qj2); -- ends the options.\n",
+	NULL
+};
 _Static_assert(SCENE_DEPTH_MAX == 1048576, "usage_text gives --depth's range");
 
 struct options {
@@ -105,7 +110,7 @@ struct options {
 	int width, height, spp, depth, method, sampler, light_select;
 	uint32_t seed;
 	double time_budget;
-	float adaptive;
+	float adaptive, clamp;
 	size_t mem;
 	int stats, quiet, fb_console, filter;
 	const char *fb, *fb_geometry;
@@ -315,6 +320,15 @@ static int take_adaptive(struct cli *c, const char *const *val)
 	return 0;
 }
 
+static int take_clamp(struct cli *c, const char *const *val)
+{
+	double v;
+	if (cli_real(val[0], &v) || !(v > 0.0 && v <= 1e30))
+		return cli_bad(c, "--clamp wants a radiance in (0, 1e30], got", val[0]);
+	opts(c)->clamp = (float)v;
+	return 0;
+}
+
 static int take_mem(struct cli *c, const char *const *val)
 {
 	if (cli_size(val[0], &opts(c)->mem) || opts(c)->mem == 0)
@@ -367,6 +381,7 @@ static const struct cli_opt render_opts[] = {
 	{ "--light-select", NULL, 1, take_light_select },
 	{ "--time", NULL, 1, take_time },
 	{ "--adaptive", NULL, 1, take_adaptive },
+	{ "--clamp", NULL, 1, take_clamp },
 	{ "--mem", NULL, 1, take_mem },
 	{ "--aperture", NULL, 1, take_aperture },
 	{ "--focus", NULL, 1, take_focus },
@@ -397,6 +412,8 @@ static int parse_args(int argc, char **argv, struct options *o, struct rt_err *e
 		return cli_bad(&c, "--fb-geometry needs --fb", NULL);
 	if (o->tile && o->region)
 		return cli_bad(&c, "--tile and --region exclude each other", NULL);
+	if ((o->tile || o->region) && o->clamp > 0.0f)   /* a part's header does not record it */
+		return cli_bad(&c, "--clamp does not go with --tile or --region", NULL);
 	if ((o->tile || o->region) && !plat_image_is_pfm(o->out))
 		return cli_bad(&c, "a part (--tile/--region) is written as .pfm, not", o->out);
 	o->discard = !strcmp(o->out, "none");
@@ -638,6 +655,7 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	ro.should_stop = ui_stop;
 	ro.cb_ctx = &ui;
 	struct render_stats st;
+	su.film.clamp = o.clamp;
 	rc = render_run(&ctx, &ro, &su.film, su.image, &st, e);
 	if (ui.progress)
 		plat_progress_done();
