@@ -37,6 +37,7 @@
  *          Sampling"). The dither needs the image width (smp_set_width);
  *          without it the pixel index runs along the golden-ratio R1 lattice. */
 #include "smp.h"
+#include "../simd/simd.h"
 #include <math.h>
 #include <string.h>
 
@@ -283,21 +284,120 @@ static uint32_t blue_dither(const struct smp *s, uint32_t pixel, uint32_t dim)
 /* Blue noise: one Sobol sequence for all pixels, shifted per pixel. */
 #define BLUE_PIXEL 0x7fffffffU
 
-/* Dimensions dim .. dim + n - 1 of Sobol or blue noise: each pair's
- * scrambled index once for its two dimensions, the (seed, pixel) hashes
- * once per call. */
+/* One dimension of Sobol or blue noise: the scalar form of sobol_fill. */
+static float sobol_get(const struct smp *s, uint32_t pixel, uint32_t index, uint32_t dim)
+{
+	uint32_t spix = s->kind == SMP_SOBOL ? pixel : BLUE_PIXEL;
+	uint32_t si = sobol_index(index, pair_seed(pair_head(s->seed, spix), dim));
+	uint32_t x = sobol_dim(si, dim, dim_seed(dim_head(s->seed, spix), dim));
+	return smp_to_float(s->kind == SMP_SOBOL ? x : x + blue_dither(s, pixel, dim));
+}
+
+/* ---- Sobol and blue noise, in vectors ----
+ *
+ * The same integer steps as sobol_index and sobol_dim, in the lanes of a
+ * vi4 (simd.h). Integer additions,
+ * multiplications (low 32 bits), shifts and logic are exact on every ISA,
+ * so the values are smp_get's, bit for bit (test_smp checks it). The
+ * index's first bit reversal is done once per call, not once per pair, and
+ * there is no branch per dimension. */
+
+/* A u32 constant in every lane. */
+static inline vi4 vu(uint32_t x)
+{
+	int32_t i;
+	memcpy(&i, &x, sizeof i);
+	return vi4_set1(i);
+}
+
+static inline vi4 hash4(vi4 x)   /* smp_hash per lane */
+{
+	x = vi4_xor(x, vi4_srl(x, 16));
+	x = vi4_mul(x, vu(0x7feb352dU));
+	x = vi4_xor(x, vi4_srl(x, 15));
+	x = vi4_mul(x, vu(0x846ca68bU));
+	return vi4_xor(x, vi4_srl(x, 16));
+}
+
+static inline vi4 mix_tail4(uint32_t h, vi4 c)
+{
+	return hash4(vi4_xor(vu(h), vi4_add(vi4_mul(c, vu(0x85ebca6bU)), vu(0x68e31da4U))));
+}
+
+static inline vi4 owen_rev4(vi4 r, vi4 seed)
+{
+	r = vi4_xor(r, vi4_mul(r, vu(0x3d20adeaU)));
+	r = vi4_add(r, seed);
+	r = vi4_mul(r, vi4_or(vi4_srl(seed, 16), vu(1)));
+	r = vi4_xor(r, vi4_mul(r, vu(0x05526c56U)));
+	return vi4_xor(r, vi4_mul(r, vu(0x53a22864U)));
+}
+
+/* Swap the bit groups of width w selected by mask m and ~m. */
+static inline vi4 swap4(vi4 x, uint32_t m, int w)
+{
+	return vi4_or(vi4_sll(vi4_and(x, vu(m)), w), vi4_and(vi4_srl(x, w), vu(m)));
+}
+
+static inline vi4 rev4(vi4 x)    /* rev32 per lane */
+{
+	x = vi4_or(vi4_sll(x, 16), vi4_srl(x, 16));
+	x = swap4(x, 0x00ff00ffU, 8);
+	x = swap4(x, 0x0f0f0f0fU, 4);
+	x = swap4(x, 0x33333333U, 2);
+	return swap4(x, 0x55555555U, 1);
+}
+
+static inline vi4 pascal4(vi4 i)  /* sobol2_rev(i, 1) per lane */
+{
+	i = vi4_xor(i, vi4_and(vi4_srl(i, 1), vu(0x55555555U)));
+	i = vi4_xor(i, vi4_and(vi4_srl(i, 2), vu(0x33333333U)));
+	i = vi4_xor(i, vi4_and(vi4_srl(i, 4), vu(0x0f0f0f0fU)));
+	i = vi4_xor(i, vi4_and(vi4_srl(i, 8), vu(0x00ff00ffU)));
+	return vi4_xor(i, vi4_and(vi4_srl(i, 16), vu(0x0000ffffU)));
+}
+
+/* Dimensions d .. d+3 as scrambled 32-bit fractions: rindex is
+ * rev32(index), ph and dh the pair and dimension heads. Lanes of one pair
+ * both scramble its index (the same value twice): cheaper, counted, than
+ * scrambling four pairs in one vector and interleaving them through memory. */
+static inline vi4 sobol4(uint32_t rindex, uint32_t ph, uint32_t dh, uint32_t d)
+{
+	vi4 dims = vi4_add(vu(d), vi4_setr(0, 1, 2, 3));
+	vi4 one = vu(1);
+	/* pair_seed and sobol_index of each lane's pair */
+	vi4 si = rev4(owen_rev4(vu(rindex), mix_tail4(ph, vi4_add(vi4_andnot(dims, one), vu(0x1000U)))));
+	/* odd lanes take the Pascal matrix's dimension: a mask of all ones there */
+	vi4 odd = vi4_sub(vi4_zero(), vi4_and(dims, one));
+	vi4 x = vi4_xor(si, vi4_and(vi4_xor(pascal4(si), si), odd));
+	return rev4(owen_rev4(x, mix_tail4(dh, dims)));
+}
+
+/* Dimensions dim .. dim + n - 1 of Sobol or blue noise, four at a time. */
 static void sobol_fill(const struct smp *s, uint32_t pixel, uint32_t index, uint32_t dim, uint32_t n, float *out)
 {
-	uint32_t spix = s->kind == SMP_SOBOL ? pixel : BLUE_PIXEL, si = 0, pair = UINT32_MAX;
-	uint32_t ph = pair_head(s->seed, spix), dh = dim_head(s->seed, spix);
-	for (uint32_t k = 0; k < n; k++) {
-		uint32_t d = dim + k;
-		if (d >> 1 != pair) {
-			pair = d >> 1;
-			si = sobol_index(index, pair_seed(ph, d));
+	int blue = s->kind != SMP_SOBOL;
+	uint32_t spix = blue ? BLUE_PIXEL : pixel;
+	uint32_t ph = pair_head(s->seed, spix), dh = dim_head(s->seed, spix), ri = rev32(index);
+	const vf4 scale = vf4_set1(1.0f / 16777216.0f);   /* smp_to_float's */
+	for (uint32_t k = 0; k < n; k += 4) {
+		vi4 x = sobol4(ri, ph, dh, dim + k);
+		if (blue) {
+			int32_t xs[4];
+			vi4_storeu(xs, x);
+			for (uint32_t j = 0; j < 4; j++)
+				xs[j] = (int32_t)((uint32_t)xs[j] + blue_dither(s, pixel, dim + k + j));
+			x = vi4_loadu(xs);
 		}
-		uint32_t x = sobol_dim(si, d, dim_seed(dh, d));
-		out[k] = smp_to_float(s->kind == SMP_SOBOL ? x : x + blue_dither(s, pixel, d));
+		vf4 f = vf4_mul(vf4_from_vi4(vi4_srl(x, 8)), scale);
+		if (n - k >= 4) {
+			vf4_storeu(out + k, f);
+		} else {
+			float t[4];
+			vf4_storeu(t, f);
+			for (uint32_t j = 0; k + j < n; j++)
+				out[k + j] = t[j];
+		}
 	}
 }
 
@@ -310,11 +410,8 @@ float smp_get(const struct smp *s, uint32_t pixel, uint32_t index, uint32_t dim)
 	case SMP_HALTON:
 		return halton_get(s, pixel, index, dim);
 	case SMP_SOBOL:
-	case SMP_BLUE: {
-		float u;
-		sobol_fill(s, pixel, index, dim, 1, &u);
-		return u;
-	}
+	case SMP_BLUE:
+		return sobol_get(s, pixel, index, dim);
 	default:
 		return smp_to_float(rnd(s, pixel, index, dim));
 	}

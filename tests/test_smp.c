@@ -107,6 +107,64 @@ static void sobol_nets(int kind)
 		smp_kind_name(kind), bad);
 }
 
+/* smp_fill computes Sobol and blue noise four dimensions at a time in
+ * vectors (simd.h), smp_get one at a time in scalar code: the same values
+ * to the bit for long runs, far dimensions, large indices and every start
+ * and tail of a vector. */
+static void fill_wide(int kind)
+{
+	struct smp s;
+	smp_init(&s, kind, 0x9e3779b9u, 64);
+	smp_set_width(&s, 640);
+	int diff = 0, runs = 0;
+	const uint32_t index[] = { 0, 1, 63, 64, 1000, 65535, 1u << 20, 0x7fffffffu, 0xfffffffeu, 0xffffffffu };
+	const uint32_t dim0[] = { 0, 1, 2, 3, 5, 6, 7, 998, 999, 4093, 65535, 0xfffffff0u };
+	for (uint32_t p = 0; p < 6; p++)
+		for (size_t i = 0; i < sizeof index / sizeof *index; i++)
+			for (size_t d = 0; d < sizeof dim0 / sizeof *dim0; d++)
+				for (uint32_t n = 1; n <= 15; n++) {
+					float u[15];
+					uint32_t pixel = p * 104729u + 17u;
+					smp_fill(&s, pixel, index[i], dim0[d], n, u);
+					for (uint32_t k = 0; k < n; k++)
+						diff += u[k] != smp_get(&s, pixel, index[i], dim0[d] + k);
+					runs++;
+				}
+	T_CHECK(diff == 0, "%s: %d of the values of %d smp_fill runs differ from smp_get", smp_kind_name(kind), diff, runs);
+}
+
+/* A pixel's samples in aligned blocks of 2^k (j 2^k .. (j+1) 2^k - 1, what
+ * one pass of a progressive or time-budgeted render adds) are each a
+ * (0,k,2)-net in every pair, far pairs too: the index scramble maps aligned
+ * blocks onto aligned blocks (it flips an index bit by the bits above it),
+ * and the Sobol pair is a (0,2)-sequence. */
+static void sobol_blocks(void)
+{
+	struct smp s;
+	smp_init(&s, SMP_SOBOL, 21, 1);
+	int bad = 0;
+	const uint32_t dims[] = { 0, 2, 6, 40, 1000 };
+	for (uint32_t p = 0; p < 4; p++)
+		for (size_t q = 0; q < sizeof dims / sizeof *dims; q++)
+			for (int k = 1; k <= 6; k++)
+				for (uint32_t j = 1; j < 4; j++) {
+					uint32_t n = 1u << k;
+					for (int a = 0; a <= k; a++) {
+						int cnt[64] = { 0 };
+						for (uint32_t i = 0; i < n; i++) {
+							float u[2];
+							smp_fill(&s, p, j * n + i, dims[q], 2, u);
+							uint32_t x = (uint32_t)(u[0] * (float)(1u << a));
+							uint32_t y = (uint32_t)(u[1] * (float)(1u << (k - a)));
+							cnt[y * (1u << a) + x]++;
+						}
+						for (uint32_t c = 0; c < n; c++)
+							bad += cnt[c] != 1;
+					}
+				}
+	T_CHECK(bad == 0, "sobol: %d empty or doubled elementary intervals in later aligned blocks", bad);
+}
+
 /* Halton dims 0,1 are bases 2 and 3: the first 2^a 3^b samples put one point
  * in each 2^-a x 3^-b box (scrambling permutes digits, keeping this). */
 static void halton_strata(void)
@@ -221,6 +279,9 @@ int main(void)
 	grid_strata(SMP_REGULAR, 16, 4, 4);
 	grid_strata(SMP_JITTER, 7, 7, 1);
 	sobol_nets(SMP_SOBOL);
+	fill_wide(SMP_SOBOL);
+	fill_wide(SMP_BLUE);
+	sobol_blocks();
 	halton_strata();
 
 	/* Slopes: with P pixels the RMSE at each N has a relative spread of about
