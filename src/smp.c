@@ -284,6 +284,32 @@ static uint32_t blue_dither(const struct smp *s, uint32_t pixel, uint32_t dim)
 /* Blue noise: one Sobol sequence for all pixels, shifted per pixel. */
 #define BLUE_PIXEL 0x7fffffffU
 
+/* Dimensions dim .. dim + n - 1 of Sobol or blue noise one at a time, each
+ * pair's scrambled index once for its two dimensions: the form for builds
+ * whose vi4 is not a vector unit (SIMD=scalar), where the lanes of
+ * sobol_fill cost 1.35x these instructions (callgrind on a 64x64 16 spp
+ * cornell path render: 195M instead of 145M; with SSE/AVX2 lanes, 90M). */
+static void sobol_fill_pairs(const struct smp *s, uint32_t pixel, uint32_t index, uint32_t dim, uint32_t n, float *out)
+{
+	uint32_t spix = s->kind == SMP_SOBOL ? pixel : BLUE_PIXEL, si = 0, pair = UINT32_MAX;
+	uint32_t ph = pair_head(s->seed, spix), dh = dim_head(s->seed, spix);
+	for (uint32_t k = 0; k < n; k++) {
+		uint32_t d = dim + k;
+		if (d >> 1 != pair) {
+			pair = d >> 1;
+			si = sobol_index(index, pair_seed(ph, d));
+		}
+		uint32_t x = sobol_dim(si, d, dim_seed(dh, d));
+		out[k] = smp_to_float(s->kind == SMP_SOBOL ? x : x + blue_dither(s, pixel, d));
+	}
+}
+
+#ifdef GLINT_SIMD_SCALAR
+#define SOBOL_LANES 0   /* vi4 is four scalars: sobol_fill_pairs */
+#else
+#define SOBOL_LANES 1
+#endif
+
 /* One dimension of Sobol or blue noise: the scalar form of sobol_fill. */
 static float sobol_get(const struct smp *s, uint32_t pixel, uint32_t index, uint32_t dim)
 {
@@ -420,7 +446,10 @@ float smp_get(const struct smp *s, uint32_t pixel, uint32_t index, uint32_t dim)
 void smp_fill(const struct smp *s, uint32_t pixel, uint32_t index, uint32_t dim, uint32_t n, float *out)
 {
 	if (s->kind == SMP_SOBOL || s->kind == SMP_BLUE) {
-		sobol_fill(s, pixel, index, dim, n, out);
+		if (SOBOL_LANES)
+			sobol_fill(s, pixel, index, dim, n, out);
+		else
+			sobol_fill_pairs(s, pixel, index, dim, n, out);
 		return;
 	}
 	for (uint32_t k = 0; k < n; k++)
