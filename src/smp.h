@@ -33,7 +33,7 @@ void smp_init(struct smp *s, int kind, uint32_t seed, uint32_t spp);
 void smp_set_width(struct smp *s, uint32_t width);
 float smp_get(const struct smp *s, uint32_t pixel, uint32_t index, uint32_t dim);
 /* out[k] = smp_get(s, pixel, index, dim + k) for k < n, bit for bit; Sobol and
- * blue noise scramble each pair's index once instead of once per dimension. */
+ * blue noise compute four dimensions at a time in vector lanes (smp.c). */
 void smp_fill(const struct smp *s, uint32_t pixel, uint32_t index, uint32_t dim, uint32_t n, float *out);
 /* Name <-> kind for --sampler; -1 when unknown. */
 int smp_kind_from_name(const char *name);
