@@ -47,6 +47,13 @@ void spec_sample(float u, enum spec_sampling how, struct spec_wl *out)
 	}
 }
 
+void spec_keep_hero(struct spec_wl *wl)
+{
+	wl->pdf[0] *= 1.0f / SPEC_LANES;
+	for (int k = 1; k < SPEC_LANES; k++)
+		wl->pdf[k] = 0.0f;
+}
+
 /* ---- the observer (Wyman, Sloan, Shirley 2013, multi-lobe) ---- */
 
 /* Gaussian lobe with a different width each side of its peak */
@@ -148,6 +155,15 @@ v3 spec_sigmoids(float nm)
 }
 
 v3 spec_film_weight(const struct spec_rgb *sr, float nm) { return spec_mat3_mul(sr->film, spec_cie_xyz(nm)); }
+
+v3 spec_to_rgb(const struct spec_rgb *sr, const struct spec_wl *wl, const float L[SPEC_LANES])
+{
+	v3 rgb = v3_splat(0.0f);
+	for (int k = 0; k < SPEC_LANES; k++)
+		if (wl->pdf[k] > 0.0f && L[k] != 0.0f)
+			rgb = v3_madd(rgb, spec_film_weight(sr, wl->nm[k]), L[k] / wl->pdf[k]);
+	return v3_scale(rgb, 1.0f / SPEC_LANES);
+}
 
 v3 spec_rgb_coef(const struct spec_rgb *sr, v3 rgb) { return spec_mat3_mul(sr->to_coef, rgb); }
 

@@ -54,6 +54,11 @@ struct spec_wl {
 
 void spec_sample(float u, enum spec_sampling how, struct spec_wl *out);
 float spec_pdf(float nm, enum spec_sampling how);
+/* A dispersive interface (the index depends on lambda) sends each lane its
+ * own way: the path keeps the hero alone. Its pdf becomes pdf/4 and the
+ * others' 0, so spec_to_rgb's average over lanes stays unbiased
+ * (L_0 / pdf_0, the single-wavelength estimator). */
+void spec_keep_hero(struct spec_wl *wl);
 
 /* ---- the CIE 1931 2-degree observer ----
  * Wyman, Sloan and Shirley 2013, "Simple Analytic Approximations to the
@@ -100,6 +105,9 @@ void spec_rgb_init(struct spec_rgb *sr);
 /* Film weights at nm: rgb = integral of L(nm) w(nm) dnm; a flat L = 1
  * gives (1,1,1). */
 v3 spec_film_weight(const struct spec_rgb *sr, float nm);
+/* The film's estimate from one path's four lanes of radiance L (per nm):
+ * (1/4) sum_k L[k] w(nm[k]) / pdf[k], lanes of pdf 0 left out. */
+v3 spec_to_rgb(const struct spec_rgb *sr, const struct spec_wl *wl, const float L[SPEC_LANES]);
 /* Coefficients of RGB's spectrum (for spec_coef_eval). */
 v3 spec_rgb_coef(const struct spec_rgb *sr, v3 rgb);
 float spec_coef_eval(v3 coef, float nm);

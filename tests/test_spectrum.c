@@ -294,6 +294,62 @@ static void test_sampler(void)
 	T_CHECK(wl.nm[0] <= SPEC_NM_MAX && wl.nm[3] <= SPEC_NM_MAX, "u near 1 stays in range");
 }
 
+/* The film estimate of a few spectra against the test's quadrature: flat
+ * white, a red albedo under it, a 3000 K blackbody, all four lanes and the
+ * hero alone; each channel within 4 standard errors. */
+static void test_film(void)
+{
+	struct spec_rgb sr;
+	spec_rgb_init(&sr);
+	v3 red = spec_rgb_coef(&sr, v3_make(0.8f, 0.1f, 0.05f));
+	double pnorm = spec_planck_norm(3000) * 470.0; /* mean 1 per nm */
+	int n = t_emulated() ? 4000 : 40000, bad = 0;
+	for (int what = 0; what < 3; what++) {
+		v3 want;
+		if (what == 0) {
+			want = v3_splat(1);
+		} else if (what == 1) {
+			want = film_of(&sr, red);
+		} else {
+			double r = 0, g = 0, b = 0;
+			for (int i = 0; i < QN; i++) {
+				double L = spec_planck(q_nm(i), 3000) * pnorm * 0.05;
+				v3 w = spec_film_weight(&sr, (float)q_nm(i));
+				r += L * w.x; g += L * w.y; b += L * w.z;
+			}
+			want = v3_make((float)r, (float)g, (float)b);
+		}
+		for (int hero = 0; hero < 2; hero++) {
+			double m[3] = { 0 }, m2[3] = { 0 };
+			for (int i = 0; i < n; i++) {
+				struct spec_wl wl;
+				spec_sample(rng_u(), SPEC_VISIBLE, &wl);
+				if (hero)
+					spec_keep_hero(&wl);
+				float L[SPEC_LANES];
+				for (int k = 0; k < SPEC_LANES; k++)
+					L[k] = what == 0 ? 1.0f
+					     : what == 1 ? spec_coef_eval(red, wl.nm[k])
+					                 : (float)(spec_planck(wl.nm[k], 3000) * pnorm);
+				v3 e = spec_to_rgb(&sr, &wl, L);
+				double c[3] = { e.x, e.y, e.z };
+				for (int a = 0; a < 3; a++)
+					m[a] += c[a], m2[a] += c[a] * c[a];
+			}
+			double w3[3] = { want.x, want.y, want.z };
+			for (int a = 0; a < 3; a++) {
+				double mean = m[a] / n, se = sqrt((m2[a] / n - mean * mean) / n);
+				if (fabs(mean - w3[a]) > 4 * se + 1e-6) {
+					bad++;
+					printf("film case %d hero %d channel %d: %g +- %g, want %g\n", what, hero, a, mean, se,
+					       w3[a]);
+				}
+			}
+		}
+	}
+	T_CHECK(bad == 0, "%d film estimates off by more than 4 standard errors", bad);
+}
+
 int main(void)
 {
 	test_observer();
@@ -302,5 +358,6 @@ int main(void)
 	test_dispersion();
 	test_rgb();
 	test_sampler();
+	test_film();
 	return t_done();
 }
