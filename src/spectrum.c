@@ -17,33 +17,35 @@
 
 static float spec_vis_t(float nm) { return tanhf(SPEC_VIS_A * (nm - SPEC_VIS_MU)); }
 
-static float spec_vis_nm(float u)
-{
-	float t0 = spec_vis_t(SPEC_NM_MIN), t1 = spec_vis_t(SPEC_NM_MAX);
-	float nm = SPEC_VIS_MU + atanhf(t0 + u * (t1 - t0)) / SPEC_VIS_A;
-	return fminf(fmaxf(nm, SPEC_NM_MIN), SPEC_NM_MAX);
-}
-
 float spec_pdf(float nm, enum spec_sampling how)
 {
 	if (!(nm >= SPEC_NM_MIN && nm <= SPEC_NM_MAX))
 		return 0.0f;
 	if (how == SPEC_UNIFORM)
 		return 1.0f / SPEC_RANGE;
-	float c = coshf(SPEC_VIS_A * (nm - SPEC_VIS_MU));
-	float t0 = spec_vis_t(SPEC_NM_MIN), t1 = spec_vis_t(SPEC_NM_MAX);
-	return SPEC_VIS_A / ((t1 - t0) * c * c);
+	float t = spec_vis_t(nm), t0 = spec_vis_t(SPEC_NM_MIN), t1 = spec_vis_t(SPEC_NM_MAX);
+	return SPEC_VIS_A * (1.0f - t * t) / (t1 - t0); /* sech^2 = 1 - tanh^2 */
 }
 
 void spec_sample(float u, enum spec_sampling how, struct spec_wl *out)
 {
+	/* the compiler folds the tanh of the two ends */
+	float t0 = spec_vis_t(SPEC_NM_MIN), t1 = spec_vis_t(SPEC_NM_MAX);
 	for (int k = 0; k < SPEC_LANES; k++) {
 		float uk = u + 0.25f * (float)k;
 		if (uk >= 1.0f)
 			uk -= 1.0f;
-		float nm = how == SPEC_UNIFORM ? SPEC_NM_MIN + uk * SPEC_RANGE : spec_vis_nm(uk);
-		out->nm[k] = fminf(nm, SPEC_NM_MAX);
-		out->pdf[k] = spec_pdf(out->nm[k], how);
+		if (how == SPEC_UNIFORM) {
+			out->nm[k] = fminf(SPEC_NM_MIN + uk * SPEC_RANGE, SPEC_NM_MAX);
+			out->pdf[k] = 1.0f / SPEC_RANGE;
+		} else {
+			/* the cdf is tanh: invert it, and the pdf follows from the
+			 * same t without another transcendental */
+			float t = t0 + uk * (t1 - t0);
+			float nm = SPEC_VIS_MU + atanhf(t) / SPEC_VIS_A;
+			out->nm[k] = fminf(fmaxf(nm, SPEC_NM_MIN), SPEC_NM_MAX);
+			out->pdf[k] = SPEC_VIS_A * (1.0f - t * t) / (t1 - t0);
+		}
 	}
 }
 

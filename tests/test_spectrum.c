@@ -265,7 +265,7 @@ static void test_sampler(void)
 			double est = 0;
 			for (int k = 0; k < SPEC_LANES; k++) {
 				bad += !(wl.nm[k] >= SPEC_NM_MIN && wl.nm[k] <= SPEC_NM_MAX) ||
-				       fabsf(wl.pdf[k] - spec_pdf(wl.nm[k], (enum spec_sampling)how)) > 0 ||
+				       fabsf(wl.pdf[k] - spec_pdf(wl.nm[k], (enum spec_sampling)how)) > 1e-4f * wl.pdf[k] ||
 				       !(wl.pdf[k] > 0);
 				est += spec_cie_xyz(wl.nm[k]).y / wl.pdf[k] / SPEC_LANES;
 			}
