@@ -130,6 +130,19 @@ double spec_photon_rate_planck(double watts, double kelvin)
 	return watts * spec_planck_integral(kelvin, 1) * spec_planck_norm(kelvin);
 }
 
+double spec_photon_rate_coef(double watts, v3 coef)
+{
+	/* Simpson, 1 nm: the power-weighted mean of lambda / (h c) */
+	double e = 0.0, q = 0.0;
+	for (int i = 0; i <= 470; i++) {
+		double nm = SPEC_NM_MIN + i, w = (i == 0 || i == 470) ? 1.0 : (i & 1) ? 4.0 : 2.0;
+		double f = w * spec_coef_eval(coef, (float)nm);
+		e += f;
+		q += f / spec_photon_energy(nm);
+	}
+	return e > 0.0 ? watts * q / e : 0.0;
+}
+
 /* ---- RGB <-> spectrum ---- */
 
 /* The sigmoid spectra: blue falls at SPEC_SIG_B, red rises at SPEC_SIG_R,

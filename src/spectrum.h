@@ -14,6 +14,14 @@
  * Spectral quantities are per nm. Nothing here allocates or keeps state:
  * spec_rgb_init fills a struct the caller owns.
  *
+ * Units in the renderer. A path carries spectral radiance as the mean over
+ * the range: L~(nm) = SPEC_NM_SPAN * L(nm), so that RGB (1,1,1) is the flat
+ * L~ = 1 and means 1 W/(sr m^2) over 360-830 nm, as in the RGB renderer. A
+ * blackbody or line emitter of power P has L~ = SPEC_NM_SPAN * P * its unit-
+ * area shape (spec_planck * spec_planck_norm, or spec_line), so WATTS stays
+ * the radiant power whatever the spectrum. The film weights below are per
+ * nm of L: the film's estimate of L~ is spec_to_rgb(L~) / SPEC_NM_SPAN.
+ *
  * The white of the RGB <-> spectrum conversions is illuminant E (a flat
  * spectrum): RGB emission (1,1,1) is the constant spectrum 1 and the film is
  * white-balanced so that it gives (1,1,1) back; the sRGB matrix itself is
@@ -25,6 +33,7 @@
 
 #define SPEC_NM_MIN 360.0f
 #define SPEC_NM_MAX 830.0f
+#define SPEC_NM_SPAN 470.0f /* SPEC_NM_MAX - SPEC_NM_MIN */
 #define SPEC_LANES 4
 
 /* Fraunhofer lines of the Abbe number V_d = (n_d - 1) / (n_F - n_C) */
@@ -86,6 +95,9 @@ double spec_photon_energy(double nm);
 double spec_photon_rate(double watts, double nm);
 /* Photons per second of a blackbody emitter of power watts (360-830 nm). */
 double spec_photon_rate_planck(double watts, double kelvin);
+/* ... and of an RGB emitter of power watts, spectrum spec_coef_eval(coef)
+ * (coef from spec_rgb_coef of a non-negative colour, not black). */
+double spec_photon_rate_coef(double watts, v3 coef);
 
 /* ---- RGB <-> spectrum ----
  * Three smooth basis reflectances that sum to 1 at every wavelength and

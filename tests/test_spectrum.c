@@ -124,6 +124,13 @@ static void test_photons(void)
 	for (int i = 0; i < QN; i++)
 		s += spec_planck(q_nm(i), T) * spec_planck_norm(T) * 0.05 / spec_photon_energy(q_nm(i));
 	T_NEAR(spec_photon_rate_planck(100, T) / (100 * s), 1.0, 1e-6, "blackbody photon rate");
+	/* white RGB is flat: its photons are those of the range's mean, 595 nm */
+	struct spec_rgb sr;
+	spec_rgb_init(&sr);
+	double w = spec_photon_rate_coef(100, spec_rgb_coef(&sr, v3_splat(1)));
+	T_NEAR(w / spec_photon_rate(100, 595), 1.0, 1e-5, "white RGB photon rate");
+	/* and a red one has fewer, redder photons' worth: more per watt than white */
+	T_CHECK(spec_photon_rate_coef(100, spec_rgb_coef(&sr, v3_make(1, 0, 0))) > w, "red has more photons per watt");
 }
 
 /* one ray through a prism of apex angle A (radians) in the xy plane, at
