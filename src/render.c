@@ -42,6 +42,7 @@ struct job {
 	atomic_ullong samples;
 	atomic_ullong rays;
 	atomic_ullong dropped;   /* samples (splats) that were NaN or infinite */
+	atomic_uint dims;        /* the most sample dimensions one sample drew (--stats) */
 	double start, budget;    /* plat_now() at the start; the time budget (0: none) */
 };
 
@@ -82,8 +83,18 @@ struct tile_batch {
 	int x[ITG_BATCH], y[ITG_BATCH];
 };
 
+/* j->dims = max(j->dims, d): what the render itself drew, for --stats and
+ * glint --explain's test (tests/cli_explain.sh) */
+static void dims_max(struct job *j, uint32_t d)
+{
+	unsigned seen = atomic_load(&j->dims);
+	while (d > seen && !atomic_compare_exchange_weak(&j->dims, &seen, d))
+		;
+}
+
 static void shade_batch(struct job *j, struct tile_batch *tb, int k, uint64_t *rays, uint64_t *dropped)
 {
+	uint32_t dims = 0;
 	accel_intersect_stream(j->ctx->accel, tb->ray, tb->hit, k);
 	if (j->li_batch) {
 		j->li_batch(tb->ctx, tb->ray, tb->hit, k, tb->L);
@@ -103,7 +114,9 @@ static void shade_batch(struct job *j, struct tile_batch *tb, int k, uint64_t *r
 		}
 		film_add(j->f, tb->x[b], tb->y[b], L);
 		*rays += tb->ctx[b].rays;
+		dims = tb->ctx[b].dim > dims ? tb->ctx[b].dim : dims;
 	}
+	dims_max(j, dims);
 }
 
 size_t render_thread_bytes(void)
@@ -154,6 +167,7 @@ static uint64_t light_tile(struct job *j, int x0, int y0, int x1, int y1, uint64
 {
 	struct itg_ctx c = *j->ctx;
 	uint64_t n = 0;
+	uint32_t dims = 0;
 	c.rays = c.dropped = 0;
 	for (int y = y0; y < y1; y++)
 		for (int x = x0; x < x1; x++) {
@@ -162,9 +176,11 @@ static uint64_t light_tile(struct job *j, int x0, int y0, int x1, int y1, uint64
 				c.index = (uint32_t)s;
 				c.dim = 0;
 				itg_particle(&c, j->f);
+				dims = c.dim > dims ? c.dim : dims;
 				n++;
 			}
 		}
+	dims_max(j, dims);
 	*rays += c.rays;
 	*dropped += c.dropped;
 	return n;
@@ -237,6 +253,7 @@ int render_run(const struct itg_ctx *ctx, const struct render_opts *o, struct fi
 	atomic_init(&j.samples, 0);
 	atomic_init(&j.rays, 0);
 	atomic_init(&j.dropped, 0);
+	atomic_init(&j.dims, 0);
 	atomic_flag_clear(&j.cb_lock);
 	int done = 0, step = 1;
 	while (done < o->spp) {
@@ -285,5 +302,6 @@ int render_run(const struct itg_ctx *ctx, const struct render_opts *o, struct fi
 	st->samples = atomic_load(&j.samples);
 	st->dropped = atomic_load(&j.dropped);
 	st->rays = atomic_load(&j.rays);
+	st->dims = atomic_load(&j.dims);
 	return 0;
 }

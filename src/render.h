@@ -49,6 +49,7 @@ struct render_stats {
 				* radiance was NaN or infinite; light tracing: splats that were, or
 				* that the fixed-point film cannot hold (above 2^39) */
 	int stopped;           /* 1 interrupted, 2 time budget reached */
+	uint32_t dims;         /* the most sample dimensions one sample drew (camera and integrator) */
 };
 
 void render_opts_default(struct render_opts *o, int width, int height);
