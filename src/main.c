@@ -31,6 +31,7 @@
 #include "metric.h"
 #include "setup.h"
 #include "chart.h"
+#include "explain.h"
 #include "../platform/fb.h"
 
 #define GLINT_VERSION "0.1.0"
@@ -88,6 +89,7 @@ static const char usage_text[] =
 	"  --bvh-quality Q     high (binned SAH with spatial splits, default) or medium\n"
 	"                      (binned SAH only: about half the build time)\n"
 	"  --stats             print the memory plan and use, and render statistics\n"
+	"  --explain, -n, --dry-run  what glint chose and why; -n: stop before rendering\n"
 	"  -q, --quiet         no progress output\n"
 	"  --tile K/N          render band K of N (1-based) to a part file for glint merge\n"
 	"  --region X0,Y0,X1,Y1  render only [X0,X1) x [Y0,Y1) to a part file\n"
@@ -108,6 +110,7 @@ struct options {
 	float adaptive;
 	size_t mem;
 	int stats, quiet, fb_console, filter;
+	int explain, dry_run;           /* --explain, -n: explain.h */
 	const char *fb, *fb_geometry;
 	const char *tile, *region;   /* farm rendering: checked once the image size is known */
 	int out_given;
@@ -151,6 +154,8 @@ static int take_version(struct cli *c, const char *const *val)
 }
 
 static int take_stats(struct cli *c, const char *const *val) { (void)val; opts(c)->stats = 1; return 0; }
+static int take_explain(struct cli *c, const char *const *val) { (void)val; opts(c)->explain = 1; return 0; }
+static int take_dry_run(struct cli *c, const char *const *val) { (void)val; opts(c)->dry_run = 1; return 0; }
 static int take_quiet(struct cli *c, const char *const *val) { (void)val; opts(c)->quiet = 1; return 0; }
 static int take_fb_console(struct cli *c, const char *const *val) { (void)val; opts(c)->fb_console = 1; return 0; }
 static int take_tile(struct cli *c, const char *const *val) { opts(c)->tile = val[0]; return 0; }
@@ -345,6 +350,8 @@ static int take_light(struct cli *c, const char *const *val)
 static const struct cli_opt render_opts[] = {
 	{ "--version", NULL, 0, take_version },
 	{ "--stats", NULL, 0, take_stats },
+	{ "--explain", NULL, 0, take_explain },
+	{ "--dry-run", "-n", 0, take_dry_run },
 	{ "--quiet", "-q", 0, take_quiet },
 	{ "--fb-console", NULL, 0, take_fb_console },
 	{ "--output", "-o", 1, take_output },
@@ -547,7 +554,7 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	int rc = parse_args(argc, argv, &o, e);
 	if (rc)
 		return rc > 0 ? 0 : -1;
-	if (!o.discard && plat_check_writable(o.out, e))
+	if (!o.discard && !o.dry_run && plat_check_writable(o.out, e))
 		return -1;
 
 	/* plan, block and load, then the flags' overrides, then the build (setup.c) */
@@ -595,6 +602,19 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 		if (!(o.sh.view.set & (CLI_EYE | CLI_LOOK)))
 			warn_closed_room(&su, o.scene);
 	}
+	/* a regular grid needs its final count up front, which --time does not know */
+	int sampler = o.sampler >= 0 ? o.sampler
+				     : (o.method == ITG_WHITTED && o.time_budget == 0.0 ? SMP_REGULAR : SMP_SOBOL);
+	if (o.explain) {
+		/* stdout, for `glint --explain -n SCENE | less`, unless the image goes there */
+		struct explain_run er = { so.method, sampler, o.sampler >= 0, o.light_select, o.filter, o.seed,
+					  sp->spp, o.sh.threads };
+		explain_print(&su, &er, !o.dry_run && !strcmp(o.out, PLAT_STDOUT));
+	}
+	if (o.dry_run) {
+		rc = 0;
+		goto out;
+	}
 	if (o.fb) {
 		if (plat_fb_open(&fb, o.fb, o.fb_geometry, o.fb_console ? PLAT_FB_KDGRAPHICS : 0, e))
 			goto out;
@@ -609,9 +629,6 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 	struct cam cam;
 	struct smp smp;
 	struct itg_ctx ctx;
-	/* a regular grid needs its final count up front, which --time does not know */
-	int sampler = o.sampler >= 0 ? o.sampler
-				     : (o.method == ITG_WHITTED && o.time_budget == 0.0 ? SMP_REGULAR : SMP_SOBOL);
 	setup_ctx(&su, sampler, o.seed, sp->spp, o.light_select, &cam, &smp, &ctx);
 
 	struct render_opts ro;
@@ -681,6 +698,7 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 			     "%.2f Mrays/s, %d threads\n",
 			     itg_method_name(o.method), sp->width, sp->height, st.spp_done, st.passes, st.seconds,
 			     su.t_build, st.seconds > 0 ? (double)st.rays / st.seconds * 1e-6 : 0.0, o.sh.threads);
+		plat_eprintf("dimensions: %u drawn at most by one sample\n", st.dims);
 		plat_eprintf("dropped: %llu samples counted as black: NaN or infinite radiance, or (light "
 			     "tracing) beyond the fixed-point film\n", (unsigned long long)st.dropped);
 	}
