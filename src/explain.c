@@ -152,23 +152,38 @@ static void explain_camera_dims(const struct out *o, const struct scene *s, int 
 		say(o, "  time: not drawn, the camera has no shutter (no motion blur)");
 }
 
+/* One line of a vertex's block: "+a" or "+a-b", then what it is for. */
+static void vertex_line(const struct out *o, uint32_t a, uint32_t n, const char *what)
+{
+	char at[24];
+	if (n == 1)
+		snprintf(at, sizeof at, "+%u", a);
+	else
+		snprintf(at, sizeof at, "+%u-%u", a, a + n - 1);
+	say(o, "    %-8s%s", at, what);
+}
+
 static void explain_path_vertex(const struct out *o, const struct scene *s, int method, int lsel, uint32_t first)
 {
 	uint32_t nee = nee_dims(s, method, lsel), v = nee + 4;
+	char what[128];
 	say(o, "  per vertex, %u from %u + %uk (k = the vertex, 0 at the camera ray's hit):", v, first, v);
 	if (method == ITG_PATH_BSDF) {
 		say(o, "    light pick and point: not drawn, path-bsdf finds emitters by BSDF sampling alone");
 	} else if (light_select_visits_all(lsel)) {
-		say(o, "    +0      light pick (drawn, unused: --light-select all visits every light)");
-		say(o, "    +1-%-4u light points, 2 for each of %u lights%s", nee - 1, s->nlights,
-		    s->nlights > EXPLAIN_NEE_PAIRS ? " (lights past 64 reuse them)" : "");
+		vertex_line(o, 0, 1, "light pick (drawn, unused: --light-select all visits every light)");
+		snprintf(what, sizeof what, "light points, 2 for each of %u lights%s", s->nlights,
+			 s->nlights > EXPLAIN_NEE_PAIRS ? " (lights past 64 reuse them)" : "");
+		if (nee > 1)
+			vertex_line(o, 1, nee - 1, what);
 	} else {
-		say(o, "    +0      light pick (%s)", light_select_name(lsel));
-		say(o, "    +1-2    light point");
+		snprintf(what, sizeof what, "light pick (%s)", light_select_name(lsel));
+		vertex_line(o, 0, 1, what);
+		vertex_line(o, 1, 2, "light point");
 	}
-	say(o, "    +%-6u BSDF lobe", nee);
-	say(o, "    +%u-%-4u BSDF direction", nee + 1, nee + 2);
-	say(o, "    +%-6u Russian roulette (decides from the fourth vertex on)", nee + 3);
+	vertex_line(o, nee, 1, "BSDF lobe");
+	vertex_line(o, nee + 1, 2, "BSDF direction");
+	vertex_line(o, nee + 3, 1, "Russian roulette (decides from the fourth vertex on)");
 }
 
 static void explain_dims_block(const struct out *o, const struct setup *su, const struct explain_run *r)
