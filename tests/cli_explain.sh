@@ -13,6 +13,9 @@ small="--size 32x24 --spp 4 -j 2 -q"
 ex() { g --explain -n $small "$@" 2> "$tmp/ex.err"; }
 st() { g --stats $small -o none "$@" 2>&1 >/dev/null; }
 field() { sed -n "$1" | head -n 1; }
+# same A B: both given and equal; atmost A B: both given, A <= B
+same() { [ -n "$1" ] && [ "$1" = "$2" ]; }
+atmost() { [ -n "$1" ] && [ -n "$2" ] && [ "$1" -le "$2" ]; }
 
 # dimensions: equal where a sample that reaches the depth cap draws them all
 # (whitted; the path tracers at depth 3, where every path inside the closed
@@ -25,8 +28,8 @@ for case in "scenes/cornell.scn --depth 3" "scenes/dof.scn --depth 3" "scenes/mo
 		e=$(ex $case --method $m | field 's/^sample dimensions: \([0-9]*\) per sample\( at most\)\{0,1\} .*/\1\2/p')
 		s=$(st $case --method $m | field 's/^dimensions: \([0-9]*\) drawn.*/\1/p')
 		case $e in
-		*" at most") check "$case --method $m: the render drew $s <= ${e% at most}" [ -n "$s" ] && [ "$s" -le "${e% at most}" ] ;;
-		*) check "$case --method $m: explain counts $e dimensions, the render drew $s" [ -n "$e" ] && [ "$e" = "$s" ] ;;
+		*" at most") check "$case --method $m: the render drew $s <= ${e% at most}" atmost "$s" "${e% at most}" ;;
+		*) check "$case --method $m: explain counts $e dimensions, the render drew $s" same "$e" "$s" ;;
 		esac
 	done
 done
@@ -38,10 +41,10 @@ for sc in scenes/*.scn; do
 		st "$sc" --method $m > "$tmp/st"
 		e=$(field 's/^  total  *\([0-9.]*\) MiB.*/\1/p' < "$tmp/ex")
 		s=$(field 's/^memory plan: .*: \([0-9.]*\) MiB; budget.*/\1/p' < "$tmp/st")
-		check "$sc --method $m: plan total $e MiB in --explain, $s MiB in --stats" [ -n "$e" ] && [ "$e" = "$s" ]
+		check "$sc --method $m: plan total $e MiB in --explain, $s MiB in --stats" same "$e" "$s"
 		e=$(field 's/^method: \([a-z-]*\) .*/\1/p' < "$tmp/ex")
 		s=$(field 's/^render: \([a-z-]*\),.*/\1/p' < "$tmp/st")
-		check "$sc --method $m: method '$e' in --explain, '$s' rendered" [ -n "$e" ] && [ "$e" = "$s" ]
+		check "$sc --method $m: method '$e' in --explain, '$s' rendered" same "$e" "$s"
 	done
 done
 # auto's reason names what decided it (a scene without a method line)
