@@ -95,8 +95,8 @@ static const char *light_kind_words(const struct light *l)
 static void explain_auto(const struct out *o, const struct scene *s, int chosen)
 {
 	int verdict = ITG_WHITTED;
-	char why[256] = "point lights only, diffuse, mirror and glass materials: Whitted's model renders them "
-			"as they are (the environment is a backdrop)";
+	char why[256] = "point lights only; diffuse, mirror and glass materials, which Whitted's model renders "
+			"as they are";
 	for (uint32_t i = 0; i < s->nlights && verdict == ITG_WHITTED; i++)
 		if (!light_is_delta(&s->lights[i])) {
 			verdict = ITG_PATH;
@@ -249,10 +249,15 @@ static void explain_accel(const struct out *o, const struct setup *su)
 	const struct accel *acc = &su->acc;
 	const struct scene *s = &su->s;
 	char a[32];
-	say(o, "bvh: %s layout, %s quality, %s: %u 4-wide nodes, %u leaves, depth %u", accel_layout_name(acc->layout),
-	    accel_quality_name(acc->quality), bytes(a, sizeof a, acc->bytes), acc->nqnodes, acc->nleaves, acc->depth);
-	say(o, "  %u triangles (%u references after spatial splits); %u analytic shapes, tested linearly", s->ntris,
-	    acc->nrefs, s->nshapes);
+	if (acc->qnodes)
+		say(o, "bvh: %s layout, %s quality, %s: %u 4-wide nodes, %u leaves, depth %u",
+		    accel_layout_name(acc->layout), accel_quality_name(acc->quality), bytes(a, sizeof a, acc->bytes),
+		    acc->nqnodes, acc->nleaves, acc->depth);
+	else
+		say(o, "bvh: %s layout (the binary tree, unsplit), %s: %u nodes, %u leaves, depth %u",
+		    accel_layout_name(acc->layout), bytes(a, sizeof a, acc->bytes), acc->nnodes, acc->nleaves, acc->depth);
+	say(o, "  %u triangles (%u references%s); %u analytic shapes, tested linearly", s->ntris, acc->nrefs,
+	    acc->nrefs > s->ntris ? ", with spatial splits" : "", s->nshapes);
 	const char *stream = !acc->qnodes ? "single rays on the binary tree (the reference layout)"
 			     : !GLINT_SIMD_PACKETS_PAY || EXPLAIN_WATERTIGHT
 				     ? "by octant, block traversal: this build forms no packets"
