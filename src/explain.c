@@ -250,11 +250,11 @@ static void explain_accel(const struct out *o, const struct setup *su)
 	const struct scene *s = &su->s;
 	char a[32];
 	if (acc->qnodes)
-		say(o, "bvh: %s layout, %s quality, %s: %u 4-wide nodes, %u leaves, depth %u",
+		say(o, "bvh: %s layout, %s quality, %s: 4-wide nodes %u, leaves %u, depth %u",
 		    accel_layout_name(acc->layout), accel_quality_name(acc->quality), bytes(a, sizeof a, acc->bytes),
 		    acc->nqnodes, acc->nleaves, acc->depth);
 	else
-		say(o, "bvh: %s layout (the binary tree, unsplit), %s: %u nodes, %u leaves, depth %u",
+		say(o, "bvh: %s layout (the binary tree, unsplit), %s: nodes %u, leaves %u, depth %u",
 		    accel_layout_name(acc->layout), bytes(a, sizeof a, acc->bytes), acc->nnodes, acc->nleaves, acc->depth);
 	say(o, "  %u triangles (%u references%s); %u analytic shapes, tested linearly", s->ntris, acc->nrefs,
 	    acc->nrefs > s->ntris ? ", with spatial splits" : "", s->nshapes);
