@@ -9,6 +9,13 @@
 set -u
 . tests/lib.sh
 small="--size 32x24 --spp 4 -j 2 -q"
+# under qemu: fewer methods and scenes (each run is a start-up and a render)
+methods="auto path path-bsdf path-nee whitted distrib light"
+scenes=$(ls scenes/*.scn)
+if [ -n "${GLINT_EMULATED:-}" ]; then
+	methods="auto path whitted distrib"
+	scenes="scenes/cornell.scn scenes/dof.scn scenes/motion.scn"
+fi
 # ex ARGS: the explanation of a dry run; st ARGS: --stats of a render
 ex() { g --explain -n $small "$@" 2> "$tmp/ex.err"; }
 st() { g --stats $small -o none "$@" 2>&1 >/dev/null; }
@@ -24,7 +31,7 @@ atmost() { [ -n "$1" ] && [ -n "$2" ] && [ "$1" -le "$2" ]; }
 for case in "scenes/cornell.scn --depth 3" "scenes/dof.scn --depth 3" "scenes/motion.scn --depth 3" \
 	"scenes/whitted.scn" "scenes/cornell.scn --aperture 5 --focus 800 --depth 2" \
 	"scenes/cornell.scn --light-select all --light point 278,500,278,100 --depth 3"; do
-	for m in auto path path-bsdf path-nee whitted distrib light; do
+	for m in $methods; do
 		e=$(ex $case --method $m | field 's/^sample dimensions: \([0-9]*\) per sample\( at most\)\{0,1\} .*/\1\2/p')
 		s=$(st $case --method $m | field 's/^dimensions: \([0-9]*\) drawn.*/\1/p')
 		case $e in
@@ -35,7 +42,7 @@ for case in "scenes/cornell.scn --depth 3" "scenes/dof.scn --depth 3" "scenes/mo
 done
 
 # the plan total and the method, as the render reports them
-for sc in scenes/*.scn; do
+for sc in $scenes; do
 	for m in auto light; do
 		ex "$sc" --method $m > "$tmp/ex"
 		st "$sc" --method $m > "$tmp/st"
