@@ -43,6 +43,7 @@ struct job {
 	atomic_ullong samples;
 	atomic_ullong rays;
 	atomic_ullong dropped;   /* samples (splats) that were NaN or infinite */
+	atomic_uint dims;        /* the most sample dimensions one sample drew (--stats) */
 	double start, budget;    /* plat_now() at the start; the time budget (0: none) */
 };
 
@@ -84,8 +85,18 @@ struct tile_batch {
 	int x[ITG_BATCH], y[ITG_BATCH];
 };
 
+/* j->dims = max(j->dims, d): what the render itself drew, for --stats and
+ * glint --explain's test (tests/cli_explain.sh) */
+static void dims_max(struct job *j, uint32_t d)
+{
+	unsigned seen = atomic_load(&j->dims);
+	while (d > seen && !atomic_compare_exchange_weak(&j->dims, &seen, d))
+		;
+}
+
 static void shade_batch(struct job *j, struct tile_batch *tb, int k, uint64_t *rays, uint64_t *dropped)
 {
+	uint32_t dims = 0;
 	accel_intersect_stream(j->ctx->accel, tb->ray, tb->hit, k);
 	j->li(tb->ctx, tb->ray, tb->hit, k, tb->L);
 	for (int b = 0; b < k; b++) {
@@ -97,7 +108,9 @@ static void shade_batch(struct job *j, struct tile_batch *tb, int k, uint64_t *r
 		}
 		film_add(j->f, tb->x[b], tb->y[b], L);
 		*rays += tb->ctx[b].rays;
+		dims = tb->ctx[b].dim > dims ? tb->ctx[b].dim : dims;
 	}
+	dims_max(j, dims);
 }
 
 #define WS_ALIGN 64
@@ -174,11 +187,14 @@ static uint64_t render_tile(struct job *j, struct render_ws *ws, int x0, int y0,
  * (and the splat sum, which is integer) is the same for any schedule. */
 static void light_batch(struct job *j, struct tile_batch *tb, int k, uint64_t *rays, uint64_t *dropped)
 {
+	uint32_t dims = 0;
 	itg_particle_batch(tb->ctx, k, j->f);
 	for (int b = 0; b < k; b++) {
 		*rays += tb->ctx[b].rays;
 		*dropped += tb->ctx[b].dropped;
+		dims = tb->ctx[b].dim > dims ? tb->ctx[b].dim : dims;
 	}
+	dims_max(j, dims);
 }
 
 static uint64_t light_tile(struct job *j, struct render_ws *ws, int x0, int y0, int x1, int y1, uint64_t *rays,
@@ -286,6 +302,7 @@ int render_run(const struct itg_ctx *ctx, const struct render_opts *o, struct fi
 	atomic_init(&j.samples, 0);
 	atomic_init(&j.rays, 0);
 	atomic_init(&j.dropped, 0);
+	atomic_init(&j.dims, 0);
 	atomic_flag_clear(&j.cb_lock);
 	int done = 0, step = 1;
 	while (done < o->spp) {
@@ -334,5 +351,6 @@ int render_run(const struct itg_ctx *ctx, const struct render_opts *o, struct fi
 	st->samples = atomic_load(&j.samples);
 	st->dropped = atomic_load(&j.dropped);
 	st->rays = atomic_load(&j.rays);
+	st->dims = atomic_load(&j.dims);
 	return 0;
 }
