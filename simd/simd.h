@@ -183,10 +183,12 @@
 
 /* Whether tracing coherent rays as packets beats tracing them one by one,
  * so that streams form packets (accel_packet.c): not on armv7 NEON, whose
- * division runs lane by lane on the VFP and whose movemask takes several
- * instructions (tests/bench.sh's qemu counts: armv7 packets 1.3-1.5x the
- * instructions per ray of single rays, NEON or scalar, where the other
- * targets' packets take fewer). */
+ * division runs lane by lane on the VFP, whose movemask takes several
+ * instructions and whose 16 Q registers do not hold an 8-ray packet's
+ * state (tests/bench.sh's qemu counts on the teapot: armv7 NEON packets
+ * 1.09 / 1.25 / 1.19x the instructions per ray of single rays on primary /
+ * bounce / shadow rays, armv7 scalar 1.5-1.8x, where the other targets'
+ * packets take fewer). */
 #ifndef GLINT_SIMD_PACKETS_PAY
 #define GLINT_SIMD_PACKETS_PAY 1
 #endif

@@ -4,7 +4,15 @@
  * Where NEON's own instruction has other semantics than the contract, it is
  * emulated: min/max are compare + select (vminq/vmaxq propagate NaN and order
  * -0 below +0, SSE's minps does neither); armv7 has no vector divide or
- * square root, so those run lane by lane on the VFP (correctly rounded). */
+ * square root, so those run lane by lane on the VFP (correctly rounded).
+ *
+ * armv7 and GCC: without -ffast-math, GCC (12 here) lowers the float
+ * ordered compares (vcltq/vcleq/vcgtq/vcgeq_f32) and vnegq_f32 to four VFP
+ * operations through the stack (about 40 instructions for one compare,
+ * objdump), because the NEON forms flush denormals. The contract already
+ * allows that flush on armv7 (simd.h), so the armv7 paths below emit the
+ * NEON instruction themselves (inline asm; vneg as a sign-bit XOR, which
+ * is exact), and broadcast a lane with vdup instead of GCC's vtbl. */
 #ifndef GLINT_SIMD_NEON_H
 #define GLINT_SIMD_NEON_H
 
@@ -73,30 +81,55 @@ static inline vf4 vf4_fmsub_fast(vf4 a, vf4 b, vf4 c) { return vfmaq_f32(vnegq_f
 static inline vf4 vf4_div(vf4 a, vf4 b) { return vdivq_f32(a, b); }
 static inline vf4 vf4_sqrt(vf4 a) { return vsqrtq_f32(a); }
 #else
-/* No vector divide / sqrt on armv7: the VFP's are correctly rounded. */
+/* No vector divide / sqrt on armv7: the VFP's scalar vdiv / vsqrt, which
+ * are correctly rounded (and keep denormals: the VFP honours the FPSCR,
+ * whose flush bit Linux leaves off), on the four S registers that alias a
+ * Q register. Through C (a loop over a stored copy, or lane get/set) GCC
+ * 12 spent 5 instructions a lane moving each through a core register or the
+ * stack; here the lanes stay in place: the operands are pinned to q0 / q1
+ * (s0-s3, s4-s7), which costs at most a move or two around the asm. */
 static inline vf4 vf4_div(vf4 a, vf4 b)
 {
-	float x[4], y[4];
-	vst1q_f32(x, a);
-	vst1q_f32(y, b);
-	for (int i = 0; i < 4; i++)
-		x[i] = x[i] / y[i];
-	return vld1q_f32(x);
+	register vf4 x __asm__("q0") = a;
+	register vf4 y __asm__("q1") = b;
+	__asm__("vdiv.f32 s0, s0, s4\n\tvdiv.f32 s1, s1, s5\n\t"
+		"vdiv.f32 s2, s2, s6\n\tvdiv.f32 s3, s3, s7" : "+w"(x) : "w"(y));
+	return x;
 }
 static inline vf4 vf4_sqrt(vf4 a)
 {
-	float x[4];
-	vst1q_f32(x, a);
-	for (int i = 0; i < 4; i++)
-		x[i] = __builtin_sqrtf(x[i]);
-	return vld1q_f32(x);
+	register vf4 x __asm__("q0") = a;
+	__asm__("vsqrt.f32 s0, s0\n\tvsqrt.f32 s1, s1\n\tvsqrt.f32 s2, s2\n\tvsqrt.f32 s3, s3" : "+w"(x));
+	return x;
+}
+#endif
+#if defined(__aarch64__)
+static inline vm4 neon_cgt(vf4 a, vf4 b) { return vcgtq_f32(a, b); }
+static inline vm4 neon_cge(vf4 a, vf4 b) { return vcgeq_f32(a, b); }
+static inline vf4 vf4_neg(vf4 a) { return vnegq_f32(a); }
+#else
+/* a > b, a >= b per lane: one vcgt / vcge (see the top of the file). */
+static inline vm4 neon_cgt(vf4 a, vf4 b)
+{
+	vm4 r;
+	__asm__("vcgt.f32 %q0, %q1, %q2" : "=w"(r) : "w"(a), "w"(b));
+	return r;
+}
+static inline vm4 neon_cge(vf4 a, vf4 b)
+{
+	vm4 r;
+	__asm__("vcge.f32 %q0, %q1, %q2" : "=w"(r) : "w"(a), "w"(b));
+	return r;
+}
+static inline vf4 vf4_neg(vf4 a)
+{
+	return vreinterpretq_f32_u32(veorq_u32(vreinterpretq_u32_f32(a), vdupq_n_u32(0x80000000u)));
 }
 #endif
 /* SSE semantics: a < b ? a : b (b on NaN and on equal zeros). */
-static inline vf4 vf4_min(vf4 a, vf4 b) { return vbslq_f32(vcltq_f32(a, b), a, b); }
-static inline vf4 vf4_max(vf4 a, vf4 b) { return vbslq_f32(vcgtq_f32(a, b), a, b); }
+static inline vf4 vf4_min(vf4 a, vf4 b) { return vbslq_f32(neon_cgt(b, a), a, b); }
+static inline vf4 vf4_max(vf4 a, vf4 b) { return vbslq_f32(neon_cgt(a, b), a, b); }
 static inline vf4 vf4_abs(vf4 a) { return vabsq_f32(a); }
-static inline vf4 vf4_neg(vf4 a) { return vnegq_f32(a); }
 /* vrecpe has about 8 bits; two Newton steps (vrecps = 2 - a x) give ~22. */
 static inline vf4 vf4_rcp_fast(vf4 a)
 {
@@ -113,10 +146,10 @@ static inline vf4 vf4_rsqrt_fast(vf4 a)
 }
 
 /* Compares (IEEE; ne is the complement of eq, so true on NaN). */
-static inline vm4 vf4_lt(vf4 a, vf4 b) { return vcltq_f32(a, b); }
-static inline vm4 vf4_le(vf4 a, vf4 b) { return vcleq_f32(a, b); }
-static inline vm4 vf4_gt(vf4 a, vf4 b) { return vcgtq_f32(a, b); }
-static inline vm4 vf4_ge(vf4 a, vf4 b) { return vcgeq_f32(a, b); }
+static inline vm4 vf4_lt(vf4 a, vf4 b) { return neon_cgt(b, a); }
+static inline vm4 vf4_le(vf4 a, vf4 b) { return neon_cge(b, a); }
+static inline vm4 vf4_gt(vf4 a, vf4 b) { return neon_cgt(a, b); }
+static inline vm4 vf4_ge(vf4 a, vf4 b) { return neon_cge(a, b); }
 static inline vm4 vf4_eq(vf4 a, vf4 b) { return vceqq_f32(a, b); }
 static inline vm4 vf4_ne(vf4 a, vf4 b) { return vmvnq_u32(vceqq_f32(a, b)); }
 
@@ -208,8 +241,13 @@ static inline vm4 vi4_as_vm4(vi4 a) { return vreinterpretq_u32_s32(a); }
 #define vf4_shuffle(a, i0, i1, i2, i3) __builtin_shuffle((a), (int32x4_t){ (i0), (i1), (i2), (i3) })
 #define vi4_shuffle(a, i0, i1, i2, i3) __builtin_shuffle((a), (int32x4_t){ (i0), (i1), (i2), (i3) })
 #endif
+#if defined(__aarch64__)
 #define vf4_bcast(a, i) vf4_shuffle((a), (i), (i), (i), (i))
 #define vi4_bcast(a, i) vi4_shuffle((a), (i), (i), (i), (i))
+#else /* one vdup from a lane of the half that holds lane i */
+#define vf4_bcast(a, i) vdupq_lane_f32((i) < 2 ? vget_low_f32(a) : vget_high_f32(a), (i) & 1)
+#define vi4_bcast(a, i) vdupq_lane_s32((i) < 2 ? vget_low_s32(a) : vget_high_s32(a), (i) & 1)
+#endif
 #define vf4_get(a, i) vgetq_lane_f32((a), (i))
 #define vi4_get(a, i) vgetq_lane_s32((a), (i))
 static inline float vf4_x(vf4 a) { return vgetq_lane_f32(a, 0); }

@@ -98,7 +98,8 @@ OP2(sqrt, vf4_sqrt(a), F(sqrtf(F(a))))
 OP2(rcp, vf4_rcp(a), F(1.0f / F(a)))
 OP2(abs, vf4_abs(a), bitsf(fbits(a) & 0x7fffffffu))
 OP2(neg, vf4_neg(a), bitsf(fbits(a) ^ 0x80000000u))
-OP3(clamp, vf4_clamp(a, b, c), (F(a) > F(b) ? a : b) < F(c) ? (F(a) > F(b) ? a : b) : c)
+/* min's compare sees max's result flushed too (FTZ mode), as vcgt does */
+OP3(clamp, vf4_clamp(a, b, c), F(F(a) > F(b) ? a : b) < F(c) ? (F(a) > F(b) ? a : b) : c)
 
 static void check_fop(const char *name, vop3 vf, sop3 sf)
 {
