@@ -134,7 +134,7 @@ $(shell mkdir -p $(BUILD) && printf '%s\n' '$(subst ','"'"',$(FLAGS_NOW))' > $(F
 endif
 endif
 
-.PHONY: all run test check tests bench chart install install-strip uninstall clean print-build glint
+.PHONY: all run test check tests bench size chart install install-strip uninstall clean print-build glint
 all: $(BUILD)/glint
 # ./glint is the last native build made with `make` (a cross build's binary
 # would only say "Exec format error" here)
@@ -144,8 +144,10 @@ glint: $(BUILD)/glint
 	@ln -sfn $(BUILD)/glint glint
 endif
 
+# glint.map beside it: the linker's map, which tests/size.py reads for what
+# each object file puts in the binary
 $(BUILD)/glint: $(MAIN_OBJ) $(LIB)
-	$(CC) $(ALL_CFLAGS) $(LDFLAGS) -o $@ $(filter %.o %.a,$^) $(LDLIBS)
+	$(CC) $(ALL_CFLAGS) $(LDFLAGS) -Wl,-Map=$@.map -o $@ $(filter %.o %.a,$^) $(LDLIBS)
 
 $(LIB): $(LIB_OBJ)
 	@rm -f $@
@@ -199,6 +201,13 @@ test:
 
 bench: all
 	GLINT_SHARED=$(SHARED) tests/bench.sh $(BUILD)/glint
+
+# size: stripped bytes per target and per feature (tests/size.py; builds
+# the targets it lists first: SIZE_TARGETS, default x86-64 aarch64 armv7
+# riscv64, each skipped when its cross compiler is missing)
+SIZE_TARGETS ?=
+size:
+	python3 tests/size.py $(SIZE_TARGETS)
 
 # chart: error against time and samples for every method on the scene suite
 # (glint chart; CHART=--quick for a first look): build/chart/index.md
