@@ -26,7 +26,10 @@ asks for at run time (not in the file).
 
 --objects adds the bytes of every object file (the plan of a build that
 leaves files out). --record rewrites tests/size-budget.txt: per build folder, the stripped size
-measured now + 5 %, which tests/cli_size.sh holds every build to.
+and the loaded-section bytes measured now + 5 %, which tests/cli_size.sh holds every build to.
+"loaded" is the sum of those sections' sizes: the stripped file without its
+alignment padding, which on aarch64 (64 KiB segment alignment) makes the file
+grow in steps.
 """
 import os
 import re
@@ -85,14 +88,16 @@ def have(tool):
 
 
 def file_sections(prefix, binary):
-    """Names of the output sections that take file space after strip."""
+    """Names of the output sections that take file space after strip, and
+    the sum of their sizes (the loaded bytes, without alignment padding)."""
     out = run([prefix + 'readelf', '-SW', binary]).stdout
-    keep = set()
+    keep, total = set(), 0
     for line in out.splitlines():
-        m = re.match(r'\s*\[\s*\d+\]\s+(\S+)\s+(\S+)\s+[0-9a-f]+\s+[0-9a-f]+\s+[0-9a-f]+\s+[0-9a-f]+\s+(\S*)', line)
-        if m and m.group(2) != 'NOBITS' and 'A' in m.group(3):
+        m = re.match(r'\s*\[\s*\d+\]\s+(\S+)\s+(\S+)\s+[0-9a-f]+\s+[0-9a-f]+\s+([0-9a-f]+)\s+[0-9a-f]+\s+(\S*)', line)
+        if m and m.group(2) != 'NOBITS' and 'A' in m.group(4):
             keep.add(m.group(1))
-    return keep
+            total += int(m.group(3), 16)
+    return keep, total
 
 
 def map_bytes(path, keep):
@@ -170,8 +175,9 @@ def measure(name, build_first):
         return None, 'strip failed: ' + r.stderr.strip()[:200]
     stripped = os.path.getsize(tmp)
     os.unlink(tmp)
-    per, zero = map_bytes(gmap, file_sections(prefix, binary))
-    return {'build': os.path.basename(build), 'stripped': stripped, 'per': per, 'zero': zero}, None
+    keep, loaded = file_sections(prefix, binary)
+    per, zero = map_bytes(gmap, keep)
+    return {'build': os.path.basename(build), 'stripped': stripped, 'loaded': loaded, 'per': per, 'zero': zero}, None
 
 
 def rows(res):
@@ -216,6 +222,7 @@ def main(argv):
     print('%-*s' % (lw, 'bytes') + ''.join(' %*s' % (w, r['build'].replace('-linux-gnueabihf', '').replace(
         '-linux-gnu', '')) for _, r in results))
     print('%-*s' % (lw, 'stripped binary') + ''.join(' %*d' % (w, r['stripped']) for _, r in results))
+    print('%-*s' % (lw, '  of it loaded sections') + ''.join(' %*d' % (w, r['loaded']) for _, r in results))
     cols = [rows(r) for _, r in results]
     for i, (label, files, _) in enumerate(cols[0]):
         print('%-*s' % (lw, label) + ''.join(' %*d' % (w, c[i][2]) for c in cols))
@@ -235,18 +242,22 @@ def main(argv):
         if os.path.exists(BUDGET):
             for line in open(BUDGET):
                 w_ = line.split('#')[0].split()
-                if len(w_) == 2:
+                if len(w_) == 3:
                     old[w_[0]] = line.rstrip('\n')
         for n, res in results:
             margs, prefix = TARGETS[n]
             ver = run([prefix + 'gcc', '-dumpfullversion']).stdout.strip()
-            old[res['build']] = '%-28s %9d   # stripped %d + 5 %%, %sgcc %s' % (
-                res['build'], int(res['stripped'] * MARGIN), res['stripped'], prefix, ver)
+            old[res['build']] = '%-28s %9d %9d   # stripped %d, loaded %d, + 5 %%; %sgcc %s' % (
+                res['build'], int(res['stripped'] * MARGIN), int(res['loaded'] * MARGIN), res['stripped'],
+                res['loaded'], prefix, ver)
         with open(BUDGET, 'w') as f:
-            f.write('# size-budget.txt - the most bytes glint may take, stripped, per build folder\n'
-                    '# (tests/cli_size.sh fails a build past its line). Written by\n'
-                    '# `python3 tests/size.py --record TARGET...`: the size measured then + 5 %.\n'
-                    '# Raise a line only on purpose, and say in the commit what grew.\n')
+            f.write('# size-budget.txt - the most bytes glint may take per build folder: the\n'
+                    '# stripped file, and its loaded sections (the same without alignment\n'
+                    '# padding: aarch64 files grow in 64 KiB steps, the linker aligning segments\n'
+                    '# to its largest page size). tests/cli_size.sh fails a build past either.\n'
+                    '# Written by `python3 tests/size.py --record TARGET...`: the sizes measured\n'
+                    '# then + 5 %. Raise a line only on purpose, and say in the commit what grew.\n'
+                    '# folder                     stripped    loaded\n')
             for k in sorted(old):
                 f.write(old[k] + '\n')
         print('recorded: ' + ', '.join(res['build'] for _, res in results) + ' in tests/size-budget.txt')
