@@ -194,6 +194,11 @@ def rows(res):
     return out
 
 
+def short(build):
+    """The column head of a build folder: arm-linux-gnueabihf-neon -> armv7-neon."""
+    return build.replace('arm-linux-gnueabihf', 'armv7').replace('-linux-gnu', '')
+
+
 def main(argv):
     build_first, record, objects, names = True, False, False, []
     for a in argv:
@@ -219,8 +224,7 @@ def main(argv):
     if not results:
         return 1
     w, lw = 15, 30
-    print('%-*s' % (lw, 'bytes') + ''.join(' %*s' % (w, r['build'].replace('-linux-gnueabihf', '').replace(
-        '-linux-gnu', '')) for _, r in results))
+    print('%-*s' % (lw, 'bytes') + ''.join(' %*s' % (w, short(r['build'])) for _, r in results))
     print('%-*s' % (lw, 'stripped binary') + ''.join(' %*d' % (w, r['stripped']) for _, r in results))
     print('%-*s' % (lw, '  of it loaded sections') + ''.join(' %*d' % (w, r['loaded']) for _, r in results))
     cols = [rows(r) for _, r in results]
@@ -233,8 +237,7 @@ def main(argv):
         print('  %-28s %s' % (label, files))
     if objects:
         print()
-        print('%-*s' % (lw, 'bytes per object file') + ''.join(' %*s' % (w, r['build'].replace(
-            '-linux-gnueabihf', '').replace('-linux-gnu', '')) for _, r in results))
+        print('%-*s' % (lw, 'bytes per object file') + ''.join(' %*s' % (w, short(r['build'])) for _, r in results))
         for o in sorted(set().union(*(r['per'] for _, r in results)) - {'=crt'}):
             print('%-*s' % (lw, o + '.o') + ''.join(' %*d' % (w, r['per'].get(o, 0)) for _, r in results))
     if record:
