@@ -155,7 +155,7 @@ $(LIB): $(LIB_OBJ)
 # -O2 with AVX2 and up to 1.16x with SSE (glint bench, bunny and
 # sponza-interior), where the single-ray kernels measured up to 20% slower
 # at -O3 and stay at OPT. The later -O wins on gcc's and clang's line.
-$(BUILD)/obj/src/accel_packet.o $(BUILD)/obj/src/accel_any.o $(BUILD)/obj/src/accel_batch.o $(BUILD)/obj/src/accel_stream.o: ALL_CFLAGS += -O3
+$(BUILD)/obj/src/accel_packet.o $(BUILD)/obj/src/accel_anyhit.o $(BUILD)/obj/src/accel_stream.o $(BUILD)/obj/src/accel_block.o: ALL_CFLAGS += -O3
 
 $(LIB_OBJ) $(MAIN_OBJ) $(TEST_BIN) $(BUILD)/glint: $(FLAGS_FILE)
 

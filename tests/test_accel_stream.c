@@ -1,4 +1,4 @@
-/* test_accel_stream.c - the block traversal (src/accel_stream.c, built
+/* test_accel_stream.c - the block traversal (src/accel_block.c, built
  * into this test) in blocks of 16 rays with room for only a few pending lists and no list too
  * thin for it, so that its spill path (lists traced singly for want of
  * room) and its leaf and node code run on every list: all kernels against
@@ -7,7 +7,7 @@
 #define STREAM_IDS 40
 #define STREAM_THIN 1
 #define STREAM_COUNT_SPILLS 1
-#include "../src/accel_stream.c"
+#include "../src/accel_block.c"
 #include "test_accel_run.h"
 
 int main(void)

@@ -1,4 +1,4 @@
-/* accel.c - building the accelerator (memory plan, layouts) and the public
+/* accel_build.c - building the accelerator (memory plan, layouts) and the public
  * queries. The traversal kernels are in accel_trav.c (4-wide) and
  * accel_ref.c (binary reference). */
 #include "accel_int.h"

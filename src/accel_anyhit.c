@@ -1,4 +1,4 @@
-/* accel_any.c - any hit for packets of 8 rays, or 16 where vf16 is one
+/* accel_anyhit.c - any hit for packets of 8 rays, or 16 where vf16 is one
  * register (shadow rays): each child box
  * tested against the packet's lanes (box_hit8), lanes dropped as they find
  * an occluder, a one-triangle shadow cache per thread, and the single-ray

@@ -1,4 +1,4 @@
-/* accel_trav.c - single rays through the 4-wide quantized BVH with the
+/* accel_single.c - single rays through the 4-wide quantized BVH with the
  * SIMD layer: one ray against the 4 child boxes of a node at once, children
  * visited nearest first in the node's order for the ray octant, a stack of
  * (child, entry t) so that a nearer hit found later culls entries already
