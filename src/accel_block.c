@@ -6,7 +6,7 @@
  * 8 rays at a time against each child box), each ray's id appended to the
  * lists of the children it hits. A leaf is loaded and transposed once
  * for its whole list. Lists thinner than STREAM_THIN go on with the
- * single-ray kernel (accel_trav.c).
+ * single-ray kernel (accel_single.c).
  *
  * The idea is ray stream traversal in the line of Wald, Gribble, Boulos,
  * Kensler 2007 ("SIMD ray stream tracing", SCI tech. report), Tsakok 2009
@@ -22,7 +22,8 @@
  * Hits are the single-ray kernel's, bit for bit: the same plane decode, the
  * same slab arithmetic per ray, the same triangle test lane by lane, the
  * same tie rule. */
-#include "accel_trav.h"
+#include "accel_leaf.h"
+#include "accel_kern.h"
 
 #define STREAM_BLOCK ACCEL_STREAM_BLOCK  /* rays traced together (ids are 16-bit) */
 #ifndef STREAM_THIN
@@ -52,7 +53,7 @@ struct sray {
 	float ix, iy, iz;          /* 1/d, as accel_rayx_init */
 	float tmax;                /* the culling distance: the nearest hit so far (any hit: -inf once found) */
 	float dx, dy, dz;
-	uint8_t nx, ny, nz;        /* byte offset of the near row in struct planes6's pair: 0 or 16 */
+	uint8_t nx, ny, nz;        /* byte offset of the near row in struct planes6's pair: 0 or PLANES6_ROW */
 	uint8_t live;              /* 15 while the ray is traced (any hit: 0 once it is found) */
 #if WATERTIGHT
 	float wo[3], ws[3];        /* the watertight test's origin[k[i]] and shear (struct wt_ray) */
@@ -61,7 +62,7 @@ struct sray {
 };
 _Static_assert(sizeof(struct sray) == (WATERTIGHT ? 80 : 48) && offsetof(struct sray, ix) == 16, "sray layout");
 
-/* struct planes6's row layout, which sray.nx..nz index by bytes, is asserted in accel_trav.h. */
+/* struct planes6's row layout, which sray.nx..nz index by bytes, is asserted in accel_node.h. */
 
 struct sentry { uint32_t ref, cnt, off, len; };
 
@@ -79,11 +80,11 @@ struct stream {
 	int uni;                       /* every ray of the block is of octant oct */
 	struct sray R[STREAM_BLOCK];
 	uint16_t ids[STREAM_IDS];
-	uint16_t tmp[4][STREAM_BLOCK + 8];   /* + 8: u16x8_compact writes 8 slots */
+	uint16_t tmp[BVH_WIDTH][STREAM_BLOCK + 8];   /* + 8: u16x8_compact writes 8 slots */
 };
 static _Thread_local struct stream stream_state;
 
-size_t accel_thread_bytes(void) { return sizeof(struct stream) + accel_sort_bytes(); }
+size_t accel_block_bytes(void) { return sizeof(struct stream); }
 
 /* The block's rays; the ids of those that meet the scene's bounds start the
  * root's list. Returns that list's length. */
@@ -109,7 +110,9 @@ static uint32_t stream_init(struct stream *s, const struct accel *acc, const str
 		vf4_storeu(&R->ox, vf4_loadu(f));
 		vf4_storeu(&R->ix, vf4_select(lane3, d, inv));   /* 1/d and tmax */
 		R->dx = r->d.x; R->dy = r->d.y; R->dz = r->d.z;
-		R->nx = (uint8_t)((oct & 1) << 4); R->ny = (uint8_t)((oct & 2) << 3); R->nz = (uint8_t)((oct & 4) << 2);
+		R->nx = (uint8_t)((oct & 1) * PLANES6_ROW);
+		R->ny = (uint8_t)((oct >> 1 & 1) * PLANES6_ROW);
+		R->nz = (uint8_t)((oct >> 2 & 1) * PLANES6_ROW);
 		R->live = 15;
 #if WATERTIGHT
 		struct wt_ray w;
@@ -143,20 +146,20 @@ static inline void stream_ray1(const struct stream *s, int id, struct ray1 *x)
 	ray1_set(x, v3_make(R->ox, R->oy, R->oz), v3_make(R->ix, R->iy, R->iz), v3_make(R->dx, R->dy, R->dz), neg);
 }
 
-/* accel_box on the 4 decoded child boxes of p for ray R (node_hit1's
+/* accel_box on the decoded child boxes of p for ray R (node_hit1's
  * arithmetic, with the rows picked by R's octant). */
-static inline int sray_hit4(const struct planes6 *p, const struct sray *R)
+static inline int sray_hit(const struct planes6 *p, const struct sray *R)
 {
 	const uint8_t *b = (const uint8_t *)(const void *)p;
 	vf4 ox = vf4_set1(R->ox), oy = vf4_set1(R->oy), oz = vf4_set1(R->oz);
 	vf4 ix = vf4_set1(R->ix), iy = vf4_set1(R->iy), iz = vf4_set1(R->iz);
 	vf4 qx = vf4_mul(ox, ix), qy = vf4_mul(oy, iy), qz = vf4_mul(oz, iz);
 	vf4 x0 = vf4_fmsub_fast(vf4_loadu((const float *)(const void *)(b + R->nx)), ix, qx);
-	vf4 x1 = vf4_fmsub_fast(vf4_loadu((const float *)(const void *)(b + 16 - R->nx)), ix, qx);
-	vf4 y0 = vf4_fmsub_fast(vf4_loadu((const float *)(const void *)(b + 32 + R->ny)), iy, qy);
-	vf4 y1 = vf4_fmsub_fast(vf4_loadu((const float *)(const void *)(b + 48 - R->ny)), iy, qy);
-	vf4 z0 = vf4_fmsub_fast(vf4_loadu((const float *)(const void *)(b + 64 + R->nz)), iz, qz);
-	vf4 z1 = vf4_fmsub_fast(vf4_loadu((const float *)(const void *)(b + 80 - R->nz)), iz, qz);
+	vf4 x1 = vf4_fmsub_fast(vf4_loadu((const float *)(const void *)(b + PLANES6_ROW - R->nx)), ix, qx);
+	vf4 y0 = vf4_fmsub_fast(vf4_loadu((const float *)(const void *)(b + 2 * PLANES6_ROW + R->ny)), iy, qy);
+	vf4 y1 = vf4_fmsub_fast(vf4_loadu((const float *)(const void *)(b + 3 * PLANES6_ROW - R->ny)), iy, qy);
+	vf4 z0 = vf4_fmsub_fast(vf4_loadu((const float *)(const void *)(b + 4 * PLANES6_ROW + R->nz)), iz, qz);
+	vf4 z1 = vf4_fmsub_fast(vf4_loadu((const float *)(const void *)(b + 5 * PLANES6_ROW - R->nz)), iz, qz);
 	vf4 t0 = vf4_max(x0, vf4_max(y0, vf4_max(z0, vf4_set1(R->tmin))));
 	vf4 t1 = vf4_min(x1, vf4_min(y1, vf4_min(z1, vf4_set1(R->tmax))));
 	return vm4_movemask(vf4_le(t0, t1));
@@ -171,18 +174,18 @@ static void ray_single(struct stream *s, int id, uint32_t ref, uint32_t cnt, int
  * of one octant (uni, a constant here: two copies of the loop), each
  * child's near and far planes are picked once per node; otherwise per lane
  * by the sign of 1/d, which costs 24 selects per 8 rays. */
-ACCEL_INLINE uint32_t stream_group8(struct stream *s, const struct planes6 *p, const uint16_t *ids, uint32_t len,
-				    int valid, const int uni, uint32_t cn[4])
+ACCEL_INLINE uint32_t stream_group_w8(struct stream *s, const struct planes6 *p, const uint16_t *ids, uint32_t len,
+				    int valid, const int uni, uint32_t cn[BVH_WIDTH])
 {
-	uint32_t c0 = cn[0], c1 = cn[1], c2 = cn[2], c3 = cn[3], k = 0;
+	uint32_t k = 0;
 	/* each child's near and far planes for octant o (uni: the block's;
 	 * otherwise octant 0, swapped below per lane whose 1/d is negative) */
-	struct { vf8 nx, fx, ny, fy, nz, fz; } cb[4];
+	struct { vf8 nx, fx, ny, fy, nz, fz; } cb[BVH_WIDTH];
 	int o = uni ? s->oct : 0;
 	const float *nx = o & 1 ? p->hx : p->lx, *fx = o & 1 ? p->lx : p->hx;
 	const float *ny = o & 2 ? p->hy : p->ly, *fy = o & 2 ? p->ly : p->hy;
 	const float *nz = o & 4 ? p->hz : p->lz, *fz = o & 4 ? p->lz : p->hz;
-	for (int c = 0; c < 4; c++) {
+	for (int c = 0; c < BVH_WIDTH; c++) {
 		cb[c].nx = vf8_set1(nx[c]); cb[c].fx = vf8_set1(fx[c]);
 		cb[c].ny = vf8_set1(ny[c]); cb[c].fy = vf8_set1(fy[c]);
 		cb[c].nz = vf8_set1(nz[c]); cb[c].fz = vf8_set1(fz[c]);
@@ -204,8 +207,7 @@ ACCEL_INLINE uint32_t stream_group8(struct stream *s, const struct planes6 *p, c
 		vf8 tmax = vf8_from4(b[3], b[7]);
 		vf8 qx = vf8_mul(ox, ix), qy = vf8_mul(oy, iy), qz = vf8_mul(oz, iz);
 		vm8 sx = vf8_signmask(ix), sy = vf8_signmask(iy), sz = vf8_signmask(iz);   /* mixed blocks only */
-		int m[4];
-		for (int c = 0; c < 4; c++) {
+		for (int c = 0; c < BVH_WIDTH; c++) {
 			vf8 x0, x1, y0, y1, z0, z1;
 			if (uni) {
 				x0 = vf8_fmsub_fast(cb[c].nx, ix, qx); x1 = vf8_fmsub_fast(cb[c].fx, ix, qx);
@@ -221,14 +223,10 @@ ACCEL_INLINE uint32_t stream_group8(struct stream *s, const struct planes6 *p, c
 			}
 			vf8 t0 = vf8_max(x0, vf8_max(y0, vf8_max(z0, tmin)));
 			vf8 t1 = vf8_min(x1, vf8_min(y1, vf8_min(z1, tmax)));
-			m[c] = vm8_movemask(vf8_le(t0, t1)) & -((valid >> c) & 1);
+			int m = vm8_movemask(vf8_le(t0, t1)) & -((valid >> c) & 1);
+			cn[c] += (uint32_t)u16x8_compact(ids + k, m, s->tmp[c] + cn[c]);
 		}
-		c0 += (uint32_t)u16x8_compact(ids + k, m[0], s->tmp[0] + c0);
-		c1 += (uint32_t)u16x8_compact(ids + k, m[1], s->tmp[1] + c1);
-		c2 += (uint32_t)u16x8_compact(ids + k, m[2], s->tmp[2] + c2);
-		c3 += (uint32_t)u16x8_compact(ids + k, m[3], s->tmp[3] + c3);
 	}
-	cn[0] = c0; cn[1] = c1; cn[2] = c2; cn[3] = c3;
 	return k;
 }
 #endif
@@ -243,29 +241,26 @@ static inline int stream_node(struct stream *s, const struct sentry *e, int sp, 
 	struct planes6 tmp;
 	const struct planes6 *p = node_planes(s->acc, e->ref, &tmp);
 	int valid = child_mask(n);
-	uint32_t c0 = 0, c1 = 0, c2 = 0, c3 = 0;
+	uint32_t cn[BVH_WIDTH] = { 0 };   /* each child's list length */
 	const uint16_t *ids = s->ids + e->off;
 	STAT(nodes, e->len);
 	uint32_t k = 0;
 #if STREAM_GROUP8
-	uint32_t cg[4] = { 0, 0, 0, 0 };
-	k = s->uni ? stream_group8(s, p, ids, e->len, valid, 1, cg) : stream_group8(s, p, ids, e->len, valid, 0, cg);
-	c0 = cg[0]; c1 = cg[1]; c2 = cg[2]; c3 = cg[3];
+	k = s->uni ? stream_group_w8(s, p, ids, e->len, valid, 1, cn) : stream_group_w8(s, p, ids, e->len, valid, 0, cn);
 #endif
 	for (; k < e->len; k++) {
 		uint16_t id = ids[k];
 		const struct sray *R = &s->R[id];
-		int m = sray_hit4(p, R) & valid & R->live;
-		s->tmp[0][c0] = id; c0 += (uint32_t)m & 1u;
-		s->tmp[1][c1] = id; c1 += ((uint32_t)m >> 1) & 1u;
-		s->tmp[2][c2] = id; c2 += ((uint32_t)m >> 2) & 1u;
-		s->tmp[3][c3] = id; c3 += ((uint32_t)m >> 3) & 1u;
+		int m = sray_hit(p, R) & valid & R->live;
+		for (int c = 0; c < BVH_WIDTH; c++) {   /* branch-free: the id is written, kept where hit */
+			s->tmp[c][cn[c]] = id;
+			cn[c] += ((uint32_t)m >> c) & 1u;
+		}
 	}
-	uint32_t cn[4] = { c0, c1, c2, c3 };
-	unsigned ord = n->order[s->oct];
+	unsigned ord = node_order(n, s->oct);
 	uint32_t pos = e->off;
-	for (int i = 3; i >= 0; i--) {
-		int c = (int)((ord >> (2 * i)) & 3u);
+	for (int i = BVH_WIDTH - 1; i >= 0; i--) {
+		int c = node_order_slot(ord, i);
 		if (!cn[c])
 			continue;
 		if (pos + cn[c] > STREAM_IDS) {
@@ -324,7 +319,7 @@ static void ray_single(struct stream *s, int id, uint32_t ref, uint32_t cnt, int
 
 /* The 4 triangles of f (SoA, lanes gl, ids from prim_index[first..])
  * against the rays of a list. */
-static inline void leaf4_rays(struct stream *s, const vf4 f[9], int gl, uint32_t first, const uint16_t *ids,
+static inline void leaf_rays_w4(struct stream *s, const vf4 f[9], int gl, uint32_t first, const uint16_t *ids,
 			      uint32_t len, int any)
 {
 	for (uint32_t k = 0; k < len; k++) {
@@ -336,9 +331,9 @@ static inline void leaf4_rays(struct stream *s, const vf4 f[9], int gl, uint32_t
 		const vf4 o[3] = { vf4_set1(R->wo[0]), vf4_set1(R->wo[1]), vf4_set1(R->wo[2]) };
 		const vf4 sh[3] = { vf4_set1(R->ws[0]), vf4_set1(R->ws[1]), vf4_set1(R->ws[2]) };
 		const int k3[3] = { R->wk[0], R->wk[1], R->wk[2] };
-		int m = tri4_wt(f, o, sh, k3, vf4_set1(R->tmin), vf4_set1(R->tmax), &t, &u, &v) & gl;
+		int m = tri_wt_w4(f, o, sh, k3, vf4_set1(R->tmin), vf4_set1(R->tmax), &t, &u, &v) & gl;
 #else
-		int m = tri4_mt(f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8], SRAY_TRI(R), &t, &u, &v) & gl;
+		int m = tri_mt_w4(f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8], SRAY_TRI(R), &t, &u, &v) & gl;
 #endif
 		if (!m)
 			continue;
@@ -346,14 +341,14 @@ static inline void leaf4_rays(struct stream *s, const vf4 f[9], int gl, uint32_t
 			sray_occluded(s, ids[k]);
 		} else {
 			struct hit *h = &s->hits[s->map[ids[k]]];
-			take_hits(s->acc, first, m, t, u, v, h);
+			take_hits_w4(s->acc, first, m, t, u, v, h);
 			R->tmax = h->t;
 		}
 	}
 }
 
 /* A fast leaf of 5 to 8 triangles in one go (fleaf_both: native 8-wide). */
-static inline void leaf8_rays(struct stream *s, const vf8 f[9], int gl, uint32_t first, const uint16_t *ids,
+static inline void leaf_rays_w8(struct stream *s, const vf8 f[9], int gl, uint32_t first, const uint16_t *ids,
 			      uint32_t len, int any)
 {
 	for (uint32_t k = 0; k < len; k++) {
@@ -365,9 +360,9 @@ static inline void leaf8_rays(struct stream *s, const vf8 f[9], int gl, uint32_t
 		const vf8 o[3] = { vf8_set1(R->wo[0]), vf8_set1(R->wo[1]), vf8_set1(R->wo[2]) };
 		const vf8 sh[3] = { vf8_set1(R->ws[0]), vf8_set1(R->ws[1]), vf8_set1(R->ws[2]) };
 		const int k3[3] = { R->wk[0], R->wk[1], R->wk[2] };
-		int m = tri8_wt(f, o, sh, k3, vf8_set1(R->tmin), vf8_set1(R->tmax), &t, &u, &v) & gl;
+		int m = tri_wt_w8(f, o, sh, k3, vf8_set1(R->tmin), vf8_set1(R->tmax), &t, &u, &v) & gl;
 #else
-		int m = tri8_mt(f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8], SRAY_TRI8(R), &t, &u, &v) & gl;
+		int m = tri_mt_w8(f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8], SRAY_TRI8(R), &t, &u, &v) & gl;
 #endif
 		if (!m)
 			continue;
@@ -375,7 +370,7 @@ static inline void leaf8_rays(struct stream *s, const vf8 f[9], int gl, uint32_t
 			sray_occluded(s, ids[k]);
 		} else {
 			struct hit *h = &s->hits[s->map[ids[k]]];
-			take_hits8(s->acc, first, m, t, u, v, h);
+			take_hits_w8(s->acc, first, m, t, u, v, h);
 			R->tmax = h->t;
 		}
 	}
@@ -395,12 +390,12 @@ static inline void stream_leaf(struct stream *s, const struct sentry *e, int any
 		if (GLINT_SIMD_NATIVE8 && l->count > 4) {
 			vf8 f8[9];
 			fleaf_both(l, f8);
-			leaf8_rays(s, f8, (1 << l->count) - 1, l->first, ids, e->len, any);
+			leaf_rays_w8(s, f8, (1 << l->count) - 1, l->first, ids, e->len, any);
 			return;
 		}
 		for (uint32_t g = 0; 4 * g < l->count; g++) {
 			fleaf_group(l, g, f);
-			leaf4_rays(s, f, group_lanes(l->count, g), l->first + 4 * g, ids, e->len, any);
+			leaf_rays_w4(s, f, group_lanes(l->count, g), l->first + 4 * g, ids, e->len, any);
 		}
 		return;
 	}
@@ -410,7 +405,7 @@ static inline void stream_leaf(struct stream *s, const struct sentry *e, int any
 	leaf_gather(acc, first, e->cnt, buf);
 	for (int i = 0; i < 9; i++)
 		f[i] = vf4_loadu(buf + 4 * i);
-	leaf4_rays(s, f, (1 << e->cnt) - 1, first, ids, e->len, any);
+	leaf_rays_w4(s, f, (1 << e->cnt) - 1, first, ids, e->len, any);
 }
 
 /* The block's walk: lists thinner than STREAM_THIN go on singly, leaves
@@ -435,8 +430,7 @@ static inline void stream_walk(struct stream *s, uint32_t len, int any)
 	}
 }
 
-void accel_stream_closest(const struct accel *acc, const struct ray *rays, const uint32_t *map,
-			  struct hit *hits, int n)
+void accel_block_closest(const struct accel *acc, const struct ray *rays, const uint32_t *map, struct hit *hits, int n)
 {
 	struct stream *s = &stream_state;
 	STAT(rays, n);
@@ -455,7 +449,7 @@ void accel_stream_closest(const struct accel *acc, const struct ray *rays, const
 	}
 }
 
-void accel_stream_any(const struct accel *acc, const struct ray *rays, const uint32_t *map, uint8_t *occ, int n)
+void accel_block_any(const struct accel *acc, const struct ray *rays, const uint32_t *map, uint8_t *occ, int n)
 {
 	struct stream *s = &stream_state;
 	STAT(rays, n);

@@ -1,7 +1,8 @@
-/* accel_build.c - building the accelerator (memory plan, layouts) and the public
- * queries. The traversal kernels are in accel_trav.c (4-wide) and
- * accel_ref.c (binary reference). */
-#include "accel_int.h"
+/* accel_build.c - building the accelerator: the memory plan, the layouts
+ * and their names, the binary tree collapsed and moved into place, the
+ * decoded top. It calls no kernel: the decode of the top is accel_node.h's,
+ * the one the kernels use. The queries are accel.c's. */
+#include "accel_node.h"
 #include <string.h>
 
 #define ALIGN 64
@@ -95,7 +96,7 @@ static int move_down(struct arena *a, size_t mark, struct moved *m, int n)
  * in the room accel_bytes plans for the BVH, whose node bound (2n/3 nodes
  * for n references) is far above what builds make (about n/13), so the plan
  * does not grow; where that room is short (never seen) fewer nodes are kept
- * decoded. Measured with occluded8's loop (accel_any.c), before its
+ * decoded. Measured with the any-hit packets' loop (accel_anyhit.c), before its
  * hand-overs were put back, on sponza-interior shadow rays, one thread, old
  * and new build at once on the two cores, medians of 6 runs: without a
  * decoded top 0.92x of the loop before it, with the top 1440-1536 of its
@@ -111,15 +112,15 @@ static void decode_top(struct accel *acc, struct arena *a, size_t mark, enum acc
 	size_t used = arena_mark(a) - mark, plan = accel_bytes(&c, q);
 	size_t room = plan > used + 2 * ALIGN ? plan - used - 2 * ALIGN : 0;
 	uint32_t n = acc->nqnodes / DECODED_SHARE;
-	if ((size_t)n * 24 * sizeof(float) > room)
-		n = (uint32_t)(room / (24 * sizeof(float)));
-	float *pl = n ? arena_alloc(a, up64((size_t)n * 24 * sizeof(float)), ALIGN) : NULL;
+	if ((size_t)n * PLANES6_FLOATS * sizeof(float) > room)
+		n = (uint32_t)(room / (PLANES6_FLOATS * sizeof(float)));
+	float *pl = n ? arena_alloc(a, up64((size_t)n * PLANES6_FLOATS * sizeof(float)), ALIGN) : NULL;
 	if (!pl)
 		return;
 	accel_planes_decode(acc, pl, n);
 	acc->qplanes = pl;
 	acc->nqplanes = n;
-	acc->bytes += (size_t)n * 24 * sizeof(float);
+	acc->bytes += (size_t)n * PLANES6_FLOATS * sizeof(float);
 }
 
 int accel_build_layout(struct accel *acc, const struct scene *s, enum accel_layout layout,
@@ -215,55 +216,4 @@ int accel_build(struct accel *acc, const struct scene *s, struct arena *a, struc
 int accel_build_ref(struct accel *acc, const struct scene *s, struct arena *a, struct rt_err *e)
 {
 	return accel_build_layout(acc, s, ACCEL_REF, ACCEL_QUALITY_MEDIUM, a, e);
-}
-
-/* ---- queries ---------------------------------------------------------- */
-
-void accel_intersect_stream(const struct accel *acc, const struct ray *rays, struct hit *hits, int n)
-{
-	accel_intersect_stream_mode(acc, rays, hits, n, ACCEL_MODE_AUTO);
-}
-
-void accel_occluded_stream(const struct accel *acc, const struct ray *rays, uint8_t *occ, int n)
-{
-	accel_occluded_stream_mode(acc, rays, occ, n, ACCEL_MODE_AUTO);
-}
-
-/* Woop, Benthin, Wald 2013: shear and scale space so that the ray is the +z
- * axis, then the 2D edge functions U, V, W of the sheared vertices decide
- * inside / outside with a consistent sign on shared edges, so no ray passes
- * between two triangles that share an edge. Edge functions that come out
- * exactly 0 are recomputed in double (the paper's fallback), so that a hit
- * exactly on an edge is decided the same way from both sides. */
-int accel_tri_watertight(const struct ray *r, v3 p0, v3 p1, v3 p2, float *t, float *u, float *v)
-{
-	v3 ad = v3_make(fabsf(r->d.x), fabsf(r->d.y), fabsf(r->d.z));
-	int kz = ad.x > ad.y ? (ad.x > ad.z ? 0 : 2) : (ad.y > ad.z ? 1 : 2);
-	int kx = kz == 2 ? 0 : kz + 1, ky = kx == 2 ? 0 : kx + 1;
-	float dz = v3_get(r->d, kz);
-	if (dz < 0.0f) { int tmp = kx; kx = ky; ky = tmp; }
-	float sx = v3_get(r->d, kx) / dz, sy = v3_get(r->d, ky) / dz, sz = 1.0f / dz;
-	v3 a = v3_sub(p0, r->o), b = v3_sub(p1, r->o), c = v3_sub(p2, r->o);
-	float az = v3_get(a, kz), bz = v3_get(b, kz), cz = v3_get(c, kz);
-	float ax = v3_get(a, kx) - sx * az, ay = v3_get(a, ky) - sy * az;
-	float bx = v3_get(b, kx) - sx * bz, by = v3_get(b, ky) - sy * bz;
-	float cx = v3_get(c, kx) - sx * cz, cy = v3_get(c, ky) - sy * cz;
-	float U = cx * by - cy * bx, V = ax * cy - ay * cx, W = bx * ay - by * ax;
-	if (U == 0.0f || V == 0.0f || W == 0.0f) {
-		U = (float)((double)cx * (double)by - (double)cy * (double)bx);
-		V = (float)((double)ax * (double)cy - (double)ay * (double)cx);
-		W = (float)((double)bx * (double)ay - (double)by * (double)ax);
-	}
-	if ((U < 0.0f || V < 0.0f || W < 0.0f) && (U > 0.0f || V > 0.0f || W > 0.0f))
-		return 0;
-	float det = U + V + W;
-	if (det == 0.0f)
-		return 0;
-	float tt = (U * (sz * az) + V * (sz * bz) + W * (sz * cz)) / det;
-	if (!(tt >= r->tmin && tt <= r->tmax))
-		return 0;
-	*t = tt;
-	*u = V / det;
-	*v = W / det;
-	return 1;
 }

@@ -1,25 +1,25 @@
 /* accel_packet.c - closest hit for 8-ray packets over the 4-wide BVH (any
- * hit is accel_any.c's; the 8-ray form they share, accel_packet.h).
+ * hit is accel_anyhit.c's; the packet form they share, accel_packet.h).
  *
  *  - packets: up to 8 rays on the lanes of vf8 (simd.h: one instruction per
  *    8 rays on AVX2, two 4-wide halves elsewhere), each child box tested
  *    against all of them (Wald, Slusallek, Benthin, Wagner 2001,
  *    "Interactive Rendering with Coherent Ray Tracing"). Where vf8 is two
  *    4-wide halves, the subtree is finished by the single-ray kernel
- *    (accel_trav.c), lane by lane, when two lanes or fewer are left active
+ *    (accel_single.c), lane by lane, when two lanes or fewer are left active
  *    at a node; with native 8-wide vectors a packet goes on to the end
  *    (PACKET_HANDOVER says why). Closest-hit packets whose rays leave one
  *    point in one octant (a pinhole camera's) are tested at inner nodes as
- *    one frustum instead (frustum8_make), and up to 8 such packets as one
- *    frustum group (accel_intersect_packet with more than a packet).
+ *    one frustum instead (frustum_make_w8), and up to 8 such packets as one
+ *    frustum group (accel_packet_intersect with more than a packet).
  * Streams, which trace coherent groups of a batch as these packets, are in
- * accel_batch.c. Hits are the single-ray kernel's, bit for bit (the same
+ * accel_stream.c. Hits are the single-ray kernel's, bit for bit (the same
  * triangle test, lane by lane, and the same tie rule). */
 #include "accel_packet.h"
 
 /* Each lane's octant, and whether they share one: closest hit orders a
  * node's children by them (any hit does not need them). */
-static inline void ray8_octants(struct ray8 *x)
+static inline void octants_w8(struct ray_w8 *x)
 {
 	int bx = vm8_movemask(x->nx), by = vm8_movemask(x->ny), bz = vm8_movemask(x->nz);
 	x->uni = 1;
@@ -29,19 +29,19 @@ static inline void ray8_octants(struct ray8 *x)
 	}
 }
 
-struct entry8 { uint32_t ref, cnt; int mask; float t[ACCEL_PACKET]; };
+struct entry_w8 { uint32_t ref, cnt; int mask; float t[ACCEL_PACKET]; };
 
 /* Pushes the children of n hit by some lane, in the node's order for the
  * octant so that the next nearest is on top, all but the nearest: that one
  * is returned (*ref, *cnt, *mask) and traversed next without a trip through
  * the stack. */
-static inline int push8n(const struct bvh_qnode *n, const int *m, const vf8 *tn, int oct, struct entry8 *st, int sp,
+static inline int push_w8(const struct bvh_qnode *n, const int *m, const vf8 *tn, int oct, struct entry_w8 *st, int sp,
 			 uint32_t *ref, uint32_t *cnt, int *mask)
 {
-	unsigned ord = n->order[oct];
+	unsigned ord = node_order(n, oct);
 	int pend = -1;
-	for (int i = 3; i >= 0; i--) {
-		int c = (int)((ord >> (2 * i)) & 3u);
+	for (int i = BVH_WIDTH - 1; i >= 0; i--) {
+		int c = node_order_slot(ord, i);
 		if (!m[c])
 			continue;
 		if (pend >= 0) {
@@ -59,7 +59,7 @@ static inline int push8n(const struct bvh_qnode *n, const int *m, const vf8 *tn,
 	return sp;
 }
 
-static inline int children8(const struct accel *acc, uint32_t ref, const struct ray8 *x, int active, vf8 tmax,
+static inline int children_w8(const struct accel *acc, uint32_t ref, const struct ray_w8 *x, int active, vf8 tmax,
 			    int *m, vf8 *tn)
 {
 	STAT(nodes, 1);
@@ -67,37 +67,38 @@ static inline int children8(const struct accel *acc, uint32_t ref, const struct 
 	struct planes6 tmp;
 	const struct planes6 *p = node_planes(acc, ref, &tmp);
 	int valid = child_mask(n);
-	node_hit8(p, x->uni ? x->oct[0] : -1, x, tmax, m, tn);
+	node_hit_w8(p, x->uni ? x->oct[0] : -1, x, tmax, m, tn);
 	/* branch-free: a child slot that is empty gets no lane */
-	m[0] &= active & -(valid & 1);
-	m[1] &= active & -((valid >> 1) & 1);
-	m[2] &= active & -((valid >> 2) & 1);
-	m[3] &= active & -((valid >> 3) & 1);
-	return m[0] | m[1] | m[2] | m[3];
+	int any = 0;
+	for (int c = 0; c < BVH_WIDTH; c++) {
+		m[c] &= active & -((valid >> c) & 1);
+		any |= m[c];
+	}
+	return any;
 }
 
 /* Inner node *ref for the lanes in *active: the children they hit, the
  * nearest next (*ref, *cnt, *active; no lane left: *active = 0), the others
  * pushed. Returns the new stack depth. */
-ACCEL_INLINE int descend8(const struct accel *acc, const struct ray8 *x, vf8 tmax, struct entry8 *st, int sp,
+ACCEL_INLINE int descend_w8(const struct accel *acc, const struct ray_w8 *x, vf8 tmax, struct entry_w8 *st, int sp,
 			   uint32_t *ref, uint32_t *cnt, int *active)
 {
 	const struct bvh_qnode *n = &acc->qnodes[*ref];
-	int m[4];
-	vf8 tn[4];
-	if (children8(acc, *ref, x, *active, tmax, m, tn))
-		return push8n(n, m, tn, x->oct[lowest(*active)], st, sp, ref, cnt, active);
+	int m[BVH_WIDTH];
+	vf8 tn[BVH_WIDTH];
+	if (children_w8(acc, *ref, x, *active, tmax, m, tn))
+		return push_w8(n, m, tn, x->oct[lowest_w8(*active)], st, sp, ref, cnt, active);
 	*active = 0;
 	return sp;
 }
 
 /* A packet's best hits so far, lane by lane: no hit yet = prim INT32_MAX at
  * t = the ray's tmax. */
-struct best8 { vf8 t, u, v; vi8 p; };
+struct best_w8 { vf8 t, u, v; vi8 p; };
 
 /* Triangle `prim`'s hits m (t, u, v) taken by the lanes of act where nearer
  * (ties: the lower triangle id, whatever the order the leaves come in). */
-static inline void best8_take(struct best8 *b, int m, vm8 act, uint32_t prim, vf8 t, vf8 u, vf8 v)
+static inline void best_take_w8(struct best_w8 *b, int m, vm8 act, uint32_t prim, vf8 t, vf8 u, vf8 v)
 {
 	vi8 k = vi8_set1((int32_t)prim);
 	vm8 better = vm8_or(vf8_lt(t, b->t), vm8_and(vf8_eq(t, b->t), vi8_lt(k, b->p)));
@@ -111,8 +112,8 @@ static inline void best8_take(struct best8 *b, int m, vm8 act, uint32_t prim, vf
 /* Leaf ref's triangles against the lanes in `active`, kept where nearer.
  * Returns whether some lane hit one of them (its best t may then be
  * nearer). */
-static inline int leaf_closest8(const struct accel *acc, uint32_t ref, uint32_t cnt, const struct ray8 *x, int active,
-				struct best8 *b)
+static inline int leaf_closest_w8(const struct accel *acc, uint32_t ref, uint32_t cnt, const struct ray_w8 *x, int active,
+				struct best_w8 *b)
 {
 	uint32_t first, count;
 	leaf_range(acc, ref, cnt, &first, &count);
@@ -124,9 +125,9 @@ static inline int leaf_closest8(const struct accel *acc, uint32_t ref, uint32_t 
 	int took = 0;
 	for (uint32_t j = 0; j < count; j++) {
 		vf8 t, u, v;
-		int m = tri_vs8(&L, j, x, b->t, &t, &u, &v);
+		int m = tri_vs_w8(&L, j, x, b->t, &t, &u, &v);
 		if (m & active) {
-			best8_take(b, m, act, acc->prim_index[first + j], t, u, v);
+			best_take_w8(b, m, act, acc->prim_index[first + j], t, u, v);
 			took = 1;
 		}
 	}
@@ -134,8 +135,8 @@ static inline int leaf_closest8(const struct accel *acc, uint32_t ref, uint32_t 
 }
 
 /* The lanes of `lanes` as hits (shapes tested after the triangles). */
-static inline void best8_store(const struct accel *acc, const struct ray r[ACCEL_PACKET], int lanes,
-			       const struct best8 *b, struct hit h[ACCEL_PACKET])
+static inline void best_store_w8(const struct accel *acc, const struct ray r[ACCEL_PACKET], int lanes,
+			       const struct best_w8 *b, struct hit h[ACCEL_PACKET])
 {
 	float ta[ACCEL_PACKET], ua[ACCEL_PACKET], va[ACCEL_PACKET];
 	int32_t pa[ACCEL_PACKET];
@@ -183,13 +184,13 @@ static inline void best8_store(const struct accel *acc, const struct ray r[ACCEL
  * plane in front of o the least of the two is p - o times the 1/d of least
  * magnitude (inear), at a far plane the greatest is p - o times the one of
  * greatest magnitude (ifar); a plane behind o gives a distance of the wrong
- * sign either way, which the test's tmin >= 0 (frustum8_make asks it) or
+ * sign either way, which the test's tmin >= 0 (frustum_make_w8 asks it) or
  * its near distance >= 0 makes the same answer. So a child costs one fused
  * p inear - o inear per plane, as the lanes' own test: the four children in
  * one 4-wide test, where the lanes' test takes one 8-wide test per child.
  * (min((p - o) ilo, (p - o) ihi) per plane, as first written, took 5% more
  * time; picking the rows by branches on the octant, 5% more again.) Leaves
- * test every lane of the packet (leaf_pt_closest8, tri8_mt's arithmetic),
+ * test every lane of the packet (leaf_pt_closest_w8, tri_mt_w8's arithmetic),
  * so the hits are the lanes' own, bit for bit: a hit found in a leaf a
  * lane's box test would have skipped is still a hit of that ray, and the
  * tie rule does not depend on the order the leaves come in.
@@ -204,7 +205,7 @@ static inline void best8_store(const struct accel *acc, const struct ray r[ACCEL
  * The lanes' own test (fl(p (1/d) - o (1/d))) needs the same reach.
  * Empty child slots decode to inverted infinite boxes (planes_all): their
  * near distance is +inf, their far one -inf, for any finite nonzero 1/d. */
-struct frustum8 {
+struct frustum_w8 {
 	vf4 inear[3], ifar[3];     /* each axis' 1/d of least and of greatest magnitude, splat */
 	vf4 onear[3], ofar[3];     /* the common origin times each */
 	vf4 org[3];                /* the common origin, splat */
@@ -214,7 +215,7 @@ struct frustum8 {
 };
 
 /* Whether the lanes of `active` (two or more) leave one point, in one
- * octant (from the sign masks: ray8_octants' per-lane loop is left to the
+ * octant (from the sign masks: octants_w8' per-lane loop is left to the
  * lane-by-lane traversal), with finite 1/d and tmin >= 0, and within
  * FRUSTUM_CONE of the first one's direction; if so the frustum for them in
  * *f.
@@ -226,14 +227,14 @@ struct frustum8 {
  * degrees; 1155 against 1289 at 96x96 (2 degrees), 698 against 1055 at
  * 256x256. */
 #define FRUSTUM_CONE 0.99878f   /* cos^2 of 2 degrees */
-static inline int frustum8_make(const struct ray8 *x, int active, struct frustum8 *f)
+static inline int frustum_make_w8(const struct ray_w8 *x, int active, struct frustum_w8 *f)
 {
 	if ((active & (active - 1)) == 0)
 		return 0;
 	int bx = vm8_movemask(x->nx) & active, by = vm8_movemask(x->ny) & active, bz = vm8_movemask(x->nz) & active;
 	if ((bx && bx != active) || (by && by != active) || (bz && bz != active))
 		return 0;
-	int l = lowest(active);
+	int l = lowest_w8(active);
 	float o[3][ACCEL_PACKET];
 	vf8_storeu(o[0], x->ox); vf8_storeu(o[1], x->oy); vf8_storeu(o[2], x->oz);
 	vf8 z = vf8_set1(0.0f);
@@ -242,7 +243,7 @@ static inline int frustum8_make(const struct ray8 *x, int active, struct frustum
 	/* one point (NaN fails the compare); o, d and 1/d finite, so 1/d is
 	 * neither infinite nor 0, which would make an empty slot's infinite
 	 * planes NaN (tmin and tmax need no test: a lane with either NaN
-	 * misses the scene's box, root_hit8, and is not active) */
+	 * misses the scene's box, root_hit_w8, and is not active) */
 	vm8 ok = vm8_and(vm8_and(vf8_eq(x->ox, vf8_set1(o[0][l])), vf8_eq(x->oy, vf8_set1(o[1][l]))),
 			 vf8_eq(x->oz, vf8_set1(o[2][l])));
 	ok = vm8_and(ok, vm8_and(FINITE8X3(x->ox, x->oy, x->oz),
@@ -284,7 +285,7 @@ static inline int frustum8_make(const struct ray8 *x, int active, struct frustum
 
 /* The four children of a node (planes p) against the frustum, up to tmax:
  * the mask of those it may meet, their near distances in *tn. */
-static inline int frustum_hit4(const struct planes6 *p, const struct frustum8 *f, vf4 tmax, vf4 *tn)
+static inline int frustum_hit_node(const struct planes6 *p, const struct frustum_w8 *f, vf4 tmax, vf4 *tn)
 {
 	const float *q = p->lx;
 	vf4 t0x = vf4_fmsub_fast(vf4_loadu(q + f->nearf[0]), f->inear[0], f->onear[0]);
@@ -301,18 +302,18 @@ static inline int frustum_hit4(const struct planes6 *p, const struct frustum8 *f
 
 /* ---- one-point leaves ----
  *
- * For rays from one point o, tri8_mt's tvec = o - v0, qvec = tvec x e1 and
+ * For rays from one point o, tri_mt_w8's tvec = o - v0, qvec = tvec x e1 and
  * e2 . qvec are the same in every lane, so a frustum packet's leaf makes
- * them once, 4 triangles to a vector, with tri8_mt's operations in its order
+ * them once, 4 triangles to a vector, with tri_mt_w8's operations in its order
  * (each lane's own bits): F[k][j] = component k of triangle j, e1 xyz, e2
  * xyz, tvec xyz, qvec xyz, e2 . qvec. A group makes them once for all its
  * packets on the leaf: sponza-interior's 1024x1024 primary groups 1.08-1.12x
  * against once per packet, the bunny's 1.04-1.06x (alternating runs); once
- * per packet had been 3% faster than leaf_closest8 (the same speed for one
+ * per packet had been 3% faster than leaf_closest_w8 (the same speed for one
  * packet alone). */
 struct leaf_pt { float F[13][BVH_LEAF_MAX]; };
 
-static inline void leaf_pt_fill(const struct accel *acc, uint32_t ref, uint32_t cnt, const struct frustum8 *f,
+static inline void leaf_pt_fill(const struct accel *acc, uint32_t ref, uint32_t cnt, const struct frustum_w8 *f,
 				uint32_t count, struct leaf_pt *L)
 {
 	struct leaf_soa S;
@@ -322,20 +323,20 @@ static inline void leaf_pt_fill(const struct accel *acc, uint32_t ref, uint32_t 
 		vf4 e1x = vf4_loadu(&S.F[3][4 * g]), e1y = vf4_loadu(&S.F[4][4 * g]), e1z = vf4_loadu(&S.F[5][4 * g]);
 		vf4 e2x = vf4_loadu(&S.F[6][4 * g]), e2y = vf4_loadu(&S.F[7][4 * g]), e2z = vf4_loadu(&S.F[8][4 * g]);
 		vf4 tv[3], q[3], tq;
-		tri4_mt_origin(v0x, v0y, v0z, e1x, e1y, e1z, e2x, e2y, e2z, f->org[0], f->org[1], f->org[2], tv, q, &tq);
+		tri_mt_origin_w4(v0x, v0y, v0z, e1x, e1y, e1z, e2x, e2y, e2z, f->org[0], f->org[1], f->org[2], tv, q, &tq);
 		vf4 row[13] = { e1x, e1y, e1z, e2x, e2y, e2z, tv[0], tv[1], tv[2], q[0], q[1], q[2], tq };
 		for (int k = 0; k < 13; k++)
 			vf4_storeu(&L->F[k][4 * g], row[k]);
 	}
 }
 
-/* Triangle j of L against the 8 rays: the rest of tri8_mt, lane by lane. */
-static inline int tri_pt_vs8(const struct leaf_pt *L, uint32_t j, const struct ray8 *x, vf8 tmax,
+/* Triangle j of L against the 8 rays: the rest of tri_mt_w8, lane by lane. */
+static inline int tri_pt_vs_w8(const struct leaf_pt *L, uint32_t j, const struct ray_w8 *x, vf8 tmax,
 			     vf8 *t, vf8 *u, vf8 *v)
 {
 	vf8 tv[3] = { vf8_set1(L->F[6][j]), vf8_set1(L->F[7][j]), vf8_set1(L->F[8][j]) };
 	vf8 q[3] = { vf8_set1(L->F[9][j]), vf8_set1(L->F[10][j]), vf8_set1(L->F[11][j]) };
-	return tri8_mt_dir(vf8_set1(L->F[0][j]), vf8_set1(L->F[1][j]), vf8_set1(L->F[2][j]), vf8_set1(L->F[3][j]),
+	return tri_mt_dir_w8(vf8_set1(L->F[0][j]), vf8_set1(L->F[1][j]), vf8_set1(L->F[2][j]), vf8_set1(L->F[3][j]),
 			   vf8_set1(L->F[4][j]), vf8_set1(L->F[5][j]), tv, q, vf8_set1(L->F[12][j]), x->dx, x->dy, x->dz,
 			   x->tmin, tmax, t, u, v);
 }
@@ -357,9 +358,9 @@ static inline int tri_pt_vs8(const struct leaf_pt *L, uint32_t j, const struct r
  * way (35.2-36.7 Mrays/s against 35.5-36.0, once the leaf terms were
  * shared). */
 struct fpack {
-	struct ray8 x;
-	struct best8 b;
-	struct frustum8 f;
+	struct ray_w8 x;
+	struct best_w8 b;
+	struct frustum_w8 f;
 	vf4 reach;      /* the greatest best t of the active lanes (-inf: none) */
 	int active;
 };
@@ -379,8 +380,8 @@ static inline vf4 group_reach(const struct fpack *pk, int np)
 }
 
 /* Leaf L (triangles first.. of prim_index, count of them) against packet k
- * (frustum8_make took its lanes). */
-static inline int leaf_pt_closest8(const struct accel *acc, const struct leaf_pt *L, uint32_t first, uint32_t count,
+ * (frustum_make_w8 took its lanes). */
+static inline int leaf_pt_closest_w8(const struct accel *acc, const struct leaf_pt *L, uint32_t first, uint32_t count,
 				   struct fpack *k)
 {
 	STAT(leaves, 1);
@@ -389,9 +390,9 @@ static inline int leaf_pt_closest8(const struct accel *acc, const struct leaf_pt
 	int took = 0;
 	for (uint32_t j = 0; j < count; j++) {
 		vf8 t, u, v;
-		int m = tri_pt_vs8(L, j, &k->x, k->b.t, &t, &u, &v);
+		int m = tri_pt_vs_w8(L, j, &k->x, k->b.t, &t, &u, &v);
 		if (m & k->active) {
-			best8_take(&k->b, m, act, acc->prim_index[first + j], t, u, v);
+			best_take_w8(&k->b, m, act, acc->prim_index[first + j], t, u, v);
 			took = 1;
 		}
 	}
@@ -404,18 +405,18 @@ static inline int leaf_pt_closest8(const struct accel *acc, const struct leaf_pt
  * the packets (of `on`) that meet each leaf by their own frustum, in
  * on_child[c]; leaves none of them meets leave m. */
 static inline int group_leaves(const struct planes6 *p, const struct fpack *pk, int np, int on, int leaves, int m,
-			       int on_child[4])
+			       int on_child[BVH_WIDTH])
 {
-	int meet[4] = { 0, 0, 0, 0 };
+	int meet[BVH_WIDTH] = { 0 };
 	for (int k = 0; k < np; k++) {
 		if (!((on >> k) & 1))
 			continue;
 		vf4 tk;
-		int mk = frustum_hit4(p, &pk[k].f, pk[k].reach, &tk);
-		for (int c = 0; c < 4; c++)
+		int mk = frustum_hit_node(p, &pk[k].f, pk[k].reach, &tk);
+		for (int c = 0; c < BVH_WIDTH; c++)
 			meet[c] |= ((mk >> c) & 1) << k;
 	}
-	for (int c = 0; c < 4; c++) {
+	for (int c = 0; c < BVH_WIDTH; c++) {
 		if (!((leaves >> c) & 1))
 			continue;
 		on_child[c] = meet[c];
@@ -428,7 +429,7 @@ static inline int group_leaves(const struct planes6 *p, const struct fpack *pk, 
 /* Closest hits for the np packets pk (np == 1: one packet), frustum f
  * around them all: nodes in the node's order for the octant, nearest first,
  * an entry skipped once every lane has a hit nearer than its near distance. */
-static void frustum_closest(const struct accel *acc, struct fpack *pk, int np, const struct frustum8 *f)
+static void frustum_closest(const struct accel *acc, struct fpack *pk, int np, const struct frustum_w8 *f)
 {
 	vf4 reach = group_reach(pk, np);
 	struct { uint32_t ref, cnt; float t; int on; } st[ACCEL_STACK];
@@ -446,7 +447,7 @@ static void frustum_closest(const struct accel *acc, struct fpack *pk, int np, c
 			int took = 0;
 			for (int k = 0; k < np; k++)
 				if ((on >> k) & 1)
-					took |= leaf_pt_closest8(acc, &L, first, count, &pk[k]);
+					took |= leaf_pt_closest_w8(acc, &L, first, count, &pk[k]);
 			if (took)
 				reach = group_reach(pk, np);
 		} else {
@@ -455,21 +456,22 @@ static void frustum_closest(const struct accel *acc, struct fpack *pk, int np, c
 			struct planes6 tmp;
 			const struct planes6 *p = node_planes(acc, ref, &tmp);
 			vf4 tn;
-			int m = frustum_hit4(p, f, reach, &tn);
-			int on_child[4] = { on, on, on, on };
+			int m = frustum_hit_node(p, f, reach, &tn);
+			int on_child[BVH_WIDTH];
+			for (int c = 0; c < BVH_WIDTH; c++)
+				on_child[c] = on;
 			if (np > 1 && m) {
-				int leaves = (int)(n->child[0] >> 31 | (n->child[1] >> 31) << 1 | (n->child[2] >> 31) << 2 |
-						   (n->child[3] >> 31) << 3);   /* BVH_LEAF is the top bit */
+				int leaves = child_leaves(n);
 				if (m & leaves)
 					m = group_leaves(p, pk, np, on, m & leaves, m, on_child);
 			}
 			if (m) {
-				float t[4];
+				float t[BVH_WIDTH];
 				vf4_storeu(t, tn);
-				unsigned ord = n->order[f->oct];
+				unsigned ord = node_order(n, f->oct);
 				int next = -1;
-				for (int i = 3; i >= 0; i--) {
-					int c = (int)((ord >> (2 * i)) & 3u);
+				for (int i = BVH_WIDTH - 1; i >= 0; i--) {
+					int c = node_order_slot(ord, i);
 					if (!((m >> c) & 1))
 						continue;
 					if (next >= 0) {
@@ -499,32 +501,32 @@ static void frustum_closest(const struct accel *acc, struct fpack *pk, int np, c
 	}
 }
 
-static void intersect8(const struct accel *acc, const struct ray r[ACCEL_PACKET], int lanes, struct hit h[ACCEL_PACKET])
+static void intersect_w8(const struct accel *acc, const struct ray r[ACCEL_PACKET], int lanes, struct hit h[ACCEL_PACKET])
 {
-	STAT(rays, popcount8(lanes));
+	STAT(rays, popcount_w8(lanes));
 	struct fpack P;
-	int active = packet_begin8(acc, r, lanes, &P.x, &P.b.t);
+	int active = packet_begin_w8(acc, r, lanes, &P.x, &P.b.t);
 	P.b.u = vf8_set1(0.0f); P.b.v = vf8_set1(0.0f); P.b.p = vi8_set1(INT32_MAX);
-	if (frustum8_make(&P.x, active, &P.f)) {
+	if (frustum_make_w8(&P.x, active, &P.f)) {
 		P.active = active;
 		fpack_reach(&P);
 		frustum_closest(acc, &P, 1, &P.f);
-		best8_store(acc, r, lanes, &P.b, h);
+		best_store_w8(acc, r, lanes, &P.b, h);
 		return;
 	}
-	ray8_octants(&P.x);
+	octants_w8(&P.x);
 	float ta[ACCEL_PACKET], ua[ACCEL_PACKET], va[ACCEL_PACKET];
 	int32_t pa[ACCEL_PACKET];
 	struct lanes1 L1;
 	L1.made = 0;
-	struct entry8 st[ACCEL_STACK];
+	struct entry_w8 st[ACCEL_STACK];
 	int sp = 0;
 	uint32_t ref = 0, cnt = 0;   /* the entry being traversed, for the lanes in active */
 	for (;;) {
 		if (!active) {
 			/* pop: lanes whose best hit is nearer than the entry are done with it */
 			while (sp > 0 && !active) {
-				const struct entry8 *en = &st[--sp];
+				const struct entry_w8 *en = &st[--sp];
 				active = en->mask & vm8_movemask(vf8_le(vf8_loadu(en->t), P.b.t));
 				ref = en->ref;
 				cnt = en->cnt;
@@ -532,12 +534,12 @@ static void intersect8(const struct accel *acc, const struct ray r[ACCEL_PACKET]
 			if (!active)
 				break;
 		}
-		int lanes_left = popcount8(active);
+		int lanes_left = popcount_w8(active);
 		if (HANDOVER(lanes_left, ref)) {
 			/* few lanes left: the single-ray kernel finishes this subtree */
 			vf8_storeu(ta, P.b.t); vf8_storeu(ua, P.b.u); vf8_storeu(va, P.b.v); vi8_storeu(pa, P.b.p);
 			for (int a = active; a; a &= a - 1) {
-				int l = lowest(a);
+				int l = lowest_w8(a);
 				struct hit hh = { ta[l], pa[l] == INT32_MAX ? PRIM_NONE : (uint32_t)pa[l], ua[l], va[l] };
 				accel_closest1x(acc, &r[l], lane1(&L1, r, l), &hh, ref, cnt);
 				if (hh.prim != PRIM_NONE) {
@@ -549,22 +551,22 @@ static void intersect8(const struct accel *acc, const struct ray r[ACCEL_PACKET]
 			continue;
 		}
 		if (ref & BVH_LEAF) {
-			leaf_closest8(acc, ref, cnt, &P.x, active, &P.b);
+			leaf_closest_w8(acc, ref, cnt, &P.x, active, &P.b);
 			active = 0;
 			continue;
 		}
-		sp = descend8(acc, &P.x, P.b.t, st, sp, &ref, &cnt, &active);
+		sp = descend_w8(acc, &P.x, P.b.t, st, sp, &ref, &cnt, &active);
 	}
-	best8_store(acc, r, lanes, &P.b, h);
+	best_store_w8(acc, r, lanes, &P.b, h);
 }
 
 /* The packets of r[0..n) (runs of ACCEL_PACKET, the last one possibly
  * short, its rays in tail) as a frustum group in pk and *f: every packet with
- * a lane in the scene's box passes frustum8_make, from the same point, in the
+ * a lane in the scene's box passes frustum_make_w8, from the same point, in the
  * same octant, its first lane within FRUSTUM_CONE of the group's first.
  * Returns the number of packets, 0 when they do not make a group. */
 static int group_make(const struct accel *acc, const struct ray *r, int n, const struct ray *tail, struct fpack *pk,
-		      struct frustum8 *f)
+		      struct frustum_w8 *f)
 {
 	int np = (n + ACCEL_PACKET - 1) / ACCEL_PACKET, lead = -1;
 	const struct ray *r0 = NULL;
@@ -572,14 +574,14 @@ static int group_make(const struct accel *acc, const struct ray *r, int n, const
 		int left = n - ACCEL_PACKET * k, lanes = left >= ACCEL_PACKET ? 0xff : (1 << left) - 1;
 		const struct ray *q = left >= ACCEL_PACKET ? r + ACCEL_PACKET * k : tail;
 		struct fpack *P = &pk[k];
-		P->active = packet_begin8(acc, q, lanes, &P->x, &P->b.t);
+		P->active = packet_begin_w8(acc, q, lanes, &P->x, &P->b.t);
 		P->b.u = vf8_set1(0.0f); P->b.v = vf8_set1(0.0f); P->b.p = vi8_set1(INT32_MAX);
 		P->reach = vf4_set1(-GL_INF);
 		if (!P->active)
 			continue;
-		if (!frustum8_make(&P->x, P->active, &P->f))
+		if (!frustum_make_w8(&P->x, P->active, &P->f))
 			return 0;
-		const struct ray *q0 = &q[lowest(P->active)];
+		const struct ray *q0 = &q[lowest_w8(P->active)];
 		if (lead < 0) {
 			lead = k;
 			r0 = q0;
@@ -612,15 +614,15 @@ static int group_make(const struct accel *acc, const struct ray *r, int n, const
 	return np;
 }
 
-void accel_intersect_packet(const struct accel *acc, const struct ray *r, int n, struct hit *h)
+void accel_packet_intersect(const struct accel *acc, const struct ray *r, int n, struct hit *h)
 {
-	if (!acc->qnodes || WATERTIGHT || n < 2) {
+	if (WATERTIGHT || n < 2) {
 		for (int i = 0; i < n; i++)
-			accel_intersect(acc, &r[i], &h[i]);
+			accel_single_intersect(acc, &r[i], &h[i]);
 		return;
 	}
 	for (; n > ACCEL_GROUP; n -= ACCEL_GROUP, r += ACCEL_GROUP, h += ACCEL_GROUP)
-		accel_intersect_packet(acc, r, ACCEL_GROUP, h);
+		accel_packet_intersect(acc, r, ACCEL_GROUP, h);
 	struct ray p[ACCEL_PACKET];
 	struct hit ph[ACCEL_PACKET];
 	int full = n / ACCEL_PACKET * ACCEL_PACKET, tail = n - full;
@@ -628,7 +630,7 @@ void accel_intersect_packet(const struct accel *acc, const struct ray *r, int n,
 		packet_fill(r + full, tail, p, ACCEL_PACKET);
 	if (n > ACCEL_PACKET) {
 		struct fpack pk[ACCEL_GROUP / ACCEL_PACKET];
-		struct frustum8 f;
+		struct frustum_w8 f;
 		int np = group_make(acc, r, n, p, pk, &f);
 		if (np) {
 			STAT(rays, n);
@@ -636,9 +638,9 @@ void accel_intersect_packet(const struct accel *acc, const struct ray *r, int n,
 			for (int k = 0; k < np; k++) {
 				int left = n - ACCEL_PACKET * k;
 				if (left >= ACCEL_PACKET) {
-					best8_store(acc, r + ACCEL_PACKET * k, 0xff, &pk[k].b, h + ACCEL_PACKET * k);
+					best_store_w8(acc, r + ACCEL_PACKET * k, 0xff, &pk[k].b, h + ACCEL_PACKET * k);
 				} else {
-					best8_store(acc, p, (1 << left) - 1, &pk[k].b, ph);
+					best_store_w8(acc, p, (1 << left) - 1, &pk[k].b, ph);
 					memcpy(h + full, ph, (size_t)left * sizeof *h);
 				}
 			}
@@ -646,9 +648,9 @@ void accel_intersect_packet(const struct accel *acc, const struct ray *r, int n,
 		}
 	}
 	for (int k = 0; k < full; k += ACCEL_PACKET)   /* full packets are traced in place */
-		intersect8(acc, r + k, 0xff, h + k);
+		intersect_w8(acc, r + k, 0xff, h + k);
 	if (tail) {
-		intersect8(acc, p, (1 << tail) - 1, ph);
+		intersect_w8(acc, p, (1 << tail) - 1, ph);
 		memcpy(h + full, ph, (size_t)tail * sizeof *h);
 	}
 }

@@ -1,7 +1,9 @@
 /* accel_ref.c - the reference traversal: the binary tree, one ray, scalar,
  * near child first (as in pbrt's BVHAccel), kept simple on purpose. The
- * 4-wide traversal in accel_trav.c is tested against it and against brute force. */
-#include "accel_int.h"
+ * 4-wide kernels (accel_single.c, accel_packet.c, accel_anyhit.c,
+ * accel_block.c, reached through accel.c) are tested against it and
+ * against brute force. */
+#include "accel_leaf.h"
 
 int accel_ref_intersect(const struct accel *acc, const struct ray *r, struct hit *h)
 {

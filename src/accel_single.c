@@ -2,38 +2,25 @@
  * SIMD layer: one ray against the 4 child boxes of a node at once, children
  * visited nearest first in the node's order for the ray octant, a stack of
  * (child, entry t) so that a nearer hit found later culls entries already
- * pushed. Packets are in accel_packet.c (closest hit) and accel_any.c (any hit), streams in accel_batch.c.
+ * pushed. The other kernels hand rays over to it (accel_closest1x,
+ * accel_any1x: packets' last lanes, blocks' thin lists); it calls nothing
+ * above it.
  *
  * Triangle tests repeat geom_tri's arithmetic operation by operation (e1,
  * e2 are geom_tri's very subtractions), so hits are the brute
  * force's bit for bit wherever the SIMD layer is IEEE (all but armv7 NEON's
  * denormal flushing). Closest-hit ties keep the lowest triangle id. */
-#include "accel_trav.h"
+#include "accel_leaf.h"
+#include "accel_kern.h"
 
 /* ---- counters (GLINT_TRAV_STATS) ------------------------------------------ */
 
+/* The debug build's counters stay thread-local (they are not in the
+ * workspace: no shipped build has them); accel.c's accel_stats_take reads
+ * the calling thread's. */
 #if GLINT_TRAV_STATS
 _Thread_local struct accel_stats accel_tstats;
-int accel_stats_take(struct accel_stats *out)
-{
-	*out = accel_tstats;
-	memset(&accel_tstats, 0, sizeof accel_tstats);
-	return 1;
-}
-#else
-int accel_stats_take(struct accel_stats *out)
-{
-	memset(out, 0, sizeof *out);
-	return 0;
-}
 #endif
-
-
-void accel_planes_decode(const struct accel *acc, float *out, uint32_t n)
-{
-	for (uint32_t i = 0; i < n; i++)
-		planes_all(&acc->qnodes[i], (struct planes6 *)(void *)(out + 24 * (size_t)i));
-}
 
 /* ---- one ray ----------------------------------------------------------- */
 
@@ -84,7 +71,7 @@ static inline int node_test1(const struct accel *acc, uint32_t ref, const struct
 			     vf4 *tnear)
 {
 	if (ref < acc->nqplanes)
-		return node_hit1f(acc->qplanes + 24 * (size_t)ref, x, tmin, tmax, tnear);
+		return node_hit1f(acc->qplanes + PLANES6_FLOATS * (size_t)ref, x, tmin, tmax, tnear);
 	return node_hit1(&acc->qnodes[ref], x, tmin, tmax, tnear);
 }
 
@@ -92,17 +79,17 @@ static inline int node_test1(const struct accel *acc, uint32_t ref, const struct
  * lanes past c are masked off. */
 /* Up to 4 (8) triangles f (SoA, leaf_gather's / fleaf_group's form) against
  * one ray with the build's triangle test. */
-static inline int tri4_1(const vf4 f[9], const struct ray1 *x, vf4 tmin, vf4 tmax, vf4 *t, vf4 *u, vf4 *v)
+static inline int tri_1_w4(const vf4 f[9], const struct ray1 *x, vf4 tmin, vf4 tmax, vf4 *t, vf4 *u, vf4 *v)
 {
 #if WATERTIGHT
-	return tri4_wt(f, x->wo, x->ws, x->w.k, tmin, tmax, t, u, v);
+	return tri_wt_w4(f, x->wo, x->ws, x->w.k, tmin, tmax, t, u, v);
 #else
-	return tri4_mt(f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8], x->ox, x->oy, x->oz, x->dx, x->dy, x->dz,
+	return tri_mt_w4(f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8], x->ox, x->oy, x->oz, x->dx, x->dy, x->dz,
 		       tmin, tmax, t, u, v);
 #endif
 }
 
-static inline int tri8_1(const vf8 f[9], const struct ray1 *x, vf8 tmin, vf8 tmax, vf8 *t, vf8 *u, vf8 *v)
+static inline int tri_1_w8(const vf8 f[9], const struct ray1 *x, vf8 tmin, vf8 tmax, vf8 *t, vf8 *u, vf8 *v)
 {
 #if WATERTIGHT
 	vf8 o[3], sh[3];
@@ -110,9 +97,9 @@ static inline int tri8_1(const vf8 f[9], const struct ray1 *x, vf8 tmin, vf8 tma
 		o[k] = vf8_from4(x->wo[k], x->wo[k]);
 		sh[k] = vf8_from4(x->ws[k], x->ws[k]);
 	}
-	return tri8_wt(f, o, sh, x->w.k, tmin, tmax, t, u, v);
+	return tri_wt_w8(f, o, sh, x->w.k, tmin, tmax, t, u, v);
 #else
-	return tri8_mt(f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8], vf8_from4(x->ox, x->ox),
+	return tri_mt_w8(f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8], vf8_from4(x->ox, x->ox),
 		       vf8_from4(x->oy, x->oy), vf8_from4(x->oz, x->oz), vf8_from4(x->dx, x->dx), vf8_from4(x->dy, x->dy),
 		       vf8_from4(x->dz, x->dz), tmin, tmax, t, u, v);
 #endif
@@ -124,7 +111,7 @@ static inline int leaf_soa1(const float *base, uint32_t c, const struct ray1 *x,
 	vf4 f[9];
 	for (int i = 0; i < 9; i++)
 		f[i] = vf4_loadu(base + 4 * i);
-	return tri4_1(f, x, tmin, tmax, t, u, v) & ((1 << c) - 1);
+	return tri_1_w4(f, x, tmin, tmax, t, u, v) & ((1 << c) - 1);
 }
 
 /* Group g of a fast leaf against one ray. */
@@ -133,7 +120,7 @@ static inline int fleaf_group1(const struct bvh_fleaf *l, uint32_t g, const stru
 {
 	vf4 f[9];
 	fleaf_group(l, g, f);
-	return tri4_1(f, x, tmin, tmax, t, u, v);
+	return tri_1_w4(f, x, tmin, tmax, t, u, v);
 }
 
 /* Leaf `ref` (count c when compact) against ray r for the closest hit; updates h. */
@@ -149,17 +136,17 @@ static inline void leaf_closest1(const struct accel *acc, uint32_t ref, uint32_t
 			if (GLINT_SIMD_NATIVE8 && l->count > 4) {
 				vf8 f[9], t8, u8, v8;
 				fleaf_both(l, f);
-				int m = tri8_1(f, x, vf8_set1(r->tmin), vf8_set1(h->prim == PRIM_NONE ? r->tmax : h->t),
+				int m = tri_1_w8(f, x, vf8_set1(r->tmin), vf8_set1(h->prim == PRIM_NONE ? r->tmax : h->t),
 					       &t8, &u8, &v8) & ((1 << l->count) - 1);
 				if (m)
-					take_hits8(acc, l->first, m, t8, u8, v8, h);
+					take_hits_w8(acc, l->first, m, t8, u8, v8, h);
 				return;
 			}
 			for (uint32_t g = 0; 4 * g < l->count; g++) {
 				vf4 tb = vf4_set1(h->prim == PRIM_NONE ? r->tmax : h->t);
 				int m = fleaf_group1(l, g, x, tmin, tb, &t, &u, &v) & group_lanes(l->count, g);
 				if (m)
-					take_hits(acc, l->first + 4 * g, m, t, u, v, h);
+					take_hits_w4(acc, l->first + 4 * g, m, t, u, v, h);
 			}
 			return;
 		}
@@ -168,7 +155,7 @@ static inline void leaf_closest1(const struct accel *acc, uint32_t ref, uint32_t
 		vf4 tb = vf4_set1(h->prim == PRIM_NONE ? r->tmax : h->t);
 		int m = leaf_soa1(leaf_gather(acc, first, c, buf), c, x, tmin, tb, &t, &u, &v);
 		if (m)
-			take_hits(acc, first, m, t, u, v, h);
+			take_hits_w4(acc, first, m, t, u, v, h);
 		return;
 	}
 }
@@ -185,7 +172,7 @@ static inline int leaf_any1(const struct accel *acc, uint32_t ref, uint32_t c, c
 			if (GLINT_SIMD_NATIVE8 && l->count > 4) {
 				vf8 f[9], t8, u8, v8;
 				fleaf_both(l, f);
-				return (tri8_1(f, x, vf8_set1(r->tmin), vf8_set1(r->tmax), &t8, &u8, &v8) &
+				return (tri_1_w8(f, x, vf8_set1(r->tmin), vf8_set1(r->tmax), &t8, &u8, &v8) &
 					((1 << l->count) - 1)) != 0;
 			}
 			for (uint32_t g = 0; 4 * g < l->count; g++)
@@ -207,19 +194,19 @@ static inline int descend(const struct bvh_qnode *n, int m, vf4 tn, int oct, uin
 			  struct entry *st, int sp)
 {
 	/* most nodes have one child hit: no ordering, no push */
-	static const int8_t low[16] = { 0, 0, 1, 0, 2, 0, 1, 0, 3, 0, 1, 0, 2, 0, 1, 0 };
+	static const int8_t low[1 << BVH_WIDTH] = { 0, 0, 1, 0, 2, 0, 1, 0, 3, 0, 1, 0, 2, 0, 1, 0 };
 	if (!(m & (m - 1))) {
 		int c = low[m];
 		*ref = n->child[c];
 		*cnt = bvh_qcount(n, c);
 		return sp;
 	}
-	float ta[4];
+	float ta[BVH_WIDTH];
 	vf4_storeu(ta, tn);
-	unsigned ord = n->order[oct];
-	int list[4], k = 0;
-	for (int i = 0; i < 4; i++) {
-		int c = (int)((ord >> (2 * i)) & 3u);
+	unsigned ord = node_order(n, oct);
+	int list[BVH_WIDTH], k = 0;
+	for (int i = 0; i < BVH_WIDTH; i++) {
+		int c = node_order_slot(ord, i);
 		if ((m >> c) & 1)
 			list[k++] = c;
 	}
@@ -313,11 +300,9 @@ static int any1(const struct accel *acc, const struct ray *r, uint32_t start, ui
 	return accel_any1x(acc, r, &x, start, cnt);
 }
 
-int accel_intersect(const struct accel *acc, const struct ray *r, struct hit *h)
+int accel_single_intersect(const struct accel *acc, const struct ray *r, struct hit *h)
 {
 	STAT(rays, 1);
-	if (!acc->qnodes)
-		return accel_ref_intersect(acc, r, h);
 	h->prim = PRIM_NONE;
 	h->t = r->tmax;
 	h->u = h->v = 0.0f;
@@ -330,11 +315,9 @@ int accel_intersect(const struct accel *acc, const struct ray *r, struct hit *h)
 	return h->prim != PRIM_NONE;
 }
 
-int accel_occluded(const struct accel *acc, const struct ray *r)
+int accel_single_occluded(const struct accel *acc, const struct ray *r)
 {
 	STAT(rays, 1);
-	if (!acc->qnodes)
-		return accel_ref_occluded(acc, r);
 	struct accel_rayx x;
 	float tn;
 	accel_rayx_init(&x, r);

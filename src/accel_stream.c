@@ -4,11 +4,11 @@
  * A batch is cut into chunks, bucketed by direction octant and traced as
  * packets of 3 to 8 coherent rays (16 for any hit where vf16 is one
  * register: ACCEL_ANY_PACKET; coherent(): from one point, or from
- * several points in nearly one direction; accel_packet.c and accel_any.c trace them); the
+ * several points in nearly one direction; accel_packet.c and accel_anyhit.c trace them); the
  * other rays (all of them on an ISA where packets do not pay, simd.h: armv7
- * NEON) are gathered for the block traversal (accel_stream.c),
+ * NEON) are gathered for the block traversal (accel_block.c),
  * ACCEL_STREAM_BLOCK at a time, in octant order. */
-#include "accel_trav.h"
+#include "accel_kern.h"
 
 #define CHUNK 64
 
@@ -88,21 +88,21 @@ static int stream_group(const struct ray *cr, const uint8_t *idx, int i, int end
 	return k;
 }
 
-/* Rays of a batch waiting for the block traversal (accel_stream.c). */
+/* Rays of a batch waiting for the block traversal (accel_block.c). */
 struct pending { uint32_t map[ACCEL_STREAM_BLOCK]; int n, oct; };
 
 static inline void pending_flush(struct pending *q, const struct accel *acc, const struct ray *rays,
 				 struct hit *hits, uint8_t *occ)
 {
 	if (q->n && hits)
-		accel_stream_closest(acc, rays, q->map, hits, q->n);
+		accel_block_closest(acc, rays, q->map, hits, q->n);
 	else if (q->n)
-		accel_stream_any(acc, rays, q->map, occ, q->n);
+		accel_block_any(acc, rays, q->map, occ, q->n);
 	q->n = 0;
 }
 
 /* Ray i, of octant oct, for the block traversal: a block holds one octant
- * (accel_stream.c then picks each node's near and far planes once for it). */
+ * (accel_block.c then picks each node's near and far planes once for it). */
 static inline void pending_add(struct pending *q, uint32_t i, int oct, const struct accel *acc, const struct ray *rays,
 			       struct hit *hits, uint8_t *occ)
 {
@@ -166,8 +166,8 @@ static inline void sort_add(struct block_sort *b, uint32_t i, const struct accel
  * every ray to the block traversal; AUTO and PACKET trace the coherent
  * groups of each octant-sorted chunk as packets and the rest (AUTO: by
  * block traversal, PACKET: as single rays). */
-static void stream_batch(const struct accel *acc, const struct ray *rays, struct hit *hits, uint8_t *occ,
-			 int n, enum accel_mode mode)
+void accel_stream_trace(const struct accel *acc, const struct ray *rays, struct hit *hits, uint8_t *occ, int n,
+			enum accel_mode mode)
 {
 	struct block_sort *bs = &block_sort_state;
 	bs->q.n = 0;
@@ -194,20 +194,20 @@ static void stream_batch(const struct accel *acc, const struct ray *rays, struct
 				if (!k && mode == ACCEL_MODE_AUTO) {
 					left[idx[i++]] = 1;
 				} else if (!k && hits) {
-					accel_intersect(acc, &cr[idx[i]], &hits[base + idx[i]]);
+					accel_single_intersect(acc, &cr[idx[i]], &hits[base + idx[i]]);
 					i++;
 				} else if (!k) {
-					occ[base + idx[i]] = (uint8_t)accel_occluded(acc, &cr[idx[i]]);
+					occ[base + idx[i]] = (uint8_t)accel_single_occluded(acc, &cr[idx[i]]);
 					i++;
 				} else if (hits) {
 					struct hit ph[ACCEL_PACKET];
-					accel_intersect_packet(acc, p, k, ph);
+					accel_packet_intersect(acc, p, k, ph);
 					for (int j = 0; j < k; j++)
 						hits[base + idx[i + j]] = ph[j];
 					i += k;
 				} else {
 					uint8_t po[ACCEL_ANY_PACKET];
-					accel_occluded_packet(acc, p, k, po);
+					accel_anyhit_occluded(acc, p, k, po);
 					for (int j = 0; j < k; j++)
 						occ[base + idx[i + j]] = po[j];
 					i += k;
@@ -219,26 +219,4 @@ static void stream_batch(const struct accel *acc, const struct ray *rays, struct
 	}
 	sort_flush(bs, acc, rays, hits, occ);
 	pending_flush(&bs->q, acc, rays, hits, occ);
-}
-
-void accel_intersect_stream_mode(const struct accel *acc, const struct ray *rays, struct hit *hits,
-				 int n, enum accel_mode mode)
-{
-	if (mode == ACCEL_MODE_SINGLE || !acc->qnodes) {
-		for (int i = 0; i < n; i++)
-			accel_intersect(acc, &rays[i], &hits[i]);
-		return;
-	}
-	stream_batch(acc, rays, hits, NULL, n, mode);
-}
-
-void accel_occluded_stream_mode(const struct accel *acc, const struct ray *rays, uint8_t *occ,
-				int n, enum accel_mode mode)
-{
-	if (mode == ACCEL_MODE_SINGLE || !acc->qnodes) {
-		for (int i = 0; i < n; i++)
-			occ[i] = (uint8_t)accel_occluded(acc, &rays[i]);
-		return;
-	}
-	stream_batch(acc, rays, NULL, occ, n, mode);
 }

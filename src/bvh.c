@@ -792,11 +792,11 @@ int bvh_build2(struct bvh2 *b, const struct scene *s, uint32_t leaf_max, uint32_
 
 /* ---- collapse to 4-wide ---------------------------------------------- */
 
-/* The children a 4-wide node adopts for binary inner node b: start with b's
+/* The children a BVH_WIDTH-wide node adopts for binary inner node b: start with b's
  * two children and keep opening the inner child of largest surface area
  * (its children tend to be the ones a ray would visit next) until there are
- * four or only leaves remain. Returns the count. */
-static int gather(const struct bvh2 *b, uint32_t node, uint32_t out[4])
+ * BVH_WIDTH or only leaves remain. Returns the count. */
+static int gather(const struct bvh2 *b, uint32_t node, uint32_t out[BVH_WIDTH])
 {
 	const struct bvh_node2 *nd = &b->nodes[node];
 	if (nd->count) {            /* a leaf root */
@@ -806,7 +806,7 @@ static int gather(const struct bvh2 *b, uint32_t node, uint32_t out[4])
 	int n = 2;
 	out[0] = nd->first;
 	out[1] = nd->first + 1;
-	while (n < 4) {
+	while (n < BVH_WIDTH) {
 		int best = -1;
 		float ba = -1.0f;
 		for (int i = 0; i < n; i++) {
@@ -834,7 +834,7 @@ uint32_t bvh_collapse_count(const struct bvh2 *b)
 	int sp = 0;
 	stack[sp++] = 0;
 	while (sp > 0) {
-		uint32_t node = stack[--sp], ch[4];
+		uint32_t node = stack[--sp], ch[BVH_WIDTH];
 		nq++;
 		int n = gather(b, node, ch);
 		for (int i = 0; i < n; i++)
@@ -909,7 +909,7 @@ static void quantize(struct bvh_qnode *q, const box3 *cb, int n)
 	q->exp[1] = qexp(nb.lo.y, nb.hi.y);
 	q->exp[2] = qexp(nb.lo.z, nb.hi.z);
 	float sx = bvh_qscale(q->exp[0]), sy = bvh_qscale(q->exp[1]), sz = bvh_qscale(q->exp[2]);
-	for (int i = 0; i < 4; i++) {
+	for (int i = 0; i < BVH_WIDTH; i++) {
 		if (i >= n) {   /* empty: an inverted box, and never looked at (child ref) */
 			q->lo_x[i] = q->lo_y[i] = q->lo_z[i] = 255;
 			q->hi_x[i] = q->hi_y[i] = q->hi_z[i] = 0;
@@ -920,29 +920,29 @@ static void quantize(struct bvh_qnode *q, const box3 *cb, int n)
 		q->lo_z[i] = qlo(nb.lo.z, sz, cb[i].lo.z); q->hi_z[i] = qhi(nb.lo.z, sz, cb[i].hi.z);
 	}
 	/* per octant, children by their centre along the octant's diagonal */
-	v3 centre[4];
-	for (int i = 0; i < 4; i++)
+	v3 centre[BVH_WIDTH];
+	for (int i = 0; i < BVH_WIDTH; i++)
 		centre[i] = i < n ? box3_centre(cb[i]) : v3_make(0.0f, 0.0f, 0.0f);
 	static const float sign[2] = { 1.0f, -1.0f };
 	for (int o = 0; o < 8; o++) {
-		float key[4];
+		float key[BVH_WIDTH];
 		v3 dir = v3_make(sign[o & 1], sign[o >> 1 & 1], sign[o >> 2 & 1]);
-		for (int i = 0; i < 4; i++) {
+		for (int i = 0; i < BVH_WIDTH; i++) {
 			float k = v3_dot(centre[i], dir);
 			key[i] = i < n && k == k ? k : GL_INF;   /* empty or a NaN centre (infinite box) last */
 		}
 		/* each child's place: the children before it, ties by index (a
 		 * stable sort, without the branches a sort takes on the keys,
 		 * which mispredicted for a twelfth of sponza's build time) */
-		uint32_t place[4] = { 0, 0, 0, 0 };
-		for (int i = 0; i < 4; i++)
-			for (int j = i + 1; j < 4; j++) {
+		uint32_t place[BVH_WIDTH] = { 0 };
+		for (int i = 0; i < BVH_WIDTH; i++)
+			for (int j = i + 1; j < BVH_WIDTH; j++) {
 				uint32_t j_first = key[j] < key[i];
 				place[i] += j_first;
 				place[j] += 1u - j_first;
 			}
 		uint32_t ord = 0;
-		for (uint32_t i = 0; i < 4; i++)
+		for (uint32_t i = 0; i < BVH_WIDTH; i++)
 			ord |= i << (2 * place[i]);
 		q->order[o] = (uint8_t)ord;
 	}
@@ -1013,13 +1013,13 @@ int bvh_collapse(const struct bvh2 *b, const struct scene *s, struct bvh_qnode *
 	size_t words = 0;
 	src[0] = 0;
 	for (uint32_t i = 0; i < nq; i++) {
-		uint32_t ch[4];
+		uint32_t ch[BVH_WIDTH];
 		int n = gather(b, src[i], ch);
-		box3 cb[4];
+		box3 cb[BVH_WIDTH];
 		struct bvh_qnode *qn = &q[i];
 		memset(qn, 0, sizeof *qn);
 		qn->meta = 0;
-		for (int c = 0; c < 4; c++) {
+		for (int c = 0; c < BVH_WIDTH; c++) {
 			if (c >= n) {
 				qn->child[c] = BVH_EMPTY;
 				continue;

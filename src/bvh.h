@@ -83,14 +83,19 @@ _Static_assert(sizeof(struct bvh_node2) == 32, "bvh_node2 is 32 bytes");
 #define BVH_LEAF  0x80000000u  /* child ref: a leaf; low bits by layout (above) */
 #define BVH_EMPTY 0xFFFFFFFFu  /* child ref: no child */
 
-/* 4-wide quantized node: one cache line. Child c's box on axis k decodes as
+/* Children per node of the collapsed tree: the kernels' loops over a node's
+ * children run to it (accel_node.h says what else a wider node needs). */
+#define BVH_WIDTH 4
+
+/* BVH_WIDTH-wide quantized node: one cache line. Child c's box on axis k decodes as
  * origin[k] + q * 2^exp[k] for q = lo/hi planes (bvh_qdecode). */
 struct bvh_qnode {
 	float origin[3];       /* 12 B: lower corner of the node box */
 	int8_t exp[3];         /*  3 B: per-axis power-of-two plane scale */
 	uint8_t meta;          /*  1 B: 2 bits per child: leaf triangle count - 1 */
-	uint8_t lo_x[4], hi_x[4], lo_y[4], hi_y[4], lo_z[4], hi_z[4]; /* 24 B: planes */
-	uint32_t child[4];     /* 16 B: node index, BVH_LEAF|first, or BVH_EMPTY */
+	uint8_t lo_x[BVH_WIDTH], hi_x[BVH_WIDTH], lo_y[BVH_WIDTH], hi_y[BVH_WIDTH], lo_z[BVH_WIDTH],
+		hi_z[BVH_WIDTH]; /* 24 B: planes */
+	uint32_t child[BVH_WIDTH]; /* 16 B: node index, BVH_LEAF|first, or BVH_EMPTY */
 	uint8_t order[8];      /*  8 B: per ray octant (bit k = d[k] < 0), 4 child slots
 	                        *       2 bits each, nearest first; empty children last */
 };

@@ -27,7 +27,7 @@
  * 1500 of each of ray_family's 8 families (i % 8), every one through every
  * kernel, mode and layout against the reference. The families differ in
  * cost: the axis-parallel one (two zero direction components, which do not
- * cull: accel_trav.h's slab test) visits most of a mesh's tree and took 95%
+ * cull: accel_node.h's slab test) visits most of a mesh's tree and took 95%
  * of the single-ray time on the bunny, so this count sets these tests'
  * time (10^5 rays: 38 s on the bunny). Each of these mutations of the
  * kernels fails every mesh program at this count (AVX-512 build): near and
@@ -258,7 +258,7 @@ static void coherent_rays(const struct accel *ref, box3 bb, struct ray *rays, in
 			}
 }
 
-/* Groups of ACCEL_PACKET rays from one point, for intersect8's frustum
+/* Groups of ACCEL_PACKET rays from one point, for intersect_w8's frustum
  * test (accel_packet.c): each group shares an origin (inside the scene's
  * bounds, around it, or up to 20 radii away) and one octant, with
  * directions within a degree of an axis (inside FRUSTUM_CONE: the frustum

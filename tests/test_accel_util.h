@@ -16,7 +16,7 @@
 #include <math.h>
 #include "t.h"
 #include "../src/accel.h"
-#include "../src/accel_int.h"
+#include "../src/accel_leaf.h"
 #include "../src/bvh.h"
 #include "../src/geom.h"
 
