@@ -34,8 +34,9 @@ int accel_occluded(const struct accel *acc, const struct ray *r)
 	return accel_single_occluded(acc, r);
 }
 
-void accel_intersect_packet(const struct accel *acc, const struct ray *r, int n, struct hit *h)
+void accel_intersect_packet(const struct accel *acc, struct accel_ws *ws, const struct ray *r, int n, struct hit *h)
 {
+	(void)ws;   /* closest-hit packets keep no state */
 	if (!acc->qnodes) {
 		for (int i = 0; i < n; i++)
 			accel_intersect(acc, &r[i], &h[i]);
@@ -44,49 +45,68 @@ void accel_intersect_packet(const struct accel *acc, const struct ray *r, int n,
 	accel_packet_intersect(acc, r, n, h);
 }
 
-void accel_occluded_packet(const struct accel *acc, const struct ray *r, int n, uint8_t *occ)
+void accel_occluded_packet(const struct accel *acc, struct accel_ws *ws, const struct ray *r, int n, uint8_t *occ)
 {
 	if (!acc->qnodes) {
 		for (int i = 0; i < n; i++)
 			occ[i] = (uint8_t)accel_occluded(acc, &r[i]);
 		return;
 	}
-	accel_anyhit_occluded(acc, r, n, occ);
+	accel_anyhit_occluded(acc, ws, r, n, occ);
 }
 
-void accel_intersect_stream_mode(const struct accel *acc, const struct ray *rays, struct hit *hits,
-				 int n, enum accel_mode mode)
+void accel_intersect_stream_mode(const struct accel *acc, struct accel_ws *ws, const struct ray *rays,
+				 struct hit *hits, int n, enum accel_mode mode)
 {
 	if (mode == ACCEL_MODE_SINGLE || !acc->qnodes) {
 		for (int i = 0; i < n; i++)
 			accel_intersect(acc, &rays[i], &hits[i]);
 		return;
 	}
-	accel_stream_trace(acc, rays, hits, NULL, n, mode);
+	accel_stream_trace(acc, ws, rays, hits, NULL, n, mode);
 }
 
-void accel_occluded_stream_mode(const struct accel *acc, const struct ray *rays, uint8_t *occ,
-				int n, enum accel_mode mode)
+void accel_occluded_stream_mode(const struct accel *acc, struct accel_ws *ws, const struct ray *rays,
+				uint8_t *occ, int n, enum accel_mode mode)
 {
 	if (mode == ACCEL_MODE_SINGLE || !acc->qnodes) {
 		for (int i = 0; i < n; i++)
 			occ[i] = (uint8_t)accel_occluded(acc, &rays[i]);
 		return;
 	}
-	accel_stream_trace(acc, rays, NULL, occ, n, mode);
+	accel_stream_trace(acc, ws, rays, NULL, occ, n, mode);
 }
 
-void accel_intersect_stream(const struct accel *acc, const struct ray *rays, struct hit *hits, int n)
+void accel_intersect_stream(const struct accel *acc, struct accel_ws *ws, const struct ray *rays, struct hit *hits,
+			    int n)
 {
-	accel_intersect_stream_mode(acc, rays, hits, n, ACCEL_MODE_AUTO);
+	accel_intersect_stream_mode(acc, ws, rays, hits, n, ACCEL_MODE_AUTO);
 }
 
-void accel_occluded_stream(const struct accel *acc, const struct ray *rays, uint8_t *occ, int n)
+void accel_occluded_stream(const struct accel *acc, struct accel_ws *ws, const struct ray *rays, uint8_t *occ, int n)
 {
-	accel_occluded_stream_mode(acc, rays, occ, n, ACCEL_MODE_AUTO);
+	accel_occluded_stream_mode(acc, ws, rays, occ, n, ACCEL_MODE_AUTO);
 }
 
-size_t accel_thread_bytes(void) { return accel_block_bytes() + accel_sort_bytes(); }
+/* ---- the workspace (accel_kern.h has its layout) ---- */
+
+static size_t up64(size_t n) { return (n + 63) & ~(size_t)63; }
+
+size_t accel_ws_bytes(void)
+{
+	return up64(sizeof(struct accel_ws)) + up64(accel_sort_bytes()) + up64(accel_block_bytes());
+}
+
+struct accel_ws *accel_ws_init(void *mem)
+{
+	uint8_t *p = mem;
+	memset(p, 0, accel_ws_bytes());   /* as the thread-local state it replaces started */
+	struct accel_ws *ws = mem;
+	ws->last_occluder = 0;
+	ws->sort = (struct accel_sort *)(void *)(p + up64(sizeof *ws));
+	ws->block = (struct accel_block *)(void *)(p + up64(sizeof *ws) + up64(accel_sort_bytes()));
+	return ws;
+}
 
 int accel_tri_watertight(const struct ray *r, v3 p0, v3 p1, v3 p2, float *t, float *u, float *v)
 {

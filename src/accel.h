@@ -4,6 +4,8 @@
  *   accel_build(&acc, &scene, &arena, &err);   // BVH; scratch is released before it returns
  *   if (accel_intersect(&acc, &ray, &hit)) ... // nearest hit with tmin <= t <= tmax
  *   if (accel_occluded(&acc, &ray)) ...        // any hit with tmin <= t <= tmax
+ *   struct accel_ws *ws = accel_ws_init(mem);  // per thread: accel_ws_bytes() from the arena
+ *   accel_intersect_stream(&acc, ws, rays, hits, n);   // a batch, any order inside
  *
  * The stream entry points take a batch of rays, may trace them in any order
  * (packets for camera rays, the rest together in blocks) and return
@@ -11,15 +13,16 @@
  * reference.
  *
  * Structure (bvh.h has the build): a binned-SAH binary tree is built in
- * scratch, collapsed to 4-wide nodes with 8-bit quantized child boxes (64 B),
- * leaves of up to 8 triangles (ACCEL_FAST) or 4 (ACCEL_COMPACT). Analytic
+ * scratch, collapsed to BVH_WIDTH (4) wide nodes with 8-bit quantized child
+ * boxes (64 B). Leaves hold up to BVH_LEAF_MAX (8) triangles in the fast
+ * layout and up to BVH_LEAF_MAX4 (4) in the compact one (below). Analytic
  * shapes (scene->shapes, a handful) are not in the tree: every query tests
  * them linearly after the triangles.
  *
  * Layouts (accel_build_layout; the CLI's --bvh fast|compact|ref):
  *   ACCEL_FAST     leaves of up to 8 triangles with a leaf-local table of
  *                  their distinct vertices (struct bvh_fleaf), tested 4 at a
- *                  time. About 29 B/triangle: ~20 vertex table and lane
+ *                  time (8 with native 8-wide vectors). About 29 B/triangle: ~20 vertex table and lane
  *                  indices + 4 id + ~5 nodes.
  *   ACCEL_COMPACT  leaves are ranges of triangle ids; vertices come from the
  *                  scene's indexed mesh and are gathered into the same SoA
@@ -36,6 +39,12 @@
  * accel_build* returns, and an arena too small fails with an "out of memory"
  * rt_fail_rt message, leaving the arena as it was.
  *
+ * Files: accel.c is this header's face (every query; which kernel serves
+ * it), accel_build.c the build and memory plan, accel_single.c,
+ * accel_packet.c, accel_anyhit.c, accel_stream.c and accel_block.c the
+ * kernels by ray form, accel_ref.c the reference; accel_node.h, accel_tri.h,
+ * accel_leaf.h, accel_packet.h and accel_kern.h are their internal headers.
+ *
  * Kernels (what `glint bench` compares; all give the same hits):
  *   accel_intersect / accel_occluded         one ray, 4 child boxes at once
  *   accel_intersect_packet / occluded_       up to 8 rays on the SIMD lanes (best
@@ -47,8 +56,8 @@
  *                                            single-ray traversal when two or
  *                                            fewer lanes are left; any hit first
  *                                            tests the triangle that last
- *                                            occluded one of the thread's packets
- *                                            (a shadow cache: 4 B per thread)
+ *                                            occluded one of the workspace's packets
+ *                                            (a shadow cache: 4 B of struct accel_ws)
  *   accel_*_stream                           ACCEL_MODE_AUTO: reorders a batch by
  *                                            direction octant and traces groups of
  *                                            3 to 8 coherent rays (camera rays from
@@ -59,18 +68,19 @@
  *                                            forces ACCEL_MODE_SINGLE, ACCEL_MODE_PACKET
  *                                            (groups that are not coherent go singly)
  *                                            or ACCEL_MODE_BLOCK
- *   ACCEL_MODE_BLOCK                         block traversal (accel_stream.c): up to
+ *   ACCEL_MODE_BLOCK                         block traversal (accel_block.c): up to
  *                                            ACCEL_STREAM_BLOCK (4096) rays of one
  *                                            octant go down the tree together, each
  *                                            node and leaf loaded and decoded once for
  *                                            all rays that reach it, which are then
  *                                            tested one by one (best for incoherent
  *                                            rays: diffuse bounces, scattered shadow
- *                                            rays); ~88 B per ray of per-thread state;
+ *                                            rays); ~88 B per ray of the workspace;
  *                                            the rays of a stream go to it sorted by
  *                                            octant, ACCEL_STREAM_SORT (16384) at a
  *                                            time, so that a block's rays want the
- *                                            same child order (7 B per ray)
+ *                                            same child order (7 B per ray, also
+ *                                            in the workspace)
  *   accel_ref_*                              the binary tree, scalar, pbrt style:
  *                                            the simple reference for tests (needs
  *                                            accel_build_ref, which keeps the tree)
@@ -94,7 +104,7 @@
  * traversal (not of the reference or brute force) to the watertight test of
  * Woop, Benthin, Wald 2013 (accel_tri_watertight, always compiled): single
  * rays and the block traversal test 4 or 8 triangles at once with its SIMD
- * form (accel_trav.h's tri4_wt / tri8_wt, the scalar test's bits; the fast
+ * form (accel_tri.h's tri_wt_w4 / tri_wt_w8, the scalar test's bits; the fast
  * layout's leaves hand it their vertices instead of edges), packets run as
  * single rays. It is not the default: it costs more than the 3 % the project
  * allowed for that. Instructions per ray against Möller-Trumbore (callgrind,
@@ -167,17 +177,27 @@ int accel_occluded(const struct accel *acc, const struct ray *r);
  * coherent rays at a time (shadow rays of neighbouring pixels). */
 #define ACCEL_PACKET 8
 #define ACCEL_GROUP 64
-void accel_intersect_packet(const struct accel *acc, const struct ray *r, int n, struct hit *h);
-void accel_occluded_packet(const struct accel *acc, const struct ray *r, int n, uint8_t *occ);
+/* The batch queries (packets and streams) keep state between calls and
+ * within one: the shadow cache, the octant sort and the block traversal's
+ * rays and lists (~0.5 MiB in all). It lives in a workspace the caller
+ * gives, one per thread (never shared by two threads at once), in the
+ * memory plan: accel_ws_bytes() bytes, 64-byte aligned, made ready once by
+ * accel_ws_init, for any accel. The single-ray queries need none. */
+struct accel_ws;                          /* one thread's scratch for the batch queries */
+size_t accel_ws_bytes(void);
+struct accel_ws *accel_ws_init(void *mem);/* mem: accel_ws_bytes() bytes, 64-byte aligned (from the arena) */
 
-void accel_intersect_stream(const struct accel *acc, const struct ray *rays, struct hit *hits, int n);
-/* The block traversal's per-thread state (static, thread-local): bytes. */
-size_t accel_thread_bytes(void);
-void accel_occluded_stream(const struct accel *acc, const struct ray *rays, uint8_t *occluded, int n);
-void accel_intersect_stream_mode(const struct accel *acc, const struct ray *rays, struct hit *hits,
-				 int n, enum accel_mode mode);
-void accel_occluded_stream_mode(const struct accel *acc, const struct ray *rays, uint8_t *occluded,
-				int n, enum accel_mode mode);
+void accel_intersect_packet(const struct accel *acc, struct accel_ws *ws, const struct ray *r, int n, struct hit *h);
+void accel_occluded_packet(const struct accel *acc, struct accel_ws *ws, const struct ray *r, int n, uint8_t *occ);
+
+void accel_intersect_stream(const struct accel *acc, struct accel_ws *ws, const struct ray *rays, struct hit *hits,
+			    int n);
+void accel_occluded_stream(const struct accel *acc, struct accel_ws *ws, const struct ray *rays, uint8_t *occluded,
+			   int n);
+void accel_intersect_stream_mode(const struct accel *acc, struct accel_ws *ws, const struct ray *rays,
+				 struct hit *hits, int n, enum accel_mode mode);
+void accel_occluded_stream_mode(const struct accel *acc, struct accel_ws *ws, const struct ray *rays,
+				uint8_t *occluded, int n, enum accel_mode mode);
 
 /* Traversal counters of the calling thread, compiled in only with
  * -DGLINT_TRAV_STATS=1 (`glint bench` then prints STATS lines: what bounds

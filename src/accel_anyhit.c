@@ -1,7 +1,8 @@
 /* accel_anyhit.c - any hit for packets of 8 rays, or 16 where vf16 is one
  * register (shadow rays): each child box
  * tested against the packet's lanes (box_hit_w8), lanes dropped as they find
- * an occluder, a one-triangle shadow cache per thread, and the single-ray
+ * an occluder, a one-triangle shadow cache per workspace (struct accel_ws:
+ * one per thread), and the single-ray
  * kernel for the last lanes where hand-overs pay (accel_packet.h). The
  * answers are the single-ray kernel's (the same triangle test, lane by
  * lane). */
@@ -76,10 +77,10 @@ static inline int fleaf_tri_vs(const uint8_t *g, const float *vt, const struct A
 
 /* The shadow cache (Haines and Greenberg 1986, "The Light Buffer: A
  * Shadow-Testing Accelerator", IEEE CG&A 6(9)): neighbouring shadow rays
- * are mostly blocked by the same triangle, so each thread keeps the last
+ * are mostly blocked by the same triangle, so each workspace keeps the last
  * triangle that occluded a lane of one of its packets, and tests it on a
  * packet's lanes before the traversal starts. Exact: it is a triangle of
- * the scene (any id below ntris is one; the first packet tests triangle 0),
+ * the scene (any id below ntris is one; a new workspace's first packet tests triangle 0),
  * tested as the leaves test it, and occlusion is a hit on any triangle. On
  * sponza-interior's bench shadow rays it answers 228729 of the 446796
  * occluded rays and all lanes of 21551 of the 130414 packets; callgrind,
@@ -88,11 +89,8 @@ static inline int fleaf_tri_vs(const uint8_t *g, const float *vt, const struct A
  * Two triangles (least recently used out) answered 250248 rays for 388.2
  * instructions, with the same time. Lanes handed to the single-ray kernel
  * (PACKET_HANDOVER: SSE, NEON) do not update it. */
-static _Thread_local uint32_t last_occluder;
-
-static inline int cached_occluder(const struct scene *s, const struct ANY_W(ray) *x, vfa tmax)
+static inline int cached_occluder(const struct scene *s, uint32_t id, const struct ANY_W(ray) *x, vfa tmax)
 {
-	uint32_t id = last_occluder;
 	if (id >= s->ntris)
 		return 0;
 	const uint32_t *ti = s->tri + 3 * (size_t)id;
@@ -123,8 +121,10 @@ static inline int cached_occluder(const struct scene *s, const struct ANY_W(ray)
  * 1.03-1.06x on sponza-interior's shadow rays (AVX2, alternating runs on
  * one core); a whole copy of the loop for such packets had taken 7% more
  * instructions as gcc compiled it. */
-static void occluded_lanes(const struct accel *acc, const struct ray r[ANY_LANES], int lanes, uint8_t occ[ANY_LANES])
+static void occluded_lanes(const struct accel *acc, struct accel_ws *ws, const struct ray r[ANY_LANES], int lanes,
+			   uint8_t occ[ANY_LANES])
 {
+	uint32_t last_occluder = ws->last_occluder;   /* the shadow cache, back to ws at the end */
 	STAT(rays, ANY_W(popcount)(lanes));
 	struct ANY_W(ray) x;
 	vfa tmax;
@@ -146,7 +146,7 @@ static void occluded_lanes(const struct accel *acc, const struct ray r[ANY_LANES
 		active &= ~(1 << l);
 	}
 	if (active)
-		done |= cached_occluder(acc->scene, &x, tmax) & active;
+		done |= cached_occluder(acc->scene, last_occluder, &x, tmax) & active;
 	/* the octant when every lane is in one (bit k: 1/d negative on axis k), else -1 */
 	int nx = MA(movemask)(x.nx), ny = MA(movemask)(x.ny), nz = MA(movemask)(x.nz);
 	int oct = (nx == 0 || nx == ANY_ALL) && (ny == 0 || ny == ANY_ALL) && (nz == 0 || nz == ANY_ALL)
@@ -236,6 +236,7 @@ static void occluded_lanes(const struct accel *acc, const struct ray r[ANY_LANES
 		cnt = bvh_qcount(n, next);
 		active = m[next];
 	}
+	ws->last_occluder = last_occluder;
 	if (!acc->scene->nshapes) {
 		for (int i = 0; i < ANY_LANES; i++)
 			if ((lanes >> i) & 1)
@@ -248,7 +249,7 @@ static void occluded_lanes(const struct accel *acc, const struct ray r[ANY_LANES
 					   (!((odd >> i) & 1) && accel_shapes_occluded(acc->scene, &r[i])));
 }
 
-void accel_anyhit_occluded(const struct accel *acc, const struct ray *r, int n, uint8_t *occ)
+void accel_anyhit_occluded(const struct accel *acc, struct accel_ws *ws, const struct ray *r, int n, uint8_t *occ)
 {
 	if (WATERTIGHT || n < 2) {
 		for (int i = 0; i < n; i++)
@@ -256,14 +257,14 @@ void accel_anyhit_occluded(const struct accel *acc, const struct ray *r, int n, 
 		return;
 	}
 	for (; n > ANY_LANES; n -= ANY_LANES, r += ANY_LANES, occ += ANY_LANES)
-		occluded_lanes(acc, r, ANY_ALL, occ);
+		occluded_lanes(acc, ws, r, ANY_ALL, occ);
 	if (n == ANY_LANES) {   /* a full packet is traced in place */
-		occluded_lanes(acc, r, ANY_ALL, occ);
+		occluded_lanes(acc, ws, r, ANY_ALL, occ);
 		return;
 	}
 	struct ray p[ANY_LANES];
 	uint8_t po[ANY_LANES];
 	packet_fill(r, n, p, ANY_LANES);
-	occluded_lanes(acc, p, (1 << n) - 1, po);
+	occluded_lanes(acc, ws, p, (1 << n) - 1, po);
 	memcpy(occ, po, (size_t)n);
 }

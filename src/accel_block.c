@@ -66,10 +66,10 @@ _Static_assert(sizeof(struct sray) == (WATERTIGHT ? 80 : 48) && offsetof(struct 
 
 struct sentry { uint32_t ref, cnt, off, len; };
 
-/* A block's state: ~88 B per ray, per thread (static, so that neither
- * the call nor a thread's stack pays for it; nothing is allocated). Ray id i
+/* A block's state: ~88 B per ray, in the calling thread's workspace
+ * (struct accel_ws: neither the call nor a thread's stack pays for it). Ray id i
  * of the block is rays[map[i]], its result hits[map[i]] or occ[map[i]]. */
-struct stream {
+struct accel_block {
 	const struct accel *acc;
 	const struct ray *rays;
 	const uint32_t *map;
@@ -82,13 +82,11 @@ struct stream {
 	uint16_t ids[STREAM_IDS];
 	uint16_t tmp[BVH_WIDTH][STREAM_BLOCK + 8];   /* + 8: u16x8_compact writes 8 slots */
 };
-static _Thread_local struct stream stream_state;
-
-size_t accel_block_bytes(void) { return sizeof(struct stream); }
+size_t accel_block_bytes(void) { return sizeof(struct accel_block); }
 
 /* The block's rays; the ids of those that meet the scene's bounds start the
  * root's list. Returns that list's length. */
-static uint32_t stream_init(struct stream *s, const struct accel *acc, const struct ray *rays,
+static uint32_t stream_init(struct accel_block *s, const struct accel *acc, const struct ray *rays,
 			    const uint32_t *map, int n)
 {
 	int hist[8] = { 0 };
@@ -139,7 +137,7 @@ static uint32_t stream_init(struct stream *s, const struct accel *acc, const str
 
 /* Ray id as the single-ray kernel wants it, from the block's copy (no
  * division again). */
-static inline void stream_ray1(const struct stream *s, int id, struct ray1 *x)
+static inline void stream_ray1(const struct accel_block *s, int id, struct ray1 *x)
 {
 	const struct sray *R = &s->R[id];
 	int neg[3] = { R->nx != 0, R->ny != 0, R->nz != 0 };
@@ -165,7 +163,7 @@ static inline int sray_hit(const struct planes6 *p, const struct sray *R)
 	return vm4_movemask(vf4_le(t0, t1));
 }
 
-static void ray_single(struct stream *s, int id, uint32_t ref, uint32_t cnt, int any);
+static void ray_single(struct accel_block *s, int id, uint32_t ref, uint32_t cnt, int any);
 
 #if STREAM_GROUP8
 /* The node test 8 rays at a time, for the ids [0, k) of the list, k the
@@ -174,7 +172,7 @@ static void ray_single(struct stream *s, int id, uint32_t ref, uint32_t cnt, int
  * of one octant (uni, a constant here: two copies of the loop), each
  * child's near and far planes are picked once per node; otherwise per lane
  * by the sign of 1/d, which costs 24 selects per 8 rays. */
-ACCEL_INLINE uint32_t stream_group_w8(struct stream *s, const struct planes6 *p, const uint16_t *ids, uint32_t len,
+ACCEL_INLINE uint32_t stream_group_w8(struct accel_block *s, const struct planes6 *p, const uint16_t *ids, uint32_t len,
 				    int valid, const int uni, uint32_t cn[BVH_WIDTH])
 {
 	uint32_t k = 0;
@@ -235,7 +233,7 @@ ACCEL_INLINE uint32_t stream_group_w8(struct stream *s, const struct planes6 *p,
  * the children they hit, which are pushed (far first, so the nearest for the
  * block's octant is on top) in place of the node's own list. A child list
  * with no room left is traced singly (ray_single). */
-static inline int stream_node(struct stream *s, const struct sentry *e, int sp, int any)
+static inline int stream_node(struct accel_block *s, const struct sentry *e, int sp, int any)
 {
 	const struct bvh_qnode *n = &s->acc->qnodes[e->ref];
 	struct planes6 tmp;
@@ -284,7 +282,7 @@ static inline int stream_node(struct stream *s, const struct sentry *e, int sp, 
 
 /* Any hit: ray id is occluded; it leaves every later test (live 0, and
  * tmax -inf for the 8-ray box test, which does not read live). */
-static inline void sray_occluded(struct stream *s, int id)
+static inline void sray_occluded(struct accel_block *s, int id)
 {
 	s->occ[s->map[id]] = 1;
 	s->R[id].live = 0;
@@ -293,7 +291,7 @@ static inline void sray_occluded(struct stream *s, int id)
 
 /* Ray id from subtree ref (count cnt when a compact leaf) on with the
  * single-ray kernel. */
-static void ray_single(struct stream *s, int id, uint32_t ref, uint32_t cnt, int any)
+static void ray_single(struct accel_block *s, int id, uint32_t ref, uint32_t cnt, int any)
 {
 	struct ray1 x;
 	const struct ray *r = &s->rays[s->map[id]];
@@ -319,7 +317,7 @@ static void ray_single(struct stream *s, int id, uint32_t ref, uint32_t cnt, int
 
 /* The 4 triangles of f (SoA, lanes gl, ids from prim_index[first..])
  * against the rays of a list. */
-static inline void leaf_rays_w4(struct stream *s, const vf4 f[9], int gl, uint32_t first, const uint16_t *ids,
+static inline void leaf_rays_w4(struct accel_block *s, const vf4 f[9], int gl, uint32_t first, const uint16_t *ids,
 			      uint32_t len, int any)
 {
 	for (uint32_t k = 0; k < len; k++) {
@@ -348,7 +346,7 @@ static inline void leaf_rays_w4(struct stream *s, const vf4 f[9], int gl, uint32
 }
 
 /* A fast leaf of 5 to 8 triangles in one go (fleaf_both: native 8-wide). */
-static inline void leaf_rays_w8(struct stream *s, const vf8 f[9], int gl, uint32_t first, const uint16_t *ids,
+static inline void leaf_rays_w8(struct accel_block *s, const vf8 f[9], int gl, uint32_t first, const uint16_t *ids,
 			      uint32_t len, int any)
 {
 	for (uint32_t k = 0; k < len; k++) {
@@ -378,7 +376,7 @@ static inline void leaf_rays_w8(struct stream *s, const vf8 f[9], int gl, uint32
 
 /* Leaf e->ref against the rays of its list, group by group: each group
  * loaded and transposed once (fast) or gathered once (compact). */
-static inline void stream_leaf(struct stream *s, const struct sentry *e, int any)
+static inline void stream_leaf(struct accel_block *s, const struct sentry *e, int any)
 {
 	const struct accel *acc = s->acc;
 	const uint16_t *ids = s->ids + e->off;
@@ -410,7 +408,7 @@ static inline void stream_leaf(struct stream *s, const struct sentry *e, int any
 
 /* The block's walk: lists thinner than STREAM_THIN go on singly, leaves
  * test their list, inner nodes split theirs among their children. */
-static inline void stream_walk(struct stream *s, uint32_t len, int any)
+static inline void stream_walk(struct accel_block *s, uint32_t len, int any)
 {
 	int sp = 0;
 	if (len) {
@@ -430,9 +428,9 @@ static inline void stream_walk(struct stream *s, uint32_t len, int any)
 	}
 }
 
-void accel_block_closest(const struct accel *acc, const struct ray *rays, const uint32_t *map, struct hit *hits, int n)
+void accel_block_closest(const struct accel *acc, struct accel_block *s, const struct ray *rays, const uint32_t *map,
+			 struct hit *hits, int n)
 {
-	struct stream *s = &stream_state;
 	STAT(rays, n);
 	s->hits = hits;
 	for (int base = 0; base < n; base += STREAM_BLOCK) {
@@ -449,9 +447,9 @@ void accel_block_closest(const struct accel *acc, const struct ray *rays, const 
 	}
 }
 
-void accel_block_any(const struct accel *acc, const struct ray *rays, const uint32_t *map, uint8_t *occ, int n)
+void accel_block_any(const struct accel *acc, struct accel_block *s, const struct ray *rays, const uint32_t *map,
+		     uint8_t *occ, int n)
 {
-	struct stream *s = &stream_state;
 	STAT(rays, n);
 	s->occ = occ;
 	for (int base = 0; base < n; base += STREAM_BLOCK) {

@@ -11,6 +11,17 @@
 
 #include "accel_node.h"
 
+/* One thread's scratch for the batch queries (accel.h's struct accel_ws),
+ * laid out by accel_ws_init in the caller's memory: this header, then the
+ * octant sort's and the block traversal's state, each 64-byte aligned. */
+struct accel_sort;    /* accel_stream.c */
+struct accel_block;   /* accel_block.c */
+struct accel_ws {
+	uint32_t last_occluder;      /* accel_anyhit.c's shadow cache: a triangle id (any id is correct) */
+	struct accel_sort *sort;
+	struct accel_block *block;
+};
+
 /* ---- accel_single.c: one ray ---- */
 int accel_single_intersect(const struct accel *acc, const struct ray *r, struct hit *h);
 int accel_single_occluded(const struct accel *acc, const struct ray *r);
@@ -23,16 +34,16 @@ int accel_any1x(const struct accel *acc, const struct ray *r, const struct ray1 
 
 /* ---- accel_packet.c, accel_anyhit.c: packets (any n >= 0, as accel.h's queries) ---- */
 void accel_packet_intersect(const struct accel *acc, const struct ray *r, int n, struct hit *h);
-void accel_anyhit_occluded(const struct accel *acc, const struct ray *r, int n, uint8_t *occ);
+void accel_anyhit_occluded(const struct accel *acc, struct accel_ws *ws, const struct ray *r, int n, uint8_t *occ);
 /* Rays in an any-hit packet (accel_anyhit.c): 16 where vf16 is one register
  * (AVX-512), else ACCEL_PACKET; streams form their shadow packets to it. */
 #define ACCEL_ANY_PACKET (GLINT_SIMD_NATIVE16 ? 16 : ACCEL_PACKET)
 
 /* ---- accel_stream.c: a batch, reordered (mode: AUTO, PACKET or BLOCK) ---- */
 /* One of hits and occ is NULL: closest hit or any hit. */
-void accel_stream_trace(const struct accel *acc, const struct ray *rays, struct hit *hits, uint8_t *occ, int n,
-			enum accel_mode mode);
-size_t accel_sort_bytes(void);   /* the octant sort's state */
+void accel_stream_trace(const struct accel *acc, struct accel_ws *ws, const struct ray *rays, struct hit *hits,
+			uint8_t *occ, int n, enum accel_mode mode);
+size_t accel_sort_bytes(void);   /* sizeof(struct accel_sort) */
 
 /* ---- accel_block.c: blocks of one octant ---- */
 /* The stream's octant sort takes ACCEL_STREAM_SORT rays at a time
@@ -60,8 +71,10 @@ size_t accel_sort_bytes(void);   /* the octant sort's state */
 #endif
 /* rays[map[0..n)] in blocks of up to ACCEL_STREAM_BLOCK down the tree
  * together; results to hits[map[i]] or occ[map[i]]. */
-void accel_block_closest(const struct accel *acc, const struct ray *rays, const uint32_t *map, struct hit *hits, int n);
-void accel_block_any(const struct accel *acc, const struct ray *rays, const uint32_t *map, uint8_t *occ, int n);
-size_t accel_block_bytes(void);  /* the block's state */
+void accel_block_closest(const struct accel *acc, struct accel_block *b, const struct ray *rays, const uint32_t *map,
+			 struct hit *hits, int n);
+void accel_block_any(const struct accel *acc, struct accel_block *b, const struct ray *rays, const uint32_t *map,
+		     uint8_t *occ, int n);
+size_t accel_block_bytes(void);  /* sizeof(struct accel_block) */
 
 #endif

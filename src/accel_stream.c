@@ -89,15 +89,15 @@ static int stream_group(const struct ray *cr, const uint8_t *idx, int i, int end
 }
 
 /* Rays of a batch waiting for the block traversal (accel_block.c). */
-struct pending { uint32_t map[ACCEL_STREAM_BLOCK]; int n, oct; };
+struct pending { uint32_t map[ACCEL_STREAM_BLOCK]; int n, oct; struct accel_block *blk; };
 
 static inline void pending_flush(struct pending *q, const struct accel *acc, const struct ray *rays,
 				 struct hit *hits, uint8_t *occ)
 {
 	if (q->n && hits)
-		accel_block_closest(acc, rays, q->map, hits, q->n);
+		accel_block_closest(acc, q->blk, rays, q->map, hits, q->n);
 	else if (q->n)
-		accel_block_any(acc, rays, q->map, occ, q->n);
+		accel_block_any(acc, q->blk, rays, q->map, occ, q->n);
 	q->n = 0;
 }
 
@@ -121,19 +121,18 @@ static inline void pending_add(struct pending *q, uint32_t i, int oct, const str
  * in one order for all of them.
  * Measured on sponza-interior (block mode, one thread, against blocks in
  * input order): diffuse bounces 1.48x, shadow rays 1.10x. */
-struct block_sort {
+struct accel_sort {
 	uint32_t id[ACCEL_STREAM_SORT];   /* the rays, in input order */
 	uint8_t oct[ACCEL_STREAM_SORT];   /* and their octants */
 	uint16_t ord[ACCEL_STREAM_SORT];  /* sort_flush: indices of id by octant, stable */
 	int n;
 	struct pending q;                 /* the block being gathered (off the stack) */
 };
-_Static_assert(ACCEL_STREAM_SORT <= 65536, "block_sort.ord holds 16-bit indices");
-static _Thread_local struct block_sort block_sort_state;
+_Static_assert(ACCEL_STREAM_SORT <= 65536, "accel_sort.ord holds 16-bit indices");
 
-size_t accel_sort_bytes(void) { return sizeof(struct block_sort); }
+size_t accel_sort_bytes(void) { return sizeof(struct accel_sort); }
 
-static void sort_flush(struct block_sort *b, const struct accel *acc, const struct ray *rays,
+static void sort_flush(struct accel_sort *b, const struct accel *acc, const struct ray *rays,
 		       struct hit *hits, uint8_t *occ)
 {
 	/* a counting sort (eight passes over the rays, one per octant, took
@@ -153,7 +152,7 @@ static void sort_flush(struct block_sort *b, const struct accel *acc, const stru
 	b->n = 0;
 }
 
-static inline void sort_add(struct block_sort *b, uint32_t i, const struct accel *acc,
+static inline void sort_add(struct accel_sort *b, uint32_t i, const struct accel *acc,
 			    const struct ray *rays, struct hit *hits, uint8_t *occ)
 {
 	b->id[b->n] = i;
@@ -166,10 +165,11 @@ static inline void sort_add(struct block_sort *b, uint32_t i, const struct accel
  * every ray to the block traversal; AUTO and PACKET trace the coherent
  * groups of each octant-sorted chunk as packets and the rest (AUTO: by
  * block traversal, PACKET: as single rays). */
-void accel_stream_trace(const struct accel *acc, const struct ray *rays, struct hit *hits, uint8_t *occ, int n,
-			enum accel_mode mode)
+void accel_stream_trace(const struct accel *acc, struct accel_ws *ws, const struct ray *rays, struct hit *hits,
+			uint8_t *occ, int n, enum accel_mode mode)
 {
-	struct block_sort *bs = &block_sort_state;
+	struct accel_sort *bs = ws->sort;
+	bs->q.blk = ws->block;
 	bs->q.n = 0;
 	bs->n = 0;
 	if (mode == ACCEL_MODE_BLOCK) {
@@ -207,7 +207,7 @@ void accel_stream_trace(const struct accel *acc, const struct ray *rays, struct 
 					i += k;
 				} else {
 					uint8_t po[ACCEL_ANY_PACKET];
-					accel_anyhit_occluded(acc, p, k, po);
+					accel_anyhit_occluded(acc, ws, p, k, po);
 					for (int j = 0; j < k; j++)
 						occ[base + idx[i + j]] = po[j];
 					i += k;

@@ -249,6 +249,7 @@ struct bench_job {
 	uint8_t *occ;
 	uint32_t n;
 	int occluded, mode, tiles, w, h, nthreads;
+	struct accel_ws *const *ws;   /* one accel workspace per thread index */
 };
 
 static void fix_miss(struct hit *h)
@@ -270,7 +271,7 @@ static void trace_single(const struct bench_job *j, uint32_t i)
 /* Rays by index (n <= ACCEL_GROUP) in one packet call. Consecutive rays
  * (packet mode) are traced where they lie, as an application holding its
  * rays in an array would call the kernels; others are gathered. */
-static void trace_packet(const struct bench_job *j, const uint32_t *idx, int n)
+static void trace_packet(const struct bench_job *j, struct accel_ws *ws, const uint32_t *idx, int n)
 {
 	int run = 1;
 	for (int k = 1; run && k < n; k++)
@@ -284,12 +285,12 @@ static void trace_packet(const struct bench_job *j, const uint32_t *idx, int n)
 	}
 	if (j->occluded) {
 		uint8_t o[ACCEL_GROUP];
-		accel_occluded_packet(j->acc, p, n, o);
+		accel_occluded_packet(j->acc, ws, p, n, o);
 		for (int k = 0; k < n; k++)
 			j->occ[idx[k]] = (uint8_t)(o[k] != 0);
 	} else {
 		struct hit h[ACCEL_GROUP];
-		accel_intersect_packet(j->acc, p, n, h);
+		accel_intersect_packet(j->acc, ws, p, n, h);
 		for (int k = 0; k < n; k++) {
 			fix_miss(&h[k]);
 			j->hits[idx[k]] = h[k];
@@ -315,7 +316,7 @@ static enum accel_mode stream_mode(int mode) { return mode == MODE_BLOCK ? ACCEL
  * rays when the block is whole (a renderer's tile, its packets handed over
  * together: accel.h), else tile by tile, clipped to the image. */
 _Static_assert(ACCEL_GROUP == 8 * 8, "trace_block: an 8x8 block is one group");
-static void trace_block(const struct bench_job *j, uint32_t x0, uint32_t y0, int whole)
+static void trace_block(const struct bench_job *j, struct accel_ws *ws, uint32_t x0, uint32_t y0, int whole)
 {
 	uint32_t w = (uint32_t)j->w, h = (uint32_t)j->h;
 	if (!whole) {
@@ -325,7 +326,7 @@ static void trace_block(const struct bench_job *j, uint32_t x0, uint32_t y0, int
 				for (uint32_t y = ty; y < ty + 2 && y < h; y++)
 					for (uint32_t x = tx; x < tx + 4 && x < w; x++)
 						idx[k++] = y * w + x;
-				trace_packet(j, idx, (int)k);
+				trace_packet(j, ws, idx, (int)k);
 			}
 		return;
 	}
@@ -339,7 +340,7 @@ static void trace_block(const struct bench_job *j, uint32_t x0, uint32_t y0, int
 		memcpy(&r[8 * t], &j->rays[at[t]], 4 * sizeof *r);
 		memcpy(&r[8 * t + 4], &j->rays[at[t] + w], 4 * sizeof *r);
 	}
-	accel_intersect_packet(j->acc, r, ACCEL_GROUP, hh);
+	accel_intersect_packet(j->acc, ws, r, ACCEL_GROUP, hh);
 	for (uint32_t q = 0; q < ACCEL_GROUP; q++)
 		fix_miss(&hh[q]);
 	for (uint32_t t = 0; t < 8; t++) {
@@ -348,12 +349,12 @@ static void trace_block(const struct bench_job *j, uint32_t x0, uint32_t y0, int
 	}
 }
 
-static void run_chunk(const struct bench_job *j, uint32_t c)
+static void run_chunk(const struct bench_job *j, struct accel_ws *ws, uint32_t c)
 {
 	if (j->tiles) {   /* primary packets: the 4x2 pixel tiles (as Embree's) of rows 8c to 8c + 7 */
 		uint32_t w = (uint32_t)j->w, h = (uint32_t)j->h;
 		for (uint32_t x = 0; x < w; x += 8)
-			trace_block(j, x, 8 * c, x + 8 <= w && 8 * c + 8 <= h);
+			trace_block(j, ws, x, 8 * c, x + 8 <= w && 8 * c + 8 <= h);
 		return;
 	}
 	uint32_t k = job_chunk_rays(j), lo = c * k, hi = lo + k < j->n ? lo + k : j->n;
@@ -369,12 +370,12 @@ static void run_chunk(const struct bench_job *j, uint32_t c)
 			uint32_t idx[ACCEL_GROUP], k = 0;
 			for (; k < step && i + k < hi; k++)
 				idx[k] = i + k;
-			trace_packet(j, idx, (int)k);
+			trace_packet(j, ws, idx, (int)k);
 		}
 	} else if (j->occluded) {
-		accel_occluded_stream_mode(j->acc, j->rays + lo, j->occ + lo, (int)(hi - lo), stream_mode(j->mode));
+		accel_occluded_stream_mode(j->acc, ws, j->rays + lo, j->occ + lo, (int)(hi - lo), stream_mode(j->mode));
 	} else {
-		accel_intersect_stream_mode(j->acc, j->rays + lo, j->hits + lo, (int)(hi - lo), stream_mode(j->mode));
+		accel_intersect_stream_mode(j->acc, ws, j->rays + lo, j->hits + lo, (int)(hi - lo), stream_mode(j->mode));
 		for (uint32_t i = lo; i < hi; i++)
 			fix_miss(&j->hits[i]);
 	}
@@ -384,7 +385,7 @@ static void run_worker(const struct bench_job *j, int index)
 {
 	uint32_t nc = job_chunks(j);
 	for (uint32_t c = (uint32_t)index; c < nc; c += (uint32_t)j->nthreads)
-		run_chunk(j, c);
+		run_chunk(j, j->ws[index], c);
 }
 
 /* One thread entry per ray set, so that profilers (callgrind) can tell the
@@ -445,6 +446,7 @@ struct bench_ctx {
 	struct hit *ref, *hits;
 	uint8_t *occ_ref, *occ;
 	uint32_t n;
+	struct accel_ws *const *ws;
 };
 
 /* Traces the set in ctx->rays in every mode and thread count; the first
@@ -465,7 +467,7 @@ static void bench_set(struct bench_ctx *b, int set, int w, int h)
 				int is_ref = mi == 0 && ti == 0 && rep == 0;
 				struct bench_job j = { b->acc, b->rays, is_ref ? b->ref : b->hits,
 						       is_ref ? b->occ_ref : b->occ, b->n, occluded, mode,
-						       set == SET_PRIMARY && mode == MODE_PACKET, w, h, threads[ti] };
+						       set == SET_PRIMARY && mode == MODE_PACKET, w, h, threads[ti], b->ws };
 				times[rep] = run_timed(&j, fns[set]);
 				if (is_ref)
 					continue;
@@ -483,7 +485,7 @@ static void bench_set(struct bench_ctx *b, int set, int w, int h)
 		struct accel_stats st;
 		if (accel_stats_take(&st)) {   /* a GLINT_TRAV_STATS build: one more pass, on this thread */
 			struct bench_job j = { b->acc, b->rays, b->hits, b->occ, b->n, occluded, mode,
-					       set == SET_PRIMARY && mode == MODE_PACKET, w, h, 1 };
+					       set == SET_PRIMARY && mode == MODE_PACKET, w, h, 1, b->ws };
 			run_worker(&j, 0);
 			accel_stats_take(&st);
 			double r = st.rays ? (double)st.rays : 1.0;
@@ -560,7 +562,7 @@ static uint32_t float_u32(float f) { uint32_t u; memcpy(&u, &f, 4); return u; }
 
 static int bench_file(const struct bench_opts *o, const struct scene *s, const struct accel *acc,
 		      uint8_t *file, size_t bytes, struct ray *rays, struct hit *hits, uint8_t *occ,
-		      struct rt_err *e)
+		      struct accel_ws *const *ws, struct rt_err *e)
 {
 	size_t len = 0;
 	if (plat_file_read(o->rays_path, file, bytes, &len, e))
@@ -574,7 +576,7 @@ static int bench_file(const struct bench_opts *o, const struct scene *s, const s
 			rec[k] = u32_float(get_u32(file + 32 * (size_t)i + 4 * (size_t)k));
 		rec_to_ray(rec, &rays[i]);
 	}
-	struct bench_job j = { acc, rays, hits, occ, n, o->occluded, o->modes[0], 0, 0, 0, o->threads };
+	struct bench_job j = { acc, rays, hits, occ, n, o->occluded, o->modes[0], 0, 0, 0, o->threads, ws };
 	double t = run_timed(&j, bench_worker_file);
 	/* the output reuses the front of the file buffer: 8 bytes per 32-byte record */
 	uint32_t nhit = 0;
@@ -666,7 +668,9 @@ int bench_main(int argc, char **argv, struct rt_err *e)
 	size_t plan = scene_bytes(&counts) + accel_bytes(&counts, ACCEL_QUALITY_HIGH) +
 		      accel_scratch_bytes(&counts, ACCEL_QUALITY_HIGH) +
 		      arena_need(n * sizeof(struct ray), 64) + 2 * arena_need(n * sizeof(struct hit), 64) +
-		      2 * arena_need(n, 64) + arena_need(file_bytes, 64) + 2 * arena_need(4 * n, 64) + 4096;
+		      2 * arena_need(n, 64) + arena_need(file_bytes, 64) + 2 * arena_need(4 * n, 64) +
+		      arena_need((size_t)o.threads * sizeof(struct accel_ws *), 64) +
+		      (size_t)o.threads * arena_need(accel_ws_bytes(), 64) + 4096;
 	void *block = plat_mem_alloc(plan);
 	if (!block)
 		return rt_fail_rt(e, "glint bench: cannot allocate %.1f MiB", mib(plan));
@@ -721,7 +725,14 @@ int bench_main(int argc, char **argv, struct rt_err *e)
 	uint8_t *file = o.rays_path ? arena_alloc(&arena, file_bytes, 64) : NULL;
 	float *prim_t = o.rays_path ? NULL : arena_alloc(&arena, n * sizeof *prim_t, 64);
 	uint32_t *prim_id = o.rays_path ? NULL : arena_alloc(&arena, n * sizeof *prim_id, 64);
-	if (!rays || !ref || !hits || !occ_ref || !occ || (o.rays_path ? !file : !prim_t || !prim_id)) {
+	struct accel_ws **ws = arena_alloc(&arena, (size_t)o.threads * sizeof *ws, 64);   /* one per thread */
+	for (int t = 0; ws && t < o.threads; t++) {
+		void *m = arena_alloc(&arena, accel_ws_bytes(), 64);
+		ws[t] = m ? accel_ws_init(m) : NULL;
+		if (!m)
+			ws = NULL;
+	}
+	if (!rays || !ref || !hits || !occ_ref || !occ || (o.rays_path ? !file : !prim_t || !prim_id) || !ws) {
 		rt_fail_rt(e, "glint bench: internal: memory plan of %.1f MiB too small", mib(plan));
 		goto out;
 	}
@@ -733,7 +744,7 @@ int bench_main(int argc, char **argv, struct rt_err *e)
 	memset(occ_ref, 0, n ? n : 1);
 	memset(occ, 0, n ? n : 1);
 	if (o.rays_path) {
-		rc = bench_file(&o, &s, &acc, file, file_bytes, rays, ref, occ_ref, e);
+		rc = bench_file(&o, &s, &acc, file, file_bytes, rays, ref, occ_ref, ws, e);
 		goto out;
 	}
 
@@ -745,7 +756,7 @@ int bench_main(int argc, char **argv, struct rt_err *e)
 	}
 	if (o.save_path && plat_write_atomic(o.save_path, write_primary, &br, e))
 		goto out;
-	struct bench_ctx b = { &o, &s, &acc, mesh, rays, ref, hits, occ_ref, occ, (uint32_t)n };
+	struct bench_ctx b = { &o, &s, &acc, mesh, rays, ref, hits, occ_ref, occ, (uint32_t)n, ws };
 	float rec[8];
 	for (uint32_t i = 0; i < (uint32_t)n; i++) {
 		bench_rays_primary(&br, i, rec);

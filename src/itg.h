@@ -36,6 +36,7 @@ struct light_table;        /* light selection (light.h) */
 struct itg_ctx {
 	const struct scene *scene;
 	const struct accel *accel;
+	struct accel_ws *aws;      /* this thread's workspace for the batch queries (accel.h) */
 	const struct smp *smp;
 	const struct cam *cam;
 	const struct light_table *lights;

@@ -61,7 +61,7 @@ static void shadow_flush(struct itg_ctx *c, struct path *p, struct shadow_queue 
 {
 	if (!q->n)
 		return;
-	accel_occluded_stream(c[0].accel, q->r, q->occ, q->n);
+	accel_occluded_stream(c[0].accel, c[0].aws, q->r, q->occ, q->n);
 	for (int i = 0; i < q->n; i++) {
 		c[q->path[i]].rays++;
 		if (!q->occ[i])
@@ -224,7 +224,7 @@ static void trace(struct itg_ctx *c, const struct ray *r0, const struct hit *h0,
 		} else {
 			for (int j = 0; j < k; j++)
 				rb[j] = p[live[j]].ray;
-			accel_intersect_stream(c[0].accel, rb, hb, k);
+			accel_intersect_stream(c[0].accel, c[0].aws, rb, hb, k);
 		}
 		qp->n = 0;
 		for (int j = 0; j < k; j++) {

@@ -82,9 +82,24 @@ struct tile_batch {
 	int x[ITG_BATCH], y[ITG_BATCH];
 };
 
+/* TEMPORARY (until render.c's per-thread workspace from the arena lands):
+ * each thread's accel workspace (accel.h) in thread-local memory, as the
+ * accelerator's own state was before; render_thread_bytes counts it, and
+ * render_run refuses to start when accel_ws_bytes() outgrows it. */
+#define RENDER_AWS_MAX ((size_t)768 << 10)
+static _Thread_local struct { _Alignas(64) unsigned char b[RENDER_AWS_MAX]; } render_aws_mem;
+static _Thread_local struct accel_ws *render_aws;
+
+static struct accel_ws *thread_aws(void)
+{
+	if (!render_aws)
+		render_aws = accel_ws_init(render_aws_mem.b);
+	return render_aws;
+}
+
 static void shade_batch(struct job *j, struct tile_batch *tb, int k, uint64_t *rays, uint64_t *dropped)
 {
-	accel_intersect_stream(j->ctx->accel, tb->ray, tb->hit, k);
+	accel_intersect_stream(j->ctx->accel, thread_aws(), tb->ray, tb->hit, k);
 	if (j->li_batch) {
 		j->li_batch(tb->ctx, tb->ray, tb->hit, k, tb->L);
 	} else {
@@ -108,7 +123,7 @@ static void shade_batch(struct job *j, struct tile_batch *tb, int k, uint64_t *r
 
 size_t render_thread_bytes(void)
 {
-	return sizeof(struct tile_batch) + itg_thread_bytes() + accel_thread_bytes();
+	return sizeof(struct tile_batch) + itg_thread_bytes() + accel_ws_bytes();
 }
 
 static uint64_t render_tile(struct job *j, int x0, int y0, int x1, int y1, uint64_t *rays, uint64_t *dropped)
@@ -128,6 +143,7 @@ static uint64_t render_tile(struct job *j, int x0, int y0, int x1, int y1, uint6
 			for (int s = j->s0; s < j->s1; s++) {
 				struct itg_ctx *c = &tb.ctx[k];
 				*c = *tc;
+				c->aws = thread_aws();
 				c->pixel = pixel;
 				c->index = (uint32_t)s;
 				tb.ray[k] = camera_ray(c, j->o->filter, x, y, lens, motion);
@@ -154,6 +170,7 @@ static uint64_t light_tile(struct job *j, int x0, int y0, int x1, int y1, uint64
 {
 	struct itg_ctx c = *j->ctx;
 	uint64_t n = 0;
+	c.aws = thread_aws();
 	c.rays = c.dropped = 0;
 	for (int y = y0; y < y1; y++)
 		for (int x = x0; x < x1; x++) {
@@ -216,6 +233,9 @@ int render_run(const struct itg_ctx *ctx, const struct render_opts *o, struct fi
 	if (o->x0 < 0 || o->y0 < 0 || o->x1 > f->width || o->y1 > f->height || o->x0 >= o->x1 || o->y0 >= o->y1)
 		return rt_fail(e, "render region %d,%d,%d,%d is outside the %dx%d image", o->x0, o->y0, o->x1,
 			       o->y1, f->width, f->height);
+	if (accel_ws_bytes() > RENDER_AWS_MAX)   /* TEMPORARY: see render_aws_mem */
+		return rt_fail_rt(e, "internal: the accel workspace (%zu bytes) outgrew render.c's %zu",
+				  accel_ws_bytes(), RENDER_AWS_MAX);
 	if (o->time_budget > 0.0)
 		oo.time_budget = start + o->time_budget;   /* absolute deadline for the workers */
 	*st = (struct render_stats){ 0 };

@@ -56,26 +56,26 @@ static void odd_rays(const struct scene *s)
 		for (int w = 8; w <= 16; w += 8) {
 			memset(got, 0xAB, sizeof got);
 			for (int i = 0; i < N; i += w)
-				accel_occluded_packet(&ta.acc, &rays[i], w, &got[i]);
+				accel_occluded_packet(&ta.acc, tws(), &rays[i], w, &got[i]);
 			int bad = occ_differ(got, want, N);
 			T_CHECK(bad == 0, "odd rays, %s packets of %d: %d of %d lanes differ from accel_occluded",
 				accel_layout_name(lay[l]), w, bad, N);
 		}
 		int bad;
 		memset(got, 0xAB, sizeof got);
-		accel_occluded_stream_mode(&ta.acc, rays, got, N, ACCEL_MODE_PACKET);
+		accel_occluded_stream_mode(&ta.acc, tws(), rays, got, N, ACCEL_MODE_PACKET);
 		bad = occ_differ(got, want, N);
 		T_CHECK(bad == 0, "odd rays, %s stream packets: %d of %d differ from accel_occluded",
 			accel_layout_name(lay[l]), bad, N);
 		memset(got, 0xAB, sizeof got);
-		accel_occluded_stream_mode(&ta.acc, rays, got, N, ACCEL_MODE_BLOCK);
+		accel_occluded_stream_mode(&ta.acc, tws(), rays, got, N, ACCEL_MODE_BLOCK);
 		bad = occ_differ(got, want, N);
 		T_CHECK(bad == 0, "odd rays, %s block traversal, any hit: %d of %d differ from accel_occluded",
 			accel_layout_name(lay[l]), bad, N);
 		static struct hit hw[N], hg[N];
 		for (int i = 0; i < N; i++)
 			accel_intersect(&ta.acc, &rays[i], &hw[i]);
-		accel_intersect_stream_mode(&ta.acc, rays, hg, N, ACCEL_MODE_BLOCK);
+		accel_intersect_stream_mode(&ta.acc, tws(), rays, hg, N, ACCEL_MODE_BLOCK);
 		bad = 0;
 		for (int i = 0; i < N; i++)
 			bad += !hit_same(&hw[i], &hg[i]);
@@ -110,11 +110,11 @@ static void shadow_cache_case(const struct accel *acc, const char *what, v3 o0, 
 		r[i].tmin = tmin;
 		r[i].tmax = (i & 1) ? tmax : 10.0f * tmax;   /* two lengths in one packet */
 	}
-	accel_occluded_packet(acc, prime, 8, po);
+	accel_occluded_packet(acc, tws(), prime, 8, po);
 	int bad = 0;
 	for (int i = 0; i < 8; i++)
 		bad += (po[i] != 0) != (geom_brute_occluded(acc->scene, &prime[i]) != 0);
-	accel_occluded_packet(acc, r, 8, got);
+	accel_occluded_packet(acc, tws(), r, 8, got);
 	for (int i = 0; i < 8; i++)
 		bad += (got[i] != 0) != (geom_brute_occluded(acc->scene, &r[i]) != 0);
 	T_CHECK(bad == 0, "shadow cache, %s, %s: %d of 16 lanes differ from brute force", layout, what, bad);
@@ -217,7 +217,7 @@ static void odd_camera_lanes(const struct scene *s)
 		for (int i = 0; i < N; i++)
 			accel_intersect(&ta.acc, &rays[i], &want[i]);
 		for (int i = 0; i < N; i += 8)
-			accel_intersect_packet(&ta.acc, &rays[i], 8, &got[i]);
+			accel_intersect_packet(&ta.acc, tws(), &rays[i], 8, &got[i]);
 		int bad = 0, hits = 0;
 		for (int i = 0; i < N; i++) {
 			int odd = i % 8 == (i / 8) % 8 && (i / 8) % 5 != 4;
@@ -281,7 +281,7 @@ static void camera_groups(const struct scene *s)
 		memset(got, 0xAB, sizeof got);
 		for (int i = 0, q = 0; i < N; q++) {
 			int n = calls[q % 4] < N - i ? calls[q % 4] : N - i;
-			accel_intersect_packet(&ta.acc, &rays[i], n, &got[i]);
+			accel_intersect_packet(&ta.acc, tws(), &rays[i], n, &got[i]);
 			i += n;
 		}
 		int bad = 0, hits = 0;

@@ -330,8 +330,8 @@ static void packet_calls(const struct accel *acc, const struct ray *rays, int n,
 	memset(got, 0xAB, (size_t)n * sizeof *got);
 	for (int i = 0, p = 0; i < n; p++) {
 		int c = sz[p % nsz] < n - i ? sz[p % nsz] : n - i;
-		accel_intersect_packet(acc, &rays[i], c, &got[i]);
-		accel_occluded_packet(acc, &rays[i], c, &occ[i]);
+		accel_intersect_packet(acc, tws(), &rays[i], c, &got[i]);
+		accel_occluded_packet(acc, tws(), &rays[i], c, &occ[i]);
 		i += c;
 	}
 }
@@ -382,8 +382,8 @@ static void run_kernels(const char *name, const struct accel *acc, const struct 
 	for (int m = 0; m < 4; m++) {
 		memset(&k, 0, sizeof k);
 		memset(got, 0xAB, (size_t)n * sizeof *got);
-		accel_intersect_stream_mode(acc, rays, got, n, modes[m]);
-		accel_occluded_stream_mode(acc, rays, occ, n, modes[m]);
+		accel_intersect_stream_mode(acc, tws(), rays, got, n, modes[m]);
+		accel_occluded_stream_mode(acc, tws(), rays, occ, n, modes[m]);
 		for (int i = 0; i < n; i++)
 			tally(&k, s, &rays[i], &got[i], &want[i], occ[i], wocc[i]);
 		snprintf(what, sizeof what, "%s %s", set, mname[m]);

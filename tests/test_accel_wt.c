@@ -178,15 +178,15 @@ int main(void)
 		}
 		int np = n / ACCEL_PACKET * ACCEL_PACKET;
 		for (int i = 0; i < np; i += ACCEL_PACKET) {
-			accel_intersect_packet(&ta.acc, &rays[i], ACCEL_PACKET, &h[i]);
-			accel_occluded_packet(&ta.acc, &rays[i], ACCEL_PACKET, &o[i]);
+			accel_intersect_packet(&ta.acc, tws(), &rays[i], ACCEL_PACKET, &h[i]);
+			accel_occluded_packet(&ta.acc, tws(), &rays[i], ACCEL_PACKET, &o[i]);
 		}
 		for (int i = 0; i < np; i++) {
 			leaks[2] += h[i].prim == PRIM_NONE;
 			leaks[3] += !o[i];
 		}
-		accel_intersect_stream(&ta.acc, rays, h, n);
-		accel_occluded_stream(&ta.acc, rays, o, n);
+		accel_intersect_stream(&ta.acc, tws(), rays, h, n);
+		accel_occluded_stream(&ta.acc, tws(), rays, o, n);
 		for (int i = 0; i < n; i++) {
 			leaks[4] += h[i].prim == PRIM_NONE;
 			leaks[5] += !o[i];

@@ -142,6 +142,21 @@ static inline void tsc_floor(int mat, float half)
 	tsc_quad(v3_make(-half, -half, 0), v3_make(half, -half, 0), v3_make(half, half, 0), v3_make(-half, half, 0), mat);
 }
 
+/* The test's accel workspace for the batch queries (one thread): made once. */
+static inline struct accel_ws *tsc_ws(void)
+{
+	static struct accel_ws *ws;
+	if (!ws) {
+		void *m = aligned_alloc(64, (accel_ws_bytes() + 63) & ~(size_t)63);
+		if (!m) {
+			printf("FAIL: no memory for the accel workspace\n");
+			exit(1);
+		}
+		ws = accel_ws_init(m);
+	}
+	return ws;
+}
+
 static inline void tsc_end(struct itg_ctx *c, int sampler, uint32_t seed)
 {
 	struct rt_err e;
@@ -162,6 +177,7 @@ static inline void tsc_end(struct itg_ctx *c, int sampler, uint32_t seed)
 	memset(c, 0, sizeof *c);
 	c->scene = &tsc.s;
 	c->accel = &tsc.acc;
+	c->aws = tsc_ws();
 	c->smp = &tsc.smp;
 	c->cam = &tsc.cam;
 	c->lights = &tsc.lt;
