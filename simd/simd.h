@@ -198,7 +198,7 @@
 
 /* 1 where vf8 is one register (AVX2), so that an 8-lane form of a 4-lane
  * loop halves its instructions; 0 where vf8 is two vf4, which would only
- * add the transposes (the block traversal's node test, accel_stream.c:
+ * add the transposes (the block traversal's node test, accel_block.c:
  * measured 1.1-1.3x faster with AVX2 and 0.85-0.95x with SSE). */
 #if defined(GLINT_SIMD_AVX2)
 #define GLINT_SIMD_NATIVE8 1
@@ -221,7 +221,7 @@ static inline vf4 vf4_fmsub_fast(vf4 a, vf4 b, vf4 c) { return vf4_sub(vf4_mul(a
 #endif
 
 /* 1 where vf16 is one register (AVX-512), so that a kernel whose packets
- * stay coherent over 16 rays (any-hit packets, accel_any.c) takes 16 lanes
+ * stay coherent over 16 rays (any-hit packets, accel_anyhit.c) takes 16 lanes
  * at a step; where vf16 is two vf8 that would only double the work of the
  * lanes that part. */
 #if defined(GLINT_SIMD_AVX512)
