@@ -108,9 +108,11 @@ static uint32_t stream_init(struct accel_block *s, const struct accel *acc, cons
 		vf4_storeu(&R->ox, vf4_loadu(f));
 		vf4_storeu(&R->ix, vf4_select(lane3, d, inv));   /* 1/d and tmax */
 		R->dx = r->d.x; R->dy = r->d.y; R->dz = r->d.z;
+		/* the octant's bit k times PLANES6_ROW, kept in place (one and, one
+		 * shift: a shift down first cost 2 instructions per ray more) */
 		R->nx = (uint8_t)((oct & 1) * PLANES6_ROW);
-		R->ny = (uint8_t)((oct >> 1 & 1) * PLANES6_ROW);
-		R->nz = (uint8_t)((oct >> 2 & 1) * PLANES6_ROW);
+		R->ny = (uint8_t)((oct & 2) * (PLANES6_ROW / 2));
+		R->nz = (uint8_t)((oct & 4) * (PLANES6_ROW / 4));
 		R->live = 15;
 #if WATERTIGHT
 		struct wt_ray w;
