@@ -1,269 +1,127 @@
-/* accel.c - building the accelerator (memory plan, layouts) and the public
- * queries. The traversal kernels are in accel_trav.c (4-wide) and
- * accel_ref.c (binary reference). */
-#include "accel_int.h"
-#include <string.h>
+/* accel.c - the face of accel.h: every ray query, and the scheduler that
+ * picks the kernel serving it. The build is accel_build.c's; the kernels
+ * are named by the ray form they serve and are called from here only
+ * downward (accel_kern.h):
+ *
+ *   query                          layout ACCEL_REF   4-wide tree
+ *   accel_intersect / _occluded    accel_ref.c        accel_single.c
+ *   accel_intersect_packet         accel_ref.c        accel_packet.c (WATERTIGHT, n < 2: single)
+ *   accel_occluded_packet          accel_ref.c        accel_anyhit.c (WATERTIGHT, n < 2: single)
+ *   accel_*_stream(_mode)          accel_ref.c        ACCEL_MODE_SINGLE: accel_single.c, one by one;
+ *                                                     AUTO, PACKET, BLOCK: accel_stream.c, which
+ *                                                     groups the batch for accel_packet.c,
+ *                                                     accel_anyhit.c, accel_block.c and
+ *                                                     accel_single.c by the mode (accel.h)
+ *   accel_tri_watertight           accel_tri.h's scalar test */
+#include "accel_kern.h"
+#include "accel_leaf.h"
 
-#define ALIGN 64
-
-static size_t up64(size_t n) { return (n + ALIGN - 1) & ~(size_t)(ALIGN - 1); }
-
-
-/* Most leaf references a build of quality q may make. */
-static uint32_t max_refs(uint32_t ntris, enum accel_quality q)
+int accel_intersect(const struct accel *acc, const struct ray *r, struct hit *h)
 {
-	return q == ACCEL_QUALITY_HIGH ? bvh_split_refs(ntris) : ntris;
-}
-
-size_t accel_bytes(const struct scene_counts *c, enum accel_quality q)
-{
-	uint32_t n = c->ntris, refs = max_refs(n, q);
-	size_t m = n ? n : 1;
-	size_t wide = up64(bvh_qnodes_max(refs) * sizeof(struct bvh_qnode)) +
-		      up64(bvh_fleaf_words_max(refs) * sizeof(uint32_t)) + up64((refs ? refs : 1) * sizeof(uint32_t));
-	size_t ref = up64(2 * m * sizeof(struct bvh_node2)) + up64(m * sizeof(uint32_t));
-	return (wide > ref ? wide : ref) + 4 * ALIGN;
-}
-
-size_t accel_scratch_bytes(const struct scene_counts *c, enum accel_quality q)
-{
-	uint32_t n = c->ntris;
-	/* the build's own scratch, then the collapse's, then a copy of the
-	 * final arrays (they are moved down over the scratch at the end) */
-	return bvh_build2_bytes(n, max_refs(n, q)) + bvh_collapse_scratch_bytes(max_refs(n, q), c->npos) +
-	       accel_bytes(c, q) + ALIGN;
-}
-
-int accel_layout_parse(const char *name)
-{
-	if (!strcmp(name, "fast")) return ACCEL_FAST;
-	if (!strcmp(name, "compact")) return ACCEL_COMPACT;
-	if (!strcmp(name, "ref")) return ACCEL_REF;
-	return -1;
-}
-
-const char *accel_layout_name(int layout)
-{
-	return layout == ACCEL_FAST ? "fast" : layout == ACCEL_COMPACT ? "compact" : "ref";
-}
-
-int accel_quality_parse(const char *name)
-{
-	if (!strcmp(name, "high")) return ACCEL_QUALITY_HIGH;
-	if (!strcmp(name, "medium")) return ACCEL_QUALITY_MEDIUM;
-	return -1;
-}
-
-const char *accel_quality_name(int quality) { return quality == ACCEL_QUALITY_HIGH ? "high" : "medium"; }
-
-static int too_small(struct rt_err *e, const struct arena *a, const struct scene *s, enum accel_quality q,
-		     size_t mark)
-{
-	struct scene_counts c;
-	memset(&c, 0, sizeof c);
-	c.ntris = s->ntris;
-	return rt_fail_rt(e, "BVH build: out of memory: %u triangles need up to %zu bytes "
-			  "(%zu kept, %zu scratch) but the arena has %zu of %zu bytes free",
-			  s->ntris, accel_bytes(&c, q) + accel_scratch_bytes(&c, q), accel_bytes(&c, q),
-			  accel_scratch_bytes(&c, q), a->size - mark, a->size);
-}
-
-/* The final arrays are built as the last scratch blocks, then moved down to
- * the mark in the same order: each destination lies at or below its source
- * and below the next source, so memmove in ascending order is safe. */
-struct moved { void **p; size_t size; };
-
-static int move_down(struct arena *a, size_t mark, struct moved *m, int n)
-{
-	arena_reset(a, mark);
-	for (int i = 0; i < n; i++) {
-		if (!*m[i].p)
-			continue;
-		/* it fitted higher up, so this cannot fail in a plain arena; a test
-		 * build that injects allocation faults (tests/test_fault.c) fails it */
-		void *d = arena_alloc(a, up64(m[i].size), ALIGN);
-		if (!d)
-			return -1;
-		memmove(d, *m[i].p, m[i].size);
-		*m[i].p = d;
+	if (!acc->qnodes) {
+		STAT(rays, 1);
+		return accel_ref_intersect(acc, r, h);
 	}
-	return 0;
+	return accel_single_intersect(acc, r, h);
 }
 
-/* The fast layout's decoded top (accel.h): a quarter of the nodes, 96 B
- * each, so 24 B per node of the tree (about 2 B per triangle). It is laid
- * in the room accel_bytes plans for the BVH, whose node bound (2n/3 nodes
- * for n references) is far above what builds make (about n/13), so the plan
- * does not grow; where that room is short (never seen) fewer nodes are kept
- * decoded. Measured with occluded8's loop (accel_any.c), before its
- * hand-overs were put back, on sponza-interior shadow rays, one thread, old
- * and new build at once on the two cores, medians of 6 runs: without a
- * decoded top 0.92x of the loop before it, with the top 1440-1536 of its
- * 5760 nodes 1.15-1.25x, with all of them 1.04x more than with a quarter.
- * The decode lies on the chain from one node to the next, which the top
- * levels share with every ray. */
-#define DECODED_SHARE 4   /* one node in DECODED_SHARE */
-static void decode_top(struct accel *acc, struct arena *a, size_t mark, enum accel_quality q)
+int accel_occluded(const struct accel *acc, const struct ray *r)
 {
-	struct scene_counts c;
-	memset(&c, 0, sizeof c);
-	c.ntris = acc->scene->ntris;
-	size_t used = arena_mark(a) - mark, plan = accel_bytes(&c, q);
-	size_t room = plan > used + 2 * ALIGN ? plan - used - 2 * ALIGN : 0;
-	uint32_t n = acc->nqnodes / DECODED_SHARE;
-	if ((size_t)n * 24 * sizeof(float) > room)
-		n = (uint32_t)(room / (24 * sizeof(float)));
-	float *pl = n ? arena_alloc(a, up64((size_t)n * 24 * sizeof(float)), ALIGN) : NULL;
-	if (!pl)
+	if (!acc->qnodes) {
+		STAT(rays, 1);
+		return accel_ref_occluded(acc, r);
+	}
+	return accel_single_occluded(acc, r);
+}
+
+void accel_intersect_packet(const struct accel *acc, struct accel_ws *ws, const struct ray *r, int n, struct hit *h)
+{
+	(void)ws;   /* closest-hit packets keep no state */
+	if (!acc->qnodes) {
+		for (int i = 0; i < n; i++)
+			accel_intersect(acc, &r[i], &h[i]);
 		return;
-	accel_planes_decode(acc, pl, n);
-	acc->qplanes = pl;
-	acc->nqplanes = n;
-	acc->bytes += (size_t)n * 24 * sizeof(float);
+	}
+	accel_packet_intersect(acc, r, n, h);
 }
 
-int accel_build_layout(struct accel *acc, const struct scene *s, enum accel_layout layout,
-		       enum accel_quality quality, struct arena *a, struct rt_err *e)
+void accel_occluded_packet(const struct accel *acc, struct accel_ws *ws, const struct ray *r, int n, uint8_t *occ)
 {
-	memset(acc, 0, sizeof *acc);
-	acc->scene = s;
-	acc->layout = layout;
-	acc->quality = layout == ACCEL_REF ? ACCEL_QUALITY_MEDIUM : quality;
-	size_t mark = arena_mark(a);
-	struct bvh2 b;
-	/* the reference tree keeps each triangle in one leaf: an independent check */
-	enum accel_quality qual = (enum accel_quality)acc->quality;
-	int rc = bvh_build2(&b, s, layout == ACCEL_FAST ? BVH_LEAF_MAX : BVH_LEAF_MAX4, max_refs(s->ntris, qual), a, e);
-	if (rc) {
-		arena_reset(a, mark);
-		return rc == -1 ? too_small(e, a, s, qual, mark) : -1;
+	if (!acc->qnodes) {
+		for (int i = 0; i < n; i++)
+			occ[i] = (uint8_t)accel_occluded(acc, &r[i]);
+		return;
 	}
-	acc->nleaves = b.nleaves;
-	acc->nrefs = b.nrefs;
-	acc->depth = b.depth;
-	acc->bounds = b.nnodes ? b.nodes[0].box : box3_empty();
-	uint32_t n = s->ntris;
-	if (n == 0) {
-		arena_reset(a, mark);
-		return 0;
-	}
-	if (layout == ACCEL_REF) {
-		struct bvh_node2 *nodes = arena_alloc(a, up64(b.nnodes * sizeof *nodes), ALIGN);
-		uint32_t *pi = arena_alloc(a, up64(n * sizeof *pi), ALIGN);
-		if (!nodes || !pi) {
-			arena_reset(a, mark);
-			return too_small(e, a, s, qual, mark);
-		}
-		memcpy(nodes, b.nodes, b.nnodes * sizeof *nodes);
-		memcpy(pi, b.prim_index, n * sizeof *pi);
-		acc->nodes = nodes;
-		acc->nnodes = b.nnodes;
-		acc->prim_index = pi;
-		struct moved m[2] = { { (void **)&acc->nodes, b.nnodes * sizeof *nodes },
-				      { (void **)&acc->prim_index, n * sizeof *pi } };
-		if (move_down(a, mark, m, 2)) {
-			arena_reset(a, mark);
-			return too_small(e, a, s, qual, mark);
-		}
-		acc->bytes = m[0].size + m[1].size;
-		return 0;
-	}
-	uint32_t nq = bvh_collapse_count(&b);
-	size_t qbytes = nq * sizeof(struct bvh_qnode);
-	size_t lmax = layout == ACCEL_FAST ? bvh_fleaf_words_max(b.nrefs) * sizeof(uint32_t) : 0;
-	size_t pbytes = b.nrefs * sizeof(uint32_t);
-	struct bvh_qnode *q = arena_alloc(a, up64(qbytes), ALIGN);
-	uint32_t *leaf = lmax ? arena_alloc(a, up64(lmax), ALIGN) : NULL;
-	uint32_t *pi = arena_alloc(a, up64(pbytes), ALIGN);
-	if (!q || !pi || (lmax && !leaf)) {
-		arena_reset(a, mark);
-		return too_small(e, a, s, qual, mark);
-	}
-	memcpy(pi, b.prim_index, pbytes);
-	size_t words;
-	if (bvh_collapse(&b, s, q, leaf, &words, a, e)) {
-		arena_reset(a, mark);
-		return too_small(e, a, s, qual, mark);
-	}
-	/* 3 words of slack: a 16-byte load at the last record's zero word
-	 * stays inside the array */
-	size_t tbytes = leaf ? (words + 3) * sizeof(uint32_t) : 0;
-	if (leaf)
-		memset(leaf + words, 0, 3 * sizeof(uint32_t));
-	acc->qnodes = q;
-	acc->nqnodes = nq;
-	acc->leaf = leaf;
-	acc->prim_index = pi;
-	struct moved m[3] = { { (void **)&acc->qnodes, qbytes },
-			      { (void **)&acc->leaf, tbytes },
-			      { (void **)&acc->prim_index, pbytes } };
-	if (move_down(a, mark, m, 3)) {
-		arena_reset(a, mark);
-		return too_small(e, a, s, qual, mark);
-	}
-	acc->bytes = qbytes + tbytes + pbytes;
-	if (layout == ACCEL_FAST)
-		decode_top(acc, a, mark, qual);
-	return 0;
+	accel_anyhit_occluded(acc, ws, r, n, occ);
 }
 
-int accel_build(struct accel *acc, const struct scene *s, struct arena *a, struct rt_err *e)
+void accel_intersect_stream_mode(const struct accel *acc, struct accel_ws *ws, const struct ray *rays,
+				 struct hit *hits, int n, enum accel_mode mode)
 {
-	return accel_build_layout(acc, s, ACCEL_FAST, ACCEL_QUALITY_HIGH, a, e);
+	if (mode == ACCEL_MODE_SINGLE || !acc->qnodes) {
+		for (int i = 0; i < n; i++)
+			accel_intersect(acc, &rays[i], &hits[i]);
+		return;
+	}
+	accel_stream_trace(acc, ws, rays, hits, NULL, n, mode);
 }
 
-int accel_build_ref(struct accel *acc, const struct scene *s, struct arena *a, struct rt_err *e)
+void accel_occluded_stream_mode(const struct accel *acc, struct accel_ws *ws, const struct ray *rays,
+				uint8_t *occ, int n, enum accel_mode mode)
 {
-	return accel_build_layout(acc, s, ACCEL_REF, ACCEL_QUALITY_MEDIUM, a, e);
+	if (mode == ACCEL_MODE_SINGLE || !acc->qnodes) {
+		for (int i = 0; i < n; i++)
+			occ[i] = (uint8_t)accel_occluded(acc, &rays[i]);
+		return;
+	}
+	accel_stream_trace(acc, ws, rays, NULL, occ, n, mode);
 }
 
-/* ---- queries ---------------------------------------------------------- */
-
-void accel_intersect_stream(const struct accel *acc, const struct ray *rays, struct hit *hits, int n)
+void accel_intersect_stream(const struct accel *acc, struct accel_ws *ws, const struct ray *rays, struct hit *hits,
+			    int n)
 {
-	accel_intersect_stream_mode(acc, rays, hits, n, ACCEL_MODE_AUTO);
+	accel_intersect_stream_mode(acc, ws, rays, hits, n, ACCEL_MODE_AUTO);
 }
 
-void accel_occluded_stream(const struct accel *acc, const struct ray *rays, uint8_t *occ, int n)
+void accel_occluded_stream(const struct accel *acc, struct accel_ws *ws, const struct ray *rays, uint8_t *occ, int n)
 {
-	accel_occluded_stream_mode(acc, rays, occ, n, ACCEL_MODE_AUTO);
+	accel_occluded_stream_mode(acc, ws, rays, occ, n, ACCEL_MODE_AUTO);
 }
 
-/* Woop, Benthin, Wald 2013: shear and scale space so that the ray is the +z
- * axis, then the 2D edge functions U, V, W of the sheared vertices decide
- * inside / outside with a consistent sign on shared edges, so no ray passes
- * between two triangles that share an edge. Edge functions that come out
- * exactly 0 are recomputed in double (the paper's fallback), so that a hit
- * exactly on an edge is decided the same way from both sides. */
+/* ---- the workspace (accel_kern.h has its layout) ---- */
+
+static size_t up64(size_t n) { return (n + 63) & ~(size_t)63; }
+
+size_t accel_ws_bytes(void)
+{
+	return up64(sizeof(struct accel_ws)) + up64(accel_sort_bytes()) + up64(accel_block_bytes());
+}
+
+struct accel_ws *accel_ws_init(void *mem)
+{
+	uint8_t *p = mem;
+	memset(p, 0, accel_ws_bytes());   /* as the thread-local state it replaces started */
+	struct accel_ws *ws = mem;
+	ws->last_occluder = 0;
+	ws->sort = (struct accel_sort *)(void *)(p + up64(sizeof *ws));
+	ws->block = (struct accel_block *)(void *)(p + up64(sizeof *ws) + up64(accel_sort_bytes()));
+	return ws;
+}
+
 int accel_tri_watertight(const struct ray *r, v3 p0, v3 p1, v3 p2, float *t, float *u, float *v)
 {
-	v3 ad = v3_make(fabsf(r->d.x), fabsf(r->d.y), fabsf(r->d.z));
-	int kz = ad.x > ad.y ? (ad.x > ad.z ? 0 : 2) : (ad.y > ad.z ? 1 : 2);
-	int kx = kz == 2 ? 0 : kz + 1, ky = kx == 2 ? 0 : kx + 1;
-	float dz = v3_get(r->d, kz);
-	if (dz < 0.0f) { int tmp = kx; kx = ky; ky = tmp; }
-	float sx = v3_get(r->d, kx) / dz, sy = v3_get(r->d, ky) / dz, sz = 1.0f / dz;
-	v3 a = v3_sub(p0, r->o), b = v3_sub(p1, r->o), c = v3_sub(p2, r->o);
-	float az = v3_get(a, kz), bz = v3_get(b, kz), cz = v3_get(c, kz);
-	float ax = v3_get(a, kx) - sx * az, ay = v3_get(a, ky) - sy * az;
-	float bx = v3_get(b, kx) - sx * bz, by = v3_get(b, ky) - sy * bz;
-	float cx = v3_get(c, kx) - sx * cz, cy = v3_get(c, ky) - sy * cz;
-	float U = cx * by - cy * bx, V = ax * cy - ay * cx, W = bx * ay - by * ax;
-	if (U == 0.0f || V == 0.0f || W == 0.0f) {
-		U = (float)((double)cx * (double)by - (double)cy * (double)bx);
-		V = (float)((double)ax * (double)cy - (double)ay * (double)cx);
-		W = (float)((double)bx * (double)ay - (double)by * (double)ax);
-	}
-	if ((U < 0.0f || V < 0.0f || W < 0.0f) && (U > 0.0f || V > 0.0f || W > 0.0f))
-		return 0;
-	float det = U + V + W;
-	if (det == 0.0f)
-		return 0;
-	float tt = (U * (sz * az) + V * (sz * bz) + W * (sz * cz)) / det;
-	if (!(tt >= r->tmin && tt <= r->tmax))
-		return 0;
-	*t = tt;
-	*u = V / det;
-	*v = W / det;
+	return tri_wt_1(r, p0, p1, p2, t, u, v);
+}
+
+/* The calling thread's counters (the debug build's, accel_single.c). */
+int accel_stats_take(struct accel_stats *out)
+{
+#if GLINT_TRAV_STATS
+	*out = accel_tstats;
+	memset(&accel_tstats, 0, sizeof accel_tstats);
 	return 1;
+#else
+	memset(out, 0, sizeof *out);
+	return 0;
+#endif
 }

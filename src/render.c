@@ -97,7 +97,7 @@ static void dims_max(struct job *j, uint32_t d)
 static void shade_batch(struct job *j, struct tile_batch *tb, int k, uint64_t *rays, uint64_t *dropped)
 {
 	uint32_t dims = 0;
-	accel_intersect_stream(j->ctx->accel, tb->ray, tb->hit, k);
+	accel_intersect_stream(j->ctx->accel, tb->ctx[0].aws, tb->ray, tb->hit, k);
 	j->li(tb->ctx, tb->ray, tb->hit, k, tb->L);
 	for (int b = 0; b < k; b++) {
 		v3 L = tb->L[b];
@@ -116,13 +116,10 @@ static void shade_batch(struct job *j, struct tile_batch *tb, int k, uint64_t *r
 #define WS_ALIGN 64
 static size_t ws_round(size_t n) { return (n + WS_ALIGN - 1) & ~(size_t)(WS_ALIGN - 1); }
 
-/* The accelerator's part, sized as its thread-local state is today. */
-static size_t ws_accel_bytes(void) { return accel_thread_bytes(); }
-
 size_t render_ws_bytes(int method)
 {
 	return ws_round(sizeof(struct render_ws)) + ws_round(sizeof(struct tile_batch)) +
-	       ws_round(itg_ws_bytes(method)) + ws_round(ws_accel_bytes());
+	       ws_round(itg_ws_bytes(method)) + ws_round(accel_ws_bytes());
 }
 
 struct render_ws *render_ws_init(void *mem, int method)
@@ -134,7 +131,7 @@ struct render_ws *render_ws_init(void *mem, int method)
 	p += ws_round(sizeof(struct tile_batch));
 	ws->iws = itg_ws_bytes(method) ? p : NULL;
 	p += ws_round(itg_ws_bytes(method));
-	ws->aws = p;   /* accel_ws: A's interface lands here */
+	ws->aws = accel_ws_init(p);
 	return ws;
 }
 
@@ -151,6 +148,7 @@ static uint64_t render_tile(struct job *j, struct render_ws *ws, int x0, int y0,
 	struct tile_batch *tb = ws->tb;
 	struct film *f = j->f;
 	t.iws = ws->iws;
+	t.aws = ws->aws;
 	int lens = tc->scene->cam.aperture > 0.0f, motion = tc->scene->cam.shutter > 0.0f;
 	uint32_t cam_dims = render_camera_dims(tc->scene);
 	uint64_t n = 0;
@@ -210,6 +208,7 @@ static uint64_t light_tile(struct job *j, struct render_ws *ws, int x0, int y0, 
 				struct itg_ctx *c = &tb->ctx[k];
 				*c = *j->ctx;
 				c->iws = ws->iws;
+				c->aws = ws->aws;
 				c->rays = c->dropped = 0;
 				c->pixel = pixel;
 				c->index = (uint32_t)s;

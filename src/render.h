@@ -82,7 +82,7 @@ struct tile_batch;
 struct render_ws {
 	struct tile_batch *tb;     /* the batch of samples (render.c) */
 	void *iws;                 /* itg_ws_bytes(method) bytes, or NULL when 0 */
-	void *aws;                 /* accel_ws: A's interface lands here */
+	struct accel_ws *aws;      /* the accelerator's batch-query scratch (accel_ws_init) */
 };
 /* One thread's bytes: the sum of the parts' declared sizes (each rounded up
  * to 64): header + tile batch + itg_ws_bytes(method) + the accelerator's
