@@ -5,7 +5,10 @@
  * Oosterom & Strackee 1983); light_pdf must return the pdf light_sample
  * reports; E[Le cos / (pdf_pos pdf_dir)] of light_emit is the emitted power;
  * the alias table must reproduce the power pmf (chi-square); uniform picks
- * are uniform; emitter lookup finds every light's primitive. */
+ * are uniform; emitter lookup finds every light's primitive. Triangles
+ * sampled in solid angle (Arvo 1995): the pdf integrates to 1 over the
+ * sphere of directions and the points are uniform in solid angle
+ * (chi-square over sub-triangles), close, slanted and far (area fallback). */
 #include "tscene.h"
 
 static struct smp rng;
@@ -95,17 +98,20 @@ static void sampling(void)
 	T_CHECK(bad == 0, "disk: %d bad samples", bad);
 	T_CHECK(!light_sample(&tsc.s, &tsc.lights[1], V(0, 0, -3), 0.0f, 0.3f, 0.3f, &ls), "behind a one-sided disk: no light");
 
-	/* triangle: Van Oosterom & Strackee; area sampling, 4 sigma. The first
-	 * triangle faces away from x (one-sided: nothing), the two-sided one not */
+	/* triangle: Van Oosterom & Strackee. These subtend more than
+	 * TRI_SPH_MIN_SR, so they are sampled in solid angle and 1/pdf is the
+	 * solid angle itself (se 0: float rounding of it is the tolerance); by
+	 * area it would be 4 sigma. The first triangle faces away from x
+	 * (one-sided: nothing), the two-sided one not */
 	want = tri_solid_angle(x, V(-1, -1, -1), V(-2, -1, -1.5f), V(-1.2f, -2, -1.2f));
 	solid_angle(&tsc.lights[4], x, n, &mean, &se, &bad);
-	T_NEAR(mean, want, 4.0 * se, "two-sided triangle light solid angle");
+	T_NEAR(mean, want, fmax(4.0 * se, 1e-5 * want), "two-sided triangle light solid angle");
 	T_CHECK(bad == 0, "triangle: %d bad samples", bad);
 	v3 n2 = v3_cross(v3_sub(V(2, 1, 1.5f), V(1, 1, 1)), v3_sub(V(1.2f, 2, 1.2f), V(1, 1, 1)));
 	v3 front = v3_add(V(1.4f, 1.3f, 1.2f), v3_scale(v3_norm(n2), 2.0f));
 	want = tri_solid_angle(front, V(1, 1, 1), V(2, 1, 1.5f), V(1.2f, 2, 1.2f));
 	solid_angle(&tsc.lights[2], front, n, &mean, &se, &bad);
-	T_NEAR(mean, want, 4.0 * se, "triangle light solid angle from its front");
+	T_NEAR(mean, want, fmax(4.0 * se, 1e-5 * want), "triangle light solid angle from its front");
 	T_CHECK(!light_sample(&tsc.s, &tsc.lights[2], v3_sub(V(1.4f, 1.3f, 1.2f), v3_norm(n2)), 0.0f, 0.3f, 0.3f, &ls),
 		"behind a one-sided triangle: no light");
 
@@ -259,10 +265,117 @@ static void select_names(void)
 		"light_select names: unknown names and strategies refused");
 }
 
+/* Solid angle of the triangle with barycentric vertices (b1, b2) = q[k] of
+ * triangle p0 p1 p2, seen from x (double). */
+static double sub_solid_angle(v3 x, v3 p0, v3 p1, v3 p2, double q[3][2])
+{
+	v3 v[3];
+	for (int k = 0; k < 3; k++) {
+		double b1 = q[k][0], b2 = q[k][1];
+		v[k] = v3_make((float)(p0.x + b1 * (p1.x - p0.x) + b2 * (p2.x - p0.x)),
+			       (float)(p0.y + b1 * (p1.y - p0.y) + b2 * (p2.y - p0.y)),
+			       (float)(p0.z + b1 * (p1.z - p0.z) + b2 * (p2.z - p0.z)));
+	}
+	return tri_solid_angle(x, v[0], v[1], v[2]);
+}
+
+/* Triangle light l seen from x: (1) its pdf integrates to 1 over the sphere
+ * of directions: 4 pi E[light_pdf] over uniform directions, counting those
+ * that meet the triangle, within 4 standard errors; (2) light_sample's
+ * points are uniform in solid angle: the triangle cut into S*S
+ * sub-triangles (barycentric grid), each holding its share of the solid
+ * angle (double), chi-square at p = 1e-3 (37.7 for 15 degrees of freedom). */
+static void tri_uniform(const struct light *l, v3 x, int n, const char *what)
+{
+	const uint32_t *t = tsc.s.tri + 3 * l->index;
+	v3 p0 = tsc.s.pos[t[0]], p1 = tsc.s.pos[t[1]], p2 = tsc.s.pos[t[2]];
+	v3 ng = v3_norm(v3_cross(v3_sub(p1, p0), v3_sub(p2, p0)));
+	double s = 0.0, s2 = 0.0;
+	for (int i = 0; i < n; i++) {
+		float z = 1.0f - 2.0f * rnd(), r = sqrtf(fmaxf(0.0f, 1.0f - z * z)), phi = 2.0f * GL_PI * rnd();
+		struct ray ry = { .o = x, .d = v3_make(r * cosf(phi), r * sinf(phi), z), .tmin = 0.0f, .tmax = GL_INF };
+		float th, bu, bv;
+		double f = 0.0;
+		if (geom_tri(&ry, p0, p1, p2, &th, &bu, &bv) && v3_dot(ng, ry.d) < 0.0f)
+			f = 4.0 * GL_PI * light_pdf(&tsc.s, l, x, v3_madd(x, ry.d, th), ng, 0.0f);
+		s += f;
+		s2 += f * f;
+	}
+	double mean = s / n, se = sqrt(fmax(0.0, s2 / n - mean * mean) / n);
+	T_NEAR(mean, 1.0, 4.0 * se + 1e-6, "%s: the pdf integrates to 1 over the sphere of directions", what);
+
+	enum { S = 4 };
+	double cnt[S * S] = { 0 }, want[S * S];
+	int k = 0, m = n / 4, miss = 0;
+	double om = tri_solid_angle(x, p0, p1, p2);
+	for (int i = 0; i < S; i++)
+		for (int j = 0; i + j < S; j++) {
+			double lo[3][2] = { { (double)i / S, (double)j / S }, { (double)(i + 1) / S, (double)j / S },
+					    { (double)i / S, (double)(j + 1) / S } };
+			want[k++] = sub_solid_angle(x, p0, p1, p2, lo) / om;
+			if (i + j < S - 1) {
+				double up[3][2] = { { (double)(i + 1) / S, (double)j / S },
+						    { (double)(i + 1) / S, (double)(j + 1) / S },
+						    { (double)i / S, (double)(j + 1) / S } };
+				want[k++] = sub_solid_angle(x, p0, p1, p2, up) / om;
+			}
+		}
+	for (int q = 0; q < m; q++) {
+		struct light_sample ls;
+		if (!light_sample(&tsc.s, l, x, 0.0f, rnd(), rnd(), &ls)) {
+			miss++;
+			continue;
+		}
+		/* barycentrics of the point (least squares in double) */
+		double e1[3] = { p1.x - p0.x, p1.y - p0.y, p1.z - p0.z }, e2[3] = { p2.x - p0.x, p2.y - p0.y, p2.z - p0.z };
+		double d[3] = { ls.p.x - p0.x, ls.p.y - p0.y, ls.p.z - p0.z };
+		double a11 = 0, a12 = 0, a22 = 0, r1 = 0, r2 = 0;
+		for (int c = 0; c < 3; c++) {
+			a11 += e1[c] * e1[c], a12 += e1[c] * e2[c], a22 += e2[c] * e2[c];
+			r1 += e1[c] * d[c], r2 += e2[c] * d[c];
+		}
+		double det = a11 * a22 - a12 * a12, b1 = (r1 * a22 - r2 * a12) / det, b2 = (r2 * a11 - r1 * a12) / det;
+		int i = (int)(b1 * S), j = (int)(b2 * S);
+		i = i < 0 ? 0 : i > S - 1 ? S - 1 : i;
+		j = j < 0 ? 0 : j > S - 1 - i ? S - 1 - i : j;
+		int upper = (b1 * S - i) + (b2 * S - j) > 1.0 && i + j < S - 1;
+		/* the cell's index in the order want[] was filled */
+		int idx = 0;
+		for (int ii = 0; ii < i; ii++)
+			idx += 2 * (S - ii) - 1;
+		idx += 2 * j + upper;
+		cnt[idx] += 1.0;
+	}
+	double chi = 0.0;
+	for (int c = 0; c < S * S; c++) {
+		double e = want[c] * (m - miss);
+		chi += (cnt[c] - e) * (cnt[c] - e) / e;
+	}
+	T_CHECK(miss == 0 && chi < 37.7, "%s: uniform in solid angle (chi-square %.1f over 15 dof, %d misses)", what, chi,
+		miss);
+}
+
+static void tri_solid(void)
+{
+	struct itg_ctx c;
+	tsc_begin();
+	int e = tsc_mat(MAT_DIFFUSE, Z, Z, V(1, 1, 1));
+	/* one-sided, facing -z, at z = 1 */
+	tsc_tri(V(-1, -1, 1), V(-1, 1.5f, 1), V(2, -1, 1), e);
+	tsc_end(&c, SMP_RANDOM, 3);
+	int n = t_emulated() ? 40000 : 400000;
+	/* close (about 1.7 sr: d^2/cos varies most), at a slant, and far enough
+	 * that area sampling takes over (under TRI_SPH_MIN_SR = 4e-3 sr) */
+	tri_uniform(&tsc.lights[0], V(0.1f, 0.2f, 0.6f), n, "close triangle");
+	tri_uniform(&tsc.lights[0], V(3.0f, 2.5f, 0.2f), n, "slanted triangle");
+	tri_uniform(&tsc.lights[0], V(0.2f, 0.1f, -40.0f), n, "far triangle (area sampling)");
+}
+
 int main(void)
 {
 	smp_init(&rng, SMP_RANDOM, 99, 1);
 	sampling();
+	tri_solid();
 	selection();
 	select_names();
 	return t_done();
