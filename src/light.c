@@ -149,20 +149,35 @@ static void area_point(const struct scene *s, const struct light *l, float time,
  * form, and picking one half of a quad by area costs little where the
  * halves subtend similar solid angles.
  *
- * Float loses the map for small solid angles (the sub-triangle angles
- * cancel): mapping a 16x16 grid of (u1, u2) cells and measuring each cell's
- * solid angle in double, the cells' density is off by at most 0.03 % at
- * 0.28 sr, 0.5 % (0.2 % rms) at 4e-3 sr, 16 % at 4e-4 sr. Below
- * TRI_SPH_MIN_SR the triangle is sampled by area as before, where d^2/cos
- * is nearly constant anyway so the solid angle form would gain little. light_pdf takes the same decision
+ * Below TRI_SPH_MIN_SR steradians the triangle is sampled by area as
+ * before, for two reasons. Precision: float loses the map for small solid
+ * angles (the sub-triangle angles cancel): mapping a 16x16 grid of (u1, u2)
+ * cells and measuring each cell's solid angle in double, the cells' density
+ * is off by at most 0.03 % at 0.28 sr, 0.5 % (0.2 % rms) at 4e-3 sr, 16 %
+ * at 4e-4 sr. Cost: where the triangle subtends little, d^2/cos hardly
+ * varies over it and the map costs more than the noise it saves. On
+ * cornell.scn (path, 256x256, 256 spp; instructions by callgrind at 64x64)
+ * efficiency 1/(relMSE x instructions) was, relative to area sampling
+ * alone, -6.5 % with the floor at 4e-3 sr, -3.1 % at 0.05 sr and 0 at 0.2 sr
+ * (no vertex of that box sees half its light over 0.2 sr): its light is
+ * small and far from most of what it lights. The gain is for lights close
+ * to what they light (test_light's close triangle). A cheap bound, Omega <=
+ * A / h^2 (h: x's distance to the plane), skips Omega's computation for the
+ * triangles clearly under the floor. light_pdf takes the same decision
  * from the same x, so MIS weights stay consistent. */
-#define TRI_SPH_MIN_SR 4e-3f
+#define TRI_SPH_MIN_SR 0.05f
 
 /* The unit directions from x to the triangle's vertices and its solid angle
  * (Van Oosterom & Strackee 1983: accurate for small triangles, unlike the
  * angle excess); 1 when the solid angle form applies. */
 static int tri_spherical(v3 x, v3 p0, v3 p1, v3 p2, v3 *a, v3 *b, v3 *c, float *omega)
 {
+	/* Omega <= A / h^2 (h: x's distance to the plane), with A = |nf| / 2
+	 * and h = nf.(x - p0) / |nf|: no need for Omega when that is small */
+	v3 nf = v3_cross(v3_sub(p1, p0), v3_sub(p2, p0));
+	float hn = v3_dot(nf, v3_sub(x, p0)), nn = v3_dot(nf, nf);
+	if (nn * sqrtf(nn) < 2.0f * TRI_SPH_MIN_SR * hn * hn)
+		return 0;
 	*a = v3_sub(p0, x);
 	*b = v3_sub(p1, x);
 	*c = v3_sub(p2, x);

@@ -99,7 +99,7 @@ static void sampling(void)
 	T_CHECK(!light_sample(&tsc.s, &tsc.lights[1], V(0, 0, -3), 0.0f, 0.3f, 0.3f, &ls), "behind a one-sided disk: no light");
 
 	/* triangle: Van Oosterom & Strackee. These subtend more than
-	 * TRI_SPH_MIN_SR, so they are sampled in solid angle and 1/pdf is the
+	 * TRI_SPH_MIN_SR (0.05 sr), so they are sampled in solid angle and 1/pdf is the
 	 * solid angle itself (se 0: float rounding of it is the tolerance); by
 	 * area it would be 4 sigma. The first triangle faces away from x
 	 * (one-sided: nothing), the two-sided one not */
@@ -365,10 +365,14 @@ static void tri_solid(void)
 	tsc_end(&c, SMP_RANDOM, 3);
 	int n = t_emulated() ? 40000 : 400000;
 	/* close (about 1.7 sr: d^2/cos varies most), at a slant, and far enough
-	 * that area sampling takes over (under TRI_SPH_MIN_SR = 4e-3 sr) */
+	 * that area sampling takes over (under TRI_SPH_MIN_SR = 0.05 sr) */
 	tri_uniform(&tsc.lights[0], V(0.1f, 0.2f, 0.6f), n, "close triangle");
-	tri_uniform(&tsc.lights[0], V(3.0f, 2.5f, 0.2f), n, "slanted triangle");
+	tri_uniform(&tsc.lights[0], V(1.5f, 1.2f, 0.6f), n, "slanted triangle");
 	tri_uniform(&tsc.lights[0], V(0.2f, 0.1f, -40.0f), n, "far triangle (area sampling)");
+	/* the first two are above the solid angle form's floor, the last under it */
+	T_CHECK(tri_solid_angle(V(1.5f, 1.2f, 0.6f), V(-1, -1, 1), V(-1, 1.5f, 1), V(2, -1, 1)) > 0.1 &&
+			tri_solid_angle(V(0.2f, 0.1f, -40.0f), V(-1, -1, 1), V(-1, 1.5f, 1), V(2, -1, 1)) < 0.05,
+		"the triangle cases sit on either side of TRI_SPH_MIN_SR = 0.05 sr");
 }
 
 int main(void)
