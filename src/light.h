@@ -21,7 +21,9 @@
  * built by Vose's 1991 method: O(n), one uniform number per pick).
  *
  * light_sample picks a point on the light as seen from x with a pdf in solid
- * angle at x: triangles and disks uniformly by area (pdf = d^2 / (A cos)),
+ * angle at x: a triangle that subtends at least 0.05 sr uniformly in solid
+ * angle (Arvo 1995 spherical triangles: pdf = 1 / Omega), smaller ones and
+ * disks uniformly by area (pdf = d^2 / (A cos)),
  * spheres seen from outside uniformly in the cone they subtend (Shirley &
  * Wang 1996: pdf = 1 / (2 pi (1 - cos theta_max))), from inside by area.
  * Point lights are delta (pdf 1, L = I/d^2). light_pdf gives the same pdf for
