@@ -47,6 +47,7 @@ struct itg_ctx {
 	uint32_t pixel, index;     /* this sample's coordinates */
 	uint32_t dim;              /* next free sample dimension */
 	uint64_t rays;             /* rays traced so far (itg_intersect/itg_occluded count them) */
+	uint64_t shadow, occluded; /* the path tracers' NEE shadow rays, and how many were blocked */
 	uint64_t dropped;          /* light tracing: splats dropped as NaN, infinite or too large */
 	void *iws;                 /* the thread's integrator workspace: the method's explicit stack
 				    * or wavefront, itg_ws_bytes(method) bytes, 64-byte aligned (the

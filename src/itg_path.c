@@ -64,6 +64,8 @@ static void shadow_flush(struct itg_ctx *c, struct path *p, struct shadow_queue 
 	accel_occluded_stream(c[0].accel, q->r, q->occ, q->n);
 	for (int i = 0; i < q->n; i++) {
 		c[q->path[i]].rays++;
+		c[q->path[i]].shadow++;
+		c[q->path[i]].occluded += q->occ[i] != 0;
 		if (!q->occ[i])
 			p[q->path[i]].nee = v3_add(p[q->path[i]].nee, q->term[i]);
 	}

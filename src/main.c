@@ -702,6 +702,8 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 			     "%.2f Mrays/s, %d threads\n",
 			     itg_method_name(o.method), sp->width, sp->height, st.spp_done, st.passes, st.seconds,
 			     su.t_build, st.seconds > 0 ? (double)st.rays / st.seconds * 1e-6 : 0.0, o.sh.threads);
+		plat_eprintf("shadow rays: %llu, occluded: %llu (%.1f %%)\n", (unsigned long long)st.shadow,
+			     (unsigned long long)st.occluded, st.shadow ? 100.0 * (double)st.occluded / (double)st.shadow : 0.0);
 		plat_eprintf("dropped: %llu samples counted as black: NaN or infinite radiance, or (light "
 			     "tracing) beyond the fixed-point film\n", (unsigned long long)st.dropped);
 	}

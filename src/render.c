@@ -42,6 +42,7 @@ struct job {
 	atomic_flag cb_lock;
 	atomic_ullong samples;
 	atomic_ullong rays;
+	atomic_ullong shadow, occluded;   /* the path tracers' NEE shadow rays, and those blocked */
 	atomic_ullong dropped;   /* samples (splats) that were NaN or infinite */
 	double start, budget;    /* plat_now() at the start; the time budget (0: none) */
 };
@@ -84,7 +85,8 @@ struct tile_batch {
 	int x[ITG_BATCH], y[ITG_BATCH];
 };
 
-static void shade_batch(struct job *j, struct tile_batch *tb, int k, uint64_t *rays, uint64_t *dropped)
+static void shade_batch(struct job *j, struct tile_batch *tb, int k, uint64_t *rays, uint64_t *dropped,
+			uint64_t shadow[2])
 {
 	accel_intersect_stream(j->ctx->accel, tb->ray, tb->hit, k);
 	j->li(tb->ctx, tb->ray, tb->hit, k, tb->L);
@@ -97,6 +99,8 @@ static void shade_batch(struct job *j, struct tile_batch *tb, int k, uint64_t *r
 		}
 		film_add(j->f, tb->x[b], tb->y[b], L);
 		*rays += tb->ctx[b].rays;
+		shadow[0] += tb->ctx[b].shadow;
+		shadow[1] += tb->ctx[b].occluded;
 	}
 }
 
@@ -131,7 +135,7 @@ size_t render_ws_plan(int threads, int method)
 }
 
 static uint64_t render_tile(struct job *j, struct render_ws *ws, int x0, int y0, int x1, int y1, uint64_t *rays,
-			    uint64_t *dropped)
+			    uint64_t *dropped, uint64_t shadow[2])
 {
 	struct itg_ctx t = *j->ctx;   /* the template, with this thread's workspace */
 	const struct itg_ctx *tc = &t;
@@ -157,14 +161,14 @@ static uint64_t render_tile(struct job *j, struct render_ws *ws, int x0, int y0,
 				tb->x[k] = x;
 				tb->y[k] = y;
 				if (++k == ITG_BATCH) {
-					shade_batch(j, tb, k, rays, dropped);
+					shade_batch(j, tb, k, rays, dropped, shadow);
 					n += (uint64_t)k;
 					k = 0;
 				}
 			}
 		}
 	if (k) {
-		shade_batch(j, tb, k, rays, dropped);
+		shade_batch(j, tb, k, rays, dropped, shadow);
 		n += (uint64_t)k;
 	}
 	return n;
@@ -226,10 +230,12 @@ static void worker(void *p, int index)
 		int x0 = o->x0 + (t % j->tiles_x) * TILE, y0 = o->y0 + (t / j->tiles_x) * TILE;
 		int x1 = x0 + TILE < o->x1 ? x0 + TILE : o->x1;
 		int y1 = y0 + TILE < o->y1 ? y0 + TILE : o->y1;
-		uint64_t rays = 0, dropped = 0;
+		uint64_t rays = 0, dropped = 0, shadow[2] = { 0, 0 };
 		uint64_t n = o->method == ITG_LIGHT ? light_tile(j, ws, x0, y0, x1, y1, &rays, &dropped)
-						    : render_tile(j, ws, x0, y0, x1, y1, &rays, &dropped);
+						    : render_tile(j, ws, x0, y0, x1, y1, &rays, &dropped, shadow);
 		atomic_fetch_add(&j->samples, n);
+		atomic_fetch_add(&j->shadow, shadow[0]);
+		atomic_fetch_add(&j->occluded, shadow[1]);
 		atomic_fetch_add(&j->dropped, dropped);
 		uint64_t all_rays = atomic_fetch_add(&j->rays, rays) + rays;
 		int tiles = atomic_fetch_add(&j->tiles_done, 1) + 1;
@@ -285,6 +291,8 @@ int render_run(const struct itg_ctx *ctx, const struct render_opts *o, struct fi
 	atomic_init(&j.tiles_done, 0);
 	atomic_init(&j.samples, 0);
 	atomic_init(&j.rays, 0);
+	atomic_init(&j.shadow, 0);
+	atomic_init(&j.occluded, 0);
 	atomic_init(&j.dropped, 0);
 	atomic_flag_clear(&j.cb_lock);
 	int done = 0, step = 1;
@@ -334,5 +342,7 @@ int render_run(const struct itg_ctx *ctx, const struct render_opts *o, struct fi
 	st->samples = atomic_load(&j.samples);
 	st->dropped = atomic_load(&j.dropped);
 	st->rays = atomic_load(&j.rays);
+	st->shadow = atomic_load(&j.shadow);
+	st->occluded = atomic_load(&j.occluded);
 	return 0;
 }

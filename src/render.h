@@ -57,6 +57,8 @@ struct render_stats {
 	double seconds;
 	uint64_t samples;      /* camera samples (or light paths) traced in whole passes */
 	uint64_t rays;         /* rays traced, all passes */
+	uint64_t shadow;       /* of them the path tracers' NEE shadow rays (all passes) */
+	uint64_t occluded;     /* of those, the ones something blocked */
 	uint64_t dropped;      /* samples of whole passes dropped (counted as black) because their
 				* radiance was NaN or infinite; light tracing: splats that were, or
 				* that the fixed-point film cannot hold (above 2^39) */

@@ -184,6 +184,35 @@ for m in path path-bsdf path-nee; do
 		eval 'inside "$lo" 1.5 2.5 && inside "$hi" 1.5 2.5'
 done
 
+# A sphere light of radius 3 with all but a cap 0.05 high above the ceiling
+# (fail_spherecap.scn): NEE samples the sphere's whole cone, so most shadow
+# rays end on the ceiling; BSDF sampling finds the cap by its solid angle
+# alone. Measured at 16 spp, 64x48 / 32x24 (seeds 1, 2, 3): occluded 95.4 %
+# / 95.4 %; relMSE path 0.342 0.372 0.373 / 0.329 0.366 0.385, path-nee
+# 0.379 0.419 0.415 / 0.364 0.410 0.426, path-bsdf 2.59 2.75 2.63 / 2.59
+# 3.34 2.40; mean ratios within 1.5 %.
+S=$(sz 64x48 32x24)
+r scenes/fail_spherecap.scn --size $S --method path --spp "$(sz 2048 512)" --seed 7 -o "$tmp/sc-ref.pfm"
+for m in path path-nee path-bsdf; do
+	g scenes/fail_spherecap.scn --size $S --method $m --spp 16 --stats -o "$tmp/sc-$m.pfm" 2> "$tmp/sc-$m.err"
+done
+occ() { sed -n 's/^shadow rays: \([0-9]*\), occluded: \([0-9]*\) .*/\1 \2/p' "$1"; }
+read -r nsh nocc < <(occ "$tmp/sc-path-nee.err")
+check "fail_spherecap: --stats counts the shadow rays (${nsh:-none}) and the occluded ones (${nocc:-none})" \
+	eval '[ -n "$nsh" ] && [ "$nsh" -gt 0 ] && [ -n "$nocc" ] && [ "$nocc" -le "$nsh" ]'
+check "fail_spherecap: more than 80 % of NEE's shadow rays end on the ceiling ($nocc of $nsh)" lt "$nsh" "$nocc" 1.25
+check "fail_spherecap: path (MIS) and path-nee trace the same shadow rays ($(occ "$tmp/sc-path.err"))" \
+	[ "$(occ "$tmp/sc-path.err")" = "$nsh $nocc" ]
+check "fail_spherecap: path-bsdf traces no shadow rays ($(occ "$tmp/sc-path-bsdf.err"))" [ "$(occ "$tmp/sc-path-bsdf.err")" = "0 0" ]
+line=$(claims stats "$tmp/sc-ref.pfm" "$tmp/sc-path.pfm" "$tmp/sc-path-nee.pfm" "$tmp/sc-path-bsdf.pfm")
+check "fail_spherecap: MIS (relMSE $(fk "$line" 1 1)) is closer than light sampling alone ($(fk "$line" 2 1)) at 16 spp" \
+	lt "$(fk "$line" 1 1)" "$(fk "$line" 2 1)"
+check "fail_spherecap: BSDF sampling alone ($(fk "$line" 3 1)) is 3x further than MIS, wasted shadow rays and all" \
+	lt "$(fk "$line" 1 1)" "$(fk "$line" 3 1)" 0.333
+for k in 1 2 3; do
+	check "fail_spherecap: image $k's mean is the reference's (ratio $(fk "$line" $k 2))" inside "$(fk "$line" $k 2)" 0.95 1.05
+done
+
 # --- the first failure scenes: not sized for an emulator
 if [ "${GLINT_EMULATED:-0}" = 1 ]; then
 	skip "the first failure scenes' claims are about light transport, the same on every ISA; they take minutes under an emulator"
