@@ -43,7 +43,8 @@ static const char *const chart_suite[] = {
 	"scenes/motion.scn", "scenes/whitted.scn", "scenes/fail_caustic.scn",
 	"scenes/fail_manylights.scn", "scenes/fail_mirror.scn", "scenes/fail_tinylight.scn",
 	"scenes/fail_hiddenlight.scn", "scenes/fail_glossy2.scn", "scenes/fail_glasslight.scn",
-	"scenes/fail_thin.scn", "scenes/fail_spherecap.scn", CHART_GENERATED,
+	"scenes/fail_thin.scn", "scenes/fail_spherecap.scn", "scenes/fail_moire.scn",
+	CHART_GENERATED,
 };
 
 /* --- the generated scene: 10^4 small lights --- */

@@ -22,6 +22,13 @@ the pixels whose camera ray meets one of a scene's quads.
       the largest per-pixel relMSE term)
   claims.py range IMG.pfm
       the mean, least and largest channel value and the non-finite count
+  claims.py structure REF.pfm IMG.pfm [IMG.pfm ...]
+      for each image relMSE:vertical correlation of its error, the error
+      e = (x - r) of the first channel correlated with the pixel below it:
+      sum e(x,y) e(x,y+1) / sum e(x,y)^2 over the rows that have one below.
+      Near 1 when the error repeats down the columns (a sampler whose
+      pattern is the same in every pixel, against vertical geometry), near
+      0 for independent pixels, below 0 for blue noise.
 
 relMSE is glint diff's: mean of (x - r)^2 / (r^2 + 0.01) over the channels.
 The camera is glint's pinhole (src/cam.c): vertical fov, pixel centres."""
@@ -168,6 +175,16 @@ def main(argv):
             img = read_pfm(p)[2]
             flies, top = stability(img, ref, w, h)
             out.append('%s:%d:%.6g' % (stats(img, ref, range(w * h)), flies, top))
+        print(' '.join(out))
+    elif argv[1] == 'structure':
+        w, h, ref = read_pfm(argv[2])
+        out = []
+        for p in argv[3:]:
+            img = read_pfm(p)[2]
+            e = [img[3 * i] - ref[3 * i] for i in range(w * h)]
+            num = sum(e[i] * e[i + w] for i in range(w * (h - 1)))
+            den = sum(e[i] * e[i] for i in range(w * (h - 1)))
+            out.append('%.6g:%.4f' % (relmse(img, ref), num / den if den > 0 else 0.0))
         print(' '.join(out))
     elif argv[1] == 'range':
         img = read_pfm(argv[2])[2]

@@ -213,6 +213,49 @@ for k in 1 2 3; do
 	check "fail_spherecap: image $k's mean is the reference's (ratio $(fk "$line" $k 2))" inside "$(fk "$line" $k 2)" 0.95 1.05
 done
 
+# Thin bars against the sample pattern (fail_moire.scn): 71 emissive bars
+# 1/40 of a pixel wide, 0.92 pixels apart at 64x48, seen directly. Each
+# sampler at 64 and 256 spp against a 4096-spp Sobol reference (seed 7).
+# Structure: the correlation of a pixel's error with the pixel's below
+# (claims.py structure); the regular grid puts the same columns in every
+# pixel, so its error is the same down each column (a Moire of vertical
+# stripes, 12 pixels apart). Convergence: relMSE(64) / relMSE(256), 4 for
+# independent samples. Measured (seed 1; seeds 2 and 3 within 10 %): relMSE
+# at 64 / 256 spp and correlation: regular 0.222 / 0.103, 1.0000; random
+# 0.0412 / 0.00998, -0.02; jitter 0.0330 / 0.00673, 0.00; halton 0.00809
+# / 0.000529, -0.03; sobol 0.00861 / 0.000511, -0.005; blue 0.00955 /
+# 0.000590, -0.03. Jitter's strata are sqrt(spp) columns wide, so against
+# vertical bars it is hardly better than random; the (0,2)-sequences are
+# stratified in each axis alone too and converge about as spp^-2. The same
+# size under an emulator (these are camera rays only).
+S=64x48
+r scenes/fail_moire.scn --size $S --sampler sobol --spp 4096 --seed 7 -o "$tmp/mo-ref.pfm"
+for k in regular random jitter halton sobol blue; do
+	for n in 64 256; do
+		r scenes/fail_moire.scn --size $S --sampler $k --spp $n -o "$tmp/mo-$k-$n.pfm"
+	done
+	read -r a b < <(claims structure "$tmp/mo-ref.pfm" "$tmp/mo-$k-64.pfm" "$tmp/mo-$k-256.pfm")
+	eval "mo_$k=\"\$(field \$a 1) \$(field \$b 1) \$(field \$b 2)\""
+done
+set -- $mo_regular; reg64=$1 reg256=$2 regc=$3
+set -- $mo_random; rnd64=$1 rnd256=$2
+check "fail_moire: the regular grid's error repeats down the columns (correlation $regc)" inside "$regc" 0.9 1.0001
+for k in random jitter halton sobol blue; do
+	eval "set -- \$mo_$k"
+	check "fail_moire $k: its error is not structured (correlation $3)" inside "$3" -0.3 0.3
+done
+check "fail_moire: regular's relMSE falls less than 3x from 64 to 256 spp ($reg64 -> $reg256), random's more ($rnd64 -> $rnd256)" \
+	eval 'lt "$reg64" "$reg256" 3 && lt "$rnd256" "$rnd64" 0.333'
+check "fail_moire: at 256 spp regular ($reg256) is 3x further than random ($rnd256)" lt "$rnd256" "$reg256" 0.333
+set -- $mo_jitter
+check "fail_moire: jitter ($2) is closer than random ($rnd256) at 256 spp" lt "$2" "$rnd256"
+for k in halton sobol blue; do
+	eval "set -- \$mo_$k"
+	check "fail_moire $k: relMSE falls more than 8x from 64 to 256 spp ($1 -> $2; random 4x)" lt "$2" "$1" 0.125
+	check "fail_moire $k: 3x closer than jitter at 256 spp ($2 against $(echo $mo_jitter | cut -d' ' -f2))" \
+		lt "$2" "$(echo $mo_jitter | cut -d' ' -f2)" 0.333
+done
+
 # --- the first failure scenes: not sized for an emulator
 if [ "${GLINT_EMULATED:-0}" = 1 ]; then
 	skip "the first failure scenes' claims are about light transport, the same on every ISA; they take minutes under an emulator"
