@@ -640,6 +640,36 @@ static void time_to(const struct chart_scene *cs, int m, double goal, char *buf,
 	}
 }
 
+/* Whitted's and Cook's methods leave out light (indirect diffuse; glossy and
+ * area lighting beyond their sampling) and converge to something else: their
+ * mean bias, (mean - reference mean) / reference mean, at the largest
+ * equal-sample budget, where noise is least (the image is the one
+ * `glint SCENE --size WxH --method M --spp N --sampler sobol --seed 1`
+ * renders, so `glint diff IMAGE NAME-ref.pfm` gives the same means). The
+ * chart renders without --clamp, so no clamped row has a bias to state. */
+static int method_biased(int m) { return m == ITG_WHITTED || m == ITG_DISTRIB; }
+
+static void index_bias(const struct chart_scene *cs, const struct chart_cfg *cfg)
+{
+	int spp = cfg->spps[cfg->nspps - 1], n = 0;
+	for (int i = 0; i < cs->nrows; i++) {
+		const struct chart_row *r = &cs->rows[i];
+		if (!method_biased(r->method) || r->mode != MODE_SPP || r->budget != spp)
+			continue;
+		if (!n++)
+			tx_printf("Mean bias of the biased methods, (mean - reference mean) / reference mean at %d spp "
+				  "(Sobol, seed 1):", spp);
+		if (r->m.mean_ref > 0.0 && isfinite(r->m.mean))
+			tx_printf(" %s %+.6f,", itg_method_name(r->method), (r->m.mean - r->m.mean_ref) / r->m.mean_ref);
+		else
+			tx_printf(" %s -,", itg_method_name(r->method));   /* a black reference: no ratio */
+	}
+	if (n) {
+		tx.n--;   /* the last comma */
+		tx_printf(".\n\n");
+	}
+}
+
 static void index_scene(const struct chart_scene *cs, const struct chart_cfg *cfg)
 {
 	tx_printf("## %s\n\n", cs->name);
@@ -695,7 +725,9 @@ static void index_scene(const struct chart_scene *cs, const struct chart_cfg *cf
 		}
 		tx_printf("\n");
 	}
-	tx_printf("\nEqual time, %g s each: the reference, then each method in the order above; below each, its "
+	tx_printf("\n");
+	index_bias(cs, cfg);
+	tx_printf("Equal time, %g s each: the reference, then each method in the order above; below each, its "
 		  "relative squared error per pixel on a log scale from 1e-4 (dark blue) to 1 (pale yellow), "
 		  "the scale itself under the reference; green marks NaN/Inf.\n\n![%s equal-time strip](%s-strip.png)\n\n",
 		  cfg->times[cfg->strip], cs->name, cs->name);

@@ -149,4 +149,21 @@ while read -r verdict what; do
 	*) fail "checker: $verdict $what" ;;
 	esac
 done < "$tmp/py.out"
+
+# the biased methods' mean bias in the index is what glint diff measures on
+# the same image: the chart's equal-sample renders are Sobol, seed 1, at the
+# chart's size, which a render with those flags reproduces bit for bit
+for sm in "cornell distrib" "fail_mirror whitted" "fail_mirror distrib"; do
+	set -- $sm
+	sec=$(awk -v h="## $1" '$0 == h { on = 1; next } /^## / { on = 0 } on' "$out/index.md")
+	size=$(echo "$sec" | sed -n 's/.*\.scn` at \([0-9]*x[0-9]*\)\..*/\1/p' | head -n 1)
+	said=$(echo "$sec" | sed -n "s/^Mean bias of the biased methods, .* at 16 spp (Sobol, seed 1):.* $2 \([-+][0-9.]*\)[,.].*/\1/p")
+	g "scenes/$1.scn" --size "$size" --method "$2" --spp 16 --sampler sobol --seed 1 --quiet -o "$tmp/bias.pfm"
+	d=$(g diff "$tmp/bias.pfm" "$out/$1-ref.pfm")
+	meas=$($PY -c "import sys; f = dict(w.split('=') for w in sys.argv[1].split()[1:]); print((float(f['mean']) - float(f['mean_ref'])) / float(f['mean_ref']))" "$d")
+	check "$1: the index states $2's mean bias (${said:-none}) and it is glint diff's ($meas)" \
+		eval '[ -n "$said" ] && $PY -c "import sys; sys.exit(0 if abs(float(sys.argv[1]) - float(sys.argv[2])) < 2e-5 else 1)" "$said" "$meas"'
+done
+sec=$(awk '$0 == "## cornell" { on = 1; next } /^## / { on = 0 } on' "$out/index.md")
+check "cornell: no bias stated for the unbiased methods" eval '! echo "$sec" | grep "^Mean bias" | grep -Eq " (path|path-nee|path-bsdf|light) "'
 done_tests
