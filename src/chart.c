@@ -26,6 +26,7 @@
 #include "setup.h"
 #include "render.h"
 #include "metric.h"
+#include "cli.h"
 #include "../platform/plat.h"
 
 #define CHART_SCENES_MAX 64
@@ -505,7 +506,7 @@ static void add_row(struct chart_scene *cs, int m, int mode, double budget, cons
 }
 
 static int chart_scene_run(const char *path, const char *dir, const struct chart_cfg *cfg, int threads,
-			   struct chart_scene *cs, struct rt_err *e)
+			   const struct cli_shared *shared, struct chart_scene *cs, struct rt_err *e)
 {
 	memset(cs, 0, sizeof *cs);
 	snprintf(cs->path, sizeof cs->path, "%s", path);
@@ -515,6 +516,7 @@ static int chart_scene_run(const char *path, const char *dir, const struct chart
 	so.scene = path;
 	so.splat = 1;   /* light tracing is among the methods */
 	so.threads = threads;
+	so.layout = shared->layout, so.quality = shared->quality;
 	so.any_method = 1;   /* so are all the others: workspaces for the largest */
 	/* a first count for the image size, which then sets the chart's size */
 	if (setup_plan(&su, &so, e))
@@ -763,54 +765,86 @@ static int chart_index(const char *dir, int argc, char **argv, int nscenes, cons
 	return path_join(file, sizeof file, dir, "index", ".md", e) || tx_write(file, e) ? -1 : 0;
 }
 
-static const char chart_usage[] =
-	"usage: glint chart [-o DIR] [--quick] [-j N] [SCENE...]\n"
+static const char *const chart_usage[] = {
+	"usage: glint chart [options] [SCENE...]\n"
 	"  render every method that can light each SCENE (default: the suite in scenes/)\n"
 	"  at equal time budgets and equal samples against a reference; write per scene\n"
 	"  NAME.csv, NAME.svg, NAME-strip.png, NAME-ref.pfm and an index.md into DIR\n"
-	"  -o DIR     output directory (default chart; created)\n"
-	"  --quick    budgets 0.1-0.4 s and 1-16 spp at 64 pixels a side (a first look, CI)\n"
-	"  -j N       worker threads (default: online CPUs)\n"
+	"  -o, --output DIR     output directory (default chart; created)\n"
+	"  --quick              budgets 0.1-0.4 s and 1-16 spp at 64 pixels a side (a first\n"
+	"                       look, CI)\n"
+	"  -j, --threads N      worker threads, 1..256 (default: online CPUs)\n"
+	"  --bvh L              BVH leaf layout: fast, compact or ref (the pixels are the same)\n"
+	"  --bvh-quality Q      high or medium\n"
 	"  --write-lights FILE  write the suite's generated scene (10^4 small lights)\n"
-	"             to FILE and render nothing\n";
+	"                       to FILE and render nothing\n"
+	"  -h, --help           this text\n"
+	"  options as rendering takes them: --opt VALUE, --opt=VALUE, -j2; -- ends them\n"
+	"  (a SCENE after it may start with -)\n",
+	NULL
+};
+
+struct chart_opts {
+	const char *dir;
+	const char *scenes[CHART_SCENES_MAX];
+	int nscenes;
+	const struct chart_cfg *cfg;
+	const char *write_lights;      /* --write-lights FILE: write it, render nothing */
+};
+
+static struct chart_opts *chart_opts(struct cli *c) { return c->own; }
+
+static int take_scene(struct cli *c, const char *word)
+{
+	struct chart_opts *o = chart_opts(c);
+	if (o->nscenes == CHART_SCENES_MAX) {
+		char msg[64];
+		snprintf(msg, sizeof msg, "more than %d scenes, got another", CHART_SCENES_MAX);
+		return cli_bad(c, msg, word);
+	}
+	o->scenes[o->nscenes++] = word;
+	return 0;
+}
+
+static int take_dir(struct cli *c, const char *const *val) { chart_opts(c)->dir = val[0]; return 0; }
+static int take_quick(struct cli *c, const char *const *val) { (void)val; chart_opts(c)->cfg = &cfg_quick; return 0; }
+static int take_write_lights(struct cli *c, const char *const *val) { chart_opts(c)->write_lights = val[0]; return 0; }
+
+/* The shared camera options would move every scene's camera: refused. */
+static int take_camera(struct cli *c, const char *const *val)
+{
+	(void)val;
+	char msg[96];
+	snprintf(msg, sizeof msg, "%s does not apply: each scene keeps its own camera", c->name);
+	return cli_bad(c, msg, NULL);
+}
+
+static const struct cli_opt chart_opts_table[] = {
+	{ "--output", "-o", 1, take_dir },
+	{ "--quick", NULL, 0, take_quick },
+	{ "--write-lights", NULL, 1, take_write_lights },
+	{ "--eye", NULL, 3, take_camera },
+	{ "--look", NULL, 3, take_camera },
+	{ "--up", NULL, 3, take_camera },
+	{ "--fov", NULL, 1, take_camera },
+	{ NULL, NULL, 0, NULL }
+};
 
 int chart_main(int argc, char **argv, const char *version, struct rt_err *e)
 {
-	const char *dir = "chart";
-	const char *scenes[CHART_SCENES_MAX];
-	int nscenes = 0, threads = plat_ncpu();
-	const struct chart_cfg *cfg = &cfg_full;
-	for (int i = 1; i < argc; i++) {
-		const char *a = argv[i];
-		if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-			plat_printf("%s", chart_usage);
-			return 0;
-		} else if (!strcmp(a, "--quick")) {
-			cfg = &cfg_quick;
-		} else if (!strcmp(a, "--write-lights")) {
-			if (i + 1 >= argc)
-				return rt_fail(e, "glint: chart: missing value for %s (see glint chart --help)", a);
-			return chart_write_lights(argv[i + 1], e);
-		} else if (!strcmp(a, "-o") || !strcmp(a, "-j")) {
-			if (i + 1 >= argc)
-				return rt_fail(e, "glint: chart: missing value for %s (see glint chart --help)", a);
-			if (!strcmp(a, "-o")) {
-				dir = argv[++i];
-			} else {
-				char *end;
-				long n = strtol(argv[++i], &end, 10);
-				if (end == argv[i] || *end || n < 1 || n > 256)
-					return rt_fail(e, "glint: chart: -j wants 1..256 threads, got: %s", argv[i]);
-				threads = (int)n;
-			}
-		} else if (a[0] == '-' && a[1]) {
-			return rt_fail(e, "glint: chart: unknown option: %s (see glint chart --help)", a);
-		} else {
-			if (nscenes == CHART_SCENES_MAX)
-				return rt_fail(e, "glint: chart: more than %d scenes", CHART_SCENES_MAX);
-			scenes[nscenes++] = a;
-		}
-	}
+	struct chart_opts o = { .dir = "chart", .cfg = &cfg_full };
+	struct cli_shared sh;
+	cli_shared_default(&sh);
+	struct cli c = { "glint chart", chart_usage, chart_opts_table, &o, &sh, take_scene, e, NULL };
+	int rc = cli_parse(&c, argc, argv, 1);
+	if (rc)
+		return rc > 0 ? 0 : -1;
+	if (o.write_lights)
+		return chart_write_lights(o.write_lights, e);
+	const char *dir = o.dir;
+	const char **scenes = o.scenes;
+	int nscenes = o.nscenes, threads = sh.threads;
+	const struct chart_cfg *cfg = o.cfg;
 	static char generated[4096];
 	int gen = -1;   /* which of scenes is written by chart_write_lights */
 	if (!nscenes)
@@ -826,8 +860,8 @@ int chart_main(int argc, char **argv, const char *version, struct rt_err *e)
 		}
 	/* every scene must parse before an hour of rendering starts */
 	for (int i = 0; i < nscenes; i++) {
-		struct scene_counts c;
-		if (i != gen && load_count(scenes[i], NULL, &c, e))
+		struct scene_counts counts;
+		if (i != gen && load_count(scenes[i], NULL, &counts, e))
 			return -1;
 	}
 	if (plat_mkdir(dir, e))
@@ -837,7 +871,7 @@ int chart_main(int argc, char **argv, const char *version, struct rt_err *e)
 	plat_interrupt_install();
 	double t0 = plat_now();
 	for (int i = 0; i < nscenes; i++) {
-		if (chart_scene_run(scenes[i], dir, cfg, threads, &chart_scenes[i], e))
+		if (chart_scene_run(scenes[i], dir, cfg, threads, &sh, &chart_scenes[i], e))
 			return plat_interrupted() ? (plat_eprintf("%s\n", e->msg), 130) : -1;
 		chart_scenes[i].generated = i == gen;
 	}

@@ -181,6 +181,25 @@ static int add_specs(struct opt_spec *spec, int n, const struct cli_opt *t)
 	return t->name ? -1 : n;
 }
 
+/* opt.c's scan errors speak as "glint" (the renderer's command line): a
+ * subcommand's speak as it, "glint chart: unknown option: -x (see glint
+ * chart --help)". The message is escaped already, so it is moved, not
+ * formatted again. */
+static void speak_as_cmd(struct cli *c)
+{
+	static const char head[] = "glint: ", tail[] = " (see glint --help)";
+	char *msg = c->e->msg;
+	if (!strcmp(c->cmd, "glint") || strncmp(msg, head, sizeof head - 1))
+		return;
+	char buf[sizeof c->e->msg];
+	const char *body = msg + sizeof head - 1;
+	size_t n = strlen(body), t = sizeof tail - 1;
+	int see = n >= t && !strcmp(body + n - t, tail);
+	snprintf(buf, sizeof buf, "%s: %.*s%s%s%s", c->cmd, (int)(see ? n - t : n), body, see ? " (see " : "",
+		 see ? c->cmd : "", see ? " --help)" : "");
+	memcpy(msg, buf, sizeof buf);
+}
+
 int cli_parse(struct cli *c, int argc, char **argv, int first)
 {
 	struct opt_spec spec[CLI_SPECS_MAX];
@@ -207,5 +226,7 @@ int cli_parse(struct cli *c, int argc, char **argv, int first)
 		if (rc)
 			return rc;
 	}
+	if (k < 0)
+		speak_as_cmd(c);
 	return k < 0 ? -1 : 0;
 }

@@ -31,9 +31,34 @@ check "chart with a missing scene exits 2 (got $rc)" [ "$rc" = 2 ]
 check "chart with a missing scene names it" grep -q "missing.scn" "$tmp/bad.err"
 check "chart with a missing scene writes nothing" [ ! -e "$tmp/bad" ]
 
+# the options are a cli.c table, spelled as rendering's; messages speak as
+# "glint chart", one line, exit 2, nothing written
+bad() {   # expected message part, then the arguments
+	local want=$1; shift
+	g chart "$@" -o "$tmp/bad" scenes/cornell.scn 2> "$tmp/bad.err"
+	local rc=$?
+	check "chart $*: exit 2 (got $rc), one line 'glint chart: ...$want...' ($(head -c 120 "$tmp/bad.err"))" \
+		eval '[ "$rc" = 2 ] && [ "$(wc -l < "$tmp/bad.err")" = 1 ] && grep -q "^glint chart: .*$want" "$tmp/bad.err" && [ ! -e "$tmp/bad" ]'
+}
+bad "unknown option: --bogus (see glint chart --help)" --bogus
+bad "-j wants 1..256 threads, got: 0" -j0
+bad "--threads wants 1..256 threads, got: 300" --threads=300
+bad "--quick.*takes no value\|takes no value.*--quick" --quick=1
+bad "--bvh wants fast, compact or ref, got: nope" --bvh=nope
+bad "--eye does not apply" --eye 1,2,3
+g chart -j 1 -o "$tmp/bad" -- -missing.scn 2> "$tmp/bad.err"
+rc=$?
+check "chart -- -missing.scn: the word after -- is a scene (exit $rc: $(head -c 120 "$tmp/bad.err"))" \
+	eval '[ "$rc" = 2 ] && grep -q -- "-missing.scn" "$tmp/bad.err" && ! grep -q "unknown option" "$tmp/bad.err" && [ ! -e "$tmp/bad" ]'
+help=$(g chart --help); rc=$?
+check "chart --help: exit 0 and every option listed" eval '[ "$rc" = 0 ] && for o in "-o, --output" --quick "-j, --threads" "--bvh " --bvh-quality --write-lights "-h, --help"; do echo "$help" | grep -q -- "$o" || exit 1; done'
+g chart --write-lights="$tmp/lights.scn"
+check "chart --write-lights=FILE writes the 10^4 lamps ($(grep -c '^quad' "$tmp/lights.scn" 2>/dev/null) quads)" \
+	[ "$(grep -c '^quad' "$tmp/lights.scn" 2>/dev/null)" = 10001 ]
+
 # cornell: area light (no whitted); fail_mirror: a point light too (all six)
 out="$tmp/chart"
-if ! g chart --quick -j 2 -o "$out" scenes/cornell.scn scenes/fail_mirror.scn 2> "$tmp/chart.err"; then
+if ! g chart --quick -j2 --output="$out" -- scenes/cornell.scn scenes/fail_mirror.scn 2> "$tmp/chart.err"; then
 	fail "glint chart --quick failed: $(tail -n 3 "$tmp/chart.err")"
 	done_tests
 	exit
@@ -139,7 +164,7 @@ check(f"index links only files that exist (dangling: {sorted(links - files)})", 
 check(f"index links every file (unlinked: {sorted(files - links)})", files <= links)
 check("index names the machine, threads and version",
       re.search(r"with glint \S+ on .+; .+, \d+ threads", index) is not None)
-check("index gives the command", "`glint chart --quick -j 2 -o" in index)
+check("index gives the command", "`glint chart --quick -j2 --output=" in index)
 PYEOF
 while read -r verdict what; do
 	case $verdict in

@@ -2,7 +2,7 @@
 # cli_docs.sh - the manuals cover the code: every word the scene parser
 # matches (src/scene_parse.c's lex_is calls) appears in glint(5), every
 # option of the render parser's tables (src/main.c's and the shared one in
-# src/cli.c) in glint(1), and both pages format
+# src/cli.c) and of glint chart's (src/chart.c) in glint(1), and both pages format
 # without a warning where groff is installed.
 set -u
 . tests/lib.sh
@@ -23,7 +23,8 @@ def table(path, name):
     t = src[src.index('cli_opt %s[]' % name):]
     t = t[:t.index('};')]
     return [n for row in re.findall(r'\{ "([^"]+)", (?:"([^"]+)"|NULL), \d+, \w+ \}', t) for n in row if n]
-names = table('src/main.c', 'render_opts') + table('src/cli.c', 'cli_shared_opts')
+names = table('src/main.c', 'render_opts') + table('src/cli.c', 'cli_shared_opts') + \
+    table('src/chart.c', 'chart_opts_table')
 if len(names) < 30:
     names.append('(the tables were not read: %d names)' % len(names))
 page = open('src/glint.1').read().replace('\\-', '-')
