@@ -668,7 +668,7 @@ static void index_bias(const struct chart_scene *cs, const struct chart_cfg *cfg
 	}
 	if (n) {
 		tx.n--;   /* the last comma */
-		tx_printf(".\n\n");
+		tx_printf(" (the image's noise adds to it: the bias is what stays as the samples grow).\n\n");
 	}
 }
 

@@ -182,7 +182,7 @@ for sm in "cornell distrib" "fail_mirror whitted" "fail_mirror distrib"; do
 	set -- $sm
 	sec=$(awk -v h="## $1" '$0 == h { on = 1; next } /^## / { on = 0 } on' "$out/index.md")
 	size=$(echo "$sec" | sed -n 's/.*\.scn` at \([0-9]*x[0-9]*\)\..*/\1/p' | head -n 1)
-	said=$(echo "$sec" | sed -n "s/^Mean bias of the biased methods, .* at 16 spp (Sobol, seed 1):.* $2 \([-+][0-9.]*\)[,.].*/\1/p")
+	said=$(echo "$sec" | sed -n "s/^Mean bias of the biased methods, .* at 16 spp (Sobol, seed 1):.* $2 \([-+][0-9.]*[0-9]\)[ ,.].*/\1/p")
 	g "scenes/$1.scn" --size "$size" --method "$2" --spp 16 --sampler sobol --seed 1 --quiet -o "$tmp/bias.pfm"
 	d=$(g diff "$tmp/bias.pfm" "$out/$1-ref.pfm")
 	meas=$($PY -c "import sys; f = dict(w.split('=') for w in sys.argv[1].split()[1:]); print((float(f['mean']) - float(f['mean_ref'])) / float(f['mean_ref']))" "$d")
