@@ -227,9 +227,10 @@ done
 # 0.000590, -0.03. Jitter's strata are sqrt(spp) columns wide, so against
 # vertical bars it is hardly better than random; the (0,2)-sequences are
 # stratified in each axis alone too and converge about as spp^-2. The same
-# size under an emulator (these are camera rays only).
+# size under an emulator, with a 1024-spp reference (these are camera rays
+# only; the claims hold with it natively too: sobol at 256 spp 0.000511 -> 0.000541).
 S=64x48
-r scenes/fail_moire.scn --size $S --sampler sobol --spp 4096 --seed 7 -o "$tmp/mo-ref.pfm"
+r scenes/fail_moire.scn --size $S --sampler sobol --spp "$(sz 4096 1024)" --seed 7 -o "$tmp/mo-ref.pfm"
 for k in regular random jitter halton sobol blue; do
 	for n in 64 256; do
 		r scenes/fail_moire.scn --size $S --sampler $k --spp $n -o "$tmp/mo-$k-$n.pfm"
