@@ -31,9 +31,34 @@ check "chart with a missing scene exits 2 (got $rc)" [ "$rc" = 2 ]
 check "chart with a missing scene names it" grep -q "missing.scn" "$tmp/bad.err"
 check "chart with a missing scene writes nothing" [ ! -e "$tmp/bad" ]
 
+# the options are a cli.c table, spelled as rendering's; messages speak as
+# "glint chart", one line, exit 2, nothing written
+bad() {   # expected message part, then the arguments
+	local want=$1; shift
+	g chart "$@" -o "$tmp/bad" scenes/cornell.scn 2> "$tmp/bad.err"
+	local rc=$?
+	check "chart $*: exit 2 (got $rc), one line 'glint chart: ...$want...' ($(head -c 120 "$tmp/bad.err"))" \
+		eval '[ "$rc" = 2 ] && [ "$(wc -l < "$tmp/bad.err")" = 1 ] && grep -q "^glint chart: .*$want" "$tmp/bad.err" && [ ! -e "$tmp/bad" ]'
+}
+bad "unknown option: --bogus (see glint chart --help)" --bogus
+bad "-j wants 1..256 threads, got: 0" -j0
+bad "--threads wants 1..256 threads, got: 300" --threads=300
+bad "--quick.*takes no value\|takes no value.*--quick" --quick=1
+bad "--bvh wants fast, compact or ref, got: nope" --bvh=nope
+bad "--eye does not apply" --eye 1,2,3
+g chart -j 1 -o "$tmp/bad" -- -missing.scn 2> "$tmp/bad.err"
+rc=$?
+check "chart -- -missing.scn: the word after -- is a scene (exit $rc: $(head -c 120 "$tmp/bad.err"))" \
+	eval '[ "$rc" = 2 ] && grep -q -- "-missing.scn" "$tmp/bad.err" && ! grep -q "unknown option" "$tmp/bad.err" && [ ! -e "$tmp/bad" ]'
+help=$(g chart --help); rc=$?
+check "chart --help: exit 0 and every option listed" eval '[ "$rc" = 0 ] && for o in "-o, --output" --quick "-j, --threads" "--bvh " --bvh-quality --write-lights "-h, --help"; do echo "$help" | grep -q -- "$o" || exit 1; done'
+g chart --write-lights="$tmp/lights.scn"
+check "chart --write-lights=FILE writes the 10^4 lamps ($(grep -c '^quad' "$tmp/lights.scn" 2>/dev/null) quads)" \
+	[ "$(grep -c '^quad' "$tmp/lights.scn" 2>/dev/null)" = 10001 ]
+
 # cornell: area light (no whitted); fail_mirror: a point light too (all six)
 out="$tmp/chart"
-if ! g chart --quick -j 2 -o "$out" scenes/cornell.scn scenes/fail_mirror.scn 2> "$tmp/chart.err"; then
+if ! g chart --quick -j2 --output="$out" -- scenes/cornell.scn scenes/fail_mirror.scn 2> "$tmp/chart.err"; then
 	fail "glint chart --quick failed: $(tail -n 3 "$tmp/chart.err")"
 	done_tests
 	exit
@@ -139,7 +164,7 @@ check(f"index links only files that exist (dangling: {sorted(links - files)})", 
 check(f"index links every file (unlinked: {sorted(files - links)})", files <= links)
 check("index names the machine, threads and version",
       re.search(r"with glint \S+ on .+; .+, \d+ threads", index) is not None)
-check("index gives the command", "`glint chart --quick -j 2 -o" in index)
+check("index gives the command", "`glint chart --quick -j2 --output=" in index)
 PYEOF
 while read -r verdict what; do
 	case $verdict in
@@ -149,4 +174,21 @@ while read -r verdict what; do
 	*) fail "checker: $verdict $what" ;;
 	esac
 done < "$tmp/py.out"
+
+# the biased methods' mean bias in the index is what glint diff measures on
+# the same image: the chart's equal-sample renders are Sobol, seed 1, at the
+# chart's size, which a render with those flags reproduces bit for bit
+for sm in "cornell distrib" "fail_mirror whitted" "fail_mirror distrib"; do
+	set -- $sm
+	sec=$(awk -v h="## $1" '$0 == h { on = 1; next } /^## / { on = 0 } on' "$out/index.md")
+	size=$(echo "$sec" | sed -n 's/.*\.scn` at \([0-9]*x[0-9]*\)\..*/\1/p' | head -n 1)
+	said=$(echo "$sec" | sed -n "s/^Mean bias of the biased methods, .* at 16 spp (Sobol, seed 1):.* $2 \([-+][0-9.]*[0-9]\)[ ,.].*/\1/p")
+	g "scenes/$1.scn" --size "$size" --method "$2" --spp 16 --sampler sobol --seed 1 --quiet -o "$tmp/bias.pfm"
+	d=$(g diff "$tmp/bias.pfm" "$out/$1-ref.pfm")
+	meas=$($PY -c "import sys; f = dict(w.split('=') for w in sys.argv[1].split()[1:]); print((float(f['mean']) - float(f['mean_ref'])) / float(f['mean_ref']))" "$d")
+	check "$1: the index states $2's mean bias (${said:-none}) and it is glint diff's ($meas)" \
+		eval '[ -n "$said" ] && $PY -c "import sys; sys.exit(0 if abs(float(sys.argv[1]) - float(sys.argv[2])) < 2e-5 else 1)" "$said" "$meas"'
+done
+sec=$(awk '$0 == "## cornell" { on = 1; next } /^## / { on = 0 } on' "$out/index.md")
+check "cornell: no bias stated for the unbiased methods" eval '! echo "$sec" | grep "^Mean bias" | grep -Eq " (path|path-nee|path-bsdf|light) "'
 done_tests

@@ -184,6 +184,79 @@ for m in path path-bsdf path-nee; do
 		eval 'inside "$lo" 1.5 2.5 && inside "$hi" 1.5 2.5'
 done
 
+# A sphere light of radius 3 with all but a cap 0.05 high above the ceiling
+# (fail_spherecap.scn): NEE samples the sphere's whole cone, so most shadow
+# rays end on the ceiling; BSDF sampling finds the cap by its solid angle
+# alone. Measured at 16 spp, 64x48 / 32x24 (seeds 1, 2, 3): occluded 95.4 %
+# / 95.4 %; relMSE path 0.342 0.372 0.373 / 0.329 0.366 0.385, path-nee
+# 0.379 0.419 0.415 / 0.364 0.410 0.426, path-bsdf 2.59 2.75 2.63 / 2.59
+# 3.34 2.40; mean ratios within 1.5 %.
+S=$(sz 64x48 32x24)
+r scenes/fail_spherecap.scn --size $S --method path --spp "$(sz 2048 512)" --seed 7 -o "$tmp/sc-ref.pfm"
+for m in path path-nee path-bsdf; do
+	g scenes/fail_spherecap.scn --size $S --method $m --spp 16 --stats -o "$tmp/sc-$m.pfm" 2> "$tmp/sc-$m.err"
+done
+occ() { sed -n 's/^shadow rays: \([0-9]*\), occluded: \([0-9]*\) .*/\1 \2/p' "$1"; }
+read -r nsh nocc < <(occ "$tmp/sc-path-nee.err")
+check "fail_spherecap: --stats counts the shadow rays (${nsh:-none}) and the occluded ones (${nocc:-none})" \
+	eval '[ -n "$nsh" ] && [ "$nsh" -gt 0 ] && [ -n "$nocc" ] && [ "$nocc" -le "$nsh" ]'
+check "fail_spherecap: more than 80 % of NEE's shadow rays end on the ceiling ($nocc of $nsh)" lt "$nsh" "$nocc" 1.25
+check "fail_spherecap: path (MIS) and path-nee trace the same shadow rays ($(occ "$tmp/sc-path.err"))" \
+	[ "$(occ "$tmp/sc-path.err")" = "$nsh $nocc" ]
+check "fail_spherecap: path-bsdf traces no shadow rays ($(occ "$tmp/sc-path-bsdf.err"))" [ "$(occ "$tmp/sc-path-bsdf.err")" = "0 0" ]
+line=$(claims stats "$tmp/sc-ref.pfm" "$tmp/sc-path.pfm" "$tmp/sc-path-nee.pfm" "$tmp/sc-path-bsdf.pfm")
+check "fail_spherecap: MIS (relMSE $(fk "$line" 1 1)) is closer than light sampling alone ($(fk "$line" 2 1)) at 16 spp" \
+	lt "$(fk "$line" 1 1)" "$(fk "$line" 2 1)"
+check "fail_spherecap: BSDF sampling alone ($(fk "$line" 3 1)) is 3x further than MIS, wasted shadow rays and all" \
+	lt "$(fk "$line" 1 1)" "$(fk "$line" 3 1)" 0.333
+for k in 1 2 3; do
+	check "fail_spherecap: image $k's mean is the reference's (ratio $(fk "$line" $k 2))" inside "$(fk "$line" $k 2)" 0.95 1.05
+done
+
+# Thin bars against the sample pattern (fail_moire.scn): 71 emissive bars
+# 1/40 of a pixel wide, 0.92 pixels apart at 64x48, seen directly. Each
+# sampler at 64 and 256 spp against a 4096-spp Sobol reference (seed 7).
+# Structure: the correlation of a pixel's error with the pixel's below
+# (claims.py structure); the regular grid puts the same columns in every
+# pixel, so its error is the same down each column (a Moire of vertical
+# stripes, 12 pixels apart). Convergence: relMSE(64) / relMSE(256), 4 for
+# independent samples. Measured (seed 1; seeds 2 and 3 within 10 %): relMSE
+# at 64 / 256 spp and correlation: regular 0.222 / 0.103, 1.0000; random
+# 0.0412 / 0.00998, -0.02; jitter 0.0330 / 0.00673, 0.00; halton 0.00809
+# / 0.000529, -0.03; sobol 0.00861 / 0.000511, -0.005; blue 0.00955 /
+# 0.000590, -0.03. Jitter's strata are sqrt(spp) columns wide, so against
+# vertical bars it is hardly better than random; the (0,2)-sequences are
+# stratified in each axis alone too and converge about as spp^-2. The same
+# size under an emulator, with a 1024-spp reference (these are camera rays
+# only; the claims hold with it natively too: sobol at 256 spp 0.000511 -> 0.000541).
+S=64x48
+r scenes/fail_moire.scn --size $S --sampler sobol --spp "$(sz 4096 1024)" --seed 7 -o "$tmp/mo-ref.pfm"
+for k in regular random jitter halton sobol blue; do
+	for n in 64 256; do
+		r scenes/fail_moire.scn --size $S --sampler $k --spp $n -o "$tmp/mo-$k-$n.pfm"
+	done
+	read -r a b < <(claims structure "$tmp/mo-ref.pfm" "$tmp/mo-$k-64.pfm" "$tmp/mo-$k-256.pfm")
+	eval "mo_$k=\"\$(field \$a 1) \$(field \$b 1) \$(field \$b 2)\""
+done
+set -- $mo_regular; reg64=$1 reg256=$2 regc=$3
+set -- $mo_random; rnd64=$1 rnd256=$2
+check "fail_moire: the regular grid's error repeats down the columns (correlation $regc)" inside "$regc" 0.9 1.0001
+for k in random jitter halton sobol blue; do
+	eval "set -- \$mo_$k"
+	check "fail_moire $k: its error is not structured (correlation $3)" inside "$3" -0.3 0.3
+done
+check "fail_moire: regular's relMSE falls less than 3x from 64 to 256 spp ($reg64 -> $reg256), random's more ($rnd64 -> $rnd256)" \
+	eval 'lt "$reg64" "$reg256" 3 && lt "$rnd256" "$rnd64" 0.333'
+check "fail_moire: at 256 spp regular ($reg256) is 3x further than random ($rnd256)" lt "$rnd256" "$reg256" 0.333
+set -- $mo_jitter
+check "fail_moire: jitter ($2) is closer than random ($rnd256) at 256 spp" lt "$2" "$rnd256"
+for k in halton sobol blue; do
+	eval "set -- \$mo_$k"
+	check "fail_moire $k: relMSE falls more than 8x from 64 to 256 spp ($1 -> $2; random 4x)" lt "$2" "$1" 0.125
+	check "fail_moire $k: 3x closer than jitter at 256 spp ($2 against $(echo $mo_jitter | cut -d' ' -f2))" \
+		lt "$2" "$(echo $mo_jitter | cut -d' ' -f2)" 0.333
+done
+
 # --- the first failure scenes: not sized for an emulator
 if [ "${GLINT_EMULATED:-0}" = 1 ]; then
 	skip "the first failure scenes' claims are about light transport, the same on every ISA; they take minutes under an emulator"
