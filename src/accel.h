@@ -34,7 +34,7 @@
  * alone, about half the build time and up to 25% less memory where splits
  * would add references. ACCEL_REF is always unsplit: the tests' independent
  * reference.
- * accel_build uses ACCEL_FAST, high quality. accel_bytes covers any layout (an upper bound:
+ * accel_build uses ACCEL_FAST, high quality. accel_layout_bytes bounds a layout's BVH, accel_bytes any layout's (upper bounds:
  * the exact figure after the build is acc.bytes); scratch is returned before
  * accel_build* returns, and an arena too small fails with an "out of memory"
  * rt_fail_rt message, leaving the arena as it was.
@@ -148,7 +148,13 @@ struct accel {
 	box3 bounds;               /* padded box of all triangles: rays missing it skip the tree */
 };
 
-/* The memory plan of a build of quality q (enum accel_quality), any layout. */
+/* The memory plan of a build of quality q (enum accel_quality) and layout
+ * (enum accel_layout, or ACCEL_ANY_LAYOUT: the most of the three): the bytes
+ * the BVH keeps, and the scratch the build takes above them (released
+ * before it returns). accel_bytes and accel_scratch_bytes: any layout. */
+#define ACCEL_ANY_LAYOUT (-1)
+size_t accel_layout_bytes(const struct scene_counts *c, int layout, enum accel_quality q);
+size_t accel_layout_scratch_bytes(const struct scene_counts *c, int layout, enum accel_quality q);
 size_t accel_bytes(const struct scene_counts *c, enum accel_quality q);
 size_t accel_scratch_bytes(const struct scene_counts *c, enum accel_quality q);
 int accel_build(struct accel *acc, const struct scene *s, struct arena *a, struct rt_err *e);

@@ -645,7 +645,7 @@ int bench_main(int argc, char **argv, struct rt_err *e)
 	/* memory plan: the scene, the largest BVH with its build scratch (kept
 	 * apart: the BVH lines time builds in turn), the rays and their results */
 	struct plan plan;
-	plan_scene(&plan, &counts, ACCEL_QUALITY_HIGH);
+	plan_scene(&plan, &counts, ACCEL_ANY_LAYOUT, ACCEL_QUALITY_HIGH);
 	plan.keep_scratch = 1;
 	plan.slack = 4096;
 	plan_add(&plan, n * sizeof(struct ray), 64);                  /* rays */

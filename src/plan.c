@@ -5,12 +5,12 @@
 #include "arena.h"
 #include "load.h"
 
-void plan_scene(struct plan *p, const struct scene_counts *c, enum accel_quality q)
+void plan_scene(struct plan *p, const struct scene_counts *c, int layout, enum accel_quality q)
 {
 	*p = (struct plan){ 0 };
 	p->scene = load_bytes(c);
-	p->accel = accel_bytes(c, q);
-	p->scratch = accel_scratch_bytes(c, q);
+	p->accel = accel_layout_bytes(c, layout, q);
+	p->scratch = accel_layout_scratch_bytes(c, layout, q);
 	p->slack = PLAN_SLACK;
 }
 

@@ -5,7 +5,7 @@
  * the plan is never short.
  *
  *   struct plan p;
- *   plan_scene(&p, &counts, quality);         // the scene, its BVH, the build scratch
+ *   plan_scene(&p, &counts, layout, quality); // the scene, its BVH, the build scratch
  *   plan_render(&p, &counts, w, h, splat);    // a render's lights, film and image
  *   plan_add(&p, n * sizeof *rays, 64);       // the caller's own buffers (bench's rays)
  *   plan_threads(&p, threads, bytes_each);    // per-thread workspaces from the arena
@@ -36,8 +36,10 @@ struct plan {
 	size_t total;            /* plan_total's sum */
 };
 
-/* Starts a plan with the scene and its BVH at quality q; zero for the rest. */
-void plan_scene(struct plan *p, const struct scene_counts *c, enum accel_quality q);
+/* Starts a plan with the scene and its BVH of layout (enum accel_layout, or
+ * ACCEL_ANY_LAYOUT for a caller that builds several) at quality q; zero for
+ * the rest. */
+void plan_scene(struct plan *p, const struct scene_counts *c, int layout, enum accel_quality q);
 /* A render's items: the light table, the film (with a splat buffer for
  * light tracing) and the w x h RGB float image. */
 void plan_render(struct plan *p, const struct scene_counts *c, int w, int h, int splat);

@@ -29,7 +29,7 @@ int setup_plan(struct setup *su, const struct setup_opts *o, struct rt_err *e)
 					  su->counts.method_name);
 	}
 	struct plan *p = &su->plan;
-	plan_scene(p, &su->counts, (enum accel_quality)o->quality);
+	plan_scene(p, &su->counts, o->layout, (enum accel_quality)o->quality);
 	plan_render(p, &su->counts, su->width, su->height, o->splat || su->method == ITG_LIGHT);
 	/* one workspace per thread (render_ws), taken as one 64-aligned piece */
 	plan_threads(p, o->threads > 1 ? o->threads : 1, render_ws_bytes(ws_method(su)));

@@ -63,7 +63,7 @@ int main(void)
 	struct rt_err e = { "", 0 };
 	T_CHECK(load_count("scenes/cornell.scn", NULL, &c, &e) == 0, "count cornell.scn: %s", e.msg);
 	struct plan p;
-	plan_scene(&p, &c, ACCEL_QUALITY_HIGH);
+	plan_scene(&p, &c, ACCEL_ANY_LAYOUT, ACCEL_QUALITY_HIGH);
 	p.keep_scratch = 1;
 	size_t n = 4096;
 	plan_add(&p, n * sizeof(struct ray), 64);
