@@ -155,6 +155,10 @@ struct accel {
 #define ACCEL_ANY_LAYOUT (-1)
 size_t accel_layout_bytes(const struct scene_counts *c, int layout, enum accel_quality q);
 size_t accel_layout_scratch_bytes(const struct scene_counts *c, int layout, enum accel_quality q);
+/* The build's own scratch alone (bvh_build2's, taken whole by every build
+ * of that layout and quality; ACCEL_ANY_LAYOUT: the least of the three):
+ * a floor of what a build takes, not a bound. */
+size_t accel_layout_build_bytes(const struct scene_counts *c, int layout, enum accel_quality q);
 size_t accel_bytes(const struct scene_counts *c, enum accel_quality q);
 size_t accel_scratch_bytes(const struct scene_counts *c, enum accel_quality q);
 int accel_build(struct accel *acc, const struct scene *s, struct arena *a, struct rt_err *e);

@@ -90,6 +90,18 @@ size_t accel_layout_scratch_bytes(const struct scene_counts *c, int layout, enum
 	return most > kept ? most - kept : 0;
 }
 
+size_t accel_layout_build_bytes(const struct scene_counts *c, int layout, enum accel_quality q)
+{
+	if (layout != ACCEL_ANY_LAYOUT)
+		return need_of(c, layout, q).build;
+	size_t least = (size_t)-1;
+	for (int l = ACCEL_FAST; l <= ACCEL_REF; l++) {
+		size_t b = need_of(c, l, q).build;
+		least = b < least ? b : least;
+	}
+	return least;
+}
+
 size_t accel_bytes(const struct scene_counts *c, enum accel_quality q)
 {
 	return accel_layout_bytes(c, ACCEL_ANY_LAYOUT, q);

@@ -220,8 +220,8 @@ static void explain_plan(const struct out *o, const struct setup *su)
 	char a[32], b[32];
 	say(o, "memory plan (plan.h; one block, bottom up):");
 	say(o, "  scene           %s", bytes(a, sizeof a, p->scene));
-	say(o, "  bvh             %s (planned for any layout; this build took %s)", bytes(a, sizeof a, p->accel),
-	    bytes(b, sizeof b, su->acc.bytes));
+	say(o, "  bvh             %s (the worst %s tree of these counts; this build took %s)",
+	    bytes(a, sizeof a, p->accel), accel_layout_name(su->o.layout), bytes(b, sizeof b, su->acc.bytes));
 	say(o, "  build scratch   %s, %s", bytes(a, sizeof a, p->scratch),
 	    p->keep_scratch ? "kept" : "released after the build: what follows reuses it");
 	say(o, "  lights          %s", bytes(a, sizeof a, p->lights));
@@ -234,6 +234,7 @@ static void explain_plan(const struct out *o, const struct setup *su)
 	say(o, "  slack           %s", bytes(a, sizeof a, p->slack));
 	say(o, "  total           %.2f MiB (%zu bytes); budget %.2f MiB%s", plan_mib(p->total), p->total,
 	    plan_mib(su->budget), su->o.mem ? " (--mem)" : "");
+	say(o, "  least           %.2f MiB: a budget from here up to the total is tried", plan_mib(p->least));
 }
 
 /* ---- the BVH and its kernels ---------------------------------------------- */

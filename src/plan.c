@@ -11,6 +11,7 @@ void plan_scene(struct plan *p, const struct scene_counts *c, int layout, enum a
 	p->scene = load_bytes(c);
 	p->accel = accel_layout_bytes(c, layout, q);
 	p->scratch = accel_layout_scratch_bytes(c, layout, q);
+	p->build = accel_layout_build_bytes(c, layout, q);
 	p->slack = PLAN_SLACK;
 }
 
@@ -38,5 +39,10 @@ size_t plan_total(struct plan *p)
 	size_t after = p->lights + p->film + p->image + (ws ? arena_need(ws, 64) : 0) + p->extra;
 	size_t above = p->keep_scratch ? p->scratch + after : p->scratch > after ? p->scratch : after;
 	p->total = p->scene + p->accel + above + p->slack;
+	size_t each = p->per_thread_least ? p->per_thread_least : p->per_thread;
+	size_t after_least = p->lights + p->film + p->image + p->threads * each + p->extra;
+	size_t least = p->scene > p->build ? p->scene : p->build;
+	least = least > after_least ? least : after_least;
+	p->least = least > PLAN_LEAST_SLACK ? least - PLAN_LEAST_SLACK : 0;
 	return p->total;
 }

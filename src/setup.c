@@ -33,6 +33,11 @@ int setup_plan(struct setup *su, const struct setup_opts *o, struct rt_err *e)
 	plan_render(p, &su->counts, su->width, su->height, o->splat || su->method == ITG_LIGHT);
 	/* one workspace per thread (render_ws), taken as one 64-aligned piece */
 	plan_threads(p, o->threads > 1 ? o->threads : 1, render_ws_bytes(ws_method(su)));
+	/* the least: the smallest method's, while the method is not decided */
+	p->per_thread_least = p->per_thread;
+	for (int m = 0; ws_method(su) == ITG_AUTO && m < ITG_COUNT; m++)
+		if (render_ws_bytes(m) < p->per_thread_least)
+			p->per_thread_least = render_ws_bytes(m);
 	p->extra = o->extra;   /* the caller's own sum of arena_need()s */
 	plan_total(p);
 	su->budget = o->mem ? o->mem : su->plan.total;
@@ -41,9 +46,11 @@ int setup_plan(struct setup *su, const struct setup_opts *o, struct rt_err *e)
 
 int setup_open(struct setup *su, struct rt_err *e)
 {
-	if (su->plan.total > su->budget)
-		return rt_fail(e, "%s: scene needs %.1f MiB, budget is %.1f MiB", su->o.scene,
-			       plan_mib(su->plan.total), plan_mib(su->budget));
+	/* under the plan's bound but over the least the run takes: tried (the
+	 * BVH, the one item planned for its worst case, is usually far smaller) */
+	if (su->plan.least > su->budget)
+		return rt_fail(e, "%s: scene needs %.1f MiB, budget is %.1f MiB (%.1f MiB at the least)",
+			       su->o.scene, plan_mib(su->plan.total), plan_mib(su->budget), plan_mib(su->plan.least));
 	su->block = plat_mem_alloc(su->budget);
 	if (!su->block)
 		return rt_fail_rt(e, "glint: cannot allocate %.1f MiB", plan_mib(su->budget));

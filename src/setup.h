@@ -57,7 +57,8 @@ struct setup {
 
 /* Counts the scene and plans its memory; nothing is allocated. */
 int setup_plan(struct setup *su, const struct setup_opts *o, struct rt_err *e);
-/* Takes the block (fails when the plan exceeds the budget) and loads the scene. */
+/* Takes the block (fails when the budget is under the least the run takes,
+ * plan.least; a budget under the plan's total is tried) and loads the scene. */
 int setup_open(struct setup *su, struct rt_err *e);
 /* Resolves an automatic method, checks the size against the plan, builds the
  * BVH, the light table, the film, the image and the threads' workspaces. */

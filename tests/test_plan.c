@@ -33,6 +33,9 @@ static void check_render(const char *path, int layout, int quality, int splat, s
 		T_CHECK(!extra || p, "%s: the extra %zu bytes fit after the build", path, extra);
 		T_CHECK(su.arena.peak <= su.plan.total, "%s: peak %zu within the plan %zu", path, su.arena.peak,
 			su.plan.total);
+		/* the least setup_open accepts is a floor of what the run took */
+		T_CHECK(su.plan.least <= su.arena.peak, "%s: the least %zu within the peak %zu", path, su.plan.least,
+			su.arena.peak);
 		const struct plan *pl = &su.plan;
 		size_t ws = pl->threads * pl->per_thread;   /* the threads' workspaces: one 64-aligned piece */
 		T_CHECK(ws > 0 && su.ws_bytes <= ws, "%s: workspaces %zu planned for the %zu taken", path, ws, su.ws_bytes);
@@ -46,14 +49,20 @@ static void check_render(const char *path, int layout, int quality, int splat, s
 
 int main(void)
 {
-	for (size_t i = 0; i < sizeof scenes / sizeof *scenes; i++)
+	/* every layout at its quality: the plan is the layout's own */
+	for (size_t i = 0; i < sizeof scenes / sizeof *scenes; i++) {
 		check_render(scenes[i], ACCEL_FAST, ACCEL_QUALITY_HIGH, 0, 0);
+		check_render(scenes[i], ACCEL_FAST, ACCEL_QUALITY_MEDIUM, 0, 0);
+		check_render(scenes[i], ACCEL_COMPACT, ACCEL_QUALITY_HIGH, 0, 0);
+		check_render(scenes[i], ACCEL_REF, ACCEL_QUALITY_HIGH, 0, 0);
+	}
 	check_render("scenes/cornell.scn", ACCEL_COMPACT, ACCEL_QUALITY_MEDIUM, 1, 0);
 	check_render("scenes/cornell.scn", ACCEL_REF, ACCEL_QUALITY_HIGH, 1, arena_need(1 << 20, 64));
 	const char *teapot = t_shared("meshes/teapot.obj");
 	if (teapot && !t_emulated()) {
 		check_render(teapot, ACCEL_FAST, ACCEL_QUALITY_HIGH, 0, 0);
 		check_render(teapot, ACCEL_COMPACT, ACCEL_QUALITY_MEDIUM, 1, 0);
+		check_render(teapot, ACCEL_REF, ACCEL_QUALITY_HIGH, 0, 0);
 	} else {
 		T_SKIP("meshes/teapot.obj: not found, or emulated (a 6320-triangle build)");
 	}
