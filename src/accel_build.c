@@ -25,8 +25,9 @@ static uint32_t max_refs(uint32_t ntris, enum accel_quality q)
  *   collapse  prim_index and the binary tree moved down to the mark, the
  *             4-wide nodes and fast leaf records above them, the collapse's
  *             own scratch;
- *   kept      prim_index, the 4-wide nodes, the leaf records and the
- *             decoded top (the ref layout: prim_index and the binary tree).
+ *   kept      prim_index, the 4-wide nodes and the leaf records (the ref
+ *             layout: prim_index and the binary tree); the fast layout's
+ *             decoded top lies in this room's slack (decode_top).
  * R is the references' budget (ntris, or bvh_split_refs for high quality).
  * The collapse's worst case is a tree of one-reference leaves (L = R
  * leaves: 2R - 1 binary nodes, (2R - 1)/3 4-wide nodes, 15 words of leaf
@@ -55,10 +56,8 @@ static struct accel_need need_of(const struct scene_counts *c, int layout, enum 
 	uint32_t nq = bvh_qnodes_max(r);
 	size_t qn = arena_need((size_t)nq * sizeof(struct bvh_qnode), ALIGN);
 	size_t lf = layout == ACCEL_FAST ? arena_need(bvh_fleaf_words_max(r) * sizeof(uint32_t), ALIGN) : 0;
-	size_t top = layout == ACCEL_FAST ?
-		arena_need((size_t)(nq / DECODED_SHARE) * PLANES6_FLOATS * sizeof(float), ALIGN) : 0;
 	nd.collapse = pi + bin + qn + lf + bvh_collapse_scratch_bytes(r, layout == ACCEL_FAST ? c->npos : 0);
-	nd.kept = pi + qn + lf + top;
+	nd.kept = pi + qn + lf;
 	return nd;
 }
 
@@ -192,9 +191,11 @@ static size_t fleaf_words_bound(const struct bvh2 *b)
 }
 
 /* The fast layout's decoded top (accel.h): a quarter of the nodes, 96 B
- * each, so 24 B per node of the tree (about 2 B per triangle), in the room
- * the plan keeps for it (need_of); should that room be short (a build
- * never is), fewer nodes are kept decoded. Measured with the any-hit
+ * each, so 24 B per node of the tree (about 2 B per triangle), laid in the
+ * room the plan keeps for the BVH (need_of), whose worst tree of one-triangle
+ * leaves (107 B per reference) is far above what builds make (sponza: 36 B),
+ * so the plan does not grow; where that room is short (only a tree near the
+ * worst) fewer nodes are kept decoded, which changes no hit. Measured with the any-hit
  * packets' loop (accel_anyhit.c), before its hand-overs were put back, on
  * sponza-interior shadow rays, one thread, old and new build at once on the
  * two cores, medians of 6 runs: without a decoded top 0.92x of the loop
