@@ -14,7 +14,7 @@ for m in teapot stanford-bunny sponza; do
 	f=$shared/meshes/$m.obj
 	if [ ! -f "$f" ]; then
 		skip "$f: not found (the shared meshes)"
-	elif [ -n "${GLINT_EMULATED:-}" ] && [ "$m" != teapot ]; then
+	elif [ "${GLINT_EMULATED:-0}" != 0 ] && [ "$m" != teapot ]; then
 		skip "$m: a large build under emulation"
 	else
 		scenes="$scenes $f"
