@@ -69,11 +69,13 @@ FEATURES = [
     ('EXR writer', ['exr']),
     ('deflate (PNG, EXR)', ['deflate']),
     ('framebuffer sink', ['fb']),
-    ('packet + stream kernels', ['accel_packet', 'accel_any', 'accel_batch', 'accel_stream']),
-    ('single-ray traversal', ['accel_trav']),
+    ('packet + stream kernels', ['accel_packet', 'accel_anyhit', 'accel_stream', 'accel_block']),
+    ('single-ray traversal and the face', ['accel_single', 'accel']),
     ('reference traversal', ['accel_ref']),
-    ('BVH build', ['bvh']),
-    ('scene + OBJ loading', ['scene', 'scene_parse', 'obj']),
+    ('BVH build', ['bvh', 'accel_build']),
+    ('scene + OBJ loading', ['lex', 'load', 'scene_parse', 'obj']),
+    ('--explain', ['explain']),
+    ('spectrum (not yet used)', ['spectrum']),
 ]
 GLINT_OBJ = re.compile(r'(?:libglint\.a\(([^)]+)\.o\)|/obj/(?:src|platform|simd)/([^/]+)\.o)$')
 
