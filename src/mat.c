@@ -14,6 +14,10 @@
 
 static const float lum_eps = 1e-8f;
 
+/* Larger of a and b for b not NaN (a NaN gives b, as fmaxf(a, b) does):
+ * fmaxf is a call into libm on x86, 3 of them per path vertex. */
+static inline float mat_max(float a, float b) { return a > b ? a : b; }
+
 /* ---- the glossy lobes ---- */
 
 /* Beckmann distribution of microfacet normals, alpha = roughness. */
@@ -88,7 +92,7 @@ static v3 around(v3 a, float c, float phi)
 {
 	v3 t, b;
 	v3_basis(a, &t, &b);
-	float s = sqrtf(fmaxf(0.0f, 1.0f - c * c));
+	float s = sqrtf(mat_max(1.0f - c * c, 0.0f));
 	return v3_norm(v3_add(v3_scale(a, c), v3_add(v3_scale(t, s * cosf(phi)), v3_scale(b, s * sinf(phi)))));
 }
 
@@ -116,21 +120,26 @@ int mat_lobes(const struct material *m)
 }
 
 /* Probabilities of picking the diffuse and the (glossy or mirror) specular
- * lobe among the allowed ones, for the non-glass kinds. */
-static void pick_probs(const struct material *m, int lobes, float *pd, float *ps)
+ * lobe among the lobes in `have`, for the non-glass kinds. */
+static void pick_probs(const struct material *m, int have, float *pd, float *ps)
 {
-	int have = mat_lobes(m) & lobes;
-	float wd = (have & MAT_LOBE_DIFFUSE) ? fmaxf(v3_lum(m->kd), lum_eps) : 0.0f;
-	float ws = (have & (MAT_LOBE_GLOSSY | MAT_LOBE_MIRROR)) ? fmaxf(v3_lum(m->ks), lum_eps) : 0.0f;
+	float wd = (have & MAT_LOBE_DIFFUSE) ? mat_max(v3_lum(m->kd), lum_eps) : 0.0f;
+	float ws = (have & (MAT_LOBE_GLOSSY | MAT_LOBE_MIRROR)) ? mat_max(v3_lum(m->ks), lum_eps) : 0.0f;
 	float sum = wd + ws;
 	*pd = sum > 0.0f ? wd / sum : 0.0f;
 	*ps = sum > 0.0f ? ws / sum : 0.0f;
 }
 
-v3 mat_eval_lobes(const struct material *m, int lobes, v3 wo, v3 wi, v3 n)
+void mat_bsdf_init(struct mat_bsdf *b, const struct material *m, int lobes)
+{
+	b->m = m;
+	b->have = mat_lobes(m) & lobes;
+	pick_probs(m, b->have, &b->pd, &b->ps);
+}
+
+static v3 eval_have(const struct material *m, int have, v3 wo, v3 wi, v3 n)
 {
 	v3 f = v3_splat(0.0f);
-	int have = mat_lobes(m) & lobes;
 	if (!(have & (MAT_LOBE_DIFFUSE | MAT_LOBE_GLOSSY)))
 		return f;
 	if (v3_dot(wo, n) <= 0.0f || v3_dot(wi, n) <= 0.0f)
@@ -144,21 +153,33 @@ v3 mat_eval_lobes(const struct material *m, int lobes, v3 wo, v3 wi, v3 n)
 	return f;
 }
 
-float mat_pdf_lobes(const struct material *m, int lobes, v3 wo, v3 wi, v3 n)
+v3 mat_eval_lobes(const struct material *m, int lobes, v3 wo, v3 wi, v3 n)
 {
-	int have = mat_lobes(m) & lobes;
+	return eval_have(m, mat_lobes(m) & lobes, wo, wi, n);
+}
+
+static float pdf_bsdf(const struct mat_bsdf *b, v3 wo, v3 wi, v3 n)
+{
+	const struct material *m = b->m;
+	int have = b->have;
 	if (!(have & (MAT_LOBE_DIFFUSE | MAT_LOBE_GLOSSY)))
 		return 0.0f;
 	float ci = v3_dot(wi, n);
 	if (v3_dot(wo, n) <= 0.0f || ci <= 0.0f)
 		return 0.0f;
-	float pd, ps, p = 0.0f;
-	pick_probs(m, lobes, &pd, &ps);
+	float pd = b->pd, ps = b->ps, p = 0.0f;
 	if (have & MAT_LOBE_DIFFUSE)
 		p += pd * ci * GL_INV_PI;
 	if (have & MAT_LOBE_GLOSSY)
 		p += ps * (m->exponent > 0.0f ? phong_pdf(m->exponent, wo, wi, n) : micro_pdf(m->roughness, wo, wi, n));
 	return p;
+}
+
+float mat_pdf_lobes(const struct material *m, int lobes, v3 wo, v3 wi, v3 n)
+{
+	struct mat_bsdf b;
+	mat_bsdf_init(&b, m, lobes);
+	return pdf_bsdf(&b, wo, wi, n);
 }
 
 v3 mat_eval(const struct material *m, v3 wo, v3 wi, v3 n)
@@ -175,7 +196,7 @@ static int sample_glass(const struct material *m, int lobes, v3 wo, v3 n, int fr
 			struct bsdf_sample *out)
 {
 	float eta_o = front ? 1.0f : m->ior, eta_i = front ? m->ior : 1.0f;
-	float cos_o = fminf(1.0f, fmaxf(0.0f, v3_dot(wo, n)));
+	float cos_o = fminf(1.0f, mat_max(v3_dot(wo, n), 0.0f));
 	float F = mat_fresnel_dielectric(cos_o, eta_o, eta_i);
 	v3 wt = v3_splat(0.0f);
 	int can_t = F < 1.0f && mat_refract(wo, n, eta_o / eta_i, &wt);
@@ -205,17 +226,18 @@ static int sample_glass(const struct material *m, int lobes, v3 wo, v3 n, int fr
 	return 1;
 }
 
-int mat_sample_lobes(const struct material *m, int lobes, v3 wo, v3 n, int front, int mode, float u1,
-		     float u2, float u3, struct bsdf_sample *out)
+/* mat_sample_lobes with the lobes worked out (b). */
+static int sample_flat(const struct mat_bsdf *b, v3 wo, v3 n, int front, int mode, float u1, float u2, float u3,
+		       struct bsdf_sample *out)
 {
+	const struct material *m = b->m;
+	int have = b->have;
 	if (m->kind == MAT_GLASS)
-		return sample_glass(m, lobes, wo, n, front, mode, u1, out);
-	int have = mat_lobes(m) & lobes;
+		return sample_glass(m, have, wo, n, front, mode, u1, out);
 	float co = v3_dot(wo, n);
 	if (!have || co <= 0.0f)
 		return 0;
-	float pd, ps;
-	pick_probs(m, lobes, &pd, &ps);
+	float pd = b->pd, ps = b->ps;
 	if (u1 >= pd && (have & MAT_LOBE_MIRROR)) {
 		out->wi = mat_reflect(wo, n);
 		out->f = v3_splat(0.0f);
@@ -228,7 +250,7 @@ int mat_sample_lobes(const struct material *m, int lobes, v3 wo, v3 n, int front
 	v3 wi;
 	if (u1 < pd) {
 		/* cosine-weighted hemisphere (Malley): a uniform disk point lifted up */
-		wi = around(n, sqrtf(fmaxf(0.0f, 1.0f - u2)), 2.0f * GL_PI * u3);
+		wi = around(n, sqrtf(mat_max(1.0f - u2, 0.0f)), 2.0f * GL_PI * u3);
 		out->lobe = MAT_LOBE_DIFFUSE;
 	} else if (m->exponent > 0.0f) {
 		float c = powf(u2, 1.0f / (m->exponent + 1.0f));
@@ -250,12 +272,20 @@ int mat_sample_lobes(const struct material *m, int lobes, v3 wo, v3 n, int front
 		return 0;
 	out->wi = wi;
 	out->delta = 0;
-	out->f = mat_eval_lobes(m, lobes, wo, wi, n);
-	out->pdf = mat_pdf_lobes(m, lobes, wo, wi, n);
+	out->f = eval_have(m, have, wo, wi, n);
+	out->pdf = pdf_bsdf(b, wo, wi, n);
 	if (!(out->pdf > 0.0f))
 		return 0;
 	out->weight = v3_scale(out->f, ci / out->pdf);
 	return 1;
+}
+
+int mat_sample_lobes(const struct material *m, int lobes, v3 wo, v3 n, int front, int mode, float u1,
+		     float u2, float u3, struct bsdf_sample *out)
+{
+	struct mat_bsdf b;
+	mat_bsdf_init(&b, m, lobes);
+	return sample_flat(&b, wo, n, front, mode, u1, u2, u3, out);
 }
 
 int mat_sample(const struct material *m, v3 wo, v3 n, int front, int mode, float u1, float u2, float u3,
@@ -318,38 +348,53 @@ static float sn_pdf_term(const struct material *m, int have, float pd, float ps,
 }
 
 /* The density of a folded sample wi: its own and its mirror image's. */
-static float sn_pdf_folded(const struct material *m, int lobes, v3 wo, v3 wi, const struct mat_frame *fr, v3 nd)
+static float sn_pdf_folded(const struct mat_bsdf *b, v3 wo, v3 wi, const struct mat_frame *fr, v3 nd)
 {
-	int have = mat_lobes(m) & lobes & (MAT_LOBE_DIFFUSE | MAT_LOBE_GLOSSY);
+	const struct material *m = b->m;
+	int have = b->have & (MAT_LOBE_DIFFUSE | MAT_LOBE_GLOSSY);
 	if (!have)
 		return 0.0f;
-	float pd, ps;
-	pick_probs(m, lobes, &pd, &ps);
+	float pd = b->pd, ps = b->ps;
 	v3 nl = sn_lobe_normal(wo, fr);
 	return sn_pdf_term(m, have, pd, ps, wo, wi, nd, nl) + sn_pdf_term(m, have, pd, ps, wo, sn_fold(wi, fr->ng), nd, nl);
 }
 
-v3 mat_sn_eval(const struct material *m, int lobes, v3 wo, v3 wi, const struct mat_frame *fr, float *c)
+v3 mat_bsdf_sn_eval(const struct mat_bsdf *b, v3 wo, v3 wi, const struct mat_frame *fr, float *c)
 {
+	const struct material *m = b->m;
 	if (sn_flat(fr)) {
 		*c = v3_dot(wi, fr->ns);
-		return mat_eval_lobes(m, lobes, wo, wi, fr->ns);
+		return eval_have(m, b->have, wo, wi, fr->ns);
 	}
 	float cg = v3_dot(wi, fr->ng);
 	*c = cg;
-	int have = mat_lobes(m) & lobes & (MAT_LOBE_DIFFUSE | MAT_LOBE_GLOSSY);
+	int have = b->have & (MAT_LOBE_DIFFUSE | MAT_LOBE_GLOSSY);
 	if (!(cg > 0.0f) || !(v3_dot(wo, fr->ng) > 0.0f) || !have)
 		return v3_splat(0.0f);
 	return v3_scale(sn_fcos(m, have, wo, wi, fr), 1.0f / cg);
 }
 
-float mat_sn_pdf(const struct material *m, int lobes, v3 wo, v3 wi, const struct mat_frame *fr)
+v3 mat_sn_eval(const struct material *m, int lobes, v3 wo, v3 wi, const struct mat_frame *fr, float *c)
+{
+	/* no lobe probabilities: eval needs the mask alone */
+	struct mat_bsdf b = { m, mat_lobes(m) & lobes, 0.0f, 0.0f };
+	return mat_bsdf_sn_eval(&b, wo, wi, fr, c);
+}
+
+float mat_bsdf_sn_pdf(const struct mat_bsdf *b, v3 wo, v3 wi, const struct mat_frame *fr)
 {
 	if (sn_flat(fr))
-		return mat_pdf_lobes(m, lobes, wo, wi, fr->ns);
+		return pdf_bsdf(b, wo, wi, fr->ns);
 	if (!(v3_dot(wi, fr->ng) > 0.0f) || !(v3_dot(wo, fr->ng) > 0.0f))
 		return 0.0f;
-	return sn_pdf_folded(m, lobes, wo, wi, fr, fr->ns);
+	return sn_pdf_folded(b, wo, wi, fr, fr->ns);
+}
+
+float mat_sn_pdf(const struct material *m, int lobes, v3 wo, v3 wi, const struct mat_frame *fr)
+{
+	struct mat_bsdf b;
+	mat_bsdf_init(&b, m, lobes);
+	return mat_bsdf_sn_pdf(&b, wo, wi, fr);
 }
 
 /* A delta sample w0 (about normal nl) put on the side of ng its lobe means
@@ -373,25 +418,25 @@ static int sn_delta_side(v3 wo, v3 nl, const struct mat_frame *fr, int up, int m
 	return 1;
 }
 
-int mat_sn_sample(const struct material *m, int lobes, v3 wo, const struct mat_frame *fr, int front, int mode,
-		  float u1, float u2, float u3, struct bsdf_sample *out)
+int mat_bsdf_sn_sample(const struct mat_bsdf *b, v3 wo, const struct mat_frame *fr, int front, int mode,
+		       float u1, float u2, float u3, struct bsdf_sample *out)
 {
+	const struct material *m = b->m;
 	if (sn_flat(fr))
-		return mat_sample_lobes(m, lobes, wo, fr->ns, front, mode, u1, u2, u3, out);
+		return sample_flat(b, wo, fr->ns, front, mode, u1, u2, u3, out);
 	v3 ng = fr->ng, ns = fr->ns, nl = sn_lobe_normal(wo, fr);
 	float cwo = v3_dot(wo, ng);
 	if (!(cwo > 0.0f))
 		return 0;
 	if (m->kind == MAT_GLASS) {
-		if (!sample_glass(m, lobes, wo, nl, front, mode, u1, out))
+		if (!sample_glass(m, b->have, wo, nl, front, mode, u1, out))
 			return 0;
 		return sn_delta_side(wo, nl, fr, out->lobe == MAT_LOBE_MIRROR, mode, out);
 	}
-	int have = mat_lobes(m) & lobes;
+	int have = b->have;
 	if (!have)
 		return 0;
-	float pd, ps;
-	pick_probs(m, lobes, &pd, &ps);
+	float pd = b->pd, ps = b->ps;
 	if (u1 >= pd && (have & MAT_LOBE_MIRROR)) {
 		out->wi = mat_reflect(wo, nl);
 		out->f = v3_splat(0.0f);
@@ -407,7 +452,7 @@ int mat_sn_sample(const struct material *m, int lobes, v3 wo, const struct mat_f
 	v3 nd = imp ? ng : ns;
 	v3 wi;
 	if (u1 < pd) {
-		wi = around(nd, sqrtf(fmaxf(0.0f, 1.0f - u2)), 2.0f * GL_PI * u3);
+		wi = around(nd, sqrtf(mat_max(1.0f - u2, 0.0f)), 2.0f * GL_PI * u3);
 		out->lobe = MAT_LOBE_DIFFUSE;
 	} else if (m->exponent > 0.0f) {
 		float c = powf(u2, 1.0f / (m->exponent + 1.0f));
@@ -429,7 +474,7 @@ int mat_sn_sample(const struct material *m, int lobes, v3 wo, const struct mat_f
 	float gn = v3_dot(wi, ng);
 	if (!(gn > 0.0f))
 		return 0;
-	float pdf = sn_pdf_folded(m, lobes, wo, wi, fr, nd);
+	float pdf = sn_pdf_folded(b, wo, wi, fr, nd);
 	if (!(pdf > 0.0f))
 		return 0;
 	int cont = have & (MAT_LOBE_DIFFUSE | MAT_LOBE_GLOSSY);
@@ -447,4 +492,12 @@ int mat_sn_sample(const struct material *m, int lobes, v3 wo, const struct mat_f
 		out->weight = v3_scale(F, 1.0f / pdf);
 	}
 	return 1;
+}
+
+int mat_sn_sample(const struct material *m, int lobes, v3 wo, const struct mat_frame *fr, int front, int mode,
+		  float u1, float u2, float u3, struct bsdf_sample *out)
+{
+	struct mat_bsdf b;
+	mat_bsdf_init(&b, m, lobes);
+	return mat_bsdf_sn_sample(&b, wo, fr, front, mode, u1, u2, u3, out);
 }
