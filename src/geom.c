@@ -1,12 +1,6 @@
 /* geom.c - the surface record and the brute-force reference tracer. */
 #include "geom.h"
 
-static v3 tri_normal(const struct scene *s, uint32_t k)
-{
-	const uint32_t *t = s->tri + 3 * k;
-	return v3_cross(v3_sub(s->pos[t[1]], s->pos[t[0]]), v3_sub(s->pos[t[2]], s->pos[t[0]]));
-}
-
 /* Barycentrics (b0, b1, b2) of a hit moved, when it lies within err of an
  * edge, to err inside the triangle (twice its area: a2). A hit that close to
  * an edge may be computed on the far side of a wall meeting the triangle
@@ -19,12 +13,12 @@ static v3 tri_normal(const struct scene *s, uint32_t k)
  * it by a fraction of that. A triangle too narrow for that (sum of the
  * insets over half the triangle: 295 of sponza's 66k slivers, 0.2 % of
  * its area) keeps its points, and hits further in keep their bits. */
-static void tri_inset(v3 p0, v3 p1, v3 p2, float a2, float err, float *b0, float *b1, float *b2)
+static void tri_inset(float len0, float len1, float len2, float a2, float err, float *b0, float *b1, float *b2)
 {
 	if (!(a2 > 0.0f))
 		return;
 	float k = err / a2;
-	float d0 = k * v3_len(v3_sub(p2, p1)), d1 = k * v3_len(v3_sub(p2, p0)), d2 = k * v3_len(v3_sub(p1, p0));
+	float d0 = k * len0, d1 = k * len1, d2 = k * len2;
 	if (*b0 >= d0 && *b1 >= d1 && *b2 >= d2)
 		return;
 	float dsum = d0 + d1 + d2;
@@ -69,13 +63,17 @@ void geom_surface(const struct scene *s, const struct ray *r, const struct hit *
 		uint32_t k = h->prim;
 		const uint32_t *t = s->tri + 3 * k;
 		v3 p0 = s->pos[t[0]], p1 = s->pos[t[1]], p2 = s->pos[t[2]];
-		v3 n = tri_normal(s, k);
+		/* the edges, their squares, the normal and its length once, for
+		 * the error scale, the inset and the normal alike */
+		v3 e1 = v3_sub(p1, p0), e2 = v3_sub(p2, p0), e3 = v3_sub(p2, p1);
+		float a = v3_dot(e1, e1), b = v3_dot(e2, e2), c = v3_dot(e3, e3);
+		v3 n = v3_cross(e1, e2);
+		float nl = v3_len(n);
 		float w = 1.0f - h->u - h->v, b1 = h->u, b2 = h->v;
-		out->err = geom_err(geom_tri_scale(p0, p1, p2));
-		tri_inset(p0, p1, p2, v3_len(n), out->err, &w, &b1, &b2);
+		out->err = geom_err(geom_tri_scale_parts(p0, p1, p2, a, b, c, nl));
+		tri_inset(sqrtf(c), sqrtf(b), sqrtf(a), nl, out->err, &w, &b1, &b2);
 		out->p = v3_add(v3_scale(p0, w), v3_add(v3_scale(p1, b1), v3_scale(p2, b2)));
 		out->mat = s->tri_mat[k];
-		float nl = v3_len(n);
 		/* an OBJ may hold a triangle whose float cross product vanishes
 		 * though the traversal's test found it: face the ray, as a sphere's
 		 * centre hit does, rather than a NaN normal */

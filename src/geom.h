@@ -128,15 +128,21 @@ static inline float geom_err(float m) { return GEOM_ERR_ULPS * 0x1p-24f * m; }
  * as L^2 / h. tests/test_precision.c met a sliver of 1 / sin = 495 that
  * found itself again at 2 ulps of its coordinates. */
 static inline float geom_shape_scale(const struct shape *s, v3 c) { return geom_absmax(c) + s->r; }
-static inline float geom_tri_scale(v3 p0, v3 p1, v3 p2)
+/* The same from its parts, for a caller that has them (geom_surface): the
+ * squared edges a = |p1-p0|^2, b = |p2-p0|^2, c = |p2-p1|^2 and cr =
+ * |(p1-p0) x (p2-p0)|. */
+static inline float geom_tri_scale_parts(v3 p0, v3 p1, v3 p2, float a, float b, float c, float cr)
 {
-	v3 e1 = v3_sub(p1, p0), e2 = v3_sub(p2, p0), e3 = v3_sub(p2, p1);
-	float a = v3_dot(e1, e1), b = v3_dot(e2, e2), c = v3_dot(e3, e3);
 	float lo = geom_min(a, geom_min(b, c)), hi = geom_max(a, geom_max(b, c));
-	float cr = v3_len(v3_cross(e1, e2));
 	/* the two longest edges meet at the sharpest angle: 1/sin = |a||b| / |a x b| */
 	float cond = cr > 0.0f ? geom_max(1.0f, sqrtf(a * b * c / lo) / cr) : 1.0f;
 	return geom_max(geom_absmax(p0), geom_max(geom_absmax(p1), geom_absmax(p2))) + cond * sqrtf(hi);
+}
+static inline float geom_tri_scale(v3 p0, v3 p1, v3 p2)
+{
+	v3 e1 = v3_sub(p1, p0), e2 = v3_sub(p2, p0), e3 = v3_sub(p2, p1);
+	return geom_tri_scale_parts(p0, p1, p2, v3_dot(e1, e1), v3_dot(e2, e2), v3_dot(e3, e3),
+				    v3_len(v3_cross(e1, e2)));
 }
 
 /* What shading needs at a hit. */
