@@ -137,7 +137,20 @@ void mat_bsdf_init(struct mat_bsdf *b, const struct material *m, int lobes)
 	pick_probs(m, b->have, &b->pd, &b->ps);
 }
 
-static v3 eval_have(const struct material *m, int have, v3 wo, v3 wi, v3 n)
+/* The glossy lobe's value and density, out of line: eval_have and pdf_bsdf
+ * stay small enough to inline into the samplers, where a Lambertian vertex
+ * then passes no v3 through a call. */
+static float glossy_f(const struct material *m, v3 wo, v3 wi, v3 n)
+{
+	return m->exponent > 0.0f ? phong_f(m->exponent, wo, wi, n) : micro_f(m->roughness, wo, wi, n);
+}
+
+static float glossy_pdf(const struct material *m, v3 wo, v3 wi, v3 n)
+{
+	return m->exponent > 0.0f ? phong_pdf(m->exponent, wo, wi, n) : micro_pdf(m->roughness, wo, wi, n);
+}
+
+static inline v3 eval_have(const struct material *m, int have, v3 wo, v3 wi, v3 n)
 {
 	v3 f = v3_splat(0.0f);
 	if (!(have & (MAT_LOBE_DIFFUSE | MAT_LOBE_GLOSSY)))
@@ -146,10 +159,8 @@ static v3 eval_have(const struct material *m, int have, v3 wo, v3 wi, v3 n)
 		return f;
 	if (have & MAT_LOBE_DIFFUSE)
 		f = v3_scale(m->kd, GL_INV_PI);
-	if (have & MAT_LOBE_GLOSSY) {
-		float g = m->exponent > 0.0f ? phong_f(m->exponent, wo, wi, n) : micro_f(m->roughness, wo, wi, n);
-		f = v3_madd(f, m->ks, g);
-	}
+	if (have & MAT_LOBE_GLOSSY)
+		f = v3_madd(f, m->ks, glossy_f(m, wo, wi, n));
 	return f;
 }
 
@@ -158,7 +169,7 @@ v3 mat_eval_lobes(const struct material *m, int lobes, v3 wo, v3 wi, v3 n)
 	return eval_have(m, mat_lobes(m) & lobes, wo, wi, n);
 }
 
-static float pdf_bsdf(const struct mat_bsdf *b, v3 wo, v3 wi, v3 n)
+static inline float pdf_bsdf(const struct mat_bsdf *b, v3 wo, v3 wi, v3 n)
 {
 	const struct material *m = b->m;
 	int have = b->have;
@@ -171,7 +182,7 @@ static float pdf_bsdf(const struct mat_bsdf *b, v3 wo, v3 wi, v3 n)
 	if (have & MAT_LOBE_DIFFUSE)
 		p += pd * ci * GL_INV_PI;
 	if (have & MAT_LOBE_GLOSSY)
-		p += ps * (m->exponent > 0.0f ? phong_pdf(m->exponent, wo, wi, n) : micro_pdf(m->roughness, wo, wi, n));
+		p += ps * glossy_pdf(m, wo, wi, n);
 	return p;
 }
 
