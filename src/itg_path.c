@@ -78,7 +78,7 @@ enum { FIND_BSDF, FIND_MIS, FIND_NEE };
  * or, for LSEL_ALL, u[1+2k..2+2k] per light: a shadow ray per light
  * sample that can contribute, queued with its term. */
 static void nee(struct itg_ctx *c, struct path *p, int i, struct shadow_queue *q, const struct surf *sf,
-		const struct mat_frame *fr, const struct mat_bsdf *b, v3 wo, float time, const float *u, int find)
+		const struct mat_bsdf *b, v3 wo, float time, const float *u, int find)
 {
 	const struct scene *s = c[i].scene;
 	uint32_t n = s->nlights;
@@ -96,11 +96,11 @@ static void nee(struct itg_ctx *c, struct path *p, int i, struct shadow_queue *q
 			continue;
 		/* the folded lobes of shading normals (mat.h); flat: f and wi.ns */
 		float cs;
-		v3 f = mat_bsdf_sn_eval(b, wo, ls.wi, fr, &cs);
+		v3 f = mat_bsdf_sn_eval(b, wo, ls.wi, &cs);
 		if (cs <= 0.0f || v3_dot(ls.wi, sf->ng) <= 0.0f || v3_is_zero(f))
 			continue;
 		float pl = ls.pdf * pmf;
-		float w = ls.delta || find == FIND_NEE ? 1.0f : itg_power(pl, mat_bsdf_sn_pdf(b, wo, ls.wi, fr));
+		float w = ls.delta || find == FIND_NEE ? 1.0f : itg_power(pl, mat_bsdf_sn_pdf(b, wo, ls.wi));
 		if (q->n == SHADOW_QUEUE)
 			shadow_flush(c, p, q);
 		q->r[q->n] = itg_shadow_ray(sf, &ls, time);
@@ -151,18 +151,18 @@ static void vertex(struct itg_ctx *c, struct path *p, int i, const struct hit *h
 	uint32_t nd = find != FIND_BSDF ? nee_dims : 0;
 	itg_next_n(&c[i], nd + 4, u);
 	/* the lobes once for the NEE terms and the BSDF sample */
-	struct mat_bsdf b;
-	mat_bsdf_init(&b, m, MAT_LOBE_ALL);
 	struct mat_frame fr = { sf.ns, sf.ng };
+	struct mat_bsdf b;
+	mat_bsdf_init(&b, m, MAT_LOBE_ALL, &fr);
 	if (find != FIND_BSDF && (b.have & (MAT_LOBE_DIFFUSE | MAT_LOBE_GLOSSY))) {
 		pt->did_nee = 1;
 		pt->beta_nee = pt->beta;
 		pt->nee = v3_splat(0.0f);
-		nee(c, p, i, q, &sf, &fr, &b, wo, pt->ray.time, u, find);
+		nee(c, p, i, q, &sf, &b, wo, pt->ray.time, u, find);
 	}
 	pt->alive = 0;
 	struct bsdf_sample bs;
-	if (!mat_bsdf_sn_sample(&b, wo, &fr, sf.front, MAT_RADIANCE, u[nd], u[nd + 1], u[nd + 2], &bs))
+	if (!mat_bsdf_sn_sample(&b, wo, sf.front, MAT_RADIANCE, u[nd], u[nd + 1], u[nd + 2], &bs))
 		return;
 	/* a sample through the geometric surface from the wrong side leaks light */
 	float gn = v3_dot(bs.wi, sf.ng);

@@ -10,6 +10,7 @@
  * mat_sn_sample take for MAT_GLASS. A new kind is a case in mat_lobes, a
  * sampler of its own if its lobes are not the ones here, and its case in
  * mat_whitted_lobes (mat.h). */
+#include <stddef.h>
 #include "mat.h"
 
 static const float lum_eps = 1e-8f;
@@ -130,10 +131,14 @@ static void pick_probs(const struct material *m, int have, float *pd, float *ps)
 	*ps = sum > 0.0f ? ws / sum : 0.0f;
 }
 
-void mat_bsdf_init(struct mat_bsdf *b, const struct material *m, int lobes)
+static int sn_flat(const struct mat_frame *fr);
+
+void mat_bsdf_init(struct mat_bsdf *b, const struct material *m, int lobes, const struct mat_frame *fr)
 {
 	b->m = m;
+	b->fr = fr;
 	b->have = mat_lobes(m) & lobes;
+	b->flat = fr ? sn_flat(fr) : 1;
 	pick_probs(m, b->have, &b->pd, &b->ps);
 }
 
@@ -189,7 +194,7 @@ static inline float pdf_bsdf(const struct mat_bsdf *b, v3 wo, v3 wi, v3 n)
 float mat_pdf_lobes(const struct material *m, int lobes, v3 wo, v3 wi, v3 n)
 {
 	struct mat_bsdf b;
-	mat_bsdf_init(&b, m, lobes);
+	mat_bsdf_init(&b, m, lobes, NULL);
 	return pdf_bsdf(&b, wo, wi, n);
 }
 
@@ -295,7 +300,7 @@ int mat_sample_lobes(const struct material *m, int lobes, v3 wo, v3 n, int front
 		     float u2, float u3, struct bsdf_sample *out)
 {
 	struct mat_bsdf b;
-	mat_bsdf_init(&b, m, lobes);
+	mat_bsdf_init(&b, m, lobes, NULL);
 	return sample_flat(&b, wo, n, front, mode, u1, u2, u3, out);
 }
 
@@ -370,10 +375,11 @@ static float sn_pdf_folded(const struct mat_bsdf *b, v3 wo, v3 wi, const struct 
 	return sn_pdf_term(m, have, pd, ps, wo, wi, nd, nl) + sn_pdf_term(m, have, pd, ps, wo, sn_fold(wi, fr->ng), nd, nl);
 }
 
-v3 mat_bsdf_sn_eval(const struct mat_bsdf *b, v3 wo, v3 wi, const struct mat_frame *fr, float *c)
+v3 mat_bsdf_sn_eval(const struct mat_bsdf *b, v3 wo, v3 wi, float *c)
 {
 	const struct material *m = b->m;
-	if (sn_flat(fr)) {
+	const struct mat_frame *fr = b->fr;
+	if (b->flat) {
 		*c = v3_dot(wi, fr->ns);
 		return eval_have(m, b->have, wo, wi, fr->ns);
 	}
@@ -388,13 +394,14 @@ v3 mat_bsdf_sn_eval(const struct mat_bsdf *b, v3 wo, v3 wi, const struct mat_fra
 v3 mat_sn_eval(const struct material *m, int lobes, v3 wo, v3 wi, const struct mat_frame *fr, float *c)
 {
 	/* no lobe probabilities: eval needs the mask alone */
-	struct mat_bsdf b = { m, mat_lobes(m) & lobes, 0.0f, 0.0f };
-	return mat_bsdf_sn_eval(&b, wo, wi, fr, c);
+	struct mat_bsdf b = { m, fr, mat_lobes(m) & lobes, sn_flat(fr), 0.0f, 0.0f };
+	return mat_bsdf_sn_eval(&b, wo, wi, c);
 }
 
-float mat_bsdf_sn_pdf(const struct mat_bsdf *b, v3 wo, v3 wi, const struct mat_frame *fr)
+float mat_bsdf_sn_pdf(const struct mat_bsdf *b, v3 wo, v3 wi)
 {
-	if (sn_flat(fr))
+	const struct mat_frame *fr = b->fr;
+	if (b->flat)
 		return pdf_bsdf(b, wo, wi, fr->ns);
 	if (!(v3_dot(wi, fr->ng) > 0.0f) || !(v3_dot(wo, fr->ng) > 0.0f))
 		return 0.0f;
@@ -404,8 +411,8 @@ float mat_bsdf_sn_pdf(const struct mat_bsdf *b, v3 wo, v3 wi, const struct mat_f
 float mat_sn_pdf(const struct material *m, int lobes, v3 wo, v3 wi, const struct mat_frame *fr)
 {
 	struct mat_bsdf b;
-	mat_bsdf_init(&b, m, lobes);
-	return mat_bsdf_sn_pdf(&b, wo, wi, fr);
+	mat_bsdf_init(&b, m, lobes, fr);
+	return mat_bsdf_sn_pdf(&b, wo, wi);
 }
 
 /* A delta sample w0 (about normal nl) put on the side of ng its lobe means
@@ -429,11 +436,12 @@ static int sn_delta_side(v3 wo, v3 nl, const struct mat_frame *fr, int up, int m
 	return 1;
 }
 
-int mat_bsdf_sn_sample(const struct mat_bsdf *b, v3 wo, const struct mat_frame *fr, int front, int mode,
-		       float u1, float u2, float u3, struct bsdf_sample *out)
+int mat_bsdf_sn_sample(const struct mat_bsdf *b, v3 wo, int front, int mode, float u1, float u2, float u3,
+		       struct bsdf_sample *out)
 {
 	const struct material *m = b->m;
-	if (sn_flat(fr))
+	const struct mat_frame *fr = b->fr;
+	if (b->flat)
 		return sample_flat(b, wo, fr->ns, front, mode, u1, u2, u3, out);
 	v3 ng = fr->ng, ns = fr->ns, nl = sn_lobe_normal(wo, fr);
 	float cwo = v3_dot(wo, ng);
@@ -509,6 +517,6 @@ int mat_sn_sample(const struct material *m, int lobes, v3 wo, const struct mat_f
 		  float u1, float u2, float u3, struct bsdf_sample *out)
 {
 	struct mat_bsdf b;
-	mat_bsdf_init(&b, m, lobes);
-	return mat_bsdf_sn_sample(&b, wo, fr, front, mode, u1, u2, u3, out);
+	mat_bsdf_init(&b, m, lobes, fr);
+	return mat_bsdf_sn_sample(&b, wo, front, mode, u1, u2, u3, out);
 }

@@ -144,17 +144,20 @@ int mat_sample_lobes(const struct material *m, int lobes, v3 wo, v3 n, int front
 int mat_lobes(const struct material *m);
 
 /* A material's lobes at one vertex, worked out once: the mask of lobes it
- * has among those asked for and the probabilities of sampling the diffuse
- * and the specular one. The mat_bsdf_* forms are the mat_sn_* ones given
- * this, bit for bit; a path vertex builds it once for its NEE eval and pdf
- * and its BSDF sample (each call built it again: 8 mat_lobes and 3 lobe
- * probabilities per vertex, 9 % of a Cornell render's instructions). */
+ * has among those asked for, the probabilities of sampling the diffuse and
+ * the specular one, and whether the shading frame is flat. The mat_bsdf_*
+ * forms are the mat_sn_* ones given this, bit for bit; a path vertex builds
+ * it once for its NEE eval and pdf and its BSDF sample (each call built it
+ * again: 8 mat_lobes and 3 lobe probabilities per vertex, 9 % of a Cornell
+ * render's instructions). fr (NULL: flat, the frame unused) must outlive b. */
 struct mat_bsdf {
 	const struct material *m;
+	const struct mat_frame *fr;
 	int have;              /* mat_lobes(m) & lobes */
+	int flat;              /* fr->ns == fr->ng */
 	float pd, ps;          /* pick probabilities of the diffuse and the glossy/mirror lobe */
 };
-void mat_bsdf_init(struct mat_bsdf *b, const struct material *m, int lobes);
+void mat_bsdf_init(struct mat_bsdf *b, const struct material *m, int lobes, const struct mat_frame *fr);
 
 /* ---- Whitted's model of a material (itg_whitted.c) ----
  *
@@ -242,10 +245,10 @@ float mat_sn_pdf(const struct material *m, int lobes, v3 wo, v3 wi, const struct
  * not 0 where the folded lobe about ns has no density). */
 int mat_sn_sample(const struct material *m, int lobes, v3 wo, const struct mat_frame *fr, int front, int mode,
 		  float u1, float u2, float u3, struct bsdf_sample *out);
-/* The same, for lobes worked out by mat_bsdf_init (struct mat_bsdf). */
-v3 mat_bsdf_sn_eval(const struct mat_bsdf *b, v3 wo, v3 wi, const struct mat_frame *fr, float *c);
-float mat_bsdf_sn_pdf(const struct mat_bsdf *b, v3 wo, v3 wi, const struct mat_frame *fr);
-int mat_bsdf_sn_sample(const struct mat_bsdf *b, v3 wo, const struct mat_frame *fr, int front, int mode,
-		       float u1, float u2, float u3, struct bsdf_sample *out);
+/* The same, for lobes and frame worked out by mat_bsdf_init (struct mat_bsdf). */
+v3 mat_bsdf_sn_eval(const struct mat_bsdf *b, v3 wo, v3 wi, float *c);
+float mat_bsdf_sn_pdf(const struct mat_bsdf *b, v3 wo, v3 wi);
+int mat_bsdf_sn_sample(const struct mat_bsdf *b, v3 wo, int front, int mode, float u1, float u2, float u3,
+		       struct bsdf_sample *out);
 
 #endif
