@@ -215,11 +215,19 @@ static void trace(struct itg_ctx *c, const struct ray *r0, const struct hit *h0,
 		p[i] = (struct path){ .ray = r0[i], .L = v3_splat(0.0f), .beta = v3_splat(1.0f), .x_prev = r0[i].o,
 				      .specular = 1, .alive = 1 };
 	}
+	/* the live paths in ascending order: all of them, then at each bounce
+	 * the survivors of the last list (no scan over the dead ones) */
+	int k = 0;
+	for (int i = 0; i < n; i++)
+		live[k++] = i;
 	for (int depth = 0;; depth++) {
-		int k = 0;
-		for (int i = 0; i < n; i++)
-			if (p[i].alive)
-				live[k++] = i;
+		if (depth > 0) {
+			int kk = 0;
+			for (int j = 0; j < k; j++)
+				if (p[live[j]].alive)
+					live[kk++] = live[j];
+			k = kk;
+		}
 		if (!k)
 			break;
 		if (depth == 0 && h0) {
