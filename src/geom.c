@@ -70,7 +70,7 @@ void geom_surface(const struct scene *s, const struct ray *r, const struct hit *
 		v3 n = v3_cross(e1, e2);
 		float nl = v3_len(n);
 		float w = 1.0f - h->u - h->v, b1 = h->u, b2 = h->v;
-		out->err = geom_err(geom_tri_scale_parts(p0, p1, p2, a, b, c, nl));
+		out->err = s->tri_err ? s->tri_err[k] : geom_err(geom_tri_scale_parts(p0, p1, p2, a, b, c, nl));
 		tri_inset(sqrtf(c), sqrtf(b), sqrtf(a), nl, out->err, &w, &b1, &b2);
 		out->p = v3_add(v3_scale(p0, w), v3_add(v3_scale(p1, b1), v3_scale(p2, b2)));
 		out->mat = s->tri_mat[k];

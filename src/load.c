@@ -11,7 +11,8 @@
  * Memory taken from the arena, in this order (each 16-byte aligned; arrays of
  * zero length are not taken): materials, positions, normals (only when some
  * triangle has vertex normals), triangle indices, triangle normal indices
- * (same condition), triangle materials, shapes, lights; then per-material
+ * (same condition), triangle materials, triangle error bounds, shapes,
+ * lights; then per-material
  * scratch (emitpower bookkeeping) that is given back before load_store
  * returns, so it counts towards the peak only. */
 #include "load.h"
@@ -70,7 +71,7 @@ static size_t arr_bytes(uint64_t n, size_t elem)
 static size_t need(size_t bytes) { return bytes ? add_sat(bytes, LOAD_ALIGN - 1) : 0; }
 
 /* The arrays in allocation order; the last one is scratch. */
-enum { A_MATS, A_POS, A_NRM, A_TRI, A_TRI_NRM, A_TRI_MAT, A_SHAPES, A_LIGHTS, A_SCRATCH, A_N };
+enum { A_MATS, A_POS, A_NRM, A_TRI, A_TRI_NRM, A_TRI_MAT, A_TRI_ERR, A_SHAPES, A_LIGHTS, A_SCRATCH, A_N };
 
 static void plan(const struct scene_counts *c, size_t bytes[A_N])
 {
@@ -80,6 +81,7 @@ static void plan(const struct scene_counts *c, size_t bytes[A_N])
 	bytes[A_TRI] = arr_bytes((uint64_t)c->ntris * 3, sizeof(uint32_t));
 	bytes[A_TRI_NRM] = c->has_normals ? arr_bytes((uint64_t)c->ntris * 3, sizeof(uint32_t)) : 0;
 	bytes[A_TRI_MAT] = arr_bytes(c->ntris, sizeof(uint16_t));
+	bytes[A_TRI_ERR] = arr_bytes(c->ntris, sizeof(float));
 	bytes[A_SHAPES] = arr_bytes(c->nshapes, sizeof(struct shape));
 	bytes[A_LIGHTS] = arr_bytes((uint64_t)c->npoints + c->nemit_tris + c->nemit_shapes, sizeof(struct light));
 	bytes[A_SCRATCH] = arr_bytes(c->nmats, sizeof(struct lex_mat));
@@ -290,6 +292,16 @@ static void bare_obj_view(struct scene *s, int auto_light)
 }
 
 /* After pass 2: emitpower radiance, lights, bounds, the bare OBJ's view. */
+void load_tri_err(struct scene *s)
+{
+	if (!s->tri_err)
+		return;
+	for (uint32_t k = 0; k < s->ntris; k++) {
+		const uint32_t *t = s->tri + 3 * k;
+		s->tri_err[k] = geom_err(geom_tri_scale(s->pos[t[0]], s->pos[t[1]], s->pos[t[2]]));
+	}
+}
+
 static int finish(struct load *D)
 {
 	struct lex *L = &D->x;
@@ -305,6 +317,7 @@ static int finish(struct load *D)
 	s->nnrm = c->has_normals ? c->nnrm : 0;
 	s->ntris = c->ntris;
 	s->nshapes = c->nshapes;
+	load_tri_err(s);
 
 	/* emitpower: L = W colour / (pi sum(area * sides)) */
 	for (uint32_t k = 0; k < s->ntris; k++) {
@@ -340,8 +353,7 @@ static int finish(struct load *D)
 		l->index = k;
 		l->radiance = s->mats[mi].ke;
 		l->area = area;
-		const uint32_t *t = s->tri + 3 * k;
-		l->err = geom_err(geom_tri_scale(s->pos[t[0]], s->pos[t[1]], s->pos[t[2]]));
+		l->err = s->tri_err[k];
 		l->power = v3_scale(l->radiance, GL_PI * l->area * (s->mats[mi].twosided ? 2.0f : 1.0f));
 	}
 	for (uint32_t k = 0; k < s->nshapes; k++) {
@@ -416,6 +428,7 @@ int load_store(const char *path, const struct load_extra *x, const struct scene_
 	s->tri = ptr[A_TRI];
 	s->tri_nrm = ptr[A_TRI_NRM];
 	s->tri_mat = ptr[A_TRI_MAT];
+	s->tri_err = ptr[A_TRI_ERR];
 	s->shapes = ptr[A_SHAPES];
 	s->lights = ptr[A_LIGHTS];
 

@@ -41,6 +41,9 @@ size_t load_bytes(const struct scene_counts *c);
 /* x must be what load_count counted. */
 int load_store(const char *path, const struct load_extra *x, const struct scene_counts *c, struct arena *a,
 	       struct scene *s, struct rt_err *e);
+/* s->tri_err from the positions (load_store does it; a caller that moves
+ * them after loading calls it again). Nothing when s->tri_err is NULL. */
+void load_tri_err(struct scene *s);
 
 /* What a loaded scene can show, for the command line to act on before it
  * renders: -1 (error in e, code 2) when the image is sure to be black,

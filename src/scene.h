@@ -88,6 +88,10 @@ struct scene {
 	uint32_t *tri;         /* 3 position indices per triangle */
 	uint32_t *tri_nrm;     /* 3 normal indices per triangle (PRIM_NONE: none), or NULL */
 	uint16_t *tri_mat;     /* material per triangle */
+	float *tri_err;        /* geom_err of each triangle's geom_tri_scale, set by the loader (4 B per
+				* triangle: geom_surface took 50 instructions a hit for it); NULL in a
+				* scene built by hand, which geom_surface then computes per hit. Whoever
+				* moves pos after loading must recompute it (load_tri_err) */
 	uint32_t ntris;
 	struct shape *shapes;  uint32_t nshapes;
 	struct light *lights;  uint32_t nlights;

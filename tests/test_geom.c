@@ -4,6 +4,9 @@
 #include "../src/geom.h"
 #include "../src/arena.h"
 #include "../src/smp.h"
+#include "../src/load.h"
+#include <stdlib.h>
+#include <string.h>
 
 static void vectors(void)
 {
@@ -111,11 +114,69 @@ static void shapes(void)
 	T_CHECK(!geom_shape(&r, &dk, &t), "outside the disk radius");
 }
 
+/* The loader's per-triangle error bounds (scene.tri_err) are what
+ * geom_surface computes without them, bit for bit: the same surface record
+ * for hits all over every triangle of the scenes, with the cache and with it
+ * cleared (a hand-built scene's NULL). */
+static void tri_err_cache(void)
+{
+	static const char *paths[] = { "scenes/cornell.scn", "scenes/veach-mis.scn", "scenes/glossy.scn" };
+	for (size_t i = 0; i < sizeof paths / sizeof paths[0]; i++) {
+		struct scene_counts c;
+		struct rt_err e;
+		struct scene s;
+		struct arena a;
+		if (load_count(paths[i], NULL, &c, &e)) {
+			T_SKIP("%s: %s", paths[i], e.msg);
+			continue;
+		}
+		size_t bytes = load_bytes(&c);
+		void *block = malloc(bytes ? bytes : 1);
+		arena_init(&a, block, bytes);
+		if (load_store(paths[i], NULL, &c, &a, &s, &e)) {
+			T_CHECK(0, "%s loads: %s", paths[i], e.msg);
+			free(block);
+			continue;
+		}
+		T_CHECK(s.ntris == 0 || s.tri_err, "%s: the loader keeps %u triangles' error bounds", paths[i], s.ntris);
+		uint32_t bad = 0, n = 0, state = 12345u;
+		for (uint32_t k = 0; k < s.ntris; k++) {
+			const uint32_t *t = s.tri + 3 * k;
+			if (s.tri_err[k] != geom_err(geom_tri_scale(s.pos[t[0]], s.pos[t[1]], s.pos[t[2]])))
+				bad++;
+			for (int j = 0; j < 16; j++, n++) {
+				state = state * 1664525u + 1013904223u;
+				float u = (float)(state >> 8) * 0x1p-24f;
+				state = state * 1664525u + 1013904223u;
+				float v = (float)(state >> 8) * 0x1p-24f * (1.0f - u);
+				/* the inset's edge cases too: hits on and near the edges */
+				if (j < 4)
+					u = j & 1 ? 0.0f : 1e-7f, v = j & 2 ? 1.0f - u : 0.5f;
+				struct hit h = { 1.0f, k, u, v };
+				struct ray r = { v3_make(0, 0, 0), 0, v3_make(0.3f, -0.5f, 0.81f), GL_INF, 0 };
+				struct surf a1, a2;
+				geom_surface(&s, &r, &h, &a1);
+				float *keep = s.tri_err;
+				s.tri_err = NULL;
+				geom_surface(&s, &r, &h, &a2);
+				s.tri_err = keep;
+				if (memcmp(&a1.p, &a2.p, sizeof a1.p) || a1.err != a2.err || memcmp(&a1.ng, &a2.ng, sizeof a1.ng) ||
+				    memcmp(&a1.ns, &a2.ns, sizeof a1.ns) || a1.front != a2.front)
+					bad++;
+			}
+		}
+		T_CHECK(bad == 0, "%s: cached and computed error bounds give the same surface (%u of %u hits and "
+			"bounds differ)", paths[i], bad, n + s.ntris);
+		free(block);
+	}
+}
+
 int main(void)
 {
 	vectors();
 	arena();
 	triangle();
 	shapes();
+	tri_err_cache();
 	return t_done();
 }
