@@ -148,7 +148,7 @@ int mat_lobes(const struct material *m);
  * the specular one, and whether the shading frame is flat. The mat_bsdf_*
  * forms are the mat_sn_* ones given this, bit for bit; a path vertex builds
  * it once for its NEE eval and pdf and its BSDF sample (each call built it
- * again: 8 mat_lobes and 3 lobe probabilities per vertex, 9 % of a Cornell
+ * again: 8 mat_lobes and 3 lobe probabilities per vertex, 8 % of a Cornell
  * render's instructions). fr (NULL: flat, the frame unused) must outlive b. */
 struct mat_bsdf {
 	const struct material *m;
