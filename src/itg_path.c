@@ -100,7 +100,7 @@ enum { FIND_BSDF, FIND_MIS, FIND_NEE };
  * or, for LSEL_ALL, u[1+2k..2+2k] per light: a shadow ray per light
  * sample that can contribute, queued with its term. */
 static void nee(struct itg_ctx *c, struct path *p, int i, struct shadow_queue *q, const struct surf *sf,
-		const struct mat_frame *fr, const struct material *m, v3 wo, float time, const float *u, int find)
+		const struct mat_bsdf *b, v3 wo, float time, const float *u, int find)
 {
 	const struct scene *s = c[i].scene;
 	uint32_t n = s->nlights;
@@ -118,11 +118,11 @@ static void nee(struct itg_ctx *c, struct path *p, int i, struct shadow_queue *q
 			continue;
 		/* the folded lobes of shading normals (mat.h); flat: f and wi.ns */
 		float cs;
-		v3 f = mat_sn_eval(m, MAT_LOBE_ALL, wo, ls.wi, fr, &cs);
+		v3 f = mat_bsdf_sn_eval(b, wo, ls.wi, &cs);
 		if (cs <= 0.0f || v3_dot(ls.wi, sf->ng) <= 0.0f || v3_is_zero(f))
 			continue;
 		float pl = ls.pdf * pmf;
-		float w = ls.delta || find == FIND_NEE ? 1.0f : itg_power(pl, mat_sn_pdf(m, MAT_LOBE_ALL, wo, ls.wi, fr));
+		float w = ls.delta || find == FIND_NEE ? 1.0f : itg_power(pl, mat_bsdf_sn_pdf(b, wo, ls.wi));
 		if (q->n == SHADOW_QUEUE)
 			shadow_flush(c, p, q);
 		q->r[q->n] = itg_shadow_ray(sf, &ls, time);
@@ -172,17 +172,19 @@ static void vertex(struct itg_ctx *c, struct path *p, int i, const struct hit *h
 	float u[1 + 2 * NEE_PAIRS + 4];
 	uint32_t nd = find != FIND_BSDF ? nee_dims : 0;
 	itg_next_n(&c[i], nd + 4, u);
-	int lobes = mat_lobes(m);
+	/* the lobes once for the NEE terms and the BSDF sample */
 	struct mat_frame fr = { sf.ns, sf.ng };
-	if (find != FIND_BSDF && (lobes & (MAT_LOBE_DIFFUSE | MAT_LOBE_GLOSSY))) {
+	struct mat_bsdf b;
+	mat_bsdf_init(&b, m, MAT_LOBE_ALL, &fr);
+	if (find != FIND_BSDF && (b.have & (MAT_LOBE_DIFFUSE | MAT_LOBE_GLOSSY))) {
 		pt->did_nee = 1;
 		pt->beta_nee = pt->beta;
 		pt->nee = v3_splat(0.0f);
-		nee(c, p, i, q, &sf, &fr, m, wo, pt->ray.time, u, find);
+		nee(c, p, i, q, &sf, &b, wo, pt->ray.time, u, find);
 	}
 	pt->alive = 0;
 	struct bsdf_sample bs;
-	if (!mat_sn_sample(m, MAT_LOBE_ALL, wo, &fr, sf.front, MAT_RADIANCE, u[nd], u[nd + 1], u[nd + 2], &bs))
+	if (!mat_bsdf_sn_sample(&b, wo, sf.front, MAT_RADIANCE, u[nd], u[nd + 1], u[nd + 2], &bs))
 		return;
 	/* a sample through the geometric surface from the wrong side leaks light */
 	float gn = v3_dot(bs.wi, sf.ng);
@@ -235,11 +237,19 @@ static void trace(struct itg_ctx *c, const struct ray *r0, const struct hit *h0,
 		p[i] = (struct path){ .ray = r0[i], .L = v3_splat(0.0f), .beta = v3_splat(1.0f), .x_prev = r0[i].o,
 				      .specular = 1, .alive = 1 };
 	}
+	/* the live paths in ascending order: all of them, then at each bounce
+	 * the survivors of the last list (no scan over the dead ones) */
+	int k = 0;
+	for (int i = 0; i < n; i++)
+		live[k++] = i;
 	for (int depth = 0;; depth++) {
-		int k = 0;
-		for (int i = 0; i < n; i++)
-			if (p[i].alive)
-				live[k++] = i;
+		if (depth > 0) {
+			int kk = 0;
+			for (int j = 0; j < k; j++)
+				if (p[live[j]].alive)
+					live[kk++] = live[j];
+			k = kk;
+		}
 		if (!k)
 			break;
 		if (depth == 0 && h0) {
