@@ -6,8 +6,11 @@
 # 1. Builds the Embree peer (tests/embree_peer.c against the build's
 #    libglint.a and -lembree3) when Embree 3 is installed; it is a benchmark
 #    peer only, never part of glint.
-# 2. Runs `glint bench` and the peer on teapot, bunny, sponza (default view)
-#    and sponza-interior (--camera -9 2.5 0 9 4 0 60 --light 0 12 0), one
+# 2. Runs `glint bench` and the peer on teapot, bunny, sponza (default view),
+#    sponza-interior (--camera -9 2.5 0 9 4 0 60 --light 0 12 0) and rooms,
+#    a large interior (332,270 triangles: sponza in a 5x1 row of rooms,
+#    written at bench time by tests/rooms.sh into BENCH_OUT, the same view
+#    from inside the middle room), one
 #    after the other in this run, and prints a ratio table glint/Embree per
 #    test (Mrays/s; > 1 means glint is faster), the BVH sizes and build times,
 #    and the checksums of both against BENCH.md's published ones.
@@ -29,7 +32,7 @@
 #
 # Knobs (environment): BENCH_SIZE (1024), BENCH_REPS (3), BENCH_THREADS
 # (online CPUs), BENCH_MESHES (space-separated subset of: teapot bunny
-# sponza interior), BENCH_ROUNDS (2; each figure's best round is shown, which
+# sponza interior rooms), BENCH_ROUNDS (2; each figure's best round is shown, which
 # filters out the moments another process took the CPU), BENCH_CALLGRIND (1;
 # 0 skips step 3), BENCH_STATS (1; 0 skips step 4), BENCH_QEMU_ICOUNT (1; 0 skips step 5), BENCH_ICOUNT_SIZE
 # (64: the image side of steps 3 and 4, the same rays on every ISA), BENCH_OUT
@@ -45,7 +48,7 @@ shared=${GLINT_SHARED:-$root/../shared}
 size=${BENCH_SIZE:-1024}
 reps=${BENCH_REPS:-3}
 threads=${BENCH_THREADS:-$(nproc 2>/dev/null || echo 2)}
-meshes=${BENCH_MESHES:-teapot bunny sponza interior}
+meshes=${BENCH_MESHES:-teapot bunny sponza interior rooms}
 isize=${BENCH_ICOUNT_SIZE:-64}
 out=${BENCH_OUT:-$build}
 mkdir -p "$out"
@@ -75,6 +78,10 @@ mesh_args() {
 	bunny) args=("$shared/meshes/stanford-bunny.obj") ;;
 	sponza) args=("$shared/meshes/sponza.obj") ;;
 	interior) args=("$shared/meshes/sponza.obj" --camera -9 2.5 0 9 4 0 60 --light 0 12 0 --view interior) ;;
+	rooms)
+		[ -s "$out/sponza-rooms5.obj" ] || bash "$here/rooms.sh" "$shared/meshes/sponza.obj" "$out/sponza-rooms5.obj" 5 ||
+			return 1
+		args=("$out/sponza-rooms5.obj" --camera -9 2.5 0 9 4 0 60 --light 0 12 0 --view interior) ;;
 	*) return 1 ;;
 	esac
 }
@@ -220,14 +227,17 @@ if [ "${BENCH_STATS:-1}" != 0 ]; then
 	if (cd "$root" && make -s -j2 BUILD="$sb" CFLAGS=-DGLINT_TRAV_STATS=1 "$sb/glint" > "$out/stats.build.log" 2>&1); then
 		echo
 		echo "Per ray (GLINT_TRAV_STATS build, ${size}x$size, fast layout): 4-wide node tests / leaf visits / triangles in those leaves"
-		printf "%-16s %-8s %-19s %-19s %-19s %-19s\n" mesh set single packet stream block
+		echo "(a row per scene: tris says its size, so the scaling from sponza-interior to rooms shows)"
+		printf "%-16s %8s %-8s %-19s %-19s %-19s %-19s\n" mesh tris set single packet stream block
 		for m in $meshes; do
 			mesh_args "$m" || continue
-			"$sb/glint" bench "${args[@]}" --size "$size" --reps 1 --threads 1 | grep '^STATS' | awk -v m="$m" '
+			# triangles after fan triangulation, as glint numbers them
+			tris=$(awk '$1 == "f" { n += NF - 3 } END { print n + 0 }' "${args[0]}")
+			"$sb/glint" bench "${args[@]}" --size "$size" --reps 1 --threads 1 | grep '^STATS' | awk -v m="$m" -v tris="$tris" '
 			{ for (i = 2; i <= NF; i++) { split($i, kv, "="); f[kv[1]] = kv[2] }
 			  v[f["set"], f["mode"]] = sprintf("%.1f/%.2f/%.1f", f["nodes_per_ray"], f["leaves_per_ray"], f["tris_per_ray"]) }
 			END { n = split("primary bounce shadow", sets, " ")
-			      for (i = 1; i <= n; i++) printf "%-16s %-8s %-19s %-19s %-19s %-19s\n", m, sets[i],
+			      for (i = 1; i <= n; i++) printf "%-16s %8s %-8s %-19s %-19s %-19s %-19s\n", m, tris, sets[i],
 				      v[sets[i], "single"], v[sets[i], "packet"], v[sets[i], "stream"], v[sets[i], "block"] }'
 		done
 	else
