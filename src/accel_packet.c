@@ -401,6 +401,85 @@ static inline int leaf_pt_closest_w8(const struct accel *acc, const struct leaf_
 	return took;
 }
 
+/* ---- AVX-512: two packets' leaf tests in one 16-wide step ----
+ *
+ * Where vf16 is one register (GLINT_SIMD_NATIVE16), a group's packets are
+ * taken two at a time at a leaf both of them meet: each one-point triangle
+ * (leaf_pt) is tested against the 16 rays of the pair in one tri_mt_dir_w16
+ * (ACCEL_DEFINE_TRI_MT(16, ...)), whose lanes do tri_mt_dir_w8's operations
+ * in its order, so each lane's hit is its own, bit for bit, and the hits go
+ * to each packet's best as before (best_take_w8). The packets stay 4x2
+ * tiles, so the leaf pick (group_leaves) keeps each one's own frustum: the
+ * pair is a 16-ray packet where both go, two 8-ray packets where one does.
+ * The rays' directions of a pair are made 16 wide once per group. */
+struct pair_w16 { vf16 dx, dy, dz, tmin; };
+
+static inline void pair_make_w16(const struct fpack *a, struct pair_w16 *d)
+{
+	d->dx = vf16_from8(a[0].x.dx, a[1].x.dx);
+	d->dy = vf16_from8(a[0].x.dy, a[1].x.dy);
+	d->dz = vf16_from8(a[0].x.dz, a[1].x.dz);
+	d->tmin = vf16_from8(a[0].x.tmin, a[1].x.tmin);
+}
+
+/* Leaf L (triangles first.. of prim_index, count of them) against packets
+ * a[0] and a[1], both active on it. */
+static inline int leaf_pt_closest_pair(const struct accel *acc, const struct leaf_pt *L, uint32_t first, uint32_t count,
+				       struct fpack *a, const struct pair_w16 *d)
+{
+	STAT(leaves, 2);
+	STAT(tris, 2 * count);
+	vm8 act0 = vm8_from_bits(a[0].active), act1 = vm8_from_bits(a[1].active);
+	int active = a[0].active | a[1].active << ACCEL_PACKET, took0 = 0, took1 = 0;
+	for (uint32_t j = 0; j < count; j++) {
+		vf16 tv[3] = { vf16_set1(L->F[6][j]), vf16_set1(L->F[7][j]), vf16_set1(L->F[8][j]) };
+		vf16 q[3] = { vf16_set1(L->F[9][j]), vf16_set1(L->F[10][j]), vf16_set1(L->F[11][j]) };
+		vf16 t, u, v;
+		int m = tri_mt_dir_w16(vf16_set1(L->F[0][j]), vf16_set1(L->F[1][j]), vf16_set1(L->F[2][j]),
+				       vf16_set1(L->F[3][j]), vf16_set1(L->F[4][j]), vf16_set1(L->F[5][j]), tv, q,
+				       vf16_set1(L->F[12][j]), d->dx, d->dy, d->dz, d->tmin,
+				       vf16_from8(a[0].b.t, a[1].b.t), &t, &u, &v) & active;
+		if (!m)
+			continue;
+		uint32_t prim = acc->prim_index[first + j];
+		if (m & 0xff) {
+			best_take_w8(&a[0].b, m & 0xff, act0, prim, vf16_lo(t), vf16_lo(u), vf16_lo(v));
+			took0 = 1;
+		}
+		if (m >> ACCEL_PACKET) {
+			best_take_w8(&a[1].b, m >> ACCEL_PACKET, act1, prim, vf16_hi(t), vf16_hi(u), vf16_hi(v));
+			took1 = 1;
+		}
+	}
+	if (took0)
+		fpack_reach(&a[0]);
+	if (took1)
+		fpack_reach(&a[1]);
+	return took0 | took1;
+}
+
+/* The np packets of pk (on: those on the leaf) against leaf L: pairs where
+ * both are on, one packet at a time otherwise. */
+static inline int leaf_pt_closest_group(const struct accel *acc, const struct leaf_pt *L, uint32_t first,
+					uint32_t count, struct fpack *pk, int np, int on, const struct pair_w16 *pair)
+{
+	int took = 0;
+	for (int k = 0; k < np; k += 2) {
+		int two = (on >> k) & 3;
+		if (two == 3 && k + 1 < np) {
+			took |= leaf_pt_closest_pair(acc, L, first, count, &pk[k], &pair[k / 2]);
+			continue;
+		}
+		for (int i = k; i < k + 2 && i < np; i++)
+			if ((on >> i) & 1)
+				took |= leaf_pt_closest_w8(acc, L, first, count, &pk[i]);
+	}
+	return took;
+}
+#ifndef ACCEL_PAIRS
+#define ACCEL_PAIRS GLINT_SIMD_NATIVE16
+#endif
+
 /* A group's node p, whose hit children m include the leaves in `leaves`:
  * the packets (of `on`) that meet each leaf by their own frustum, in
  * on_child[c]; leaves none of them meets leave m. */
@@ -437,6 +516,11 @@ static void frustum_closest(const struct accel *acc, struct fpack *pk, int np, c
 	for (int k = 0; k < np; k++)
 		on |= (pk[k].active != 0) << k;
 	uint32_t ref = 0, cnt = 0;
+#if ACCEL_PAIRS
+	struct pair_w16 pair[ACCEL_GROUP / ACCEL_PACKET / 2];
+	for (int k = 0; k + 1 < np; k += 2)
+		pair_make_w16(&pk[k], &pair[k / 2]);
+#endif
 	for (;;) {
 		if (ref & BVH_LEAF) {
 			/* made once for the packets on it: the terms hang on the common origin only */
@@ -445,9 +529,13 @@ static void frustum_closest(const struct accel *acc, struct fpack *pk, int np, c
 			struct leaf_pt L;
 			leaf_pt_fill(acc, ref, cnt, f, count, &L);
 			int took = 0;
+#if ACCEL_PAIRS
+			took = leaf_pt_closest_group(acc, &L, first, count, pk, np, on, pair);
+#else
 			for (int k = 0; k < np; k++)
 				if ((on >> k) & 1)
 					took |= leaf_pt_closest_w8(acc, &L, first, count, &pk[k]);
+#endif
 			if (took)
 				reach = group_reach(pk, np);
 		} else {
