@@ -1,13 +1,19 @@
 # glint - build, run, test, bench, install.
 #
-#   make                                      native build (SIMD from the target)
+#   make                                      native build; on x86-64 the dispatching one
+#                                             (SIMD=multi): one binary for any x86-64, its SIMD
+#                                             code compiled for scalar, SSE4.1, AVX2 and AVX-512
+#                                             and picked at start-up from CPUID (--simd forces one)
+#   make NATIVE=1 (or SIMD=native)            x86: only the best ISA this CPU runs (the build
+#                                             before dispatch: it stops with Illegal instruction
+#                                             on a CPU without it)
 #   make CROSS_COMPILE=aarch64-linux-gnu-     aarch64, NEON
 #   make CROSS_COMPILE=arm-linux-gnueabihf-   armv7-a, NEON, hard float
 #   make SIMD=scalar                          the portable path on any target
-#   make SIMD=sse | SIMD=avx2 | SIMD=avx512   x86: SSE4.1 4-wide; the same with native 8-wide
-#                                             vectors and FMA; that again for AVX-512 (F, VL, DQ,
-#                                             BW: 32 vector registers, EVEX forms). The default is
-#                                             the last of them this CPU runs
+#   make SIMD=sse | SIMD=avx2 | SIMD=avx512   x86, one ISA alone: SSE4.1 4-wide; the same with
+#                                             native 8-wide vectors and FMA; that again for
+#                                             AVX-512 (F, VL, DQ, BW: 32 vector registers, EVEX
+#                                             forms)
 #   make SAN=address,undefined                sanitizer build
 #   make PNG=1                                PNG through libpng (pkg-config)
 #   make STATIC=1                             a static binary, one file for a board
@@ -34,16 +40,46 @@ ifneq ($(filter x86_64% i686% i386%,$(MACHINE)),)
 cpu_has = $(shell grep -qw $(1) /proc/cpuinfo 2>/dev/null && echo y)
 X86_AVX2 := $(and $(call cpu_has,avx2),$(call cpu_has,fma))
 X86_AVX512 := $(and $(X86_AVX2),$(call cpu_has,avx512f),$(call cpu_has,avx512vl),$(call cpu_has,avx512dq),$(call cpu_has,avx512bw))
-SIMD_DEFAULT := $(if $(CROSS_COMPILE),sse,$(if $(X86_AVX512),avx512,$(if $(X86_AVX2),avx2,sse)))
+SIMD_NATIVE := $(if $(CROSS_COMPILE),sse,$(if $(X86_AVX512),avx512,$(if $(X86_AVX2),avx2,sse)))
+# x86-64: the dispatching build (its jumps are x86-64 code; i686 stays sse)
+SIMD_DEFAULT := $(if $(filter x86_64%,$(MACHINE)),multi,$(SIMD_NATIVE))
 else ifneq ($(filter aarch64% arm%,$(MACHINE)),)
+SIMD_NATIVE := neon
 SIMD_DEFAULT := neon
 else
+SIMD_NATIVE := scalar
 SIMD_DEFAULT := scalar
 endif
 SIMD ?= $(SIMD_DEFAULT)
-ifeq ($(filter $(SIMD),sse avx2 avx512 neon scalar),)
-$(error SIMD must be sse, avx2, avx512, neon or scalar, not '$(SIMD)')
+ifeq ($(NATIVE),1)
+override SIMD := $(SIMD_NATIVE)
 endif
+ifeq ($(SIMD),native)
+override SIMD := $(SIMD_NATIVE)
+endif
+ifeq ($(filter $(SIMD),sse avx2 avx512 neon scalar multi),)
+$(error SIMD must be multi, native, sse, avx2, avx512, neon or scalar, not '$(SIMD)')
+endif
+ifeq ($(SIMD),multi)
+ifeq ($(filter x86_64%,$(MACHINE)),)
+$(error SIMD=multi is for x86-64 targets, not $(MACHINE))
+endif
+endif
+
+# Each ISA's code-generation flags and simd.h's request (simd/simd.h)
+ISA_ARCH_scalar :=
+SSE_FLAGS ?= -msse4.1
+ISA_ARCH_sse := $(if $(filter x86_64% i686% i386%,$(MACHINE)),$(SSE_FLAGS))
+ISA_ARCH_avx2 := -mavx2 -mfma
+ISA_ARCH_avx512 := -mavx2 -mfma -mavx512f -mavx512vl -mavx512dq -mavx512bw
+ISA_ARCH_neon :=
+ISA_DEF_scalar := -DGLINT_SIMD_SCALAR=1
+ISA_DEF_sse := -DGLINT_SIMD_SSE=1
+ISA_DEF_avx2 := -DGLINT_SIMD_SSE=1 -DGLINT_SIMD_AVX2=1
+ISA_DEF_avx512 := -DGLINT_SIMD_SSE=1 -DGLINT_SIMD_AVX2=1 -DGLINT_SIMD_AVX512=1
+ISA_DEF_neon := -DGLINT_SIMD_NEON=1
+# the dispatching build's copies of the SIMD code, in this order
+MULTI_ISAS := scalar sse avx2 avx512
 
 ARCH_FLAGS :=
 ifneq ($(filter arm%,$(MACHINE)),)
@@ -56,23 +92,17 @@ else
 ARCH_FLAGS += -march=armv7-a -mfpu=vfpv3-d16 -mfloat-abi=hard
 endif
 endif
-ifeq ($(SIMD),sse)
-ifneq ($(filter x86_64% i686% i386%,$(MACHINE)),)
-SSE_FLAGS ?= -msse4.1
-ARCH_FLAGS += $(SSE_FLAGS)
-endif
-endif
-ifeq ($(SIMD),avx2)
-ARCH_FLAGS += -mavx2 -mfma
-endif
-ifeq ($(SIMD),avx512)
-ARCH_FLAGS += -mavx2 -mfma -mavx512f -mavx512vl -mavx512dq -mavx512bw
+# SIMD=multi: everything but the SIMD code for plain x86-64 (no request:
+# simd.h takes SSE2 for the few tests that include it)
+ifneq ($(SIMD),multi)
+ARCH_FLAGS += $(ISA_ARCH_$(SIMD))
+SIMD_DEF := $(ISA_DEF_$(SIMD))
+else
+SIMD_DEF :=
 endif
 
 OPT ?= -O2
 CFLAGS_BASE := -std=c11 $(OPT) -g -Wall -Wextra -Wpedantic -ffp-contract=off -fno-math-errno
-SIMD_DEF := $(if $(filter avx2 avx512,$(SIMD)),-DGLINT_SIMD_SSE=1 -DGLINT_SIMD_AVX2=1,-DGLINT_SIMD_$(shell echo $(SIMD) | tr a-z A-Z)=1)
-SIMD_DEF += $(if $(filter avx512,$(SIMD)),-DGLINT_SIMD_AVX512=1)
 CFLAGS ?=
 CPPFLAGS ?=
 LDFLAGS ?=
@@ -111,10 +141,30 @@ LIB_SRC := $(filter-out platform/png_libpng.c,$(LIB_SRC))
 endif
 LIB_OBJ := $(LIB_SRC:%.c=$(BUILD)/obj/%.o)
 LIB := $(BUILD)/libglint.a
+
+# The SIMD code: every library source that includes simd/simd.h, itself or
+# through headers of src/ that do (simd_hdrs greps until no new header
+# turns up). The dispatching build compiles it once per ISA; its link
+# checks the dependency files for a source this grep missed.
+simd_grep = $(shell grep -l -F -e 'simd.h"' $(1:%=-e '"%"') $(2))
+simd_hdrs = $(if $(filter-out $(1),$(2)),$(call simd_hdrs,$(2),$(notdir $(call simd_grep,$(2),src/*.h))),$(1))
+SIMD_HDRS := $(call simd_hdrs,,$(notdir $(call simd_grep,,src/*.h)))
+ISA_SRC := $(filter-out simd/dispatch.c,$(call simd_grep,$(SIMD_HDRS),$(LIB_SRC)))
+ISA_O3_SRC := src/accel_packet.c src/accel_anyhit.c src/accel_stream.c src/accel_block.c
+NM ?= $(CROSS_COMPILE)nm
+OBJCOPY ?= $(CROSS_COMPILE)objcopy
+ISA_OBJ :=
+ifeq ($(SIMD),multi)
+# the SIMD code's copies, one relocatable object per ISA (simd/isa_copy.sh),
+# in the library instead of the single objects
+ISA_OBJ := $(MULTI_ISAS:%=$(BUILD)/isa-%.o)
+ISA_PARTS := $(foreach i,$(MULTI_ISAS),$(ISA_SRC:%.c=$(BUILD)/isa-$(i)/%.o))
+LIB_OBJ := $(filter-out $(ISA_SRC:%.c=$(BUILD)/obj/%.o),$(LIB_OBJ))
+endif
 MAIN_OBJ := $(BUILD)/obj/src/main.o
 TEST_SRC := $(sort $(wildcard tests/test_*.c))
 TEST_BIN := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
-DEPS := $(LIB_OBJ:.o=.d) $(MAIN_OBJ:.o=.d) $(TEST_BIN:=.d)
+DEPS := $(LIB_OBJ:.o=.d) $(MAIN_OBJ:.o=.d) $(TEST_BIN:=.d) $(ISA_PARTS:.o=.d)
 
 PREFIX ?= /usr/local
 DESTDIR ?=
@@ -147,19 +197,50 @@ endif
 # glint.map beside it: the linker's map, which tests/size.py reads for what
 # each object file puts in the binary
 $(BUILD)/glint: $(MAIN_OBJ) $(LIB)
+ifeq ($(SIMD),multi)
+	@bad=$$(grep -l 'simd/simd\.h' $(filter-out %/simd/dispatch.d,$(LIB_OBJ:.o=.d) $(MAIN_OBJ:.o=.d))); \
+	if [ -n "$$bad" ]; then echo "Makefile: compiled once but includes simd/simd.h (the ISA_SRC grep missed it):" $$bad; exit 1; fi
+endif
 	$(CC) $(ALL_CFLAGS) $(LDFLAGS) -Wl,-Map=$@.map -o $@ $(filter %.o %.a,$^) $(LDLIBS)
 
-$(LIB): $(LIB_OBJ)
+$(LIB): $(LIB_OBJ) $(ISA_OBJ)
 	@rm -f $@
 	$(CROSS_COMPILE)ar rcs $@ $^
+
+# dispatch.c names the target for --version; in the dispatching build it
+# includes the generated list of the SIMD code's functions
+$(BUILD)/obj/simd/dispatch.o: ALL_CFLAGS += -DGLINT_TARGET='"$(MACHINE)"'
+ifeq ($(SIMD),multi)
+$(BUILD)/obj/simd/dispatch.o: ALL_CFLAGS += -DGLINT_SIMD_MULTI=1 -I$(BUILD)
+$(BUILD)/obj/simd/dispatch.o: $(BUILD)/isa_syms.h
+
+# One copy of the SIMD code per ISA: each source compiled with the ISA's
+# flags into isa-ISA/, linked into isa-ISA.o with its functions renamed
+# NAME_ISA; every copy must define the same functions.
+define isa_copy
+$(BUILD)/isa-$(1)/%.o: %.c
+	@mkdir -p $$(dir $$@)
+	$$(CC) $$(ALL_CFLAGS) $$(ISA_ARCH_$(1)) $$(ISA_DEF_$(1)) -MMD -MP -c -o $$@ $$<
+$(BUILD)/isa-$(1).o: $(ISA_SRC:%.c=$(BUILD)/isa-$(1)/%.o) simd/isa_copy.sh
+	CC="$$(CC)" NM="$$(NM)" OBJCOPY="$$(OBJCOPY)" simd/isa_copy.sh $(1) $$@ $$(filter %.o,$$^)
+endef
+$(foreach i,$(MULTI_ISAS),$(eval $(call isa_copy,$(i))))
+$(foreach i,$(MULTI_ISAS),$(ISA_O3_SRC:%.c=$(BUILD)/isa-$(i)/%.o)): ALL_CFLAGS += -O3
+
+$(BUILD)/isa_syms.h: $(ISA_OBJ)
+	@for i in $(MULTI_ISAS); do cmp -s $(BUILD)/isa-scalar.syms $(BUILD)/isa-$$i.syms || \
+	{ echo "Makefile: the $$i copy of the SIMD code defines other functions than the scalar one:"; \
+	  diff $(BUILD)/isa-scalar.syms $(BUILD)/isa-$$i.syms; exit 1; }; done
+	sed 's/.*/GLINT_ISA_FN(&)/' $(BUILD)/isa-scalar.syms > $@
+endif
 
 # The packet kernels at -O3: 8-ray packets measured 1.1-1.35x faster than at
 # -O2 with AVX2 and up to 1.16x with SSE (glint bench, bunny and
 # sponza-interior), where the single-ray kernels measured up to 20% slower
 # at -O3 and stay at OPT. The later -O wins on gcc's and clang's line.
-$(BUILD)/obj/src/accel_packet.o $(BUILD)/obj/src/accel_anyhit.o $(BUILD)/obj/src/accel_stream.o $(BUILD)/obj/src/accel_block.o: ALL_CFLAGS += -O3
+$(ISA_O3_SRC:%.c=$(BUILD)/obj/%.o): ALL_CFLAGS += -O3
 
-$(LIB_OBJ) $(MAIN_OBJ) $(TEST_BIN) $(BUILD)/glint: $(FLAGS_FILE)
+$(LIB_OBJ) $(ISA_PARTS) $(MAIN_OBJ) $(TEST_BIN) $(BUILD)/glint: $(FLAGS_FILE)
 
 $(BUILD)/obj/%.o: %.c
 	@mkdir -p $(dir $@)

@@ -256,4 +256,44 @@ static inline vf4 vf4_hmax4(vf4 a)
 static inline float vf4_hmin(vf4 a) { return vf4_x(vf4_hmin4(a)); }
 static inline float vf4_hmax(vf4 a) { return vf4_x(vf4_hmax4(a)); }
 
+/* ---- the CPU at run time (x86 only; simd/dispatch.c asks, with
+ * GLINT_SIMD_DETECT defined before including this header) ----
+ *
+ * Which of glint's x86 ISAs this CPU and OS run, as SIMD_X86_* bits. An
+ * instruction set counts only when the CPU has it (CPUID) AND the OS saves
+ * its registers on a context switch (XCR0, read with XGETBV once CPUID says
+ * OSXSAVE): Intel SDM vol. 1, 13.3 for AVX (XMM and YMM state, bits 1-2)
+ * and 15.2 for AVX-512 (opmask, ZMM_Hi256 and Hi16_ZMM, bits 5-7).
+ * AVX2 is counted with FMA (SIMD=avx2 compiles with -mfma), AVX-512 as the
+ * F, VL, DQ and BW subsets SIMD=avx512 compiles for. <cpuid.h> is gcc's and
+ * clang's own header, not the OS's. */
+#if defined(GLINT_SIMD_DETECT) && (defined(__x86_64__) || defined(__i386__))
+#include <cpuid.h>
+enum { SIMD_X86_SSE41 = 1, SIMD_X86_AVX2 = 2, SIMD_X86_AVX512 = 4 };
+static inline unsigned simd_x86_cpu(void)
+{
+	unsigned a, b, c, d, r = 0;
+	if (!__get_cpuid(1, &a, &b, &c, &d))
+		return 0;
+	if (c & bit_SSE4_1)
+		r |= SIMD_X86_SSE41;
+	unsigned fma = c & bit_FMA;
+	if (!(r & SIMD_X86_SSE41) || !(c & bit_OSXSAVE) || !(c & bit_AVX))
+		return r;
+	unsigned xcr0, xcr0_hi;
+	__asm__ volatile("xgetbv" : "=a"(xcr0), "=d"(xcr0_hi) : "c"(0));
+	(void)xcr0_hi;
+	if ((xcr0 & 0x6) != 0x6 || __get_cpuid_max(0, NULL) < 7)
+		return r;
+	__cpuid_count(7, 0, a, b, c, d);
+	if (!(b & bit_AVX2) || !fma)
+		return r;
+	r |= SIMD_X86_AVX2;
+	unsigned avx512 = bit_AVX512F | bit_AVX512VL | bit_AVX512DQ | bit_AVX512BW;
+	if ((xcr0 & 0xe6) == 0xe6 && (b & avx512) == avx512)
+		r |= SIMD_X86_AVX512;
+	return r;
+}
+#endif
+
 #endif
