@@ -43,6 +43,7 @@ static const char *const usage_text[] = {
 	"  --size N            N x N primary rays (default 1024)\n"
 	"  -j, --threads N     threads for the multi-threaded runs (default: online CPUs)\n"
 	"  --bvh L             fast | compact | ref (default fast)\n"
+	"  --simd I            the SIMD code of ISA I: sse | avx2 | avx512 | scalar (glint --help)\n"
 	"  --bvh-quality Q     high (spatial splits) | medium (binned SAH only) for the\n"
 	"                      traced BVH (default high; the BVH lines show both)\n"
 	"  --modes LIST        comma-separated single,packet,stream,block (default all; the first\n"

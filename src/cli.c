@@ -8,6 +8,7 @@
 #include "scene.h"
 #include "accel.h"
 #include "../platform/plat.h"
+#include "../simd/dispatch.h"
 
 #define CLI_SPECS_MAX 96   /* spellings of one command, own and shared */
 
@@ -147,6 +148,24 @@ static int take_fov(struct cli *c, const char *const *val)
 	return 0;
 }
 
+/* --simd: taken while the flags are read, before any SIMD code runs (a
+ * BVH and the workspaces are laid out by the ISA that made them). */
+static int take_simd(struct cli *c, const char *const *val)
+{
+	int isa = simd_isa_parse(val[0]);
+	if (isa < 0)
+		return cli_bad(c, "--simd wants sse, avx2, avx512 or scalar, got", val[0]);
+	const char *why = simd_isa_use(isa);
+	if (!why)
+		return 0;
+	char runs[64] = "";
+	for (int i = 0; i < SIMD_ISA_COUNT; i++)
+		if (simd_isa_runs(i))
+			snprintf(runs + strlen(runs), sizeof runs - strlen(runs), "%s%s", *runs ? ", " : "",
+				 simd_isa_word(i));
+	return rt_fail(c->e, "%s: --simd %s: %s (on this CPU glint runs %s)", c->cmd, val[0], why, runs);
+}
+
 const struct cli_opt cli_shared_opts[] = {
 	{ "--help", "-h", 0, take_help },
 	{ "--threads", "-j", 1, take_threads },
@@ -156,6 +175,7 @@ const struct cli_opt cli_shared_opts[] = {
 	{ "--look", NULL, 3, take_look },
 	{ "--up", NULL, 3, take_up },
 	{ "--fov", NULL, 1, take_fov },
+	{ "--simd", NULL, 1, take_simd },
 	{ NULL, NULL, 0, NULL }
 };
 

@@ -10,6 +10,7 @@
  * 130: interrupted (SIGINT/SIGTERM); the last whole pass is written, or
  * nothing when the first pass was not whole (the old file stays). */
 #include <math.h>
+#include <stdio.h>
 #include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
@@ -33,6 +34,7 @@
 #include "chart.h"
 #include "explain.h"
 #include "../platform/fb.h"
+#include "../simd/dispatch.h"
 
 #define GLINT_VERSION "0.1.0"
 
@@ -92,6 +94,9 @@ static const char *const usage_text[] = {
 	"  --bvh-quality Q     high (binned SAH with spatial splits, default) or medium\n"
 	"                      (binned SAH only: about half the build time)\n"
 	"  --stats             print the memory plan and use, and render statistics\n"
+	"  --simd I            run the SIMD code of ISA I: sse, avx2, avx512 or scalar (the\n"
+	"                      default x86-64 build has them all and takes the best this CPU\n"
+	"                      runs; --version names it)\n"
 	"  --explain, -n, --dry-run  what glint chose and why; -n: stop before rendering\n"
 	"  -q, --quiet         no progress output\n"
 	"  --tile K/N          render band K of N (1-based) to a part file for glint merge\n"
@@ -151,10 +156,26 @@ static int take_scene(struct cli *c, const char *word)
 	return 0;
 }
 
+/* "SIMD avx2 (of scalar, sse, avx2, avx512 in this binary), x86_64-linux-gnu, gcc 12.2.0":
+ * the ISA whose code runs, for --version and --stats. */
+static const char *build_line(char *buf, size_t n)
+{
+	char isas[64] = "";
+	for (int i = 0; i < SIMD_ISA_COUNT; i++)
+		if (simd_isa_runs(i) || (simd_isa_multi() && i != SIMD_ISA_NEON))
+			snprintf(isas + strlen(isas), sizeof isas - strlen(isas), "%s%s", *isas ? ", " : "",
+				 simd_isa_word(i));
+	snprintf(buf, n, "SIMD %s (%s %s), %s, %s", simd_isa_name(),
+		 simd_isa_multi() ? "dispatched from CPUID or --simd among" : "single-ISA build:", isas,
+		 simd_build_target(), simd_build_compiler());
+	return buf;
+}
+
 static int take_version(struct cli *c, const char *const *val)
 {
 	(void)c, (void)val;
-	plat_printf("glint %s\n", GLINT_VERSION);
+	char line[256];
+	plat_printf("glint %s\n%s\n", GLINT_VERSION, build_line(line, sizeof line));
 	return 1;
 }
 
@@ -708,6 +729,8 @@ static int render_main(int argc, char **argv, struct rt_err *e)
 		plat_eprintf("glint: %d spp reached in %.2f s, %.2f Mrays/s\n", st.spp_done, st.seconds,
 			     st.seconds > 0 ? (double)st.rays / st.seconds * 1e-6 : 0.0);
 	if (o.stats) {
+		char line[256];
+		plat_eprintf("build: %s\n", build_line(line, sizeof line));
 		plat_eprintf("memory used: peak %.2f MiB of %.2f MiB budget, %.2f MiB held while rendering; "
 			     "bvh %s %.2f MiB (%.1f bytes/triangle)\n",
 			     mib(su.arena.peak), mib(su.budget), mib(su.arena.used), accel_layout_name(su.acc.layout),
