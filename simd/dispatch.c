@@ -47,7 +47,10 @@ const char *simd_build_compiler(void)
  * so the caller's arguments and the callee's return pass untouched whatever
  * the prototype (System V x86-64: a tail jump leaves every argument
  * register and the stack as the caller set them). The cost is that jump
- * (predicted: the pointer never changes after start-up). */
+ * (predicted: the pointer never changes after start-up). The jumps are
+ * weak: a test program that compiles a kernel's source into itself
+ * (tests/test_accel_stream.c) keeps its own copy, as a single-ISA build's
+ * archive lets it. */
 #if !defined(__x86_64__)
 #error "dispatch.c: SIMD=multi is for x86-64 (its jumps are x86-64 code)"
 #endif
@@ -59,7 +62,7 @@ const char *simd_build_compiler(void)
 #define GLINT_ISA_FN(name)                                                                          \
 	extern void name##_scalar(void), name##_sse(void), name##_avx2(void), name##_avx512(void);  \
 	__attribute__((visibility("hidden"))) void (*glint_isa_to_##name)(void) = name##_scalar;   \
-	__asm__(".pushsection .text\n\t.globl " #name "\n\t.type " #name ", @function\n\t.p2align 4\n" \
+	__asm__(".pushsection .text\n\t.weak " #name "\n\t.type " #name ", @function\n\t.p2align 4\n" \
 		#name ":\n\t" ISA_ENDBR "jmp *glint_isa_to_" #name "(%rip)\n\t.size " #name ", .-" #name \
 		"\n\t.popsection");
 #include "isa_syms.h"

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # all.sh - `make test`: builds and tests every configuration this machine can.
 #
-#   native (SIMD from the target; and SIMD=sse when that is avx2 or avx512,
-#   SIMD=avx2 when it is avx512), native
+#   native (the default build: on x86-64 the dispatching one, also run in
+#   part under qemu-x86_64 -cpu Nehalem and -cpu Haswell; NATIVE=1 in part;
+#   SIMD=sse when the CPU has avx2 or avx512, SIMD=avx2 when it has avx512), native
 #   scalar, native ASan+UBSan, a clang
 #   build, the libFuzzer targets' check (make fuzz-check), aarch64 NEON
 #   under qemu-aarch64 (cortex-a53), armv7 NEON under qemu-arm (cortex-a7),
@@ -18,7 +19,8 @@
 # longest first (by the seconds the last run wrote to build/all/times);
 # each one's output goes to build/all/LABEL.log and is printed whole, in the
 # order below, as soon as its turn comes. CONFIGS runs only the ones it
-# names, of: native native-scalar native-avx2 native-sse native-asan-ubsan
+# names, of: native native-scalar native-only dispatch-Nehalem dispatch-Haswell
+# native-avx2 native-sse native-asan-ubsan
 # native-libpng clang fuzz aarch64-linux-gnu-neon aarch64-linux-gnu-scalar
 # arm-linux-gnueabihf-neon arm-linux-gnueabihf-scalar riscv64-linux-gnu-scalar
 # fb-vm.
@@ -58,6 +60,38 @@ config() { # label, make args..., then -- EMU words
 }
 
 skip_config() { echo "### $1: skipped: $2"; echo "0 0 1 0" > "$res"; }
+
+# A few of a configuration's tests, where the whole suite would repeat
+# another job's: the test programs and scripts named, run from here as
+# tests/run.sh runs them (under EMU when it is not empty).
+subset_config() { # label, "make args", "EMU words", tests...
+	local label=$1 margs=$2 emu=$3; shift 3
+	local build t out rc line tp tf ts p=0 f=0 s=0 status=0 emulated=0
+	[ -n "$emu" ] && emulated=1
+	build=$(make -s $margs print-build) || { echo "FAIL $label: make print-build"; echo "0 1 0 1" > "$res"; return; }
+	echo "### $label ($build${emu:+ under $emu}: $*)"
+	if ! mk $margs tests; then
+		echo "FAIL $label: build failed"; echo "0 1 0 1" > "$res"; return
+	fi
+	for t in "$@"; do
+		case $t in
+		test_*) out=$(GLINT_EMULATED=$emulated GLINT_SHARED=$GLINT_SHARED $emu "$build/tests/$t" 2>&1) ;;
+		*) out=$(GLINT="$PWD/$build/glint" GLINT_BUILD="$PWD/$build" GLINT_EMU="$emu" GLINT_EMULATED=$emulated \
+			bash "tests/$t" 2>&1) ;;
+		esac
+		rc=$?
+		line=$(echo "$out" | grep -E '^T passed=[0-9]+ failed=[0-9]+ skipped=[0-9]+$' | tail -n 1)
+		if [ -z "$line" ]; then
+			echo "FAIL $label $t: no summary line (exit $rc)"; echo "$out" | tail -n 5; f=$((f + 1)); status=1; continue
+		fi
+		tp=${line#T passed=}; tp=${tp%% *}; tf=${line#*failed=}; tf=${tf%% *}; ts=${line#*skipped=}
+		p=$((p + tp)); f=$((f + tf)); s=$((s + ts))
+		echo "$out" | grep -E '^(FAIL|SKIP)' | sed "s/^/  $label $t: /"
+		if [ "$tf" != 0 ] || [ "$rc" != 0 ]; then [ "$tf" = 0 ] && f=$((f + 1)); status=1; fi
+	done
+	echo "$label: $p passed, $f failed, $s skipped"
+	echo "$p $f $s $status" > "$res"
+}
 
 clang_build() {
 	echo "### clang build"
@@ -109,7 +143,22 @@ job() {
 W=${WERROR:-0}
 job native config native WERROR=$W
 job native-scalar config native-scalar WERROR=$W SIMD=scalar
-native_simd=$(make -s print-build); native_simd=${native_simd##*-}
+native_simd=$(make -s NATIVE=1 print-build); native_simd=${native_simd##*-}
+# x86-64: the default build dispatches (SIMD=multi); the native-only one
+# (NATIVE=1) beside it, and the default one on CPUs without AVX-512 and
+# without AVX (qemu-x86_64's Haswell and Nehalem models) picks their ISA
+# and gives the same bits
+if [ "$(make -s print-build)" != "$(make -s NATIVE=1 print-build)" ]; then
+	job native-only subset_config native-only "WERROR=$W NATIVE=1" "" cli_dispatch.sh cli_render.sh test_accel_teapot
+	for cpu in Nehalem Haswell; do
+		if have qemu-x86_64; then
+			job "dispatch-$cpu" subset_config "dispatch-$cpu" "WERROR=$W" "qemu-x86_64 -cpu $cpu" \
+				cli_dispatch.sh cli_render.sh test_accel_teapot test_accel_wt
+		else
+			job "dispatch-$cpu" skip_config "dispatch-$cpu" "qemu-x86_64 not installed (apt-get install qemu-user)"
+		fi
+	done
+fi
 if [ "$native_simd" = avx512 ]; then
 	job native-avx2 config native-avx2 WERROR=$W SIMD=avx2   # the default is avx512 here: AVX2 alone too
 fi
