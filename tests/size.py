@@ -3,9 +3,10 @@
 
     python3 tests/size.py [--no-build] [--record] [--objects] [TARGET...]
 
-TARGETs (default: x86-64 aarch64 armv7 riscv64; also x86-64-sse,
-x86-64-avx2, x86-64-scalar, aarch64-scalar, armv7-scalar): each is a plain `make` of
-that configuration (its default SIMD unless the name says scalar/sse), the
+TARGETs (default: x86-64 aarch64 armv7 riscv64; also x86-64-native,
+x86-64-sse, x86-64-avx2, x86-64-scalar, aarch64-scalar, armv7-scalar): each is a plain
+`make` of that configuration (its default SIMD unless the name says
+scalar/sse/avx2; x86-64 is the dispatching build, x86-64-native NATIVE=1), the
 build folder `make print-build` names. Without --no-build the script runs
 `make -s -j2 ... all` for each first (a no-op when it is up to date); with
 it, a target that is not built is skipped. A target whose cross compiler is
@@ -43,6 +44,7 @@ MARGIN = 1.05
 # name -> (make arguments, triplet prefix of the cross tools; '' = native)
 TARGETS = {
     'x86-64': ([], ''),
+    'x86-64-native': (['NATIVE=1'], ''),
     'x86-64-avx2': (['SIMD=avx2'], ''),
     'x86-64-sse': (['SIMD=sse'], ''),
     'x86-64-scalar': (['SIMD=scalar'], ''),
@@ -74,6 +76,13 @@ FEATURES = [
     ('reference traversal', ['accel_ref']),
     ('BVH build', ['bvh']),
     ('scene + OBJ loading', ['scene', 'scene_parse', 'obj']),
+    # the dispatching build (SIMD=multi): each ISA's copy of the SIMD code
+    # (simd/isa_copy.sh links it into one object), and the jumps + CPUID
+    ('SIMD code, scalar copy', ['isa-scalar']),
+    ('SIMD code, SSE4.1 copy', ['isa-sse']),
+    ('SIMD code, AVX2 copy', ['isa-avx2']),
+    ('SIMD code, AVX-512 copy', ['isa-avx512']),
+    ('ISA dispatch', ['dispatch', 'variant']),
 ]
 GLINT_OBJ = re.compile(r'(?:libglint\.a\(([^)]+)\.o\)|/obj/(?:src|platform|simd)/([^/]+)\.o)$')
 
