@@ -28,8 +28,10 @@ const char *simd_build_target(void) { return GLINT_TARGET; }
 
 const char *simd_build_compiler(void)
 {
-#if defined(__clang__)
-	return "clang " __clang_version__;
+#define ISA_STR_(x) #x
+#define ISA_STR(x) ISA_STR_(x)
+#if defined(__clang__)   /* (__clang_version__ may end in a space or a git hash) */
+	return "clang " ISA_STR(__clang_major__) "." ISA_STR(__clang_minor__) "." ISA_STR(__clang_patchlevel__);
 #elif defined(__GNUC__)
 	return "gcc " __VERSION__;
 #else
