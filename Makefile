@@ -93,11 +93,17 @@ ARCH_FLAGS += -march=armv7-a -mfpu=vfpv3-d16 -mfloat-abi=hard
 endif
 endif
 # SIMD=multi: everything but the SIMD code for plain x86-64 (no request:
-# simd.h takes SSE2 for the few tests that include it)
+# simd.h takes SSE2 for the few tests that include it), or MULTI_ARCH
+# (e.g. -march=x86-64-v2: then the binary needs that). That shared code at
+# the x86-64 baseline costs 0.2-3.4% more instructions than the same ISA
+# built alone (callgrind, --simd avx2 against SIMD=avx2: bunny and Cornell
+# path renders; the kernels themselves count the same)
+MULTI_ARCH ?=
 ifneq ($(SIMD),multi)
 ARCH_FLAGS += $(ISA_ARCH_$(SIMD))
 SIMD_DEF := $(ISA_DEF_$(SIMD))
 else
+ARCH_FLAGS += $(MULTI_ARCH)
 SIMD_DEF :=
 endif
 
