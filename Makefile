@@ -214,10 +214,11 @@ $(LIB): $(LIB_OBJ) $(ISA_OBJ)
 	$(CROSS_COMPILE)ar rcs $@ $^
 
 # dispatch.c names the target for --version; in the dispatching build it
-# includes the generated list of the SIMD code's functions
-$(BUILD)/obj/simd/dispatch.o: ALL_CFLAGS += -DGLINT_TARGET='"$(MACHINE)"'
+# includes the generated list of the SIMD code's functions (private: the
+# copies it depends on, through that list, do not inherit these flags)
+$(BUILD)/obj/simd/dispatch.o: private ALL_CFLAGS += -DGLINT_TARGET='"$(MACHINE)"'
 ifeq ($(SIMD),multi)
-$(BUILD)/obj/simd/dispatch.o: ALL_CFLAGS += -DGLINT_SIMD_MULTI=1 -I$(BUILD)
+$(BUILD)/obj/simd/dispatch.o: private ALL_CFLAGS += -DGLINT_SIMD_MULTI=1 -I$(BUILD)
 $(BUILD)/obj/simd/dispatch.o: $(BUILD)/isa_syms.h
 
 # One copy of the SIMD code per ISA: each source compiled with the ISA's
