@@ -61,7 +61,7 @@ static int render_ok(int argc, char **argv)
 	struct rt_err e = { "", 0 };
 	if (parse_args(argc, argv, &o, &e))
 		return 0;
-	return (long)o.width * o.height <= 64 * 64 && o.spp <= 4 && o.depth <= 8 && o.threads <= 2 && !o.fb;
+	return (long)o.width * o.height <= 64 * 64 && o.spp <= 4 && o.depth <= 8 && o.sh.threads <= 2 && !o.fb;
 }
 
 static void fz_one(const uint8_t *data, size_t size)
