@@ -412,6 +412,10 @@ static inline int leaf_pt_closest_w8(const struct accel *acc, const struct leaf_
  * tiles, so the leaf pick (group_leaves) keeps each one's own frustum: the
  * pair is a 16-ray packet where both go, two 8-ray packets where one does.
  * The rays' directions of a pair are made 16 wide once per group. */
+#ifndef ACCEL_PAIRS
+#define ACCEL_PAIRS GLINT_SIMD_NATIVE16
+#endif
+#if ACCEL_PAIRS   /* compiled only where it is used (clang warns of unused inlines) */
 struct pair_w16 { vf16 dx, dy, dz, tmin; };
 
 static inline void pair_make_w16(const struct fpack *a, struct pair_w16 *d)
@@ -476,8 +480,6 @@ static inline int leaf_pt_closest_group(const struct accel *acc, const struct le
 	}
 	return took;
 }
-#ifndef ACCEL_PAIRS
-#define ACCEL_PAIRS GLINT_SIMD_NATIVE16
 #endif
 
 /* A group's node p, whose hit children m include the leaves in `leaves`:
