@@ -311,70 +311,48 @@ static void ray_single(struct accel_block *s, int id, uint32_t ref, uint32_t cnt
 	s->R[id].tmax = h->t;   /* still the ray's tmax when nothing was hit */
 }
 
-/* Splats of ray R for the triangle test, on 4 and on 8 lanes. */
-#define SRAY_TRI(R) vf4_set1((R)->ox), vf4_set1((R)->oy), vf4_set1((R)->oz), \
-	vf4_set1((R)->dx), vf4_set1((R)->dy), vf4_set1((R)->dz), vf4_set1((R)->tmin), vf4_set1((R)->tmax)
-#define SRAY_TRI8(R) vf8_set1((R)->ox), vf8_set1((R)->oy), vf8_set1((R)->oz), \
-	vf8_set1((R)->dx), vf8_set1((R)->dy), vf8_set1((R)->dz), vf8_set1((R)->tmin), vf8_set1((R)->tmax)
-
-/* The 4 triangles of f (SoA, lanes gl, ids from prim_index[first..])
- * against the rays of a list. */
-static inline void leaf_rays_w4(struct accel_block *s, const vf4 f[9], int gl, uint32_t first, const uint16_t *ids,
-			      uint32_t len, int any)
-{
-	for (uint32_t k = 0; k < len; k++) {
-		struct sray *R = &s->R[ids[k]];
-		if (any && !R->live)
-			continue;
-		vf4 t, u, v;
+/* Ray R of a list against W triangles f (SoA, lanes gl): the hit mask, with
+ * t, u, v, by the build's triangle test; R's splats made W wide. */
 #if WATERTIGHT
-		const vf4 o[3] = { vf4_set1(R->wo[0]), vf4_set1(R->wo[1]), vf4_set1(R->wo[2]) };
-		const vf4 sh[3] = { vf4_set1(R->ws[0]), vf4_set1(R->ws[1]), vf4_set1(R->ws[2]) };
-		const int k3[3] = { R->wk[0], R->wk[1], R->wk[2] };
-		int m = tri_wt_w4(f, o, sh, k3, vf4_set1(R->tmin), vf4_set1(R->tmax), &t, &u, &v) & gl;
+#define BLOCK_TRI_TEST(W, V, f, R, gl, t, u, v)                                                    \
+	(tri_wt_w##W(f, (const V[3]){ V##_set1((R)->wo[0]), V##_set1((R)->wo[1]), V##_set1((R)->wo[2]) }, \
+		     (const V[3]){ V##_set1((R)->ws[0]), V##_set1((R)->ws[1]), V##_set1((R)->ws[2]) },  \
+		     (const int[3]){ (R)->wk[0], (R)->wk[1], (R)->wk[2] }, V##_set1((R)->tmin),         \
+		     V##_set1((R)->tmax), &t, &u, &v) & (gl))
 #else
-		int m = tri_mt_w4(f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8], SRAY_TRI(R), &t, &u, &v) & gl;
+#define BLOCK_TRI_TEST(W, V, f, R, gl, t, u, v)                                                    \
+	(tri_mt_w##W(f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8], V##_set1((R)->ox),              \
+		     V##_set1((R)->oy), V##_set1((R)->oz), V##_set1((R)->dx), V##_set1((R)->dy),            \
+		     V##_set1((R)->dz), V##_set1((R)->tmin), V##_set1((R)->tmax), &t, &u, &v) & (gl))
 #endif
-		if (!m)
-			continue;
-		if (any) {
-			sray_occluded(s, ids[k]);
-		} else {
-			struct hit *h = &s->hits[s->map[ids[k]]];
-			take_hits_w4(s->acc, first, m, t, u, v, h);
-			R->tmax = h->t;
-		}
-	}
-}
 
-/* A fast leaf of 5 to 8 triangles in one go (fleaf_both: native 8-wide). */
-static inline void leaf_rays_w8(struct accel_block *s, const vf8 f[9], int gl, uint32_t first, const uint16_t *ids,
-			      uint32_t len, int any)
-{
-	for (uint32_t k = 0; k < len; k++) {
-		struct sray *R = &s->R[ids[k]];
-		if (any && !R->live)
-			continue;
-		vf8 t, u, v;
-#if WATERTIGHT
-		const vf8 o[3] = { vf8_set1(R->wo[0]), vf8_set1(R->wo[1]), vf8_set1(R->wo[2]) };
-		const vf8 sh[3] = { vf8_set1(R->ws[0]), vf8_set1(R->ws[1]), vf8_set1(R->ws[2]) };
-		const int k3[3] = { R->wk[0], R->wk[1], R->wk[2] };
-		int m = tri_wt_w8(f, o, sh, k3, vf8_set1(R->tmin), vf8_set1(R->tmax), &t, &u, &v) & gl;
-#else
-		int m = tri_mt_w8(f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8], SRAY_TRI8(R), &t, &u, &v) & gl;
-#endif
-		if (!m)
-			continue;
-		if (any) {
-			sray_occluded(s, ids[k]);
-		} else {
-			struct hit *h = &s->hits[s->map[ids[k]]];
-			take_hits_w8(s->acc, first, m, t, u, v, h);
-			R->tmax = h->t;
-		}
+/* leaf_rays_w4 / leaf_rays_w8 (the width idiom of accel_node.h): W
+ * triangles f (SoA, lanes gl, ids from prim_index[first..]) against the
+ * rays of a list; 8 for a fast leaf of 5 to 8 triangles in one go
+ * (fleaf_both: native 8-wide). */
+#define ACCEL_DEFINE_LEAF_RAYS(W, V)                                                                  \
+	static inline void leaf_rays_w##W(struct accel_block *s, const V f[9], int gl, uint32_t first,   \
+					  const uint16_t *ids, uint32_t len, int any)                    \
+	{                                                                                               \
+		for (uint32_t k = 0; k < len; k++) {                                                    \
+			struct sray *R = &s->R[ids[k]];                                                 \
+			if (any && !R->live)                                                            \
+				continue;                                                               \
+			V t, u, v;                                                                      \
+			int m = BLOCK_TRI_TEST(W, V, f, R, gl, t, u, v);                                \
+			if (!m)                                                                         \
+				continue;                                                               \
+			if (any) {                                                                      \
+				sray_occluded(s, ids[k]);                                               \
+			} else {                                                                        \
+				struct hit *h = &s->hits[s->map[ids[k]]];                               \
+				take_hits_w##W(s->acc, first, m, t, u, v, h);                           \
+				R->tmax = h->t;                                                         \
+			}                                                                               \
+		}                                                                                       \
 	}
-}
+ACCEL_DEFINE_LEAF_RAYS(4, vf4)
+ACCEL_DEFINE_LEAF_RAYS(8, vf8)
 
 /* Leaf e->ref against the rays of its list, group by group: each group
  * loaded and transposed once (fast) or gathered once (compact). */
