@@ -1,5 +1,5 @@
 /* spectrum.h - wavelengths: sampling, the CIE observer, emitters, RGB
- * upsampling, dispersion and photon counts (issue 22's foundation).
+ * upsampling, dispersion and photon counts (the ground spectral rendering will stand on).
  *
  *   struct spec_wl wl;
  *   spec_sample(u, SPEC_VISIBLE, &wl);             // hero + 3 rotated (Wilkie et al. 2014)

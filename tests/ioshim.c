@@ -59,33 +59,32 @@ typedef ssize_t (*pwrite_fn)(int, const void *, size_t, off_t);
 /* the next definition of name (libc's), looked up once */
 #define REAL(name, type) static type real_##name; if (!real_##name) real_##name = (type)dlsym(RTLD_NEXT, #name)
 
+/* open and open64 alike: libc's real one, then the file is watched */
+static int open_watched(open_fn real, const char *path, int flags, va_list ap)
+{
+	mode_t mode = (flags & O_CREAT) ? (mode_t)va_arg(ap, unsigned) : 0;
+	int fd = real(path, flags, mode);
+	watch(fd, path, flags);
+	return fd;
+}
+
 int open(const char *path, int flags, ...)
 {
 	REAL(open, open_fn);
-	mode_t mode = 0;
-	if (flags & O_CREAT) {
-		va_list ap;
-		va_start(ap, flags);
-		mode = (mode_t)va_arg(ap, unsigned);
-		va_end(ap);
-	}
-	int fd = real_open(path, flags, mode);
-	watch(fd, path, flags);
+	va_list ap;
+	va_start(ap, flags);
+	int fd = open_watched(real_open, path, flags, ap);
+	va_end(ap);
 	return fd;
 }
 
 int open64(const char *path, int flags, ...)
 {
 	REAL(open64, open_fn);
-	mode_t mode = 0;
-	if (flags & O_CREAT) {
-		va_list ap;
-		va_start(ap, flags);
-		mode = (mode_t)va_arg(ap, unsigned);
-		va_end(ap);
-	}
-	int fd = real_open64(path, flags, mode);
-	watch(fd, path, flags);
+	va_list ap;
+	va_start(ap, flags);
+	int fd = open_watched(real_open64, path, flags, ap);
+	va_end(ap);
 	return fd;
 }
 

@@ -19,22 +19,7 @@
 #include "../src/accel_leaf.h"
 #include "../src/bvh.h"
 #include "../src/geom.h"
-
-/* The tests' accel workspace for the batch queries (they trace on one
- * thread): made once, 64-byte aligned as accel_ws_init asks. */
-static inline struct accel_ws *tws(void)
-{
-	static struct accel_ws *ws;
-	if (!ws) {
-		void *m = aligned_alloc(64, (accel_ws_bytes() + 63) & ~(size_t)63);
-		if (!m) {
-			printf("FAIL: no memory for the accel workspace\n");
-			exit(1);
-		}
-		ws = accel_ws_init(m);
-	}
-	return ws;
-}
+#include "tws.h"
 
 /* ---- random numbers (PCG32, O'Neill 2014) ---- */
 struct rng { uint64_t s; };

@@ -25,24 +25,8 @@
 #define GLINT_WATERTIGHT 0
 #endif
 
-static uint32_t rng = 777u;
-static float rnd(void)
-{
-	rng = rng * 747796405u + 2891336453u;
-	uint32_t x = ((rng >> ((rng >> 28) + 4)) ^ rng) * 277803737u;
-	x = (x >> 22) ^ x;
-	return (float)(x >> 8) * (1.0f / 16777216.0f);
-}
-static v3 rnd_dir(void)
-{
-	for (;;) {
-		v3 v = v3_make(2 * rnd() - 1, 2 * rnd() - 1, 2 * rnd() - 1);
-		float l = v3_dot(v, v);
-		if (l > 1e-4f && l <= 1.0f)
-			return v3_norm(v);
-	}
-}
-static float rnd_log(float lo, float hi) { return powf(10.0f, lo + (hi - lo) * rnd()); }
+#define TRND_SEED 777u
+#include "trnd.h"
 
 /* The room: centre c, half side h, axes ax[3]. */
 struct room { v3 c, ax[3]; float h; };

@@ -18,24 +18,8 @@ typedef long double ld;
 #ifndef TP_SEED
 #define TP_SEED 12345u
 #endif
-static uint32_t rng = TP_SEED;
-static float rnd(void)   /* PCG-style hash chain, [0, 1) */
-{
-	rng = rng * 747796405u + 2891336453u;
-	uint32_t x = ((rng >> ((rng >> 28) + 4)) ^ rng) * 277803737u;
-	x = (x >> 22) ^ x;
-	return (float)(x >> 8) * (1.0f / 16777216.0f);
-}
-static v3 rnd_dir(void)
-{
-	for (;;) {
-		v3 v = v3_make(2 * rnd() - 1, 2 * rnd() - 1, 2 * rnd() - 1);
-		float l = v3_dot(v, v);
-		if (l > 1e-4f && l <= 1.0f)
-			return v3_norm(v);
-	}
-}
-static float rnd_log(float lo, float hi) { return powf(10.0f, lo + (hi - lo) * rnd()); }
+#define TRND_SEED TP_SEED
+#include "trnd.h"
 
 /* Reference sphere test from the same float inputs in long double: nearest
  * root >= 0, and the miss distance (|l| - r: > 0 a miss by that much). */

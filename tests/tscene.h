@@ -14,6 +14,7 @@
 #include "../src/light.h"
 #include "../src/mat.h"
 #include <stdlib.h>
+#include "tws.h"
 
 enum { TSC_TRIS = 256, TSC_SHAPES = 16, TSC_MATS = 16, TSC_LIGHTS = 300 };
 
@@ -144,21 +145,6 @@ static inline void tsc_floor(int mat, float half)
 	tsc_quad(v3_make(-half, -half, 0), v3_make(half, -half, 0), v3_make(half, half, 0), v3_make(-half, half, 0), mat);
 }
 
-/* The test's accel workspace for the batch queries (one thread): made once. */
-static inline struct accel_ws *tsc_ws(void)
-{
-	static struct accel_ws *ws;
-	if (!ws) {
-		void *m = aligned_alloc(64, (accel_ws_bytes() + 63) & ~(size_t)63);
-		if (!m) {
-			printf("FAIL: no memory for the accel workspace\n");
-			exit(1);
-		}
-		ws = accel_ws_init(m);
-	}
-	return ws;
-}
-
 /* An integrator workspace any method can run in (ctx->iws), kept for the
  * test's life: the one-sample forms run one at a time on this thread. */
 static inline void *tsc_iws(void)
@@ -209,7 +195,7 @@ static inline void tsc_end(struct itg_ctx *c, int sampler, uint32_t seed)
 	memset(c, 0, sizeof *c);
 	c->scene = &tsc.s;
 	c->accel = &tsc.acc;
-	c->aws = tsc_ws();
+	c->aws = tws();
 	c->smp = &tsc.smp;
 	c->cam = &tsc.cam;
 	c->lights = &tsc.lt;

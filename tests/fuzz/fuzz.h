@@ -52,6 +52,7 @@
 #include "../../src/render.h"
 #include "../../src/smp.h"
 #include "../../platform/plat.h"
+#include "../tws.h"
 
 #ifndef FUZZ_DATA
 #error "build with -DFUZZ_DATA=\"/abs/tests/data\" -DFUZZ_FIXTURES=\"/abs/tests/fuzz/fixtures\" (make fuzz)"
@@ -296,18 +297,6 @@ FZ_FN int fz_rays(const struct scene *s, const struct cam *cam, struct ray *r)
 }
 
 /* The accel workspace of fz_kernels' batch queries: one, made once. */
-static struct accel_ws *fz_ws(void)
-{
-	static struct accel_ws *ws;
-	if (!ws) {
-		void *m = aligned_alloc(64, (accel_ws_bytes() + 63) & ~(size_t)63);
-		if (!m)
-			abort();
-		ws = accel_ws_init(m);
-	}
-	return ws;
-}
-
 FZ_FN void fz_kernels(const struct accel *acc, const struct ray *r, int n)
 {
 	struct hit h[FZ_RAYS];
@@ -318,14 +307,14 @@ FZ_FN void fz_kernels(const struct accel *acc, const struct ray *r, int n)
 		if (acc->nodes)
 			(void)accel_ref_intersect(acc, &r[i], &h[i]);
 	}
-	accel_intersect_packet(acc, fz_ws(), r, 32, h);          /* the camera group */
-	accel_intersect_packet(acc, fz_ws(), r + 32, n - 32, h); /* the rest, 8 at a time */
-	accel_occluded_packet(acc, fz_ws(), r, n, occ);
+	accel_intersect_packet(acc, tws(), r, 32, h);          /* the camera group */
+	accel_intersect_packet(acc, tws(), r + 32, n - 32, h); /* the rest, 8 at a time */
+	accel_occluded_packet(acc, tws(), r, n, occ);
 	static const enum accel_mode modes[] = { ACCEL_MODE_AUTO, ACCEL_MODE_SINGLE, ACCEL_MODE_PACKET,
 						 ACCEL_MODE_BLOCK };
 	for (int m = 0; m < 4; m++) {
-		accel_intersect_stream_mode(acc, fz_ws(), r, h, n, modes[m]);
-		accel_occluded_stream_mode(acc, fz_ws(), r, occ, n, modes[m]);
+		accel_intersect_stream_mode(acc, tws(), r, h, n, modes[m]);
+		accel_occluded_stream_mode(acc, tws(), r, occ, n, modes[m]);
 	}
 }
 
